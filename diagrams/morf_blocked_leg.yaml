@@ -7,12 +7,13 @@ robot:
 controller:
   pattern: cpg
   phi0: 0.25
-  adaptation:
-    mechanism: dil
+  tracking_error:
+    form: amplitude
+    joints: [BC0]
+  adaptation: !DualIntegralLearner
     parameter_set: paper2_morf
     start_delay_steps: 150
-    error: amplitude
-    feedback_joints: [BC0]
+    phi_max: 0.6  # the experiments' ceiling (5.7 Hz), below the adapter's pi/2
 perturbations:
   blocks:
     - {body: foot0, start: 20.0, end: 30.0, stiffness: 2000.0}

@@ -6,5 +6,4 @@ robot:
 controller:
   pattern: cpg
   phi0: 0.2
-  adaptation:
-    mechanism: none
+  adaptation: !NoAdaptation {}

@@ -14,5 +14,4 @@ controller:
     file: reference:cpg_rbfn_framework/RL_job_base.json
     encoding: indirect
     skip_if_missing: true
-  adaptation:
-    mechanism: none
+  adaptation: !NoAdaptation {}

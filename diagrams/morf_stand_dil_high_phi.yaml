@@ -7,9 +7,10 @@ robot:
 controller:
   pattern: cpg
   phi0: 0.45
-  adaptation:
-    mechanism: dil
+  tracking_error:
+    form: amplitude
+    joints: [BC0]
+  adaptation: !DualIntegralLearner
     parameter_set: paper2_morf
     start_delay_steps: 150
-    error: amplitude
-    feedback_joints: [BC0]
+    phi_max: 0.6  # the experiments' ceiling (5.7 Hz), below the adapter's pi/2

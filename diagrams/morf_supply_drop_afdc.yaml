@@ -7,12 +7,11 @@ robot:
 controller:
   pattern: cpg
   phi0: 0.45
-  adaptation:
-    mechanism: afdc
-    parameter_set: paper2_morf
-    bias: 0.03
-    error: forward_model
-    feedback_joints: [BC0]
+  tracking_error:
+    form: forward_model
+    joints: [BC0]
+  adaptation: !Afdc
+    phase_shift: 0.6283185307179586  # 0.2 pi
 perturbations:
   supply:
     - {time: 10.0, voltage: 12.8}

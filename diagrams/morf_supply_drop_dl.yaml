@@ -7,13 +7,14 @@ robot:
 controller:
   pattern: cpg
   phi0: 0.45
-  adaptation:
-    mechanism: dl
+  tracking_error:
+    form: forward_model
+    joints: [BC0]
+  adaptation: !DualLearner
     parameter_set: paper2_morf
     bias: 0.03
     start_delay_steps: 150
-    error: forward_model
-    feedback_joints: [BC0]
+    phi_max: 0.6  # the experiments' ceiling (5.7 Hz), below the adapter's pi/2
 perturbations:
   supply:
     - {time: 10.0, voltage: 12.8}

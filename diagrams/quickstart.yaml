@@ -10,13 +10,14 @@ controller:
   # bias 0.03 rad on the delayed forward-model error) brings it down, lowers it
   # further while the supply is low and raises it again after.
   phi0: 0.45
-  adaptation:
-    mechanism: dil
+  tracking_error:
+    form: forward_model
+    joints: [BC0]
+  adaptation: !DualIntegralLearner
     parameter_set: paper2_morf
     bias: 0.03
     start_delay_steps: 150
-    error: forward_model
-    feedback_joints: [BC0]
+    phi_max: 0.6  # the experiments' ceiling (5.7 Hz), below the adapter's pi/2
 perturbations:
   supply:
     - {time: 10.0, voltage: 12.8}

@@ -6,11 +6,11 @@ robot:
 controller:
   pattern: cpg
   phi0: 0.45
-  adaptation:
-    mechanism: afdc
-    parameter_set: paper1
-    error: amplitude
-    feedback_joints: [BC]
+  tracking_error:
+    form: amplitude
+    joints: [BC]
+  adaptation: !Afdc
+    phase_shift: 0.6283185307179586  # 0.2 pi
 perturbations:
   current:
     - {time: 60.0, reduction: 1.5}

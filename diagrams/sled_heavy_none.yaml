@@ -6,11 +6,10 @@ robot:
 controller:
   pattern: cpg
   phi0: 0.45
-  adaptation:
-    mechanism: none
-    parameter_set: paper1
-    error: amplitude
-    feedback_joints: [BC]
+  tracking_error:
+    form: amplitude
+    joints: [BC]
+  adaptation: !NoAdaptation {}
 perturbations:
   current:
     - {time: 60.0, reduction: 1.5}

@@ -6,12 +6,13 @@ robot:
 controller:
   pattern: cpg
   phi0: 0.45
-  adaptation:
-    mechanism: dl
+  tracking_error:
+    form: amplitude
+    joints: [BC]
+  adaptation: !DualLearner
     parameter_set: paper1
     start_delay_steps: 150
-    error: amplitude
-    feedback_joints: [BC]
+    phi_max: 0.6  # the experiments' ceiling (5.7 Hz), below the adapter's pi/2
 perturbations:
   current:
     - {time: 60.0, reduction: 1.5}

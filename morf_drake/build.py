@@ -32,7 +32,18 @@ from pydrake.systems.primitives import (
 
 from morf_drake.layout import MORF_START_POSTURE
 from morf_drake.robots import registry as robots_registry
-from morf_drake.scenario import Scenario, ScenarioError, resolve_policy_path
+from morf_drake.scenario import (
+    SO2_ADAPTATIONS,
+    Afdc,
+    DualIntegralLearner,
+    DualLearner,
+    HopfAfo,
+    NoAdaptation,
+    Scenario,
+    ScenarioError,
+    resolve_policy_path,
+    validate_scenario,
+)
 
 #: Frame period of Meshcat recordings (s): 30 frames per second of simulated time.
 REPLAY_PERIOD = 1.0 / 30.0
@@ -113,12 +124,15 @@ class _Logs:
 def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
     """Build the Diagram a scenario describes (does not simulate).
 
+    Checks the scenario's values first (:func:`~morf_drake.scenario.validate_scenario`).
     Raises :class:`ScenarioError` for values that only the build can check (a
     joint or body name unknown to the robot, a policy of the wrong size) and
     :class:`ScenarioSkipped` when the policy file is absent and the scenario
     says ``skip_if_missing``.
     """
     sc = scenario
+    # A scenario made in Python has not been through load_scenario's checks.
+    validate_scenario(sc, warn=False)
     builder = DiagramBuilder()
     systems: dict = {}
     logs = _Logs(builder, sc.logging.period)
@@ -158,24 +172,21 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
 
 def _add_cpg(builder, sc: Scenario):
     """SO(2) (φ from the adapter for DL/DIL, fixed for NA), AFDC or Hopf AFO."""
-    ctrl, mech = sc.controller, sc.controller.adaptation.mechanism
-    if ctrl.warmup_steps and mech not in ("none", "dl", "dil"):
-        raise ScenarioError(
-            "controller.warmup_steps needs the SO(2) CPG (adaptation.mechanism none, dl or "
-            f"dil), got mechanism {mech!r}"
-        )
-    if mech in ("none", "dl", "dil"):
+    ctrl, adapt = sc.controller, sc.controller.adaptation
+    if isinstance(adapt, SO2_ADAPTATIONS):
         from morf_drake.systems.so2 import SO2Oscillator
 
-        cpg = SO2Oscillator(phi=ctrl.phi0, alpha=ctrl.alpha, phi_input=mech != "none")
-    elif mech == "afdc":
+        cpg = SO2Oscillator(
+            phi=ctrl.phi0, alpha=ctrl.alpha, phi_input=not isinstance(adapt, NoAdaptation)
+        )
+    elif isinstance(adapt, Afdc):
         from morf_drake.systems.afdc import AfdcOscillator
 
-        cpg = AfdcOscillator(phi0=ctrl.phi0, phase_shift=ctrl.adaptation.phase_shift)
+        cpg = AfdcOscillator(phi0=ctrl.phi0, phase_shift=adapt.phase_shift)
     else:
-        from morf_drake.systems.hopf import HopfAfo
+        from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
 
-        cpg = HopfAfo(phi0=ctrl.phi0)
+        cpg = HopfAfoSystem(phi0=ctrl.phi0)
     cpg = builder.AddSystem(cpg)
     cpg.set_name("cpg")
     return cpg
@@ -224,8 +235,8 @@ def _add_sensor_noise(builder, sc: Scenario, robot):
 def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs):
     """Feedback joints → tracking error → frequency adaptation; returns the φ port."""
     ctrl = sc.controller
-    adapt, mech = ctrl.adaptation, ctrl.adaptation.mechanism
-    sel = _selector(names, list(adapt.feedback_joints), "controller.adaptation.feedback_joints")
+    adapt = ctrl.adaptation
+    sel = _selector(names, list(ctrl.tracking_error.joints), "controller.tracking_error.joints")
     pick_actual = builder.AddSystem(MatrixGain(sel))
     pick_target = builder.AddSystem(MatrixGain(sel))
     builder.Connect(measured, pick_actual.get_input_port())
@@ -233,25 +244,26 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs):
     error_port = _add_tracking_error(builder, sc, pick_target, pick_actual, sel.shape[0], systems)
     logs.add(["tracking_error_filtered"], error_port)
 
-    if mech in ("dl", "dil"):
+    if isinstance(adapt, DualLearner | DualIntegralLearner):
         from morf_drake.systems.frequency_adapter import FrequencyAdapter
 
-        kwargs = dict(
-            kind=mech,
-            phi0=ctrl.phi0,
-            phi_min=adapt.phi_min,
-            phi_max=adapt.phi_max,
-            start_delay_steps=adapt.start_delay_steps,
+        adapter = builder.AddSystem(
+            FrequencyAdapter(
+                adapt.parameter_set,
+                kind="dil" if isinstance(adapt, DualIntegralLearner) else "dl",
+                phi0=ctrl.phi0,
+                phi_min=adapt.phi_min,
+                phi_max=adapt.phi_max,
+                bias=adapt.bias,  # None: the parameter set's own
+                start_delay_steps=adapt.start_delay_steps,
+            )
         )
-        if adapt.bias >= 0:
-            kwargs["bias"] = adapt.bias
-        adapter = builder.AddSystem(FrequencyAdapter(adapt.parameter_set, **kwargs))
         adapter.set_name("frequency_adapter")
         systems["adapter"] = adapter
         builder.Connect(error_port, adapter.GetInputPort("tracking_error"))
         builder.Connect(adapter.GetOutputPort("phi"), cpg.GetInputPort("phi"))
         return adapter.GetOutputPort("phi")
-    if mech in ("afdc", "hopf"):
+    if isinstance(adapt, Afdc | HopfAfo):
         builder.Connect(pick_actual.get_output_port(), cpg.GetInputPort("perturbation"))
         return cpg.GetOutputPort("phi")
     return builder.AddSystem(ConstantVectorSource([ctrl.phi0])).get_output_port()
@@ -342,8 +354,8 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict):
 
 def forward_model_delay_steps(sc: Scenario) -> int:
     """Forward-model delay d in controller steps: the scenario's, else the robot's identified d."""
-    d = sc.controller.adaptation.forward_model_delay
-    return d if d >= 0 else robots_registry.forward_model_delay(sc.robot)
+    d = sc.controller.tracking_error.forward_model_delay
+    return d if d is not None else robots_registry.forward_model_delay(sc.robot)
 
 
 def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int, systems: dict):
@@ -356,12 +368,12 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
     from morf_drake.systems.forward_model import ForwardModel
     from morf_drake.systems.signal import AmplitudeTrackingError, TrackingError
 
-    adapt = sc.controller.adaptation
-    if adapt.error == "forward_model":
-        delay, error = forward_model_delay_steps(sc), TrackingError(k, adapt.error_filter)
+    te = sc.controller.tracking_error
+    if te.form == "forward_model":
+        delay, error = forward_model_delay_steps(sc), TrackingError(k, te.filter)
     else:
         delay, error = 0, AmplitudeTrackingError(k)
-    fm = builder.AddSystem(ForwardModel(adapt.forward_model_gain, delay, size=k))
+    fm = builder.AddSystem(ForwardModel(te.forward_model_gain, delay, size=k))
     fm.set_name("forward_model")
     error = builder.AddSystem(error)
     error.set_name("tracking_error")

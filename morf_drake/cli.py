@@ -21,29 +21,16 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 from morf_drake.paths import scenarios_dir
-from morf_drake.scenario import ScenarioError
+from morf_drake.scenario import ScenarioError, ScenarioWarning
 
 QUICKSTART_SCENARIO = "quickstart.yaml"
 #: Exit status of a run that could not start for a stated reason (e.g. an absent
 #: policy file with ``skip_if_missing``).
 EXIT_SKIPPED = 3
-
-
-def _scenario_path(name: str) -> Path:
-    """A path as given, or the name of a bundled scenario (with or without .yaml)."""
-    p = Path(name)
-    if p.is_file():
-        return p
-    bundled = scenarios_dir() / (name if name.endswith(".yaml") else f"{name}.yaml")
-    if bundled.is_file():
-        return bundled
-    raise ScenarioError(
-        f"scenario file not found: {name} (not a file, nor a bundled scenario; "
-        "see `morf-drake list`)"
-    )
 
 
 def bundled_scenarios() -> list[tuple[str, str]]:
@@ -73,10 +60,7 @@ def _cmd_run(args) -> int:
     from morf_drake.run import run_scenario
     from morf_drake.scenario import load_scenario
 
-    overrides = list(args.set or [])
-    if args.duration is not None:
-        overrides.append(f"duration={args.duration}")
-    scenario = load_scenario(_scenario_path(args.scenario), overrides)
+    scenario = load_scenario(args.scenario, list(args.set or []), duration=args.duration)
     result = run_scenario(
         scenario,
         out_dir=Path(args.out),
@@ -109,7 +93,7 @@ def _cmd_diagram(args) -> int:
     from morf_drake.scenario import load_scenario
     from morf_drake.viz.graphs import write_diagram_svg
 
-    scenario = load_scenario(_scenario_path(args.scenario), list(args.set or []))
+    scenario = load_scenario(args.scenario, list(args.set or []))
     built = build_scenario(scenario)
     path = write_diagram_svg(built.diagram, Path(args.svg), max_depth=args.depth)
     print(f"wrote {path}")
@@ -178,12 +162,20 @@ def make_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, *_args, **_kwargs) -> None:
+    print(f"morf-drake: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
     from morf_drake.build import ScenarioSkipped
 
     try:
-        return args.func(args)
+        with warnings.catch_warnings():
+            # A scenario value without effect (an event after the end) is one line too.
+            warnings.simplefilter("always", ScenarioWarning)
+            warnings.showwarning = _show_warning
+            return args.func(args)
     except ScenarioSkipped as e:
         print(f"morf-drake: skipped: {e}", file=sys.stderr)
         return EXIT_SKIPPED

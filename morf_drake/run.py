@@ -92,15 +92,15 @@ def _derive_columns(table: dict, built: BuiltScenario) -> None:
     """Frequency in Hz, raw tracking error, body Euler angles."""
     if "phi" in table:
         table["frequency_hz"] = table["phi"] * CONTROL_RATE_HZ / (2 * math.pi)
-    adapt = built.scenario.controller.adaptation
-    d = forward_model_delay_steps(built.scenario) if adapt.error == "forward_model" else 0
+    te = built.scenario.controller.tracking_error
+    d = forward_model_delay_steps(built.scenario) if te.form == "forward_model" else 0
     errs = []
-    for j in adapt.feedback_joints:
+    for j in te.joints:
         tgt, pos = table.get(f"target_{j}"), table.get(f"position_{j}")
         if tgt is None or pos is None:
             continue
         expected = (
-            np.concatenate([np.full(d, tgt[0]), tgt[: len(tgt) - d]]) * adapt.forward_model_gain
+            np.concatenate([np.full(d, tgt[0]), tgt[: len(tgt) - d]]) * te.forward_model_gain
         )
         errs.append(np.abs(expected - pos))
     if errs:

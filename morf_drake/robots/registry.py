@@ -11,7 +11,7 @@ options, and knows per robot
   MORF, ``foot`` and ``body`` on a sled leg, link names on the GummiArm);
 * how to set a run's initial state.
 
-Zero in a ``RobotConfig`` field means "the robot's own default".
+``None`` in a ``RobotConfig`` field means "the robot's own default".
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ def _check_known(name: str) -> None:
         raise ValueError(f"robot.name must be one of {sorted(ROBOTS)}, got {name!r}")
 
 
-#: Which builder option each non-zero ``RobotConfig`` field sets, per robot.
+#: Which builder option each set (not None) ``RobotConfig`` field sets, per robot.
 _OPTION_FIELDS = {
     "morf": {
         "time_step": "time_step",
@@ -76,11 +76,11 @@ _OPTION_FIELDS = {
 
 
 def _apply_config(opts, cfg, kind: str):
-    """Copy the non-zero (non-default) RobotConfig fields onto the builder options."""
+    """Copy the set (not None) RobotConfig fields onto the builder options."""
     fields = _OPTION_FIELDS[kind]
     for field in ("time_step", "total_mass", "friction", "supply_voltage"):
         value = getattr(cfg, field)
-        if not value:
+        if value is None:
             continue
         if field not in fields:
             raise ValueError(

@@ -60,7 +60,7 @@ def _noisy_run(tmp_path, name, seed):
         [
             "run", "morf_open_loop", "--out", str(out), "--duration", "1.5", "--no-progress",
             "--set", "perturbations.sensor_noise_variance=0.01",
-            "--set", "controller.adaptation.mechanism=dil",
+            "--set", "controller.adaptation=!DualIntegralLearner {}",
             "--set", f"seed={seed}",
         ]
     )  # fmt: skip

@@ -13,7 +13,7 @@ robot: {name: morf}
 controller:
   pattern: %s
   phi0: 0.2
-  adaptation: {mechanism: none}
+  adaptation: !NoAdaptation {}
 """
 
 
@@ -54,7 +54,7 @@ def test_warmup_runs_the_cpg_ahead():
 def test_warmup_needs_the_so2_cpg():
     from morf_drake.scenario import ScenarioError
 
-    text = (YAML % "cpg").replace("mechanism: none", "mechanism: afdc") + "  warmup_steps: 5\n"
+    text = (YAML % "cpg").replace("!NoAdaptation {}", "!Afdc {}") + "  warmup_steps: 5\n"
     with pytest.raises(ScenarioError, match="warmup_steps"):
         build_scenario(scenario_from_yaml(text))
 
