@@ -519,9 +519,9 @@ def validate_scenario(s: Scenario, *, warn: bool = True) -> None:
     c.range("duration", s.duration, 0.0, MAX_DURATION, low_open=True, note="s")
     c.int("seed", s.seed, 0, 2**31 - 1)
     _validate_robot(c, s.robot)
+    _validate_controller(c, s)
     facts = robot_facts(s.robot.name)
     used = resolve_defaults(s)
-    _validate_controller(c, s)
     _validate_perturbations(c, s, used, facts, warn)
     c.range(
         "logging.period",
@@ -822,7 +822,7 @@ def _tags() -> str:
     return ", ".join(f"!{t.__name__}" for t in ADAPTATIONS)
 
 
-def _old_adaptation_hint(raw: dict) -> str:
+def _old_adaptation_hint(raw: dict, source: str) -> str:
     """The new-style text for an old flat ``adaptation: {mechanism: dil, ...}`` mapping."""
     names = {"none": "NoAdaptation", "dl": "DualLearner", "dil": "DualIntegralLearner"}
     names.update({"afdc": "Afdc", "hopf": "HopfAfo"})
@@ -844,7 +844,13 @@ def _old_adaptation_hint(raw: dict) -> str:
     def flow(d: dict) -> str:
         return yaml.safe_dump(d, default_flow_style=True, width=10_000).strip()
 
-    text = f"adaptation: !{tag} {flow(inner) if inner else '{}'}"
+    value = f"!{tag} {flow(inner) if inner else '{}'}"
+    if "--set" in source:
+        text = f"--set 'controller.adaptation={value}'"
+        if te:
+            text += f" --set 'controller.tracking_error={flow(te)}'"
+        return text
+    text = f"adaptation: {value}"
     if te:
         text += f" and tracking_error: {flow(te)} under controller"
     return text
@@ -876,7 +882,7 @@ def _check_keys(raw, schema, path: str, source: str, current=None):
         if path.endswith("adaptation") and schema in ADAPTATIONS and "mechanism" in raw:
             raise ScenarioError(
                 f"{source}: '{path}' uses the old flat form (mechanism: "
-                f"{raw['mechanism']}); write {_old_adaptation_hint(raw)}",
+                f"{raw['mechanism']}); write {_old_adaptation_hint(raw, source)}",
                 field=path,
             )
         hints = typing.get_type_hints(schema)
@@ -915,7 +921,7 @@ def _check_keys(raw, schema, path: str, source: str, current=None):
 def _check_union(raw, options, path: str, source: str, current):
     if not isinstance(raw, dict):
         if isinstance(raw, str) and raw.lower() in ("none", "dl", "dil", "afdc", "hopf"):
-            hint = _old_adaptation_hint({"mechanism": raw.lower()})
+            hint = _old_adaptation_hint({"mechanism": raw.lower()}, source)
             raise ScenarioError(
                 f"{source}: '{path}' is a tagged mechanism now; write {hint}", field=path
             )
