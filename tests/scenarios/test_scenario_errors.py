@@ -93,28 +93,28 @@ def _run_ok(tmp_path, capsys, scenario, *extra):
     return yaml.load(text, Loader=yaml.BaseLoader), err
 
 
-def test_yaml_12_float_is_a_number(tmp_path, capsys):
+ACCEPTED = """\
+robot: {time_step: 1e-3, friction: 0}
+controller:
+  phi0: 0.2
+  adaptation: !DualIntegralLearner {bias: -0.05}
+perturbations:
+  supply: [{time: 10, voltage: 12.8}]
+"""
+
+
+def test_accepted_values_run_and_the_resolved_file_states_them(tmp_path, capsys):
+    # 1e-3 (a YAML 1.1 string) is a number; friction 0 is a frictionless MORF
+    # ground; a negative bias is honoured; an event after the end is warned.
     path = tmp_path / "mine.yaml"
-    path.write_text("robot: {time_step: 1e-3}\n")
-    resolved, _ = _run_ok(tmp_path, capsys, str(path))
+    path.write_text(ACCEPTED)
+    resolved, err = _run_ok(tmp_path, capsys, str(path))
     assert float(resolved["robot"]["time_step"]) == 1e-3
-
-
-def test_negative_bias_is_honoured(tmp_path, capsys):
-    resolved, _ = _run_ok(
-        tmp_path, capsys, "quickstart", "--set", "controller.adaptation.bias=-0.05"
-    )
-    assert float(resolved["controller"]["adaptation"]["bias"]) == -0.05
-
-
-def test_friction_zero_runs_frictionless_morf(tmp_path, capsys):
-    resolved, _ = _run_ok(tmp_path, capsys, "morf_open_loop", "--set", "robot.friction=0")
     assert float(resolved["robot"]["friction"]) == 0.0
-
-
-def test_events_after_the_end_are_warned_in_one_line_each(tmp_path, capsys):
-    _, err = _run_ok(tmp_path, capsys, "quickstart")
+    assert float(resolved["controller"]["adaptation"]["bias"]) == -0.05
     warnings = [x for x in err.splitlines() if x.startswith("morf-drake: warning: ")]
-    assert len(warnings) == 2, err
-    assert "perturbations.supply[0].time = 10 s is at or after the end" in warnings[0]
+    assert warnings == [
+        "morf-drake: warning: perturbations.supply[0].time = 10 s is at or after the end "
+        "of the run (duration 0.2 s): it has no effect"
+    ], err
     assert "Traceback" not in err
