@@ -25,7 +25,7 @@ import warnings
 from pathlib import Path
 
 from morf_drake.paths import scenarios_dir
-from morf_drake.scenario import ScenarioError, ScenarioWarning
+from morf_drake.scenario import ScenarioError, ScenarioWarning, scenario_description
 
 QUICKSTART_SCENARIO = "quickstart.yaml"
 #: Exit status of a run that could not start for a stated reason (e.g. an absent
@@ -35,16 +35,13 @@ EXIT_SKIPPED = 3
 
 def bundled_scenarios() -> list[tuple[str, str]]:
     """(name, one-line description) of every bundled scenario, sorted by name."""
-    import yaml
-
     out = []
     for p in sorted(scenarios_dir().glob("*.yaml")):
         try:
-            raw = yaml.safe_load(p.read_text()) or {}
-            desc = str(raw.get("description", "")).strip().splitlines()
-        except yaml.YAMLError:
-            desc = ["(unreadable YAML)"]
-        out.append((p.stem, desc[0] if desc else ""))
+            desc = scenario_description(p)
+        except ScenarioError:
+            desc = "(unreadable YAML)"
+        out.append((p.stem, desc))
     return out
 
 

@@ -969,6 +969,15 @@ def resolve_scenario_path(name: str | Path) -> Path:
     )
 
 
+def scenario_description(path: str | Path) -> str:
+    """The first line of a scenario file's ``description`` (read without checking the rest)."""
+    path = resolve_scenario_path(path)
+    raw = _parse_yaml(path.read_text(), str(path))
+    text = str(raw.get("description", "")) if isinstance(raw, dict) else ""
+    lines = text.strip().splitlines()
+    return lines[0] if lines else ""
+
+
 def _typed(raw: dict, source: str, defaults: Scenario | None = None) -> Scenario:
     """Load checked raw data (tags explicit) with ``yaml_load_typed`` on top of ``defaults``."""
     try:

@@ -413,3 +413,12 @@ def test_readme_mechanism_blocks_are_each_mechanisms_defaults():
         seen.add(type(adapt))
     # DualLearner shares DualIntegralLearner's block; NoAdaptation is in the defaults.
     assert seen | {DualLearner, NoAdaptation} == set(ADAPTATIONS)
+
+
+def test_every_bundled_description_reads():
+    from morf_drake.paths import scenarios_dir
+    from morf_drake.scenario import scenario_description
+
+    for p in sorted(scenarios_dir().glob("*.yaml")):
+        desc = scenario_description(p.stem)
+        assert desc and desc == load_scenario(p).description.splitlines()[0], p.name
