@@ -30,6 +30,7 @@ but have no effect (an event after the end of the run) give a
 
 import copy
 import dataclasses
+import functools
 import inspect
 import math
 import re
@@ -343,6 +344,7 @@ class RobotFacts:
     stall_current: typing.Callable[[float], float]
 
 
+@functools.cache
 def robot_facts(name: str) -> RobotFacts:
     """The :class:`RobotFacts` of robot ``name`` (from the builders' option defaults)."""
     from morf_drake.robots import registry
@@ -424,34 +426,27 @@ def resolve_defaults(scenario: Scenario) -> Scenario:
 class _Checker:
     """Runs the range checks, turning each failure into a :class:`ScenarioError` with its field."""
 
-    def range(self, name, value, low=-math.inf, high=math.inf, note="", **kw) -> float:
+    def range(self, name, value, low=-math.inf, high=math.inf, **kw) -> float:
         try:
             return check_range(name, value, low, high, **kw)
         except ValueError as e:
-            raise ScenarioError(_with_note(str(e), note), field=name) from None
+            raise ScenarioError(str(e), field=name) from None
 
-    def int(self, name, value, low=None, high=None) -> int:
+    def integer(self, name, value, low=None, high=None) -> int:
         try:
             return check_int(name, value, low, high)
         except ValueError as e:
             raise ScenarioError(str(e), field=name) from None
 
-    def choice(self, name, value, allowed, note="") -> str:
+    def choice(self, name, value, allowed) -> str:
         try:
             return check_choice(name, value, allowed)
         except ValueError as e:
-            raise ScenarioError(_with_note(str(e), note), field=name) from None
+            raise ScenarioError(str(e), field=name) from None
 
     @staticmethod
     def fail(name: str, message: str):
         raise ScenarioError(f"{name} {message}", field=name)
-
-
-def _with_note(message: str, note: str) -> str:
-    if not note:
-        return message
-    head, sep, tail = message.partition(", got ")
-    return f"{head} ({note}){sep}{tail}"
 
 
 def _fmt(x: float) -> str:
@@ -517,7 +512,7 @@ def validate_scenario(s: Scenario, *, warn: bool = True) -> None:
     """
     c = _Checker()
     c.range("duration", s.duration, 0.0, MAX_DURATION, low_open=True, note="s")
-    c.int("seed", s.seed, 0, 2**31 - 1)
+    c.integer("seed", s.seed, 0, 2**31 - 1)
     _validate_robot(c, s.robot)
     _validate_controller(c, s)
     facts = robot_facts(s.robot.name)
@@ -589,18 +584,18 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
         low_open=True,
         note="the SO(2) oscillation dies out for alpha <= 1",
     )
-    c.int("controller.warmup_steps", ctrl.warmup_steps, 0, 100_000)
+    c.integer("controller.warmup_steps", ctrl.warmup_steps, 0, 100_000)
     c.range("controller.hold_time", ctrl.hold_time, 0.0, MAX_DURATION, note="s")
     p = ctrl.policy
     c.choice("controller.policy.encoding", p.encoding, ENCODINGS)
-    c.int("controller.policy.kernels", p.kernels, 2, 200)
+    c.integer("controller.policy.kernels", p.kernels, 2, 200)
     c.range("controller.policy.sigma2", p.sigma2, 0.0, 1.0, low_open=True)
     te = ctrl.tracking_error
     if not te.joints:
         c.fail("controller.tracking_error.joints", "must name at least one joint")
     c.choice("controller.tracking_error.form", te.form, ERROR_FORMS)
     if te.forward_model_delay is not None:
-        c.int("controller.tracking_error.forward_model_delay", te.forward_model_delay, 0, 60)
+        c.integer("controller.tracking_error.forward_model_delay", te.forward_model_delay, 0, 60)
     c.range(
         "controller.tracking_error.forward_model_gain",
         te.forward_model_gain,
@@ -648,7 +643,7 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
             a.phi_max,
             note=f"between the {tag} adaptation's phi_min and phi_max",
         )
-        c.int("controller.adaptation.start_delay_steps", a.start_delay_steps, 0, 10_000_000)
+        c.integer("controller.adaptation.start_delay_steps", a.start_delay_steps, 0, 10_000_000)
     elif isinstance(a, Afdc):
         c.range("controller.adaptation.phase_shift", a.phase_shift, -math.pi, math.pi, note="rad")
         c.range(

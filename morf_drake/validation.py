@@ -30,11 +30,13 @@ def check_range(
     *,
     low_open: bool = False,
     high_open: bool = False,
+    note: str = "",
 ) -> float:
     """Return ``float(value)`` if it lies in the interval, else raise ``ValueError``.
 
     ``low_open``/``high_open`` exclude the bound. The message names ``name`` and
-    the interval in the usual bracket notation.
+    the interval in the usual bracket notation, followed by ``note`` (units,
+    where the bounds come from) in parentheses.
     """
     try:
         v = float(value)
@@ -46,7 +48,10 @@ def check_range(
     if not (lo_ok and hi_ok) or math.isnan(v):
         lb = "(" if low_open or low == -math.inf else "["
         hb = ")" if high_open or high == math.inf else "]"
-        raise ValueError(f"{name} must be in {lb}{_fmt(low)}, {_fmt(high)}{hb}, got {value!r}")
+        why = f" ({note})" if note else ""
+        raise ValueError(
+            f"{name} must be in {lb}{_fmt(low)}, {_fmt(high)}{hb}{why}, got {value!r}"
+        )
     return v
 
 

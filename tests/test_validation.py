@@ -42,3 +42,9 @@ def test_range_accepts_values_inside_and_bounds_when_closed():
 def test_bad_values_name_the_field_and_range(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_range_note_says_where_the_bounds_come_from():
+    expected = r"^v must be in \[10, 16\] \(V, the servo's range\), got 3$"
+    with pytest.raises(ValueError, match=expected):
+        check_range("v", 3, 10.0, 16.0, note="V, the servo's range")
