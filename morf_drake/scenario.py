@@ -453,7 +453,7 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
-def _check_events(c: _Checker, name: str, times: list[float], duration: float, warn: bool):
+def _check_events(c: _Checker, name: str, times: list[float], duration: float, notes: list):
     """Step times: ≥ 0, strictly increasing as listed; at or after the end warned."""
     for i, t in enumerate(times):
         c.range(f"{name}[{i}].time", t, 0.0, math.inf, note="s")
@@ -469,14 +469,14 @@ def _check_events(c: _Checker, name: str, times: list[float], duration: float, w
                 f"is {_fmt(t)} s, before {name}[{i - 1}].time = {_fmt(times[i - 1])} s: "
                 "list the steps in time order",
             )
-        if warn and t >= duration:
-            _warn(
+        if t >= duration:
+            notes.append(
                 f"{name}[{i}].time = {_fmt(t)} s is at or after the end of the run "
                 f"(duration {_fmt(duration)} s): it has no effect"
             )
 
 
-def _check_windows(c: _Checker, name: str, windows, key: str, duration: float, warn: bool):
+def _check_windows(c: _Checker, name: str, windows, key: str, duration: float, notes: list):
     """Windows: 0 ≤ start < end; windows of one body/module listed in order, not overlapping."""
     last: dict[str, tuple[int, float]] = {}
     for i, w in enumerate(windows):
@@ -492,15 +492,11 @@ def _check_windows(c: _Checker, name: str, windows, key: str, duration: float, w
                     f"{key} {who!r}: list its windows in time order, without overlap",
                 )
         last[who] = (i, w.end)
-        if warn and w.start >= duration:
-            _warn(
+        if w.start >= duration:
+            notes.append(
                 f"{name}[{i}].start = {_fmt(w.start)} s is at or after the end of the run "
                 f"(duration {_fmt(duration)} s): the window has no effect"
             )
-
-
-def _warn(message: str) -> None:
-    warnings.warn(message, ScenarioWarning, stacklevel=4)
 
 
 def validate_scenario(s: Scenario, *, warn: bool = True) -> None:
@@ -508,16 +504,17 @@ def validate_scenario(s: Scenario, *, warn: bool = True) -> None:
 
     Each error names the dotted field and the allowed range. With ``warn``,
     values that have no effect (events after the end) give a
-    :class:`ScenarioWarning`.
+    :class:`ScenarioWarning`, once every check has passed.
     """
     c = _Checker()
+    notes: list[str] = []
     c.range("duration", s.duration, 0.0, MAX_DURATION, low_open=True, note="s")
     c.integer("seed", s.seed, 0, 2**31 - 1)
     _validate_robot(c, s.robot)
     _validate_controller(c, s)
     facts = robot_facts(s.robot.name)
     used = resolve_defaults(s)
-    _validate_perturbations(c, s, used, facts, warn)
+    _validate_perturbations(c, s, used, facts, notes)
     c.range(
         "logging.period",
         s.logging.period,
@@ -525,6 +522,8 @@ def validate_scenario(s: Scenario, *, warn: bool = True) -> None:
         1.0,
         note="s; from the plant step to 1 s",
     )
+    for message in notes if warn else ():
+        warnings.warn(message, ScenarioWarning, stacklevel=2)
 
 
 def _validate_robot(c: _Checker, r: RobotConfig) -> None:
@@ -661,10 +660,10 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
         )
 
 
-def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, warn: bool):
+def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, notes: list):
     per = s.perturbations
     lo, hi = facts.supply_range
-    _check_events(c, "perturbations.supply", [x.time for x in per.supply], s.duration, warn)
+    _check_events(c, "perturbations.supply", [x.time for x in per.supply], s.duration, notes)
     for i, st in enumerate(per.supply):
         c.range(
             f"perturbations.supply[{i}].voltage",
@@ -678,7 +677,7 @@ def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, war
             "perturbations.current",
             f"needs a current-limit input; robot {s.robot.name!r} has none",
         )
-    _check_events(c, "perturbations.current", [x.time for x in per.current], s.duration, warn)
+    _check_events(c, "perturbations.current", [x.time for x in per.current], s.duration, notes)
     if per.current:
         i_nom = nominal_current(s.robot.name, used.robot.supply_voltage)
         for i, st in enumerate(per.current):
@@ -702,11 +701,11 @@ def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, war
             low_open=True,
             note="N/m",
         )
-    _check_windows(c, "perturbations.blocks", per.blocks, "body", s.duration, warn)
+    _check_windows(c, "perturbations.blocks", per.blocks, "body", s.duration, notes)
     for i, m in enumerate(per.modules):
         if not m.module:
             c.fail(f"perturbations.modules[{i}].module", "must name a module")
-    _check_windows(c, "perturbations.modules", per.modules, "module", s.duration, warn)
+    _check_windows(c, "perturbations.modules", per.modules, "module", s.duration, notes)
     c.range(
         "perturbations.sensor_noise_variance",
         per.sensor_noise_variance,

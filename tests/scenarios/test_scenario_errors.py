@@ -31,6 +31,12 @@ REFUSED = [
         "perturbations.supply[0].voltage",
     ),
     ("alpha_0.5", "morf_open_loop", ["--set", "controller.alpha=0.5"], "controller.alpha"),
+    (
+        "error_after_a_warning",  # no warning line before the error
+        "controller: {alpha: 0.5}\nperturbations: {supply: [{time: 50, voltage: 12}]}\n",
+        [],
+        "controller.alpha",
+    ),
     ("events_same_time", SUPPLY_TWICE, [], "perturbations.supply[1].time"),
     ("events_out_of_order", SUPPLY_BACKWARDS, [], "perturbations.supply[1].time"),
     ("empty_file", "", [], "empty"),
