@@ -334,7 +334,8 @@ class RobotFacts:
     ``None`` (only the fields the robot takes). ``supply_range``: the servos'
     operating supply range (V; the intersection over the robot's servo types).
     ``servos``: the servo type names. ``current_limit``: firmware current limit
-    (A), or ``None`` if the robot has no current-limit input.
+    (A), or ``None`` if the robot has no current-limit input. ``joint_names``:
+    the actuated joints, in joint-vector order.
     """
 
     defaults: dict
@@ -342,6 +343,7 @@ class RobotFacts:
     servos: tuple[str, ...]
     current_limit: float | None
     stall_current: typing.Callable[[float], float]
+    joint_names: tuple[str, ...]
 
 
 @functools.cache
@@ -351,12 +353,14 @@ def robot_facts(name: str) -> RobotFacts:
 
     check_choice("robot.name", name, ROBOTS)
     if name == "morf":
+        from morf_drake.layout import MORF_JOINT_NAMES as joints
         from morf_drake.robots.morf import MorfOptions
 
         opts, kind = MorfOptions(), "morf"
         servos = [opts.servo]
         has_current = True
     elif name in ("sled_light", "sled_heavy"):
+        from morf_drake.robots.sled_leg import SLED_LEG_JOINT_NAMES as joints
         from morf_drake.robots.sled_leg import SLED_LEG_VARIANTS, SledLegOptions
 
         opts, kind = SledLegOptions(variant=name.split("_")[1]), "sled"
@@ -365,6 +369,7 @@ def robot_facts(name: str) -> RobotFacts:
         servos = [opts.servo]
         has_current = True
     else:
+        from morf_drake.robots.gummiarm import GUMMIARM_JOINT_NAMES as joints
         from morf_drake.robots.gummiarm import GummiArmOptions
         from morf_drake.robots.gummiarm_drive import DEFAULT_SERVOS
 
@@ -383,6 +388,7 @@ def robot_facts(name: str) -> RobotFacts:
         servos=tuple(dict.fromkeys(s.name for s in servos)),
         current_limit=float(spec.current_limit) if has_current else None,
         stall_current=spec.stall_current,
+        joint_names=tuple(joints),
     )
 
 
@@ -592,6 +598,9 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
     te = ctrl.tracking_error
     if not te.joints:
         c.fail("controller.tracking_error.joints", "must name at least one joint")
+    joints = robot_facts(s.robot.name).joint_names
+    for i, j in enumerate(te.joints):
+        c.choice(f"controller.tracking_error.joints[{i}]", j, joints)
     c.choice("controller.tracking_error.form", te.form, ERROR_FORMS)
     if te.forward_model_delay is not None:
         c.integer("controller.tracking_error.forward_model_delay", te.forward_model_delay, 0, 60)
@@ -877,6 +886,11 @@ def _check_keys(raw, schema, path: str, source: str, current=None):
             raise ScenarioError(
                 f"{source}: '{path}' uses the old flat form (mechanism: "
                 f"{raw['mechanism']}); write {_old_adaptation_hint(raw, source)}",
+                field=path,
+            )
+        if "_tag" in raw and schema not in ADAPTATIONS:
+            raise ScenarioError(
+                f"{source}: '{path or 'the document root'}' takes no tag, got {raw['_tag']}",
                 field=path,
             )
         hints = typing.get_type_hints(schema)

@@ -266,7 +266,8 @@ def test_current_reduction_below_the_stall_current():
     assert s.perturbations.current[0].reduction == 1.5
     with pytest.raises(ScenarioError, match="perturbations.current.*gummiarm"):
         scenario_from_yaml(
-            "robot: {name: gummiarm}\nperturbations: {current: [{time: 1, reduction: 0.5}]}"
+            "robot: {name: gummiarm}\ncontroller: {tracking_error: {joints: [elbow]}}\n"
+            "perturbations: {current: [{time: 1, reduction: 0.5}]}"
         )
 
 
@@ -320,6 +321,13 @@ def test_friction_zero_is_a_frictionless_morf_ground():
 def test_warmup_needs_an_so2_mechanism_at_load_time():
     with pytest.raises(ScenarioError, match=r"controller\.warmup_steps.*!Afdc"):
         scenario_from_yaml("controller: {warmup_steps: 5, adaptation: !Afdc {}}")
+
+
+def test_feedback_joints_are_the_robots():
+    with pytest.raises(ScenarioError, match=r"tracking_error\.joints\[1\] must be one of \['BC'"):
+        scenario_from_yaml(
+            "robot: {name: sled_heavy}\ncontroller: {tracking_error: {joints: [BC, BC0]}}"
+        )
 
 
 def test_robot_option_the_robot_lacks_is_named_at_load_time():
