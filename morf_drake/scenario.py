@@ -661,6 +661,16 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
             AfdcParameters.phi_max,
             note="AFDC's phi_min and phi_max",
         )
+    elif isinstance(a, HopfAfo):
+        from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
+
+        c.range(
+            "controller.phi0",
+            ctrl.phi0,
+            _default_of(HopfAfoSystem, "phi_min"),
+            _default_of(HopfAfoSystem, "phi_max"),
+            note="the Hopf AFO's phi_min and phi_max",
+        )
     if s.perturbations.modules and ctrl.pattern != "cpg_rbf":
         c.fail(
             "perturbations.modules",
