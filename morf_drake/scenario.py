@@ -518,6 +518,21 @@ def validate_scenario(s: Scenario, *, warn: bool = True) -> None:
     c.integer("seed", s.seed, 0, 2**31 - 1)
     _validate_robot(c, s.robot)
     _validate_controller(c, s)
+    hold, adapt = s.controller.hold_time, s.controller.adaptation
+    if hold and hold >= s.duration:
+        notes.append(
+            f"controller.hold_time = {_fmt(hold)} s holds the body for the whole run "
+            f"(duration {_fmt(s.duration)} s)"
+        )
+    if (
+        isinstance(adapt, _LearnerConfig)
+        and adapt.start_delay_steps * CONTROL_PERIOD >= s.duration
+    ):
+        notes.append(
+            f"controller.adaptation.start_delay_steps = {adapt.start_delay_steps} starts the "
+            f"learner at {_fmt(adapt.start_delay_steps * CONTROL_PERIOD)} s, at or after the "
+            f"end of the run (duration {_fmt(s.duration)} s): φ stays at phi0"
+        )
     facts = robot_facts(s.robot.name)
     used = resolve_defaults(s)
     _validate_perturbations(c, s, used, facts, notes)

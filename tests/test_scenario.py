@@ -299,6 +299,14 @@ def test_events_after_the_end_are_warned():
         scenario_from_yaml("duration: 5\nperturbations: {supply: [{time: 12, voltage: 12}]}")
 
 
+def test_a_learner_starting_after_the_end_is_warned():
+    text = "duration: 2\ncontroller: {adaptation: !DualIntegralLearner {start_delay_steps: 150}}"
+    with pytest.warns(
+        ScenarioWarning, match=r"start_delay_steps = 150 starts the learner at 2\.5 s"
+    ):
+        scenario_from_yaml(text)
+
+
 def test_friction_zero_is_a_frictionless_morf_ground():
     from pydrake.geometry import Role
 
