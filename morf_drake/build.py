@@ -130,9 +130,19 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
     :class:`ScenarioSkipped` when the policy file is absent and the scenario
     says ``skip_if_missing``.
     """
-    sc = scenario
-    # A scenario made in Python has not been through load_scenario's checks.
-    validate_scenario(sc, warn=False)
+    try:
+        # A scenario made in Python has not been through load_scenario's checks.
+        validate_scenario(scenario, warn=False)
+        return _build(scenario, meshcat)
+    except ValueError as e:
+        # ScenarioError, or a builder's option check naming the option: name the file.
+        where = scenario.source
+        if not where or str(e).startswith(where):
+            raise ScenarioError(str(e), field=getattr(e, "field", None)) from None
+        raise ScenarioError(f"{where}: {e}", field=getattr(e, "field", None)) from None
+
+
+def _build(sc: Scenario, meshcat) -> BuiltScenario:
     builder = DiagramBuilder()
     systems: dict = {}
     logs = _Logs(builder, sc.logging.period)

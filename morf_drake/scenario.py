@@ -316,11 +316,17 @@ class Scenario:
     logging: LoggingConfig = field(default_factory=LoggingConfig)
     #: The folder relative policy paths are resolved against (not serialised).
     base_dir: str = ""
+    #: Where the scenario was read from, for messages (not serialised, not compared).
+    source: str = field(default="", compare=False)
 
     def validate(self) -> "Scenario":
         """Range-check every field (:func:`validate_scenario`); return self."""
         validate_scenario(self)
         return self
+
+
+#: Scenario fields that describe where it was read from, not the run.
+_RUNTIME_FIELDS = ("base_dir", "source")
 
 
 # --------------------------------------------------------------------------- robot facts
@@ -919,7 +925,7 @@ def _check_keys(raw, schema, path: str, source: str, current=None):
                 field=path,
             )
         hints = typing.get_type_hints(schema)
-        names = [f.name for f in dataclasses.fields(schema) if f.name != "base_dir"]
+        names = [f.name for f in dataclasses.fields(schema) if f.name not in _RUNTIME_FIELDS]
         for key, value in raw.items():
             dotted = f"{path}.{key}" if path else str(key)
             if key == "_tag":
@@ -1108,6 +1114,7 @@ def load_scenario(
         scenario.duration = duration
         applied.append((f"--duration {duration}", "duration"))
     scenario.base_dir = str(path.resolve().parent)
+    scenario.source = source
     try:
         validate_scenario(scenario)
     except ScenarioError as e:
@@ -1134,10 +1141,11 @@ def dump_scenario(scenario: Scenario, filename: str | Path | None = None) -> str
     exactly, so the file reruns the same run.
     """
     data = resolve_defaults(scenario)
-    data.base_dir = ""
+    data.base_dir = data.source = ""
     text = yaml_dump_typed(data, schema=Scenario)
     raw = yaml.load(text, Loader=_Loader)
-    raw.pop("base_dir", None)
+    for name in _RUNTIME_FIELDS:
+        raw.pop(name, None)
     adaptation = raw["controller"]["adaptation"]
     adaptation.setdefault("_tag", mechanism_tag(data.controller.adaptation))
     policy_file = scenario.controller.policy.file

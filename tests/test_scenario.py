@@ -383,7 +383,7 @@ def _dotted_fields(schema, prefix=""):
     out = set()
     hints = typing.get_type_hints(schema)
     for f in dataclasses.fields(schema):
-        if f.name == "base_dir":
+        if f.name in ("base_dir", "source"):
             continue
         name = f"{prefix}{f.name}"
         out.add(name)
@@ -438,3 +438,11 @@ def test_every_bundled_description_reads():
     for p in sorted(scenarios_dir().glob("*.yaml")):
         desc = scenario_description(p.stem)
         assert desc and desc == load_scenario(p).description.splitlines()[0], p.name
+
+
+def test_build_time_errors_name_the_file(tmp_path):
+    from morf_drake.build import build_scenario
+
+    p = _write(tmp_path, "perturbations: {blocks: [{body: foot9, start: 0.1, end: 0.2}]}\n")
+    with pytest.raises(ScenarioError, match=r"t\.yaml: perturbations\.blocks body 'foot9'"):
+        build_scenario(load_scenario(p))
