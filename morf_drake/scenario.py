@@ -1042,22 +1042,72 @@ def _from_text(text: str, source: str) -> Scenario:
     return _typed(raw, source)
 
 
+_KEY_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[[0-9]+\])*)$")
+
+
+def _key_path(key: str, source: str) -> list:
+    """``a.b[1].c`` → ``["a", "b", 1, "c"]``."""
+    path: list = []
+    for part in key.split("."):
+        m = _KEY_PART.match(part)
+        if not m:
+            raise ScenarioError(f"{source}: '{key}' is not a dotted key (e.g. robot.name)")
+        path.append(m.group(1))
+        path += [int(i) for i in re.findall(r"\[([0-9]+)\]", m.group(2))]
+    return path
+
+
 def _override_doc(item: str, source: str, scenario: Scenario) -> tuple[str, dict]:
-    """``dotted.key=value`` → (key, raw nested mapping) checked against the schema."""
+    """``dotted.key=value`` → (key, raw nested mapping) checked against the schema.
+
+    A key through a list item (``perturbations.supply[1].voltage``) rewrites
+    that item in a copy of the current list, since a list value replaces the
+    whole list.
+    """
     if "=" not in item:
         raise ScenarioError(f"{source}: expected dotted.key=value, got {item!r}")
     key, value = item.split("=", 1)
     key = key.strip()
-    parts = key.split(".")
-    if not all(parts):
-        raise ScenarioError(f"{source}: '{key}' is not a dotted key")
+    path = _key_path(key, source)
     parsed = _parse_yaml(value, source, what="the value is not valid YAML")
+    if any(isinstance(p, int) for p in path):
+        first_index = next(i for i, p in enumerate(path) if isinstance(p, int))
+        current = yaml.load(yaml_dump_typed(scenario, schema=Scenario), Loader=_Loader)
+        node, where = current, ""
+        for p in path[:-1]:
+            if isinstance(p, int):
+                if not isinstance(node, list):
+                    raise ScenarioError(f"{source}: '{where}' is not a list")
+                if p >= len(node):
+                    raise ScenarioError(
+                        f"{source}: '{where}[{p}]' does not exist; the list has "
+                        f"{len(node)} item(s)"
+                    )
+            where += f"[{p}]" if isinstance(p, int) else (f".{p}" if where else p)
+            if not isinstance(p, int) and (not isinstance(node, dict) or p not in node):
+                break  # the walker below names the unknown key
+            node = node[p]
+        else:
+            last = path[-1]
+            if isinstance(last, int) and not isinstance(node, list):
+                raise ScenarioError(f"{source}: '{where}' is not a list")
+            if isinstance(last, int) and last >= len(node):
+                raise ScenarioError(
+                    f"{source}: '{key}' does not exist; the list has {len(node)} item(s)"
+                )
+            if isinstance(node, dict | list):
+                node[last] = parsed
+        # The override is the subtree down to the list, with the item rewritten.
+        parsed = current
+        for p in path[:first_index]:
+            parsed = parsed[p] if isinstance(parsed, dict) and p in parsed else None
+        path = path[:first_index]
     doc: dict = {}
     node = doc
-    for part in parts[:-1]:
+    for part in path[:-1]:
         node[part] = {}
         node = node[part]
-    node[parts[-1]] = parsed
+    node[path[-1]] = parsed
     doc = _check_keys(doc, Scenario, "", source, scenario)
     return key, doc
 

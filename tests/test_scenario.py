@@ -120,6 +120,21 @@ def test_overrides_apply_nested_values_on_top_of_the_file(scenario_file):
     assert [(x.time, x.voltage) for x in s.perturbations.supply] == [(2.0, 11.0)]
 
 
+def test_overrides_reach_into_list_items(scenario_file):
+    s = load_scenario(
+        scenario_file,
+        ["perturbations.supply[1].voltage=14", "controller.tracking_error.joints[0]=CF0"],
+    )
+    assert [(x.time, x.voltage) for x in s.perturbations.supply] == [(1.0, 12.8), (3.0, 14.0)]
+    assert s.controller.tracking_error.joints == ["CF0"]
+    with pytest.raises(ScenarioError, match=r"'perturbations\.supply\[2\]' does not exist"):
+        load_scenario(scenario_file, ["perturbations.supply[2].voltage=14"])
+    with pytest.raises(ScenarioError, match=r"--set perturbations\.supply\[0\]\.voltage=3: "):
+        load_scenario(scenario_file, ["perturbations.supply[0].voltage=3"])
+    with pytest.raises(ScenarioError, match=r"'robot' is not a list"):
+        load_scenario(scenario_file, ["robot[0]=1"])
+
+
 def test_negative_bias_is_honoured():
     from morf_drake.build import build_scenario
 
