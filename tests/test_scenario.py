@@ -109,7 +109,8 @@ def test_resolved_robot_values_are_what_the_built_robot_uses(name):
 
 
 def test_overrides_apply_nested_values_on_top_of_the_file(scenario_file):
-    s = load_scenario(scenario_file, ["controller.adaptation.bias=0.03", "duration=2"])
+    with pytest.warns(ScenarioWarning, match=r"supply\[1\]\.time = 3 s"):
+        s = load_scenario(scenario_file, ["controller.adaptation.bias=0.03", "duration=2"])
     assert s.controller.adaptation == DualIntegralLearner(parameter_set="paper5", bias=0.03)
     assert s.duration == 2.0
     # A tag switches the mechanism; its untouched fields take the new type's defaults.
