@@ -192,11 +192,16 @@ def _add_cpg(builder, sc: Scenario):
     elif isinstance(adapt, Afdc):
         from morf_drake.systems.afdc import AfdcOscillator
 
-        cpg = AfdcOscillator(phi0=ctrl.phi0, phase_shift=adapt.phase_shift)
+        cpg = AfdcOscillator(
+            phi0=ctrl.phi0,
+            phase_shift=adapt.phase_shift,
+            phi_min=adapt.phi_min,
+            phi_max=adapt.phi_max,
+        )
     else:
         from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
 
-        cpg = HopfAfoSystem(phi0=ctrl.phi0)
+        cpg = HopfAfoSystem(phi0=ctrl.phi0, phi_min=adapt.phi_min, phi_max=adapt.phi_max)
     cpg = builder.AddSystem(cpg)
     cpg.set_name("cpg")
     return cpg

@@ -45,6 +45,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from morf_drake.systems.afdc import AfdcParameters
 from morf_drake.systems.cpg_rbf import add_cpg_rbf
 from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX, DEFAULT_PHI_MIN
+from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
 from morf_drake.systems.learners import LEARNER_PARAMETER_SETS
 from morf_drake.systems.motor import ENCODINGS
 from morf_drake.systems.premotor import DEFAULT_NUM_KERNELS, DEFAULT_SIGMA2
@@ -197,14 +198,23 @@ class Afdc:
     """Adaptive frequency oscillator with dynamic coupling (SPEC 2.5) as the CPG.
 
     ``phase_shift``: desired phase shift Δφ (rad) in [−π, π].
+    ``phi_min``, ``phi_max``: φ clamp (rad per controller step), in (0, π).
     """
 
     phase_shift: float = AfdcParameters.phase_shift
+    phi_min: float = AfdcParameters.phi_min
+    phi_max: float = AfdcParameters.phi_max
 
 
 @dataclass
 class HopfAfo:
-    """Adaptive Hopf oscillator as the CPG (a comparison mechanism)."""
+    """Adaptive Hopf oscillator as the CPG (a comparison mechanism).
+
+    ``phi_min``, ``phi_max``: clamp of ω·dt (rad per controller step), in (0, π).
+    """
+
+    phi_min: float = _default_of(HopfAfoSystem, "phi_min")
+    phi_max: float = _default_of(HopfAfoSystem, "phi_max")
 
 
 #: The frequency-adaptation mechanism; the YAML tag is the class name.
@@ -643,14 +653,7 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
             "runs the SO(2) CPG ahead: it needs controller.adaptation !NoAdaptation, "
             f"!DualLearner or !DualIntegralLearner, got {tag}",
         )
-    if isinstance(a, _LearnerConfig):
-        c.choice(
-            "controller.adaptation.parameter_set",
-            a.parameter_set,
-            tuple(LEARNER_PARAMETER_SETS),
-        )
-        if a.bias is not None:
-            c.range("controller.adaptation.bias", a.bias, -1.0, 1.0, note="rad")
+    if hasattr(a, "phi_min"):
         for name in ("phi_min", "phi_max"):
             c.range(
                 f"controller.adaptation.{name}",
@@ -672,26 +675,17 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
             a.phi_max,
             note=f"between the {tag} adaptation's phi_min and phi_max",
         )
+    if isinstance(a, _LearnerConfig):
+        c.choice(
+            "controller.adaptation.parameter_set",
+            a.parameter_set,
+            tuple(LEARNER_PARAMETER_SETS),
+        )
+        if a.bias is not None:
+            c.range("controller.adaptation.bias", a.bias, -1.0, 1.0, note="rad")
         c.integer("controller.adaptation.start_delay_steps", a.start_delay_steps, 0, 10_000_000)
     elif isinstance(a, Afdc):
         c.range("controller.adaptation.phase_shift", a.phase_shift, -math.pi, math.pi, note="rad")
-        c.range(
-            "controller.phi0",
-            ctrl.phi0,
-            AfdcParameters.phi_min,
-            AfdcParameters.phi_max,
-            note="AFDC's phi_min and phi_max",
-        )
-    elif isinstance(a, HopfAfo):
-        from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
-
-        c.range(
-            "controller.phi0",
-            ctrl.phi0,
-            _default_of(HopfAfoSystem, "phi_min"),
-            _default_of(HopfAfoSystem, "phi_max"),
-            note="the Hopf AFO's phi_min and phi_max",
-        )
     if s.perturbations.modules and ctrl.pattern != "cpg_rbf":
         c.fail(
             "perturbations.modules",

@@ -462,3 +462,20 @@ def test_build_time_errors_name_the_file(tmp_path):
     p = _write(tmp_path, "perturbations: {blocks: [{body: foot9, start: 0.1, end: 0.2}]}\n")
     with pytest.raises(ScenarioError, match=r"t\.yaml: perturbations\.blocks body 'foot9'"):
         build_scenario(load_scenario(p))
+
+
+def test_afdc_and_hopf_phi_bounds_reach_the_oscillator():
+    from morf_drake.build import build_scenario
+
+    for tag in ("Afdc", "HopfAfo"):
+        s = scenario_from_yaml(
+            f"controller: {{phi0: 0.3, adaptation: !{tag} {{phi_min: 0.1, phi_max: 1.0}}}}"
+        )
+        cpg = build_scenario(s).systems["cpg"]
+        ctx = cpg.CreateDefaultContext()
+        assert cpg.get_parameter(ctx, "phi_min") == 0.1, tag
+        assert cpg.get_parameter(ctx, "phi_max") == 1.0, tag
+        with pytest.raises(ScenarioError, match=r"controller\.phi0 must be in \[0\.1, 1\]"):
+            scenario_from_yaml(
+                f"controller: {{phi0: 1.2, adaptation: !{tag} {{phi_min: 0.1, phi_max: 1}}}}"
+            )
