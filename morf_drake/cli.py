@@ -1,6 +1,6 @@
 """The ``morf-drake`` command line.
 
-Subcommands:
+Subcommands (one entry each in :data:`SUBCOMMANDS`):
 
 * ``quickstart --out DIR``: the main job on its small default — MORF walking
   with the Dual Integral Learner adapting its frequency through a supply drop;
@@ -12,24 +12,39 @@ Subcommands:
 * ``list``: the bundled scenarios with a one-line description each.
 
 Errors a user can act on (an unknown key, a value out of range, a missing
-file) print one line naming the problem and exit with status 2; a scenario
-that cannot run here for a stated reason (an absent policy file it marks
-``skip_if_missing``) prints the reason and exits with status 3.
+file, an option with a bad value, an output path that cannot be written)
+print one line naming the field or option and exit with status 2 before any
+simulation starts; a scenario that cannot run here for a stated reason (an
+absent policy file it marks ``skip_if_missing``) prints the reason and exits
+with status 3; Ctrl-C exits with status 130. None of these leaves outputs
+behind: a run writes its files only once it has finished (see
+:func:`morf_drake.run.run_scenario`).
+
+Adding a subcommand: write ``_configure_NAME(parser)`` (its arguments) and
+``_cmd_NAME(args) -> int`` and append one :class:`Subcommand` to
+:data:`SUBCOMMANDS`.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from morf_drake.paths import scenarios_dir
 from morf_drake.scenario import ScenarioError
 
 QUICKSTART_SCENARIO = "quickstart.yaml"
+#: Exit status of a user error (bad option, file, key or value).
+EXIT_USAGE = 2
 #: Exit status of a run that could not start for a stated reason (e.g. an absent
 #: policy file with ``skip_if_missing``).
 EXIT_SKIPPED = 3
+#: Exit status after Ctrl-C (128 + SIGINT), as shells report it.
+EXIT_INTERRUPTED = 130
 
 
 def _scenario_path(name: str) -> Path:
@@ -61,6 +76,77 @@ def bundled_scenarios() -> list[tuple[str, str]]:
     return out
 
 
+def version_text() -> str:
+    """``morf-drake X (Drake Y)``: this package's and Drake's installed versions."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    def _v(dist: str) -> str:
+        try:
+            return version(dist)
+        except PackageNotFoundError:
+            return "unknown"
+
+    return f"morf-drake {_v('morf-drake')} (Drake {_v('drake')})"
+
+
+# --------------------------------------------------------------------------- option checks
+
+
+def _positive_seconds(text: str) -> float:
+    """argparse type: a finite duration > 0 in seconds."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a duration > 0 s, got {text}")
+    return value
+
+
+def _nonnegative_int(text: str) -> int:
+    """argparse type: an integer ≥ 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {value}")
+    return value
+
+
+def _yaml_float(value: float) -> str:
+    """``value`` as YAML reads back a float (YAML 1.1 needs a "." before an exponent)."""
+    text = repr(float(value))
+    if "e" in text and "." not in text.split("e")[0]:
+        text = text.replace("e", ".0e", 1)
+    return text
+
+
+def check_overrides(items: list[str]) -> list[str]:
+    """Check the syntax of ``--set dotted.key=VALUE`` items (the value must be YAML)."""
+    import yaml
+
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip() or any(not p for p in key.strip().split(".")):
+            raise ScenarioError(f"--set {item!r}: expected dotted.key=VALUE")
+        try:
+            yaml.safe_load(value)
+        except yaml.YAMLError as e:
+            where = ""
+            mark = getattr(e, "problem_mark", None)
+            if mark is not None:
+                where = f" at column {mark.column + 1}"
+            problem = getattr(e, "problem", None) or "cannot be parsed"
+            raise ScenarioError(
+                f"--set {key.strip()}: the value {value!r} is not valid YAML ({problem}{where})"
+            ) from None
+    return items
+
+
+# --------------------------------------------------------------------------- commands
+
+
 def _cmd_list(_args) -> int:
     rows = bundled_scenarios()
     width = max((len(n) for n, _ in rows), default=0)
@@ -69,28 +155,39 @@ def _cmd_list(_args) -> int:
     return 0
 
 
+def _wait_for_viewer(meshcat) -> None:
+    """Keep the Meshcat server up until Enter; Ctrl-D or Ctrl-C end the wait too."""
+    try:
+        input(f"Meshcat is serving the recorded run at {meshcat.web_url()}; press Enter to exit. ")
+    except (EOFError, KeyboardInterrupt):
+        # End the prompt's line; leaving is what the user asked for.
+        print(file=sys.stderr)
+
+
 def _cmd_run(args) -> int:
-    from morf_drake.run import run_scenario
+    from morf_drake.run import check_output_paths, run_scenario
     from morf_drake.scenario import load_scenario
 
-    overrides = list(args.set or [])
+    overrides = check_overrides(list(args.set or []))
+    out = Path(args.out)
+    html = Path(args.html) if args.html else None
+    check_output_paths(out, html, out_label="--out", html_label="--html")
     if args.duration is not None:
-        overrides.append(f"duration={args.duration}")
+        # Already checked (> 0) by the option's type; given as an override so
+        # that the scenario's own checks see the duration actually run.
+        overrides.append(f"duration={_yaml_float(args.duration)}")
     scenario = load_scenario(_scenario_path(args.scenario), overrides)
     result = run_scenario(
         scenario,
-        out_dir=Path(args.out),
-        html=Path(args.html) if args.html else None,
+        out_dir=out,
+        html=html,
         meshcat=args.meshcat,
         progress=not args.no_progress,
     )
     print(result.report())
     if result.meshcat is not None and sys.stdin.isatty():
         # The server lives as long as this process: keep it for the viewer.
-        input(
-            f"Meshcat is serving the recorded run at {result.meshcat.web_url()}; "
-            "press Enter to exit. "
-        )
+        _wait_for_viewer(result.meshcat)
     return 0
 
 
@@ -106,35 +203,31 @@ def _cmd_quickstart(args) -> int:
 
 def _cmd_diagram(args) -> int:
     from morf_drake.build import build_scenario
+    from morf_drake.run import check_output_file
     from morf_drake.scenario import load_scenario
     from morf_drake.viz.graphs import write_diagram_svg
 
-    scenario = load_scenario(_scenario_path(args.scenario), list(args.set or []))
+    overrides = check_overrides(list(args.set or []))
+    svg = check_output_file(Path(args.svg), "--svg")
+    scenario = load_scenario(_scenario_path(args.scenario), overrides)
     built = build_scenario(scenario)
-    path = write_diagram_svg(built.diagram, Path(args.svg), max_depth=args.depth)
+    path = write_diagram_svg(built.diagram, svg, max_depth=args.depth)
     print(f"wrote {path}")
     return 0
 
 
-def make_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="morf-drake",
-        description="Adaptive CPG-based locomotion control as Drake diagrams.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True)
+# --------------------------------------------------------------------------- parser
 
-    p = sub.add_parser(
-        "run",
-        help="run one scenario file",
-        description=(
-            "Build the Diagram a scenario file describes, simulate it and write "
-            "DIR/summary.json (metrics with units), DIR/timeseries.csv (one named "
-            "column per logged signal), DIR/scenario.yaml (the fully resolved "
-            "scenario, rerunnable as is) and DIR/overview.png."
-        ),
-    )
+
+def _configure_run(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="a scenario YAML file, or the name of a bundled one")
-    p.add_argument("--out", required=True, help="output folder (created if needed)")
+    p.add_argument(
+        "--out",
+        required=True,
+        help="output folder (created if needed); a re-run into it replaces the previous "
+        "run's files (summary.json, timeseries.csv, scenario.yaml, overview.png, "
+        "replay.html) and leaves other files alone",
+    )
     p.add_argument(
         "--set",
         action="append",
@@ -142,7 +235,12 @@ def make_parser() -> argparse.ArgumentParser:
         help="override a scenario field by its dotted key, e.g. controller.phi0=0.2 "
         "(value parsed as YAML; repeatable)",
     )
-    p.add_argument("--duration", type=float, help="override the duration in seconds")
+    p.add_argument(
+        "--duration",
+        type=_positive_seconds,
+        metavar="S",
+        help="override the duration in seconds (> 0)",
+    )
     p.add_argument("--html", help="also save a self-contained Meshcat HTML replay to FILE")
     p.add_argument(
         "--meshcat",
@@ -150,48 +248,126 @@ def make_parser() -> argparse.ArgumentParser:
         help="serve the run live in Meshcat and print its URL; on a terminal the "
         "server stays up (with the recording to replay) until you press Enter",
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_run)
-
-    p = sub.add_parser(
-        "quickstart",
-        help="the main job: MORF walking with DIL frequency adaptation",
-        description=(
-            "Run the bundled quickstart scenario (MORF walking, DIL adapting the CPG "
-            "frequency through a supply drop) and write its summary, time series, "
-            "overview figure and an HTML replay (DIR/replay.html)."
-        ),
+    p.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bar (one is drawn only when stderr is a terminal)",
     )
-    p.add_argument("--out", default="results/quickstart", help="output folder")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_quickstart)
 
-    p = sub.add_parser("diagram", help="draw a scenario's Diagram as SVG")
+
+def _configure_quickstart(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default="results/quickstart", help="output folder")
+    p.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bar (one is drawn only when stderr is a terminal)",
+    )
+
+
+def _configure_diagram(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="a scenario YAML file, or the name of a bundled one")
     p.add_argument("--svg", required=True, help="output SVG file")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a field")
-    p.add_argument("--depth", type=int, default=1, help="how many Diagram levels to expand")
-    p.set_defaults(func=_cmd_diagram)
+    p.add_argument(
+        "--depth",
+        type=_nonnegative_int,
+        default=1,
+        help="how many Diagram levels to expand (an integer >= 0)",
+    )
 
-    p = sub.add_parser("list", help="list the bundled scenarios")
-    p.set_defaults(func=_cmd_list)
+
+def _configure_nothing(_p: argparse.ArgumentParser) -> None:
+    pass
+
+
+@dataclass(frozen=True)
+class Subcommand:
+    """One ``morf-drake NAME`` subcommand: its help, its arguments and what it does."""
+
+    name: str
+    help: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+    description: str | None = None
+
+
+#: Every subcommand, in the order ``morf-drake --help`` lists them.
+SUBCOMMANDS: list[Subcommand] = [
+    Subcommand(
+        "run",
+        "run one scenario file",
+        _configure_run,
+        _cmd_run,
+        "Build the Diagram a scenario file describes, simulate it and write "
+        "DIR/summary.json (metrics with units), DIR/timeseries.csv (one named "
+        "column per logged signal), DIR/scenario.yaml (the fully resolved "
+        "scenario, rerunnable as is) and DIR/overview.png. The files appear only "
+        "when the run has finished.",
+    ),
+    Subcommand(
+        "quickstart",
+        "the main job: MORF walking with DIL frequency adaptation",
+        _configure_quickstart,
+        _cmd_quickstart,
+        "Run the bundled quickstart scenario (MORF walking, DIL adapting the CPG "
+        "frequency through a supply drop) and write its summary, time series, "
+        "overview figure and an HTML replay (DIR/replay.html).",
+    ),
+    Subcommand("diagram", "draw a scenario's Diagram as SVG", _configure_diagram, _cmd_diagram),
+    Subcommand("list", "list the bundled scenarios", _configure_nothing, _cmd_list),
+]
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line on stderr (exit status 2)."""
+
+    def error(self, message: str):  # noqa: D102 (argparse API)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="morf-drake",
+        description="Adaptive CPG-based locomotion control as Drake diagrams.",
+    )
+    parser.add_argument(
+        "--version",
+        action="version",
+        version=version_text(),
+        help="print the morf-drake and Drake versions and exit",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    for cmd in SUBCOMMANDS:
+        p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description or cmd.help)
+        cmd.configure(p)
+        p.set_defaults(func=cmd.run)
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = make_parser().parse_args(argv)
-    from morf_drake.build import ScenarioSkipped
+def _one_line(error: BaseException) -> str:
+    return " ".join(str(error).split())
 
+
+def main(argv: list[str] | None = None) -> int:
     try:
-        return args.func(args)
-    except ScenarioSkipped as e:
-        print(f"morf-drake: skipped: {e}", file=sys.stderr)
-        return EXIT_SKIPPED
-    except (ScenarioError, FileNotFoundError, ValueError) as e:
-        # ScenarioError is a ValueError; builders' option checks raise
-        # ValueError naming the option. Either is the user's to fix.
-        print(f"morf-drake: error: {e}", file=sys.stderr)
-        return 2
+        args = make_parser().parse_args(argv)
+        from morf_drake.build import ScenarioSkipped
+
+        try:
+            return args.func(args)
+        except ScenarioSkipped as e:
+            print(f"morf-drake: skipped: {_one_line(e)}", file=sys.stderr)
+            return EXIT_SKIPPED
+        except (ScenarioError, FileNotFoundError, ValueError) as e:
+            # ScenarioError is a ValueError; builders' option checks raise
+            # ValueError naming the option. Either is the user's to fix.
+            print(f"morf-drake: error: {_one_line(e)}", file=sys.stderr)
+            return EXIT_USAGE
+    except KeyboardInterrupt:
+        if sys.stderr.isatty():
+            sys.stderr.write("\n")  # end a progress bar's or a prompt's line
+        print("morf-drake: interrupted; no outputs written", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

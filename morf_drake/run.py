@@ -4,15 +4,27 @@
 simulate, summarise (``morf_drake.metrics``) and write ``summary.json``,
 ``timeseries.csv``, ``scenario.yaml``, ``overview.png`` and, when asked, a
 Meshcat HTML replay.
+
+Outputs are written only once the simulation has finished, into a hidden
+staging folder beside the output folder, and then moved into place: a run
+that fails, is skipped or is interrupted leaves no folder and no partial
+file, and a re-run into a used folder replaces every file of
+:data:`OUTPUT_FILES` (removing those the new run does not write, such as an
+old ``replay.html``) while leaving other files alone.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
 import sys
+import tempfile
 import time
-from dataclasses import dataclass
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +37,182 @@ from morf_drake.timing import CONTROL_RATE_HZ
 
 #: Horizontal foot speed above which a foot in contact counts as slipping (m/s, SPEC 2.10).
 SLIP_SPEED = 0.025
+
+#: The files a run writes into its output folder. A re-run into the same
+#: folder replaces all of them: those it does not write are removed.
+OUTPUT_FILES = ("summary.json", "timeseries.csv", "scenario.yaml", "overview.png", "replay.html")
+
+#: Summary metrics that describe a robot moving over the ground; left out for
+#: robots that cannot move (on the stand, a fixed base), where they are 0.
+WALKING_METRICS = (
+    "distance",
+    "mean_speed",
+    "heading_error",
+    "mean_abs_roll",
+    "mean_abs_pitch",
+    "mean_body_height",
+    "cost_of_transport",
+)
+
+#: Joint types that let a robot's base move over the ground.
+_MOVING_JOINT_TYPES = ("quaternion_floating", "rpy_floating", "prismatic", "planar")
+
+
+class OutputPathError(ValueError):
+    """An output path that cannot be written (names the option or argument)."""
+
+
+# --------------------------------------------------------------------------- output paths
+
+
+def _nearest_existing(path: Path) -> Path:
+    p = path
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def _check_creatable(path: Path, label: str) -> None:
+    """``path`` (not there yet) can be made: its nearest existing ancestor is a writable folder."""
+    base = _nearest_existing(path.parent)
+    if not base.is_dir():
+        raise OutputPathError(f"{label} {path}: {base} is a file, not a folder")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise OutputPathError(f"{label} {path}: folder {base} is not writable")
+
+
+def check_output_file(path: Path, label: str = "file") -> Path:
+    """Check that ``path`` can be written as a file; :class:`OutputPathError` names ``label``."""
+    path = Path(path)
+    if path.is_dir():
+        raise OutputPathError(f"{label} {path}: is a folder, expected a file name")
+    if path.exists():
+        if not os.access(path, os.W_OK) or not os.access(path.parent, os.W_OK | os.X_OK):
+            raise OutputPathError(f"{label} {path}: cannot be overwritten (not writable)")
+    else:
+        _check_creatable(path, label)
+    return path
+
+
+def check_output_folder(path: Path, label: str = "out_dir") -> Path:
+    """Check that ``path`` is, or can be created as, a writable folder."""
+    path = Path(path)
+    if path.exists():
+        if not path.is_dir():
+            raise OutputPathError(f"{label} {path}: exists and is not a folder")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise OutputPathError(f"{label} {path}: folder is not writable")
+    else:
+        _check_creatable(path, label)
+    return path
+
+
+def check_output_paths(
+    out_dir: Path, html: Path | None = None, *, out_label="out_dir", html_label="html"
+) -> None:
+    """Check every output path of a run before anything is simulated."""
+    check_output_folder(Path(out_dir), out_label)
+    if html is not None:
+        check_output_file(Path(html), html_label)
+
+
+@dataclass
+class _Staging:
+    """Where a run's files are written before they are moved into place."""
+
+    folder: Path
+    out_dir: Path
+    html: Path | None
+    removed: list[str] = field(default_factory=list)
+
+    @property
+    def html_staged(self) -> Path | None:
+        return None if self.html is None else self.folder / "html" / self.html.name
+
+
+def _html_inside(out_dir: Path, html: Path | None) -> bool:
+    return html is not None and html.resolve().parent == out_dir.resolve()
+
+
+@contextmanager
+def _staged_outputs(out_dir: Path, html: Path | None) -> Iterator[_Staging]:
+    """A hidden staging folder beside ``out_dir``; moved into place when the block ends cleanly.
+
+    On any exception (Ctrl-C included) the staging folder is removed and
+    nothing at ``out_dir`` or ``html`` changes.
+    """
+    base = _nearest_existing(out_dir.resolve().parent)
+    folder = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".partial", dir=base))
+    stage = _Staging(folder, out_dir, html)
+    try:
+        (folder / "out").mkdir()
+        if html is not None:
+            (folder / "html").mkdir()
+        yield stage
+        _commit(stage)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _move(src: Path, dst: Path) -> None:
+    try:
+        os.replace(src, dst)
+    except OSError:  # another file system
+        shutil.move(str(src), str(dst))
+
+
+def _commit(stage: _Staging) -> None:
+    out, staged = stage.out_dir, stage.folder / "out"
+    if stage.html is not None and _html_inside(out, stage.html):
+        _move(stage.html_staged, staged / stage.html.name)
+    if not out.exists():
+        out.parent.mkdir(parents=True, exist_ok=True)
+        _move(staged, out)
+    else:
+        written = {p.name for p in staged.iterdir()}
+        for name in sorted(written):
+            _move(staged / name, out / name)
+        for name in OUTPUT_FILES:
+            if name not in written and (out / name).is_file():
+                (out / name).unlink()
+                stage.removed.append(name)
+    if stage.html is not None and not _html_inside(out, stage.html):
+        stage.html.parent.mkdir(parents=True, exist_ok=True)
+        _move(stage.html_staged, stage.html)
+
+
+# --------------------------------------------------------------------------- simulation
+
+
+def robot_walks(built: BuiltScenario) -> bool:
+    """Whether the robot's base can move over the ground (a floating or sliding base).
+
+    False for MORF on its stand (the body is welded) and for the GummiArm
+    (a fixed base); distance, speed and the cost of transport mean nothing there.
+    """
+    plant = getattr(built.robot, "plant", None)
+    instance = getattr(built.robot, "model_instance", None)
+    if plant is None or instance is None:
+        return built.robot.body_pose is not None
+    for index in plant.GetJointIndices(instance):
+        if plant.get_joint(index).type_name() in _MOVING_JOINT_TYPES:
+            return True
+    return False
+
+
+def _robot_extent(built: BuiltScenario, context) -> tuple[np.ndarray, float]:
+    """Centre (m, world) and radius (m) of the robot's body origins in ``context``."""
+    plant = built.robot.plant
+    pc = plant.GetMyContextFromRoot(context)
+    pts = np.array(
+        [
+            plant.EvalBodyPoseInWorld(pc, plant.get_body(i)).translation()
+            for i in plant.GetBodyIndices(built.robot.model_instance)
+        ]
+    )
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    # Body origins sit inside the links: add a margin for the geometry around them.
+    return (lo + hi) / 2, max(0.5 * float(np.linalg.norm(hi - lo)), 0.1) + 0.06
 
 
 def _set_initial_conditions(built: BuiltScenario, context) -> None:
@@ -53,8 +241,13 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
     sim.Initialize()
     viz = built.systems.get("visualizer")
     if viz is not None:
+        framed = _robot_extent(built, context)
         viz.StartRecording()
-    show = progress and sc.duration >= 3.0
+    # Frames only on a terminal: a redirected log gets one line instead.
+    on_terminal = sys.stderr.isatty()
+    show = progress and on_terminal and sc.duration >= 3.0
+    if progress and not on_terminal:
+        print(f"morf-drake: simulating {sc.duration:g} s", file=sys.stderr, flush=True)
     chunks = max(1, min(100, int(sc.duration)))
     t0 = time.monotonic()
     for i in range(1, chunks + 1):
@@ -63,9 +256,6 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
             _progress_bar(i / chunks, time.monotonic() - t0, sc.duration * i / chunks)
     if show:
         sys.stderr.write("\n")
-    if viz is not None:
-        viz.StopRecording()
-        viz.PublishRecording()
     table: dict[str, np.ndarray] = {}
     for names, sink in built.logs:
         log = sink.FindLog(context)
@@ -75,7 +265,21 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
         for i, name in enumerate(names):
             table[name] = data[i, : len(table["time"])]
     _derive_columns(table, built)
+    if viz is not None:
+        viz.StopRecording()
+        _frame_replay(built, viz, table, *framed)
+        viz.PublishRecording()
     return table
+
+
+def _frame_replay(built: BuiltScenario, viz, table: dict, centre, radius: float) -> None:
+    """Aim the replay's camera at the robot and, for a robot that walks, follow its body."""
+    from morf_drake.viz.meshcat import follow_in_recording, frame_camera
+
+    frame_camera(viz.meshcat, centre, radius)
+    if robot_walks(built) and {"body_x", "body_y"} <= table.keys():
+        xy = np.column_stack([table["body_x"], table["body_y"]])
+        follow_in_recording(viz.get_mutable_recording(), table["time"], xy, xy[0])
 
 
 def _progress_bar(frac: float, wall: float, t_sim: float) -> None:
@@ -140,11 +344,17 @@ class RunResult:
     table: dict
     html: Path | None = None
     meshcat: object = None
+    #: Files of a previous run removed from ``out_dir`` (the new run does not write them).
+    removed: list[str] = field(default_factory=list)
 
     def report(self) -> str:
         lines = [f"wrote {self.out_dir}/summary.json, timeseries.csv, scenario.yaml, overview.png"]
         if self.html:
             lines.append(f"wrote {self.html}")
+        if self.removed:
+            lines.append(
+                f"removed the previous run's {', '.join(self.removed)} from {self.out_dir}"
+            )
         for key in (
             "mean_tracking_error",
             "final_phi",
@@ -177,37 +387,53 @@ def run_scenario(
     from morf_drake.viz.figures import overview_figure
 
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    html = Path(html) if html is not None else None
+    check_output_paths(out_dir, html)
     mc = None
     if html is not None or meshcat:
         from pydrake.geometry import MeshcatParams
 
         from morf_drake.viz.meshcat import start_meshcat
 
-        mc = start_meshcat(MeshcatParams(host="localhost", port=0))
-        if meshcat:
-            print(f"Meshcat: {mc.web_url()}", flush=True)
+        # Drake logs "Meshcat listening for connections at URL" only for a
+        # server meant to be visited, not for one that only writes the HTML.
+        mc = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=not meshcat)
     built = build_scenario(scenario, meshcat=mc)
     table = simulate(built, progress=progress)
+    walks = robot_walks(built)
     summary = summarize(
         table,
         total_mass=built.robot.total_mass,
         perturbation_times=built.perturbation_times,
         skip_time=scenario.controller.hold_time,
     )
+    if not walks:
+        summary = {k: v for k, v in summary.items() if k not in WALKING_METRICS}
     summary = {
         "scenario": scenario.description,
         "robot": scenario.robot.name,
         "seed": scenario.seed,
+        "walks": walks,
         **summary,
     }
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
-    write_timeseries_csv(table, out_dir / "timeseries.csv")
-    dump_scenario(scenario, out_dir / "scenario.yaml")
-    overview_figure(table, out_dir / "overview.png", title=scenario.description)
-    html_path = None
-    if html is not None and mc is not None:
-        html_path = Path(html)
-        html_path.parent.mkdir(parents=True, exist_ok=True)
-        html_path.write_text(mc.StaticHtml())
-    return RunResult(out_dir, summary, table, html_path, mc if meshcat else None)
+    with _staged_outputs(out_dir, html) as stage:
+        staged = stage.folder / "out"
+        (staged / "summary.json").write_text(json.dumps(summary, indent=2))
+        write_timeseries_csv(table, staged / "timeseries.csv")
+        dump_scenario(scenario, staged / "scenario.yaml")
+        overview_figure(
+            table, staged / "overview.png", title=scenario.description, **overview_options(built)
+        )
+        if html is not None:
+            stage.html_staged.write_text(mc.StaticHtml(), encoding="utf-8")
+    return RunResult(out_dir, summary, table, html, mc if meshcat else None, stage.removed)
+
+
+def overview_options(built: BuiltScenario) -> dict:
+    """The overview figure's choices for this robot and perturbation schedule."""
+    sc = built.scenario
+    return {
+        "error": sc.controller.adaptation.error,
+        "walking": robot_walks(built),
+        "blocks": [(b.body, b.start, b.end) for b in sc.perturbations.blocks],
+    }

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import textwrap
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -10,8 +11,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from morf_drake.timing import CONTROL_RATE_HZ  # noqa: E402
+
+#: Characters per line of the figure title (longer titles are wrapped).
+TITLE_WIDTH = 78
+#: Colour of the shaded block windows.
+BLOCK_COLOUR = "0.6"
 
 
 def _phi_to_hz(phi):
@@ -22,25 +29,81 @@ def _hz_to_phi(f):
     return f * 2 * np.pi / CONTROL_RATE_HZ
 
 
-def overview_figure(
-    table: Mapping[str, np.ndarray], filename: str | Path, title: str = ""
-) -> Path:
-    """φ and frequency, tracking error and supply voltage against time, as a PNG.
+def overview_panels(table: Mapping[str, np.ndarray], *, walking: bool = True) -> list[str]:
+    """The panels the overview draws for ``table``, top to bottom.
 
-    Panels are drawn for the columns present (``phi`` with a frequency axis,
-    ``tracking_error``/``tracking_error_filtered``, ``supply_voltage``); the
-    body's forward position is added when ``body_x`` is logged.
+    ``phi`` (with a frequency axis), ``error`` (the tracking error fed to the
+    adapter), ``current`` (the scheduled servo current limit, when the run has
+    a current schedule), ``supply`` (the supply voltage, unless a current
+    schedule is the perturbation and the supply stays constant), ``body``
+    (forward position, only for a robot that walks).
     """
-    t = np.asarray(table["time"])
     panels = []
     if "phi" in table:
         panels.append("phi")
     if "tracking_error" in table or "tracking_error_filtered" in table:
         panels.append("error")
+    has_current = "current_limit" in table
+    if has_current:
+        panels.append("current")
     if "supply_voltage" in table:
-        panels.append("supply")
-    if "body_x" in table:
+        v = np.asarray(table["supply_voltage"])
+        if not has_current or np.ptp(v) > 0:
+            panels.append("supply")
+    if walking and "body_x" in table:
         panels.append("body")
+    return panels
+
+
+def _draw_error(ax, t, table, error: str) -> None:
+    if error == "amplitude":
+        # Papers I/II: e = A_expected − A_actual, signed (negative when the
+        # joint swings wider than the forward model expects).
+        if "tracking_error_filtered" in table:
+            ax.plot(
+                t,
+                table["tracking_error_filtered"],
+                color="C3",
+                label="A_expected − A_actual (fed to the adapter)",
+            )
+        ax.axhline(0.0, color="0.4", lw=0.6)
+        ax.set_ylabel("amplitude error\nA_expected − A_actual (rad)")
+    else:
+        # Paper V: |forward model − actual| and its low-pass filtered mean.
+        if "tracking_error" in table:
+            ax.plot(t, table["tracking_error"], color="0.7", lw=0.6, label="|expected − actual|")
+        if "tracking_error_filtered" in table:
+            ax.plot(
+                t,
+                table["tracking_error_filtered"],
+                color="C3",
+                label="low-pass filtered (fed to the adapter)",
+            )
+        ax.set_ylabel("forward-model error (rad)")
+    ax.legend(loc="upper right", fontsize=8)
+
+
+def make_overview_figure(
+    table: Mapping[str, np.ndarray],
+    title: str = "",
+    *,
+    error: str = "forward_model",
+    walking: bool = True,
+    blocks: Sequence[tuple[str, float, float]] = (),
+) -> Figure:
+    """The overview figure of a run (see :func:`overview_panels` for the panels).
+
+    ``error``: the scenario's error form, ``forward_model`` or ``amplitude``
+    (labels the error panel for what it is). ``walking``: whether the robot
+    moves over the ground (MORF on its stand and the GummiArm do not: no body
+    position panel). ``blocks``: (body, start, end) windows in which a body is
+    held; they are shaded on every panel. The caller closes the figure
+    (``matplotlib.pyplot.close(fig)``).
+    """
+    if error not in ("forward_model", "amplitude"):
+        raise ValueError(f"error must be 'forward_model' or 'amplitude', got {error!r}")
+    t = np.asarray(table["time"])
+    panels = overview_panels(table, walking=walking)
     if not panels:
         raise ValueError("table has none of the columns the overview figure draws")
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), sharex=True)
@@ -53,25 +116,47 @@ def overview_figure(
             sec = ax.secondary_yaxis("right", functions=(_phi_to_hz, _hz_to_phi))
             sec.set_ylabel("f (Hz)")
         elif panel == "error":
-            if "tracking_error" in table:
-                ax.plot(t, table["tracking_error"], color="0.7", lw=0.6, label="raw")
-            if "tracking_error_filtered" in table:
-                ax.plot(t, table["tracking_error_filtered"], color="C3", label="filtered")
-            ax.set_ylabel("tracking error (rad)")
-            ax.legend(loc="upper right", fontsize=8)
+            _draw_error(ax, t, table, error)
+        elif panel == "current":
+            ax.step(t, table["current_limit"], where="post", color="C1")
+            ax.set_ylabel("servo current\nlimit (A)")
         elif panel == "supply":
             ax.plot(t, table["supply_voltage"], color="C2")
             ax.set_ylabel("supply (V)")
         elif panel == "body":
             ax.plot(t, table["body_x"], color="C4")
             ax.set_ylabel("body x (m)")
+        for i, (body, start, end) in enumerate(blocks):
+            ax.axvspan(
+                start,
+                end,
+                color=BLOCK_COLOUR,
+                alpha=0.25,
+                lw=0,
+                label=f"{body} blocked" if ax is axes[0] and i < 3 else None,
+            )
         ax.grid(alpha=0.3)
+    if blocks:
+        axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time (s)")
     if title:
-        axes[0].set_title(title)
+        axes[0].set_title(textwrap.fill(title, TITLE_WIDTH), fontsize=10)
     fig.tight_layout()
+    return fig
+
+
+def overview_figure(
+    table: Mapping[str, np.ndarray],
+    filename: str | Path,
+    title: str = "",
+    **options,
+) -> Path:
+    """Write :func:`make_overview_figure` (same ``options``) as a PNG; returns the path."""
+    fig = make_overview_figure(table, title, **options)
     out = Path(filename)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    try:
+        fig.savefig(out, dpi=110)
+    finally:
+        plt.close(fig)
     return out

@@ -14,8 +14,12 @@ animation are embedded, so it opens offline in any browser and can be shared.
 
 from __future__ import annotations
 
+import logging
+from collections.abc import Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
+import numpy as np
 from pydrake.geometry import (
     Meshcat,
     MeshcatParams,
@@ -23,6 +27,7 @@ from pydrake.geometry import (
     MeshcatVisualizerParams,
     Role,
 )
+from pydrake.math import RigidTransform
 
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_positive
@@ -30,9 +35,81 @@ from morf_drake.validation import check_positive
 _ROLES = {"illustration": Role.kIllustration, "proximity": Role.kProximity}
 
 
-def start_meshcat(params: MeshcatParams | None = None) -> Meshcat:
-    """A Meshcat server (``MeshcatParams(host="localhost", port=0)`` picks a free port)."""
-    return Meshcat(params) if params is not None else Meshcat()
+#: Direction from the framed point to the camera (Drake world, z up): in front
+#: of the robot's right side (−y), a little ahead (+x) and above.
+CAMERA_DIRECTION = (0.55, -1.0, 0.6)
+#: Camera distance per metre of the framed radius; with three.js' default 75°
+#: vertical field of view the framed sphere fills about two thirds of the height.
+CAMERA_DISTANCE_PER_RADIUS = 2.2
+#: Meshcat's camera rig: moving it moves the camera and its orbit target together.
+CAMERA_PATH = "/Cameras/default"
+
+
+@contextmanager
+def _drake_log_level(level: int):
+    """Drake's Python logger (which Drake's C++ messages go through) at ``level`` for a while."""
+    logger = logging.getLogger("drake")
+    old = logger.level
+    logger.setLevel(level)
+    try:
+        yield
+    finally:
+        logger.setLevel(old)
+
+
+def start_meshcat(params: MeshcatParams | None = None, *, quiet: bool = False) -> Meshcat:
+    """A Meshcat server (``MeshcatParams(host="localhost", port=0)`` picks a free port).
+
+    Drake logs "Meshcat listening for connections at URL" when a server starts;
+    ``quiet=True`` suppresses that line, for a Meshcat used only to write an
+    HTML replay (nobody is meant to connect to it).
+    """
+    with _drake_log_level(logging.WARNING if quiet else logging.getLogger("drake").level):
+        return Meshcat(params) if params is not None else Meshcat()
+
+
+def frame_camera(
+    meshcat: Meshcat,
+    target: Sequence[float],
+    radius: float,
+    direction: Sequence[float] = CAMERA_DIRECTION,
+) -> np.ndarray:
+    """Point Meshcat's camera at ``target`` (m, world) from far enough to show ``radius`` m.
+
+    The camera sits ``CAMERA_DISTANCE_PER_RADIUS · radius`` from the target
+    along ``direction``; both go into ``StaticHtml()`` replays. Returns the
+    camera position (world, m).
+    """
+    radius = check_positive("radius", radius)
+    d = np.asarray(direction, dtype=float)
+    target = np.asarray(target, dtype=float)
+    camera = target + d / np.linalg.norm(d) * CAMERA_DISTANCE_PER_RADIUS * radius
+    meshcat.SetCameraPose(camera, target)
+    return camera
+
+
+def follow_in_recording(
+    animation, times: Sequence[float], xy: np.ndarray, start: Sequence[float]
+) -> int:
+    """Move the camera rig with a body in a recorded animation (horizontally only).
+
+    ``times`` (s) and ``xy`` (k×2, m) sample the body's horizontal position;
+    ``start`` is where it was when :func:`frame_camera` framed it. One key
+    frame per animation frame between the first and last sample; returns how
+    many were set.
+    """
+    times = np.asarray(times, dtype=float)
+    xy = np.asarray(xy, dtype=float)
+    if times.size == 0:
+        return 0
+    fps = animation.frames_per_second()
+    frames = range(int(np.ceil(times[0] * fps)), int(np.floor(times[-1] * fps)) + 1)
+    for frame in frames:
+        t = frame / fps
+        x = np.interp(t, times, xy[:, 0]) - start[0]
+        y = np.interp(t, times, xy[:, 1]) - start[1]
+        animation.SetTransform(frame, CAMERA_PATH, RigidTransform([x, y, 0.0]))
+    return len(frames)
 
 
 def add_meshcat_visualizer(
@@ -91,4 +168,10 @@ def record_html_replay(
     return path
 
 
-__all__ = ["add_meshcat_visualizer", "record_html_replay", "start_meshcat"]
+__all__ = [
+    "add_meshcat_visualizer",
+    "follow_in_recording",
+    "frame_camera",
+    "record_html_replay",
+    "start_meshcat",
+]
