@@ -200,8 +200,14 @@ def robot_walks(built: BuiltScenario) -> bool:
     return False
 
 
-def _robot_extent(built: BuiltScenario, context) -> tuple[np.ndarray, float]:
-    """Centre (m, world) and radius (m) of the robot's body origins in ``context``."""
+def _robot_extent(built: BuiltScenario, context) -> tuple[np.ndarray, float, np.ndarray]:
+    """Centre (m, world), radius (m) and a camera direction for the robot in ``context``.
+
+    From the robot's body origins. The camera looks from the side the robot's
+    links reach out to (a sled leg's leg, not its sled); −y when symmetric.
+    """
+    from morf_drake.viz.meshcat import CAMERA_DIRECTION
+
     plant = built.robot.plant
     pc = plant.GetMyContextFromRoot(context)
     pts = np.array(
@@ -212,7 +218,11 @@ def _robot_extent(built: BuiltScenario, context) -> tuple[np.ndarray, float]:
     )
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     # Body origins sit inside the links: add a margin for the geometry around them.
-    return (lo + hi) / 2, max(0.5 * float(np.linalg.norm(hi - lo)), 0.1) + 0.06
+    radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.1) + 0.06
+    direction = np.array(CAMERA_DIRECTION, dtype=float)
+    if pts[:, 1].mean() - pts[0, 1] > 0.02:
+        direction[1] = -direction[1]
+    return (lo + hi) / 2, radius, direction
 
 
 def _set_initial_conditions(built: BuiltScenario, context) -> None:
@@ -272,11 +282,11 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
     return table
 
 
-def _frame_replay(built: BuiltScenario, viz, table: dict, centre, radius: float) -> None:
+def _frame_replay(built: BuiltScenario, viz, table: dict, centre, radius, direction) -> None:
     """Aim the replay's camera at the robot and, for a robot that walks, follow its body."""
     from morf_drake.viz.meshcat import follow_in_recording, frame_camera
 
-    frame_camera(viz.meshcat, centre, radius)
+    frame_camera(viz.meshcat, centre, radius, direction)
     if robot_walks(built) and {"body_x", "body_y"} <= table.keys():
         xy = np.column_stack([table["body_x"], table["body_y"]])
         follow_in_recording(viz.get_mutable_recording(), table["time"], xy, xy[0])

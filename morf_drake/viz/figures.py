@@ -16,7 +16,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from morf_drake.timing import CONTROL_RATE_HZ  # noqa: E402
 
 #: Characters per line of the figure title (longer titles are wrapped).
-TITLE_WIDTH = 78
+TITLE_WIDTH = 90
 #: Colour of the shaded block windows.
 BLOCK_COLOUR = "0.6"
 
@@ -34,22 +34,19 @@ def overview_panels(table: Mapping[str, np.ndarray], *, walking: bool = True) ->
 
     ``phi`` (with a frequency axis), ``error`` (the tracking error fed to the
     adapter), ``current`` (the scheduled servo current limit, when the run has
-    a current schedule), ``supply`` (the supply voltage, unless a current
-    schedule is the perturbation and the supply stays constant), ``body``
-    (forward position, only for a robot that walks).
+    a current schedule), ``supply`` (the supply voltage, when it changes
+    during the run; a constant supply is not drawn), ``body`` (forward
+    position, only for a robot that walks).
     """
     panels = []
     if "phi" in table:
         panels.append("phi")
     if "tracking_error" in table or "tracking_error_filtered" in table:
         panels.append("error")
-    has_current = "current_limit" in table
-    if has_current:
+    if "current_limit" in table:
         panels.append("current")
-    if "supply_voltage" in table:
-        v = np.asarray(table["supply_voltage"])
-        if not has_current or np.ptp(v) > 0:
-            panels.append("supply")
+    if "supply_voltage" in table and np.ptp(np.asarray(table["supply_voltage"])) > 0:
+        panels.append("supply")
     if walking and "body_x" in table:
         panels.append("body")
     return panels

@@ -41,8 +41,10 @@ CAMERA_DIRECTION = (0.55, -1.0, 0.6)
 #: Camera distance per metre of the framed radius; with three.js' default 75°
 #: vertical field of view the framed sphere fills about two thirds of the height.
 CAMERA_DISTANCE_PER_RADIUS = 2.2
-#: Meshcat's camera rig: moving it moves the camera and its orbit target together.
-CAMERA_PATH = "/Cameras/default"
+#: The scene-tree roots that hold world-fixed things: Drake's geometry and
+#: Meshcat's own grid and axes. A follow camera moves these instead of the
+#: camera, because the viewer's orbit target is fixed in the world.
+WORLD_PATHS = ("/drake", "/Grid", "/Axes")
 
 
 @contextmanager
@@ -89,14 +91,21 @@ def frame_camera(
 
 
 def follow_in_recording(
-    animation, times: Sequence[float], xy: np.ndarray, start: Sequence[float]
+    animation,
+    times: Sequence[float],
+    xy: np.ndarray,
+    start: Sequence[float],
+    paths: Sequence[str] = WORLD_PATHS,
 ) -> int:
-    """Move the camera rig with a body in a recorded animation (horizontally only).
+    """Keep a walking body where :func:`frame_camera` framed it, in a recorded animation.
 
     ``times`` (s) and ``xy`` (k×2, m) sample the body's horizontal position;
-    ``start`` is where it was when :func:`frame_camera` framed it. One key
-    frame per animation frame between the first and last sample; returns how
-    many were set.
+    ``start`` is where it was when it was framed. The viewer always looks at
+    a fixed point of the world (its orbit target), so instead of moving the
+    camera every world-fixed root in ``paths`` is shifted back by the body's
+    horizontal travel: the robot stays in view and the ground and grid move
+    under it, as seen from a camera that follows. One key frame per
+    animation frame between the first and last sample; returns how many.
     """
     times = np.asarray(times, dtype=float)
     xy = np.asarray(xy, dtype=float)
@@ -106,9 +115,15 @@ def follow_in_recording(
     frames = range(int(np.ceil(times[0] * fps)), int(np.floor(times[-1] * fps)) + 1)
     for frame in frames:
         t = frame / fps
-        x = np.interp(t, times, xy[:, 0]) - start[0]
-        y = np.interp(t, times, xy[:, 1]) - start[1]
-        animation.SetTransform(frame, CAMERA_PATH, RigidTransform([x, y, 0.0]))
+        shift = RigidTransform(
+            [
+                start[0] - np.interp(t, times, xy[:, 0]),
+                start[1] - np.interp(t, times, xy[:, 1]),
+                0.0,
+            ]
+        )
+        for path in paths:
+            animation.SetTransform(frame, path, shift)
     return len(frames)
 
 
