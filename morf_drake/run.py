@@ -356,6 +356,8 @@ class RunResult:
     meshcat: object = None
     #: Files of a previous run removed from ``out_dir`` (the new run does not write them).
     removed: list[str] = field(default_factory=list)
+    #: What the overview figure was drawn with (:func:`overview_options`).
+    figure_options: dict = field(default_factory=dict)
 
     def report(self) -> str:
         lines = [f"wrote {self.out_dir}/summary.json, timeseries.csv, scenario.yaml, overview.png"]
@@ -426,17 +428,18 @@ def run_scenario(
         "walks": walks,
         **summary,
     }
+    options = overview_options(built)
     with _staged_outputs(out_dir, html) as stage:
         staged = stage.folder / "out"
         (staged / "summary.json").write_text(json.dumps(summary, indent=2))
         write_timeseries_csv(table, staged / "timeseries.csv")
         dump_scenario(scenario, staged / "scenario.yaml")
-        overview_figure(
-            table, staged / "overview.png", title=scenario.description, **overview_options(built)
-        )
+        overview_figure(table, staged / "overview.png", title=scenario.description, **options)
         if html is not None:
             stage.html_staged.write_text(mc.StaticHtml(), encoding="utf-8")
-    return RunResult(out_dir, summary, table, html, mc if meshcat else None, stage.removed)
+    return RunResult(
+        out_dir, summary, table, html, mc if meshcat else None, stage.removed, options
+    )
 
 
 def overview_options(built: BuiltScenario) -> dict:
