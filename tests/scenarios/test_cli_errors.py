@@ -139,3 +139,31 @@ def test_ctrl_d_or_ctrl_c_at_the_meshcat_prompt_exits_cleanly(key, tmp_path, mon
     assert asked and "press Enter" in asked[0]
     assert "Traceback" not in capsys.readouterr().err
     assert (out / "summary.json").is_file()
+
+
+def test_ctrl_d_on_a_real_terminal_at_the_meshcat_prompt(tmp_path):
+    import os
+    import pty
+
+    master, slave = pty.openpty()
+    out = tmp_path / "o"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "morf_drake.cli", "run", "morf_open_loop", "--out", str(out),
+         "--duration", "0.2", "--meshcat", "--no-progress"],
+        stdin=slave, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    os.close(slave)
+    try:
+        seen = ""
+        while "press Enter" not in seen:
+            chunk = proc.stdout.read(1)
+            assert chunk, f"no prompt; stderr: {proc.stderr.read()}"
+            seen += chunk
+        os.write(master, b"\x04")  # Ctrl-D at the start of a line: end of input
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+        os.close(master)
+    assert proc.returncode == 0, stderr
+    assert "Traceback" not in stderr
+    assert (out / "summary.json").is_file()
