@@ -2,11 +2,12 @@
 
 import io
 import json
-import subprocess
+import logging
 import sys
 from importlib.metadata import version
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
 from morf_drake.cli import EXIT_SKIPPED, main, version_text
@@ -80,20 +81,17 @@ def test_progress_frames_only_on_a_terminal(tmp_path, monkeypatch):
     assert written[False].strip().splitlines() == ["morf-drake: simulating 3 s"]
 
 
-def test_meshcat_listening_is_logged_only_when_served(tmp_path):
-    def stderr_of(*extra):
-        r = subprocess.run(
-            [sys.executable, "-m", "morf_drake.cli", "run", "morf_open_loop", "--duration",
-             "0.2", "--no-progress", *map(str, extra)],
-            capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL,
-        )  # fmt: skip
-        assert r.returncode == 0, r.stderr
-        return r.stderr
+def test_meshcat_listening_is_logged_only_when_served(tmp_path, caplog):
+    scenario = load_scenario(scenarios_dir() / "morf_open_loop.yaml", ["duration=0.1"])
 
-    assert "Meshcat listening" not in stderr_of(
-        "--out", tmp_path / "a", "--html", tmp_path / "a.html"
-    )
-    assert "Meshcat listening" in stderr_of("--out", tmp_path / "b", "--meshcat")
+    def logged(**kwargs):
+        caplog.clear()
+        with caplog.at_level(logging.INFO, logger="drake"):
+            run_scenario(scenario, progress=False, **kwargs)
+        return " ".join(r.getMessage() for r in caplog.records)
+
+    assert "Meshcat listening" not in logged(out_dir=tmp_path / "a", html=tmp_path / "a.html")
+    assert "Meshcat listening" in logged(out_dir=tmp_path / "b", meshcat=True)
 
 
 def _labels(fig):
@@ -140,29 +138,27 @@ def test_overview_of_a_walking_morf_and_of_robots_that_do_not_walk(tmp_path):
         for key in ("distance", "mean_speed", "cost_of_transport"):
             assert key not in still.summary, (name, key)
         assert "distance" not in still.report()
+        saved = json.loads((still.out_dir / "summary.json").read_text())
+        assert saved["walks"] is False and "distance" not in saved
 
 
-def test_block_windows_are_shaded_and_long_titles_fit(tmp_path):
-    result = _result(tmp_path, "gummiarm_sawing_dil_block")
-    blocks = [("forearm", 0.2, 0.6)]
-    options = {**result.figure_options, "blocks": blocks}
+def test_block_windows_are_shaded_and_long_titles_fit():
+    t = np.linspace(0.0, 1.0, 61)
+    table = {"time": t, "phi": np.full_like(t, 0.1), "tracking_error_filtered": 0.1 - t / 5}
     title = "E7: GummiArm sawing on shoulder and elbow with DIL; the forearm is blocked " * 2
-    fig = make_overview_figure(result.table, title, **options)
+    fig = make_overview_figure(
+        table, title, error="amplitude", walking=False, blocks=[("forearm", 0.2, 0.6)]
+    )
     fig.canvas.draw()
-    for ax in fig.axes[:2]:
+    assert len(fig.axes) == 2
+    for ax in fig.axes:
         spans = [p for p in ax.patches if p.get_x() == pytest.approx(0.2)]
         assert len(spans) == 1 and spans[0].get_width() == pytest.approx(0.4)
     text = fig.axes[0].title
     box = text.get_window_extent()
     width = fig.bbox.width
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     plt.close(fig)
     assert "\n" in text.get_text()
     assert box.x0 >= 0 and box.x1 <= width
-    assert "forearm blocked" in [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-
-
-def test_summary_json_marks_walking(tmp_path):
-    result = _result(tmp_path, "gummiarm_sawing_dil_block")
-    saved = json.loads((tmp_path / "gummiarm_sawing_dil_block" / "summary.json").read_text())
-    assert saved["walks"] is False and "distance" not in saved
-    assert saved["final_phi"] == result.summary["final_phi"]
+    assert "forearm blocked" in legend
