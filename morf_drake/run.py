@@ -72,13 +72,22 @@ def _nearest_existing(path: Path) -> Path:
     return p
 
 
+def _probe_writable(folder: Path, path: Path, label: str) -> None:
+    """Create and remove a file in ``folder`` (permissions alone miss read-only file systems)."""
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as e:
+        reason = e.strerror or str(e)
+        raise OutputPathError(f"{label} {path}: cannot write in {folder} ({reason})") from None
+
+
 def _check_creatable(path: Path, label: str) -> None:
     """``path`` (not there yet) can be made: its nearest existing ancestor is a writable folder."""
     base = _nearest_existing(path.parent)
     if not base.is_dir():
         raise OutputPathError(f"{label} {path}: {base} is a file, not a folder")
-    if not os.access(base, os.W_OK | os.X_OK):
-        raise OutputPathError(f"{label} {path}: folder {base} is not writable")
+    _probe_writable(base, path, label)
 
 
 def check_output_file(path: Path, label: str = "file") -> Path:
@@ -87,8 +96,9 @@ def check_output_file(path: Path, label: str = "file") -> Path:
     if path.is_dir():
         raise OutputPathError(f"{label} {path}: is a folder, expected a file name")
     if path.exists():
-        if not os.access(path, os.W_OK) or not os.access(path.parent, os.W_OK | os.X_OK):
+        if not os.access(path, os.W_OK):
             raise OutputPathError(f"{label} {path}: cannot be overwritten (not writable)")
+        _probe_writable(path.parent, path, label)
     else:
         _check_creatable(path, label)
     return path
@@ -100,8 +110,7 @@ def check_output_folder(path: Path, label: str = "out_dir") -> Path:
     if path.exists():
         if not path.is_dir():
             raise OutputPathError(f"{label} {path}: exists and is not a folder")
-        if not os.access(path, os.W_OK | os.X_OK):
-            raise OutputPathError(f"{label} {path}: folder is not writable")
+        _probe_writable(path, path, label)
     else:
         _check_creatable(path, label)
     return path
@@ -136,13 +145,16 @@ def _html_inside(out_dir: Path, html: Path | None) -> bool:
 
 @contextmanager
 def _staged_outputs(out_dir: Path, html: Path | None) -> Iterator[_Staging]:
-    """A hidden staging folder beside ``out_dir``; moved into place when the block ends cleanly.
+    """A hidden staging folder; its files are moved into place when the block ends cleanly.
 
-    On any exception (Ctrl-C included) the staging folder is removed and
-    nothing at ``out_dir`` or ``html`` changes.
+    The staging folder sits inside ``out_dir`` when that exists (the one
+    folder known to be writable), else in its nearest existing ancestor, so
+    that the moves stay on one file system. On any exception (Ctrl-C
+    included) it is removed and nothing at ``out_dir`` or ``html`` changes.
     """
-    base = _nearest_existing(out_dir.resolve().parent)
-    folder = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".partial", dir=base))
+    out_dir = out_dir.resolve()
+    base = out_dir if out_dir.is_dir() else _nearest_existing(out_dir.parent)
+    folder = Path(tempfile.mkdtemp(prefix=".morf-drake-", suffix=".partial", dir=base))
     stage = _Staging(folder, out_dir, html)
     try:
         (folder / "out").mkdir()
