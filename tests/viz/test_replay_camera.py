@@ -32,8 +32,9 @@ def robot_pixels(tmp_path_factory):
     empty = folder / "empty.html"
     empty.write_text(meshcat.StaticHtml(), encoding="utf-8")
     images = []
+    # A hung Chromium run (seen now and then) is killed after 30 s and retried once.
     for html in (result.html, empty):
-        png = screenshot_html(html, html.with_suffix(".png"), WIDTH, HEIGHT, timeout=60.0)
+        png = screenshot_html(html, html.with_suffix(".png"), WIDTH, HEIGHT, timeout=30.0)
         images.append(np.asarray(mpimg.imread(str(png))[..., :3], dtype=float))
     return np.abs(images[0] - images[1]).max(axis=2) > 0.1
 
