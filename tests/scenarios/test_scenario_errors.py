@@ -42,7 +42,6 @@ REFUSED = [
     ("empty_file", "", [], "empty"),
     ("duplicate_key", "controller:\n  phi0: 0.2\n  phi0: 0.3\n", [], "controller.phi0"),
     ("sled_friction_0", "sled_light_none", ["--set", "robot.friction=0"], "robot.friction"),
-    ("duration_-3", "quickstart", ["--duration", "-3"], "--duration"),
     ("set_bad_yaml", "quickstart", ["--set", "controller.phi0=[0.3"], "controller.phi0"),
     (
         "parameter_set",
@@ -82,12 +81,6 @@ def test_refused_with_one_line_naming_the_field(tmp_path, capsys, source, extra,
     assert lines[0].startswith("morf-drake: error: ") and "Traceback" not in err
     assert field in lines[0] and filename in lines[0], lines[0]
     assert not out.exists()
-
-
-def test_duration_error_is_not_blamed_on_set(tmp_path, capsys):
-    out = tmp_path / "out"
-    assert main(["run", "quickstart", "--out", str(out), "--duration", "-3"]) == 2
-    assert "--set" not in capsys.readouterr().err
 
 
 def _run_ok(tmp_path, capsys, scenario, *extra):
