@@ -8,6 +8,9 @@ pixels must be many and sit in the middle of the image.
 
 import re
 import stat
+import sys
+import time
+from pathlib import Path
 
 import matplotlib.image as mpimg
 import numpy as np
@@ -30,16 +33,19 @@ def _rgb(path):
     return np.asarray(image[..., :3], dtype=float)
 
 
-@pytest.fixture(scope="module")
-def chromium(tmp_path_factory):
-    """A Chromium that starts and screenshots a plain page; skips when there is none."""
+def _working_chromium(folder):
+    """The installed Chromium, checked on a plain page.
+
+    Skips only when no Chromium binary is installed. An installed Chromium
+    that cannot start or render (a bad flag, an unusable profile, a crash) is
+    a failure: the replay check must not quietly turn into a skip.
+    """
     binary = find_chromium()
     if binary is None:
         pytest.skip(
             "no Chromium installed (apt-get install chromium-headless-shell or chromium); "
             "the HTML replay was not rendered"
         )
-    folder = tmp_path_factory.mktemp("probe")
     page = folder / "probe.html"
     page.write_text(
         "<html><body style='margin:0;background:rgb(0,128,255)'></body></html>",
@@ -48,11 +54,15 @@ def chromium(tmp_path_factory):
     try:
         png = screenshot_html(page, folder / "probe.png", WIDTH, HEIGHT, timeout=60.0)
     except ChromiumError as exc:
-        pytest.skip(f"Chromium at {binary} cannot be launched: {exc}")
-    # From here on Chromium works: any later failure is a real one.
+        pytest.fail(f"Chromium at {binary} is installed but cannot render a plain page: {exc}")
     colour = _rgb(png)[HEIGHT // 2, WIDTH // 2]
     np.testing.assert_allclose(colour, [0.0, 128 / 255, 1.0], atol=2 / 255)
     return binary
+
+
+@pytest.fixture(scope="module")
+def chromium(tmp_path_factory):
+    return _working_chromium(tmp_path_factory.mktemp("probe"))
 
 
 @pytest.fixture(scope="module")
@@ -143,14 +153,56 @@ def _fake_browser(tmp_path, body):
     return str(script), page
 
 
+#: A stand-in for Chromium that speaks just enough of the DevTools protocol on
+#: fds 3/4 to deliver a "screenshot" (the bytes b"png"); it first runs HANG.
+_FAKE_DEVTOOLS = """\
+import base64, json, os, sys, time
+HANG
+replies = {
+    "Target.createTarget": {"targetId": "T"},
+    "Target.attachToTarget": {"sessionId": "S"},
+    "Runtime.evaluate": {"result": {"type": "boolean", "value": True}},
+    "Page.captureScreenshot": {"data": base64.b64encode(b"png").decode()},
+}
+buf = b""
+while True:
+    chunk = os.read(3, 65536)
+    if not chunk:
+        sys.exit(0)
+    buf += chunk
+    while b"\\0" in buf:
+        raw, buf = buf.split(b"\\0", 1)
+        msg = json.loads(raw)
+        out = [{"id": msg["id"], "result": replies.get(msg["method"], {})}]
+        if msg["method"] == "Page.navigate":
+            out.append({"method": "Page.loadEventFired", "sessionId": "S", "params": {}})
+        for m in out:
+            os.write(4, json.dumps(m).encode() + b"\\0")
+        if msg["method"] == "Browser.close":
+            sys.exit(0)
+"""
+
+
+def _fake_devtools_browser(tmp_path, hang=""):
+    script = tmp_path / "fake-devtools.py"
+    script.write_text(_FAKE_DEVTOOLS.replace("HANG", hang), encoding="utf-8")
+    return _fake_browser(tmp_path, f'exec "{sys.executable}" "{script}" "$@"')
+
+
+def test_fake_devtools_browser_delivers_its_image(tmp_path):
+    binary, page = _fake_devtools_browser(tmp_path)
+    png = screenshot_html(page, tmp_path / "x.png", timeout=20, chromium=binary)
+    assert png.read_bytes() == b"png"
+
+
 def test_screenshot_errors(tmp_path):
     with pytest.raises(FileNotFoundError):
         screenshot_html(tmp_path / "missing.html", tmp_path / "x.png", chromium="/bin/true")
     binary, page = _fake_browser(tmp_path, "echo broken >&2; exit 3")
-    with pytest.raises(ChromiumError, match="status 3"):
+    with pytest.raises(ChromiumError, match=r"(?s)exit status 3\).*broken"):
         screenshot_html(page, tmp_path / "x.png", chromium=binary)
     binary, page = _fake_browser(tmp_path, "exit 0")
-    with pytest.raises(ChromiumError, match="no screenshot"):
+    with pytest.raises(ChromiumError, match="closed the DevTools pipe"):
         screenshot_html(page, tmp_path / "x.png", chromium=binary)
     binary, page = _fake_browser(tmp_path, "sleep 30")
     with pytest.raises(ChromiumError, match="within 0.5 s"):
@@ -159,26 +211,57 @@ def test_screenshot_errors(tmp_path):
         screenshot_html(page, tmp_path / "x.png", chromium=str(tmp_path / "no-such-browser"))
     with pytest.raises(ValueError, match="width"):
         screenshot_html(page, tmp_path / "x.png", width=0, chromium=binary)
+    with pytest.raises(ValueError, match="frames"):
+        screenshot_html(page, tmp_path / "x.png", frames=0, chromium=binary)
 
 
-def test_a_hung_run_is_retried_once(tmp_path):
-    # First run hangs (and is killed); the second writes the image.
+def _running(pid, wait=2.0):
+    """Whether process ``pid`` still runs (a zombie does not) after up to ``wait`` s."""
+    end = time.monotonic() + wait
+    while True:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except FileNotFoundError:
+            return False
+        if state in ("Z", "X"):
+            return False
+        if time.monotonic() > end:
+            return True
+        time.sleep(0.05)
+
+
+def test_a_hung_run_is_killed_with_its_children_and_retried_once(tmp_path):
+    # The first run starts a child and hangs (both are killed); the second
+    # delivers the image.
     marker = tmp_path / "ran-once"
-    png = tmp_path / "x.png"
-    body = (
-        f'if [ -e "{marker}" ]; then\n'
-        '  for a in "$@"; do case "$a" in\n'
-        '    --screenshot=*) printf png > "${a#--screenshot=}";;\n'
-        "  esac; done\n"
-        "  exit 0\n"
-        f'fi\ntouch "{marker}"\nsleep 30'
+    child_pid = tmp_path / "child.pid"
+    hang = (
+        "import subprocess\n"
+        f"if not os.path.exists({str(marker)!r}):\n"
+        f"    open({str(marker)!r}, 'w').close()\n"
+        "    child = subprocess.Popen(['sleep', '60'])\n"
+        f"    open({str(child_pid)!r}, 'w').write(str(child.pid))\n"
+        "    time.sleep(60)\n"
     )
-    binary, page = _fake_browser(tmp_path, body)
-    assert screenshot_html(page, png, timeout=0.5, chromium=binary) == png.resolve()
-    assert png.read_text() == "png"
+    binary, page = _fake_devtools_browser(tmp_path, hang)
+    png = tmp_path / "x.png"
+    assert screenshot_html(page, png, timeout=2.0, chromium=binary) == png.resolve()
+    assert png.read_bytes() == b"png"
+    # The hung run's child was killed with it (gone, or a zombie left to init).
+    assert not _running(int(child_pid.read_text()))
     marker.unlink()
-    with pytest.raises(ChromiumError, match=r"within 0.5 s .*\(1 attempt"):
-        screenshot_html(page, png, timeout=0.5, chromium=binary, attempts=1)
+    with pytest.raises(ChromiumError, match=r"within 2 s .*\(1 attempt"):
+        screenshot_html(page, png, timeout=2.0, chromium=binary, attempts=1)
+
+
+def test_an_installed_chromium_that_cannot_launch_fails_the_check(tmp_path, monkeypatch):
+    binary, _ = _fake_browser(tmp_path, "echo 'cannot use profile' >&2; exit 21")
+    monkeypatch.setenv("MORF_DRAKE_CHROMIUM", binary)
+    with pytest.raises(pytest.fail.Exception, match="cannot use profile"):
+        _working_chromium(tmp_path)
+    monkeypatch.setenv("MORF_DRAKE_CHROMIUM", str(tmp_path / "no-such-browser"))
+    with pytest.raises(pytest.skip.Exception, match="no Chromium installed"):
+        _working_chromium(tmp_path)
 
 
 def test_find_chromium_override(monkeypatch, tmp_path):
