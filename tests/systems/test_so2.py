@@ -30,11 +30,11 @@ def _run(diagram, log, t_end):
     return r["t"], r["cpg"]
 
 
-def _steady(phi):
+def _steady(phi, alpha=1.01):
     """Settle ≥ 20 s and ≥ 5 periods, then measure over ≥ 10 periods."""
     f0 = phi_to_hz(phi)
     t_settle = max(20.0, 5.0 / f0)
-    diagram, _, _, log = _build(phi)
+    diagram, _, _, log = _build(phi, alpha)
     t, y = _run(diagram, log, t_settle + 10.0 / f0)
     m = t >= t_settle
     return t[m], y[:, m], f0
@@ -56,6 +56,41 @@ def test_amplitude_and_quadrature(phi):
     # With W = α[[cos, sin], [−sin, cos]] (thesis eq. 4) o1 leads o0: o0 lags o1 by π/2.
     lag = phase_lag(t, y[1], y[0], f)
     assert lag == pytest.approx(math.pi / 2, abs=0.05)
+
+
+def _describing_function_amplitude(alpha):
+    """Limit-cycle amplitude A predicted by harmonic balance, independent of the system.
+
+    Each neuron sees a near-sinusoid of amplitude αA through tanh; the cycle
+    keeps its size where the describing function N of tanh gives
+    α · N(αA) = 1, N(a) = (1/π a) ∫₀^{2π} tanh(a sin θ) sin θ dθ.
+    """
+    theta = np.linspace(0.0, 2 * math.pi, 4000, endpoint=False)
+
+    def gain(a):
+        return 2.0 * np.mean(np.tanh(a * np.sin(theta)) * np.sin(theta)) / a
+
+    lo, hi = 1e-4, 5.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if alpha * gain(alpha * mid) > 1.0 else (lo, mid)
+    return lo
+
+
+@pytest.mark.parametrize("alpha, amplitude", [(1.01, 0.198), (1.05, 0.424), (1.2, 0.724)])
+def test_alpha_sets_the_amplitude(alpha, amplitude):
+    t, y, f0 = _steady(0.1, alpha)
+    for i in (0, 1):
+        # Measured on this system (literal), and within 2 % of harmonic balance
+        # (its error grows with the nonlinearity: 0.3 % at 1.01, 1.4 % at 1.05).
+        assert measure_amplitude(y[i]) == pytest.approx(amplitude, abs=0.003)
+        assert measure_amplitude(y[i]) == pytest.approx(
+            _describing_function_amplitude(alpha), rel=0.02 if alpha < 1.1 else 0.07
+        )
+    if alpha < 1.1:
+        # The frequency stays near φ/(2π)·60 Hz (at α = 1.2 the squashed cycle
+        # runs ≈ 30 % slower).
+        assert measure_frequency(t, y[0]) == pytest.approx(f0, rel=0.03)
 
 
 def test_phi_input_changes_frequency_within_one_period():
@@ -82,7 +117,8 @@ def test_phi_input_changes_frequency_within_one_period():
 def test_context_sweep_matches_rebuilt_diagram():
     diagram, cpg, _, log = _build(0.05, 1.01)
     sim = Simulator(diagram)
-    for phi, alpha in [(0.1, 1.01), (0.2, 1.05), (0.05, 1.2)]:
+    amplitudes = {}
+    for phi, alpha in [(0.1, 1.01), (0.2, 1.05), (0.05, 1.2), (0.2, 1.01)]:
         ctx = sim.get_mutable_context()
         ctx.SetTimeStateAndParametersFrom(diagram.CreateDefaultContext())
         sub = cpg.GetMyMutableContextFromRoot(ctx)
@@ -97,6 +133,14 @@ def test_context_sweep_matches_rebuilt_diagram():
         _, fresh = _run(d2, log2, 5.0)
         assert swept.shape == fresh.shape
         assert np.array_equal(swept, fresh), f"phi={phi}, alpha={alpha}"
+        amplitudes[phi, alpha] = measure_amplitude(swept[0, swept.shape[1] // 2 :])
+    # The swept α took effect: at the same φ, α = 1.05 more than doubles the
+    # amplitude of α = 1.01 (≈ 0.42 vs ≈ 0.198); at φ = 0.05 α = 1.2 is so
+    # strong that the network stops at a fixed point instead of oscillating.
+    assert amplitudes[0.1, 1.01] == pytest.approx(0.198, abs=0.005)
+    assert amplitudes[0.2, 1.01] == pytest.approx(0.198, abs=0.005)
+    assert amplitudes[0.2, 1.05] > 2.0 * amplitudes[0.2, 1.01]
+    assert amplitudes[0.05, 1.2] < 1e-3
 
 
 @pytest.mark.parametrize("phi", [0.0, -0.1, math.pi, 4.0])
