@@ -57,5 +57,10 @@ def test_dil_tracks_better_than_fixed_frequency_and_reports_it(dil, open_loop):
     print(f"\nE5 mean tracking error: DIL {e_dil:.4f} rad, NA {e_na:.4f} rad")
     assert s_dil["mean_tracking_error"]["unit"] == "rad"
     assert e_dil < e_na
-    # The summary times the adaptation after each supply step.
+    # The summary times the adaptation after each supply step: φ moves by
+    # ≈ 15 % and settles within a few seconds (SPEC 2.4: "within about 5 s";
+    # here ≈ 1.4 s after the drop and ≈ 2.7 s after the restore).
     assert [a["time"] for a in s_dil["adaptation"]] == [DROP, RESTORE]
+    for a in s_dil["adaptation"]:
+        assert a["time_to_adapt"]["unit"] == "s"
+        assert 0.5 < a["time_to_adapt"]["value"] < 5.0, a
