@@ -33,11 +33,16 @@ def test_datasheet_points(spec, points):
     assert spec.no_load_speed(mid) == pytest.approx(0.5 * (w0 + w1) * RPM, rel=1e-12)
 
 
+@pytest.mark.parametrize(
+    "name, gear_ratio, mass", [("XM430-W350", 353.5, 0.082), ("MX-106", 225.0, 0.153)]
+)
+def test_gear_ratio_and_mass(name, gear_ratio, mass):
+    spec = SERVO_SPECS[name]
+    assert (spec.name, spec.gear_ratio, spec.mass) == (name, gear_ratio, mass)
+
+
 def test_xm430_spec_3_1():
     s = XM430_W350
-    assert SERVO_SPECS["XM430-W350"] is s
-    assert s.gear_ratio == 353.5
-    assert s.mass == 0.082
     # The reference simulation's servo: at most 4.8 N·m (the 14.8 V point,
     # the nominal supply of a 4-cell LiPo).
     assert s.nominal_voltage == 14.8
@@ -57,9 +62,6 @@ def test_xm430_spec_3_1():
 
 def test_mx106_spec_3_2():
     s = MX_106
-    assert SERVO_SPECS["MX-106"] is s
-    assert s.gear_ratio == 225.0
-    assert s.mass == 0.153
     assert s.torque_constant == 2.19
     assert s.reflected_inertia == pytest.approx(0.0266, rel=1e-12)
     # Paper I's power drop lowers the current by 1.5 A: at 12 V the stall
