@@ -106,6 +106,25 @@ def screenshots(chromium, replays):
     return out
 
 
+def test_capture_waits_for_the_page_fetches(chromium, tmp_path):
+    # Like a Meshcat replay, the page builds its content from fetched data:
+    # URLs after it has loaded: here 2000 fetches one after the other (longer
+    # than a few animation frames), then the colour changes.
+    page = tmp_path / "fetches.html"
+    page.write_text(
+        "<html><body style='margin:0;background:rgb(0,0,255)'><script>"
+        "const step = (n) => n === 0"
+        " ? (document.body.style.background = 'rgb(255,0,0)')"
+        " : fetch('data:application/octet-stream;base64,AAEC')"
+        "     .then((r) => r.arrayBuffer()).then(() => step(n - 1));"
+        "step(2000);"
+        "</script></body></html>",
+        encoding="utf-8",
+    )
+    png = screenshot_html(page, tmp_path / "fetches.png", WIDTH, HEIGHT, chromium=chromium)
+    np.testing.assert_allclose(_rgb(png)[HEIGHT // 2, WIDTH // 2], [1.0, 0.0, 0.0], atol=2 / 255)
+
+
 def test_replay_is_self_contained(replays):
     text = replays[0].read_text(encoding="utf-8")
     # No external scripts or styles: three.js and the scene are inside the page
