@@ -179,8 +179,6 @@ def test_afdc_default_form_and_its_context():
         "homeostasis_rate": 0.002,
         "drive_amplitude": 0.5,
         "epsilon_max": 50.0,
-        "phi_min": 0.005,
-        "phi_max": math.pi - 0.005,
     }
     got = _afdc_fields(AfdcParameters())
     assert {k: got[k] for k in want} == want
@@ -194,7 +192,7 @@ def test_afdc_default_form_and_its_context():
 def test_hopf_defaults():
     # Righetti's AFO (SPEC 2.5 "simpler baseline"): the documented defaults,
     # γ = 10, μ = 1, ε = K = 0.3, relative coupling, output scaled to SO(2)'s
-    # amplitude 0.198 (SPEC 2.1), φ in [0.005, π − 0.005].
+    # amplitude 0.198 (SPEC 2.1).
     afo = HopfAfo()
     ctx = afo.CreateDefaultContext()
     want = {
@@ -204,8 +202,6 @@ def test_hopf_defaults():
         "learning_rate": 0.3,
         "relative": 1.0,
         "amplitude": 0.198,
-        "phi_min": 0.005,
-        "phi_max": math.pi - 0.005,
     }
     assert {k: afo.get_parameter(ctx, k) for k in want} == want
     # The amplitude is what reaches the output: on the limit cycle r² = μ.
