@@ -276,8 +276,11 @@ def test_a_hung_run_is_killed_with_its_children_and_retried_once(tmp_path):
 def test_an_installed_chromium_that_cannot_launch_fails_the_check(tmp_path, monkeypatch):
     binary, _ = _fake_browser(tmp_path, "echo 'cannot use profile' >&2; exit 21")
     monkeypatch.setenv("MORF_DRAKE_CHROMIUM", binary)
-    with pytest.raises(pytest.fail.Exception, match="cannot use profile"):
+    # Caught as BaseException: a skip must not escape and mark this test skipped.
+    with pytest.raises(BaseException) as info:
         _working_chromium(tmp_path)
+    assert info.type is pytest.fail.Exception, info.type
+    assert "cannot use profile" in str(info.value)
     monkeypatch.setenv("MORF_DRAKE_CHROMIUM", str(tmp_path / "no-such-browser"))
     with pytest.raises(pytest.skip.Exception, match="no Chromium installed"):
         _working_chromium(tmp_path)
