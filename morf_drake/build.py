@@ -231,7 +231,9 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs):
     builder.Connect(measured, pick_actual.get_input_port())
     builder.Connect(targets, pick_target.get_input_port())
     error_port = _add_tracking_error(builder, sc, pick_target, pick_actual, sel.shape[0], systems)
-    logs.add(["tracking_error_filtered"], error_port)
+    # What the error's latest update consumed and produced (read from its state).
+    logs.add(["tracking_error"], systems["tracking_error"].raw_error_output_port)
+    logs.add(["tracking_error_filtered"], systems["tracking_error"].latest_error_output_port)
 
     if mech in ("dl", "dil"):
         from morf_drake.systems.frequency_adapter import FrequencyAdapter

@@ -16,7 +16,6 @@ old ``replay.html``) while leaving other files alone.
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import sys
@@ -30,10 +29,10 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from morf_drake.build import BuiltScenario, build_scenario, forward_model_delay_steps
+from morf_drake.build import BuiltScenario, build_scenario
 from morf_drake.robots import registry as robots_registry
 from morf_drake.scenario import Scenario, dump_scenario
-from morf_drake.timing import CONTROL_RATE_HZ
+from morf_drake.timing import phi_to_hz
 
 #: Horizontal foot speed above which a foot in contact counts as slipping (m/s, SPEC 2.10).
 SLIP_SPEED = 0.025
@@ -315,22 +314,9 @@ def _progress_bar(frac: float, wall: float, t_sim: float) -> None:
 
 
 def _derive_columns(table: dict, built: BuiltScenario) -> None:
-    """Frequency in Hz, raw tracking error, body Euler angles."""
+    """Frequency in Hz, foot contact and slip, body Euler angles."""
     if "phi" in table:
-        table["frequency_hz"] = table["phi"] * CONTROL_RATE_HZ / (2 * math.pi)
-    adapt = built.scenario.controller.adaptation
-    d = forward_model_delay_steps(built.scenario) if adapt.error == "forward_model" else 0
-    errs = []
-    for j in adapt.feedback_joints:
-        tgt, pos = table.get(f"target_{j}"), table.get(f"position_{j}")
-        if tgt is None or pos is None:
-            continue
-        expected = (
-            np.concatenate([np.full(d, tgt[0]), tgt[: len(tgt) - d]]) * adapt.forward_model_gain
-        )
-        errs.append(np.abs(expected - pos))
-    if errs:
-        table["tracking_error"] = np.mean(errs, axis=0)
+        table["frequency_hz"] = phi_to_hz(table["phi"])
     radius = robots_registry.foot_radius(built.robot)
     leg = 0
     while f"foot{leg}_z" in table and radius is not None:

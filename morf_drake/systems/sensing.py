@@ -31,17 +31,12 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from morf_drake.systems.motor import check_num_legs
-from morf_drake.systems.signal import check_filter_coefficient
+from morf_drake.systems.signal import check_filter_coefficient, lpf_step
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_choice, check_positive, check_range
 
 #: Cut-off of the reference optic distance sensor on MORF's head (SPEC 2.8), m.
 OBSTACLE_CUTOFF_DISTANCE: float = 0.115
-
-
-def lpf_step(y: float, x: float, a: float) -> float:
-    """One step of the single-pole low-pass filter ``a·y + (1 − a)·x``."""
-    return a * y + (1.0 - a) * x
 
 
 def wrap_angle(angle: float) -> float:

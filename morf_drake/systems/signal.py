@@ -6,7 +6,7 @@
   half the peak-to-peak over the last cycle, from successive extrema, then
   low-passed.
 * :class:`TrackingError` — the Paper V error
-  ``ε(n) = LPF(mean_j |f_j(n) − s_j(n)|)``.
+  ``ε(n) = LPF(mean_j |f_j(n) − s_j(n)|)`` (and the mean before the LPF).
 * :class:`AmplitudeTrackingError` — the Papers I/II error
   ``ε(n) = A_expected(n) − A_actual(n)``.
 """
@@ -25,6 +25,15 @@ from morf_drake.validation import check_array, check_int, check_positive, check_
 #: Reference-code coefficients (SPEC 2.3): on the signals and on the error.
 SIGNAL_FILTER_COEFFICIENT = 0.90
 ERROR_FILTER_COEFFICIENT = 0.996
+
+
+def lpf_step(y, x, a: float):
+    """One step of the single-pole low-pass filter, ``a · y + (1 − a) · x``.
+
+    ``y`` is the previous output y(n−1), ``x`` the input x(n); scalars or
+    numpy arrays (elementwise). Every filter of the package computes with this.
+    """
+    return a * y + (1.0 - a) * x
 
 
 def check_filter_coefficient(name: str, a: float) -> float:
@@ -114,7 +123,7 @@ class LowPassFilter(LeafSystem):
     def _filtered(self, context) -> np.ndarray:
         a = self.get_a(context)
         y_prev = context.get_discrete_state(self._state).get_value()
-        return a * y_prev + (1.0 - a) * self.x_input_port.Eval(context)
+        return lpf_step(y_prev, self.x_input_port.Eval(context), a)
 
     def CalcY(self, context, output):
         output.SetFromVector(self._filtered(context))
@@ -151,6 +160,8 @@ class AmplitudeExtractor(LeafSystem):
         signal (input, ``size``): any unit.
         amplitude (output, ``size``): A(n), same unit, read from state (the
             value after the update of step n includes sample n).
+        raw_amplitude (output, ``size``): raw(n), the half peak-to-peak that
+            the amplitude low-pass consumes, same unit, read from state.
 
     State (discrete, updated every ``period`` seconds, default 1/60 s):
         detector (6 × ``size``): previous sample, slope sign, latest maximum,
@@ -180,6 +191,12 @@ class AmplitudeExtractor(LeafSystem):
         self.signal_input_port = self.DeclareVectorInputPort("signal", size)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Update)
         self.amplitude_output_port = self.DeclareStateOutputPort("amplitude", self._amp)
+        self.raw_amplitude_output_port = self.DeclareVectorOutputPort(
+            "raw_amplitude",
+            size,
+            self.CalcRawAmplitude,
+            prerequisites_of_calc={self.discrete_state_ticket(self._state)},
+        )
 
     def get_a(self, context) -> float:
         return float(context.get_numeric_parameter(self._a_param).GetAtIndex(0))
@@ -188,6 +205,10 @@ class AmplitudeExtractor(LeafSystem):
         context.get_mutable_numeric_parameter(self._a_param).SetAtIndex(
             0, check_filter_coefficient("a", a)
         )
+
+    def CalcRawAmplitude(self, context, output):
+        s = context.get_discrete_state(self._state).get_value().reshape(_ROWS, self.size)
+        output.SetFromVector(s[_RAW])
 
     def Update(self, context, discrete_state):
         x = self.signal_input_port.Eval(context)
@@ -210,7 +231,7 @@ class AmplitudeExtractor(LeafSystem):
         s[_HAVE] = have
         amp = context.get_discrete_state(self._amp).get_value()
         discrete_state.get_mutable_vector(self._state).SetFromVector(s.ravel())
-        discrete_state.get_mutable_vector(self._amp).SetFromVector(a * amp + (1.0 - a) * s[_RAW])
+        discrete_state.get_mutable_vector(self._amp).SetFromVector(lpf_step(amp, s[_RAW], a))
 
 
 class TrackingError(LeafSystem):
@@ -219,9 +240,9 @@ class TrackingError(LeafSystem):
     .. code-block:: text
 
                       ┌───────────────┐
-        expected ────►│               │
-                      │ TrackingError ├────► error
-        actual ──────►│               │
+        expected ────►│               ├────► error
+                      │ TrackingError ├────► raw_error
+        actual ──────►│               ├────► latest_error
                       └───────────────┘
 
     Ports:
@@ -230,10 +251,21 @@ class TrackingError(LeafSystem):
         error (output, 1): ε(n) ≥ 0 (rad). Direct feedthrough,
             ``a · ε(n−1) + (1 − a) · mean_j |f_j(n) − s_j(n)|``; put it in a
             loop behind a state-output block (the frequency adapter is one).
+        raw_error (output, 1): ``mean_j |f_j − s_j|`` (rad) that the low-pass
+            consumed at the latest update, read from state.
+        latest_error (output, 1): ε after the latest update (rad), read from
+            state: the value the ``error`` port gave every block that read it
+            during that update (the frequency adapter among them).
+
+    The two state outputs hold what the update consumed and produced. A
+    MultibodyPlant whose step falls on the same instant applies its
+    (unrestricted) update first, so the inputs at the update can differ from
+    those a publish event saw just before; log these ports, not ``error``.
+    With them, ``latest_error(n) = a · latest_error(n−1) + (1 − a) · raw_error(n)``.
 
     State:
         discrete (1): ε(n−1), updated every ``period`` seconds (default 1/60 s);
-        zero initially.
+        discrete (1): the raw mean consumed at that update. Both zero initially.
 
     Parameters (Context):
         a in [0, 1) (default 0.996, the reference code's error filter).
@@ -260,6 +292,7 @@ class TrackingError(LeafSystem):
         self.channels = _check_channels(channels, size)
         self._a_param = self.DeclareNumericParameter(BasicVector([a]))
         self._state = self.DeclareDiscreteState(1)
+        self._raw_state = self.DeclareDiscreteState(1)
         self.expected_input_port = self.DeclareVectorInputPort("expected", size)
         self.actual_input_port = self.DeclareVectorInputPort("actual", size)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Update)
@@ -273,6 +306,8 @@ class TrackingError(LeafSystem):
                 self.all_input_ports_ticket(),
             },
         )
+        self.raw_error_output_port = self.DeclareStateOutputPort("raw_error", self._raw_state)
+        self.latest_error_output_port = self.DeclareStateOutputPort("latest_error", self._state)
 
     def get_a(self, context) -> float:
         return float(context.get_numeric_parameter(self._a_param).GetAtIndex(0))
@@ -282,18 +317,22 @@ class TrackingError(LeafSystem):
             0, check_filter_coefficient("a", a)
         )
 
-    def _filtered(self, context) -> float:
+    def _raw(self, context) -> float:
         f = self.expected_input_port.Eval(context)
         s = self.actual_input_port.Eval(context)
-        raw = float(np.mean(np.abs(f[self.channels] - s[self.channels])))
+        return float(np.mean(np.abs(f[self.channels] - s[self.channels])))
+
+    def _filtered(self, context, raw: float) -> float:
         a = self.get_a(context)
-        return a * float(context.get_discrete_state(self._state).GetAtIndex(0)) + (1.0 - a) * raw
+        return lpf_step(float(context.get_discrete_state(self._state).GetAtIndex(0)), raw, a)
 
     def CalcError(self, context, output):
-        output.SetAtIndex(0, self._filtered(context))
+        output.SetAtIndex(0, self._filtered(context, self._raw(context)))
 
     def Update(self, context, discrete_state):
-        discrete_state.get_mutable_vector(self._state).SetAtIndex(0, self._filtered(context))
+        raw = self._raw(context)
+        discrete_state.get_mutable_vector(self._state).SetAtIndex(0, self._filtered(context, raw))
+        discrete_state.get_mutable_vector(self._raw_state).SetAtIndex(0, raw)
 
 
 class AmplitudeTrackingError(Diagram):
@@ -306,12 +345,15 @@ class AmplitudeTrackingError(Diagram):
 
         expected ──► AmplitudeExtractor ─┐
                                           ├─► Mux ─► mean(A_e − A_a) ──► error
-        actual ────► AmplitudeExtractor ─┘
+        actual ────► AmplitudeExtractor ─┘   (raw amplitudes: ──────────► raw_error)
 
     Ports:
         expected (input, ``size``), actual (input, ``size``): signals (rad).
         error (output, 1): ε(n) (rad), from the extractors' state; positive
             when the joints move less than commanded.
+        raw_error (output, 1): the mean difference of the extractors' raw
+            (not yet low-passed) amplitudes (rad), from state: with both
+            extractors at the same ``a``, ``ε(n) = a · ε(n−1) + (1 − a) · raw_error(n)``.
 
     Attributes:
         expected_amplitude, actual_amplitude: the two extractors (their ``a``
@@ -341,15 +383,26 @@ class AmplitudeTrackingError(Diagram):
         row[0, idx] = 1.0 / idx.size
         row[0, size + idx] = -1.0 / idx.size
         mean = builder.AddNamedSystem("mean_difference", MatrixGain(row))
+        raw_mux = builder.AddNamedSystem("raw_mux", Multiplexer([size, size]))
+        raw_mean = builder.AddNamedSystem("mean_raw_difference", MatrixGain(row))
         builder.Connect(self.expected_amplitude.amplitude_output_port, mux.get_input_port(0))
         builder.Connect(self.actual_amplitude.amplitude_output_port, mux.get_input_port(1))
         builder.Connect(mux.get_output_port(), mean.get_input_port())
+        builder.Connect(
+            self.expected_amplitude.raw_amplitude_output_port, raw_mux.get_input_port(0)
+        )
+        builder.Connect(self.actual_amplitude.raw_amplitude_output_port, raw_mux.get_input_port(1))
+        builder.Connect(raw_mux.get_output_port(), raw_mean.get_input_port())
         builder.ExportInput(self.expected_amplitude.signal_input_port, "expected")
         builder.ExportInput(self.actual_amplitude.signal_input_port, "actual")
         builder.ExportOutput(mean.get_output_port(), "error")
+        builder.ExportOutput(raw_mean.get_output_port(), "raw_error")
         builder.BuildInto(self)
         self.size = size
         self.channels = idx
         self.expected_input_port = self.GetInputPort("expected")
         self.actual_input_port = self.GetInputPort("actual")
         self.error_output_port = self.GetOutputPort("error")
+        self.raw_error_output_port = self.GetOutputPort("raw_error")
+        #: ``error`` is read from state already: it is the latest update's value.
+        self.latest_error_output_port = self.error_output_port

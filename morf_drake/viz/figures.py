@@ -13,20 +13,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from morf_drake.timing import CONTROL_RATE_HZ  # noqa: E402
+from morf_drake.timing import hz_to_phi, phi_to_hz  # noqa: E402
 
 #: Characters per line of the figure title (longer titles are wrapped).
 TITLE_WIDTH = 90
 #: Colour of the shaded block windows.
 BLOCK_COLOUR = "0.6"
-
-
-def _phi_to_hz(phi):
-    return phi * CONTROL_RATE_HZ / (2 * np.pi)
-
-
-def _hz_to_phi(f):
-    return f * 2 * np.pi / CONTROL_RATE_HZ
 
 
 def overview_panels(table: Mapping[str, np.ndarray], *, walking: bool = True) -> list[str]:
@@ -56,6 +48,8 @@ def _draw_error(ax, t, table, error: str) -> None:
     if error == "amplitude":
         # Papers I/II: e = A_expected − A_actual, signed (negative when the
         # joint swings wider than the forward model expects).
+        if "tracking_error" in table:
+            ax.plot(t, table["tracking_error"], color="0.7", lw=0.6, label="before the low-pass")
         if "tracking_error_filtered" in table:
             ax.plot(
                 t,
@@ -110,7 +104,7 @@ def make_overview_figure(
             ax.plot(t, table["phi"], color="C0")
             ax.set_ylabel("φ (rad/step)", color="C0")
             # Right axis: f ≈ φ · 60 / (2π) Hz (SPEC 1).
-            sec = ax.secondary_yaxis("right", functions=(_phi_to_hz, _hz_to_phi))
+            sec = ax.secondary_yaxis("right", functions=(phi_to_hz, hz_to_phi))
             sec.set_ylabel("f (Hz)")
         elif panel == "error":
             _draw_error(ax, t, table, error)

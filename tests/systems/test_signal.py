@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Sine
 from system_helpers import drive
 
@@ -12,6 +12,7 @@ from morf_drake.systems.signal import (
     AmplitudeTrackingError,
     LowPassFilter,
     TrackingError,
+    lpf_step,
 )
 from morf_drake.timing import CONTROL_PERIOD
 
@@ -113,6 +114,78 @@ def test_tracking_error_of_phase_shifted_sines_in_a_simulated_diagram():
     eps = run_and_collect(builder.Build(), {"error": log}, 25.0)["error"][0]
     assert eps[-1] == pytest.approx(4 / np.pi * amp * np.sin(delta / 2), rel=0.02)
     assert eps[60] < 0.3 * eps[-1]  # after 1 s the slow filter is at 1 − 0.996^60 ≈ 21 %
+
+
+def test_tracking_error_state_ports_hold_what_the_latest_update_consumed_and_produced():
+    te = TrackingError(size=2, a=0.9, channels=[1])
+    n = 40
+    rng = np.random.default_rng(3)
+    expected, actual = rng.normal(size=(n, 2)), rng.normal(size=(n, 2))
+    inputs = {te.expected_input_port: expected, te.actual_input_port: actual}
+    fed, _ = drive(te, inputs, te.error_output_port, record="before")
+    ports = [te.raw_error_output_port, te.latest_error_output_port]
+    data, _ = drive(te, inputs, ports, record="after")
+    raw, latest = data[:, 0, 0], data[:, 1, 0]
+    np.testing.assert_array_equal(raw, np.abs(expected[:, 1] - actual[:, 1]))
+    np.testing.assert_array_equal(latest, fed[:, 0])  # the state is what the error port gave
+    eps = 0.0
+    for k in range(n):
+        eps = lpf_step(eps, raw[k], 0.9)
+        assert latest[k] == eps
+
+
+class _Stepper(LeafSystem):
+    """A position that an unrestricted update moves at each tick (as a sampled plant)."""
+
+    def __init__(self, period):
+        super().__init__()
+        self._x = self.DeclareDiscreteState(1)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._step)
+        self.DeclareStateOutputPort("position", self._x)
+
+    def _step(self, context, state):
+        x = state.get_mutable_discrete_state(self._x)
+        x.SetAtIndex(0, x.GetAtIndex(0) + 0.1 * np.sin(3.0 * context.get_time()) + 0.05)
+
+
+class _Consumer(LeafSystem):
+    """Stores the error it reads at each 60 Hz update, as the frequency adapter does."""
+
+    def __init__(self):
+        super().__init__()
+        self._seen = self.DeclareDiscreteState(1)
+        self._u = self.DeclareVectorInputPort("error", 1)
+        self.DeclarePeriodicDiscreteUpdateEvent(CONTROL_PERIOD, 0.0, self._update)
+        self.DeclareStateOutputPort("seen", self._seen)
+
+    def _update(self, context, discrete_state):
+        discrete_state.get_mutable_vector(self._seen).SetFromVector(self._u.Eval(context))
+
+
+def test_logged_state_ports_equal_what_a_consumer_saw_when_a_plant_updates_first():
+    # A plant whose unrestricted update falls on the 60 Hz tick runs first, so
+    # a publish (a log) at the tick sees other inputs than the tick's updates.
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(_Stepper(CONTROL_PERIOD / 2))
+    zero = builder.AddSystem(Sine([0.0], [1.0], [0.0]))
+    te = builder.AddSystem(TrackingError(a=0.9))
+    consumer = builder.AddSystem(_Consumer())
+    builder.Connect(zero.get_output_port(0), te.expected_input_port)
+    builder.Connect(plant.get_output_port(), te.actual_input_port)
+    builder.Connect(te.error_output_port, consumer.get_input_port())
+    ports = {
+        "seen": consumer.get_output_port(),
+        "raw": te.raw_error_output_port,
+        "latest": te.latest_error_output_port,
+        "published": te.error_output_port,
+    }
+    logs = {k: LogVectorOutput(p, builder, CONTROL_PERIOD) for k, p in ports.items()}
+    r = run_and_collect(builder.Build(), logs, 1.0)
+    seen, raw, latest = r["seen"][0], r["raw"][0], r["latest"][0]
+    np.testing.assert_array_equal(latest, seen)
+    np.testing.assert_allclose(raw[1:], (latest[1:] - 0.9 * latest[:-1]) / 0.1, rtol=0, atol=1e-12)
+    # The direct-feedthrough port, logged, is not what the consumer saw.
+    assert np.max(np.abs(r["published"][0][:-1] - seen[1:])) > 1e-3
 
 
 def test_bad_signal_arguments_raise():

@@ -1,0 +1,59 @@
+"""The logged tracking-error columns are what the frequency adapter's error filter consumed."""
+
+import numpy as np
+import pytest
+
+from morf_drake.build import build_scenario
+from morf_drake.paths import scenarios_dir
+from morf_drake.run import simulate
+from morf_drake.scenario import load_scenario
+
+
+def _run(*overrides):
+    sc = load_scenario(
+        scenarios_dir() / "morf_open_loop.yaml",
+        ["controller.adaptation.mechanism=dil", "duration=1.0", *overrides],
+    )
+    built = build_scenario(sc)
+    return built, simulate(built)
+
+
+def _raw_from_filtered(filtered, a):
+    """raw(n) = (ε_f(n) − a·ε_f(n−1)) / (1 − a), for n ≥ 1."""
+    return (filtered[1:] - a * filtered[:-1]) / (1.0 - a)
+
+
+@pytest.mark.parametrize("variance", [0.01, 0.0])
+def test_raw_column_is_what_the_forward_model_error_filter_consumed(variance):
+    built, table = _run(f"perturbations.sensor_noise_variance={variance}")
+    te = built.systems["tracking_error"]
+    a = te.get_a(te.CreateDefaultContext())
+    raw = table["tracking_error"]
+    np.testing.assert_allclose(
+        raw[1:], _raw_from_filtered(table["tracking_error_filtered"], a), rtol=0, atol=1e-12
+    )
+    assert np.all(raw >= 0.0)
+
+
+def test_raw_column_sees_the_sensor_noise_the_adapter_sees():
+    _, noisy = _run("perturbations.sensor_noise_variance=0.01")
+    _, clean = _run()
+    # σ = 0.1 rad of noise on every fed-back joint: E|δ + noise| ≥ 0.08 rad.
+    assert np.mean(noisy["tracking_error"]) > 0.07
+    assert np.mean(noisy["tracking_error"]) > 2.0 * np.mean(clean["tracking_error"])
+
+
+def test_amplitude_mode_raw_column_is_the_raw_amplitude_difference():
+    built, table = _run(
+        "perturbations.sensor_noise_variance=0.01", "controller.adaptation.error=amplitude"
+    )
+    extractor = built.systems["tracking_error"].expected_amplitude
+    a = extractor.get_a(extractor.CreateDefaultContext())
+    raw = table["tracking_error"]
+    np.testing.assert_allclose(
+        raw[1:],
+        _raw_from_filtered(table["tracking_error_filtered"], a),
+        rtol=0,
+        atol=1e-12,
+    )
+    assert np.any(raw < 0.0)  # signed, A_expected − A_actual; not |target − position|
