@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Sine
 from system_helpers import drive
 
