@@ -358,6 +358,8 @@ class AmplitudeTrackingError(Diagram):
     Attributes:
         expected_amplitude, actual_amplitude: the two extractors (their ``a``
             is a Context parameter).
+        latest_error_output_port: the ``error`` port (already the latest
+            update's value), named as on :class:`TrackingError`.
     """
 
     def __init__(
