@@ -14,7 +14,10 @@ Subcommands:
 Errors a user can act on (an unknown key, a value out of range, a missing
 file) print one line naming the problem and exit with status 2; a scenario
 that cannot run here for a stated reason (an absent policy file it marks
-``skip_if_missing``) prints the reason and exits with status 3.
+``skip_if_missing``) prints the reason and exits with status 3. A run that
+ends early because the robot fell, left the terrain or the simulation
+diverged (``morf_drake.monitor``) writes its outputs up to that point, prints
+one line with the status, time and cause, and exits with status 4.
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ QUICKSTART_SCENARIO = "quickstart.yaml"
 #: Exit status of a run that could not start for a stated reason (e.g. an absent
 #: policy file with ``skip_if_missing``).
 EXIT_SKIPPED = 3
+#: Exit status of a run that ended early: fallen, left_terrain or diverged.
+EXIT_RUN_ABORTED = 4
 
 
 def _scenario_path(name: str) -> Path:
@@ -85,6 +90,9 @@ def _cmd_run(args) -> int:
         progress=not args.no_progress,
     )
     print(result.report())
+    if result.aborted is not None:
+        print(f"morf-drake: run ended early: {result.aborted}", file=sys.stderr)
+        return EXIT_RUN_ABORTED
     if result.meshcat is not None and sys.stdin.isatty():
         # The server lives as long as this process: keep it for the viewer.
         input(

@@ -19,7 +19,9 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from morf_drake.build import BuiltScenario, build_scenario, forward_model_delay_steps
+from morf_drake.monitor import RunAborted, RunMonitor, RunStatus, is_solver_failure
 from morf_drake.robots import registry as robots_registry
+from morf_drake.rotations import normalized_wxyz, roll_pitch_yaw
 from morf_drake.scenario import Scenario, dump_scenario
 from morf_drake.timing import CONTROL_RATE_HZ
 
@@ -45,11 +47,18 @@ def _set_initial_conditions(built: BuiltScenario, context) -> None:
 
 
 def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarray]:
-    """Run the built scenario for its duration; return the logged table."""
+    """Run the built scenario for its duration; return the logged table.
+
+    Raises :class:`~morf_drake.monitor.RunAborted` (status ``fallen``,
+    ``left_terrain`` or ``diverged``, a message, the time, and the table
+    logged up to the last healthy step) when the robot falls, leaves the
+    terrain or the state blows up, including when Drake's solver fails.
+    """
     sc = built.scenario
     sim = Simulator(built.diagram)
     context = sim.get_mutable_context()
     _set_initial_conditions(built, context)
+    monitor = RunMonitor.for_robot(built.robot, sc.robot.name, sc.robot.on_stand).install(sim)
     sim.Initialize()
     viz = built.systems.get("visualizer")
     if viz is not None:
@@ -57,10 +66,19 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
     show = progress and sc.duration >= 3.0
     chunks = max(1, min(100, int(sc.duration)))
     t0 = time.monotonic()
-    for i in range(1, chunks + 1):
-        sim.AdvanceTo(sc.duration * i / chunks)
-        if show:
-            _progress_bar(i / chunks, time.monotonic() - t0, sc.duration * i / chunks)
+    try:
+        for i in range(1, chunks + 1):
+            sim.AdvanceTo(sc.duration * i / chunks)
+            if monitor.status is not RunStatus.OK:
+                break
+            if show:
+                _progress_bar(i / chunks, time.monotonic() - t0, sc.duration * i / chunks)
+    except RuntimeError as e:
+        if not is_solver_failure(e):
+            raise
+        monitor.status, monitor.time = RunStatus.DIVERGED, context.get_time()
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        monitor.message = f"Drake's solver failed: {first[:300]}"
     if show:
         sys.stderr.write("\n")
     if viz is not None:
@@ -74,6 +92,14 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
         data = np.array(log.data())
         for i, name in enumerate(names):
             table[name] = data[i, : len(table["time"])]
+    if monitor.status is not RunStatus.OK:
+        keep = table["time"] <= monitor.last_ok_time
+        table = {k: v[keep] for k, v in table.items()}
+        if len(table["time"]) >= 2:
+            _derive_columns(table, built)
+        raise RunAborted(
+            monitor.status, monitor.message, monitor.time, monitor.last_ok_time, table
+        )
     _derive_columns(table, built)
     return table
 
@@ -119,18 +145,13 @@ def _derive_columns(table: dict, built: BuiltScenario) -> None:
         table[f"foot_slip_{leg}"] = (contact & (np.hypot(vx, vy) > SLIP_SPEED)).astype(float)
         leg += 1
     if "body_qw" in table:
-        from pydrake.common.eigen_geometry import Quaternion
-        from pydrake.math import RollPitchYaw
-
-        rpy = np.array(
-            [
-                RollPitchYaw(Quaternion(q / np.linalg.norm(q))).vector()
-                for q in np.column_stack(
-                    [table["body_qw"], table["body_qx"], table["body_qy"], table["body_qz"]]
-                )
-            ]
-        )
-        table["body_roll"], table["body_pitch"], table["body_yaw"] = rpy.T
+        # The plant's quaternion drifts off unit norm (morf_drake.rotations):
+        # log it normalised, and derive the angles from the unit quaternion.
+        cols = [f"body_q{c}" for c in "wxyz"]
+        q = normalized_wxyz(np.column_stack([table[c] for c in cols]))
+        for k, c in enumerate(cols):
+            table[c] = q[:, k]
+        table["body_roll"], table["body_pitch"], table["body_yaw"] = roll_pitch_yaw(q).T
 
 
 @dataclass
@@ -140,9 +161,15 @@ class RunResult:
     table: dict
     html: Path | None = None
     meshcat: object = None
+    aborted: RunAborted | None = None  #: why the run ended early, or None (status ok)
 
     def report(self) -> str:
         lines = [f"wrote {self.out_dir}/summary.json, timeseries.csv, scenario.yaml, overview.png"]
+        if self.aborted is not None:
+            lines.append(
+                f"  status: {self.aborted.status.value} (outputs and metrics cover "
+                f"t = 0 to {self.aborted.last_ok_time:.2f} s)"
+            )
         if self.html:
             lines.append(f"wrote {self.html}")
         for key in (
@@ -188,18 +215,27 @@ def run_scenario(
         if meshcat:
             print(f"Meshcat: {mc.web_url()}", flush=True)
     built = build_scenario(scenario, meshcat=mc)
-    table = simulate(built, progress=progress)
-    summary = summarize(
-        table,
-        total_mass=built.robot.total_mass,
-        perturbation_times=built.perturbation_times,
-        skip_time=scenario.controller.hold_time,
-    )
+    aborted = None
+    try:
+        table = simulate(built, progress=progress)
+    except RunAborted as e:
+        # Outputs cover the run up to its last healthy step; the summary says so.
+        aborted, table = e, e.table
+    metrics = {}
+    if len(table["time"]) >= 3:
+        metrics = summarize(
+            table,
+            total_mass=built.robot.total_mass,
+            perturbation_times=built.perturbation_times,
+            skip_time=scenario.controller.hold_time,
+        )
     summary = {
         "scenario": scenario.description,
         "robot": scenario.robot.name,
         "seed": scenario.seed,
-        **summary,
+        "status": aborted.status.value if aborted else RunStatus.OK.value,
+        "status_message": str(aborted) if aborted else "",
+        **metrics,
     }
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     write_timeseries_csv(table, out_dir / "timeseries.csv")
@@ -210,4 +246,4 @@ def run_scenario(
         html_path = Path(html)
         html_path.parent.mkdir(parents=True, exist_ok=True)
         html_path.write_text(mc.StaticHtml())
-    return RunResult(out_dir, summary, table, html_path, mc if meshcat else None)
+    return RunResult(out_dir, summary, table, html_path, mc if meshcat else None, aborted)

@@ -1,0 +1,345 @@
+"""Run health: end a simulation that falls, leaves the terrain or diverges, with a status.
+
+A :class:`RunMonitor` is installed on a ``Simulator`` (``simulator.set_monitor``)
+and looks at the plant after every step; when the robot has fallen, left the
+terrain or the state is no longer finite it records a :class:`RunStatus` and a
+message naming the time and the quantity, and returns
+``EventStatus.ReachedTermination`` so that ``AdvanceTo`` stops at once.
+``morf_drake.run.simulate`` then raises :class:`RunAborted` (catch it to record
+a failed point); a solver failure inside Drake (e.g. SAP's "Hessian of the
+momentum cost … is NaN") is turned into the same exception with status
+``diverged``.
+
+Checks, at most once per ``check_period`` of simulated time (default the
+controller period, 1/60 s; the monitor is called after every simulator step
+but returns at once in between). A Drake solver failure between two checks
+still ends the run as ``diverged``; the logged table is cut at the last
+healthy check. Cost: ``benchmarks/monitor_cost.py`` (docs/performance.md).
+
+* ``diverged``: a non-finite plant position or velocity, or a plant state
+  whose Euclidean norm exceeds :attr:`FallLimits.max_abs_state` (1e6, in the
+  state's SI units: m, rad, m/s, rad/s).
+* ``left_terrain``: the body origin's (x, y) is outside every terrain box's
+  footprint, when the terrain is finite (the world's proximity geometry is
+  boxes only; a HalfSpace or any other shape counts as unbounded, and then
+  this check is off).
+* ``fallen``: the body origin is more than :attr:`FallLimits.below_ground`
+  below the highest terrain top surface under it, or the body's z axis is
+  tilted more than :attr:`FallLimits.max_tilt` from the vertical.
+
+Thresholds per robot (:data:`ROBOT_FALL_LIMITS`), and why:
+
+* MORF: ``below_ground`` 0.05 m. The body origin stands ≈ 0.080 m high and
+  the body's collision box is 0.069 m tall, so while the body rests on (or
+  walks over) a surface its origin stays ≥ 0.035 m above it; 0.05 m below
+  the surface it can only have fallen off (or through) it. ``max_tilt`` 60°:
+  walking on flat ground tilts the body by less than ≈ 5° (roll/pitch), on
+  the bundled obstacles by less than ≈ 30°; at 60° the body rests on its
+  side and no gait rights it.
+* Sled legs: guide rails remove roll, pitch and yaw, so only the height (the
+  sled cannot leave the floor but the check still catches a fall through it,
+  0.05 m) and the terrain extent apply; ``max_tilt`` 60° never triggers.
+* GummiArm: its base is welded to the world; only ``diverged`` can trigger.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+from pydrake.geometry import Box, HalfSpace, Role
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import EventStatus
+
+from morf_drake.timing import CONTROL_PERIOD
+from morf_drake.validation import check_positive
+
+
+class RunStatus(StrEnum):
+    """How a run ended. ``ok``: it reached its duration."""
+
+    OK = "ok"
+    FALLEN = "fallen"
+    LEFT_TERRAIN = "left_terrain"
+    DIVERGED = "diverged"
+
+
+class RunAborted(RuntimeError):
+    """A run ended early: ``status`` (a :class:`RunStatus`), ``message``, ``time`` (s).
+
+    ``table`` is the logged table up to ``last_ok_time`` (the last step the
+    monitor found healthy), or None; ``morf_drake.run.simulate`` fills it.
+    """
+
+    def __init__(
+        self,
+        status: RunStatus,
+        message: str,
+        time: float,
+        last_ok_time: float = 0.0,
+        table: dict | None = None,
+    ):
+        super().__init__(f"{status.value} at t = {time:.3f} s: {message}")
+        self.status = RunStatus(status)
+        self.message = message
+        self.time = float(time)
+        self.last_ok_time = float(last_ok_time)
+        self.table = table
+
+
+@dataclass(frozen=True)
+class FallLimits:
+    """Thresholds of the ``fallen`` and ``diverged`` checks (see the module docstring).
+
+    Attributes:
+        below_ground: m, > 0; fallen when the body origin is this far below the
+            terrain surface under it. ``None``: no height check.
+        max_tilt: rad, in (0, π]; fallen when the body z axis is tilted more.
+            ``None``: no tilt check.
+        max_abs_state: diverged when the norm of the plant state exceeds it.
+    """
+
+    below_ground: float | None = 0.05
+    max_tilt: float | None = math.radians(60.0)
+    max_abs_state: float = 1.0e6
+
+
+#: Limits per robot name (reasons in the module docstring); unknown names get the default.
+ROBOT_FALL_LIMITS: dict[str, FallLimits] = {
+    "morf": FallLimits(below_ground=0.05, max_tilt=math.radians(60.0)),
+    "sled_light": FallLimits(below_ground=0.05, max_tilt=math.radians(60.0)),
+    "sled_heavy": FallLimits(below_ground=0.05, max_tilt=math.radians(60.0)),
+    "gummiarm": FallLimits(below_ground=None, max_tilt=None),
+}
+
+
+@dataclass(frozen=True)
+class TerrainExtent:
+    """Footprints of the terrain boxes welded to the world.
+
+    ``boxes``: rows (cx, cy, cos yaw, sin yaw, half x, half y, top z) of each
+    box whose axes are level (a tilted box's footprint is not a rectangle and
+    it is left out). ``bounded``: False when some world geometry is unbounded
+    or not a box (then ``left_terrain`` is not checked). ``floor``: the top of
+    the highest HalfSpace, or None. ``other_shapes``: some world geometry is
+    neither a level box nor a HalfSpace (then its support is unknown and
+    :meth:`support_height` may be None where the robot stands on it).
+    """
+
+    boxes: np.ndarray
+    bounded: bool
+    floor: float | None
+    other_shapes: bool = False
+
+    def support_height(self, x: float, y: float) -> float | None:
+        """Highest terrain top surface under (x, y), or None if there is none.
+
+        With no terrain geometry at all, the world's ground level z = 0.
+        """
+        if not len(self.boxes) and self.floor is None and not self.other_shapes:
+            return 0.0
+        best = self.floor
+        for cx, cy, c, s, hx, hy, top in self._rows:
+            dx, dy = x - cx, y - cy
+            if abs(c * dx + s * dy) <= hx and abs(c * dy - s * dx) <= hy:
+                best = top if best is None or top > best else best
+        return best
+
+    @property
+    def _rows(self) -> list[tuple[float, ...]]:
+        rows = self.__dict__.get("_rows_cache")
+        if rows is None:
+            rows = [tuple(float(v) for v in r) for r in self.boxes]
+            object.__setattr__(self, "_rows_cache", rows)
+        return rows
+
+    def describe(self) -> str:
+        if not len(self.boxes):
+            return "no terrain box"
+        b = self.boxes
+        c, s = np.abs(b[:, 2]), np.abs(b[:, 3])
+        hx, hy = c * b[:, 4] + s * b[:, 5], s * b[:, 4] + c * b[:, 5]
+        return (
+            f"terrain boxes span x [{(b[:, 0] - hx).min():.2f}, {(b[:, 0] + hx).max():.2f}] m, "
+            f"y [{(b[:, 1] - hy).min():.2f}, {(b[:, 1] + hy).max():.2f}] m"
+        )
+
+
+def terrain_extent(scene_graph) -> TerrainExtent:
+    """The :class:`TerrainExtent` of the proximity geometry anchored to the world."""
+    inspector = scene_graph.model_inspector()
+    rows, bounded, floor, other = [], True, None, False
+    for gid in inspector.GetGeometries(inspector.world_frame_id(), Role.kProximity):
+        shape = inspector.GetShape(gid)
+        X = inspector.GetPoseInFrame(gid)
+        R = X.rotation().matrix()
+        if isinstance(shape, Box) and abs(R[2, 2]) > 1.0 - 1e-9:
+            c = X.translation()
+            rows.append(
+                [c[0], c[1], R[0, 0], R[1, 0], shape.width() / 2, shape.depth() / 2]
+                + [c[2] + shape.height() / 2]
+            )
+        elif isinstance(shape, HalfSpace):
+            bounded = False
+            top = float(X.translation()[2]) if abs(R[2, 2]) > 1.0 - 1e-9 else None
+            if top is not None:
+                floor = top if floor is None else max(floor, top)
+        else:
+            bounded, other = False, True
+    boxes = np.array(rows, float).reshape(-1, 7)
+    return TerrainExtent(boxes, bounded and bool(rows), floor, other)
+
+
+class RunMonitor:
+    """A Simulator monitor that ends a run that falls, leaves the terrain or diverges.
+
+    ``plant``: the MultibodyPlant; ``body``: the base body whose pose is
+    checked, or None (only ``diverged`` then); ``terrain``: the
+    :class:`TerrainExtent` (None: no terrain checks); ``limits``:
+    :class:`FallLimits`; ``check_period``: s of simulated time between checks.
+    After a stop, :attr:`status`, :attr:`message` and :attr:`time` say why;
+    :attr:`last_ok_time` is the last healthy check.
+    """
+
+    def __init__(
+        self,
+        plant,
+        body=None,
+        terrain: TerrainExtent | None = None,
+        limits: FallLimits | None = None,
+        check_period: float = CONTROL_PERIOD,
+    ):
+        self._plant = plant
+        self.check_period = check_positive("check_period", check_period)
+        self._body = body
+        self.terrain = terrain
+        self.limits = limits or FallLimits()
+        self._max_sq = self.limits.max_abs_state**2
+        self._cos_tilt = math.cos(self.limits.max_tilt) if self.limits.max_tilt else None
+        self.reset()
+
+    @classmethod
+    def for_robot(cls, robot, robot_name: str, body_fixed: bool = False) -> RunMonitor:
+        """The monitor for a robot's :class:`RobotHandles` (limits by ``robot_name``).
+
+        The base body is ``robot.extras["body"]`` or the body behind the
+        ``body_pose`` port; ``body_fixed`` (on a stand): only ``diverged`` applies.
+        """
+        body = None if body_fixed else base_body(robot)
+        terrain = terrain_extent(robot.scene_graph) if body is not None else None
+        return cls(robot.plant, body, terrain, ROBOT_FALL_LIMITS.get(robot_name, FallLimits()))
+
+    def reset(self) -> None:
+        self._next_check = -math.inf
+        self.status = RunStatus.OK
+        self.message = ""
+        self.time = math.nan
+        self.last_ok_time = 0.0
+
+    def install(self, simulator) -> RunMonitor:
+        simulator.set_monitor(self)
+        return self
+
+    def __call__(self, root_context) -> EventStatus:
+        t = root_context.get_time()
+        if t < self._next_check:
+            return EventStatus.DidNothing()
+        self._next_check = t + self.check_period * (1.0 - 1e-9)
+        problem = self.check(root_context)
+        if problem is None:
+            self.last_ok_time = t
+            return EventStatus.DidNothing()
+        self.status, self.message = problem
+        self.time = t
+        return EventStatus.ReachedTermination(None, f"{self.status.value}: {self.message}")
+
+    def check(self, root_context) -> tuple[RunStatus, str] | None:
+        """(status, message) of the first failed check, or None when healthy."""
+        lim = self.limits
+        plant_context = self._plant.GetMyContextFromRoot(root_context)
+        x = self._plant.GetPositionsAndVelocities(plant_context)
+        # One BLAS pass: NaN and inf propagate into the sum of squares.
+        if not float(x.dot(x)) <= self._max_sq:
+            if not np.isfinite(x).all():
+                i = int(np.flatnonzero(~np.isfinite(x))[0])
+                return RunStatus.DIVERGED, f"plant state entry {i} is {x[i]} (non-finite)"
+            i = int(np.argmax(np.abs(x)))
+            return (
+                RunStatus.DIVERGED,
+                f"plant state norm exceeds {lim.max_abs_state:.3g} (entry {i} is {x[i]:.4g})",
+            )
+        if self._body is None:
+            return None
+        X_WB = self._plant.EvalBodyPoseInWorld(plant_context, self._body)
+        px, py, pz = X_WB.translation()
+        terrain = self.terrain
+        if terrain is not None:
+            support = terrain.support_height(px, py)
+            if support is None and terrain.bounded:
+                return (
+                    RunStatus.LEFT_TERRAIN,
+                    f"body at (x, y) = ({px:.3f}, {py:.3f}) m is outside the terrain "
+                    f"({terrain.describe()})",
+                )
+            if (
+                support is not None
+                and lim.below_ground is not None
+                and pz < support - lim.below_ground
+            ):
+                return (
+                    RunStatus.FALLEN,
+                    f"body height z = {pz:.3f} m is more than {lim.below_ground:.3g} m below "
+                    f"the terrain surface z = {support:.3f} m under it",
+                )
+        if self._cos_tilt is not None:
+            cos_tilt = X_WB.rotation().matrix()[2, 2]  # z_B · z_W
+            if cos_tilt < self._cos_tilt:
+                tilt = math.degrees(math.acos(max(-1.0, min(1.0, cos_tilt))))
+                return (
+                    RunStatus.FALLEN,
+                    f"body tilt {tilt:.1f}° from vertical exceeds "
+                    f"{math.degrees(lim.max_tilt):.0f}°",
+                )
+        return None
+
+
+def base_body(robot):
+    """The body behind a robot's ``body_pose`` output (``extras["body"]`` first), or None."""
+    body = robot.extras.get("body") if isinstance(robot.extras, dict) else None
+    if body is None and robot.body_pose is not None:
+        index = getattr(robot.body_pose.get_system(), "_index", None)
+        if index is not None:
+            body = robot.plant.get_body(BodyIndex(int(index)))
+    return body
+
+
+#: Substrings of Drake's messages when the discrete solver fails on a blown-up state.
+SOLVER_FAILURE_MARKERS: tuple[str, ...] = (
+    "NaN",
+    "nan",
+    "SAP",
+    "Sap",
+    "converge",
+    "not finite",
+    "non-finite",
+)
+
+
+def is_solver_failure(error: BaseException) -> bool:
+    """Whether a RuntimeError from ``AdvanceTo`` is Drake's solver giving up on the state."""
+    text = str(error)
+    return isinstance(error, RuntimeError) and any(m in text for m in SOLVER_FAILURE_MARKERS)
+
+
+__all__ = [
+    "ROBOT_FALL_LIMITS",
+    "FallLimits",
+    "RunAborted",
+    "RunMonitor",
+    "RunStatus",
+    "TerrainExtent",
+    "is_solver_failure",
+    "terrain_extent",
+]
