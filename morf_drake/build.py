@@ -19,6 +19,7 @@ one result.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -126,7 +127,7 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
     robot = robots_registry.add_robot(builder, sc.robot)
     names = list(robot.joint_names)
 
-    cpg = _add_cpg(builder, sc)
+    cpg = _add_cpg(builder, sc, _feedback_command_phase(sc, robot))
     systems["cpg"] = cpg
     cpg_out = cpg.GetOutputPort("cpg")
     if sc.controller.pattern == "cpg":
@@ -156,8 +157,29 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
     return BuiltScenario(sc, diagram, robot, systems, logs.entries, ptimes, meshcat)
 
 
-def _add_cpg(builder, sc: Scenario):
-    """SO(2) (φ from the adapter for DL/DIL, fixed for NA), AFDC or Hopf AFO."""
+def _feedback_command_phase(sc: Scenario, robot) -> float:
+    """ψ: lag behind o0 of the fed-back joint's command (AFDC/Hopf compare P with it).
+
+    From the gait map for ``pattern: cpg``; for CPG-RBF patterns relative to leg 0's
+    same joint: the delayed tripod legs get the pattern half a period later (π).
+    """
+    from morf_drake.layout import TRIPOD_DELAYED_LEGS
+    from morf_drake.systems.afdc import command_phase
+
+    names, joint = list(robot.joint_names), sc.controller.adaptation.feedback_joints[0]
+    if joint not in names:
+        return 0.0  # _add_adaptation reports the unknown joint
+    if sc.controller.pattern == "cpg":
+        return command_phase(*robots_registry.cpg_gait(sc.robot, robot)[0][names.index(joint)])
+    return math.pi if names.index(joint) // 3 in TRIPOD_DELAYED_LEGS else 0.0
+
+
+def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0):
+    """SO(2) (φ from the adapter for DL/DIL, fixed for NA), AFDC or Hopf AFO.
+
+    AFDC and Hopf get the fed-back joint's command phase ψ and the scenario's φ
+    range (``controller.adaptation.phi_min/phi_max``, shared by every mechanism).
+    """
     ctrl, mech = sc.controller, sc.controller.adaptation.mechanism
     if ctrl.warmup_steps and mech not in ("none", "dl", "dil"):
         raise ScenarioError(
@@ -171,11 +193,21 @@ def _add_cpg(builder, sc: Scenario):
     elif mech == "afdc":
         from morf_drake.systems.afdc import AfdcOscillator
 
-        cpg = AfdcOscillator(phi0=ctrl.phi0, phase_shift=ctrl.adaptation.phase_shift)
+        a = ctrl.adaptation
+        cpg = AfdcOscillator(
+            phi0=ctrl.phi0,
+            phase_shift=a.phase_shift,
+            input_phase=input_phase,
+            phi_min=a.phi_min,
+            phi_max=a.phi_max,
+        )
     else:
         from morf_drake.systems.hopf import HopfAfo
 
-        cpg = HopfAfo(phi0=ctrl.phi0)
+        a = ctrl.adaptation
+        cpg = HopfAfo(
+            phi0=ctrl.phi0, input_phase=input_phase, phi_min=a.phi_min, phi_max=a.phi_max
+        )
     cpg = builder.AddSystem(cpg)
     cpg.set_name("cpg")
     return cpg

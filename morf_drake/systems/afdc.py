@@ -14,6 +14,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX
 from morf_drake.systems.so2 import SO2_REFERENCE_INITIAL_STATE
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import (
@@ -24,6 +25,18 @@ from morf_drake.validation import (
     check_positive,
     check_range,
 )
+
+
+def command_phase(gain_o0: float, gain_o1: float) -> float:
+    """Lag (rad, in (−π, π]) behind o0 of a command ``gain_o0·o0 + gain_o1·o1``.
+
+    With the SO(2) convention (o1 leads o0 by π/2): ``(1, 0)`` → 0, ``(−1, 0)``
+    → π, ``(0, 1)`` → −π/2 (o1 leads). The gait map of a joint gives the gains.
+    """
+    if gain_o0 == 0.0 and gain_o1 == 0.0:
+        raise ValueError("command_phase: the command does not depend on the CPG (gains 0, 0)")
+    lag = -math.atan2(gain_o1, gain_o0)
+    return math.pi if lag <= -math.pi + 1e-12 else lag
 
 
 @dataclass(frozen=True)
@@ -50,8 +63,9 @@ class AfdcParameters:
     drive_amplitude: float = 0.5  #: target amplitude ρ of the H2 drive ε·P (> 0)
     epsilon_max: float = 50.0  #: ceiling of ε (> 0); ε is also kept ≥ 0
     phi_min: float = 0.005  #: φ floor, rad/step (≈ 0.048 Hz at 60 Hz)
-    phi_max: float = math.pi - 0.005  #: φ ceiling, rad/step
-    phase_shift: float = 0.0  #: Δφ, rad: desired lag of P behind o0, in [−π, π]
+    phi_max: float = DEFAULT_PHI_MAX  #: φ ceiling, rad/step (π/2: 15 Hz, a quarter of 60 Hz)
+    phase_shift: float = 0.0  #: Δφ, rad: desired lag of P behind its own command, in [−π, π]
+    input_phase: float = 0.0  #: ψ, rad: lag of P's command behind o0 (gait map), in [−π, π]
     beta_init: float = 0.0  #: initial β
     gamma_init: float = 0.1  #: initial γ
     epsilon_init: float = 0.5  #: initial ε
@@ -108,7 +122,7 @@ def _validate(name: str, value: float) -> float:
         return check_positive(name, value)
     if name in ("phi_min", "phi_max"):
         return check_phi(name, value)
-    if name == "phase_shift":
+    if name in ("phase_shift", "input_phase"):
         return check_range(name, value, -math.pi, math.pi)
     if name == "epsilon_init":
         return check_nonnegative(name, value)
@@ -130,6 +144,8 @@ def afdc_step(
 ) -> tuple[np.ndarray, float, np.ndarray]:
     """One controller step of the AFDC network (pure numpy).
 
+    The oscillator frame is rotated by Δφ + ψ (``phase_shift + input_phase``).
+
     ``o`` = (o0, o1, o2), ``w`` = (β, γ, ε), ``p_in`` = P(n), ``q`` the parameter
     vector in :class:`AfdcParameters` field order. Returns (o, φ, w) at n + 1.
     """
@@ -137,7 +153,8 @@ def afdc_step(
     o0, o1, o2 = o
     beta, gamma, eps = w
     alpha = q[I["alpha"]]
-    cd, sd = math.cos(q[I["phase_shift"]]), math.sin(q[I["phase_shift"]])
+    lag = q[I["phase_shift"]] + q[I["input_phase"]]
+    cd, sd = math.cos(lag), math.sin(lag)
     c, s = math.cos(phi), math.sin(phi)
     # Oscillator frame rotated back by Δφ: u0 lags o0 by Δφ, u1 is its quadrature.
     u0 = cd * o0 - sd * o1
@@ -168,12 +185,13 @@ class AfdcOscillator(LeafSystem):
     """SO(2) CPG with AFDC frequency adaptation to an external perturbation P.
 
     Network, one step per controller period (n → n + 1), with
-    ``W = α [[cos φ, sin φ], [−sin φ, cos φ]]`` and the rotated oscillator frame
-    ``u0 = cos Δφ·o0 − sin Δφ·o1`` (a copy of o0 delayed by Δφ) and
-    ``u1 = sin Δφ·o0 + cos Δφ·o1`` (its quadrature, leading u0 by π/2)::
+    ``W = α [[cos φ, sin φ], [−sin φ, cos φ]]``, the total lag ``λ = Δφ + ψ``
+    and the rotated oscillator frame ``u0 = cos λ·o0 − sin λ·o1`` (a copy of
+    o0 delayed by λ) and ``u1 = sin λ·o0 + cos λ·o1`` (its quadrature,
+    leading u0 by π/2)::
 
-        a0 = w00 o0 + w01 o1 + γ cos Δφ · o2
-        a1 = w10 o0 + w11 o1 − γ sin Δφ · o2
+        a0 = w00 o0 + w01 o1 + γ cos λ · o2
+        a1 = w10 o0 + w11 o1 − γ sin λ · o2
         o0, o1 ← tanh(a0), tanh(a1)
         o2(n+1) = tanh(β u0(n) + ε P(n))
         φ ← clamp(φ + μ · γ · o2(n+1) · w01 · u1(n),  phi_min, phi_max)
@@ -182,8 +200,26 @@ class AfdcOscillator(LeafSystem):
         ε ← ε + hebb_ε · P · o2(n+1) − decay_ε (ε − ε0) + h · ε (1 − 2 (ε P / ρ)²)
         ε ← clamp(ε, 0, epsilon_max)
 
-    With Δφ = 0 this is SPEC 2.5 (thesis structure, plus γ plastic as in the lab
-    code). Choices where the papers are silent, and why:
+    With Δφ = ψ = 0 this is SPEC 2.5 (thesis structure, plus γ plastic as in
+    the lab code). Choices where the papers are silent, and why:
+
+    * **ψ, the phase of the fed-back joint's own command** (``input_phase``):
+      Δφ is a property of the body (how far a joint lags the command it is
+      given), but the rule compares P with o0. A joint the gait drives with
+      −o0 (MORF's tripod-delayed legs 1, 3, 5, or a right-side BC joint whose
+      command is sign-flipped) follows a command half a period away from o0;
+      read against o0 its lag looks like Δφ + π, the φ rule's fixed point
+      changes sign and φ runs away (MORF fed by BC1: φ 0.45 → 2.2 rad/step in
+      45 s, walking stops). With ψ = the command's lag behind o0 (π there; the
+      builder takes it from the gait map, :func:`command_phase`), P is
+      compared with its own command, and any joint locks like BC0.
+    * **φ range** [phi_min, phi_max], default [0.005, π/2] rad/step
+      (0.048–15 Hz): the rule cannot leave it. π/2 is four samples per
+      period, the fastest at which the SO(2) pair (o0, o1) is still a sampled
+      quadrature oscillation and f ≈ φ·60/2π holds; above it the 60 Hz
+      controller aliases (π is the Nyquist limit). Scenarios narrow it to
+      ``controller.adaptation.phi_min/phi_max`` (0.03–0.6), the range shared
+      by every mechanism.
 
     * **Δφ** is imposed by letting H2 see the rotated frame (u0, u1) instead of
       (o0, o1), and by projecting H2 back along u0 (H2→H0 = γ cos Δφ,
@@ -230,7 +266,8 @@ class AfdcOscillator(LeafSystem):
     :class:`AfdcParameters` field order; use :meth:`set_parameter` /
     :meth:`get_parameter` or the named setters): alpha, learning_rate μ,
     hebb_*/decay_*/*0 for β, γ, ε, homeostasis_rate h, drive_amplitude ρ,
-    epsilon_max, phi_min, phi_max, phase_shift Δφ (rad). The ``*_init`` fields
+    epsilon_max, phi_min, phi_max, phase_shift Δφ (rad), input_phase ψ (rad).
+    The ``*_init`` fields
     (stored in the vector too) are only the default initial coupling state:
     change the state with :meth:`set_coupling`.
     """
@@ -241,12 +278,15 @@ class AfdcOscillator(LeafSystem):
         *,
         form: str = "homeostatic",
         phase_shift: float | None = None,
+        input_phase: float | None = None,
         initial_state=SO2_REFERENCE_INITIAL_STATE,
         period: float = CONTROL_PERIOD,
         **overrides: float,
     ):
         """``phi0``: initial φ (rad/step); ``form``: a key of :data:`AFDC_FORMS`;
-        ``phase_shift``: Δφ in rad (overrides the form's); ``initial_state``:
+        ``phase_shift``: Δφ in rad (overrides the form's); ``input_phase``: ψ
+        in rad, the lag of the fed-back signal's command behind o0
+        (:func:`command_phase`); ``initial_state``:
         (o0, o1); further keyword arguments override single
         :class:`AfdcParameters` fields (e.g. ``learning_rate=8``)."""
         super().__init__()
@@ -257,6 +297,8 @@ class AfdcOscillator(LeafSystem):
         params = replace(AFDC_FORMS[form], **overrides)
         if phase_shift is not None:
             params = replace(params, phase_shift=phase_shift)
+        if input_phase is not None:
+            params = replace(params, input_phase=input_phase)
         self.parameters = validate_afdc_parameters(params)
         phi0 = check_phi("phi0", phi0)
         phi0 = check_range("phi0", phi0, params.phi_min, params.phi_max)
@@ -312,6 +354,9 @@ class AfdcOscillator(LeafSystem):
 
     def set_phase_shift(self, context, phase_shift: float) -> None:
         self.set_parameter(context, "phase_shift", phase_shift)
+
+    def set_input_phase(self, context, input_phase: float) -> None:
+        self.set_parameter(context, "input_phase", input_phase)
 
     def set_alpha(self, context, alpha: float) -> None:
         self.set_parameter(context, "alpha", alpha)

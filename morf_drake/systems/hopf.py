@@ -14,6 +14,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import (
     check_array,
@@ -34,6 +35,7 @@ _NAMES = (
     "amplitude",
     "phi_min",
     "phi_max",
+    "input_phase",
 )
 _INDEX = {n: i for i, n in enumerate(_NAMES)}
 
@@ -43,6 +45,11 @@ def hopf_afo_step(
 ) -> np.ndarray:
     """Advance (x, y, ω) by one controller period ``dt`` with F held constant.
 
+    The input enters along the oscillator direction rotated by ψ
+    (``input_phase``): ``ε_F F (cos ψ, sin ψ)`` and ``ω̇ = −K_F F (cos ψ·y −
+    sin ψ·x)/r``, which is Righetti's AFO written in the frame whose x axis
+    lags x by ψ (ψ = 0: the classic form; ψ = π: F replaced by −F).
+
     Semi-implicit (symplectic) Euler with ``substeps`` equal sub-steps:
     x first, then y with the new x, then ω with the new y. ω is clamped to
     [phi_min, phi_max] / dt after every sub-step. ``q`` is the parameter
@@ -50,6 +57,7 @@ def hopf_afo_step(
     """
     x, y, w = state
     g, mu, eps = q[_INDEX["gamma"]], q[_INDEX["mu"]], q[_INDEX["coupling"]]
+    cp, sp = math.cos(q[_INDEX["input_phase"]]), math.sin(q[_INDEX["input_phase"]])
     k = q[_INDEX["learning_rate"]]
     rel = q[_INDEX["relative"]] > 0.5
     w_lo, w_hi = q[_INDEX["phi_min"]] / dt, q[_INDEX["phi_max"]] / dt
@@ -57,12 +65,12 @@ def hopf_afo_step(
     for _ in range(substeps):
         r2 = x * x + y * y
         e_f, k_f = (eps * w, k * w) if rel else (eps, k)
-        x = x + h * (g * (mu - r2) * x - w * y + e_f * f_in)
+        x = x + h * (g * (mu - r2) * x - w * y + cp * e_f * f_in)
         r2 = x * x + y * y
-        y = y + h * (g * (mu - r2) * y + w * x)
+        y = y + h * (g * (mu - r2) * y + w * x + sp * e_f * f_in)
         r = math.sqrt(x * x + y * y)
         if r > 1e-12:
-            w = w - h * k_f * f_in * y / r
+            w = w - h * k_f * f_in * (cp * y - sp * x) / r
         w = min(max(w, w_lo), w_hi)
     return np.array([x, y, w])
 
@@ -84,7 +92,14 @@ class HopfAfo(LeafSystem):
     Discretisation: F is held over each controller period (zero-order hold)
     and the flow is integrated with ``substeps`` (default 10) semi-implicit
     Euler sub-steps (x, then y with the new x, then ω with the new y). ω is
-    clamped to [phi_min, phi_max]/dt (defaults 0.005 and π − 0.005 rad/step).
+    clamped to [phi_min, phi_max]/dt (defaults 0.005 and π/2 rad/step, the
+    range declared for the adaptive oscillators: see
+    :class:`~morf_drake.systems.afdc.AfdcOscillator`).
+
+    ``input_phase`` ψ (rad): the lag behind cpg[0] of the command of the
+    joint that F comes from (π for a joint driven by −cpg[0], e.g. MORF's
+    tripod-delayed legs), so that F is compared with its own command; without
+    it a joint in anti-phase pushes ω the wrong way.
 
     Outputs are scaled to match :class:`SO2Oscillator` and be a drop-in
     replacement for it: ``cpg = amplitude/√μ · (x, −y)``, so cpg[1] leads
@@ -107,7 +122,8 @@ class HopfAfo(LeafSystem):
 
     Parameters (Context): gamma γ (1/s, > 0), mu μ (> 0, r² of the limit
     cycle), coupling ε (≥ 0), learning_rate K (≥ 0), relative (0 or 1),
-    amplitude (> 0), phi_min, phi_max (rad/step, in (0, π)).
+    amplitude (> 0), phi_min, phi_max (rad/step, in (0, π)), input_phase ψ
+    (rad, in [−π, π]).
     """
 
     def __init__(
@@ -122,7 +138,8 @@ class HopfAfo(LeafSystem):
         amplitude: float = 0.198,
         initial_state=(1.0, 0.0),
         phi_min: float = 0.005,
-        phi_max: float = math.pi - 0.005,
+        phi_max: float = DEFAULT_PHI_MAX,
+        input_phase: float = 0.0,
         substeps: int = 10,
         period: float = CONTROL_PERIOD,
     ):
@@ -147,6 +164,7 @@ class HopfAfo(LeafSystem):
             check_positive("amplitude", amplitude),
             phi_min,
             phi_max,
+            check_range("input_phase", input_phase, -math.pi, math.pi),
         ]
         xy = check_array("initial_state", initial_state, (2,))
         self._param = self.DeclareNumericParameter(BasicVector(q))
@@ -183,6 +201,10 @@ class HopfAfo(LeafSystem):
 
     def set_learning_rate(self, context, learning_rate: float) -> None:
         self._set(context, "learning_rate", check_nonnegative("learning_rate", learning_rate))
+
+    def set_input_phase(self, context, input_phase: float) -> None:
+        psi = check_range("input_phase", input_phase, -math.pi, math.pi)
+        self._set(context, "input_phase", psi)
 
     def set_amplitude(self, context, amplitude: float) -> None:
         self._set(context, "amplitude", check_positive("amplitude", amplitude))

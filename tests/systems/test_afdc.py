@@ -242,3 +242,96 @@ def test_bad_construction_raises():
         afdc.set_parameter(ctx, "epsilon_init", 0.2)
     with pytest.raises(ValueError, match="name must be one of"):
         afdc.get_parameter(ctx, "kappa")
+
+
+# -- a joint in anti-phase: the command phase ψ and the declared φ range ------------
+
+
+@pytest.mark.parametrize(
+    ("gains", "expected"),
+    [
+        ((1.0, 0.0), 0.0),
+        ((-2.0, 0.0), math.pi),
+        ((0.0, 1.0), -0.5 * math.pi),
+        ((1.0, 1.0), -0.25 * math.pi),
+    ],
+)
+def test_command_phase_matches_so2_signals(gains, expected):
+    from morf_drake.systems.afdc import command_phase
+    from morf_drake.systems.so2 import SO2_REFERENCE_INITIAL_STATE, so2_step
+
+    assert command_phase(*gains) == pytest.approx(expected)
+    o = np.array(SO2_REFERENCE_INITIAL_STATE, float)
+    rows = []
+    for _ in range(1200):
+        o = so2_step(o, 0.1, 1.01)
+        rows.append(o)
+    o = np.array(rows)
+    t = np.arange(len(o)) * CONTROL_PERIOD
+    cmd = gains[0] * o[:, 0] + gains[1] * o[:, 1]
+    f = measure_frequency(t, o[:, 0])
+    lag = phase_lag(t, o[:, 0], cmd, f)
+    assert abs(np.angle(np.exp(1j * (lag - expected)))) < 0.02, lag
+    with pytest.raises(ValueError, match="does not depend on the CPG"):
+        command_phase(0.0, 0.0)
+
+
+def _plant_loop(command_gain: float, input_phase: float, t_end=T_END, **kwargs):
+    """o0 → ``command_gain`` → second-order plant → P → AFDC (Δφ = 0.2π)."""
+    b = DiagramBuilder()
+    afdc = b.AddSystem(
+        AfdcOscillator(phi0=0.15, phase_shift=0.2 * math.pi, input_phase=input_phase, **kwargs)
+    )
+    pick = b.AddSystem(MatrixGain(np.array([[command_gain, 0.0]])))
+    plant = b.AddSystem(_second_order_plant(2.0, 0.5))
+    b.Connect(afdc.cpg_output_port, pick.get_input_port())
+    b.Connect(pick.get_output_port(), plant.get_input_port())
+    b.Connect(plant.get_output_port(), afdc.perturbation_input_port)
+    logs = {
+        "cpg": LogVectorOutput(afdc.cpg_output_port, b, CONTROL_PERIOD),
+        "phi": LogVectorOutput(afdc.phi_output_port, b, CONTROL_PERIOD),
+        "cmd": LogVectorOutput(pick.get_output_port(), b, CONTROL_PERIOD),
+        "p": LogVectorOutput(plant.get_output_port(), b, CONTROL_PERIOD),
+    }
+    return _run(b.Build(), logs, t_end)
+
+
+def test_joint_in_anti_phase_locks_when_taken_with_its_command_phase():
+    """A joint driven by −o0 (a tripod-delayed leg) locks where one driven by o0 does."""
+    in_phase = _plant_loop(1.0, 0.0)
+    anti = _plant_loop(-1.0, math.pi)
+    t = anti["t"]
+    m = t >= t[-1] - WINDOW
+    phi_in, phi_anti = in_phase["phi"][0, m], anti["phi"][0, m]
+    assert np.mean(phi_anti) == pytest.approx(np.mean(phi_in), rel=0.02)
+    assert np.ptp(phi_anti) < 0.05 * np.mean(phi_anti)  # locked, not drifting
+    # The plant lags its own command (−o0) by Δφ, as on an in-phase joint.
+    f = measure_frequency(t[m], anti["cpg"][0, m])
+    lag = phase_lag(t[m], anti["cmd"][0, m], anti["p"][0, m], f)
+    assert lag == pytest.approx(0.2 * math.pi, abs=0.05 * math.pi)
+
+
+def test_joint_in_anti_phase_without_its_phase_runs_to_the_ceiling_and_no_further():
+    """Taken against o0, the anti-phase joint drives φ up; the declared range holds it."""
+    phi_max = 0.6
+    r = _plant_loop(-1.0, 0.0, t_end=60.0, phi_max=phi_max)
+    phi = r["phi"][0]
+    assert phi.max() <= phi_max
+    assert phi[-1] == pytest.approx(phi_max)  # the runaway the command phase removes
+
+
+def test_default_phi_range_is_declared_and_enforced():
+    from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX
+
+    afdc = AfdcOscillator(phi0=0.1, learning_rate=200.0)
+    ctx = afdc.CreateDefaultContext()
+    assert afdc.get_parameter(ctx, "phi_max") == DEFAULT_PHI_MAX == pytest.approx(math.pi / 2)
+    afdc.perturbation_input_port.FixValue(ctx, [5.0])
+    afdc.set_state(ctx, [0.0, 0.2])
+    phis = []
+    for _ in range(600):
+        update(afdc, ctx)
+        phis.append(afdc.get_phi(ctx))
+    assert max(phis) == pytest.approx(DEFAULT_PHI_MAX)
+    with pytest.raises(ValueError, match=r"input_phase must be in \[-3\.14159"):
+        AfdcOscillator(input_phase=4.0)

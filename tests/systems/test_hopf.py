@@ -134,3 +134,37 @@ def test_bad_construction_raises():
     afo = HopfAfo()
     with pytest.raises(ValueError, match="name must be one of"):
         afo.get_parameter(afo.CreateDefaultContext(), "omega")
+
+
+def test_input_phase_pi_takes_an_anti_phase_input_as_its_own():
+    """ψ = π with −F gives the trajectory ψ = 0 gives with F (the AFO in a rotated frame)."""
+    d0, _, logs0 = _diagram(0.8, amplitude=1.0, phi0=0.15)
+    ref = _run(d0, logs0, 30.0)
+    b = DiagramBuilder()
+    afo = b.AddSystem(HopfAfo(phi0=0.15, input_phase=math.pi))
+    src = b.AddSystem(Sine(-1.0, 2.0 * math.pi * 0.8, 0.0, 1))
+    b.Connect(src.get_output_port(0), afo.perturbation_input_port)
+    logs = {"phi": LogVectorOutput(afo.phi_output_port, b, CONTROL_PERIOD)}
+    anti = _run(b.Build(), logs, 30.0)
+    np.testing.assert_allclose(anti["phi"], ref["phi"], rtol=1e-9, atol=1e-12)
+    # ψ = 0 with −F is a different (mis-phased) drive.
+    b2 = DiagramBuilder()
+    afo2 = b2.AddSystem(HopfAfo(phi0=0.15, input_phase=0.0, relative=False, coupling=3.0))
+    src2 = b2.AddSystem(Sine(-1.0, 2.0 * math.pi * 0.8, 0.0, 1))
+    b2.Connect(src2.get_output_port(0), afo2.perturbation_input_port)
+    logs2 = {"phi": LogVectorOutput(afo2.phi_output_port, b2, CONTROL_PERIOD)}
+    assert not np.allclose(_run(b2.Build(), logs2, 5.0)["phi"], ref["phi"][:, :301])
+
+
+def test_phi_stays_in_the_declared_range():
+    from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX
+
+    # A huge learning rate and a strong input push ω hard; the range holds it.
+    for f_ext, bound in ((25.0, DEFAULT_PHI_MAX), (0.01, 0.05)):
+        diagram, afo, logs = _diagram(
+            f_ext, amplitude=5.0, phi0=0.2, phi_min=0.05, relative=False, coupling=50.0
+        )
+        r = _run(diagram, logs, 20.0)
+        assert r["phi"].min() >= 0.05 - 1e-12 and r["phi"].max() <= DEFAULT_PHI_MAX + 1e-12
+        assert np.isclose(r["phi"], bound).any()
+    assert HopfAfo().get_parameter(HopfAfo().CreateDefaultContext(), "phi_max") == DEFAULT_PHI_MAX
