@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.parsing import Parser
@@ -427,9 +426,9 @@ def set_morf_state(
 
 def body_roll_pitch_yaw(pose7) -> np.ndarray:
     """(roll, pitch, yaw) of a body pose 7-vector (qw, qx, qy, qz, x, y, z)."""
-    q = np.asarray(pose7[:4], float)
-    q = q / np.linalg.norm(q)
-    return RollPitchYaw(Quaternion(q)).vector()
+    from morf_drake.rotations import roll_pitch_yaw
+
+    return roll_pitch_yaw(np.asarray(pose7, float)[:4])
 
 
 __all__ = [
