@@ -1,0 +1,152 @@
+"""Why DIL's φ ripples on the stand (E3): the amplitude extraction's sampling ripple.
+
+    python benchmarks/e3_phi_ripple.py [--duration 90] [--phi0 0.45 0.05]
+
+Runs ``morf_stand_dil_high_phi`` (DIL, Paper II set, amplitude error) and
+prints, over the last 30 s: φ's mean and ripple (half peak-to-peak), the
+amplitude error ε's mean and ripple, the dominant frequency of φ's ripple
+against the beat ``f_cpg · frac(60 / f_cpg)`` between the stepping frequency
+and the 60 Hz controller, and the DIL's proportional gain. Then the same run
+with two diagnostic variants of the amplitude extractor (not settings of the
+model, counterfactuals): ``interp`` takes each extremum from a parabola
+through the three samples around it (no sampling ripple, no added lag), and
+``a=0.99`` smooths the raw amplitude more (ripple filtered, lag added).
+``--open-loop PHI`` holds φ at PHI (no learner) to measure ε's own ripple.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+VARIANTS = ("as built", "interp", "a=0.99")
+
+
+def _interpolating_extractor():
+    """AmplitudeExtractor whose extrema are refined by a parabola through 3 samples."""
+    from morf_drake.systems import signal
+
+    class Interp(signal.AmplitudeExtractor):
+        def __init__(self, size=1, a=signal.SIGNAL_FILTER_COEFFICIENT, *, period=None):
+            super().__init__(size, a, period=period or signal.CONTROL_PERIOD)
+            self._prev2 = self.DeclareDiscreteState(size)
+
+        def Update(self, context, discrete_state):
+            x = self.signal_input_port.Eval(context)
+            s = context.get_discrete_state(self._state).get_value().reshape(6, self.size).copy()
+            x2 = context.get_discrete_state(self._prev2).get_value().copy()
+            have = s[4].astype(int)
+            started = (have & 4) != 0
+            d = np.where(started, x - s[0], 0.0)
+            slope = np.where(d > 0.0, 1.0, np.where(d < 0.0, -1.0, s[1]))
+            is_max = started & (s[1] > 0.0) & (slope < 0.0)
+            is_min = started & (s[1] < 0.0) & (slope > 0.0)
+            den = x2 - 2.0 * s[0] + x
+            with np.errstate(divide="ignore", invalid="ignore"):
+                peak = np.where(np.abs(den) > 1e-12, s[0] - (x2 - x) ** 2 / (8.0 * den), s[0])
+            s[2] = np.where(is_max, peak, s[2])
+            s[3] = np.where(is_min, peak, s[3])
+            have = have | np.where(is_max, 1, 0) | np.where(is_min, 2, 0) | 4
+            new = (is_max | is_min) & ((have & 3) == 3)
+            s[5] = np.where(new, 0.5 * (s[2] - s[3]), s[5])
+            x2[:] = s[0]
+            s[0], s[1], s[4] = x, slope, have
+            amp = context.get_discrete_state(self._amp).get_value()
+            discrete_state.get_mutable_vector(self._state).SetFromVector(s.ravel())
+            discrete_state.get_mutable_vector(self._prev2).SetFromVector(x2)
+            a = self.get_a(context)
+            discrete_state.get_mutable_vector(self._amp).SetFromVector(a * amp + (1 - a) * s[5])
+
+    return Interp
+
+
+def run(phi0: float, duration: float, variant: str, open_loop: bool = False) -> dict:
+    from morf_drake.build import build_scenario
+    from morf_drake.paths import scenarios_dir
+    from morf_drake.run import simulate
+    from morf_drake.scenario import load_scenario
+    from morf_drake.systems import signal
+    from morf_drake.systems.learners import LEARNER_PARAMETER_SETS
+
+    if variant == "interp":
+        signal.AmplitudeExtractor = _interpolating_extractor()
+    elif variant == "a=0.99":
+        base = signal.AmplitudeExtractor
+
+        class Smooth(base):
+            def __init__(self, size=1, a=0.99, *, period=signal.CONTROL_PERIOD):
+                super().__init__(size, 0.99, period=period)
+
+        signal.AmplitudeExtractor = Smooth
+    sc = load_scenario(
+        scenarios_dir() / "morf_stand_dil_high_phi.yaml",
+        [f"duration={duration}", f"controller.phi0={phi0}"]
+        + (["controller.adaptation.mechanism=none"] if open_loop else []),
+    )
+    tab = simulate(build_scenario(sc))
+    p = LEARNER_PARAMETER_SETS[sc.controller.adaptation.parameter_set]
+    gain = p.B_f / (1 - p.A_f) + p.B_s / (1 - p.A_s)
+    t, phi, eps = tab["time"], tab["phi"], tab["tracking_error_filtered"]
+    m = t >= t[-1] - 30.0
+    f = np.fft.rfftfreq(int(m.sum()), t[1] - t[0])
+
+    def peak(y):
+        spec = np.abs(np.fft.rfft((y - y.mean()) * np.hanning(y.size)))
+        return f[1:][np.argmax(spec[1:])]
+
+    f_cpg = phi[m].mean() * 60 / (2 * math.pi)
+    n = 60 / f_cpg
+    return {
+        "phi0": phi0,
+        "variant": variant + (" (φ fixed)" if open_loop else ""),
+        "phi_mean": phi[m].mean(),
+        "phi_ripple": np.ptp(phi[m]) / 2,
+        "phi_final": phi[-1],
+        "eps_mean": eps[m].mean(),
+        "eps_ripple": np.ptp(eps[m]) / 2,
+        "f_ripple": peak(phi[m]) if np.ptp(phi[m]) > 0 else math.nan,
+        "f_eps": peak(eps[m]),
+        "f_beat": f_cpg * min(n % 1, 1 - n % 1),
+        "gain": gain,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=90.0)
+    ap.add_argument("--phi0", type=float, nargs="+", default=[0.45, 0.05])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument(
+        "--open-loop",
+        type=float,
+        default=None,
+        metavar="PHI",
+        help="instead: φ fixed at PHI (NA), to measure ε's ripple without the learner",
+    )
+    args = ap.parse_args()
+    if args.open_loop is not None:
+        jobs = [(args.open_loop, args.duration, v, True) for v in VARIANTS]
+    else:
+        jobs = [(p, args.duration, v, False) for v in VARIANTS for p in args.phi0]
+    with ProcessPoolExecutor(args.workers) as ex:
+        rows = list(ex.map(run, *zip(*jobs, strict=True)))
+    gain = rows[0]["gain"]
+    print(f"DIL proportional gain B_f/(1-A_f) + B_s/(1-A_s) = {gain:.2f} rad/step per rad")
+    print(
+        "| extractor | φ0 | φ mean | φ ripple ± | final φ | ε mean | ε ripple ± | "
+        "φ ripple f (Hz) | ε ripple f (Hz) | beat f (Hz) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(
+            f"| {r['variant']} | {r['phi0']} | {r['phi_mean']:.4f} | {r['phi_ripple']:.4f} | "
+            f"{r['phi_final']:.4f} | {r['eps_mean']:.4f} | {r['eps_ripple']:.4f} | "
+            f"{r['f_ripple']:.2f} | {r['f_eps']:.2f} | {r['f_beat']:.2f} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
