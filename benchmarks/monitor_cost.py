@@ -1,10 +1,13 @@
-"""Wall-time cost of the run monitor (morf_drake.monitor) on whole scenario runs.
+"""CPU cost of the run monitor (morf_drake.monitor) on whole scenario runs.
 
-    python benchmarks/monitor_cost.py [--duration 20] [--repeats 3] [NAME ...]
+    python benchmarks/monitor_cost.py [--duration 10] [--repeats 5] [NAME ...]
 
-For each scenario, simulates the same built Diagram with and without a
-RunMonitor installed (alternating, best of ``--repeats``) and prints the
-monitor's calls per simulated second, µs per call and the relative cost.
+For each scenario, simulates (best of ``--repeats``, process CPU time, which
+is robust to other load on a shared machine): the Diagram without any
+monitor; with the :class:`RunMonitorSystem` the scenario builder adds (a
+publish event every 1/60 s); and without it but with a :class:`RunMonitor`
+installed as the Simulator's monitor (a Python call after every step). Prints
+the CPU seconds and the relative cost of each.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import time
 
 from pydrake.systems.analysis import Simulator
 
+from morf_drake import monitor as monitor_module
 from morf_drake.build import build_scenario
 from morf_drake.monitor import RunMonitor
 from morf_drake.paths import scenarios_dir
@@ -21,46 +25,53 @@ from morf_drake.run import _set_initial_conditions
 from morf_drake.scenario import load_scenario
 
 
-class _Counting(RunMonitor):
-    calls = 0
+def _build(sc, with_system: bool):
+    if with_system:
+        return build_scenario(sc)
+    original = monitor_module.add_run_monitor
+    monitor_module.add_run_monitor = lambda *args, **kwargs: None
+    try:
+        return build_scenario(sc)
+    finally:
+        monitor_module.add_run_monitor = original
 
-    def __call__(self, root_context):
-        self.calls += 1
-        return super().__call__(root_context)
 
-
-def _run(built, monitor: RunMonitor | None) -> float:
+def _run(built, install: bool) -> float:
     sim = Simulator(built.diagram)
     _set_initial_conditions(built, sim.get_mutable_context())
-    if monitor is not None:
-        monitor.install(sim)
+    sc = built.scenario
+    if install:
+        RunMonitor.for_robot(built.robot, sc.robot.name, sc.robot.on_stand).install(sim)
     sim.Initialize()
-    t0 = time.perf_counter()
-    sim.AdvanceTo(built.scenario.duration)
-    return time.perf_counter() - t0
+    t0 = time.process_time()
+    sim.AdvanceTo(sc.duration)
+    return time.process_time() - t0
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("names", nargs="*", default=["morf_open_loop", "sled_light_dil"])
-    parser.add_argument("--duration", type=float, default=20.0)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument(
+        "names",
+        nargs="*",
+        default=["morf_open_loop", "morf_stand_dil_high_phi", "sled_light_dil"],
+    )
+    parser.add_argument("--duration", type=float, default=10.0)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
-    print("| scenario | wall without (s) | wall with (s) | calls per sim s | µs per call | cost |")
-    print("|---|---|---|---|---|---|")
+    print("| scenario | no monitor (CPU s) | RunMonitorSystem | Simulator monitor |")
+    print("|---|---|---|---|")
     for name in args.names:
         sc = load_scenario(scenarios_dir() / f"{name}.yaml", [f"duration={args.duration}"])
-        built = build_scenario(sc)
-        bare, with_mon, calls = [], [], 0
+        bare, with_system = _build(sc, False), _build(sc, True)
+        t = {"none": [], "system": [], "simulator": []}
         for _ in range(args.repeats):
-            bare.append(_run(built, None))
-            mon = _Counting.for_robot(built.robot, sc.robot.name, sc.robot.on_stand)
-            with_mon.append(_run(built, mon))
-            calls = mon.calls
-        b, w = min(bare), min(with_mon)
+            t["none"].append(_run(bare, False))
+            t["system"].append(_run(with_system, False))
+            t["simulator"].append(_run(bare, True))
+        b, s, m = (min(t[k]) for k in ("none", "system", "simulator"))
         print(
-            f"| {name} | {b:.2f} | {w:.2f} | {calls / args.duration:.0f} | "
-            f"{(w - b) / calls * 1e6:.1f} | {100 * (w - b) / b:+.1f} % |"
+            f"| {name} | {b:.2f} | {s:.2f} ({100 * (s - b) / b:+.1f} %) | "
+            f"{m:.2f} ({100 * (m - b) / b:+.1f} %) |"
         )
 
 

@@ -144,6 +144,9 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
 
     ptimes = _add_perturbations(builder, sc, robot, logs)
     _add_robot_logs(sc, robot, logs)
+    from morf_drake.monitor import add_run_monitor
+
+    systems["run_monitor"] = add_run_monitor(builder, robot, sc.robot.name, sc.robot.on_stand)
 
     if meshcat is not None:
         from morf_drake.viz.meshcat import add_meshcat_visualizer

@@ -1,20 +1,24 @@
 """Run health: end a simulation that falls, leaves the terrain or diverges, with a status.
 
-A :class:`RunMonitor` is installed on a ``Simulator`` (``simulator.set_monitor``)
-and looks at the plant after every step; when the robot has fallen, left the
-terrain or the state is no longer finite it records a :class:`RunStatus` and a
-message naming the time and the quantity, and returns
-``EventStatus.ReachedTermination`` so that ``AdvanceTo`` stops at once.
+:func:`add_run_monitor` adds a :class:`RunMonitorSystem` to a Diagram (the
+scenario builder does); a periodic publish event looks at the plant every
+``check_period``. A :class:`RunMonitor` can instead be installed on any
+``Simulator`` (``simulator.set_monitor``), which calls it after every step.
+When the robot has fallen, left the terrain or the state is no longer finite
+either records a :class:`RunStatus` and a message naming the time and the
+quantity, and returns ``EventStatus.ReachedTermination`` so that
+``AdvanceTo`` stops at once.
 ``morf_drake.run.simulate`` then raises :class:`RunAborted` (catch it to record
 a failed point); a solver failure inside Drake (e.g. SAP's "Hessian of the
 momentum cost … is NaN") is turned into the same exception with status
 ``diverged``.
 
-Checks, at most once per ``check_period`` of simulated time (default the
-controller period, 1/60 s; the monitor is called after every simulator step
-but returns at once in between). A Drake solver failure between two checks
-still ends the run as ``diverged``; the logged table is cut at the last
-healthy check. Cost: ``benchmarks/monitor_cost.py`` (docs/performance.md).
+Checks, once per ``check_period`` of simulated time (default the controller
+period, 1/60 s; a Simulator monitor is called after every step and returns
+at once in between, which costs a Python call per plant step). A Drake
+solver failure between two checks still ends the run as ``diverged``; the
+logged table is cut at the last healthy check. Cost:
+``benchmarks/monitor_cost.py`` (figures in docs/performance.md).
 
 * ``diverged``: a non-finite plant position or velocity, or a plant state
   whose Euclidean norm exceeds :attr:`FallLimits.max_abs_state` (1e6, in the
@@ -33,9 +37,10 @@ Thresholds per robot (:data:`ROBOT_FALL_LIMITS`), and why:
   the body's collision box is 0.069 m tall, so while the body rests on (or
   walks over) a surface its origin stays ≥ 0.035 m above it; 0.05 m below
   the surface it can only have fallen off (or through) it. ``max_tilt`` 60°:
-  walking on flat ground tilts the body by less than ≈ 5° (roll/pitch), on
-  the bundled obstacles by less than ≈ 30°; at 60° the body rests on its
-  side and no gait rights it.
+  walking on flat ground tilts the body by less than 3° (``morf_open_loop``
+  over 234 s: |pitch| ≤ 2.9°, |roll| ≤ 1.3°), a step or plate of the bundled
+  obstacles by a few tens of degrees at most; at 60° the body is on its side
+  or nose and no gait rights it.
 * Sled legs: guide rails remove roll, pitch and yaw, so only the height (the
   sled cannot leave the floor but the check still catches a fall through it,
   0.05 m) and the terrain extent apply; ``max_tilt`` 60° never triggers.
@@ -51,7 +56,7 @@ from enum import StrEnum
 import numpy as np
 from pydrake.geometry import Box, HalfSpace, Role
 from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import EventStatus
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_positive
@@ -257,9 +262,13 @@ class RunMonitor:
 
     def check(self, root_context) -> tuple[RunStatus, str] | None:
         """(status, message) of the first failed check, or None when healthy."""
-        lim = self.limits
         plant_context = self._plant.GetMyContextFromRoot(root_context)
         x = self._plant.GetPositionsAndVelocities(plant_context)
+        return self.check_state(x) or self.check_pose(plant_context)
+
+    def check_state(self, x: np.ndarray) -> tuple[RunStatus, str] | None:
+        """The ``diverged`` check on a plant state vector."""
+        lim = self.limits
         # One BLAS pass: NaN and inf propagate into the sum of squares.
         if not float(x.dot(x)) <= self._max_sq:
             if not np.isfinite(x).all():
@@ -270,6 +279,11 @@ class RunMonitor:
                 RunStatus.DIVERGED,
                 f"plant state norm exceeds {lim.max_abs_state:.3g} (entry {i} is {x[i]:.4g})",
             )
+        return None
+
+    def check_pose(self, plant_context) -> tuple[RunStatus, str] | None:
+        """The ``left_terrain`` and ``fallen`` checks on a (finite) plant context."""
+        lim = self.limits
         if self._body is None:
             return None
         X_WB = self._plant.EvalBodyPoseInWorld(plant_context, self._body)
@@ -305,6 +319,59 @@ class RunMonitor:
         return None
 
 
+class RunMonitorSystem(LeafSystem):
+    """The :class:`RunMonitor` checks as a periodic publish event inside a Diagram.
+
+    Called from C++ only once per ``check_period`` (not after every simulator
+    step, as a Simulator monitor is), so it costs one Python call per
+    controller step. On a failed check the event returns
+    ``EventStatus.ReachedTermination`` and ``AdvanceTo`` returns at that time.
+
+    Ports:
+        state (input, plant states): the plant's state output.
+
+    State: none (the outcome is kept in :attr:`monitor`: ``status``,
+    ``message``, ``time``, ``last_ok_time``; :meth:`reset` it before reusing
+    the Diagram for another run).
+    """
+
+    def __init__(self, monitor: RunMonitor):
+        super().__init__()
+        self.monitor = monitor
+        plant = monitor._plant
+        self._plant_context = plant.CreateDefaultContext()
+        self.state_input_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
+        self.DeclarePeriodicPublishEvent(monitor.check_period, 0.0, self.Check)
+
+    def reset(self) -> None:
+        self.monitor.reset()
+
+    def Check(self, context) -> EventStatus:
+        m = self.monitor
+        x = self.state_input_port.Eval(context)
+        problem = m.check_state(x)
+        if problem is None:
+            m._plant.SetPositionsAndVelocities(self._plant_context, x)
+            problem = m.check_pose(self._plant_context)
+        t = context.get_time()
+        if problem is None:
+            m.last_ok_time = t
+            return EventStatus.Succeeded()
+        m.status, m.message = problem
+        m.time = t
+        return EventStatus.ReachedTermination(self, f"{m.status.value}: {m.message}")
+
+
+def add_run_monitor(builder, robot, robot_name: str, body_fixed: bool = False):
+    """Add a :class:`RunMonitorSystem` for ``robot`` (its plant's state) to ``builder``."""
+    system = builder.AddSystem(
+        RunMonitorSystem(RunMonitor.for_robot(robot, robot_name, body_fixed))
+    )
+    system.set_name("run_monitor")
+    builder.Connect(robot.plant.get_state_output_port(), system.state_input_port)
+    return system
+
+
 def base_body(robot):
     """The body behind a robot's ``body_pose`` output (``extras["body"]`` first), or None."""
     body = robot.extras.get("body") if isinstance(robot.extras, dict) else None
@@ -338,7 +405,9 @@ __all__ = [
     "FallLimits",
     "RunAborted",
     "RunMonitor",
+    "RunMonitorSystem",
     "RunStatus",
+    "add_run_monitor",
     "TerrainExtent",
     "is_solver_failure",
     "terrain_extent",

@@ -58,7 +58,13 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
     sim = Simulator(built.diagram)
     context = sim.get_mutable_context()
     _set_initial_conditions(built, context)
-    monitor = RunMonitor.for_robot(built.robot, sc.robot.name, sc.robot.on_stand).install(sim)
+    system = built.systems.get("run_monitor")
+    if system is not None:
+        system.reset()
+        monitor = system.monitor
+    else:
+        monitor = RunMonitor.for_robot(built.robot, sc.robot.name, sc.robot.on_stand)
+        monitor.install(sim)
     sim.Initialize()
     viz = built.systems.get("visualizer")
     if viz is not None:
