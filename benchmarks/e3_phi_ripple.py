@@ -119,6 +119,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=90.0)
     ap.add_argument("--phi0", type=float, nargs="+", default=[0.45, 0.05])
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
     ap.add_argument(
         "--open-loop",
         type=float,
@@ -128,9 +129,9 @@ def main() -> None:
     )
     args = ap.parse_args()
     if args.open_loop is not None:
-        jobs = [(args.open_loop, args.duration, v, True) for v in VARIANTS]
+        jobs = [(args.open_loop, args.duration, v, True) for v in args.variants]
     else:
-        jobs = [(p, args.duration, v, False) for v in VARIANTS for p in args.phi0]
+        jobs = [(p, args.duration, v, False) for v in args.variants for p in args.phi0]
     with ProcessPoolExecutor(args.workers) as ex:
         rows = list(ex.map(run, *zip(*jobs, strict=True)))
     gain = rows[0]["gain"]
@@ -140,11 +141,18 @@ def main() -> None:
         "φ ripple f (Hz) | ε ripple f (Hz) | beat f (Hz) |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
+    finals = np.array([r["phi_final"] for r in rows if "fixed" not in r["variant"]])
     for r in rows:
         print(
             f"| {r['variant']} | {r['phi0']} | {r['phi_mean']:.4f} | {r['phi_ripple']:.4f} | "
             f"{r['phi_final']:.4f} | {r['eps_mean']:.4f} | {r['eps_ripple']:.4f} | "
             f"{r['f_ripple']:.2f} | {r['f_eps']:.2f} | {r['f_beat']:.2f} |"
+        )
+    if len(args.variants) == 1 and finals.size > 1:
+        print(
+            f"final φ over the φ0: mean {finals.mean():.4f}, range {finals.min():.4f}–"
+            f"{finals.max():.4f} ({100 * np.ptp(finals) / finals.mean():.1f} % of the mean), "
+            f"std {finals.std(ddof=1):.4f}"
         )
 
 

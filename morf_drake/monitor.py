@@ -252,13 +252,18 @@ class RunMonitor:
         if t < self._next_check:
             return EventStatus.DidNothing()
         self._next_check = t + self.check_period * (1.0 - 1e-9)
-        problem = self.check(root_context)
+        if self.record(self.check(root_context), t):
+            return EventStatus.DidNothing()
+        return EventStatus.ReachedTermination(None, f"{self.status.value}: {self.message}")
+
+    def record(self, problem: tuple[RunStatus, str] | None, t: float) -> bool:
+        """Keep the outcome of a check made at time ``t``; True when healthy."""
         if problem is None:
             self.last_ok_time = t
-            return EventStatus.DidNothing()
+            return True
         self.status, self.message = problem
         self.time = t
-        return EventStatus.ReachedTermination(None, f"{self.status.value}: {self.message}")
+        return False
 
     def check(self, root_context) -> tuple[RunStatus, str] | None:
         """(status, message) of the first failed check, or None when healthy."""
@@ -353,12 +358,8 @@ class RunMonitorSystem(LeafSystem):
         if problem is None:
             m._plant.SetPositionsAndVelocities(self._plant_context, x)
             problem = m.check_pose(self._plant_context)
-        t = context.get_time()
-        if problem is None:
-            m.last_ok_time = t
+        if m.record(problem, context.get_time()):
             return EventStatus.Succeeded()
-        m.status, m.message = problem
-        m.time = t
         return EventStatus.ReachedTermination(self, f"{m.status.value}: {m.message}")
 
 

@@ -113,12 +113,15 @@ def _plant_lag(plant, f_hz):
     return -float(np.angle(h))
 
 
-@pytest.mark.parametrize(("fn_hz", "zeta"), [(2.0, 0.5), (3.0, 0.3)])
-def test_phase_shift_on_second_order_plant(fn_hz, zeta):
-    """o0 → plant → P: AFDC settles where the plant lags the command by Δφ = 0.2π."""
+def _plant_loop(
+    command_gain: float, input_phase: float, t_end=T_END, fn_hz=2.0, zeta=0.5, **kwargs
+):
+    """o0 → ``command_gain`` → second-order plant → P → AFDC (Δφ = 0.2π)."""
     b = DiagramBuilder()
-    afdc = b.AddSystem(AfdcOscillator(phi0=0.15, phase_shift=0.2 * math.pi))
-    pick = b.AddSystem(MatrixGain(np.array([[1.0, 0.0]])))
+    afdc = b.AddSystem(
+        AfdcOscillator(phi0=0.15, phase_shift=0.2 * math.pi, input_phase=input_phase, **kwargs)
+    )
+    pick = b.AddSystem(MatrixGain(np.array([[command_gain, 0.0]])))
     plant = b.AddSystem(_second_order_plant(fn_hz, zeta))
     b.Connect(afdc.cpg_output_port, pick.get_input_port())
     b.Connect(pick.get_output_port(), plant.get_input_port())
@@ -126,9 +129,17 @@ def test_phase_shift_on_second_order_plant(fn_hz, zeta):
     logs = {
         "cpg": LogVectorOutput(afdc.cpg_output_port, b, CONTROL_PERIOD),
         "phi": LogVectorOutput(afdc.phi_output_port, b, CONTROL_PERIOD),
+        "cmd": LogVectorOutput(pick.get_output_port(), b, CONTROL_PERIOD),
         "p": LogVectorOutput(plant.get_output_port(), b, CONTROL_PERIOD),
     }
-    r = _run(b.Build(), logs)
+    return _run(b.Build(), logs, t_end)
+
+
+@pytest.mark.parametrize(("fn_hz", "zeta"), [(2.0, 0.5), (3.0, 0.3)])
+def test_phase_shift_on_second_order_plant(fn_hz, zeta):
+    """o0 → plant → P: AFDC settles where the plant lags the command by Δφ = 0.2π."""
+    r = _plant_loop(1.0, 0.0, fn_hz=fn_hz, zeta=zeta)
+    plant = _second_order_plant(fn_hz, zeta)
     t = r["t"]
     m = t >= t[-1] - WINDOW
     f = measure_frequency(t[m], r["cpg"][0, m])
@@ -274,26 +285,6 @@ def test_command_phase_matches_so2_signals(gains, expected):
     assert abs(np.angle(np.exp(1j * (lag - expected)))) < 0.02, lag
     with pytest.raises(ValueError, match="does not depend on the CPG"):
         command_phase(0.0, 0.0)
-
-
-def _plant_loop(command_gain: float, input_phase: float, t_end=T_END, **kwargs):
-    """o0 → ``command_gain`` → second-order plant → P → AFDC (Δφ = 0.2π)."""
-    b = DiagramBuilder()
-    afdc = b.AddSystem(
-        AfdcOscillator(phi0=0.15, phase_shift=0.2 * math.pi, input_phase=input_phase, **kwargs)
-    )
-    pick = b.AddSystem(MatrixGain(np.array([[command_gain, 0.0]])))
-    plant = b.AddSystem(_second_order_plant(2.0, 0.5))
-    b.Connect(afdc.cpg_output_port, pick.get_input_port())
-    b.Connect(pick.get_output_port(), plant.get_input_port())
-    b.Connect(plant.get_output_port(), afdc.perturbation_input_port)
-    logs = {
-        "cpg": LogVectorOutput(afdc.cpg_output_port, b, CONTROL_PERIOD),
-        "phi": LogVectorOutput(afdc.phi_output_port, b, CONTROL_PERIOD),
-        "cmd": LogVectorOutput(pick.get_output_port(), b, CONTROL_PERIOD),
-        "p": LogVectorOutput(plant.get_output_port(), b, CONTROL_PERIOD),
-    }
-    return _run(b.Build(), logs, t_end)
 
 
 def test_joint_in_anti_phase_locks_when_taken_with_its_command_phase():
