@@ -230,11 +230,14 @@ class RunMonitor:
         """The monitor for a robot's :class:`RobotHandles` (limits by ``robot_name``).
 
         The base body is ``robot.extras["body"]`` or the body behind the
-        ``body_pose`` port; ``body_fixed`` (on a stand): only ``diverged`` applies.
+        ``body_pose`` port; ``body_fixed`` (on a stand), or a robot whose limits
+        check neither height nor tilt (a welded base): only ``diverged`` applies.
         """
-        body = None if body_fixed else base_body(robot)
+        limits = ROBOT_FALL_LIMITS.get(robot_name, FallLimits())
+        fixed = body_fixed or (limits.below_ground is None and limits.max_tilt is None)
+        body = None if fixed else base_body(robot)
         terrain = terrain_extent(robot.scene_graph) if body is not None else None
-        return cls(robot.plant, body, terrain, ROBOT_FALL_LIMITS.get(robot_name, FallLimits()))
+        return cls(robot.plant, body, terrain, limits)
 
     def reset(self) -> None:
         self._next_check = -math.inf
