@@ -340,7 +340,9 @@ class RunMonitorSystem(LeafSystem):
 
     State: none (the outcome is kept in :attr:`monitor`: ``status``,
     ``message``, ``time``, ``last_ok_time``; :meth:`reset` it before reusing
-    the Diagram for another run).
+    the Diagram for another run, as ``morf_drake.run.simulate`` does). The
+    outcome lives in this object, not in a Context: run one Simulator at a
+    time per built Diagram (one Diagram per worker thread or process).
     """
 
     def __init__(self, monitor: RunMonitor):
