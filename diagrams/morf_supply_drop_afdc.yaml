@@ -12,6 +12,8 @@ controller:
     joints: [BC0]
   adaptation: !Afdc
     phase_shift: 0.6283185307179586  # 0.2 pi
+    phi_min: 0.03  # the experiments' phi range (the first version's, shared with DIL)
+    phi_max: 0.6
 perturbations:
   supply:
     - {time: 10.0, voltage: 12.8}

@@ -11,6 +11,8 @@ controller:
     joints: [BC]
   adaptation: !Afdc
     phase_shift: 0.6283185307179586  # 0.2 pi
+    phi_min: 0.03  # the experiments' phi range (the first version's, shared with DIL)
+    phi_max: 0.6
 perturbations:
   current:
     - {time: 60.0, reduction: 1.5}

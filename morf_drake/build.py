@@ -19,6 +19,7 @@ one result.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -150,7 +151,7 @@ def _build(sc: Scenario, meshcat) -> BuiltScenario:
     robot = robots_registry.add_robot(builder, sc.robot)
     names = list(robot.joint_names)
 
-    cpg = _add_cpg(builder, sc)
+    cpg = _add_cpg(builder, sc, _feedback_command_phase(sc, robot))
     systems["cpg"] = cpg
     cpg_out = cpg.GetOutputPort("cpg")
     if sc.controller.pattern == "cpg":
@@ -167,6 +168,9 @@ def _build(sc: Scenario, meshcat) -> BuiltScenario:
 
     ptimes = _add_perturbations(builder, sc, robot, logs)
     _add_robot_logs(sc, robot, logs)
+    from morf_drake.monitor import add_run_monitor
+
+    systems["run_monitor"] = add_run_monitor(builder, robot, sc.robot.name, sc.robot.on_stand)
 
     if meshcat is not None:
         from morf_drake.viz.meshcat import add_meshcat_visualizer
@@ -180,8 +184,29 @@ def _build(sc: Scenario, meshcat) -> BuiltScenario:
     return BuiltScenario(sc, diagram, robot, systems, logs.entries, ptimes, meshcat)
 
 
-def _add_cpg(builder, sc: Scenario):
-    """SO(2) (φ from the adapter for DL/DIL, fixed for NA), AFDC or Hopf AFO."""
+def _feedback_command_phase(sc: Scenario, robot) -> float:
+    """ψ: lag behind o0 of the fed-back joint's command (AFDC/Hopf compare P with it).
+
+    From the gait map for ``pattern: cpg``; for CPG-RBF patterns relative to leg 0's
+    same joint: the delayed tripod legs get the pattern half a period later (π).
+    """
+    from morf_drake.layout import TRIPOD_DELAYED_LEGS
+    from morf_drake.systems.afdc import command_phase
+
+    names, joint = list(robot.joint_names), sc.controller.tracking_error.joints[0]
+    if joint not in names:
+        return 0.0  # _add_adaptation reports the unknown joint
+    if sc.controller.pattern == "cpg":
+        return command_phase(*robots_registry.cpg_gait(sc.robot, robot)[0][names.index(joint)])
+    return math.pi if names.index(joint) // 3 in TRIPOD_DELAYED_LEGS else 0.0
+
+
+def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0):
+    """SO(2) (φ from the adapter for DL/DIL, fixed for NA), AFDC or Hopf AFO.
+
+    AFDC and Hopf get the fed-back joint's command phase ψ and their variant's φ
+    range (``controller.adaptation.phi_min/phi_max``).
+    """
     ctrl, adapt = sc.controller, sc.controller.adaptation
     if isinstance(adapt, SO2_ADAPTATIONS):
         from morf_drake.systems.so2 import SO2Oscillator
@@ -195,13 +220,16 @@ def _add_cpg(builder, sc: Scenario):
         cpg = AfdcOscillator(
             phi0=ctrl.phi0,
             phase_shift=adapt.phase_shift,
+            input_phase=input_phase,
             phi_min=adapt.phi_min,
             phi_max=adapt.phi_max,
         )
     else:
         from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
 
-        cpg = HopfAfoSystem(phi0=ctrl.phi0, phi_min=adapt.phi_min, phi_max=adapt.phi_max)
+        cpg = HopfAfoSystem(
+            phi0=ctrl.phi0, input_phase=input_phase, phi_min=adapt.phi_min, phi_max=adapt.phi_max
+        )
     cpg = builder.AddSystem(cpg)
     cpg.set_name("cpg")
     return cpg
@@ -257,7 +285,9 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs):
     builder.Connect(measured, pick_actual.get_input_port())
     builder.Connect(targets, pick_target.get_input_port())
     error_port = _add_tracking_error(builder, sc, pick_target, pick_actual, sel.shape[0], systems)
-    logs.add(["tracking_error_filtered"], error_port)
+    # What the error's latest update consumed and produced (read from its state).
+    logs.add(["tracking_error"], systems["tracking_error"].raw_error_output_port)
+    logs.add(["tracking_error_filtered"], systems["tracking_error"].latest_error_output_port)
 
     if isinstance(adapt, DualLearner | DualIntegralLearner):
         from morf_drake.systems.frequency_adapter import FrequencyAdapter
