@@ -1,15 +1,17 @@
 """Real-time factor of whole scenario runs (build excluded), per bundled scenario.
 
-    python benchmarks/scenario_speed.py [--duration 10] [NAME ...]
+    morf-drake bench scenario_speed [--duration 10] [--reps 3]
 
-Prints one row per scenario: build time, simulated seconds, wall seconds and
-the real-time factor (simulated / wall). Figures depend on the machine; the
-table in docs/performance.md was measured on 2 shared cores.
+Prints one row per scenario: build time, simulated seconds, wall and CPU
+(process) seconds and the real-time factor (simulated / wall), medians of
+``--reps`` interleaved repetitions. Figures depend on the machine; the table
+in docs/performance.md was measured on 2 shared cores.
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 
 from morf_drake.build import build_scenario
@@ -28,24 +30,49 @@ DEFAULT = (
 )
 
 
-def main() -> None:
+def measure(names, duration: float, reps: int) -> dict:
+    samples: dict[str, list] = {n: [] for n in names}
+    for _ in range(reps):
+        for name in names:
+            sc = load_scenario(scenarios_dir() / f"{name}.yaml", [f"duration={duration}"])
+            t0 = time.perf_counter()
+            built = build_scenario(sc)
+            t1, c1 = time.perf_counter(), time.process_time()
+            simulate(built)
+            t2, c2 = time.perf_counter(), time.process_time()
+            samples[name].append((t1 - t0, t2 - t1, c2 - c1))
+    out = {}
+    for name, s in samples.items():
+        wall = statistics.median(x[1] for x in s)
+        out[name] = {
+            "build": statistics.median(x[0] for x in s),
+            "wall": wall,
+            "cpu": statistics.median(x[2] for x in s),
+            "real_time_factor": duration / wall,
+        }
+    return {"duration": duration, "reps": reps, "scenarios": out}
+
+
+def main(argv=None) -> dict:
+    from morf_drake.bench import write_json
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", default=list(DEFAULT))
     parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds each")
-    args = parser.parse_args()
-    print("| scenario | build (s) | simulated (s) | wall (s) | real-time factor |")
-    print("|---|---|---|---|---|")
-    for name in args.names:
-        sc = load_scenario(scenarios_dir() / f"{name}.yaml", [f"duration={args.duration}"])
-        t0 = time.perf_counter()
-        built = build_scenario(sc)
-        t1 = time.perf_counter()
-        simulate(built)
-        t2 = time.perf_counter()
+    parser.add_argument("--reps", type=int, default=3, help="interleaved repetitions (median)")
+    parser.add_argument("--json", default=None, help="where to write the JSON results")
+    args = parser.parse_args(argv)
+    results = measure(args.names, args.duration, args.reps)
+    print(f"medians of {args.reps} interleaved repetitions")
+    print("| scenario | build (s) | simulated (s) | wall (s) | CPU (s) | real-time factor |")
+    print("|---|---|---|---|---|---|")
+    for name, r in results["scenarios"].items():
         print(
-            f"| {name} | {t1 - t0:.2f} | {args.duration:.1f} | {t2 - t1:.2f} | "
-            f"{args.duration / (t2 - t1):.1f} |"
+            f"| {name} | {r['build']:.2f} | {args.duration:.1f} | {r['wall']:.2f} | "
+            f"{r['cpu']:.2f} | {r['real_time_factor']:.1f} |"
         )
+    write_json("scenario_speed", results, args.json)
+    return results
 
 
 if __name__ == "__main__":

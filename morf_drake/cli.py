@@ -175,6 +175,10 @@ def make_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("list", help="list the bundled scenarios")
     p.set_defaults(func=_cmd_list)
+
+    from morf_drake.bench import add_bench_parser
+
+    add_bench_parser(sub)
     return parser
 
 

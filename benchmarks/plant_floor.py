@@ -1,0 +1,270 @@
+"""MORF's plant floor and each bundled MORF controller as a ratio of it, per plant step.
+
+    morf-drake bench plant_floor [--duration 10] [--reps 3] [--steps 0.001 0.004 ...]
+
+For each plant step (1, 4, 8, 16.7 ms) the script times, interleaved (one
+repetition of every variant, then the next repetition; medians of ``--reps``):
+
+* ``floor``: MORF walking (``add_morf``: the plant and the servo model) with
+  its CPG tripod gait precomputed in numpy at 60 Hz and replayed through a
+  zero-order-hold ``TrajectorySource`` (C++), supply from a constant source;
+  nothing else in the Diagram;
+* ``builtin_pd``: the same model, same step, with Drake's built-in joint PD
+  (``PdControllerGains`` with the servo's K_p at the nominal supply, effort
+  limit as ``configure_servo_joints`` sets it) instead of the servo model,
+  fed by the same targets through the plant's desired-state input;
+* each bundled MORF scenario (``quickstart``, ``morf_reference_policy`` when
+  the reference material is present, ``morf_supply_drop_afdc``,
+  ``morf_supply_drop_dl``) built by ``build_scenario`` with ``robot.time_step``
+  set, simulated for the same duration (build excluded).
+
+Printed: wall and CPU (process) seconds per variant and the ratios to the
+floor (controllers) and of the floor to the built-in PD plant. CPU time is
+less sensitive to other load on shared cores; both are written to the JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from morf_drake.timing import CONTROL_PERIOD
+
+STEPS = (1e-3, 4e-3, 8e-3, 1 / 60)
+CONTROLLERS = ("quickstart", "morf_reference_policy", "morf_supply_drop_afdc", "morf_supply_drop_dl")
+#: φ (rad per controller step) of the replayed gait: ≈ 1.9 Hz, a walking frequency
+#: the adaptive controllers settle near.
+FLOOR_PHI = 0.2
+
+
+def gait_targets(duration: float, phi: float = FLOOR_PHI) -> tuple[np.ndarray, np.ndarray]:
+    """MORF's CPG gait (SO(2) at ``phi``, the registry's affine map, joint-limit clip) at 60 Hz."""
+    from morf_drake.robots import registry
+    from morf_drake.scenario import RobotConfig
+    from morf_drake.systems.so2 import SO2_REFERENCE_INITIAL_STATE, so2_step
+
+    builder = DiagramBuilder()
+    cfg = RobotConfig(name="morf")
+    robot = registry.add_robot(builder, cfg)
+    D, y0 = registry.cpg_gait(cfg, robot)
+    lower, upper = registry.joint_limits(robot)
+    n = int(np.ceil(duration / CONTROL_PERIOD)) + 2
+    o = np.array(SO2_REFERENCE_INITIAL_STATE, float)
+    q = np.empty((len(y0), n))
+    for k in range(n):
+        q[:, k] = np.clip(np.asarray(D) @ o + np.asarray(y0), lower, upper)
+        o = so2_step(o, phi, 1.01)
+    return np.arange(n) * CONTROL_PERIOD, q
+
+
+def _targets_source(builder, times, q, rows: int | None = None):
+    values = q if rows is None else np.vstack([q, np.zeros((rows - q.shape[0], q.shape[1]))])
+    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, values)))
+    src.set_name("replayed_targets")
+    return src.get_output_port()
+
+
+def build_floor(time_step: float, times, q):
+    """(diagram, initialiser) of the floor: add_morf driven by the replayed targets."""
+    from morf_drake.robots import registry
+    from morf_drake.scenario import RobotConfig
+
+    builder = DiagramBuilder()
+    cfg = RobotConfig(name="morf", time_step=time_step)
+    robot = registry.add_robot(builder, cfg)
+    builder.Connect(_targets_source(builder, times, q), robot.joint_targets)
+    supply = builder.AddSystem(ConstantVectorSource([registry.nominal_voltage(robot)]))
+    builder.Connect(supply.get_output_port(), robot.supply_voltage)
+    diagram = builder.Build()
+    return diagram, lambda ctx: registry.set_initial_state(cfg, robot, ctx)
+
+
+def build_builtin_pd(time_step: float, times, q):
+    """(diagram, initialiser): the same MORF model with Drake's joint PD instead of the servos."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.tree import PdControllerGains
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    from morf_drake.robots import morf as morf_module
+    from morf_drake.robots.servo import configure_servo_joints
+    from morf_drake.robots.terrain import ContactMaterial, add_flat_ground
+
+    options = morf_module.MorfOptions(time_step=time_step).validate()
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(
+            time_step=time_step,
+            contact_model="point",
+            discrete_contact_approximation=options.contact_approximation,
+        ),
+        builder,
+    )
+    parser = morf_module.morf_parser(plant)
+    text, _ = morf_module._morf_sdf_text(parser, options)
+    (instance,) = parser.AddModelsFromString(text, "sdf")
+    add_flat_ground(
+        plant,
+        ContactMaterial(
+            friction=options.ground_friction,
+            stiffness=options.contact_stiffness,
+            dissipation=options.contact_dissipation,
+        ),
+    )
+    spec = options.servo
+    names = morf_module.MORF_JOINT_NAMES
+    configure_servo_joints(plant, instance, names, spec)
+    kp = spec.kp(options.nominal_voltage)
+    kd = spec.velocity_gain * spec.stall_torque(options.nominal_voltage)
+    for name in names:
+        joint = plant.GetJointByName(name, instance)
+        for act in (plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()):
+            if act.joint().index() == joint.index():
+                act.set_controller_gains(PdControllerGains(p=kp, d=kd))
+    plant.Finalize()
+    # Desired state in the instance's actuator order (q_d for each actuated joint, then v_d).
+    acts = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(instance)]
+    order = [names.index(a.joint().name()) for a in acts]
+    builder.Connect(
+        _targets_source(builder, times, q[order], rows=2 * len(order)),
+        plant.get_desired_state_input_port(instance),
+    )
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(len(order))))
+    builder.Connect(zero.get_output_port(), plant.get_actuation_input_port(instance))
+    diagram = builder.Build()
+    q0 = options.joint_positions0()
+    feet = [
+        morf_module._foot_offset(plant, scene_graph, instance, leg)
+        for leg in range(morf_module.NUM_LEGS)
+    ]
+    height = morf_module.standing_height(plant, instance, q0, feet)
+    body = plant.GetBodyByName("body", instance)
+
+    def init(root):
+        ctx = plant.GetMyMutableContextFromRoot(root)
+        for name, qi in zip(names, q0, strict=True):
+            plant.GetJointByName(name, instance).set_angle(ctx, float(qi))
+        plant.SetFreeBodyPose(ctx, body, RigidTransform(RollPitchYaw(0, 0, 0), [0, 0, height]))
+
+    return diagram, init
+
+
+def build_controller(name: str, time_step: float, duration: float):
+    """(diagram, initialiser) of a bundled scenario, or None with a reason when it cannot run."""
+    from morf_drake.build import ScenarioSkipped, build_scenario
+    from morf_drake.paths import reference_dir, scenarios_dir
+    from morf_drake.run import _set_initial_conditions
+    from morf_drake.scenario import load_scenario
+
+    if name == "morf_reference_policy" and reference_dir() is None:
+        return None, "reference material absent"
+    sc = load_scenario(
+        scenarios_dir() / f"{name}.yaml", [f"duration={duration}", f"robot.time_step={time_step}"]
+    )
+    try:
+        built = build_scenario(sc)
+    except ScenarioSkipped as exc:
+        return None, str(exc)
+    return (built.diagram, lambda ctx: _set_initial_conditions(built, ctx)), ""
+
+
+def time_run(diagram, init, duration: float) -> tuple[float, float]:
+    """(wall s, CPU s) of Initialize + AdvanceTo(duration) from the initialised Context."""
+    sim = Simulator(diagram)
+    init(sim.get_mutable_context())
+    w0, c0 = time.perf_counter(), time.process_time()
+    sim.Initialize()
+    sim.AdvanceTo(duration)
+    return time.perf_counter() - w0, time.process_time() - c0
+
+
+def measure(steps, controllers, duration: float, reps: int) -> dict:
+    times, q = gait_targets(duration)
+    results: dict = {"duration": duration, "reps": reps, "steps": {}}
+    for h in steps:
+        builders = {
+            "floor": lambda h=h: (build_floor(h, times, q), ""),
+            "builtin_pd": lambda h=h: (build_builtin_pd(h, times, q), ""),
+        }
+        for name in controllers:
+            builders[name] = lambda name=name, h=h: build_controller(name, h, duration)
+        samples: dict[str, list] = {k: [] for k in builders}
+        skipped: dict[str, str] = {}
+        for _ in range(reps):
+            for name, make in builders.items():
+                if name in skipped:
+                    continue
+                built, why = make()
+                if built is None:
+                    skipped[name] = why
+                    continue
+                samples[name].append(time_run(*built, duration))
+        row = {}
+        for name, s in samples.items():
+            if not s:
+                continue
+            row[name] = {
+                "wall": statistics.median(w for w, _ in s),
+                "cpu": statistics.median(c for _, c in s),
+                "wall_samples": [w for w, _ in s],
+                "cpu_samples": [c for _, c in s],
+            }
+        floor = row["floor"]
+        for name, r in row.items():
+            r["wall_ratio_to_floor"] = r["wall"] / floor["wall"]
+            r["cpu_ratio_to_floor"] = r["cpu"] / floor["cpu"]
+            r["real_time_factor"] = duration / r["wall"]
+        pd = row["builtin_pd"]
+        row["floor"]["wall_ratio_to_builtin_pd"] = floor["wall"] / pd["wall"]
+        row["floor"]["cpu_ratio_to_builtin_pd"] = floor["cpu"] / pd["cpu"]
+        results["steps"][f"{h * 1e3:.1f} ms"] = {"time_step": h, "runs": row, "skipped": skipped}
+    return results
+
+
+def print_table(results: dict) -> None:
+    print(
+        f"{results['duration']:.0f} s simulated, medians of {results['reps']} interleaved "
+        "repetitions; ratio = wall (CPU) time / floor's"
+    )
+    print("| plant step | variant | wall (s) | CPU (s) | real-time factor | ratio wall | ratio CPU |")
+    print("|---|---|---|---|---|---|---|")
+    for label, step in results["steps"].items():
+        for name, r in step["runs"].items():
+            print(
+                f"| {label} | {name} | {r['wall']:.3f} | {r['cpu']:.3f} | "
+                f"{r['real_time_factor']:.1f} | {r['wall_ratio_to_floor']:.3f} | "
+                f"{r['cpu_ratio_to_floor']:.3f} |"
+            )
+        fl = step["runs"]["floor"]
+        print(
+            f"| {label} | floor / builtin_pd | | | | {fl['wall_ratio_to_builtin_pd']:.3f} | "
+            f"{fl['cpu_ratio_to_builtin_pd']:.3f} |"
+        )
+        for name, why in step["skipped"].items():
+            print(f"| {label} | {name} | skipped: {why} | | | | |")
+
+
+def main(argv=None) -> dict:
+    from morf_drake.bench import write_json
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds per run")
+    parser.add_argument("--reps", type=int, default=3, help="interleaved repetitions (median)")
+    parser.add_argument("--steps", type=float, nargs="+", default=list(STEPS), help="plant steps (s)")
+    parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS))
+    parser.add_argument("--json", default=None, help="where to write the JSON results")
+    args = parser.parse_args(argv)
+    results = measure(args.steps, args.controllers, args.duration, args.reps)
+    print_table(results)
+    write_json("plant_floor", results, args.json)
+    return results
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,105 @@
+"""``morf-drake bench [NAME ...]``: run the speed benchmarks under ``benchmarks/``.
+
+Each benchmark is a script ``benchmarks/NAME.py`` with a ``main(argv)`` that
+prints a table and writes its figures as JSON (``results/bench/NAME.json``
+unless ``--out`` names another folder). With no NAME the speed benchmarks in
+:data:`SPEED_BENCHMARKS` run in turn. The scripts live in the source checkout
+(they are not part of an installed wheel).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+#: Benchmarks run by ``morf-drake bench`` without names (the speed targets).
+SPEED_BENCHMARKS = ("plant_floor", "scenario_speed")
+
+#: Folder of the JSON results unless ``--out`` is given.
+DEFAULT_OUT = Path("results") / "bench"
+
+_out_dir: Path = DEFAULT_OUT
+
+
+def benchmarks_dir() -> Path:
+    """The checkout's ``benchmarks/`` folder."""
+    return Path(__file__).resolve().parent.parent / "benchmarks"
+
+
+def available() -> list[str]:
+    """Names of the benchmark scripts (``benchmarks/*.py`` with a ``main(argv)``)."""
+    folder = benchmarks_dir()
+    if not folder.is_dir():
+        return []
+    return sorted(
+        p.stem for p in folder.glob("*.py") if "def main(argv" in p.read_text(encoding="utf-8")
+    )
+
+
+def write_json(name: str, results: dict, path: str | Path | None = None) -> Path:
+    """Write one benchmark's results to ``path`` (default ``<out>/<name>.json``)."""
+    target = Path(path) if path else _out_dir / f"{name}.json"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+    print(f"wrote {target}")
+    return target
+
+
+def _load(name: str):
+    path = benchmarks_dir() / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"morf_drake_bench_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def add_bench_parser(subparsers) -> None:
+    """Register the ``bench`` subcommand on the CLI's subparsers."""
+    p = subparsers.add_parser("bench", help="run speed benchmarks (print tables, write JSON)")
+    p.add_argument("names", nargs="*", help=f"benchmarks to run (default: {', '.join(SPEED_BENCHMARKS)})")
+    p.add_argument("--duration", type=float, help="simulated seconds per run")
+    p.add_argument("--reps", type=int, help="interleaved repetitions (median)")
+    p.add_argument("--out", default=str(DEFAULT_OUT), help="folder of the JSON results")
+    p.set_defaults(func=run_bench)
+
+
+def run_bench(args) -> int:
+    """Run the named benchmarks; exit status 2 for an unknown name or a missing folder."""
+    global _out_dir
+    names = list(args.names) or list(SPEED_BENCHMARKS)
+    known = available()
+    if not known:
+        print(
+            f"morf-drake: error: bench: no benchmarks folder at {benchmarks_dir()} "
+            "(benchmarks run from a source checkout)",
+            file=sys.stderr,
+        )
+        return 2
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        print(
+            f"morf-drake: error: bench: unknown benchmark {', '.join(unknown)}; "
+            f"choose from {', '.join(known)}",
+            file=sys.stderr,
+        )
+        return 2
+    if args.duration is not None and args.duration <= 0:
+        print("morf-drake: error: bench --duration must be > 0", file=sys.stderr)
+        return 2
+    if args.reps is not None and args.reps < 1:
+        print("morf-drake: error: bench --reps must be >= 1", file=sys.stderr)
+        return 2
+    _out_dir = Path(args.out)
+    for name in names:
+        module = _load(name)
+        argv = []
+        if args.duration is not None:
+            argv += ["--duration", str(args.duration)]
+        if args.reps is not None and name in SPEED_BENCHMARKS:
+            argv += ["--reps", str(args.reps)]
+        print(f"== {name}")
+        module.main(argv)
+    return 0
