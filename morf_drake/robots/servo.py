@@ -35,9 +35,21 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import JointActuatorIndex
-from pydrake.systems.framework import BasicVector, LeafSystem
-from pydrake.systems.primitives import MatrixGain
+from pydrake.symbolic import Variable, if_then_else
+from pydrake.symbolic import max as smax
+from pydrake.symbolic import min as smin
+from pydrake.systems.framework import Diagram, DiagramBuilder, InputPortIndex, LeafSystem
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    Gain,
+    MatrixGain,
+    Multiplexer,
+    PortSwitch,
+    SymbolicVectorSystem,
+)
 
 from morf_drake.robots.handles import add_joint_selectors
 from morf_drake.validation import check_nonnegative, check_positive
@@ -265,8 +277,61 @@ AX_12 = ServoSpec(
 SERVO_SPECS: dict[str, ServoSpec] = {s.name: s for s in (XM430_W350, MX_106, MX_64, AX_12)}
 
 
-class DynamixelServo(LeafSystem):
-    """n position servos of one type sharing one supply (SPEC 3.1 servo law).
+def servo_motor_torque(
+    spec: ServoSpec, q_d, q, v, voltage: float, current_limit: float
+) -> np.ndarray:
+    """The SPEC 3.1 servo law in numpy: the reference :class:`DynamixelServo` is checked against.
+
+    ``τ_m = clamp(τ_stall(V)·(k_p·(q_d − q) − k_d·v), ±min(τ_stall(V), k_t·max(0, I)))``
+    with k_p, k_d the spec's duty-cycle gains (N·m).
+    """
+    tau_stall = spec.stall_torque(voltage)
+    tau_max = min(tau_stall, spec.torque_constant * max(0.0, float(current_limit)))
+    u = spec.position_gain * (np.asarray(q_d) - np.asarray(q)) - spec.velocity_gain * np.asarray(v)
+    return np.clip(tau_stall * u, -tau_max, tau_max)
+
+
+def _stall_torque_expression(spec: ServoSpec, voltage):
+    """τ_stall(V) of :meth:`ServoSpec.stall_torque` as a symbolic Expression of ``voltage``."""
+    xs, ys = spec.voltages, spec.stall_torques
+    below = smax(0.0, ys[0] * voltage / xs[0])
+    if len(xs) == 1:
+        return below
+    i = len(xs) - 2
+    slope = (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i])
+    expr = smax(0.0, ys[i] + slope * (voltage - xs[i]))  # at and above the last point
+    for j in range(len(xs) - 2, -1, -1):  # interior segments, as numpy.interp
+        seg_slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+        expr = if_then_else(voltage < xs[j + 1], seg_slope * (voltage - xs[j]) + ys[j], expr)
+    return if_then_else(voltage <= xs[0], below, expr)
+
+
+class _ConnectedSelector(LeafSystem):
+    """Port selectors for PortSwitches: the input when it has a value, else the default.
+
+    One probe input and one selector output per name. The selector is
+    computed once per Context (no prerequisites): whether the probe (an
+    exported Diagram input) is connected or fixed when it is first needed.
+    """
+
+    def __init__(self, names: Sequence[str], external: int, default: int):
+        super().__init__()
+        self._probes = {}
+        for name in names:
+            probe = self.DeclareVectorInputPort(name, 1)
+            self._probes[name] = probe
+            self.DeclareAbstractOutputPort(
+                f"{name}_selector",
+                lambda: AbstractValue.Make(InputPortIndex(default)),
+                lambda context, out, probe=probe: out.set_value(
+                    InputPortIndex(external if probe.HasValue(context) else default)
+                ),
+                prerequisites_of_calc={self.nothing_ticket()},
+            )
+
+
+class DynamixelServo(Diagram):
+    """n position servos of one type sharing one supply (SPEC 3.1 servo law), in C++ systems.
 
     .. code-block:: text
 
@@ -278,15 +343,27 @@ class DynamixelServo(LeafSystem):
         current_limit* ───►│                │
                            └────────────────┘
 
+    A Diagram of Drake's own systems (nothing in Python runs per step):
+    ``supply_voltage`` and ``current_limit`` each go through a ``PortSwitch``
+    that takes the input when it is connected (or fixed) and else a
+    ``ConstantVectorSource`` holding the parameter; an ``envelope``
+    ``SymbolicVectorSystem`` turns (V, I) into (τ_stall(V), τ_max); the
+    ``law`` ``SymbolicVectorSystem`` gives
+    ``τ_m = clamp(τ_stall·(k_p·(q_d − q) − k_d·v), ±τ_max)``; an ``Adder``
+    and a ``Gain`` give ``τ_m − b·v``. :func:`servo_motor_torque` is the same
+    law in numpy.
+
     Ports:
         joint_targets (input, n): desired joint angles q_d (rad).
         joint_positions (input, n): measured q (rad).
         joint_velocities (input, n): measured v (rad/s).
         supply_voltage (input, 1, optional): V; unconnected → the
             ``nominal_voltage`` parameter. Read every plant step, so a change
-            acts from that moment on.
+            acts from that moment on. Whether it is connected is decided
+            when the output is first evaluated in a Context (connect or fix
+            it before that).
         current_limit (input, 1, optional): I_lim (A); unconnected → the
-            ``current_limit`` parameter.
+            ``current_limit`` parameter (same rule).
         actuation (output, n): clamped motor torque τ_m (N·m) for the plant's
             actuation input; back-EMF is the plant joint's damping.
         torque (output, n): net torque at the joint τ_m − b·v (N·m), for
@@ -294,7 +371,7 @@ class DynamixelServo(LeafSystem):
 
     State: none (feed-through; the firmware loop is much faster than 60 Hz).
 
-    Parameters (Context):
+    Parameters (Context, of the two default sources):
         nominal_voltage (V, > 0), current_limit (A, > 0).
     """
 
@@ -309,68 +386,113 @@ class DynamixelServo(LeafSystem):
         v_nom = check_positive("nominal_voltage", v_nom)
         self.spec = spec
         self.num_joints = n
-        self._v_param = self.DeclareNumericParameter(BasicVector([v_nom]))
-        self._i_param = self.DeclareNumericParameter(BasicVector([spec.current_limit]))
-        self.joint_targets_input_port = self.DeclareVectorInputPort("joint_targets", n)
-        self.joint_positions_input_port = self.DeclareVectorInputPort("joint_positions", n)
-        self.joint_velocities_input_port = self.DeclareVectorInputPort("joint_velocities", n)
-        self.supply_voltage_input_port = self.DeclareVectorInputPort("supply_voltage", 1)
-        self.current_limit_input_port = self.DeclareVectorInputPort("current_limit", 1)
-        prereq = {self.all_input_ports_ticket(), self.all_parameters_ticket()}
-        self.actuation_output_port = self.DeclareVectorOutputPort(
-            "actuation", n, self.CalcActuation, prerequisites_of_calc=prereq
-        )
-        self.torque_output_port = self.DeclareVectorOutputPort(
-            "torque", n, self.CalcTorque, prerequisites_of_calc=prereq
-        )
         self._b = spec.back_emf_damping
+        builder = DiagramBuilder()
+
+        # Supply and current limit: the input if connected, else the parameter.
+        self._defaults, self._switches = {}, {}
+        selector = builder.AddNamedSystem(
+            "connected", _ConnectedSelector(("supply_voltage", "current_limit"), 1, 2)
+        )
+        for name, value in (("supply_voltage", v_nom), ("current_limit", spec.current_limit)):
+            switch = builder.AddNamedSystem(f"{name}_switch", PortSwitch(1))
+            external = switch.DeclareInputPort(name)
+            default = switch.DeclareInputPort("default")
+            assert (external.get_index(), default.get_index()) == (1, 2)
+            source = builder.AddNamedSystem(f"{name}_default", ConstantVectorSource([value]))
+            builder.Connect(source.get_output_port(), default)
+            builder.Connect(
+                selector.GetOutputPort(f"{name}_selector"), switch.get_port_selector_input_port()
+            )
+            builder.ExportInput(external, name)
+            builder.ConnectInput(name, selector.GetInputPort(name))
+            self._defaults[name], self._switches[name] = source, switch
+
+        # Envelope (τ_stall(V), τ_max(V, I)).
+        volts, amps = Variable("V"), Variable("I")
+        tau_stall = _stall_torque_expression(spec, volts)
+        tau_max = smin(tau_stall, spec.torque_constant * smax(0.0, amps))
+        env_in = builder.AddNamedSystem("envelope_inputs", Multiplexer([1, 1]))
+        envelope = builder.AddNamedSystem(
+            "envelope",
+            SymbolicVectorSystem(input=[volts, amps], output=[tau_stall, tau_max]),
+        )
+        for k, name in enumerate(("supply_voltage", "current_limit")):
+            builder.Connect(self._switches[name].get_output_port(), env_in.get_input_port(k))
+        builder.Connect(env_in.get_output_port(), envelope.get_input_port())
+
+        # Law.
+        q_d = [Variable(f"q_d{i}") for i in range(n)]
+        q = [Variable(f"q{i}") for i in range(n)]
+        v = [Variable(f"v{i}") for i in range(n)]
+        s, m = Variable("tau_stall"), Variable("tau_max")
+        kp, kd = spec.position_gain, spec.velocity_gain
+        law_out = [smin(smax(s * (kp * (q_d[i] - q[i]) - kd * v[i]), -m), m) for i in range(n)]
+        law_in = builder.AddNamedSystem("law_inputs", Multiplexer([n, n, n, 2]))
+        law = builder.AddNamedSystem(
+            "law", SymbolicVectorSystem(input=[*q_d, *q, *v, s, m], output=law_out)
+        )
+        builder.Connect(envelope.get_output_port(), law_in.get_input_port(3))
+        builder.Connect(law_in.get_output_port(), law.get_input_port())
+        builder.ExportInput(law_in.get_input_port(0), "joint_targets")
+        builder.ExportInput(law_in.get_input_port(1), "joint_positions")
+        builder.ExportInput(law_in.get_input_port(2), "joint_velocities")
+
+        # Net torque τ_m − b·v.
+        back_emf = builder.AddNamedSystem("back_emf", Gain(-self._b, n))
+        net = builder.AddNamedSystem("net_torque", Adder(2, n))
+        builder.ConnectInput("joint_velocities", back_emf.get_input_port())
+        builder.Connect(law.get_output_port(), net.get_input_port(0))
+        builder.Connect(back_emf.get_output_port(), net.get_input_port(1))
+        builder.ExportOutput(law.get_output_port(), "actuation")
+        builder.ExportOutput(net.get_output_port(), "torque")
+        builder.BuildInto(self)
+
+        self.joint_targets_input_port = self.GetInputPort("joint_targets")
+        self.joint_positions_input_port = self.GetInputPort("joint_positions")
+        self.joint_velocities_input_port = self.GetInputPort("joint_velocities")
+        self.supply_voltage_input_port = self.GetInputPort("supply_voltage")
+        self.current_limit_input_port = self.GetInputPort("current_limit")
+        self.actuation_output_port = self.GetOutputPort("actuation")
+        self.torque_output_port = self.GetOutputPort("torque")
 
     # -- parameters ---------------------------------------------------------
+    def _default_value(self, context, name: str) -> float:
+        source = self._defaults[name]
+        sub = self.GetSubsystemContext(source, context)
+        return float(source.get_source_value(sub).GetAtIndex(0))
+
+    def _set_default_value(self, context, name: str, value: float) -> None:
+        source = self._defaults[name]
+        sub = self.GetMutableSubsystemContext(source, context)
+        source.get_mutable_source_value(sub).SetAtIndex(0, value)
+
     def get_nominal_voltage(self, context) -> float:
-        return float(context.get_numeric_parameter(self._v_param).GetAtIndex(0))
+        return self._default_value(context, "supply_voltage")
 
     def set_nominal_voltage(self, context, voltage: float) -> None:
-        context.get_mutable_numeric_parameter(self._v_param).SetAtIndex(
-            0, check_positive("nominal_voltage", voltage)
-        )
+        voltage = check_positive("nominal_voltage", voltage)
+        self._set_default_value(context, "supply_voltage", voltage)
 
     def get_current_limit(self, context) -> float:
-        return float(context.get_numeric_parameter(self._i_param).GetAtIndex(0))
+        return self._default_value(context, "current_limit")
 
     def set_current_limit(self, context, current: float) -> None:
-        context.get_mutable_numeric_parameter(self._i_param).SetAtIndex(
-            0, check_positive("current_limit", current)
-        )
+        current = check_positive("current_limit", current)
+        self._set_default_value(context, "current_limit", current)
 
-    # -- law ----------------------------------------------------------------
+    # -- signals in use -----------------------------------------------------
+    def _switched(self, context, name: str) -> float:
+        switch = self._switches[name]
+        return float(switch.get_output_port().Eval(self.GetSubsystemContext(switch, context))[0])
+
     def supply(self, context) -> float:
         """Supply voltage in use: the input when connected, else the parameter."""
-        if self.supply_voltage_input_port.HasValue(context):
-            return float(self.supply_voltage_input_port.Eval(context)[0])
-        return self.get_nominal_voltage(context)
+        return self._switched(context, "supply_voltage")
 
     def current(self, context) -> float:
-        if self.current_limit_input_port.HasValue(context):
-            return float(self.current_limit_input_port.Eval(context)[0])
-        return self.get_current_limit(context)
-
-    def _motor_torque(self, context) -> np.ndarray:
-        spec = self.spec
-        volts = self.supply(context)
-        tau_stall = spec.stall_torque(volts)
-        tau_max = min(tau_stall, spec.torque_constant * max(0.0, self.current(context)))
-        q_d = self.joint_targets_input_port.Eval(context)
-        q = self.joint_positions_input_port.Eval(context)
-        v = self.joint_velocities_input_port.Eval(context)
-        u = spec.position_gain * (q_d - q) - spec.velocity_gain * v
-        return np.clip(tau_stall * u, -tau_max, tau_max)
-
-    def CalcActuation(self, context, output):
-        output.SetFromVector(self._motor_torque(context))
-
-    def CalcTorque(self, context, output):
-        v = self.joint_velocities_input_port.Eval(context)
-        output.SetFromVector(self._motor_torque(context) - self._b * v)
+        """Current limit in use (A): the input when connected, else the parameter."""
+        return self._switched(context, "current_limit")
 
 
 def _joints(plant, model_instance, joint_names: Sequence[str]):

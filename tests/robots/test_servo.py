@@ -24,6 +24,7 @@ from morf_drake.robots.servo import (
     ServoSpec,
     add_servos,
     configure_servo_joints,
+    servo_motor_torque,
 )
 
 
@@ -190,3 +191,147 @@ def test_bad_input_raises():
     inst = plant.GetModelInstanceByName("DefaultModelInstance")
     with pytest.raises(ValueError, match="joint_names"):
         configure_servo_joints(plant, inst, ["nope"], XM430_W350)
+
+
+def _trajectory(spec, n, samples=240, seed=3):
+    """A smooth (q_d, q, v, V, I) trajectory: errors from tiny to large, V across and beyond
+    the datasheet points, I from negative to above the stall current."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 4.0, samples)
+    phase = rng.uniform(0, 2 * np.pi, n)
+    q = 0.5 * np.sin(2 * np.pi * 0.7 * t[:, None] + phase)
+    scale = 10.0 ** np.interp(t, [0, 2, 4], [-4, 0, -4])  # unsaturated at both ends
+    q_d = q + scale[:, None] * np.cos(2 * np.pi * 1.3 * t[:, None] + 2 * phase)
+    v = 3.0 * np.cos(2 * np.pi * 0.9 * t[:, None] + phase)
+    lo, hi = spec.voltages[0], spec.voltages[-1]
+    volts = np.interp(np.sin(2 * np.pi * 0.4 * t), [-1, 1], [0.6 * lo - 1.0, hi + 2.0])
+    i_stall = spec.stall_current(hi)
+    amps = np.interp(np.cos(2 * np.pi * 0.55 * t), [-1, 1], [-0.5, 1.5 * i_stall])
+    return q_d, q, v, volts, amps
+
+
+@pytest.mark.parametrize("spec", [XM430_W350, MX_106, MX_64, AX_12])
+def test_servo_system_equals_numpy_law_on_a_trajectory(spec):
+    n = 3
+    servo = DynamixelServo(spec, n)
+    ctx = servo.CreateDefaultContext()
+    q_d, q, v, volts, amps = _trajectory(spec, n)
+    saturated = unsaturated = 0
+    for k in range(len(volts)):
+        servo.joint_targets_input_port.FixValue(ctx, q_d[k])
+        servo.joint_positions_input_port.FixValue(ctx, q[k])
+        servo.joint_velocities_input_port.FixValue(ctx, v[k])
+        servo.supply_voltage_input_port.FixValue(ctx, [volts[k]])
+        servo.current_limit_input_port.FixValue(ctx, [amps[k]])
+        expected = servo_motor_torque(spec, q_d[k], q[k], v[k], volts[k], amps[k])
+        tau = servo.actuation_output_port.Eval(ctx)
+        np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(
+            servo.torque_output_port.Eval(ctx),
+            expected - spec.back_emf_damping * v[k],
+            rtol=0,
+            atol=1e-9,
+        )
+        bound = spec.max_torque(volts[k], amps[k])
+        saturated += int(np.sum(np.isclose(np.abs(expected), bound) & (bound > 0)))
+        unsaturated += int(np.sum(np.abs(expected) < 0.9 * bound))
+    assert saturated > 50 and unsaturated > 50
+
+
+def test_servo_system_matches_law_in_a_walking_run():
+    """Recorded on MORF walking through a supply drop: the servo's torque equals the numpy law."""
+    from pydrake.systems.primitives import LogVectorOutput
+
+    from morf_drake.robots.morf import MorfOptions, add_morf
+    from morf_drake.robots.perturbations import supply_voltage_schedule
+
+    builder = DiagramBuilder()
+    robot = add_morf(builder, MorfOptions())
+    servo = robot.extras["servo"]
+    t = np.arange(0, 1.2, 1 / 60)
+    q0 = MorfOptions().joint_positions0()
+    targets = q0[:, None] + 0.4 * np.sin(2 * np.pi * 2.0 * t)[None, :]
+    from pydrake.systems.primitives import TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
+
+    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(t, targets)))
+    builder.Connect(src.get_output_port(), robot.joint_targets)
+    supply = builder.AddSystem(supply_voltage_schedule([0.0, 0.5], [15.5, 11.0]))
+    builder.Connect(supply.get_output_port(), robot.supply_voltage)
+    current = builder.AddSystem(ConstantVectorSource([1.2]))
+    builder.Connect(current.get_output_port(), robot.extras["current_limit"])
+    h = MorfOptions().time_step
+    logs = [
+        LogVectorOutput(p, builder, h)
+        for p in (
+            src.get_output_port(),
+            robot.joint_positions,
+            robot.joint_velocities,
+            supply.get_output_port(),
+            servo.actuation_output_port,
+        )
+    ]
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    from morf_drake.robots.morf import set_morf_state
+
+    set_morf_state(robot, sim.get_mutable_context())
+    sim.AdvanceTo(1.0)
+    q_d, q, v, volts, tau = (np.array(lg.FindLog(sim.get_context()).data()) for lg in logs)
+    expected = np.column_stack(
+        [
+            servo_motor_torque(XM430_W350, q_d[:, k], q[:, k], v[:, k], volts[0, k], 1.2)
+            for k in range(q_d.shape[1])
+        ]
+    )
+    np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-9)
+    bound = np.array([XM430_W350.max_torque(x, 1.2) for x in volts[0]])
+    assert np.any(np.isclose(np.abs(tau), bound)) and np.any(np.abs(tau) < 0.5 * bound)
+    assert set(np.round(volts[0], 6)) == {15.5, 11.0}
+
+
+@pytest.mark.parametrize("volts", [12.0, 15.5])
+def test_unsaturated_position_gain_follows_the_supply(volts):
+    """K_p(V) = position_gain · τ_stall(V) for a small error, at the supply in use (SPEC 3.1:
+    ≈ 18.7 N·m/rad at 12 V and 23 at 15.5 V), not at the nominal 14.8 V."""
+    spec = XM430_W350
+    servo = DynamixelServo(spec, 2)
+    ctx = servo.CreateDefaultContext()
+    err = np.array([1e-3, -2e-3])
+    servo.joint_targets_input_port.FixValue(ctx, err)
+    servo.joint_positions_input_port.FixValue(ctx, np.zeros(2))
+    servo.joint_velocities_input_port.FixValue(ctx, np.zeros(2))
+    servo.supply_voltage_input_port.FixValue(ctx, [volts])
+    gain = servo.actuation_output_port.Eval(ctx) / err
+    spec_value = {12.0: 18.7, 15.5: 23.0}[volts]
+    np.testing.assert_allclose(gain, spec_value, rtol=0.03)
+    np.testing.assert_allclose(gain, spec.position_gain * spec.stall_torque(volts), rtol=1e-12)
+    nominal_gain = spec.kp(spec.nominal_voltage)
+    assert abs(gain[0] - nominal_gain) > 0.03 * nominal_gain
+
+
+def test_unconnected_supply_and_current_use_the_parameters():
+    spec = XM430_W350
+    servo = DynamixelServo(spec, 1, nominal_voltage=12.0)
+    ctx = servo.CreateDefaultContext()
+    assert servo.get_nominal_voltage(ctx) == 12.0
+    assert servo.get_current_limit(ctx) == spec.current_limit
+    servo.joint_targets_input_port.FixValue(ctx, [1.0])
+    servo.joint_positions_input_port.FixValue(ctx, [0.0])
+    servo.joint_velocities_input_port.FixValue(ctx, [0.0])
+    assert servo.supply(ctx) == 12.0 and servo.current(ctx) == spec.current_limit
+    assert servo.actuation_output_port.Eval(ctx)[0] == pytest.approx(spec.stall_torque(12.0))
+    ctx = servo.CreateDefaultContext()
+    servo.set_current_limit(ctx, 1.0)
+    servo.set_nominal_voltage(ctx, 15.5)
+    servo.joint_targets_input_port.FixValue(ctx, [1.0])
+    servo.joint_positions_input_port.FixValue(ctx, [0.0])
+    servo.joint_velocities_input_port.FixValue(ctx, [0.0])
+    assert servo.actuation_output_port.Eval(ctx)[0] == pytest.approx(spec.torque_constant)
+    ctx = servo.CreateDefaultContext()
+    servo.supply_voltage_input_port.FixValue(ctx, [11.1])
+    servo.joint_targets_input_port.FixValue(ctx, [1.0])
+    servo.joint_positions_input_port.FixValue(ctx, [0.0])
+    servo.joint_velocities_input_port.FixValue(ctx, [0.0])
+    assert servo.supply(ctx) == 11.1
+    assert servo.actuation_output_port.Eval(ctx)[0] == pytest.approx(3.8)
