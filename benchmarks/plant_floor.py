@@ -38,7 +38,12 @@ from pydrake.trajectories import PiecewisePolynomial
 from morf_drake.timing import CONTROL_PERIOD
 
 STEPS = (1e-3, 4e-3, 8e-3, 1 / 60)
-CONTROLLERS = ("quickstart", "morf_reference_policy", "morf_supply_drop_afdc", "morf_supply_drop_dl")
+CONTROLLERS = (
+    "quickstart",
+    "morf_reference_policy",
+    "morf_supply_drop_afdc",
+    "morf_supply_drop_dl",
+)
 #: φ (rad per controller step) of the replayed gait: ≈ 1.9 Hz, a walking frequency
 #: the adaptive controllers settle near.
 FLOOR_PHI = 0.2
@@ -88,9 +93,9 @@ def build_floor(time_step: float, times, q):
 
 def build_builtin_pd(time_step: float, times, q):
     """(diagram, initialiser): the same MORF model with Drake's joint PD instead of the servos."""
+    from pydrake.math import RigidTransform, RollPitchYaw
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
     from pydrake.multibody.tree import PdControllerGains
-    from pydrake.math import RigidTransform, RollPitchYaw
 
     from morf_drake.robots import morf as morf_module
     from morf_drake.robots.servo import configure_servo_joints
@@ -216,7 +221,7 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
                 "cpu_samples": [c for _, c in s],
             }
         floor = row["floor"]
-        for name, r in row.items():
+        for r in row.values():
             r["wall_ratio_to_floor"] = r["wall"] / floor["wall"]
             r["cpu_ratio_to_floor"] = r["cpu"] / floor["cpu"]
             r["real_time_factor"] = duration / r["wall"]
@@ -232,7 +237,9 @@ def print_table(results: dict) -> None:
         f"{results['duration']:.0f} s simulated, medians of {results['reps']} interleaved "
         "repetitions; ratio = wall (CPU) time / floor's"
     )
-    print("| plant step | variant | wall (s) | CPU (s) | real-time factor | ratio wall | ratio CPU |")
+    print(
+        "| plant step | variant | wall (s) | CPU (s) | real-time factor | ratio wall | ratio CPU |"
+    )
     print("|---|---|---|---|---|---|---|")
     for label, step in results["steps"].items():
         for name, r in step["runs"].items():
@@ -256,7 +263,9 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds per run")
     parser.add_argument("--reps", type=int, default=3, help="interleaved repetitions (median)")
-    parser.add_argument("--steps", type=float, nargs="+", default=list(STEPS), help="plant steps (s)")
+    parser.add_argument(
+        "--steps", type=float, nargs="+", default=list(STEPS), help="plant steps (s)"
+    )
     parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS))
     parser.add_argument("--json", default=None, help="where to write the JSON results")
     args = parser.parse_args(argv)

@@ -9,7 +9,6 @@ unless ``--out`` names another folder). With no NAME the speed benchmarks in
 
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import json
 import sys
@@ -59,7 +58,9 @@ def _load(name: str):
 def add_bench_parser(subparsers) -> None:
     """Register the ``bench`` subcommand on the CLI's subparsers."""
     p = subparsers.add_parser("bench", help="run speed benchmarks (print tables, write JSON)")
-    p.add_argument("names", nargs="*", help=f"benchmarks to run (default: {', '.join(SPEED_BENCHMARKS)})")
+    p.add_argument(
+        "names", nargs="*", help=f"benchmarks to run (default: {', '.join(SPEED_BENCHMARKS)})"
+    )
     p.add_argument("--duration", type=float, help="simulated seconds per run")
     p.add_argument("--reps", type=int, help="interleaved repetitions (median)")
     p.add_argument("--out", default=str(DEFAULT_OUT), help="folder of the JSON results")

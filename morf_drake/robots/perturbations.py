@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis, Quaternion
 from pydrake.common.value import AbstractValue
 from pydrake.math import RotationMatrix
 from pydrake.multibody.math import SpatialForce
@@ -33,6 +34,19 @@ from pydrake.trajectories import PiecewisePolynomial
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_int, check_nonnegative, check_positive
 
+#: Period of a one-shot event (s): the event fires at its offset and never again in a run.
+_ONE_SHOT = 1.0e9
+
+
+def _first_multiple_at_or_after(period: float, t: float) -> float:
+    """The smallest ``k·period`` (k integer ≥ 0, computed as a product) that is ≥ t."""
+    k = max(0, int(np.ceil(t / period)))
+    while k > 0 and (k - 1) * period >= t:
+        k -= 1
+    while k * period < t:
+        k += 1
+    return k * period
+
 
 class BodyHold(LeafSystem):
     """Hold a point of one body in place from ``start`` to ``end`` (s) with a spring–damper.
@@ -42,8 +56,15 @@ class BodyHold(LeafSystem):
     the torque ``τ = −k_r θ·u − d_r ω`` (θ·u the axis-angle of the body's
     rotation since the window opened; zero with the default k_r = d_r = 0).
     The anchor is the point's position (and the body's orientation) at the
-    first update at or after ``start``. Outside the window the force list is
-    empty.
+    first multiple of ``update_period`` at or after ``start``; the force acts
+    at the plant steps after that and before ``end``. Outside the window the
+    force list is empty.
+
+    Cost: the anchor is captured and released by two discrete-update events
+    (at the first multiples of ``update_period`` at or after ``start`` and
+    ``end``), not by an update every plant step; outside the window the
+    ``spatial_forces`` output returns the empty list after two reads from the
+    Context (no allocation, no plant query).
 
     The force is computed from the last plant state (explicit): on a mass m
     alone, plant step h, it is stable only while ``k·h²/m + 2·d·h/m < 4``, and
@@ -71,11 +92,13 @@ class BodyHold(LeafSystem):
 
     State:
         discrete (8): anchor position (3, m), anchor orientation quaternion
-        (4, wxyz), captured flag (1); updated every ``update_period`` s.
+        (4, wxyz), captured flag (1); set by the capture event, the flag
+        cleared by the release event.
 
     Parameters (Context):
         stiffness (N/m), damping (N·s/m), rotational_stiffness (N·m/rad),
-        rotational_damping (N·m·s/rad), window (start, end) in s.
+        rotational_damping (N·m·s/rad). The window (start, end) is fixed at
+        construction (the event times are declared from it).
     """
 
     def __init__(
@@ -106,14 +129,20 @@ class BodyHold(LeafSystem):
                 ]
             )
         )
-        self._window = self.DeclareNumericParameter(BasicVector([start, end]))
+        self.start, self.end = float(start), float(end)
         self._body_index = body.index()
+        self._body_int = int(body.index())
         self._p_BQ = check_array("point_in_body", point_in_body, (3,))
         period = plant.time_step() if update_period is None else update_period
         period = check_positive("update_period", period)
         x0 = np.array([0, 0, 0, 1, 0, 0, 0, 0], float)
         self._state = self.DeclareDiscreteState(BasicVector(x0))
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Update)
+        # One-shot events at the first update-period multiples at or after
+        # start and end, computed as k·period like the plant's own step times.
+        self.capture_time = _first_multiple_at_or_after(period, start)
+        self.release_time = _first_multiple_at_or_after(period, end)
+        self.DeclarePeriodicDiscreteUpdateEvent(_ONE_SHOT, self.capture_time, self.Capture)
+        self.DeclarePeriodicDiscreteUpdateEvent(_ONE_SHOT, self.release_time, self.Release)
         self.body_poses_input_port = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate()
         )
@@ -153,61 +182,59 @@ class BodyHold(LeafSystem):
         return hold
 
     # -- parameters ---------------------------------------------------------
-    def set_window(self, context, start: float, end: float) -> None:
-        start = check_nonnegative("start", start)
-        end = check_positive("end", end)
-        if end <= start:
-            raise ValueError(f"end must be > start ({start}), got {end!r}")
-        context.get_mutable_numeric_parameter(self._window).SetFromVector([start, end])
-
     def set_stiffness(self, context, stiffness: float, damping: float) -> None:
         p = context.get_mutable_numeric_parameter(self._k)
         p.SetAtIndex(0, check_nonnegative("stiffness", stiffness))
         p.SetAtIndex(1, check_nonnegative("damping", damping))
 
-    def _is_active(self, context) -> bool:
-        start, end = context.get_numeric_parameter(self._window).get_value()
-        return start <= context.get_time() < end
+    def _holding(self, context) -> bool:
+        """Captured and inside the window (the force acts)."""
+        t = context.get_time()
+        if not (self.start <= t < self.end):
+            return False
+        return context.get_discrete_state(self._state).GetAtIndex(7) > 0.5
 
     # -- dynamics -----------------------------------------------------------
     def _pose(self, context):
-        return self.body_poses_input_port.Eval(context)[int(self._body_index)]
+        return self.body_poses_input_port.Eval(context)[self._body_int]
 
-    def Update(self, context, discrete_state):
+    def Capture(self, context, discrete_state):
         x = context.get_discrete_state(self._state).get_value().copy()
-        if self._is_active(context):
-            if x[7] < 0.5:
-                X_WB = self._pose(context)
-                x[:3] = X_WB.multiply(self._p_BQ)
-                x[3:7] = X_WB.rotation().ToQuaternion().wxyz()
-                x[7] = 1.0
-        else:
-            x[7] = 0.0
+        if x[7] < 0.5:
+            X_WB = self._pose(context)
+            x[:3] = X_WB.multiply(self._p_BQ)
+            x[3:7] = X_WB.rotation().ToQuaternion().wxyz()
+            x[7] = 1.0
         discrete_state.get_mutable_vector(self._state).SetFromVector(x)
 
+    def Release(self, context, discrete_state):
+        discrete_state.get_mutable_vector(self._state).SetAtIndex(7, 0.0)
+
     def CalcActive(self, context, output):
-        x = context.get_discrete_state(self._state).get_value()
-        output.SetFromVector([1.0 if (self._is_active(context) and x[7] > 0.5) else 0.0])
+        output.SetAtIndex(0, 1.0 if self._holding(context) else 0.0)
 
     def CalcForces(self, context, output):
-        x = context.get_discrete_state(self._state).get_value()
-        if not (self._is_active(context) and x[7] > 0.5):
-            output.set_value([])
+        if not self._holding(context):
+            if output.get_value():
+                output.set_value([])
             return
-        k, d, kr, dr = context.get_numeric_parameter(self._k).get_value()
+        x = context.get_discrete_state(self._state).get_value()
+        k, d, kr, dr = context.get_numeric_parameter(self._k).get_value().tolist()
         X_WB = self._pose(context)
-        V_WB = self.body_spatial_velocities_input_port.Eval(context)[int(self._body_index)]
+        V_WB = self.body_spatial_velocities_input_port.Eval(context)[self._body_int]
         R_WB = X_WB.rotation()
         p_BQ_W = R_WB.multiply(self._p_BQ)
-        p_WQ = X_WB.translation() + p_BQ_W
         w = V_WB.rotational()
-        v_WQ = V_WB.translational() + np.cross(w, p_BQ_W)
-        f = -k * (p_WQ - x[:3]) - d * v_WQ
+        # v_WQ = v_WBo + w × p_BoQ_W, written out (numpy.cross costs more than the rest).
+        wx, wy, wz = w.tolist()
+        px, py, pz = p_BQ_W.tolist()
+        v_WQ = V_WB.translational() + np.array(
+            [wy * pz - wz * py, wz * px - wx * pz, wx * py - wy * px]
+        )
+        f = -k * (X_WB.translation() + p_BQ_W - x[:3]) - d * v_WQ
         tau = -dr * w
         if kr > 0.0:
-            from pydrake.common.eigen_geometry import AngleAxis, Quaternion
-
-            q = np.asarray(x[3:7]) / np.linalg.norm(x[3:7])
+            q = x[3:7] / np.linalg.norm(x[3:7])
             R_err = R_WB.multiply(RotationMatrix(Quaternion(q)).inverse())
             aa = AngleAxis(R_err.matrix())
             tau = tau - kr * aa.angle() * aa.axis()
