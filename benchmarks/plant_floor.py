@@ -16,7 +16,15 @@ repetition of every variant, then the next repetition; medians of ``--reps``):
 * each bundled MORF scenario (``quickstart``, ``morf_reference_policy`` when
   the reference material is present, ``morf_supply_drop_afdc``,
   ``morf_supply_drop_dl``) built by ``build_scenario`` with ``robot.time_step``
-  set, simulated for the same duration (build excluded).
+  set, simulated for the same duration (build excluded);
+* ``<scenario> replay``: that scenario's own plant floor: the joint targets,
+  supply and current-limit schedules it produced (recorded once at 60 Hz) replayed
+  through ``TrajectorySource`` into the same robot with the same body holds,
+  no controller and no logs. The plant then moves as in the scenario (the
+  body position after 3 s of quickstart agrees within 0.1 mm), so
+  ``scenario / replay`` is the controller's and the logging's own cost; the
+  ratio to ``floor`` also contains the plant's cost of a different motion
+  (a slower gait or a held body makes fewer contact changes).
 
 Printed: wall and CPU (process) seconds per variant and the ratios to the
 floor (controllers) and of the floor to the built-in PD plant. CPU time is
@@ -179,6 +187,57 @@ def build_controller(name: str, time_step: float, duration: float):
     return (built.diagram, lambda ctx: _set_initial_conditions(built, ctx)), ""
 
 
+def record_controller(name: str, time_step: float, duration: float):
+    """Run a bundled scenario once; return (scenario, logged table) or (None, reason)."""
+    from morf_drake.build import ScenarioSkipped, build_scenario
+    from morf_drake.paths import reference_dir, scenarios_dir
+    from morf_drake.run import simulate
+    from morf_drake.scenario import load_scenario
+
+    if name == "morf_reference_policy" and reference_dir() is None:
+        return None, "reference material absent"
+    sc = load_scenario(
+        scenarios_dir() / f"{name}.yaml", [f"duration={duration}", f"robot.time_step={time_step}"]
+    )
+    try:
+        built = build_scenario(sc)
+    except ScenarioSkipped as exc:
+        return None, str(exc)
+    return (sc, simulate(built)), ""
+
+
+def build_replay(sc, table):
+    """(diagram, initialiser, body-x port) of a scenario's own floor (see the module doc)."""
+    from morf_drake.robots import registry
+
+    builder = DiagramBuilder()
+    robot = registry.add_robot(builder, sc.robot)
+    t = np.asarray(table["time"])
+    # A 60 Hz log sample at t_k is published before the updates at t_k: it holds the
+    # value set at t_{k-1}, which a plant step at tau in (t_{k-1}, t_k] reads (a step
+    # at t_{k-1} itself is simultaneous with that update and reads the one before).
+    # So sample k is replayed from the next double after t_{k-1}.
+    breaks = np.concatenate([[-1.0], np.nextafter(t[:-1], np.inf)])
+
+    def source(columns):
+        values = np.vstack([np.asarray(table[c]) for c in columns])
+        traj = PiecewisePolynomial.ZeroOrderHold(breaks, values)
+        src = builder.AddSystem(TrajectorySource(traj))
+        return src.get_output_port()
+
+    builder.Connect(source([f"target_{j}" for j in robot.joint_names]), robot.joint_targets)
+    builder.Connect(source(["supply_voltage"]), robot.supply_voltage)
+    if "current_limit" in table:
+        builder.Connect(source(["current_limit"]), robot.extras["current_limit"])
+    windows = [(b.body, b.start, b.end, b.stiffness) for b in sc.perturbations.blocks]
+    if sc.controller.hold_time > 0 and robot.body_pose is not None:
+        windows.append(("body", 0.0, sc.controller.hold_time, None))
+    if windows:
+        registry.add_blocks(builder, robot, windows)
+    diagram = builder.Build()
+    return diagram, lambda ctx: registry.set_initial_state(sc.robot, robot, ctx), robot.body_pose
+
+
 def time_run(diagram, init, duration: float) -> tuple[float, float]:
     """(wall s, CPU s) of Initialize + AdvanceTo(duration) from the initialised Context."""
     sim = Simulator(diagram)
@@ -199,6 +258,16 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
         }
         for name in controllers:
             builders[name] = lambda name=name, h=h: build_controller(name, h, duration)
+            recorded, why = record_controller(name, h, duration)
+            if recorded is None:
+                continue
+            sc, table = recorded
+
+            def make_replay(sc=sc, table=table):
+                diagram, init, _ = build_replay(sc, table)
+                return (diagram, init), ""
+
+            builders[f"{name} replay"] = make_replay
         samples: dict[str, list] = {k: [] for k in builders}
         skipped: dict[str, str] = {}
         for _ in range(reps):
@@ -221,10 +290,14 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
                 "cpu_samples": [c for _, c in s],
             }
         floor = row["floor"]
-        for r in row.values():
+        for name, r in row.items():
             r["wall_ratio_to_floor"] = r["wall"] / floor["wall"]
             r["cpu_ratio_to_floor"] = r["cpu"] / floor["cpu"]
             r["real_time_factor"] = duration / r["wall"]
+            replay = row.get(f"{name} replay")
+            if replay is not None:
+                r["wall_ratio_to_replay"] = r["wall"] / replay["wall"]
+                r["cpu_ratio_to_replay"] = r["cpu"] / replay["cpu"]
         pd = row["builtin_pd"]
         row["floor"]["wall_ratio_to_builtin_pd"] = floor["wall"] / pd["wall"]
         row["floor"]["cpu_ratio_to_builtin_pd"] = floor["cpu"] / pd["cpu"]
@@ -251,10 +324,10 @@ def print_table(results: dict) -> None:
         fl = step["runs"]["floor"]
         print(
             f"| {label} | floor / builtin_pd | | | | {fl['wall_ratio_to_builtin_pd']:.3f} | "
-            f"{fl['cpu_ratio_to_builtin_pd']:.3f} |"
+            f"{fl['cpu_ratio_to_builtin_pd']:.3f} | | |"
         )
         for name, why in step["skipped"].items():
-            print(f"| {label} | {name} | skipped: {why} | | | | |")
+            print(f"| {label} | {name} | skipped: {why} | | | | | | |")
 
 
 def main(argv=None) -> dict:

@@ -15,9 +15,11 @@ of the torque–speed line scale with V). At zero load the joint settles at
 How it maps onto Drake (measured, see ``docs/robots.md``):
 
 * the plant's built-in PD clamps at the actuator's fixed ``effort_limit``,
-  which cannot follow a supply-voltage input during a run, so the clamped
-  P(D) law lives in :class:`DynamixelServo`, a feed-through LeafSystem that
-  writes ``τ_m`` into the plant's actuation input every plant step;
+  which cannot follow a supply-voltage input during a run (and it is not
+  faster on MORF, see ``benchmarks/plant_floor.py``), so the
+  clamped P(D) law lives in :class:`DynamixelServo`, a feed-through Diagram of
+  Drake's C++ systems that writes ``τ_m`` into the plant's actuation input
+  every plant step (no Python at the plant rate);
 * the back-EMF ``b`` is the joint's viscous damping, and the reflected rotor
   inertia ``I_rotor · N²`` is the joint's armature (rotor inertia and gear
   ratio of the JointActuator); the discrete SAP plant treats both implicitly,

@@ -130,3 +130,60 @@ def test_voltage_drop_mid_run_slows_a_morf_joint():
     v_low = v[(t > 0.27) & (t < 0.34)].mean()
     assert v_high * 60 / (2 * np.pi) == pytest.approx(59.6, rel=0.10)
     assert v_low / v_high == pytest.approx(49.3 / 59.6, rel=0.07)
+
+
+def test_body_hold_captures_at_the_first_step_after_start_and_has_no_per_step_update():
+    """The anchor is the held point where the plant's step at the first multiple of the
+    plant step at or after ``start`` puts it (as the per-step update had it); two one-shot
+    events, no update at every plant step."""
+    builder = DiagramBuilder()
+    options = MorfOptions()
+    robot = add_morf(builder, options)
+    foot = robot.extras["foot_bodies"][0]
+    offset = robot.extras["foot_offsets"][0]
+    h = options.time_step
+    start, end = 0.301, 0.6
+    calls = {"Capture": 0, "Release": 0}
+
+    class CountingHold(BodyHold):
+        def Capture(self, context, discrete_state):
+            calls["Capture"] += 1
+            super().Capture(context, discrete_state)
+
+        def Release(self, context, discrete_state):
+            calls["Release"] += 1
+            super().Release(context, discrete_state)
+
+    hold = CountingHold.connect(builder, robot.plant, foot, start, end, point_in_body=offset)
+    builder.Connect(
+        hold.spatial_forces_output_port, robot.plant.get_applied_spatial_force_input_port()
+    )
+    src = builder.AddSystem(ConstantVectorSource(options.joint_positions0() + 0.2))
+    builder.Connect(src.get_output_port(), robot.joint_targets)
+    sim = Simulator(builder.Build())
+    ctx = sim.get_mutable_context()
+    set_morf_state(robot, ctx)
+    assert hold.capture_time == pytest.approx(0.304) and hold.capture_time >= start
+    assert hold.release_time == pytest.approx(0.6)
+    hctx = hold.GetMyContextFromRoot(ctx)
+    pctx = robot.plant.GetMyContextFromRoot(ctx)
+    def foot_position():
+        return robot.plant.CalcPointsPositions(
+            pctx, foot.body_frame(), offset.reshape(3, 1), robot.plant.world_frame()
+        ).ravel()
+
+    sim.AdvanceTo(hold.capture_time - 0.5 * h)
+    p_before = foot_position()
+    assert hold.spatial_forces_output_port.Eval(hctx) == []
+    assert hctx.get_discrete_state(0).get_value()[7] == 0.0
+    sim.AdvanceTo(hold.capture_time + 0.5 * h)
+    x = hctx.get_discrete_state(0).get_value()
+    np.testing.assert_allclose(x[:3], foot_position(), rtol=0, atol=1e-12)
+    assert np.linalg.norm(p_before - x[:3]) > 1e-8  # the foot moved in that step
+    assert x[7] == 1.0 and len(hold.spatial_forces_output_port.Eval(hctx)) == 1
+    sim.AdvanceTo(end + 0.5 * h)
+    assert hold.spatial_forces_output_port.Eval(hctx) == []
+    assert hctx.get_discrete_state(0).get_value()[7] == 0.0
+    assert hold.active_output_port.Eval(hctx)[0] == 0.0
+    sim.AdvanceTo(1.0)
+    assert calls == {"Capture": 1, "Release": 1}  # no update at every plant step

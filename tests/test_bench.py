@@ -1,0 +1,30 @@
+"""`morf-drake bench`: the entry point finds the benchmark scripts, runs them, writes JSON."""
+
+import json
+
+from morf_drake.bench import available
+from morf_drake.cli import main
+
+
+def test_bench_lists_the_speed_benchmarks():
+    names = available()
+    assert {"plant_floor", "scenario_speed"} <= set(names)
+
+
+def test_unknown_benchmark_is_a_one_line_error(capsys):
+    assert main(["bench", "no_such_bench"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no_such_bench" in err[0] and "plant_floor" in err[0]
+
+
+def test_scenario_speed_writes_json(tmp_path, capsys):
+    assert (
+        main(
+            ["bench", "scenario_speed", "--duration", "0.1", "--reps", "1", "--out", str(tmp_path)]
+        )
+        == 0
+    )
+    data = json.loads((tmp_path / "scenario_speed.json").read_text())
+    assert data["duration"] == 0.1 and data["reps"] == 1
+    assert data["scenarios"]["quickstart"]["wall"] > 0
+    assert "| quickstart |" in capsys.readouterr().out
