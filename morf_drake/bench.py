@@ -55,16 +55,14 @@ def _load(name: str):
     return module
 
 
-def add_bench_parser(subparsers) -> None:
-    """Register the ``bench`` subcommand on the CLI's subparsers."""
-    p = subparsers.add_parser("bench", help="run speed benchmarks (print tables, write JSON)")
+def configure_bench(p) -> None:
+    """The ``bench`` subcommand's arguments."""
     p.add_argument(
         "names", nargs="*", help=f"benchmarks to run (default: {', '.join(SPEED_BENCHMARKS)})"
     )
     p.add_argument("--duration", type=float, help="simulated seconds per run")
     p.add_argument("--reps", type=int, help="interleaved repetitions (median)")
     p.add_argument("--out", default=str(DEFAULT_OUT), help="folder of the JSON results")
-    p.set_defaults(func=run_bench)
 
 
 def run_bench(args) -> int:
