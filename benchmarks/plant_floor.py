@@ -311,15 +311,19 @@ def print_table(results: dict) -> None:
         "repetitions; ratio = wall (CPU) time / floor's"
     )
     print(
-        "| plant step | variant | wall (s) | CPU (s) | real-time factor | ratio wall | ratio CPU |"
+        "| plant step | variant | wall (s) | CPU (s) | real-time factor | ratio wall | ratio CPU "
+        "| / own replay, wall | / own replay, CPU |"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for label, step in results["steps"].items():
         for name, r in step["runs"].items():
+            own = " | "
+            if "wall_ratio_to_replay" in r:
+                own = f"{r['wall_ratio_to_replay']:.3f} | {r['cpu_ratio_to_replay']:.3f}"
             print(
                 f"| {label} | {name} | {r['wall']:.3f} | {r['cpu']:.3f} | "
                 f"{r['real_time_factor']:.1f} | {r['wall_ratio_to_floor']:.3f} | "
-                f"{r['cpu_ratio_to_floor']:.3f} |"
+                f"{r['cpu_ratio_to_floor']:.3f} | {own} |"
             )
         fl = step["runs"]["floor"]
         print(
