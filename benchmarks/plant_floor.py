@@ -168,11 +168,10 @@ def build_builtin_pd(time_step: float, times, q):
     return diagram, init
 
 
-def build_controller(name: str, time_step: float, duration: float):
-    """(diagram, initialiser) of a bundled scenario, or None with a reason when it cannot run."""
+def _build_bundled(name: str, time_step: float, duration: float):
+    """(scenario, BuiltScenario) of a bundled scenario, or (None, reason) when it cannot run."""
     from morf_drake.build import ScenarioSkipped, build_scenario
     from morf_drake.paths import reference_dir, scenarios_dir
-    from morf_drake.run import _set_initial_conditions
     from morf_drake.scenario import load_scenario
 
     if name == "morf_reference_policy" and reference_dir() is None:
@@ -181,28 +180,28 @@ def build_controller(name: str, time_step: float, duration: float):
         scenarios_dir() / f"{name}.yaml", [f"duration={duration}", f"robot.time_step={time_step}"]
     )
     try:
-        built = build_scenario(sc)
+        return sc, build_scenario(sc)
     except ScenarioSkipped as exc:
         return None, str(exc)
+
+
+def build_controller(name: str, time_step: float, duration: float):
+    """(diagram, initialiser) of a bundled scenario, or None with a reason when it cannot run."""
+    from morf_drake.run import _set_initial_conditions
+
+    sc, built = _build_bundled(name, time_step, duration)
+    if sc is None:
+        return None, built
     return (built.diagram, lambda ctx: _set_initial_conditions(built, ctx)), ""
 
 
 def record_controller(name: str, time_step: float, duration: float):
     """Run a bundled scenario once; return (scenario, logged table) or (None, reason)."""
-    from morf_drake.build import ScenarioSkipped, build_scenario
-    from morf_drake.paths import reference_dir, scenarios_dir
     from morf_drake.run import simulate
-    from morf_drake.scenario import load_scenario
 
-    if name == "morf_reference_policy" and reference_dir() is None:
-        return None, "reference material absent"
-    sc = load_scenario(
-        scenarios_dir() / f"{name}.yaml", [f"duration={duration}", f"robot.time_step={time_step}"]
-    )
-    try:
-        built = build_scenario(sc)
-    except ScenarioSkipped as exc:
-        return None, str(exc)
+    sc, built = _build_bundled(name, time_step, duration)
+    if sc is None:
+        return None, built
     return (sc, simulate(built)), ""
 
 

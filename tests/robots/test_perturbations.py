@@ -167,6 +167,7 @@ def test_body_hold_captures_at_the_first_step_after_start_and_has_no_per_step_up
     assert hold.release_time == pytest.approx(0.6)
     hctx = hold.GetMyContextFromRoot(ctx)
     pctx = robot.plant.GetMyContextFromRoot(ctx)
+
     def foot_position():
         return robot.plant.CalcPointsPositions(
             pctx, foot.body_frame(), offset.reshape(3, 1), robot.plant.world_frame()
