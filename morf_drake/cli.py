@@ -18,7 +18,10 @@ simulation starts; a scenario that cannot run here for a stated reason (an
 absent policy file it marks ``skip_if_missing``) prints the reason and exits
 with status 3; Ctrl-C exits with status 130. None of these leaves outputs
 behind: a run writes its files only once it has finished (see
-:func:`morf_drake.run.run_scenario`).
+:func:`morf_drake.run.run_scenario`). A run that ends early because the robot
+fell, left the terrain or the simulation diverged (``morf_drake.monitor``)
+writes its outputs up to its last healthy moment, prints one line with the
+status, time and cause, and exits with status 4.
 
 Adding a subcommand: write ``_configure_NAME(parser)`` (its arguments) and
 ``_cmd_NAME(args) -> int`` and append one :class:`Subcommand` to
@@ -44,6 +47,8 @@ EXIT_USAGE = 2
 #: Exit status of a run that could not start for a stated reason (e.g. an absent
 #: policy file with ``skip_if_missing``).
 EXIT_SKIPPED = 3
+#: Exit status of a run that ended early: fallen, left_terrain or diverged.
+EXIT_RUN_ABORTED = 4
 #: Exit status after Ctrl-C (128 + SIGINT), as shells report it.
 EXIT_INTERRUPTED = 130
 
@@ -186,10 +191,12 @@ def _cmd_run(args) -> int:
         progress=not args.no_progress,
     )
     print(result.report())
+    if result.aborted is not None:
+        print(f"morf-drake: run ended early: {result.aborted}", file=sys.stderr)
     if result.meshcat is not None and sys.stdin.isatty():
         # The server lives as long as this process: keep it for the viewer.
         _wait_for_viewer(result.meshcat)
-    return 0
+    return EXIT_RUN_ABORTED if result.aborted is not None else 0
 
 
 def _cmd_quickstart(args) -> int:
