@@ -38,6 +38,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from morf_drake.bench import configure_bench, run_bench
 from morf_drake.paths import scenarios_dir
 from morf_drake.scenario import ScenarioError, ScenarioWarning, scenario_description
 
@@ -272,6 +273,14 @@ SUBCOMMANDS: list[Subcommand] = [
     ),
     Subcommand("diagram", "draw a scenario's Diagram as SVG", _configure_diagram, _cmd_diagram),
     Subcommand("list", "list the bundled scenarios", _configure_nothing, _cmd_list),
+    Subcommand(
+        "bench",
+        "run speed benchmarks (print tables, write JSON)",
+        configure_bench,
+        run_bench,
+        "Run benchmarks/NAME.py from the source checkout (default: plant_floor and "
+        "scenario_speed); each prints a table and writes DIR/NAME.json.",
+    ),
 ]
 
 
