@@ -40,7 +40,7 @@ def run(time_step: float):
     builder.Connect(pattern.get_output_port(), h.joint_targets)
     holds = [
         BodyHold.connect(
-            builder, h.plant, h.extras["forearm_body"], *BLOCK, point_in_body=p,
+            builder, h.plant, h.forearm_body, *BLOCK, point_in_body=p,
             stiffness=5000.0, damping=30.0,
         )
         for p in ((0.0, 0.0, 0.0), (0.0795, 0.0, -0.04))

@@ -34,7 +34,7 @@ def build(variant: str, time_step: float):
     builder = DiagramBuilder()
     h = add_sled_leg(builder, SledLegOptions(variant=variant, time_step=time_step))
     cpg = builder.AddSystem(SO2Oscillator(phi=hz_to_phi(0.5)))
-    a = h.extras["bc_amplitude"] / 0.198
+    a = h.bc_amplitude / 0.198
     gain = builder.AddSystem(MatrixGain(np.array([[a, 0.0], [0.0, -1.5], [0.0, 0.0]])))
     offset = builder.AddSystem(ConstantVectorSource(np.array([0.0, -0.05, -0.3])))
     targets = builder.AddSystem(Adder(2, 3))

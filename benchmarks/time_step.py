@@ -74,7 +74,7 @@ def walk(time_step: float, duration: float, gait_name: str = "auto") -> dict:
     if targets is None:
         targets, gait = _tripod_gait(builder, duration), "sinusoidal tripod (no reference)"
     builder.Connect(targets, robot.joint_targets)
-    hold = hold_base(builder, robot.plant, robot.extras["body"], 0.0, HOLD)
+    hold = hold_base(builder, robot.plant, robot.body, 0.0, HOLD)
     connect_spatial_forces(builder, robot.plant, [hold.spatial_forces_output_port])
     pose = LogVectorOutput(robot.body_pose, builder, CONTROL_PERIOD)
     tgt = LogVectorOutput(targets, builder, CONTROL_PERIOD)

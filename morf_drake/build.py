@@ -270,7 +270,7 @@ def _add_robot_logs(sc: Scenario, robot, logs: _Logs) -> None:
         logs.add([f"body_{c}" for c in ("qw", "qx", "qy", "qz", "x", "y", "z")], robot.body_pose)
     if robot.body_velocity is not None:
         logs.add([f"body_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")], robot.body_velocity)
-    feet = robot.extras.get("foot_positions")
+    feet = robot.foot_positions
     if feet is not None:
         legs = feet.size() // 3
         logs.add([f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"], feet)
@@ -386,7 +386,7 @@ def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs) -> list[float]
         i_nom = robots_registry.nominal_current_limit(robot)
         times, values = _schedule(i_nom, [(c.time, i_nom - c.reduction) for c in per.current])
         src = _zoh_source(builder, times, values, "current_limit")
-        builder.Connect(src.get_output_port(), robot.extras["current_limit"])
+        builder.Connect(src.get_output_port(), robot.current_limit)
         logs.add(["current_limit"], src.get_output_port())
         times_out += [c.time for c in per.current]
     windows = [(b.body, b.start, b.end, b.stiffness) for b in per.blocks]

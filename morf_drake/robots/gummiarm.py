@@ -36,6 +36,10 @@ Drives (choices where the papers are silent):
 * **Direct joints** (upper-arm roll, forearm roll): one AX-12 class position
   servo each, acting on the link joint (no tendon).
 
+Built in two steps around ``plant.Finalize()``: :func:`add_gummiarm_model`
+(arm, motor rotors, base weld, servo mechanics) and :func:`wire_gummiarm`
+(command, servos, tendons, ports); :func:`add_gummiarm` composes them.
+
 Tendon forces reach the plant through its ``applied_generalized_force``
 input, computed from the last plant state (explicit). Time step: 2 ms by
 default; the sawing tracking error at 2 ms and 4 ms is within 1 % of a 1 ms
@@ -53,11 +57,18 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, DiscreteContactApproximation
-from pydrake.multibody.tree import RevoluteJoint, SpatialInertia
-from pydrake.systems.primitives import MatrixGain, Multiplexer
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import (
+    Joint,
+    ModelInstanceIndex,
+    RevoluteJoint,
+    RigidBody,
+    SpatialInertia,
+)
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort, System
 
 from morf_drake.paths import models_dir
 from morf_drake.robots.gummiarm_drive import (  # noqa: F401  (re-exported)
@@ -72,7 +83,13 @@ from morf_drake.robots.gummiarm_drive import (  # noqa: F401  (re-exported)
     _per_joint,
     joint_stiffness,
 )
-from morf_drake.robots.handles import RobotHandles, add_base_body_state, add_joint_selectors
+from morf_drake.robots.handles import (
+    RobotHandles,
+    add_base_body_state,
+    add_joint_selectors,
+    add_selector,
+    select_rows,
+)
 from morf_drake.robots.servo import (
     ServoSpec,
     add_servos,
@@ -154,6 +171,12 @@ class GummiArmOptions:
                 raise ValueError(f"servos[{k!r}] must be a ServoSpec, got {type(s).__name__}")
         return specs
 
+    def plant_config(self) -> MultibodyPlantConfig:
+        """The plant configuration the arm is tuned for (step, SAP lagged)."""
+        return MultibodyPlantConfig(
+            time_step=self.time_step, discrete_contact_approximation="lagged"
+        )
+
 
 def _add_motor(plant, instance, link_joint, side: str):
     rotor = plant.AddRigidBody(
@@ -172,39 +195,76 @@ def _add_motor(plant, instance, link_joint, side: str):
     return joint
 
 
-def add_gummiarm(builder, options: GummiArmOptions | None = None) -> RobotHandles:
-    """Add the GummiArm, its plant, SceneGraph, motors, tendons and servos to ``builder``.
+@dataclass(kw_only=True)
+class GummiArmModel:
+    """What :func:`add_gummiarm_model` added to a plant (before Finalize).
 
-    Returns :class:`~morf_drake.robots.handles.RobotHandles` with
-    ``joint_names`` = :data:`GUMMIARM_JOINT_NAMES`; ``joint_targets`` are the
-    equilibrium positions of the antagonistic joints and the targets of the
-    direct joints; ``joint_torques`` are the tendon torques (antagonistic) and
-    the servo torques (direct) on the link joints; ``body_pose`` is the fixed
-    base's. ``extras``:
+    Attributes:
+        instance: the arm's model instance; group_instances: {servo type
+            name: motor model instance}; groups: {servo type name: its
+            antagonistic joints}.
+        links: {joint name: link joint}; motor_joints: {joint: (flexor, extensor)}.
+        options: the validated options.
+    """
 
-    * ``co_contraction``: input (5, [0, 1], :data:`ANTAGONISTIC_JOINTS` order);
-      unconnected → ``options.co_contraction``.
-    * ``command``: the :class:`AntagonistCommand`; ``tendons``: the
-      :class:`TendonDrive` (outputs ``tensions``, ``joint_torques``).
-    * ``servos``: {group: DynamixelServo}, one per servo type of the motor
-      pairs (keyed by the spec name, e.g. ``"MX-106"``, ``"MX-64"``,
-      ``"AX-12A"``) plus ``"direct"`` for the two direct joints; all share the
-      one ``supply_voltage`` input. ``motor_joints``: {joint: (flexor joint,
-      extensor joint)}; ``motor_positions``: output (10) of the flexor/extensor
-      motor angles (motor rad) in :data:`ANTAGONISTIC_JOINTS` order.
-    * ``forearm_body``, ``hand_body``: bodies to block or load.
-    * ``options``: the validated options.
+    instance: ModelInstanceIndex
+    group_instances: dict[str, ModelInstanceIndex]
+    groups: dict[str, list[str]]
+    links: dict[str, Joint]
+    motor_joints: dict[str, tuple[Joint, Joint]]
+    options: GummiArmOptions
+
+
+@dataclass(kw_only=True)
+class GummiArmHandles(RobotHandles):
+    """:class:`~morf_drake.robots.handles.RobotHandles` of the GummiArm (no current limit).
+
+    Attributes:
+        co_contraction: input (5, [0, 1], :data:`ANTAGONISTIC_JOINTS` order);
+            unconnected → ``options.co_contraction``.
+        command: the :class:`AntagonistCommand`; tendons: the :class:`TendonDrive`.
+        servos: {group: servo system}, one per servo type of the motor pairs
+            (keyed by the spec name, e.g. ``"MX-106"``) plus ``"direct"``.
+        motor_joints: {joint: (flexor joint, extensor joint)}.
+        motor_positions: output (10) of the motor angles (motor rad).
+        forearm_body, hand_body: bodies to block or load.
+        options: the validated options.
+    """
+
+    co_contraction: InputPort
+    command: System
+    tendons: System
+    servos: dict[str, System]
+    motor_joints: dict[str, tuple[Joint, Joint]]
+    motor_positions: OutputPort
+    forearm_body: RigidBody
+    hand_body: RigidBody
+    options: GummiArmOptions
+
+
+def add_gummiarm_model(
+    plant: MultibodyPlant,
+    scene_graph: SceneGraph | None = None,
+    options: GummiArmOptions | None = None,
+) -> GummiArmModel:
+    """Add the GummiArm and its motor rotors to ``plant`` (not finalized).
+
+    Parses ``gummiarm.sdf``, names the instance ``options.model_name``
+    (``RenameModelInstance``), welds the base at ``base_height``, adds one
+    model instance of motor rotors per servo type and prepares every servo
+    joint (``configure_servo_joints``). ``scene_graph`` is not needed (kept
+    for the same signature as the other robots).
     """
     options = replace(options) if options is not None else GummiArmOptions()
     options.validate()
+    if plant.is_finalized():
+        raise ValueError("add_gummiarm_model needs a plant that is not finalized yet")
     specs = options.servo_specs()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, options.time_step)
-    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kLagged)
     parser = Parser(plant)
     parser.SetAutoRenaming(True)
-    text = (models_dir() / "gummiarm" / "gummiarm.sdf").read_text()
-    text = text.replace('<model name="gummiarm">', f'<model name="{options.model_name}">')
-    arm = parser.AddModelsFromString(text, "sdf")[0]
+    (arm,) = parser.AddModels(str(models_dir() / "gummiarm" / "gummiarm.sdf"))
+    if plant.GetModelInstanceName(arm) != options.model_name:
+        plant.RenameModelInstance(arm, options.model_name)
     plant.WeldFrames(
         plant.world_frame(),
         plant.GetFrameByName("base", arm),
@@ -221,6 +281,7 @@ def add_gummiarm(builder, options: GummiArmOptions | None = None) -> RobotHandle
         groups.setdefault(specs[j].name, []).append(j)
     motor_joints: dict[str, tuple] = {}
     group_instances = {}
+    cc0 = options.co_contraction_vector()
     for spec_name, joints in groups.items():
         inst = plant.AddModelInstance(f"{name}_motors_{spec_name.lower().replace('-', '')}")
         group_instances[spec_name] = inst
@@ -229,13 +290,11 @@ def add_gummiarm(builder, options: GummiArmOptions | None = None) -> RobotHandle
                 _add_motor(plant, inst, link[j], "flexor"),
                 _add_motor(plant, inst, link[j], "extensor"),
             )
-        motor_names = [m.name() for j in joints for m in motor_joints[j]]
-        cc0 = options.co_contraction_vector()
-        for j in joints:
             # Start with the motors where the default command puts them (eq = 0).
             wind = cc0[ANTAGONISTIC_JOINTS.index(j)] * math.pi / 2.0
             for motor in motor_joints[j]:
                 motor.set_default_angle(wind)
+        motor_names = [m.name() for j in joints for m in motor_joints[j]]
         configure_servo_joints(plant, inst, motor_names, specs[joints[0]])
     direct_specs = {specs[j].name for j in DIRECT_JOINTS}
     if len(direct_specs) != 1:
@@ -243,16 +302,40 @@ def add_gummiarm(builder, options: GummiArmOptions | None = None) -> RobotHandle
             f"servos: the direct joints must share one servo type, got {direct_specs}"
         )
     configure_servo_joints(plant, arm, list(DIRECT_JOINTS), specs[DIRECT_JOINTS[0]])
-    plant.Finalize()
+    return GummiArmModel(
+        instance=arm,
+        group_instances=group_instances,
+        groups=groups,
+        links=link,
+        motor_joints=motor_joints,
+        options=options,
+    )
 
-    # Servos.
+
+def wire_gummiarm(
+    builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: SceneGraph, model: GummiArmModel
+) -> GummiArmHandles:
+    """Add the GummiArm's command, servos, tendons and ports (``plant`` finalized).
+
+    Returns :class:`GummiArmHandles` with ``joint_names`` =
+    :data:`GUMMIARM_JOINT_NAMES`; ``joint_targets`` are the equilibrium
+    positions of the antagonistic joints and the targets of the direct joints;
+    ``joint_torques`` are the tendon torques (antagonistic) and the servo
+    torques (direct) on the link joints; ``body_pose`` is the fixed base's.
+    All servos share the one ``supply_voltage`` input.
+    """
+    if not plant.is_finalized():
+        raise ValueError("wire_gummiarm needs a finalized plant (call add_gummiarm_model first)")
+    options, arm, link = model.options, model.instance, model.links
+    motor_joints, groups = model.motor_joints, model.groups
+    specs = options.servo_specs()
+    name = plant.GetModelInstanceName(arm)
     supply = builder.AddSystem(SupplyVoltage(options.supply_voltage))
     supply.set_name(f"{name}_supply")
     command = builder.AddSystem(
         AntagonistCommand(options.co_contraction_vector(), options.servo_range)
     )
     command.set_name(f"{name}_command")
-    n_cmd = command.motor_targets_output_port.size()
     servos = {}
     # Rows of the command vector: (flexor, extensor) per antagonistic joint, then direct joints.
     row_of = {}
@@ -262,9 +345,10 @@ def add_gummiarm(builder, options: GummiArmOptions | None = None) -> RobotHandle
     for i, j in enumerate(DIRECT_JOINTS):
         row_of[j] = 2 * len(ANTAGONISTIC_JOINTS) + i
     servo_groups = [
-        (spec_name, group_instances[spec_name], [m.name() for j in js for m in motor_joints[j]])
+        (spec_name, model.group_instances[spec_name],
+         [m.name() for j in js for m in motor_joints[j]])
         for spec_name, js in groups.items()
-    ] + [("direct", arm, list(DIRECT_JOINTS))]
+    ] + [("direct", arm, list(DIRECT_JOINTS))]  # fmt: skip
     for label, inst, joint_names in servo_groups:
         spec = specs[DIRECT_JOINTS[0]] if label == "direct" else specs[groups[label][0]]
         servo = add_servos(
@@ -276,13 +360,13 @@ def add_gummiarm(builder, options: GummiArmOptions | None = None) -> RobotHandle
             nominal_voltage=options.supply_voltage,
             name=f"{name}_servos_{label.lower().replace('-', '')}",
         )
-        pick = np.zeros((len(joint_names), n_cmd))
-        for r, jn in enumerate(joint_names):
-            pick[r, row_of[jn]] = 1.0
-        sel = builder.AddSystem(MatrixGain(pick))
-        sel.set_name(f"{servo.get_name()}_targets")
-        builder.Connect(command.motor_targets_output_port, sel.get_input_port())
-        builder.Connect(sel.get_output_port(), servo.joint_targets_input_port)
+        targets = select_rows(
+            builder,
+            command.motor_targets_output_port,
+            [row_of[jn] for jn in joint_names],
+            f"{servo.get_name()}_targets",
+        )
+        builder.Connect(targets, servo.joint_targets_input_port)
         builder.Connect(supply.supply_output_port, servo.supply_voltage_input_port)
         servos[label] = servo
 
@@ -310,21 +394,26 @@ def add_gummiarm(builder, options: GummiArmOptions | None = None) -> RobotHandle
     )
     motors = [m for j in ANTAGONISTIC_JOINTS for m in motor_joints[j]]
     motor_q, _ = add_joint_selectors(builder, plant, motors, f"{name}_motors")
-    m, d = len(ANTAGONISTIC_JOINTS), len(DIRECT_JOINTS)
-    mux = builder.AddSystem(Multiplexer([m, d]))
-    builder.Connect(tendons.joint_torques_output_port, mux.get_input_port(0))
-    builder.Connect(servos["direct"].torque_output_port, mux.get_input_port(1))
-    order = np.zeros((m + d, m + d))
-    for i, j in enumerate(ANTAGONISTIC_JOINTS):
-        order[GUMMIARM_JOINT_NAMES.index(j), i] = 1.0
-    for i, j in enumerate(DIRECT_JOINTS):
-        order[GUMMIARM_JOINT_NAMES.index(j), m + i] = 1.0
-    torques = builder.AddSystem(MatrixGain(order))
-    torques.set_name(f"{name}_joint_torques")
-    builder.Connect(mux.get_output_port(), torques.get_input_port())
+    # Joint torques in GUMMIARM_JOINT_NAMES order: tendon torques (input 0) for
+    # the antagonistic joints, the direct servos' torques (input 1) for the others.
+    picks = [
+        (0, ANTAGONISTIC_JOINTS.index(j))
+        if j in ANTAGONISTIC_JOINTS
+        else (1, DIRECT_JOINTS.index(j))
+        for j in GUMMIARM_JOINT_NAMES
+    ]
+    torques = add_selector(
+        builder,
+        [tendons.joint_torques_output_port, servos["direct"].torque_output_port],
+        picks,
+        f"{name}_joint_torques",
+    )
     base = add_base_body_state(builder, plant, plant.GetBodyByName("base", arm))
-
-    return RobotHandles(
+    instances = [arm, *model.group_instances.values()]
+    total_mass = sum(
+        plant.get_body(i).default_mass() for inst in instances for i in plant.GetBodyIndices(inst)
+    )
+    return GummiArmHandles(
         plant=plant,
         scene_graph=scene_graph,
         model_instance=arm,
@@ -333,29 +422,38 @@ def add_gummiarm(builder, options: GummiArmOptions | None = None) -> RobotHandle
         supply_voltage=supply.supply_voltage_input_port,
         joint_positions=q_out,
         joint_velocities=v_out,
-        joint_torques=torques.get_output_port(),
+        joint_torques=torques.get_output_port(0),
         body_pose=base.body_pose_output_port,
         body_velocity=base.body_velocity_output_port,
-        total_mass=float(
-            sum(plant.get_body(i).default_mass() for i in plant.GetBodyIndices(arm))
-            + sum(
-                plant.get_body(i).default_mass()
-                for inst in group_instances.values()
-                for i in plant.GetBodyIndices(inst)
-            )
-        ),
-        extras={
-            "co_contraction": command.co_contraction_input_port,
-            "command": command,
-            "tendons": tendons,
-            "servos": servos,
-            "motor_joints": motor_joints,
-            "motor_positions": motor_q,
-            "forearm_body": plant.GetBodyByName("forearm", arm),
-            "hand_body": plant.GetBodyByName("hand", arm),
-            "options": options,
-        },
+        total_mass=float(total_mass),
+        body=plant.GetBodyByName("base", arm),
+        nominal_voltage=float(options.supply_voltage),
+        co_contraction=command.co_contraction_input_port,
+        command=command,
+        tendons=tendons,
+        servos=servos,
+        motor_joints=motor_joints,
+        motor_positions=motor_q,
+        forearm_body=plant.GetBodyByName("forearm", arm),
+        hand_body=plant.GetBodyByName("hand", arm),
+        options=options,
     )
+
+
+def add_gummiarm(
+    builder: DiagramBuilder, options: GummiArmOptions | None = None
+) -> GummiArmHandles:
+    """Add a plant with the GummiArm, its motors, tendons and servos to ``builder``.
+
+    The plant is configured by :meth:`GummiArmOptions.plant_config`; composed
+    of :func:`add_gummiarm_model`, ``Finalize`` and :func:`wire_gummiarm`.
+    """
+    options = replace(options) if options is not None else GummiArmOptions()
+    options.validate()
+    plant, scene_graph = AddMultibodyPlant(options.plant_config(), builder)
+    model = add_gummiarm_model(plant, scene_graph, options)
+    plant.Finalize()
+    return wire_gummiarm(builder, plant, scene_graph, model)
 
 
 __all__ = [
@@ -365,9 +463,13 @@ __all__ = [
     "DIRECT_JOINTS",
     "GUMMIARM_JOINT_NAMES",
     "AntagonistCommand",
+    "GummiArmHandles",
+    "GummiArmModel",
     "GummiArmOptions",
     "SupplyVoltage",
     "TendonDrive",
     "add_gummiarm",
+    "add_gummiarm_model",
     "joint_stiffness",
+    "wire_gummiarm",
 ]

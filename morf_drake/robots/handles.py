@@ -1,87 +1,184 @@
-"""What every robot builder returns: the plant and the ports a controller needs.
+"""What every robot builder returns (typed handles) and the selector and body-state helpers.
 
-Builders (``add_morf``, ``add_sled_leg``, ``add_gummiarm``) add a robot to a
-user's ``DiagramBuilder`` and return a :class:`RobotHandles`; the ports are
-ports of systems inside that builder, ready for ``builder.Connect`` or
-``builder.ExportInput/ExportOutput``. The builders (and the servo wiring) make
-those ports with the helpers below: :func:`add_state_selector` and
-:func:`add_joint_selectors` (C++ MatrixGains on the plant's state output) and
-:func:`add_base_body_state` (pose and velocity of a body that is not a
-floating base).
+Builders add a robot in two steps around ``plant.Finalize()``: a model step
+(``add_morf_model``, ``add_sled_leg_model``, ``add_gummiarm_model``) that adds
+the robot to a given plant, and a wiring step (``wire_morf``, ...) that adds
+servos and sensor ports and returns the robot's handles. The handles are a
+:class:`RobotHandles` subclass per robot (:class:`~morf_drake.robots.morf.MorfHandles`,
+:class:`~morf_drake.robots.sled_leg.SledLegHandles`,
+:class:`~morf_drake.robots.gummiarm.GummiArmHandles`); their ports are ports of
+systems inside the user's ``DiagramBuilder``, ready for ``builder.Connect`` or
+``builder.ExportInput/ExportOutput``.
+
+Helpers used by every builder: :func:`add_selector` (Drake's C++ ``Selector``:
+one-hot picks of vector elements from one or more ports),
+:func:`add_state_selector` and :func:`add_joint_selectors` (picks of the
+plant's state) and :func:`add_base_body_state` (pose and velocity of a body
+that is not a floating base).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialVelocity
-from pydrake.systems.framework import LeafSystem
-from pydrake.systems.primitives import MatrixGain
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
+from pydrake.systems.framework import DiagramBuilder, InputPort, LeafSystem, OutputPort
+from pydrake.systems.primitives import Selector, SelectorParams
+
+if TYPE_CHECKING:  # servo.py imports this module
+    from morf_drake.robots.servo import ServoSpec
 
 
-@dataclass
+@dataclass(kw_only=True)
 class RobotHandles:
     """Plant and controller-facing ports of one robot in a DiagramBuilder.
 
     Vector sizes use ``n = len(joint_names)``; angles in rad, torques in N·m.
 
     Attributes:
-        plant: the MultibodyPlant (discrete, SAP).
+        plant: the MultibodyPlant (discrete, SAP), shared with terrain and
+            anything else added to it before Finalize.
         scene_graph: its SceneGraph.
         model_instance: the robot's ModelInstanceIndex.
         joint_names: actuated joints, in the order of every joint vector below.
         joint_targets: input (n): desired joint positions (rad) for the servos.
-        supply_voltage: input (1): servo supply voltage (V); when it is left
-            unconnected the servos run at the nominal voltage given to the
-            builder (check ``HasValue`` in the servo system).
+        supply_voltage: input (1): servo supply voltage (V); unconnected → the
+            nominal voltage given to the builder.
         joint_positions: output (n): measured joint angles (rad).
         joint_velocities: output (n): joint velocities (rad/s).
         joint_torques: output (n): torque the servos apply (N·m).
         body_pose: output (7): base body pose in world, (qw, qx, qy, qz, x, y, z).
         body_velocity: output (6): base spatial velocity in world (ωx, ωy, ωz, vx, vy, vz).
-        total_mass: the robot's total mass (kg).
-        extras: robot-specific ports or objects (e.g. foot bodies, contact
-            outputs, current-limit input), documented by each builder.
+        total_mass: the robot's total mass (kg) as the options ask for it.
+        body: the base body.
+        nominal_voltage: supply while ``supply_voltage`` is unconnected (V).
+        servo_spec: the servo type whose current limit ``current_limit`` acts
+            on (None with no ``current_limit``).
+        current_limit: input (1, A) of the servos' current limit (unconnected →
+            the firmware default), or None if the robot has none.
+        foot_positions: output (3·feet, m) of world foot-sphere centres, or None.
+        foot_radius: radius of those foot spheres (m), or None.
     """
 
-    plant: Any
-    scene_graph: Any
-    model_instance: Any
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    model_instance: ModelInstanceIndex
     joint_names: list[str]
-    joint_targets: Any
-    supply_voltage: Any
-    joint_positions: Any
-    joint_velocities: Any
-    joint_torques: Any
-    body_pose: Any
-    body_velocity: Any
+    joint_targets: InputPort
+    supply_voltage: InputPort
+    joint_positions: OutputPort
+    joint_velocities: OutputPort
+    joint_torques: OutputPort
+    body_pose: OutputPort
+    body_velocity: OutputPort
     total_mass: float
-    extras: dict[str, Any] = field(default_factory=dict)
+    body: RigidBody
+    nominal_voltage: float
+    servo_spec: ServoSpec | None = None
+    current_limit: InputPort | None = None
+    foot_positions: OutputPort | None = None
+    foot_radius: float | None = None
+
+    def nominal_current_limit(self) -> float:
+        """The current the servos can draw at the nominal supply (A).
+
+        The smaller of the firmware limit and the stall current
+        ``τ_stall(V)/k_t``: Paper I's power drop ("motor current lowered by
+        1.5 A") is taken from this value, since a limit above the stall
+        current changes nothing.
+        """
+        spec = self.servo_spec
+        if self.current_limit is None or spec is None:
+            raise ValueError("this robot's servos have no current-limit input")
+        return float(min(spec.current_limit, spec.stall_current(self.nominal_voltage)))
+
+    def block_target(self, name: str) -> tuple[RigidBody, np.ndarray, bool]:
+        """(body, point in body frame, holds orientation) for a blocked body name.
+
+        ``"body"`` is the base (held in orientation too); any other name of a
+        body of the robot's model instance is held at its origin. Subclasses
+        add their own names (MORF's ``foot0`` … ``foot5``, a sled leg's ``foot``).
+        """
+        if name == "body":
+            return self.body, np.zeros(3), True
+        if self.plant.HasBodyNamed(name, self.model_instance):
+            return self.plant.GetBodyByName(name, self.model_instance), np.zeros(3), False
+        raise ValueError(f"perturbations.blocks body {name!r} is not a body of this robot")
+
+    def set_initial_state(self, root_context) -> None:
+        """Put the robot in its start state in a Diagram context (the plant's defaults here)."""
+
+    @property
+    def extras(self) -> dict:
+        """Deprecated: the robot-specific fields as a dict (use the attributes)."""
+        base = {f.name for f in fields(RobotHandles)}
+        out = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in base}
+        for name in ("current_limit", "foot_positions", "body"):
+            if getattr(self, name) is not None:
+                out[name] = getattr(self, name)
+        return out
+
+
+def add_selector(
+    builder: DiagramBuilder,
+    sources: Sequence[OutputPort | int],
+    picks: Sequence[tuple[int, int]],
+    name: str,
+) -> Selector:
+    """A C++ ``Selector`` named ``name`` whose one output picks ``picks`` from ``sources``.
+
+    ``sources``: per input, an OutputPort (connected here; its size is the
+    input's) or an int size (the input is left for the caller to connect).
+    ``picks``: (input index, element index) per output element, in order.
+    Inputs are named ``u0``, ``u1``, …; the output ``y0``.
+    """
+    P = SelectorParams
+    sizes = [s if isinstance(s, int) else s.size() for s in sources]
+    for k, (i, j) in enumerate(picks):
+        if not (0 <= i < len(sizes) and 0 <= j < sizes[i]):
+            raise ValueError(f"picks[{k}] = {(i, j)} is outside the inputs of sizes {sizes}")
+    params = P(
+        inputs=[P.InputPortParams(name=f"u{i}", size=n) for i, n in enumerate(sizes)],
+        outputs=[
+            P.OutputPortParams(
+                name="y0",
+                selections=[
+                    P.OutputSelection(input_port_index=int(i), input_offset=int(j))
+                    for i, j in picks
+                ],
+            )
+        ],
+    )
+    selector = builder.AddSystem(Selector(params))
+    selector.set_name(name)
+    for i, src in enumerate(sources):
+        if not isinstance(src, int):
+            builder.Connect(src, selector.get_input_port(i))
+    return selector
+
+
+def select_rows(builder: DiagramBuilder, source: OutputPort, rows: Sequence[int], name: str):
+    """Output port (``len(rows)``) of a :func:`add_selector` picking ``rows`` of ``source``."""
+    return add_selector(builder, [source], [(0, int(r)) for r in rows], name).get_output_port(0)
 
 
 def add_state_selector(builder, plant, rows: Sequence[int], name: str):
-    """A C++ MatrixGain named ``name`` picking ``rows`` of the plant's state (q, then v).
-
-    Returns its output port (``len(rows)``).
-    """
-    select = np.zeros((len(rows), plant.num_multibody_states()))
-    for i, row in enumerate(rows):
-        select[i, row] = 1.0
-    gain = builder.AddSystem(MatrixGain(select))
-    gain.set_name(name)
-    builder.Connect(plant.get_state_output_port(), gain.get_input_port())
-    return gain.get_output_port()
+    """Output port (``len(rows)``) picking ``rows`` of the plant's state (q, then v)."""
+    return select_rows(builder, plant.get_state_output_port(), rows, name)
 
 
 def add_joint_selectors(builder, plant, joints, name: str):
     """Output ports (q, v) of the 1-DoF ``joints``, in their order, from the plant's state.
 
-    Two :func:`add_state_selector` gains, ``{name}_joint_positions`` and
+    Two :func:`add_state_selector` Selectors, ``{name}_joint_positions`` and
     ``{name}_joint_velocities``.
     """
     nq = plant.num_positions()

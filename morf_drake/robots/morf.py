@@ -1,55 +1,84 @@
 """MORF hexapod plant builder (SPEC 3.1; joint conventions SPEC 1, 2.7).
 
-``add_morf(builder, MorfOptions(...))`` adds a discrete MultibodyPlant (SAP,
-lagged contact approximation, point contact with sphere feet) with MORF, a
-terrain, 18 XM430-W350 servo models (:mod:`morf_drake.robots.servo`) and the
-sensor ports of :class:`~morf_drake.robots.handles.RobotHandles`.
+Two steps around ``plant.Finalize()``, so that MORF, terrain, obstacles and
+anything else share one plant configured once:
 
-Model: ``urdf/morf/morf.sdf`` (package ``morf_drake``), generated from the
-decoded reference scene (link poses, masses, inertias, joint axes). Joint
-names ``BC0, CF0, FT0, ..., FT5`` (``layout.MORF_JOINT_NAMES``), vectors
-leg-major. Axes: BC +z on all legs (so a positive BC angle moves a left foot
-backward and a right foot forward; the motor layer flips right-side BC
-commands), CF +x left / −x right, FT opposite to CF. Limits from
-``layout.morf_joint_limits()``. In the start posture (BC 0, CF 2.0595, FT 0)
-the femur points up and the tibia down; the body origin stands ≈ 0.080 m
-above the ground.
+* :func:`add_morf_model` ``(plant, scene_graph, options) -> MorfModel`` adds the
+  model, its contact materials, the stand weld and the servo mechanics;
+* :func:`wire_morf` ``(builder, plant, scene_graph, model) -> MorfHandles`` adds
+  18 XM430-W350 servo models (:mod:`morf_drake.robots.servo`) and the sensor
+  ports after Finalize.
+
+:func:`add_morf` ``(builder, options)`` composes them with a plant configured by
+:meth:`MorfOptions.plant_config` (SAP, lagged approximation, point contact) and
+the options' terrain.
+
+Model: ``urdf/morf/morf.sdf`` (package ``morf_drake``), the 4.2 kg robot as
+:func:`add_morf` builds it by default (masses, inertias, contact materials),
+generated with ``urdf/morf/make_sdf.py`` from the decoded reference scene
+(``urdf/morf/morf_decoded_scene.sdf``, 3.26 kg: link poses, masses, inertias,
+joint axes). Joint names ``BC0, CF0, FT0, ..., FT5``
+(``layout.MORF_JOINT_NAMES``), vectors leg-major. Axes: BC +z on all legs (so
+a positive BC angle moves a left foot backward and a right foot forward; the
+motor layer flips right-side BC commands), CF +x left / −x right, FT opposite
+to CF. Limits from ``layout.morf_joint_limits()``. In the start posture (BC 0,
+CF 2.0595, FT 0) the femur points up and the tibia down; the body origin
+stands ≈ 0.080 m above the ground.
 
 Mass: the reference scene's links total 3.26 kg. The legs (coxa, femur,
 tibia with pipe and tip) keep their reference masses (1.456 kg together) and
 the body (with the six BC servo housings) takes the rest of ``total_mass``,
 its inertia scaled by the same factor, because the missing mass of the real
 robot (battery, electronics) sits in the body. ``mass_distribution="uniform"``
-instead scales every link's mass and inertia by total_mass / 3.26.
+instead scales every link's mass and inertia by total_mass / 3.26. Masses are
+Context parameters (``RigidBody.SetMass``; Drake's Python API has no setter of
+a body's default mass): a Context made by ``CreateDefaultContext()`` holds the
+file's 4.2 kg robot, and :func:`set_morf_state` / :meth:`MorfHandles.set_initial_state`
+(which ``morf_drake.build`` calls) or :func:`set_morf_mass` write the
+options' masses, so a sweep over mass needs no rebuild.
 """
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import (
-    AddMultibodyPlant,
-    MultibodyPlantConfig,
-)
-from pydrake.systems.framework import LeafSystem
-from pydrake.systems.primitives import Adder, ConstantVectorSource, MatrixGain
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
+from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort, System
+from pydrake.systems.primitives import ConstantVectorSource
 
 from morf_drake.layout import MORF_JOINT_NAMES, MORF_START_POSTURE, NUM_LEGS
 from morf_drake.paths import models_dir
-from morf_drake.robots.handles import RobotHandles, add_joint_selectors, add_state_selector
+from morf_drake.robots.handles import (
+    RobotHandles,
+    add_joint_selectors,
+    add_selector,
+    add_state_selector,
+)
 from morf_drake.robots.servo import XM430_W350, ServoSpec, add_servos, configure_servo_joints
-from morf_drake.robots.terrain import TERRAINS, ContactMaterial, add_flat_ground
+from morf_drake.robots.terrain import (
+    TERRAINS,
+    ContactMaterial,
+    add_terrain,
+    assign_contact_material,
+)
 from morf_drake.validation import check_array, check_choice, check_nonnegative, check_positive
 
 MORF_PACKAGE = "morf_drake"
 MORF_SDF_URL = "package://morf_drake/morf/morf.sdf"
+#: The decoded reference scene (3.26 kg) that ``morf.sdf`` is generated from.
+MORF_DECODED_SCENE_SDF_URL = "package://morf_drake/morf/morf_decoded_scene.sdf"
+#: Mass of the body link (body shape and six BC servo housings) in the
+#: decoded scene (kg); the legs' masses are the same in both files.
+DECODED_BODY_MASS = 1.80667
 #: Radius of the foot spheres (m), SPEC 3.1: diameter 0.01874 m.
 FOOT_RADIUS = 0.01874 / 2
 #: Lifted posture of MORF-D's middle legs (BC, CF, FT): femur up, tibia folded
@@ -63,6 +92,14 @@ MASS_DISTRIBUTIONS = ("body", "uniform")
 #: error and CoT stay within 5 % of a 1 ms run (benchmarks/time_step.py,
 #: table in docs/robots.md).
 DEFAULT_TIME_STEP = 0.004
+#: The physical robot's mass (kg), that of ``morf.sdf``.
+DEFAULT_TOTAL_MASS = 4.2
+#: Contact materials of the reference scene (written into ``morf.sdf`` too):
+#: foot μ 7, ground (and body) μ 1, point stiffness (N/m), dissipation (s/m).
+DEFAULT_FOOT_FRICTION = 7.0
+DEFAULT_GROUND_FRICTION = 1.0
+DEFAULT_CONTACT_STIFFNESS = 2.0e4
+DEFAULT_CONTACT_DISSIPATION = 10.0
 
 
 @dataclass
@@ -74,7 +111,8 @@ class MorfOptions:
         total_mass: whole robot (kg), > 0 (4.2 kg, the physical robot).
         mass_distribution: "body" (body takes total − legs) or "uniform".
         foot_friction: μ of the sphere feet (reference scene: 7).
-        ground_friction: μ of the ground and terrain (reference scene: 1).
+        ground_friction: μ of the ground and terrain, and of the body's
+            collision boxes (reference scene: 1).
         contact_stiffness: point-contact stiffness of feet and ground (N/m).
         contact_dissipation: Hunt–Crossley dissipation (s/m).
         contact_approximation: SAP approximation: "lagged" (default), "similar", "sap".
@@ -82,8 +120,10 @@ class MorfOptions:
         stand_height: body origin height on the stand (m).
         morf_d: MORF-D, middle legs (1, 4) held in ``MORF_D_LIFTED_POSTURE``
             whatever their targets say.
-        terrain: "flat" (ground plane z = 0) or "none"; add obstacles with
-            ``pre_finalize`` and :mod:`morf_drake.robots.terrain`.
+        terrain: "flat" (ground plane z = 0) or "none", added by
+            :func:`add_morf`; add obstacles to the plant between
+            :func:`add_morf_model` and ``Finalize`` with
+            :mod:`morf_drake.robots.terrain`.
         initial_posture: (BC, CF, FT) for every leg, rad (SPEC 2.7 start posture).
         initial_joint_positions: optional 18 joint angles, overriding the posture.
         initial_xy_yaw: body x, y (m) and yaw (rad) at the start; the height is
@@ -94,16 +134,18 @@ class MorfOptions:
             14.8 V is the 4-cell LiPo's nominal voltage and gives the
             reference simulation's 4.8 N·m stall torque.
         name: model instance name.
-        pre_finalize: optional callable(plant) run before Finalize (terrain, extra bodies).
+        pre_finalize: deprecated; optional callable(plant) that :func:`add_morf`
+            runs before Finalize (compose :func:`add_morf_model` and
+            :func:`wire_morf` instead).
     """
 
     time_step: float = DEFAULT_TIME_STEP
-    total_mass: float = 4.2
+    total_mass: float = DEFAULT_TOTAL_MASS
     mass_distribution: str = "body"
-    foot_friction: float = 7.0
-    ground_friction: float = 1.0
-    contact_stiffness: float = 2.0e4
-    contact_dissipation: float = 10.0
+    foot_friction: float = DEFAULT_FOOT_FRICTION
+    ground_friction: float = DEFAULT_GROUND_FRICTION
+    contact_stiffness: float = DEFAULT_CONTACT_STIFFNESS
+    contact_dissipation: float = DEFAULT_CONTACT_DISSIPATION
     contact_approximation: str = "lagged"
     on_stand: bool = False
     stand_height: float = 0.3
@@ -139,6 +181,30 @@ class MorfOptions:
             raise ValueError("name must be a non-empty string")
         return self
 
+    def plant_config(self) -> MultibodyPlantConfig:
+        """The plant configuration MORF is tuned for (step, point contact, SAP approximation)."""
+        return MultibodyPlantConfig(
+            time_step=self.time_step,
+            contact_model="point",
+            discrete_contact_approximation=self.contact_approximation,
+        )
+
+    def ground_material(self) -> ContactMaterial:
+        """Contact material of the ground, the terrain and the body's boxes."""
+        return ContactMaterial(
+            friction=self.ground_friction,
+            stiffness=self.contact_stiffness,
+            dissipation=self.contact_dissipation,
+        )
+
+    def foot_material(self) -> ContactMaterial:
+        """Contact material of the six foot spheres."""
+        return ContactMaterial(
+            friction=self.foot_friction,
+            stiffness=self.contact_stiffness,
+            dissipation=self.contact_dissipation,
+        )
+
     def joint_positions0(self) -> np.ndarray:
         """The 18 initial joint angles (leg-major), MORF-D's middle legs lifted."""
         if self.initial_joint_positions is not None:
@@ -151,51 +217,67 @@ class MorfOptions:
         return q
 
 
-def _leg_bodies() -> list[str]:
-    return [f"{seg}_{i}" for i in range(NUM_LEGS) for seg in ("coxa", "femur", "tibia")]
+@dataclass(kw_only=True)
+class MorfModel:
+    """What :func:`add_morf_model` added to a plant (before Finalize).
+
+    Attributes:
+        instance: MORF's model instance.
+        body: the base body; ``tibias``: the six tibia (foot) bodies, leg order.
+        foot_offsets: foot-sphere centres in their tibia frames (m).
+        link_masses: {body name: mass (kg)} the options ask for (see
+            :func:`morf_link_masses`).
+        stand_pose: X_WB of the welded body on the stand, else None.
+        options: the validated options.
+    """
+
+    instance: ModelInstanceIndex
+    body: RigidBody
+    tibias: list[RigidBody]
+    foot_offsets: list[np.ndarray]
+    link_masses: dict[str, float]
+    stand_pose: RigidTransform | None
+    options: MorfOptions
 
 
-def _morf_sdf_text(parser: Parser, options: MorfOptions) -> tuple[str, float]:
-    """SDF text with masses rescaled and contact materials on the feet; returns (text, mass)."""
-    path = parser.package_map().ResolveUrl(MORF_SDF_URL)
-    tree = ET.parse(path)
-    root = tree.getroot()
-    links = {lk.get("name"): lk for lk in root.iter("link")}
-    masses = {n: float(lk.find("inertial/mass").text) for n, lk in links.items()}
-    total_ref = sum(masses.values())
-    leg_mass = sum(masses[n] for n in _leg_bodies())
-    if options.mass_distribution == "body":
-        body_mass = options.total_mass - leg_mass
-        if body_mass < 0.1:
-            raise ValueError(
-                f"total_mass must exceed the legs' {leg_mass:.3f} kg + 0.1 kg with "
-                f"mass_distribution='body', got {options.total_mass!r}"
-            )
-        scale = {n: 1.0 for n in links}
-        scale["body"] = body_mass / masses["body"]
-    else:
-        scale = {n: options.total_mass / total_ref for n in links}
-    for n, lk in links.items():
-        inertial = lk.find("inertial")
-        inertial.find("mass").text = repr(masses[n] * scale[n])
-        for el in inertial.find("inertia"):
-            el.text = repr(float(el.text) * scale[n])
-    ns = "drake"
-    root.set("xmlns:drake", "http://drake.mit.edu")
-    for lk in links.values():
-        for col in lk.iter("collision"):
-            foot = col.get("name") == "foot"
-            mu = options.foot_friction if foot else options.ground_friction
-            props = ET.SubElement(col, f"{ns}:proximity_properties")
-            for tag, val in (
-                ("mu_dynamic", mu),
-                ("mu_static", mu),
-                ("point_contact_stiffness", options.contact_stiffness),
-                ("hunt_crossley_dissipation", options.contact_dissipation),
-            ):
-                ET.SubElement(props, f"{ns}:{tag}").text = repr(float(val))
-    text = ET.tostring(root, encoding="unicode")
-    return text, sum(masses[n] * scale[n] for n in links)
+@dataclass(kw_only=True)
+class MorfHandles(RobotHandles):
+    """:class:`~morf_drake.robots.handles.RobotHandles` of MORF.
+
+    Attributes (beyond the common ones; ``current_limit``, ``foot_positions``
+    (18, leg-major world foot-sphere centres, m) and ``foot_radius`` are set):
+        servo: the servo system of the 18 joints.
+        foot_bodies: the six tibia bodies; foot_offsets: foot centres in their frames (m).
+        contact_results: the plant's contact-results output.
+        link_masses: {body name: kg} of the options (written by :meth:`set_initial_state`).
+        options: the validated options.
+    """
+
+    servo: System
+    foot_bodies: list[RigidBody]
+    foot_offsets: list[np.ndarray]
+    contact_results: OutputPort
+    link_masses: dict[str, float]
+    options: MorfOptions
+
+    def set_initial_state(self, root_context) -> None:
+        """The options' masses and start state (:func:`set_morf_state`)."""
+        set_morf_state(self, root_context)
+
+    def block_target(self, name: str) -> tuple[RigidBody, np.ndarray, bool]:
+        """``foot0`` … ``foot5`` (the foot-sphere centre), ``body`` or a link name."""
+        if name.startswith("foot") and not self.plant.HasBodyNamed(name, self.model_instance):
+            try:
+                leg = int(name[4:])
+            except ValueError:
+                leg = -1
+            if not 0 <= leg < len(self.foot_bodies):
+                raise ValueError(
+                    f"perturbations.blocks body {name!r}: MORF feet are "
+                    f"foot0..foot{len(self.foot_bodies) - 1}"
+                )
+            return self.foot_bodies[leg], np.asarray(self.foot_offsets[leg]), False
+        return super().block_target(name)
 
 
 def morf_parser(plant) -> Parser:
@@ -206,89 +288,131 @@ def morf_parser(plant) -> Parser:
     return parser
 
 
-class FootPositions(LeafSystem):
-    """World positions of the six foot-sphere centres (output ``foot_positions``, 18, m).
+def morf_link_masses(plant, instance, total_mass: float, mass_distribution: str) -> dict:
+    """{link name: mass (kg)} of MORF for ``total_mass`` and ``mass_distribution``.
 
-    Input ``state``: the plant state. Leg-major (x0, y0, z0, x1, ...).
+    From the model's default (file) masses: with ``"body"`` the legs keep
+    theirs and the body takes the rest (at least 0.1 kg); with ``"uniform"``
+    every link is the decoded scene's mass times total / 3.26 kg. Each
+    body's inertia scales with its mass (``RigidBody.SetMass`` keeps the
+    centre of mass and unit inertia).
+    """
+    check_positive("total_mass", total_mass)
+    check_choice("mass_distribution", mass_distribution, MASS_DISTRIBUTIONS)
+    links = {plant.get_body(i).name(): plant.get_body(i) for i in plant.GetBodyIndices(instance)}
+    legs = sum(b.default_mass() for n, b in links.items() if n != "body")
+    if mass_distribution == "body":
+        body_mass = total_mass - legs
+        if body_mass < 0.1:
+            raise ValueError(
+                f"total_mass must exceed the legs' {legs:.3f} kg + 0.1 kg with "
+                f"mass_distribution='body', got {total_mass!r}"
+            )
+        return {n: (body_mass if n == "body" else b.default_mass()) for n, b in links.items()}
+    scale = total_mass / (legs + DECODED_BODY_MASS)
+    return {
+        n: scale * (DECODED_BODY_MASS if n == "body" else b.default_mass())
+        for n, b in links.items()
+    }
+
+
+def add_morf_model(
+    plant: MultibodyPlant, scene_graph: SceneGraph, options: MorfOptions | None = None
+) -> MorfModel:
+    """Add MORF to ``plant`` (not yet finalized) and return its :class:`MorfModel`.
+
+    Parses ``morf.sdf``, names the instance ``options.name``
+    (``RenameModelInstance``), gives the feet and body boxes the options'
+    contact materials (SceneGraph ``AssignRole(..., kReplace)``), welds the body
+    on the stand if asked, sets the start posture as the joints' defaults and
+    prepares the 18 joints for the servos (``configure_servo_joints``). Adds
+    no terrain: see :func:`add_morf` or :mod:`morf_drake.robots.terrain`.
+    """
+    options = (options or MorfOptions()).validate()
+    if plant.is_finalized():
+        raise ValueError("add_morf_model needs a plant that is not finalized yet")
+    parser = morf_parser(plant)
+    parser.SetAutoRenaming(True)
+    (instance,) = parser.AddModels(url=MORF_SDF_URL)
+    if plant.GetModelInstanceName(instance) != options.name:
+        plant.RenameModelInstance(instance, options.name)
+    link_masses = morf_link_masses(plant, instance, options.total_mass, options.mass_distribution)
+    inspector = scene_graph.model_inspector()
+    for i in plant.GetBodyIndices(instance):
+        for gid in plant.GetCollisionGeometriesForBody(plant.get_body(i)):
+            foot = inspector.GetName(gid).endswith("foot")
+            material = options.foot_material() if foot else options.ground_material()
+            assign_contact_material(plant, scene_graph, gid, material)
+    body = plant.GetBodyByName("body", instance)
+    x0, y0, yaw0 = (float(v) for v in options.initial_xy_yaw)
+    stand_pose = None
+    if options.on_stand:
+        stand_pose = RigidTransform(RollPitchYaw(0.0, 0.0, yaw0), [x0, y0, options.stand_height])
+        plant.WeldFrames(plant.world_frame(), body.body_frame(), stand_pose)
+    for name, q in zip(MORF_JOINT_NAMES, options.joint_positions0(), strict=True):
+        plant.GetJointByName(name, instance).set_default_angle(float(q))
+    configure_servo_joints(plant, instance, MORF_JOINT_NAMES, options.servo)
+    tibias = [plant.GetBodyByName(f"tibia_{i}", instance) for i in range(NUM_LEGS)]
+    foot_offsets = [_foot_offset(plant, scene_graph, tibia) for tibia in tibias]
+    return MorfModel(
+        instance=instance,
+        body=body,
+        tibias=tibias,
+        foot_offsets=foot_offsets,
+        link_masses=link_masses,
+        stand_pose=stand_pose,
+        options=options,
+    )
+
+
+class FootPositions(LeafSystem):
+    """World positions of the six foot-sphere centres, from the plant's body poses.
+
+    Ports:
+        body_poses (input, abstract): the plant's ``body_poses`` output.
+        foot_positions (output, 18): (x0, y0, z0, x1, ...) in world (m), leg-major.
+
+    State: none. Parameters: none.
     """
 
-    def __init__(self, plant, tibias, foot_offsets):
+    def __init__(self, tibias, foot_offsets):
         super().__init__()
-        self._plant = plant
-        self._context = plant.CreateDefaultContext()
-        self._frames = [t.body_frame() for t in tibias]
-        self._offsets = [np.asarray(p, float).reshape(3, 1) for p in foot_offsets]
-        nx = plant.num_multibody_states()
-        self.state_input_port = self.DeclareVectorInputPort("state", nx)
+        self._indices = [int(t.index()) for t in tibias]
+        self._offsets = [np.asarray(p, float).reshape(3) for p in foot_offsets]
+        self.body_poses_input_port = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()])
+        )
         self.foot_positions_output_port = self.DeclareVectorOutputPort(
             "foot_positions",
             3 * len(tibias),
             self.CalcFootPositions,
-            prerequisites_of_calc={self.state_input_port.ticket()},
+            prerequisites_of_calc={self.body_poses_input_port.ticket()},
         )
 
     def CalcFootPositions(self, context, output):
-        self._plant.SetPositionsAndVelocities(self._context, self.state_input_port.Eval(context))
-        world = self._plant.world_frame()
-        out = [
-            self._plant.CalcPointsPositions(self._context, f, p, world).ravel()
-            for f, p in zip(self._frames, self._offsets, strict=True)
-        ]
+        poses = self.body_poses_input_port.Eval(context)
+        out = [poses[i] @ p for i, p in zip(self._indices, self._offsets, strict=True)]
         output.SetFromVector(np.concatenate(out))
 
 
-def add_morf(builder, options: MorfOptions | None = None) -> RobotHandles:
-    """Add MORF (plant, scene graph, terrain, servos, sensor ports) to ``builder``.
+def wire_morf(
+    builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: SceneGraph, model: MorfModel
+) -> MorfHandles:
+    """Add MORF's servos and sensor ports to ``builder`` (``plant`` finalized).
 
-    Returns :class:`RobotHandles`; ``extras`` holds:
-
-    * ``servo``: the :class:`~morf_drake.robots.servo.DynamixelServo`;
-    * ``current_limit``: its current-limit input (A, unconnected → firmware default);
-    * ``foot_positions``: output (18), world foot-sphere centres (m);
-    * ``foot_bodies``: the six tibia bodies, ``foot_offsets``: foot centres in
-      their frames; ``body``: the base body; ``options``: the options used;
-    * ``contact_results``: the plant's contact-results output.
+    Sets the default base pose so that the lowest foot touches z = 0 at the
+    options' x, y, yaw (not on the stand). Returns :class:`MorfHandles`.
     """
-    options = (options or MorfOptions()).validate()
-    config = MultibodyPlantConfig(
-        time_step=options.time_step,
-        contact_model="point",
-        discrete_contact_approximation=options.contact_approximation,
-    )
-    plant, scene_graph = AddMultibodyPlant(config, builder)
-    parser = morf_parser(plant)
-    parser.SetAutoRenaming(True)
-    text, total_mass = _morf_sdf_text(parser, options)
-    (instance,) = parser.AddModelsFromString(text, "sdf")
-    if plant.GetModelInstanceName(instance) != options.name:
-        plant.RenameModelInstance(instance, options.name)
-    body = plant.GetBodyByName("body", instance)
-    ground = ContactMaterial(
-        friction=options.ground_friction,
-        stiffness=options.contact_stiffness,
-        dissipation=options.contact_dissipation,
-    )
-    if options.terrain == "flat":
-        add_flat_ground(plant, ground)
-    x0, y0, yaw0 = (float(v) for v in options.initial_xy_yaw)
-    if options.on_stand:
-        X_WB_stand = RigidTransform(RollPitchYaw(0.0, 0.0, yaw0), [x0, y0, options.stand_height])
-        plant.WeldFrames(plant.world_frame(), body.body_frame(), X_WB_stand)
-    if options.pre_finalize is not None:
-        options.pre_finalize(plant)
-    configure_servo_joints(plant, instance, MORF_JOINT_NAMES, options.servo)
-    plant.Finalize()
-
-    joints = [plant.GetJointByName(n, instance) for n in MORF_JOINT_NAMES]
+    if not plant.is_finalized():
+        raise ValueError("wire_morf needs a finalized plant (call add_morf_model first)")
+    options, instance, body = model.options, model.instance, model.body
     q0 = options.joint_positions0()
-    for joint, q in zip(joints, q0, strict=True):
-        joint.set_default_angle(float(q))
-    tibias = [plant.GetBodyByName(f"tibia_{i}", instance) for i in range(NUM_LEGS)]
-    foot_offsets = [_foot_offset(plant, scene_graph, instance, i) for i in range(NUM_LEGS)]
     if not options.on_stand:
-        height = standing_height(plant, instance, q0, foot_offsets)
-        X_WB0 = RigidTransform(RollPitchYaw(0.0, 0.0, yaw0), [x0, y0, height])
-        plant.SetDefaultFloatingBaseBodyPose(body, X_WB0)
+        x0, y0, yaw0 = (float(v) for v in options.initial_xy_yaw)
+        height = standing_height(plant, instance, q0, model.foot_offsets)
+        plant.SetDefaultFloatingBaseBodyPose(
+            body, RigidTransform(RollPitchYaw(0.0, 0.0, yaw0), [x0, y0, height])
+        )
 
     servo = add_servos(
         builder,
@@ -301,24 +425,22 @@ def add_morf(builder, options: MorfOptions | None = None) -> RobotHandles:
     )
     targets_port = servo.joint_targets_input_port
     if options.morf_d:
-        keep = np.eye(18)
-        lifted = np.zeros(18)
-        for leg in MORF_D_LEGS:
-            for k in range(3):
-                keep[3 * leg + k, 3 * leg + k] = 0.0
-                lifted[3 * leg + k] = MORF_D_LIFTED_POSTURE[k]
-        mask = builder.AddSystem(MatrixGain(keep))
-        mask.set_name(f"{options.name}_morf_d_mask")
-        const = builder.AddSystem(ConstantVectorSource(lifted))
-        add = builder.AddSystem(Adder(2, 18))
-        builder.Connect(mask.get_output_port(), add.get_input_port(0))
-        builder.Connect(const.get_output_port(), add.get_input_port(1))
-        builder.Connect(add.get_output_port(), targets_port)
-        targets_port = mask.get_input_port()
+        # Input 0: the 18 targets; input 1: the lifted posture of the middle legs.
+        lifted = {3 * leg + k: MORF_D_LIFTED_POSTURE[k] for leg in MORF_D_LEGS for k in range(3)}
+        const = builder.AddSystem(ConstantVectorSource(list(lifted.values())))
+        const.set_name(f"{options.name}_morf_d_posture")
+        rows = list(lifted)
+        picks = [(1, rows.index(r)) if r in lifted else (0, r) for r in range(18)]
+        mask = add_selector(
+            builder, [18, const.get_output_port()], picks, f"{options.name}_morf_d_mask"
+        )
+        builder.Connect(mask.get_output_port(0), targets_port)
+        targets_port = mask.get_input_port(0)
 
+    joints = [plant.GetJointByName(n, instance) for n in MORF_JOINT_NAMES]
     q_port, v_port = add_joint_selectors(builder, plant, joints, options.name)
     if options.on_stand:
-        X = X_WB_stand
+        X = model.stand_pose
         pose = np.concatenate([X.rotation().ToQuaternion().wxyz(), X.translation()])
         pose_port = builder.AddSystem(ConstantVectorSource(pose)).get_output_port()
         vel_port = builder.AddSystem(ConstantVectorSource(np.zeros(6))).get_output_port()
@@ -332,11 +454,11 @@ def add_morf(builder, options: MorfOptions | None = None) -> RobotHandles:
             builder, plant, range(v_start, v_start + 6), f"{options.name}_body_velocity"
         )
 
-    feet = builder.AddSystem(FootPositions(plant, tibias, foot_offsets))
+    feet = builder.AddSystem(FootPositions(model.tibias, model.foot_offsets))
     feet.set_name(f"{options.name}_foot_positions")
-    builder.Connect(plant.get_state_output_port(), feet.state_input_port)
+    builder.Connect(plant.get_body_poses_output_port(), feet.body_poses_input_port)
 
-    return RobotHandles(
+    return MorfHandles(
         plant=plant,
         scene_graph=scene_graph,
         model_instance=instance,
@@ -348,28 +470,49 @@ def add_morf(builder, options: MorfOptions | None = None) -> RobotHandles:
         joint_torques=servo.torque_output_port,
         body_pose=pose_port,
         body_velocity=vel_port,
-        total_mass=float(total_mass),
-        extras={
-            "servo": servo,
-            "current_limit": servo.current_limit_input_port,
-            "foot_positions": feet.foot_positions_output_port,
-            "foot_bodies": tibias,
-            "foot_offsets": foot_offsets,
-            "body": body,
-            "options": options,
-            "contact_results": plant.get_contact_results_output_port(),
-        },
+        total_mass=float(sum(model.link_masses.values())),
+        body=body,
+        nominal_voltage=float(options.nominal_voltage),
+        servo_spec=options.servo,
+        current_limit=servo.current_limit_input_port,
+        foot_positions=feet.foot_positions_output_port,
+        foot_radius=float(FOOT_RADIUS),
+        servo=servo,
+        foot_bodies=model.tibias,
+        foot_offsets=model.foot_offsets,
+        contact_results=plant.get_contact_results_output_port(),
+        link_masses=dict(model.link_masses),
+        options=options,
     )
 
 
-def _foot_offset(plant, scene_graph, instance, leg: int) -> np.ndarray:
-    """Centre of leg ``leg``'s foot sphere in its tibia frame (from the collision geometry)."""
+def add_morf(builder: DiagramBuilder, options: MorfOptions | None = None) -> MorfHandles:
+    """Add a plant with MORF, its terrain, servos and sensor ports to ``builder``.
+
+    The plant is configured by :meth:`MorfOptions.plant_config`; composed of
+    :func:`add_morf_model`, :func:`~morf_drake.robots.terrain.add_terrain`
+    (``options.terrain`` with ``options.ground_material()``), ``Finalize`` and
+    :func:`wire_morf`. Returns :class:`MorfHandles`. With a non-default
+    ``total_mass``, call :func:`set_morf_state` (or :func:`set_morf_mass`) on
+    the Diagram's Context: the plant's default Context holds the file's 4.2 kg.
+    """
+    options = (options or MorfOptions()).validate()
+    plant, scene_graph = AddMultibodyPlant(options.plant_config(), builder)
+    model = add_morf_model(plant, scene_graph, options)
+    add_terrain(plant, options.terrain, options.ground_material())
+    if options.pre_finalize is not None:
+        options.pre_finalize(plant)
+    plant.Finalize()
+    return wire_morf(builder, plant, scene_graph, model)
+
+
+def _foot_offset(plant, scene_graph, tibia) -> np.ndarray:
+    """Centre of the tibia's foot sphere in its frame (from the collision geometry)."""
     inspector = scene_graph.model_inspector()
-    tibia = plant.GetBodyByName(f"tibia_{leg}", instance)
     for gid in plant.GetCollisionGeometriesForBody(tibia):
         if inspector.GetName(gid).endswith("foot"):
             return inspector.GetPoseInFrame(gid).translation().copy()
-    raise RuntimeError(f"tibia_{leg} has no foot collision geometry")
+    raise RuntimeError(f"{tibia.name()} has no foot collision geometry")
 
 
 def standing_height(plant, instance, joint_positions, foot_offsets) -> float:
@@ -388,23 +531,47 @@ def standing_height(plant, instance, joint_positions, foot_offsets) -> float:
     return -min(zs) + FOOT_RADIUS
 
 
+def set_morf_mass(
+    handles: MorfHandles,
+    root_context,
+    total_mass: float,
+    mass_distribution: str | None = None,
+) -> dict[str, float]:
+    """Set MORF's link masses in a Diagram Context (no rebuild); returns {link: kg}.
+
+    ``mass_distribution`` defaults to the options'. Inertias scale with each
+    link's mass (``RigidBody.SetMass``); the standing height does not depend
+    on mass.
+    """
+    plant, instance = handles.plant, handles.model_instance
+    dist = handles.options.mass_distribution if mass_distribution is None else mass_distribution
+    masses = morf_link_masses(plant, instance, total_mass, dist)
+    ctx = plant.GetMyMutableContextFromRoot(root_context)
+    for name, mass in masses.items():
+        plant.GetBodyByName(name, instance).SetMass(ctx, float(mass))
+    return masses
+
+
 def set_morf_state(
-    handles: RobotHandles,
+    handles: MorfHandles,
     root_context,
     joint_positions=None,
     body_xyz_yaw=None,
     joint_velocities=None,
 ) -> None:
-    """Set MORF's joint angles (18, leg-major) and base pose in a Diagram context.
+    """Set MORF's options' masses, joint angles (18, leg-major) and base pose in a Context.
 
     ``joint_positions`` defaults to the options' initial posture; ``body_xyz_yaw``
     (x, y, z, yaw) defaults to the options' x, y, yaw and the standing height
     for those joint angles. Base velocity and joint velocities are zeroed
-    unless ``joint_velocities`` is given.
+    unless ``joint_velocities`` is given. The link masses are those of the
+    options (``handles.link_masses``).
     """
     plant, instance = handles.plant, handles.model_instance
-    options: MorfOptions = handles.extras["options"]
+    options: MorfOptions = handles.options
     ctx = plant.GetMyMutableContextFromRoot(root_context)
+    for name, mass in handles.link_masses.items():
+        plant.GetBodyByName(name, instance).SetMass(ctx, float(mass))
     q = options.joint_positions0() if joint_positions is None else joint_positions
     q = check_array("joint_positions", q, (18,))
     v = np.zeros(18) if joint_velocities is None else joint_velocities
@@ -417,10 +584,10 @@ def set_morf_state(
         return
     if body_xyz_yaw is None:
         x, y, yaw = options.initial_xy_yaw
-        z = standing_height(plant, instance, q, handles.extras["foot_offsets"])
+        z = standing_height(plant, instance, q, handles.foot_offsets)
     else:
         x, y, z, yaw = check_array("body_xyz_yaw", body_xyz_yaw, (4,))
-    body = handles.extras["body"]
+    body = handles.body
     plant.SetFreeBodyPose(ctx, body, RigidTransform(RollPitchYaw(0, 0, yaw), [x, y, z]))
     plant.SetFreeBodySpatialVelocity(ctx, body, SpatialVelocity(np.zeros(3), np.zeros(3)))
 
@@ -434,11 +601,19 @@ def body_roll_pitch_yaw(pose7) -> np.ndarray:
 
 __all__ = [
     "DEFAULT_TIME_STEP",
+    "DEFAULT_TOTAL_MASS",
     "MORF_D_LIFTED_POSTURE",
+    "FootPositions",
+    "MorfHandles",
+    "MorfModel",
     "MorfOptions",
     "add_morf",
+    "add_morf_model",
     "body_roll_pitch_yaw",
+    "morf_link_masses",
     "morf_parser",
+    "set_morf_mass",
     "set_morf_state",
     "standing_height",
+    "wire_morf",
 ]

@@ -16,10 +16,16 @@ Zero in a ``RobotConfig`` field means "the robot's own default".
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 
 from morf_drake.layout import MORF_START_POSTURE, NUM_LEGS, RIGHT_LEGS, TRIPOD_DELAYED_LEGS
 from morf_drake.robots.handles import RobotHandles
+from morf_drake.robots.terrain import ContactMaterial, add_terrain
 
 #: SO(2) limit-cycle amplitude at α = 1.01 (SPEC 2.1), to turn CPG units into radians.
 CPG_AMPLITUDE = 0.198
@@ -91,40 +97,66 @@ def _apply_config(opts, cfg, kind: str):
     return opts
 
 
-def add_robot(builder, cfg) -> RobotHandles:
-    """Add the robot a :class:`~morf_drake.scenario.RobotConfig` names to ``builder``."""
+@dataclass(frozen=True)
+class RobotKind:
+    """How to add one robot: its options, the model step, the wiring step, its ground."""
+
+    options: Any
+    add_model: Callable
+    wire: Callable
+    terrain: str
+    ground: ContactMaterial | None
+
+
+def robot_kind(cfg) -> RobotKind:
+    """The builder options and steps of the robot a RobotConfig names (validated)."""
     _check_known(cfg.name)
     if cfg.name == "morf":
-        from morf_drake.robots.morf import MorfOptions, add_morf
+        from morf_drake.robots.morf import MorfOptions, add_morf_model, wire_morf
 
         opts = MorfOptions(
             on_stand=cfg.on_stand, morf_d=cfg.middle_legs_lifted, terrain=cfg.terrain
         )
-        return add_morf(builder, _apply_config(opts, cfg, "morf"))
+        opts = _apply_config(opts, cfg, "morf").validate()
+        return RobotKind(opts, add_morf_model, wire_morf, opts.terrain, opts.ground_material())
     if cfg.name in ("sled_light", "sled_heavy"):
-        from morf_drake.robots.sled_leg import SledLegOptions, add_sled_leg
+        from morf_drake.robots.sled_leg import SledLegOptions, add_sled_leg_model, wire_sled_leg
 
         opts = SledLegOptions(variant=cfg.name.split("_")[1], on_stand=cfg.on_stand)
-        return add_sled_leg(builder, _apply_config(opts, cfg, "sled"))
-    from morf_drake.robots.gummiarm import GummiArmOptions, add_gummiarm
+        opts = _apply_config(opts, cfg, "sled").validate()
+        return RobotKind(opts, add_sled_leg_model, wire_sled_leg, "flat", opts.ground_material())
+    from morf_drake.robots.gummiarm import GummiArmOptions, add_gummiarm_model, wire_gummiarm
 
-    return add_gummiarm(builder, _apply_config(GummiArmOptions(), cfg, "gummiarm"))
+    opts = _apply_config(GummiArmOptions(), cfg, "gummiarm").validate()
+    return RobotKind(opts, add_gummiarm_model, wire_gummiarm, "none", None)
 
 
-def _first_servo(handles: RobotHandles):
-    if "servo" in handles.extras:
-        return handles.extras["servo"]
-    return next(iter(handles.extras["servos"].values()))
+def add_robot(
+    builder, cfg, plant_config: MultibodyPlantConfig | None = None, add_scene=None
+) -> RobotHandles:
+    """Add one plant with the robot a :class:`~morf_drake.scenario.RobotConfig` names.
+
+    The plant is created once (``AddMultibodyPlant`` with ``plant_config``,
+    default: the robot's own ``options.plant_config()``); the robot's model,
+    its terrain (MORF: ``cfg.terrain``; sled legs: the floor; GummiArm: none)
+    and, if given, ``add_scene(plant, scene_graph)`` (obstacles, platforms,
+    targets) are added to it, then it is finalized and the robot wired.
+    Returns the robot's typed handles.
+    """
+    kind = robot_kind(cfg)
+    config = kind.options.plant_config() if plant_config is None else plant_config
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    model = kind.add_model(plant, scene_graph, kind.options)
+    add_terrain(plant, kind.terrain, kind.ground)
+    if add_scene is not None:
+        add_scene(plant, scene_graph)
+    plant.Finalize()
+    return kind.wire(builder, plant, scene_graph, model)
 
 
 def nominal_voltage(handles: RobotHandles) -> float:
     """The supply voltage the robot's servos run at when nothing changes it (V)."""
-    opts = handles.extras.get("options")
-    for name in ("nominal_voltage", "supply_voltage"):
-        if opts is not None and hasattr(opts, name):
-            return float(getattr(opts, name))
-    servo = _first_servo(handles)
-    return float(servo.get_nominal_voltage(servo.CreateDefaultContext()))
+    return float(handles.nominal_voltage)
 
 
 def nominal_current_limit(handles: RobotHandles) -> float:
@@ -135,11 +167,9 @@ def nominal_current_limit(handles: RobotHandles) -> float:
     is taken from this value, since a limit above the stall current changes
     nothing.
     """
-    if "current_limit" not in handles.extras:
+    if handles.current_limit is None:
         raise ValueError("perturbations.current: this robot's servos have no current-limit input")
-    servo = _first_servo(handles)
-    firmware = servo.get_current_limit(servo.CreateDefaultContext())
-    return float(min(firmware, servo.spec.stall_current(nominal_voltage(handles))))
+    return handles.nominal_current_limit()
 
 
 def cpg_gait(cfg, handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
@@ -162,7 +192,7 @@ def cpg_gait(cfg, handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
             ]
         return D, y0
     if cfg.name in ("sled_light", "sled_heavy"):
-        a = handles.extras["bc_amplitude"] / CPG_AMPLITUDE
+        a = handles.bc_amplitude / CPG_AMPLITUDE
         D[0] = [a, 0.0]
         D[1] = [0.0, SLED_CF_LIFT_GAIN]
         y0[:] = [0.0, SLED_CF_STANCE, SLED_FT_STANCE]
@@ -178,11 +208,7 @@ def cpg_gait(cfg, handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
 
 def foot_radius(handles: RobotHandles) -> float | None:
     """Radius of the robot's foot spheres (m), or None for a robot without feet logged."""
-    if "foot_positions" not in handles.extras:
-        return None
-    from morf_drake.robots.morf import FOOT_RADIUS
-
-    return float(FOOT_RADIUS)
+    return handles.foot_radius
 
 
 def joint_limits(handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
@@ -198,25 +224,7 @@ def joint_limits(handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
 
 def block_target(handles: RobotHandles, name: str):
     """(body, point in body frame, holds orientation) for a blocked body name."""
-    plant = handles.plant
-    if name == "body":
-        return handles.extras["body"], np.zeros(3), True
-    if name.startswith("foot") and "foot_bodies" in handles.extras:
-        try:
-            leg = int(name[4:])
-        except ValueError:
-            leg = -1
-        feet = handles.extras["foot_bodies"]
-        if not 0 <= leg < len(feet):
-            raise ValueError(
-                f"perturbations.blocks body {name!r}: MORF feet are foot0..foot{len(feet) - 1}"
-            )
-        return feet[leg], np.asarray(handles.extras["foot_offsets"][leg]), False
-    if name == "foot" and "foot_body" in handles.extras:
-        return handles.extras["foot_body"], np.zeros(3), False
-    if plant.HasBodyNamed(name, handles.model_instance):
-        return plant.GetBodyByName(name, handles.model_instance), np.zeros(3), False
-    raise ValueError(f"perturbations.blocks body {name!r} is not a body of this robot")
+    return handles.block_target(name)
 
 
 def add_blocks(builder, handles: RobotHandles, windows) -> list:
@@ -245,12 +253,5 @@ def add_blocks(builder, handles: RobotHandles, windows) -> list:
 
 
 def set_initial_state(cfg, handles: RobotHandles, root_context) -> None:
-    """Put the robot in its start posture in a Diagram context."""
-    if cfg.name == "morf":
-        from morf_drake.robots.morf import set_morf_state
-
-        set_morf_state(handles, root_context)
-        return
-    setter = handles.extras.get("set_initial_state")
-    if setter is not None:
-        setter(root_context)
+    """Put the robot in its start state (and its options' Context parameters) in a context."""
+    handles.set_initial_state(root_context)

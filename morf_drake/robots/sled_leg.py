@@ -35,7 +35,7 @@ silent:
   torque-speed envelope, back-EMF as joint damping, reflected rotor inertia as
   armature, optional current limit.
 * **Paper I's power drop** ("motor current lowered by 1.5 A", all joints on one
-  supply) is reproduced by feeding the ``current_limit`` input (in ``extras``)
+  supply) is reproduced by feeding the ``current_limit`` input of the handles
   with :func:`reduced_current_limit` (stall current at the supply minus
   1.5 A); the servo's firmware default (6.88 A) is above the stall current, so
   lowering *that* by 1.5 A would change nothing.
@@ -44,9 +44,16 @@ silent:
   coefficient (the skid's own coefficient is solved for the floor's);
   ``foot_friction`` is the foot's own coefficient (MORF's 7 in the reference
   scene; against the floor's 1.0 this gives 1.75).
-* **On a stand** (``on_stand=True``): the body is welded to the world
-  ``stand_clearance`` above the floor so that the leg swings freely, like MORF
-  on a stand for the frequency-response experiment (SPEC 4, E2).
+* **On a stand** (``on_stand=True``): the sled joints are removed
+  (``RemoveJoint``) and the body is welded to the world ``stand_clearance``
+  above the floor so that the leg swings freely, like MORF on a stand for the
+  frequency-response experiment (SPEC 4, E2).
+* **Mass, friction, name** through the plant API, not the model text: the
+  skid and foot materials by SceneGraph ``AssignRole(..., kReplace)``, the
+  instance name by ``RenameModelInstance``, ``body_mass`` as a Context
+  parameter (``RigidBody.SetMass``) written by
+  :meth:`SledLegHandles.set_initial_state` (a Context from
+  ``CreateDefaultContext()`` holds the file's body mass).
 
 Time step: 4 ms by default, chosen by measurement
 (``benchmarks/bench_sled_leg_time_step.py``): walking speed and BC tracking
@@ -56,11 +63,15 @@ frequency-response knee within 0.02 in φ, at about a quarter of the cost.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+from pydrake.geometry import SceneGraph
+from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, DiscreteContactApproximation
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import Joint, ModelInstanceIndex, RigidBody
+from pydrake.systems.framework import DiagramBuilder, System
 
 from morf_drake.paths import models_dir
 from morf_drake.robots.handles import (  # noqa: F401  (BaseBodyState re-exported)
@@ -70,7 +81,7 @@ from morf_drake.robots.handles import (  # noqa: F401  (BaseBodyState re-exporte
     add_joint_selectors,
 )
 from morf_drake.robots.servo import MX_106, ServoSpec, add_servos, configure_servo_joints
-from morf_drake.robots.terrain import ContactMaterial, add_flat_ground
+from morf_drake.robots.terrain import ContactMaterial, add_flat_ground, assign_contact_material
 from morf_drake.validation import check_choice, check_nonnegative, check_positive, check_range
 
 SLED_LEG_JOINT_NAMES: tuple[str, ...] = ("BC", "CF", "FT")
@@ -123,7 +134,8 @@ class SledLegOptions:
         on_stand: weld the body in the air (legs swing freely).
         stand_clearance: height of the foot above the floor on the stand (m, ≥ 0).
         servo: the servo type (default MX-106).
-        add_ground: register the floor (set False if the caller adds terrain).
+        add_ground: :func:`add_sled_leg` registers the floor (set False if the
+            caller adds terrain).
         model_name: name of the model instance.
     """
 
@@ -162,6 +174,16 @@ class SledLegOptions:
     def spec(self) -> SledLegVariant:
         return SLED_LEG_VARIANTS[self.variant]
 
+    def plant_config(self) -> MultibodyPlantConfig:
+        """The plant configuration the sled legs are tuned for (step, SAP lagged)."""
+        return MultibodyPlantConfig(
+            time_step=self.time_step, discrete_contact_approximation="lagged"
+        )
+
+    def ground_material(self) -> ContactMaterial:
+        """The floor: the options' μ, the plant's default point stiffness and dissipation."""
+        return ContactMaterial(friction=self.ground_friction, stiffness=None, dissipation=None)
+
 
 def reduced_current_limit(
     voltage: float, drop: float = PAPER1_CURRENT_DROP, spec: ServoSpec = MX_106
@@ -177,7 +199,7 @@ def reduced_current_limit(
     return max(0.0, spec.stall_current(voltage) - drop)
 
 
-# --------------------------------------------------------------------------- model text
+# --------------------------------------------------------------------------- model
 
 
 def _combined_partner(mu_effective: float, mu_other: float) -> float:
@@ -185,54 +207,125 @@ def _combined_partner(mu_effective: float, mu_other: float) -> float:
     return mu_effective * mu_other / (2.0 * mu_other - mu_effective)
 
 
-def _set_mu(collision: ET.Element, mu: float) -> None:
-    props = collision.find("{*}proximity_properties")
-    for tag in ("mu_dynamic", "mu_static"):
-        for child in props:
-            if child.tag.endswith(tag):
-                child.text = f"{mu:.8g}"
+def sled_leg_model_file(variant: str) -> str:
+    """Path of the variant's SDF file."""
+    check_choice("variant", variant, list(SLED_LEG_VARIANTS))
+    return str(models_dir() / "sled_leg" / SLED_LEG_VARIANTS[variant].model_file)
 
 
-def sled_leg_model_text(options: SledLegOptions) -> str:
-    """SDF text of the robot with the options' masses, friction and stand applied."""
+@dataclass(kw_only=True)
+class SledLegModel:
+    """What :func:`add_sled_leg_model` added to a plant (before Finalize).
+
+    Attributes:
+        instance: the robot's model instance; body, foot_body: base and tibia.
+        sled_joints: the three prismatic sled joints (empty on the stand).
+        body_mass: the body mass the options ask for (kg).
+        options: the validated options.
+    """
+
+    instance: ModelInstanceIndex
+    body: RigidBody
+    foot_body: RigidBody
+    sled_joints: list[Joint]
+    body_mass: float
+    options: SledLegOptions
+
+
+@dataclass(kw_only=True)
+class SledLegHandles(RobotHandles):
+    """:class:`~morf_drake.robots.handles.RobotHandles` of a sled leg (``current_limit`` set).
+
+    Attributes:
+        servo: the servo system of BC, CF, FT.
+        variant: the :class:`SledLegVariant`; bc_amplitude: its ``bc_range / 2`` (rad).
+        foot_body: the tibia (foot) body.
+        sled_joints: the three prismatic sled joints (empty on the stand).
+        body_mass: body mass of the options (kg), written by :meth:`set_initial_state`.
+        options: the validated options.
+    """
+
+    servo: System
+    variant: SledLegVariant
+    bc_amplitude: float
+    foot_body: RigidBody
+    sled_joints: list[Joint]
+    body_mass: float
+    options: SledLegOptions
+
+    def set_initial_state(self, root_context) -> None:
+        """The options' body mass (a Context parameter); the state is the plant's default."""
+        set_sled_leg_body_mass(self, root_context, self.body_mass)
+
+    def block_target(self, name: str) -> tuple[RigidBody, np.ndarray, bool]:
+        """``foot`` (the tibia), ``body`` or a link name."""
+        if name == "foot":
+            return self.foot_body, np.zeros(3), False
+        return super().block_target(name)
+
+
+def add_sled_leg_model(
+    plant: MultibodyPlant, scene_graph: SceneGraph, options: SledLegOptions | None = None
+) -> SledLegModel:
+    """Add a sled-leg robot to ``plant`` (not finalized) and return its :class:`SledLegModel`.
+
+    Parses the variant's SDF, names the instance ``options.model_name`` (if
+    given), sets the skid and foot friction, removes the sled joints and
+    welds the body on the stand, and prepares BC, CF, FT for the servos.
+    Adds no floor (see :func:`add_sled_leg` or :func:`add_ground`).
+    """
+    options = replace(options) if options is not None else SledLegOptions()
     options.validate()
+    if plant.is_finalized():
+        raise ValueError("add_sled_leg_model needs a plant that is not finalized yet")
     var = options.spec
-    text = (models_dir() / "sled_leg" / var.model_file).read_text()
-    # ElementTree needs the drake: prefix declared to parse the file.
-    text = text.replace('<sdf version="1.9">', '<sdf version="1.9" xmlns:drake="drake.mit.edu">')
-    ET.register_namespace("drake", "drake.mit.edu")
-    root = ET.fromstring(text)
-    model = root.find("model")
-    if options.model_name:
-        model.set("name", options.model_name)
-    links = {link.get("name"): link for link in model.findall("link")}
-    body = links["body"]
-    if options.body_mass is not None:
-        inertial = body.find("inertial")
-        old = float(inertial.find("mass").text)
-        scale = options.body_mass / old
-        inertial.find("mass").text = f"{options.body_mass:.8g}"
-        for tag in ("ixx", "iyy", "izz"):
-            el = inertial.find("inertia").find(tag)
-            el.text = f"{float(el.text) * scale:.8g}"
-    skid_mu = _combined_partner(options.sled_friction, options.ground_friction)
-    for col in body.findall("collision"):
-        _set_mu(col, skid_mu)
-    for col in links["tibia"].findall("collision"):
-        _set_mu(col, options.foot_friction)
+    parser = Parser(plant)
+    parser.SetAutoRenaming(True)
+    (instance,) = parser.AddModels(sled_leg_model_file(options.variant))
+    if options.model_name and plant.GetModelInstanceName(instance) != options.model_name:
+        plant.RenameModelInstance(instance, options.model_name)
+    body = plant.GetBodyByName("body", instance)
+    tibia = plant.GetBodyByName("tibia", instance)
+    skid = ContactMaterial(
+        friction=_combined_partner(options.sled_friction, options.ground_friction),
+        stiffness=None,
+        dissipation=None,
+    )
+    foot = ContactMaterial(friction=options.foot_friction, stiffness=None, dissipation=None)
+    for link, material in ((body, skid), (tibia, foot)):
+        for gid in plant.GetCollisionGeometriesForBody(link):
+            assign_contact_material(plant, scene_graph, gid, material)
+    sled_joints = [plant.GetJointByName(n, instance) for n in SLED_JOINT_NAMES]
     if options.on_stand:
-        for joint in list(model.findall("joint")):
-            if joint.get("name") in SLED_JOINT_NAMES:
-                model.remove(joint)
+        X_WB = sled_joints[-1].frame_on_parent().GetFixedPoseInBodyFrame()
+        for joint in sled_joints:
+            plant.RemoveJoint(joint)
         for name in ("carriage_x", "carriage_y"):
-            model.remove(links[name])
-        pose = body.find("pose")
-        x, y, z, *rpy = (float(v) for v in pose.text.split())
-        pose.text = " ".join(f"{v:.6g}" for v in (x, y, z + options.stand_clearance, *rpy))
-        weld = ET.SubElement(model, "joint", {"name": "stand", "type": "fixed"})
-        ET.SubElement(weld, "parent").text = "world"
-        ET.SubElement(weld, "child").text = "body"
-    return ET.tostring(root, encoding="unicode")
+            plant.WeldFrames(
+                plant.world_frame(), plant.GetFrameByName(name, instance), RigidTransform()
+            )
+        X_stand = RigidTransform(
+            X_WB.rotation(), X_WB.translation() + [0, 0, options.stand_clearance]
+        )
+        plant.WeldFrames(plant.world_frame(), body.body_frame(), X_stand)
+        sled_joints = []
+    configure_servo_joints(plant, instance, SLED_LEG_JOINT_NAMES, options.servo)
+    body_mass = var.body_mass if options.body_mass is None else float(options.body_mass)
+    return SledLegModel(
+        instance=instance,
+        body=body,
+        foot_body=tibia,
+        sled_joints=sled_joints,
+        body_mass=body_mass,
+        options=options,
+    )
+
+
+def set_sled_leg_body_mass(handles: SledLegHandles, root_context, body_mass: float) -> None:
+    """Set the body's mass (kg, > 0; inertia scaled with it) in a Diagram Context."""
+    check_positive("body_mass", body_mass)
+    ctx = handles.plant.GetMyMutableContextFromRoot(root_context)
+    handles.body.SetMass(ctx, float(body_mass))
 
 
 def add_ground(plant, friction: float) -> None:
@@ -241,35 +334,19 @@ def add_ground(plant, friction: float) -> None:
     add_flat_ground(plant, ContactMaterial(friction=friction, stiffness=None, dissipation=None))
 
 
-# --------------------------------------------------------------------------- builder
+def wire_sled_leg(
+    builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: SceneGraph, model: SledLegModel
+) -> SledLegHandles:
+    """Add the sled leg's MX-106 servos and sensor ports (``plant`` finalized).
 
-
-def add_sled_leg(builder, options: SledLegOptions | None = None) -> RobotHandles:
-    """Add a sled-leg robot, its plant, SceneGraph and MX-106 servos to ``builder``.
-
-    Returns :class:`~morf_drake.robots.handles.RobotHandles` with
-    ``joint_names = ("BC", "CF", "FT")``. The body pose output is the body's
-    (not the carriage's). ``extras``:
-
-    * ``current_limit``: servo input (1), A; unconnected → firmware default.
-    * ``servo``: the :class:`~morf_drake.robots.servo.DynamixelServo` system.
-    * ``variant``: the :class:`SledLegVariant`; ``bc_amplitude``: its
-      ``bc_range / 2`` (rad).
-    * ``body``, ``foot_body``: the plant's body and tibia (foot) bodies.
-    * ``sled_joints``: the three prismatic sled joints (empty on the stand).
-    * ``options``: the validated options.
+    Returns :class:`SledLegHandles` with ``joint_names = ("BC", "CF", "FT")``;
+    the body pose output is the body's (not the carriage's).
     """
-    options = replace(options) if options is not None else SledLegOptions()
-    options.validate()
+    if not plant.is_finalized():
+        raise ValueError("wire_sled_leg needs a finalized plant (call add_sled_leg_model first)")
+    options, instance, body = model.options, model.instance, model.body
     var = options.spec
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, options.time_step)
-    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kLagged)
-    instance = Parser(plant).AddModelsFromString(sled_leg_model_text(options), "sdf")[0]
-    if options.add_ground:
-        add_ground(plant, options.ground_friction)
-    configure_servo_joints(plant, instance, SLED_LEG_JOINT_NAMES, options.servo)
-    plant.Finalize()
-
+    name = plant.GetModelInstanceName(instance)
     servo = add_servos(
         builder,
         plant,
@@ -277,23 +354,17 @@ def add_sled_leg(builder, options: SledLegOptions | None = None) -> RobotHandles
         SLED_LEG_JOINT_NAMES,
         options.servo,
         nominal_voltage=options.supply_voltage,
-        name=f"{plant.GetModelInstanceName(instance)}_servos",
+        name=f"{name}_servos",
     )
     joints = [plant.GetJointByName(n, instance) for n in SLED_LEG_JOINT_NAMES]
     q_out, v_out = add_joint_selectors(builder, plant, joints, "sled_leg")
-    body = plant.GetBodyByName("body", instance)
     base = add_base_body_state(builder, plant, body)
-    sled_joints = [
-        plant.GetJointByName(n, instance)
-        for n in SLED_JOINT_NAMES
-        if plant.HasJointNamed(n, instance)
-    ]
-    total_mass = sum(
+    total_mass = model.body_mass + sum(
         plant.get_body(i).default_mass()
         for i in plant.GetBodyIndices(instance)
-        if plant.get_body(i).name() not in ("carriage_x", "carriage_y")
+        if plant.get_body(i).name() not in ("carriage_x", "carriage_y", "body")
     )
-    return RobotHandles(
+    return SledLegHandles(
         plant=plant,
         scene_graph=scene_graph,
         model_instance=instance,
@@ -306,17 +377,36 @@ def add_sled_leg(builder, options: SledLegOptions | None = None) -> RobotHandles
         body_pose=base.body_pose_output_port,
         body_velocity=base.body_velocity_output_port,
         total_mass=float(total_mass),
-        extras={
-            "current_limit": servo.current_limit_input_port,
-            "servo": servo,
-            "variant": var,
-            "bc_amplitude": var.bc_amplitude,
-            "body": body,
-            "foot_body": plant.GetBodyByName("tibia", instance),
-            "sled_joints": sled_joints,
-            "options": options,
-        },
+        body=body,
+        nominal_voltage=float(options.supply_voltage),
+        servo_spec=options.servo,
+        current_limit=servo.current_limit_input_port,
+        servo=servo,
+        variant=var,
+        bc_amplitude=var.bc_amplitude,
+        foot_body=model.foot_body,
+        sled_joints=model.sled_joints,
+        body_mass=model.body_mass,
+        options=options,
     )
+
+
+def add_sled_leg(builder: DiagramBuilder, options: SledLegOptions | None = None) -> SledLegHandles:
+    """Add a plant with a sled-leg robot, its floor and MX-106 servos to ``builder``.
+
+    The plant is configured by :meth:`SledLegOptions.plant_config`; composed
+    of :func:`add_sled_leg_model`, the floor (``options.add_ground``),
+    ``Finalize`` and :func:`wire_sled_leg`. With a non-default ``body_mass``,
+    call :meth:`SledLegHandles.set_initial_state` on the Diagram's Context.
+    """
+    options = replace(options) if options is not None else SledLegOptions()
+    options.validate()
+    plant, scene_graph = AddMultibodyPlant(options.plant_config(), builder)
+    model = add_sled_leg_model(plant, scene_graph, options)
+    if options.add_ground:
+        add_flat_ground(plant, options.ground_material())
+    plant.Finalize()
+    return wire_sled_leg(builder, plant, scene_graph, model)
 
 
 __all__ = [
@@ -325,12 +415,17 @@ __all__ = [
     "SLED_LEG_JOINT_NAMES",
     "SLED_LEG_VARIANTS",
     "BaseBodyState",
+    "SledLegHandles",
+    "SledLegModel",
     "SledLegOptions",
     "SledLegVariant",
     "add_base_body_state",
     "add_ground",
     "add_joint_selectors",
     "add_sled_leg",
+    "add_sled_leg_model",
     "reduced_current_limit",
-    "sled_leg_model_text",
+    "set_sled_leg_body_mass",
+    "sled_leg_model_file",
+    "wire_sled_leg",
 ]

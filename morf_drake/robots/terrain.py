@@ -2,8 +2,10 @@
 
 All geometry gets point-contact material (Coulomb friction, point stiffness and
 Hunt–Crossley dissipation, see :class:`ContactMaterial`); call these before
-``plant.Finalize()``. Heights in m, world frame x forward, y left, z up, ground
-surface at z = 0.
+``plant.Finalize()``, on the plant the robot was added to. Heights in m, world
+frame x forward, y left, z up, ground surface at z = 0.
+:func:`assign_contact_material` changes the material of a geometry that is
+already registered (a robot's feet) through SceneGraph, before Finalize.
 """
 
 from __future__ import annotations
@@ -11,13 +13,26 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.geometry import AddContactMaterial, Box, ProximityProperties
+from pydrake.geometry import AddContactMaterial, Box, GeometryId, ProximityProperties, RoleAssign
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import CoulombFriction
 
-from morf_drake.validation import check_array, check_int, check_nonnegative, check_positive
+from morf_drake.validation import (
+    check_array,
+    check_choice,
+    check_int,
+    check_nonnegative,
+    check_positive,
+)
 
 TERRAINS: tuple[str, ...] = ("flat", "none")
+#: Side of the flat ground (m). A box this large holds any run: at MORF's
+#: fastest 0.33 m/s the edge is 40 h of walking away. (A HalfSpace would be
+#: unbounded, but SceneGraph warns about it for deformable contact.)
+GROUND_SIZE = 1.0e5
+#: Side of the ground's visual box (m): Meshcat's renderer draws nothing of
+#: the scene with a visual box as large as GROUND_SIZE.
+GROUND_VISUAL_SIZE = 1000.0
 
 
 @dataclass(frozen=True)
@@ -45,8 +60,12 @@ class ContactMaterial:
         if self.dissipation is not None:
             check_nonnegative("dissipation", self.dissipation)
 
-    def properties(self) -> ProximityProperties:
-        props = ProximityProperties()
+    def properties(self, props: ProximityProperties | None = None) -> ProximityProperties:
+        """``props`` (or new properties) with this material's friction, stiffness, dissipation."""
+        props = ProximityProperties() if props is None else props
+        for name in ("coulomb_friction", "point_contact_stiffness", "hunt_crossley_dissipation"):
+            if props.HasProperty("material", name):
+                props.RemoveProperty("material", name)
         AddContactMaterial(
             dissipation=self.dissipation,
             point_stiffness=self.stiffness,
@@ -56,24 +75,57 @@ class ContactMaterial:
         return props
 
 
-def _register(plant, name: str, shape, X_WG: RigidTransform, material: ContactMaterial, color):
+def _register(
+    plant, name: str, shape, X_WG: RigidTransform, material: ContactMaterial, color, visual=None
+):
     world = plant.world_body()
     plant.RegisterCollisionGeometry(world, X_WG, shape, name, material.properties())
-    plant.RegisterVisualGeometry(world, X_WG, shape, f"{name}_visual", np.asarray(color, float))
+    visual = shape if visual is None else visual
+    plant.RegisterVisualGeometry(world, X_WG, visual, f"{name}_visual", np.asarray(color, float))
+
+
+def assign_contact_material(
+    plant, scene_graph, geometry_id: GeometryId, material: ContactMaterial
+) -> None:
+    """Replace the contact material of a registered collision geometry (before Finalize).
+
+    Copies the geometry's proximity properties, sets the material's friction,
+    stiffness and dissipation (``None`` ones are removed, so the plant's
+    default applies) and assigns them with ``RoleAssign.kReplace``.
+    """
+    if plant.is_finalized():
+        raise ValueError("assign_contact_material must be called before plant.Finalize()")
+    old = scene_graph.model_inspector().GetProximityProperties(geometry_id)
+    props = material.properties(ProximityProperties(old))
+    scene_graph.AssignRole(plant.get_source_id(), geometry_id, props, RoleAssign.kReplace)
 
 
 def add_flat_ground(
-    plant, material: ContactMaterial | None = None, name: str = "ground", size: float = 100.0
+    plant,
+    material: ContactMaterial | None = None,
+    name: str = "ground",
+    size: float = GROUND_SIZE,
 ) -> None:
     """Flat ground whose surface is the plane z = 0: a ``size`` × ``size`` × 1 m box.
 
     (A box rather than a HalfSpace: same contact for point contact, and no
-    deformable-contact warning from SceneGraph.)
+    deformable-contact warning from SceneGraph. The default size,
+    :data:`GROUND_SIZE`, holds any run.)
     """
     material = material or ContactMaterial()
     check_positive("size", size)
     X = RigidTransform([0.0, 0.0, -0.5])
-    _register(plant, name, Box(size, size, 1.0), X, material, [0.55, 0.55, 0.5, 1.0])
+    seen = min(size, GROUND_VISUAL_SIZE)
+    _register(
+        plant, name, Box(size, size, 1.0), X, material, [0.55, 0.55, 0.5, 1.0], Box(seen, seen, 1.0)
+    )
+
+
+def add_terrain(plant, terrain: str, material: ContactMaterial | None = None) -> None:
+    """The named terrain of :data:`TERRAINS`: ``"flat"`` ground or ``"none"``."""
+    check_choice("terrain", terrain, TERRAINS)
+    if terrain == "flat":
+        add_flat_ground(plant, material)
 
 
 def add_box(

@@ -63,7 +63,7 @@ def sawing_run(block: bool):
             BodyHold.connect(
                 builder,
                 h.plant,
-                h.extras["forearm_body"],
+                h.forearm_body,
                 *BLOCK,
                 point_in_body=p,
                 stiffness=HOLD_STIFFNESS,
@@ -82,7 +82,7 @@ def sawing_run(block: bool):
     q = log_q.FindLog(ctx).data().T
     # Forearm position (elbow end) from the logged joint angles.
     plant_context = h.plant.CreateDefaultContext()
-    forearm = h.extras["forearm_body"]
+    forearm = h.forearm_body
     p_forearm = []
     for qi in q:
         h.plant.SetPositions(plant_context, h.model_instance, qi)
@@ -136,7 +136,7 @@ def measure_stiffness(h, sim, body, axis, joint, tau, ccs, settle=4.0):
     on ``body``, for each co-contraction (q averaged over the last 0.5 s of each hold)."""
     context = sim.get_mutable_context()
     plant_context = h.plant.GetMyMutableContextFromRoot(context)
-    command = h.extras["command"]
+    command = h.command
     command_context = command.GetMyMutableContextFromRoot(context)
     port = h.plant.get_applied_spatial_force_input_port()
     index = GUMMIARM_JOINT_NAMES.index(joint)
@@ -173,7 +173,7 @@ def stiffness_table():
     # only the yaw joint, and gravity never loads the (vertical) yaw axis.
     k_yaw = measure_stiffness(h, sim, roll_link, (0, 0, 1), "shoulder_yaw", 0.02, ccs)
     # Elbow: a moment about y on the forearm, around the gravity-loaded posture.
-    k_elbow = measure_stiffness(h, sim, h.extras["forearm_body"], (0, 1, 0), "elbow", 0.1, ccs)
+    k_elbow = measure_stiffness(h, sim, h.forearm_body, (0, 1, 0), "elbow", 0.1, ccs)
     return ccs, k_yaw, k_elbow
 
 
@@ -244,7 +244,7 @@ def test_one_supply_input_feeds_every_servo_group():
     h = add_gummiarm(builder, GummiArmOptions(supply_voltage=11.1))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
-    servos = h.extras["servos"]
+    servos = h.servos
     assert set(servos) == {"MX-106", "MX-64", "AX-12A", "direct"}
     for servo in servos.values():  # unconnected → the nominal voltage
         assert servo.supply(servo.GetMyContextFromRoot(context)) == pytest.approx(11.1)

@@ -29,13 +29,20 @@ def _build(**kw):
 @pytest.mark.parametrize("mass", [4.2, 3.0, 5.5])
 @pytest.mark.parametrize("distribution", ["body", "uniform"])
 def test_total_mass(mass, distribution):
-    _, robot = _build(total_mass=mass, mass_distribution=distribution)
+    builder, robot = _build(total_mass=mass, mass_distribution=distribution)
     plant = robot.plant
-    ctx = plant.CreateDefaultContext()
+    root = builder.Build().CreateDefaultContext()
+    set_morf_state(robot, root)  # writes the options' masses (Context parameters)
+    ctx = plant.GetMyContextFromRoot(root)
     bodies = plant.GetBodyIndices(robot.model_instance)
     m = sum(plant.get_body(b).get_mass(ctx) for b in bodies)
-    assert m == pytest.approx(mass, rel=0.01)
-    assert robot.total_mass == pytest.approx(mass, rel=0.01)
+    assert m == pytest.approx(mass, rel=1e-9)
+    assert robot.total_mass == pytest.approx(mass, rel=1e-9)
+    legs = sum(plant.get_body(b).get_mass(ctx) for b in bodies if b != robot.body.index())
+    if distribution == "body":  # the legs keep the reference masses
+        assert legs == pytest.approx(1.45608, abs=1e-5)
+    else:  # every link scales by total / 3.26 kg
+        assert legs == pytest.approx(1.45608 * mass / (1.45608 + 1.80667), rel=1e-9)
 
 
 def test_joint_names_axes_limits_and_leg_layout(reference):
@@ -45,7 +52,7 @@ def test_joint_names_axes_limits_and_leg_layout(reference):
     assert robot.joint_names == list(MORF_JOINT_NAMES)
     limits = morf_joint_limits()
     ctx = plant.CreateDefaultContext()
-    body = robot.extras["body"]
+    body = robot.body
     for k, name in enumerate(MORF_JOINT_NAMES):
         joint = plant.GetJointByName(name, robot.model_instance)
         leg, jt = k // 3, name[:2]
@@ -66,11 +73,9 @@ def test_joint_names_axes_limits_and_leg_layout(reference):
     diagram_builder, robot = _build()
     diagram = diagram_builder.Build()
     dctx = diagram.CreateDefaultContext()
-    p = (
-        robot.extras["foot_positions"]
-        .Eval(diagram.GetSubsystemContext(diagram.GetSubsystemByName("morf_foot_positions"), dctx))
-        .reshape(6, 3)
-    )
+    p = robot.foot_positions.Eval(
+        diagram.GetSubsystemContext(diagram.GetSubsystemByName("morf_foot_positions"), dctx)
+    ).reshape(6, 3)
     assert np.all(p[:3, 1] > 0.1) and np.all(p[3:, 1] < -0.1)
     assert p[0, 0] > p[1, 0] > p[2, 0] and p[3, 0] > p[4, 0] > p[5, 0]
     assert np.allclose(p[:, 2], 0.0 + 0.01874 / 2, atol=1e-3)
@@ -83,10 +88,10 @@ def test_positive_bc_moves_left_foot_backward_right_foot_forward():
     q = np.tile([0.0, 2.0595, 0.0], 6)
     set_morf_state(robot, ctx, q)
     feet_ctx = diagram.GetSubsystemContext(diagram.GetSubsystemByName("morf_foot_positions"), ctx)
-    p0 = robot.extras["foot_positions"].Eval(feet_ctx).reshape(6, 3).copy()
+    p0 = robot.foot_positions.Eval(feet_ctx).reshape(6, 3).copy()
     q[0::3] = 0.2
     set_morf_state(robot, ctx, q)
-    p1 = robot.extras["foot_positions"].Eval(feet_ctx).reshape(6, 3)
+    p1 = robot.foot_positions.Eval(feet_ctx).reshape(6, 3)
     assert np.all(p1[:3, 0] < p0[:3, 0] - 0.01)
     assert np.all(p1[3:, 0] > p0[3:, 0] + 0.01)
 
@@ -95,9 +100,7 @@ def test_stand_pose_keeps_the_initial_yaw():
     builder, robot = _build(on_stand=True, initial_xy_yaw=(0.1, -0.2, 0.5))
     ctx = builder.Build().CreateDefaultContext()
     # The welded body and the body_pose output agree: x, y, stand height and yaw.
-    X_WB = robot.plant.EvalBodyPoseInWorld(
-        robot.plant.GetMyContextFromRoot(ctx), robot.extras["body"]
-    )
+    X_WB = robot.plant.EvalBodyPoseInWorld(robot.plant.GetMyContextFromRoot(ctx), robot.body)
     pose = robot.body_pose.Eval(robot.body_pose.get_system().GetMyContextFromRoot(ctx))
     for p in (pose, np.r_[X_WB.rotation().ToQuaternion().wxyz(), X_WB.translation()]):
         assert p[4:] == pytest.approx([0.1, -0.2, 0.3])
@@ -106,7 +109,7 @@ def test_stand_pose_keeps_the_initial_yaw():
 
 def test_stands_from_start_posture_for_10s():
     builder, robot = _build()
-    q0 = robot.extras["options"].joint_positions0()
+    q0 = robot.options.joint_positions0()
     src = builder.AddSystem(ConstantVectorSource(q0))
     builder.Connect(src.get_output_port(), robot.joint_targets)
     log = LogVectorOutput(robot.body_pose, builder, 0.05)
@@ -188,7 +191,7 @@ def test_morf_d_holds_middle_legs_lifted():
     src = builder.AddSystem(ConstantVectorSource(np.tile([0.0, 2.0595, 0.0], 6)))
     builder.Connect(src.get_output_port(), robot.joint_targets)
     qlog = LogVectorOutput(robot.joint_positions, builder, 0.1)
-    flog = LogVectorOutput(robot.extras["foot_positions"], builder, 0.1)
+    flog = LogVectorOutput(robot.foot_positions, builder, 0.1)
     sim = Simulator(builder.Build())
     sim.AdvanceTo(2.0)
     q = qlog.FindLog(sim.get_context()).data()[:, -1]

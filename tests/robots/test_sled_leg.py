@@ -48,7 +48,7 @@ class CpgSledLeg:
             builder, SledLegOptions(variant=variant, on_stand=on_stand)
         )
         self.cpg = builder.AddSystem(SO2Oscillator(phi=hz_to_phi(0.5)))
-        a_bc = h.extras["bc_amplitude"] / CPG_AMPLITUDE
+        a_bc = h.bc_amplitude / CPG_AMPLITUDE
         gain = builder.AddSystem(MatrixGain(np.array([[a_bc, 0.0], [0.0, cf_gain], [0.0, 0.0]])))
         offset = builder.AddSystem(ConstantVectorSource(np.array([0.0, CF_STANCE, FT_STANCE])))
         targets = builder.AddSystem(Adder(2, 3))
@@ -101,7 +101,7 @@ def test_cpg_driven_sled_leg_advances_and_stays_upright(variant):
     bc = q[steady, 0]
     assert measure_frequency(t[steady], bc) == pytest.approx(0.5, abs=0.02)
     bc_amp = measure_amplitude(bc)
-    assert 0.9 * robot.handles.extras["bc_amplitude"] < bc_amp
+    assert 0.9 * robot.handles.bc_amplitude < bc_amp
     assert 2 * bc_amp <= SLED_LEG_VARIANTS[variant].bc_range * 1.05
     # Upright: orientation stays the identity, the body neither sinks nor flies off.
     assert np.max(np.abs(pose[:, :4] - [1.0, 0.0, 0.0, 0.0])) < 1e-6
@@ -200,13 +200,13 @@ def test_current_limit_input_bounds_the_servo_torque():
     for current in (None, i_low):
         builder = DiagramBuilder()
         h = add_sled_leg(builder, SledLegOptions(on_stand=True))
-        log = LogVectorOutput(h.extras["servo"].actuation_output_port, builder, 1e-3)
+        log = LogVectorOutput(h.servo.actuation_output_port, builder, 1e-3)
         diagram = builder.Build()
         context = diagram.CreateDefaultContext()
         h.joint_targets.FixValue(h.joint_targets.get_system().GetMyContextFromRoot(context),
                                  [0.5, 1.0, 0.0])  # fmt: skip
         if current is not None:
-            port = h.extras["current_limit"]
+            port = h.current_limit
             port.FixValue(port.get_system().GetMyContextFromRoot(context), [current])
         sim = Simulator(diagram, context)
         sim.AdvanceTo(0.02)
@@ -224,11 +224,15 @@ def test_models_load_from_the_package_and_options_apply():
     h = add_sled_leg(builder, SledLegOptions(variant="heavy", body_mass=3.0, sled_friction=0.05))
     assert h.joint_names == list(SLED_LEG_JOINT_NAMES)
     assert h.total_mass - default.total_mass == pytest.approx(0.5)
-    assert h.extras["body"].default_mass() == pytest.approx(3.0)
+    # The body mass is a Context parameter, written by set_initial_state.
+    root = builder.Build().CreateDefaultContext()
+    assert h.body.get_mass(h.plant.GetMyContextFromRoot(root)) == pytest.approx(2.5)
+    h.set_initial_state(root)
+    assert h.body.get_mass(h.plant.GetMyContextFromRoot(root)) == pytest.approx(3.0)
     # The effective skid-floor friction is the requested one.
     inspector = h.scene_graph.model_inspector()
     plant = h.plant
-    body_geoms = plant.GetCollisionGeometriesForBody(h.extras["body"])
+    body_geoms = plant.GetCollisionGeometriesForBody(h.body)
     ground = plant.GetCollisionGeometriesForBody(plant.world_body())
     assert len(body_geoms) == 4 and len(ground) == 1
 

@@ -23,7 +23,7 @@ def _morf_with_viz(meshcat, **kw):
     builder = DiagramBuilder()
     robot = add_morf(builder, MorfOptions())
     viz = add_meshcat_visualizer(builder, robot.scene_graph, meshcat, **kw)
-    src = builder.AddSystem(ConstantVectorSource(robot.extras["options"].joint_positions0()))
+    src = builder.AddSystem(ConstantVectorSource(robot.options.joint_positions0()))
     builder.Connect(src.get_output_port(), robot.joint_targets)
     return Simulator(builder.Build()), viz
 

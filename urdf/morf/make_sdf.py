@@ -1,9 +1,19 @@
-"""Regenerate ``morf.sdf`` from the decoded reference scene model (SPEC 3.1).
+"""Regenerate ``morf.sdf`` and ``morf_decoded_scene.sdf`` from the decoded scene (SPEC 3.1).
 
 Usage: ``python urdf/morf/make_sdf.py <path to morf_coppeliasim_model.json>``
 
 Reads joint poses and axes, link masses, centres of mass and inertia tensors
-(body frame, all joints at 0) and writes an SDFormat 1.9 model:
+(body frame, all joints at 0) and writes two SDFormat 1.9 models:
+
+* ``morf_decoded_scene.sdf``: the reference scene as decoded (3.26 kg), no
+  contact materials;
+* ``morf.sdf``: the robot as ``add_morf`` builds it by default: 4.2 kg, the
+  legs at the scene's masses and the body taking the rest (its inertia scaled
+  by the same factor), and the reference contact materials on every collision
+  geometry (foot μ 7, body boxes μ 1, point stiffness, Hunt–Crossley
+  dissipation; ``morf_drake.robots.morf``'s defaults).
+
+Both have:
 
 * ``body``: the body shape plus the six BC servo housings (they sit on the body);
 * per leg i: ``coxa_i`` (BC→CF), ``femur_i`` (CF→FT), ``tibia_i`` (FT→foot; the
@@ -13,8 +23,7 @@ Reads joint poses and axes, link masses, centres of mass and inertia tensors
 * visuals: boxes and cylinders between the joints.
 
 Every link frame sits at its joint with the body's orientation, so the inertias
-(given in body axes about the centre of mass) are written unrotated. The masses
-are those of the reference scene; ``add_morf`` rescales them at build time.
+(given in body axes about the centre of mass) are written unrotated.
 """
 
 from __future__ import annotations
@@ -69,14 +78,35 @@ def _f(x):
     return " ".join(f"{v:.6g}" for v in x)
 
 
-def _inertial(m, com_local, inertia):
+def _inertial(m, com_local, inertia, fmt=".6g"):
     i = inertia
+
+    def el(tag, r, c):
+        return f"<{tag}>{i[r, c]:{fmt}}</{tag}>"
+
     return (
         f"      <inertial>\n        <pose>{_f(com_local)} 0 0 0</pose>\n"
-        f"        <mass>{m:.6g}</mass>\n        <inertia>\n"
-        f"          <ixx>{i[0, 0]:.6g}</ixx><ixy>{i[0, 1]:.6g}</ixy><ixz>{i[0, 2]:.6g}</ixz>\n"
-        f"          <iyy>{i[1, 1]:.6g}</iyy><iyz>{i[1, 2]:.6g}</iyz><izz>{i[2, 2]:.6g}</izz>\n"
+        f"        <mass>{m:{fmt}}</mass>\n        <inertia>\n"
+        f"          {el('ixx', 0, 0)}{el('ixy', 0, 1)}{el('ixz', 0, 2)}\n"
+        f"          {el('iyy', 1, 1)}{el('iyz', 1, 2)}{el('izz', 2, 2)}\n"
         "        </inertia>\n      </inertial>\n"
+    )
+
+
+def _rounded(x):
+    """Values as the decoded scene file writes them (6 significant digits)."""
+    return np.vectorize(lambda v: float(f"{v:.6g}"))(np.asarray(x, float))
+
+
+def _contact(mu, stiffness, dissipation):
+    return (
+        "        <drake:proximity_properties>\n"
+        f"          <drake:mu_dynamic>{mu:g}</drake:mu_dynamic>"
+        f"<drake:mu_static>{mu:g}</drake:mu_static>\n"
+        f"          <drake:point_contact_stiffness>{stiffness:g}</drake:point_contact_stiffness>\n"
+        f"          <drake:hunt_crossley_dissipation>{dissipation:g}"
+        "</drake:hunt_crossley_dissipation>\n"
+        "        </drake:proximity_properties>\n"
     )
 
 
@@ -93,16 +123,32 @@ def _cylinder(name, a, b, radius, color):
     )
 
 
-def _box(kind, name, center, size, color=None):
+def _box(kind, name, center, size, color=None, contact=""):
     mat = f"        <material><diffuse>{color}</diffuse></material>\n" if color else ""
     return (
         f'      <{kind} name="{name}">\n        <pose>{_f(center)} 0 0 0</pose>\n'
-        f"        <geometry><box><size>{_f(size)}</size></box></geometry>\n{mat}"
+        f"        <geometry><box><size>{_f(size)}</size></box></geometry>\n{mat}{contact}"
         f"      </{kind}>\n"
     )
 
 
-def make_sdf(model: dict) -> str:
+def make_sdf(model: dict, robot: bool = False) -> str:
+    """The decoded scene's SDF text, or (``robot``) the default 4.2 kg robot's."""
+    if robot:
+        from morf_drake.robots import morf as defaults
+
+        body_contact = _contact(
+            defaults.DEFAULT_GROUND_FRICTION,
+            defaults.DEFAULT_CONTACT_STIFFNESS,
+            defaults.DEFAULT_CONTACT_DISSIPATION,
+        )
+        foot_contact = _contact(
+            defaults.DEFAULT_FOOT_FRICTION,
+            defaults.DEFAULT_CONTACT_STIFFNESS,
+            defaults.DEFAULT_CONTACT_DISSIPATION,
+        )
+    else:
+        body_contact = foot_contact = ""
     links, legs = model["links"], model["legs"]
     tibias = {i: np.array(links[f"tibia_dyn{i}"]["com"]) for i in range(6)}
 
@@ -114,21 +160,33 @@ def make_sdf(model: dict) -> str:
     for k in range(6):
         pipes[owner(links[f"pipe_dyn{k}"])].append(links[f"pipe_dyn{k}"])
 
+    if robot:
+        note = (
+            "     3-5 right. The 4.2 kg robot as add_morf builds it by default: legs at the\n"
+            "     scene's masses, the body takes the rest; reference contact materials. -->\n"
+        )
+    else:
+        note = (
+            "     3-5 right. The decoded reference scene (3.26 kg): masses as decoded, no\n"
+            "     contact materials; morf.sdf is the robot add_morf builds. -->\n"
+        )
     out = [
         '<?xml version="1.0"?>\n',
         "<!-- MORF hexapod (SPEC 3.1), generated by make_sdf.py from the decoded reference\n",
         "     scene model. x forward, y left, z up; legs 0-2 left front/middle/hind,\n",
-        "     3-5 right. Masses are the reference scene's; add_morf rescales them. -->\n",
+        note,
         '<sdf version="1.9">\n  <model name="morf">\n',
     ]
     body_parts = [links["morfHexapod"]] + [links[f"bc_dyn{i}"] for i in range(6)]
-    m, com, inertia = _combine(body_parts)
+    body = _combine(body_parts)
     out.append('    <link name="body">\n')
-    out.append(_inertial(m, com, inertia))
+    body_inertial = len(out)
+    out.append(None)  # the body's inertial, once the legs' masses (as written) are known
+    legs_written = 0.0
     main_c = (MAIN_BOX_X, 0.0, 0.0)
     front_c = (FRONT_BOX_X, 0.0, 0.0)
-    out.append(_box("collision", "main_box", main_c, MAIN_BOX))
-    out.append(_box("collision", "front_box", front_c, FRONT_BOX))
+    out.append(_box("collision", "main_box", main_c, MAIN_BOX, contact=body_contact))
+    out.append(_box("collision", "front_box", front_c, FRONT_BOX, contact=body_contact))
     out.append(_box("visual", "main_box", main_c, MAIN_BOX, "0.2 0.2 0.25 1"))
     out.append(_box("visual", "front_box", front_c, FRONT_BOX, "0.9 0.45 0.1 1"))
     for i in range(6):
@@ -150,6 +208,7 @@ def make_sdf(model: dict) -> str:
         }
         for seg, (plist, origin) in parts.items():
             m, com, inertia = _combine(plist)
+            legs_written += float(f"{m:.6g}")
             out.append(f'    <link name="{seg}_{i}">\n      <pose>{_f(origin)} 0 0 0</pose>\n')
             out.append(_inertial(m, com - origin, inertia))
             if seg == "coxa":
@@ -162,7 +221,7 @@ def make_sdf(model: dict) -> str:
                 out.append(
                     f'      <collision name="foot">\n        <pose>{foot} 0 0 0</pose>\n'
                     f"        <geometry><sphere><radius>{FOOT_RADIUS:.6g}</radius></sphere>"
-                    "</geometry>\n      </collision>\n"
+                    f"</geometry>\n{foot_contact}      </collision>\n"
                     f'      <visual name="foot">\n        <pose>{foot} 0 0 0</pose>\n'
                     f"        <geometry><sphere><radius>{FOOT_RADIUS:.6g}</radius></sphere>"
                     "</geometry>\n        <material><diffuse>0.1 0.6 0.2 1</diffuse></material>\n"
@@ -185,13 +244,24 @@ def make_sdf(model: dict) -> str:
                 "<effort>5.0</effort></limit>\n"
                 "      </axis>\n    </joint>\n"
             )
+    m, com, inertia = body
+    if robot:
+        # The body takes the rest of the total mass; its inertia (as the
+        # decoded file writes it) scales by the same factor.
+        m_scene = float(f"{m:.6g}")
+        scale = (defaults.DEFAULT_TOTAL_MASS - legs_written) / m_scene
+        out[body_inertial] = _inertial(m_scene * scale, com, _rounded(inertia) * scale, ".10g")
+    else:
+        out[body_inertial] = _inertial(m, com, inertia)
     out.append("  </model>\n</sdf>\n")
     return "".join(out)
 
 
 def main(argv: list[str]) -> None:
     model = json.loads(Path(argv[1]).read_text())
-    (Path(__file__).parent / "morf.sdf").write_text(make_sdf(model))
+    here = Path(__file__).parent
+    (here / "morf_decoded_scene.sdf").write_text(make_sdf(model))
+    (here / "morf.sdf").write_text(make_sdf(model, robot=True))
 
 
 if __name__ == "__main__":
