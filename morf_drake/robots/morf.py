@@ -541,7 +541,8 @@ def set_morf_mass(
 
     ``mass_distribution`` defaults to the options'. Inertias scale with each
     link's mass (``RigidBody.SetMass``); the standing height does not depend
-    on mass.
+    on mass. Call it after :func:`set_morf_state` (which writes the options'
+    masses).
     """
     plant, instance = handles.plant, handles.model_instance
     dist = handles.options.mass_distribution if mass_distribution is None else mass_distribution

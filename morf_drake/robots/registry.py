@@ -2,7 +2,8 @@
 
 This is the robot side of ``morf_drake.build``: it maps a scenario's
 :class:`~morf_drake.scenario.RobotConfig` onto the robot builders and their
-options, and knows per robot
+options (:func:`robot_kind`), adds the robot, its terrain and any scene to one
+plant (:func:`add_robot`), and knows per robot
 
 * the default **CPG gait**: joint targets as an affine map of the SO(2)
   outputs, ``q_d = D · (o0, o1) + y0`` (numbers only; no mechanism is

@@ -205,3 +205,38 @@ def test_ground_holds_a_run_past_the_old_edge(reference):
     assert walked["final_x"] > 50.2 and walked["min_height"] > 0.04, walked
     fell = walk_reference_gait(weights, 4e-3, ground_size=100.0, **start)
     assert fell["min_height"] < 0.0 or max(fell["max_roll"], fell["max_pitch"]) > 0.5, fell
+
+
+def test_two_robots_and_an_obstacle_in_one_plant():
+    """The split builders compose: two MORFs side by side on one ground, one plant."""
+    builder = DiagramBuilder()
+    a_opts = MorfOptions(name="morf_a")
+    b_opts = MorfOptions(name="morf_b", initial_xy_yaw=(0.0, 1.0, 0.0), total_mass=5.0)
+    plant, scene_graph = AddMultibodyPlant(a_opts.plant_config(), builder)
+    a = add_morf_model(plant, scene_graph, a_opts)
+    b = add_morf_model(plant, scene_graph, b_opts)
+    add_terrain(plant, "flat", a_opts.ground_material())
+    add_box(plant, "block", (0.05, 0.05, 0.05), (0.5, 0.5, 0.025))
+    with pytest.raises(ValueError, match="finalized"):
+        wire_morf(builder, plant, scene_graph, a)
+    plant.Finalize()
+    ha = wire_morf(builder, plant, scene_graph, a)
+    hb = wire_morf(builder, plant, scene_graph, b)
+    with pytest.raises(ValueError, match="finalized"):
+        add_morf_model(plant, scene_graph, MorfOptions(name="late"))
+    for h in (ha, hb):
+        src = builder.AddSystem(ConstantVectorSource(h.options.joint_positions0()))
+        builder.Connect(src.get_output_port(), h.joint_targets)
+    diagram = builder.Build()
+    root = diagram.CreateDefaultContext()
+    for h in (ha, hb):
+        h.set_initial_state(root)
+    feet = [h.foot_positions.Eval(h.foot_positions.get_system().GetMyContextFromRoot(root))
+            for h in (ha, hb)]  # fmt: skip
+    np.testing.assert_allclose(feet[1][1::3] - feet[0][1::3], 1.0, atol=1e-9)
+    ctx = plant.GetMyContextFromRoot(root)
+    masses = [
+        sum(plant.get_body(i).get_mass(ctx) for i in plant.GetBodyIndices(h.model_instance))
+        for h in (ha, hb)
+    ]
+    assert masses == pytest.approx([4.2, 5.0])
