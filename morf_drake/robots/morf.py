@@ -40,6 +40,7 @@ options' masses, so a sweep over mass needs no rebuild.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -501,6 +502,12 @@ def add_morf(builder: DiagramBuilder, options: MorfOptions | None = None) -> Mor
     model = add_morf_model(plant, scene_graph, options)
     add_terrain(plant, options.terrain, options.ground_material())
     if options.pre_finalize is not None:
+        warnings.warn(
+            "MorfOptions.pre_finalize is deprecated: compose add_morf_model, your "
+            "additions to the plant, plant.Finalize() and wire_morf instead",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         options.pre_finalize(plant)
     plant.Finalize()
     return wire_morf(builder, plant, scene_graph, model)

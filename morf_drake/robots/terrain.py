@@ -116,9 +116,8 @@ def add_flat_ground(
     check_positive("size", size)
     X = RigidTransform([0.0, 0.0, -0.5])
     seen = min(size, GROUND_VISUAL_SIZE)
-    _register(
-        plant, name, Box(size, size, 1.0), X, material, [0.55, 0.55, 0.5, 1.0], Box(seen, seen, 1.0)
-    )
+    color = [0.55, 0.55, 0.5, 1.0]
+    _register(plant, name, Box(size, size, 1.0), X, material, color, Box(seen, seen, 1.0))
 
 
 def add_terrain(plant, terrain: str, material: ContactMaterial | None = None) -> None:

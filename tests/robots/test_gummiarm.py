@@ -299,3 +299,41 @@ def test_set_co_contraction_checks_range():
         AntagonistCommand(np.full(5, -0.5))
     with pytest.raises(ValueError, match="co_contraction"):
         joint_stiffness(2.0, 1.0)
+
+
+def test_model_names_and_two_robots_in_one_plant():
+    """Renames go through RenameModelInstance; arm and sled leg share one plant."""
+    from pydrake.multibody.plant import AddMultibodyPlant
+
+    from morf_drake.robots.gummiarm import (
+        GummiArmHandles,
+        add_gummiarm_model,
+        wire_gummiarm,
+    )
+    from morf_drake.robots.sled_leg import (
+        SledLegHandles,
+        SledLegOptions,
+        add_sled_leg_model,
+        wire_sled_leg,
+    )
+
+    builder = DiagramBuilder()
+    arm_opts = GummiArmOptions(model_name="left_arm")
+    plant, scene_graph = AddMultibodyPlant(arm_opts.plant_config(), builder)
+    arm = add_gummiarm_model(plant, scene_graph, arm_opts)
+    sled = add_sled_leg_model(
+        plant, scene_graph, SledLegOptions(model_name="sled", on_stand=True)
+    )
+    plant.Finalize()
+    h_arm = wire_gummiarm(builder, plant, scene_graph, arm)
+    h_sled = wire_sled_leg(builder, plant, scene_graph, sled)
+    assert isinstance(h_arm, GummiArmHandles) and isinstance(h_sled, SledLegHandles)
+    assert plant.GetModelInstanceName(h_arm.model_instance) == "left_arm"
+    assert plant.GetModelInstanceName(h_sled.model_instance) == "sled"
+    assert plant.HasModelInstanceNamed("left_arm_motors_mx106")
+    assert not plant.HasModelInstanceNamed("gummiarm")
+    # On the stand the sled joints are gone: only the leg's three joints move.
+    assert h_sled.sled_joints == []
+    assert plant.num_positions(h_sled.model_instance) == 3
+    diagram = builder.Build()
+    assert diagram.GetSubsystemByName("left_arm_command") is h_arm.command
