@@ -321,9 +321,7 @@ def test_model_names_and_two_robots_in_one_plant():
     arm_opts = GummiArmOptions(model_name="left_arm")
     plant, scene_graph = AddMultibodyPlant(arm_opts.plant_config(), builder)
     arm = add_gummiarm_model(plant, scene_graph, arm_opts)
-    sled = add_sled_leg_model(
-        plant, scene_graph, SledLegOptions(model_name="sled", on_stand=True)
-    )
+    sled = add_sled_leg_model(plant, scene_graph, SledLegOptions(model_name="sled", on_stand=True))
     plant.Finalize()
     h_arm = wire_gummiarm(builder, plant, scene_graph, arm)
     h_sled = wire_sled_leg(builder, plant, scene_graph, sled)
