@@ -410,9 +410,8 @@ def wire_gummiarm(
     )
     base = add_base_body_state(builder, plant, plant.GetBodyByName("base", arm))
     instances = [arm, *model.group_instances.values()]
-    total_mass = sum(
-        plant.get_body(i).default_mass() for inst in instances for i in plant.GetBodyIndices(inst)
-    )
+    mass_bodies = [plant.get_body(i) for inst in instances for i in plant.GetBodyIndices(inst)]
+    total_mass = sum(b.default_mass() for b in mass_bodies)
     return GummiArmHandles(
         plant=plant,
         scene_graph=scene_graph,
@@ -428,6 +427,7 @@ def wire_gummiarm(
         total_mass=float(total_mass),
         body=plant.GetBodyByName("base", arm),
         nominal_voltage=float(options.supply_voltage),
+        mass_bodies=mass_bodies,
         co_contraction=command.co_contraction_input_port,
         command=command,
         tendons=tendons,

@@ -20,7 +20,7 @@ that is not a floating base).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -66,6 +66,8 @@ class RobotHandles:
             the firmware default), or None if the robot has none.
         foot_positions: output (3·feet, m) of world foot-sphere centres, or None.
         foot_radius: radius of those foot spheres (m), or None.
+        mass_bodies: the bodies whose masses ``total_mass`` sums (see
+            :meth:`total_mass_in`).
     """
 
     plant: MultibodyPlant
@@ -86,6 +88,12 @@ class RobotHandles:
     current_limit: InputPort | None = None
     foot_positions: OutputPort | None = None
     foot_radius: float | None = None
+    mass_bodies: list[RigidBody] = field(default_factory=list)
+
+    def total_mass_in(self, root_context) -> float:
+        """The robot's mass (kg) in a Diagram Context (masses are Context parameters)."""
+        ctx = self.plant.GetMyContextFromRoot(root_context)
+        return float(sum(b.get_mass(ctx) for b in self.mass_bodies))
 
     def nominal_current_limit(self) -> float:
         """The current the servos can draw at the nominal supply (A).

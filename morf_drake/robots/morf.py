@@ -478,6 +478,7 @@ def wire_morf(
         current_limit=servo.current_limit_input_port,
         foot_positions=feet.foot_positions_output_port,
         foot_radius=float(FOOT_RADIUS),
+        mass_bodies=[plant.get_body(i) for i in plant.GetBodyIndices(instance)],
         servo=servo,
         foot_bodies=model.tibias,
         foot_offsets=model.foot_offsets,

@@ -359,10 +359,13 @@ def wire_sled_leg(
     joints = [plant.GetJointByName(n, instance) for n in SLED_LEG_JOINT_NAMES]
     q_out, v_out = add_joint_selectors(builder, plant, joints, "sled_leg")
     base = add_base_body_state(builder, plant, body)
-    total_mass = model.body_mass + sum(
-        plant.get_body(i).default_mass()
+    mass_bodies = [
+        plant.get_body(i)
         for i in plant.GetBodyIndices(instance)
-        if plant.get_body(i).name() not in ("carriage_x", "carriage_y", "body")
+        if plant.get_body(i).name() not in ("carriage_x", "carriage_y")
+    ]
+    total_mass = model.body_mass + sum(
+        b.default_mass() for b in mass_bodies if b.index() != body.index()
     )
     return SledLegHandles(
         plant=plant,
@@ -381,6 +384,7 @@ def wire_sled_leg(
         nominal_voltage=float(options.supply_voltage),
         servo_spec=options.servo,
         current_limit=servo.current_limit_input_port,
+        mass_bodies=mass_bodies,
         servo=servo,
         variant=var,
         bc_amplitude=var.bc_amplitude,

@@ -125,8 +125,10 @@ def test_set_morf_mass_distributions_and_bad_mass():
     robot = add_morf(builder)
     root = builder.Build().CreateDefaultContext()
     ctx = robot.plant.GetMyContextFromRoot(root)
+    assert robot.total_mass_in(root) == pytest.approx(4.2)
     masses = set_morf_mass(robot, root, 3.0, "uniform")
     assert sum(masses.values()) == pytest.approx(3.0)
+    assert robot.total_mass_in(root) == pytest.approx(3.0)
     assert robot.body.get_mass(ctx) == pytest.approx(DECODED_BODY_MASS * 3.0 / 3.26, rel=2e-3)
     with pytest.raises(ValueError, match="total_mass"):
         set_morf_mass(robot, root, 1.2, "body")

@@ -229,6 +229,7 @@ def test_models_load_from_the_package_and_options_apply():
     assert h.body.get_mass(h.plant.GetMyContextFromRoot(root)) == pytest.approx(2.5)
     h.set_initial_state(root)
     assert h.body.get_mass(h.plant.GetMyContextFromRoot(root)) == pytest.approx(3.0)
+    assert h.total_mass_in(root) == pytest.approx(h.total_mass)
     # The effective skid-floor friction is the requested one.
     inspector = h.scene_graph.model_inspector()
     plant = h.plant
