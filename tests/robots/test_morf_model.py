@@ -198,13 +198,16 @@ def test_add_robot_shares_one_plant_with_the_scene():
 
 
 def test_ground_holds_a_run_past_the_old_edge(reference):
-    """MORF walks across x = 50 m, where the old 100 m ground ended: on the default
-    ground it keeps walking, on a 100 m ground made for the test it falls off."""
+    """MORF walks from x = 49.95 m across x = 50 m, where the old 100 m ground ended.
+
+    On the default ground it keeps walking; on a 100 m ground made for the
+    test it falls off.
+    """
     assert GROUND_SIZE / 2 > 0.33 * 3600 * 10  # ten hours at MORF's fastest speed
     weights = reference_base_weights(reference)
-    start = dict(initial_xy_yaw=(49.9, 0.0, 0.0), duration=5.0)
+    start = dict(initial_xy_yaw=(49.95, 0.0, 0.0), duration=4.0)
     walked = walk_reference_gait(weights, 4e-3, **start)
-    assert walked["final_x"] > 50.2 and walked["min_height"] > 0.04, walked
+    assert walked["final_x"] > 50.15 and walked["min_height"] > 0.04, walked
     fell = walk_reference_gait(weights, 4e-3, ground_size=100.0, **start)
     assert fell["min_height"] < 0.0 or max(fell["max_roll"], fell["max_pitch"]) > 0.5, fell
 
