@@ -245,3 +245,22 @@ def test_two_robots_and_an_obstacle_in_one_plant():
         for h in (ha, hb)
     ]
     assert masses == pytest.approx([4.2, 5.0])
+
+
+def test_contact_options_replace_the_files_materials():
+    opts = MorfOptions(foot_friction=0.3, ground_friction=0.6, contact_stiffness=3e4)
+    robot = add_morf(DiagramBuilder(), opts)
+    inspector = robot.scene_graph.model_inspector()
+    plant = robot.plant
+    seen = set()
+    for i in [*plant.GetBodyIndices(robot.model_instance), plant.world_body().index()]:
+        for gid in plant.GetCollisionGeometriesForBody(plant.get_body(i)):
+            props = inspector.GetProximityProperties(gid)
+            f = props.GetProperty("material", "coulomb_friction")
+            name = inspector.GetName(gid)
+            mu = 0.3 if name.endswith("foot") else 0.6
+            assert (f.static_friction(), f.dynamic_friction()) == (mu, mu), name
+            assert props.GetProperty("material", "point_contact_stiffness") == 3e4
+            assert props.GetProperty("material", "hunt_crossley_dissipation") == 10.0
+            seen.add("foot" if name.endswith("foot") else name.split("::")[-1])
+    assert seen == {"foot", "main_box", "front_box", "ground"}
