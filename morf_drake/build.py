@@ -19,6 +19,7 @@ one result.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -126,7 +127,7 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
     robot = robots_registry.add_robot(builder, sc.robot)
     names = list(robot.joint_names)
 
-    cpg = _add_cpg(builder, sc)
+    cpg = _add_cpg(builder, sc, _feedback_command_phase(sc, robot))
     systems["cpg"] = cpg
     cpg_out = cpg.GetOutputPort("cpg")
     if sc.controller.pattern == "cpg":
@@ -143,6 +144,9 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
 
     ptimes = _add_perturbations(builder, sc, robot, logs)
     _add_robot_logs(sc, robot, logs)
+    from morf_drake.monitor import add_run_monitor
+
+    systems["run_monitor"] = add_run_monitor(builder, robot, sc.robot.name, sc.robot.on_stand)
 
     if meshcat is not None:
         from morf_drake.viz.meshcat import add_meshcat_visualizer
@@ -156,8 +160,29 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
     return BuiltScenario(sc, diagram, robot, systems, logs.entries, ptimes, meshcat)
 
 
-def _add_cpg(builder, sc: Scenario):
-    """SO(2) (φ from the adapter for DL/DIL, fixed for NA), AFDC or Hopf AFO."""
+def _feedback_command_phase(sc: Scenario, robot) -> float:
+    """ψ: lag behind o0 of the fed-back joint's command (AFDC/Hopf compare P with it).
+
+    From the gait map for ``pattern: cpg``; for CPG-RBF patterns relative to leg 0's
+    same joint: the delayed tripod legs get the pattern half a period later (π).
+    """
+    from morf_drake.layout import TRIPOD_DELAYED_LEGS
+    from morf_drake.systems.afdc import command_phase
+
+    names, joint = list(robot.joint_names), sc.controller.adaptation.feedback_joints[0]
+    if joint not in names:
+        return 0.0  # _add_adaptation reports the unknown joint
+    if sc.controller.pattern == "cpg":
+        return command_phase(*robots_registry.cpg_gait(sc.robot, robot)[0][names.index(joint)])
+    return math.pi if names.index(joint) // 3 in TRIPOD_DELAYED_LEGS else 0.0
+
+
+def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0):
+    """SO(2) (φ from the adapter for DL/DIL, fixed for NA), AFDC or Hopf AFO.
+
+    AFDC and Hopf get the fed-back joint's command phase ψ and the scenario's φ
+    range (``controller.adaptation.phi_min/phi_max``, shared by every mechanism).
+    """
     ctrl, mech = sc.controller, sc.controller.adaptation.mechanism
     if ctrl.warmup_steps and mech not in ("none", "dl", "dil"):
         raise ScenarioError(
@@ -171,11 +196,21 @@ def _add_cpg(builder, sc: Scenario):
     elif mech == "afdc":
         from morf_drake.systems.afdc import AfdcOscillator
 
-        cpg = AfdcOscillator(phi0=ctrl.phi0, phase_shift=ctrl.adaptation.phase_shift)
+        a = ctrl.adaptation
+        cpg = AfdcOscillator(
+            phi0=ctrl.phi0,
+            phase_shift=a.phase_shift,
+            input_phase=input_phase,
+            phi_min=a.phi_min,
+            phi_max=a.phi_max,
+        )
     else:
         from morf_drake.systems.hopf import HopfAfo
 
-        cpg = HopfAfo(phi0=ctrl.phi0)
+        a = ctrl.adaptation
+        cpg = HopfAfo(
+            phi0=ctrl.phi0, input_phase=input_phase, phi_min=a.phi_min, phi_max=a.phi_max
+        )
     cpg = builder.AddSystem(cpg)
     cpg.set_name("cpg")
     return cpg
@@ -231,7 +266,9 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs):
     builder.Connect(measured, pick_actual.get_input_port())
     builder.Connect(targets, pick_target.get_input_port())
     error_port = _add_tracking_error(builder, sc, pick_target, pick_actual, sel.shape[0], systems)
-    logs.add(["tracking_error_filtered"], error_port)
+    # What the error's latest update consumed and produced (read from its state).
+    logs.add(["tracking_error"], systems["tracking_error"].raw_error_output_port)
+    logs.add(["tracking_error_filtered"], systems["tracking_error"].latest_error_output_port)
 
     if mech in ("dl", "dil"):
         from morf_drake.systems.frequency_adapter import FrequencyAdapter

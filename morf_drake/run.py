@@ -16,7 +16,6 @@ old ``replay.html``) while leaving other files alone.
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import sys
@@ -30,10 +29,12 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from morf_drake.build import BuiltScenario, build_scenario, forward_model_delay_steps
+from morf_drake.build import BuiltScenario, build_scenario
+from morf_drake.monitor import RunAborted, RunMonitor, RunStatus, is_solver_failure
 from morf_drake.robots import registry as robots_registry
+from morf_drake.rotations import normalized_wxyz, roll_pitch_yaw
 from morf_drake.scenario import Scenario, dump_scenario
-from morf_drake.timing import CONTROL_RATE_HZ
+from morf_drake.timing import phi_to_hz
 
 #: Horizontal foot speed above which a foot in contact counts as slipping (m/s, SPEC 2.10).
 SLIP_SPEED = 0.025
@@ -255,11 +256,24 @@ def _set_initial_conditions(built: BuiltScenario, context) -> None:
 
 
 def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarray]:
-    """Run the built scenario for its duration; return the logged table."""
+    """Run the built scenario for its duration; return the logged table.
+
+    Raises :class:`~morf_drake.monitor.RunAborted` (status ``fallen``,
+    ``left_terrain`` or ``diverged``, a message, the time, and the table
+    logged up to the last healthy step) when the robot falls, leaves the
+    terrain or the state blows up, including when Drake's solver fails.
+    """
     sc = built.scenario
     sim = Simulator(built.diagram)
     context = sim.get_mutable_context()
     _set_initial_conditions(built, context)
+    system = built.systems.get("run_monitor")
+    if system is not None:
+        system.reset()
+        monitor = system.monitor
+    else:
+        monitor = RunMonitor.for_robot(built.robot, sc.robot.name, sc.robot.on_stand)
+        monitor.install(sim)
     sim.Initialize()
     viz = built.systems.get("visualizer")
     if viz is not None:
@@ -272,10 +286,19 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
         print(f"morf-drake: simulating {sc.duration:g} s", file=sys.stderr, flush=True)
     chunks = max(1, min(100, int(sc.duration)))
     t0 = time.monotonic()
-    for i in range(1, chunks + 1):
-        sim.AdvanceTo(sc.duration * i / chunks)
-        if show:
-            _progress_bar(i / chunks, time.monotonic() - t0, sc.duration * i / chunks)
+    try:
+        for i in range(1, chunks + 1):
+            sim.AdvanceTo(sc.duration * i / chunks)
+            if monitor.status is not RunStatus.OK:
+                break
+            if show:
+                _progress_bar(i / chunks, time.monotonic() - t0, sc.duration * i / chunks)
+    except RuntimeError as e:
+        if not is_solver_failure(e):
+            raise
+        monitor.status, monitor.time = RunStatus.DIVERGED, context.get_time()
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        monitor.message = f"Drake's solver failed: {first[:300]}"
     if show:
         sys.stderr.write("\n")
     table: dict[str, np.ndarray] = {}
@@ -286,11 +309,21 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
         data = np.array(log.data())
         for i, name in enumerate(names):
             table[name] = data[i, : len(table["time"])]
-    _derive_columns(table, built)
+    aborted = None
+    if monitor.status is not RunStatus.OK:
+        keep = table["time"] <= monitor.last_ok_time
+        table = {k: v[keep] for k, v in table.items()}
+        aborted = RunAborted(monitor.status, monitor.message, monitor.time, monitor.last_ok_time)
+    if len(table["time"]) >= 2:
+        _derive_columns(table, built)
     if viz is not None:
         viz.StopRecording()
-        _frame_replay(built, viz, table, *framed)
+        if len(table["time"]) >= 2:
+            _frame_replay(built, viz, table, *framed)
         viz.PublishRecording()
+    if aborted is not None:
+        aborted.table = table
+        raise aborted
     return table
 
 
@@ -315,22 +348,9 @@ def _progress_bar(frac: float, wall: float, t_sim: float) -> None:
 
 
 def _derive_columns(table: dict, built: BuiltScenario) -> None:
-    """Frequency in Hz, raw tracking error, body Euler angles."""
+    """Frequency in Hz, foot contact and slip, body Euler angles."""
     if "phi" in table:
-        table["frequency_hz"] = table["phi"] * CONTROL_RATE_HZ / (2 * math.pi)
-    adapt = built.scenario.controller.adaptation
-    d = forward_model_delay_steps(built.scenario) if adapt.error == "forward_model" else 0
-    errs = []
-    for j in adapt.feedback_joints:
-        tgt, pos = table.get(f"target_{j}"), table.get(f"position_{j}")
-        if tgt is None or pos is None:
-            continue
-        expected = (
-            np.concatenate([np.full(d, tgt[0]), tgt[: len(tgt) - d]]) * adapt.forward_model_gain
-        )
-        errs.append(np.abs(expected - pos))
-    if errs:
-        table["tracking_error"] = np.mean(errs, axis=0)
+        table["frequency_hz"] = phi_to_hz(table["phi"])
     radius = robots_registry.foot_radius(built.robot)
     leg = 0
     while f"foot{leg}_z" in table and radius is not None:
@@ -345,18 +365,13 @@ def _derive_columns(table: dict, built: BuiltScenario) -> None:
         table[f"foot_slip_{leg}"] = (contact & (np.hypot(vx, vy) > SLIP_SPEED)).astype(float)
         leg += 1
     if "body_qw" in table:
-        from pydrake.common.eigen_geometry import Quaternion
-        from pydrake.math import RollPitchYaw
-
-        rpy = np.array(
-            [
-                RollPitchYaw(Quaternion(q / np.linalg.norm(q))).vector()
-                for q in np.column_stack(
-                    [table["body_qw"], table["body_qx"], table["body_qy"], table["body_qz"]]
-                )
-            ]
-        )
-        table["body_roll"], table["body_pitch"], table["body_yaw"] = rpy.T
+        # The plant's quaternion drifts off unit norm (morf_drake.rotations):
+        # log it normalised, and derive the angles from the unit quaternion.
+        cols = [f"body_q{c}" for c in "wxyz"]
+        q = normalized_wxyz(np.column_stack([table[c] for c in cols]))
+        for k, c in enumerate(cols):
+            table[c] = q[:, k]
+        table["body_roll"], table["body_pitch"], table["body_yaw"] = roll_pitch_yaw(q).T
 
 
 @dataclass
@@ -370,9 +385,16 @@ class RunResult:
     removed: list[str] = field(default_factory=list)
     #: What the overview figure was drawn with (:func:`overview_options`).
     figure_options: dict = field(default_factory=dict)
+    #: Why the run ended early (fallen, left_terrain, diverged), or None (status ok).
+    aborted: RunAborted | None = None
 
     def report(self) -> str:
         lines = [f"wrote {self.out_dir}/summary.json, timeseries.csv, scenario.yaml, overview.png"]
+        if self.aborted is not None:
+            lines.append(
+                f"  status: {self.aborted.status.value} (outputs and metrics cover "
+                f"t = 0 to {self.aborted.last_ok_time:.2f} s)"
+            )
         if self.html:
             lines.append(f"wrote {self.html}")
         if self.removed:
@@ -423,14 +445,21 @@ def run_scenario(
         # server meant to be visited, not for one that only writes the HTML.
         mc = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=not meshcat)
     built = build_scenario(scenario, meshcat=mc)
-    table = simulate(built, progress=progress)
+    aborted = None
+    try:
+        table = simulate(built, progress=progress)
+    except RunAborted as e:
+        # Outputs cover the run up to its last healthy check; the summary says so.
+        aborted, table = e, e.table
     walks = robot_walks(built)
-    summary = summarize(
-        table,
-        total_mass=built.robot.total_mass,
-        perturbation_times=built.perturbation_times,
-        skip_time=scenario.controller.hold_time,
-    )
+    summary = {}
+    if len(table["time"]) >= 3:
+        summary = summarize(
+            table,
+            total_mass=built.robot.total_mass,
+            perturbation_times=built.perturbation_times,
+            skip_time=scenario.controller.hold_time,
+        )
     if not walks:
         summary = {k: v for k, v in summary.items() if k not in WALKING_METRICS}
     summary = {
@@ -438,6 +467,8 @@ def run_scenario(
         "robot": scenario.robot.name,
         "seed": scenario.seed,
         "walks": walks,
+        "status": aborted.status.value if aborted else RunStatus.OK.value,
+        "status_message": str(aborted) if aborted else "",
         **summary,
     }
     options = overview_options(built)
@@ -450,7 +481,7 @@ def run_scenario(
         if html is not None:
             stage.html_staged.write_text(mc.StaticHtml(), encoding="utf-8")
     return RunResult(
-        out_dir, summary, table, html, mc if meshcat else None, stage.removed, options
+        out_dir, summary, table, html, mc if meshcat else None, stage.removed, options, aborted
     )
 
 
