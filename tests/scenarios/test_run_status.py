@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from pydrake.geometry import HalfSpace
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.multibody.plant import AddMultibodyPlant, AddMultibodyPlantSceneGraph
 from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
@@ -20,7 +20,7 @@ from morf_drake.monitor import (
     RunStatus,
     terrain_extent,
 )
-from morf_drake.robots.morf import MorfOptions, add_morf
+from morf_drake.robots.morf import MorfOptions, add_morf_model, wire_morf
 from morf_drake.robots.terrain import ContactMaterial, add_box
 from morf_drake.scenario import scenario_from_yaml
 
@@ -40,14 +40,17 @@ GROUND_HALF = 0.5
 START_X = 0.3
 
 
-def _patch_ground(monkeypatch, pre_finalize) -> None:
-    """Build MORF without the default ground, with ``pre_finalize`` adding what there is."""
+def _patch_ground(monkeypatch, add_scene) -> None:
+    """Build MORF without the default ground, with ``add_scene(plant)`` adding what there is."""
 
-    def add_robot(builder, cfg):
-        opts = MorfOptions(
-            terrain="none", pre_finalize=pre_finalize, initial_xy_yaw=(START_X, 0.0, 0.0)
-        )
-        return add_morf(builder, opts)
+    def add_robot(builder, cfg, *args, **kwargs):
+        opts = MorfOptions(terrain="none", initial_xy_yaw=(START_X, 0.0, 0.0))
+        plant, scene_graph = AddMultibodyPlant(opts.plant_config(), builder)
+        model = add_morf_model(plant, scene_graph, opts)
+        if add_scene is not None:
+            add_scene(plant)
+        plant.Finalize()
+        return wire_morf(builder, plant, scene_graph, model)
 
     monkeypatch.setattr(build.robots_registry, "add_robot", add_robot)
 
