@@ -227,7 +227,7 @@ def build_replay(sc, table):
     builder.Connect(source([f"target_{j}" for j in robot.joint_names]), robot.joint_targets)
     builder.Connect(source(["supply_voltage"]), robot.supply_voltage)
     if "current_limit" in table:
-        builder.Connect(source(["current_limit"]), robot.extras["current_limit"])
+        builder.Connect(source(["current_limit"]), robot.current_limit)
     windows = [(b.body, b.start, b.end, b.stiffness) for b in sc.perturbations.blocks]
     if sc.controller.hold_time > 0 and robot.body_pose is not None:
         windows.append(("body", 0.0, sc.controller.hold_time, None))

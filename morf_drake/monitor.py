@@ -55,7 +55,6 @@ from enum import StrEnum
 
 import numpy as np
 from pydrake.geometry import Box, HalfSpace, Role
-from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from morf_drake.timing import CONTROL_PERIOD
@@ -229,9 +228,9 @@ class RunMonitor:
     def for_robot(cls, robot, robot_name: str, body_fixed: bool = False) -> RunMonitor:
         """The monitor for a robot's :class:`RobotHandles` (limits by ``robot_name``).
 
-        The base body is ``robot.extras["body"]`` or the body behind the
-        ``body_pose`` port; ``body_fixed`` (on a stand), or a robot whose limits
-        check neither height nor tilt (a welded base): only ``diverged`` applies.
+        The base body is the handles' ``body``; ``body_fixed`` (on a stand), or a
+        robot whose limits check neither height nor tilt (a welded base): only
+        ``diverged`` applies.
         """
         limits = ROBOT_FALL_LIMITS.get(robot_name, FallLimits())
         fixed = body_fixed or (limits.below_ground is None and limits.max_tilt is None)
@@ -379,13 +378,8 @@ def add_run_monitor(builder, robot, robot_name: str, body_fixed: bool = False):
 
 
 def base_body(robot):
-    """The body behind a robot's ``body_pose`` output (``extras["body"]`` first), or None."""
-    body = robot.extras.get("body") if isinstance(robot.extras, dict) else None
-    if body is None and robot.body_pose is not None:
-        index = getattr(robot.body_pose.get_system(), "_index", None)
-        if index is not None:
-            body = robot.plant.get_body(BodyIndex(int(index)))
-    return body
+    """The robot's base body (its handles' ``body``)."""
+    return robot.body
 
 
 #: Substrings of Drake's messages when the discrete solver fails on a blown-up state.

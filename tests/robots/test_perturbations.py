@@ -35,7 +35,7 @@ def test_blocking_a_foot_on_the_stand_raises_bc_error_and_recovers():
 def test_body_hold_validation_and_window():
     builder = DiagramBuilder()
     robot = add_morf(builder, MorfOptions())
-    foot = robot.extras["foot_bodies"][0]
+    foot = robot.foot_bodies[0]
     with pytest.raises(ValueError, match="end"):
         BodyHold(robot.plant, foot, 2.0, 1.0)
     with pytest.raises(ValueError, match="stiffness"):
@@ -44,7 +44,7 @@ def test_body_hold_validation_and_window():
     builder.Connect(
         hold.spatial_forces_output_port, robot.plant.get_applied_spatial_force_input_port()
     )
-    src = builder.AddSystem(ConstantVectorSource(robot.extras["options"].joint_positions0()))
+    src = builder.AddSystem(ConstantVectorSource(robot.options.joint_positions0()))
     builder.Connect(src.get_output_port(), robot.joint_targets)
     log = LogVectorOutput(hold.active_output_port, builder, 0.05)
     sim = Simulator(builder.Build())
@@ -111,7 +111,7 @@ def test_voltage_drop_mid_run_slows_a_morf_joint():
     """Through add_morf: a schedule 15.5 → 12.8 V lowers the reachable BC speed at once."""
     builder = DiagramBuilder()
     robot = add_morf(builder, MorfOptions(on_stand=True))
-    q = robot.extras["options"].joint_positions0()
+    q = robot.options.joint_positions0()
     q[0] = 1e3  # BC0 commanded far away: runs at the no-load speed (hits its limit later)
     src = builder.AddSystem(ConstantVectorSource(q))
     builder.Connect(src.get_output_port(), robot.joint_targets)
@@ -120,7 +120,7 @@ def test_voltage_drop_mid_run_slows_a_morf_joint():
     log = LogVectorOutput(robot.joint_velocities, builder, 0.01)
     sim = Simulator(builder.Build())
     # start BC0 near its lower limit (−110°) so it has room to run
-    q0 = robot.extras["options"].joint_positions0()
+    q0 = robot.options.joint_positions0()
     q0[0] = -1.9
     set_morf_state(robot, sim.get_mutable_context(), q0)
     sim.AdvanceTo(0.35)
@@ -139,7 +139,7 @@ def test_body_hold_captures_at_the_first_step_after_start_and_has_no_per_step_up
     builder = DiagramBuilder()
     options = MorfOptions()
     robot = add_morf(builder, options)
-    foot = robot.extras["foot_bodies"][0]
+    foot = robot.foot_bodies[0]
     offset = robot.extras["foot_offsets"][0]
     h = options.time_step
     start, end = 0.301, 0.6
