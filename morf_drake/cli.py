@@ -25,6 +25,7 @@ from pathlib import Path
 
 from morf_drake.paths import scenarios_dir
 from morf_drake.scenario import ScenarioError
+from morf_drake.sweeps import cli as sweeps_cli
 
 QUICKSTART_SCENARIO = "quickstart.yaml"
 #: Exit status of a run that could not start for a stated reason (e.g. an absent
@@ -175,6 +176,7 @@ def make_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("list", help="list the bundled scenarios")
     p.set_defaults(func=_cmd_list)
+    sweeps_cli.add_subcommands(sub)
     return parser
 
 

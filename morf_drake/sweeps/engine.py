@@ -1,0 +1,193 @@
+"""Run a study into an output folder: points → executor → result store → report."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from morf_drake.sweeps import executors
+from morf_drake.sweeps.store import ResultStore, record_provenance, write_timeseries
+from morf_drake.sweeps.study import Study, StudyError, axis_keys, dump_study, study_points
+
+
+@dataclass
+class StudyOutcome:
+    """What a study run did: points in the study, run now, and the table's counts."""
+
+    out_dir: Path
+    total: int
+    ran: int
+    ok: int
+    failed: int
+    wall_time: float
+
+    @property
+    def all_ok(self) -> bool:
+        return self.failed == 0 and self.ok == self.total
+
+
+class Progress:
+    """One status line on a terminal: done, failed, running, ETA. Silent otherwise."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.enabled = total, enabled
+        self.done = self.failed = self.running = 0
+        self.t0 = time.monotonic()
+
+    def start(self, _task) -> None:
+        self.running += 1
+        self.show()
+
+    def finish(self, failed: bool) -> None:
+        self.running = max(0, self.running - 1)
+        self.done += 1
+        self.failed += int(failed)
+        self.show()
+
+    def show(self) -> None:
+        if not self.enabled:
+            return
+        width = 24
+        frac = self.done / self.total if self.total else 1.0
+        bar = "#" * int(round(frac * width))
+        el = time.monotonic() - self.t0
+        eta = f"{el / self.done * (self.total - self.done):6.0f} s" if self.done else "     ?"
+        sys.stderr.write(
+            f"\r[{bar:<{width}}] {self.done}/{self.total} done, {self.failed} failed, "
+            f"{self.running} running, ETA {eta} "
+        )
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _check_folder(out_dir: Path, text: str, resume: bool) -> None:
+    existing = out_dir / "study.yaml"
+    if existing.is_file():
+        if existing.read_text() != text:
+            raise StudyError(
+                f"{out_dir} holds the results of a different study (its study.yaml differs); "
+                "choose another --out or remove the folder"
+            )
+    elif resume:
+        raise StudyError(f"--resume: {out_dir} holds no study (no study.yaml)")
+
+
+def run_study(
+    study: Study,
+    out_dir: str | Path,
+    *,
+    workers: int | None = 1,
+    dask_local: int = 0,
+    scheduler: str = "",
+    resume: bool = False,
+    progress: bool | None = None,
+    report: bool = True,
+    limit: int | None = None,
+    run_info: dict | None = None,
+) -> StudyOutcome:
+    """Run the points of ``study`` that ``out_dir`` does not hold yet.
+
+    ``workers``: 1 runs serially in this process, N > 1 in N worker processes,
+    ``None`` one per core; ``dask_local``/``scheduler`` use Dask instead.
+    ``limit``: run at most this many of the missing points (the rest stay
+    missing, as after an interruption). ``progress``: a status line on stderr
+    (default: when stderr is a terminal).
+    """
+    from morf_drake.sweeps.worker import make_scenario
+
+    out_dir = Path(out_dir)
+    text = dump_study(study)
+    _check_folder(out_dir, text, resume)
+    # The base must be a valid scenario before any point runs.
+    try:
+        make_scenario(study.base, study.base_dir, [], "base")
+    except ValueError as e:
+        raise StudyError(f"base scenario: {e}") from None
+    if dask_local and scheduler:
+        raise StudyError("--dask-local and --scheduler exclude each other")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "study.yaml").write_text(text)
+
+    points = study_points(study)
+    store = ResultStore(out_dir, axis_keys(study))
+    done = store.done_ids()
+    missing = [p for p in points if p.point_id not in done]
+    if limit is not None:
+        missing = missing[:limit]
+    by_id = {p.point_id: p for p in missing}
+    rec = study.record
+
+    def tasks():
+        for p in missing:
+            yield {
+                "point_id": p.point_id,
+                "label": p.label(),
+                "base": study.base,
+                "base_dir": study.base_dir,
+                "overrides": p.overrides(study),
+                "metrics": list(rec.metrics),
+                "derived": list(rec.derived),
+                "joint": rec.joint,
+                "window": rec.window,
+                "timeseries": rec.timeseries,
+            }
+
+    bar = Progress(len(missing), sys.stderr.isatty() if progress is None else progress)
+
+    def on_result(task, result):
+        p = by_id[task["point_id"]]
+        if result.get("timeseries"):
+            write_timeseries(out_dir, p.point_id, result["timeseries"])
+        store.add(p, result["row"], result["units"])
+        bar.finish(result["row"]["status"] != "ok")
+
+    t0 = time.monotonic()
+    if dask_local or scheduler:
+        kind, n = "dask", dask_local or 0
+    else:
+        n = workers if workers is not None else executors.default_workers()
+        kind = "serial" if n <= 1 or len(missing) <= 1 else "processes"
+    try:
+        if kind == "dask":
+            executors.run_dask(
+                tasks(), on_result, bar.start, dask_local=dask_local, scheduler=scheduler
+            )
+        elif kind == "processes":
+            executors.run_processes(tasks(), min(n, len(missing)), on_result, bar.start)
+        else:
+            executors.run_serial(tasks(), on_result, bar.start)
+    finally:
+        bar.close()
+        store.finalize()
+        store.close()
+        counts = store.counts()
+        info = {
+            "executor": kind,
+            "workers": n if kind != "dask" else (dask_local or scheduler),
+            "points_in_study": len(points),
+            "points_run": bar.done,
+            "ok": counts.get("ok", 0),
+            "failed": counts.get("failed", 0),
+            "wall_time_s": round(time.monotonic() - t0, 3),
+            **(run_info or {}),
+        }
+        record_provenance(out_dir, info)
+    outcome = StudyOutcome(
+        out_dir,
+        len(points),
+        bar.done,
+        counts.get("ok", 0),
+        counts.get("failed", 0),
+        time.monotonic() - t0,
+    )
+    if report:
+        from morf_drake.sweeps.report import write_report
+
+        write_report(study, out_dir)
+    return outcome

@@ -1,0 +1,143 @@
+"""Executors: serial, local worker processes, Dask distributed.
+
+Each takes an iterable of tasks (plain dicts, see
+:func:`morf_drake.sweeps.worker.run_task`) and calls ``on_result(task,
+result)`` in the parent as each finishes. At most ``2 × workers`` tasks are
+in flight, so the parent holds a bounded number of tasks and results
+whatever the study's size.
+
+* ``serial``: in this process.
+* ``processes``: ``concurrent.futures.ProcessPoolExecutor`` with the
+  ``spawn`` start method. pydrake is not fork-safe once imported (its
+  threads and the Meshcat server do not survive a fork), and the parent has
+  imported it to check the base scenario; ``spawn`` starts clean
+  interpreters, each of which imports pydrake once and then keeps its
+  Diagram cache for all its points.
+* ``dask``: ``distributed`` (optional extra ``morf-drake[dask]``):
+  ``dask_local=N`` starts a ``LocalCluster`` of N single-threaded worker
+  processes on 127.0.0.1 (no dashboard); ``scheduler=ADDRESS`` joins a
+  running cluster, whose workers must have morf-drake installed.
+
+Results do not depend on the executor: a point's scenario, seed and Diagram
+Context are set from the task alone.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Iterable, Iterator
+
+from morf_drake.sweeps.worker import run_task
+
+
+class ExecutorError(ValueError):
+    """A bad executor choice (e.g. Dask asked for but not installed)."""
+
+
+def default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def run_serial(tasks: Iterable[dict], on_result: Callable, on_start: Callable | None = None):
+    for task in tasks:
+        if on_start:
+            on_start(task)
+        on_result(task, run_task(task))
+
+
+def _bounded(submit, wait_first, tasks: Iterator[dict], limit: int, on_result, on_start):
+    """Keep ``limit`` tasks in flight; hand results over as they finish."""
+    pending: dict = {}
+    tasks = iter(tasks)
+    exhausted = False
+    while True:
+        while not exhausted and len(pending) < limit:
+            try:
+                task = next(tasks)
+            except StopIteration:
+                exhausted = True
+                break
+            pending[submit(task)] = task
+            if on_start:
+                on_start(task)
+        if not pending:
+            return
+        for fut in wait_first(list(pending)):
+            task = pending.pop(fut)
+            on_result(task, fut.result())
+
+
+def run_processes(
+    tasks: Iterable[dict], workers: int, on_result: Callable, on_start: Callable | None = None
+):
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    try:
+        _bounded(
+            lambda t: pool.submit(run_task, t),
+            lambda fs: wait(fs, return_when=FIRST_COMPLETED).done,
+            tasks,
+            2 * workers,
+            on_result,
+            on_start,
+        )
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def dask_available() -> bool:
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def run_dask(
+    tasks: Iterable[dict],
+    on_result: Callable,
+    on_start: Callable | None = None,
+    *,
+    dask_local: int = 0,
+    scheduler: str = "",
+):
+    if not dask_available():
+        raise ExecutorError(
+            "--dask-local/--scheduler need Dask: pip install \"morf-drake[dask]\""
+        )
+    from distributed import Client, LocalCluster, wait
+
+    cluster = None
+    if dask_local:
+        cluster = LocalCluster(
+            n_workers=dask_local,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        )
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        n = max(1, len(client.scheduler_info().get("workers", {})) or dask_local or 1)
+        _bounded(
+            lambda t: client.submit(run_task, t, pure=False),
+            lambda fs: wait(fs, return_when="FIRST_COMPLETED").done,
+            tasks,
+            2 * n,
+            on_result,
+            on_start,
+        )
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,196 @@
+"""``report.md`` of a study folder: counts, failures, tables and figures (PNG + SVG).
+
+The study's ``report`` section lists the figures and tables; without one,
+the report shows one curve table per swept axis and, with several
+conditions, a comparison of the mean tracking error.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from morf_drake.sweeps import analysis
+from morf_drake.sweeps.store import read_results
+from morf_drake.sweeps.study import FigureSpec, Study, TableSpec
+
+_DEFAULT_METRICS = (
+    "mean_tracking_error",
+    "final_phi",
+    "sensor_amplitude",
+    "amplitude_error",
+    "forward_model_error",
+)
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.4g}" if math.isfinite(v) else "n/a"
+
+
+def _curve_table(cols, spec: TableSpec, units: dict) -> str:
+    group = [spec.by] if spec.by and spec.by in cols and spec.by != spec.x else []
+    cs = analysis.curves(cols, spec.x, [spec.metric], group)
+    u = units.get(spec.metric, "")
+    lines = [f"**{spec.metric}** ({u}) against `{spec.x}`, mean ± SD over seeds", ""]
+    head = "| " + " | ".join([*group, spec.x, "mean ± SD", "n"]) + " |"
+    lines += [head, "|" + "---|" * (len(group) + 3)]
+    for c in cs:
+        for i, xv in enumerate(c.x):
+            g = [str(c.group[k]) for k in group]
+            m, sd, n = c.mean[spec.metric][i], c.sd[spec.metric][i], c.n[spec.metric][i]
+            lines.append("| " + " | ".join([*g, f"{xv:.4g}", f"{_fmt(m)} ± {_fmt(sd)}", str(n)]) + " |")
+    if spec.metric == "sensor_amplitude":
+        lines.append("")
+        for c in cs:
+            k = analysis.curve_knee(c, "sensor_amplitude")
+            where = ", ".join(f"{a}={b}" for a, b in c.group.items()) or "all"
+            lines.append(f"* knee of the sensor amplitude ({where}): φ = {k}")
+    return "\n".join(lines)
+
+
+def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) -> str:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    name = spec.file or f"{spec.kind}_{spec.y}".replace(".", "_")
+    u = units.get(spec.y, "")
+    if spec.kind == "curve":
+        group = [spec.group] if spec.group else []
+        for c in analysis.curves(cols, spec.x, [spec.y], group):
+            m, sd = c.mean[spec.y], c.sd[spec.y]
+            label = ", ".join(f"{v}" for v in c.group.values()) or spec.y
+            ax.plot(c.x, m, marker="o", ms=3, label=label)
+            ax.fill_between(c.x, m - sd, m + sd, alpha=0.25)
+        ax.set_xlabel(spec.x)
+        ax.set_ylabel(f"{spec.y} ({u})" if u else spec.y)
+        if group:
+            ax.legend(fontsize=8)
+    elif spec.kind == "bars":
+        by = spec.group or "condition"
+        (cmp,) = analysis.compare(cols, spec.y, by)[:1]
+        names = [s.name for s in cmp.stats]
+        ax.bar(names, [s.mean for s in cmp.stats], yerr=[s.sd for s in cmp.stats], capsize=4)
+        ax.set_ylabel(f"{spec.y} ({u})" if u else spec.y)
+    else:
+        _timeseries_axes(ax, cols, spec, out_dir, study)
+    ax.set_title(spec.title or f"{spec.y}")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    folder = out_dir / "figures"
+    folder.mkdir(exist_ok=True)
+    for ext in ("png", "svg"):
+        fig.savefig(folder / f"{name}.{ext}", dpi=120)
+    plt.close(fig)
+    return f"![{spec.title or spec.y}](figures/{name}.png) ([SVG](figures/{name}.svg))"
+
+
+def _read_ts(path: Path) -> dict[str, np.ndarray]:
+    with gzip.open(path, "rt") as f:
+        header = f.readline().strip().split(",")
+        data = np.loadtxt(f, delimiter=",", ndmin=2)
+    return {h: data[:, i] for i, h in enumerate(header)}
+
+
+def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) -> None:
+    """Column ``spec.y`` against time, mean ± SD over trials per condition; events shaded."""
+    group = spec.group or "condition"
+    ok = analysis.ok_rows(cols)
+    names = np.asarray(ok[group]).astype(str)
+    for name in dict.fromkeys(names.tolist()):
+        traces = []
+        for pid in np.asarray(ok["point_id"])[names == name]:
+            p = out_dir / "timeseries" / f"{pid}.csv.gz"
+            if p.is_file():
+                ts = _read_ts(p)
+                if spec.y in ts:
+                    traces.append((ts["time"], ts[spec.y]))
+        if not traces:
+            continue
+        t = traces[0][0]
+        ys = np.array([np.interp(t, tt, yy) for tt, yy in traces])
+        m, sd = ys.mean(axis=0), ys.std(axis=0, ddof=1) if len(ys) > 1 else np.zeros(len(t))
+        ax.plot(t, m, label=f"{name} (n={len(ys)})")
+        ax.fill_between(t, m - sd, m + sd, alpha=0.25)
+    per = study.base.get("perturbations", {}) or {}
+    events = sorted(
+        [float(s.get("time", 0)) for s in per.get("supply", []) or []]
+        + [float(c.get("time", 0)) for c in per.get("current", []) or []]
+    )
+    for a, b in zip(events[0::2], events[1::2], strict=False):
+        ax.axvspan(a, b, color="0.85", zorder=0)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(spec.y)
+    ax.legend(fontsize=8)
+
+
+def _default_tables(study: Study, cols) -> list[TableSpec]:
+    specs = []
+    numeric_axes = [a.key for a in study.axes if a.key in cols]
+    for key in numeric_axes:
+        for m in _DEFAULT_METRICS:
+            if m in cols:
+                specs.append(TableSpec(kind="curve", metric=m, x=key, by="condition"))
+    if len(study.conditions) > 1 and "mean_tracking_error" in cols:
+        specs.append(TableSpec(kind="comparison", metric="mean_tracking_error"))
+    return specs
+
+
+def write_report(study: Study, out_dir: str | Path) -> Path:
+    """Write ``out_dir/report.md`` (and its figures) from ``results.csv``."""
+    out_dir = Path(out_dir)
+    cols = read_results(out_dir)
+    units_path = out_dir / "units.json"
+    units = json.loads(units_path.read_text()) if units_path.is_file() else {}
+    status = np.asarray(cols.get("status", []), dtype=object).astype(str)
+    n_ok, n_failed = int(np.sum(status == "ok")), int(np.sum(status == "failed"))
+    title = study.report.title or study.description or "Study"
+    lines = [f"# {title}", ""]
+    if study.description and study.description != title:
+        lines += [study.description, ""]
+    lines += [
+        f"{len(status)} trials: {n_ok} ok, {n_failed} failed. "
+        "Table: `results.csv` (units in `units.json`); the resolved study: `study.yaml`; "
+        "versions and commands: `provenance.json`.",
+        "",
+    ]
+    if n_failed:
+        lines += ["## Failed points", ""]
+        errs = np.asarray(cols["error"], dtype=object)[status == "failed"]
+        idx = np.asarray(cols["index"])[status == "failed"]
+        for i, e in list(zip(idx, errs, strict=True))[:20]:
+            lines.append(f"* point {int(float(i))}: {e}")
+        if n_failed > 20:
+            lines.append(f"* ... and {n_failed - 20} more (see results.csv)")
+        lines.append("")
+    if n_ok:
+        tables = study.report.tables or _default_tables(study, cols)
+        if tables:
+            lines += ["## Tables", ""]
+        for spec in tables:
+            try:
+                if spec.kind == "comparison":
+                    for c in analysis.compare(cols, spec.metric, spec.by):
+                        lines += [c.markdown(units.get(spec.metric, "")), ""]
+                else:
+                    lines += [_curve_table(cols, spec, units), ""]
+            except KeyError as e:
+                lines += [f"*table {spec.metric}: {e}*", ""]
+        if study.report.figures:
+            lines += ["## Figures", ""]
+        for spec in study.report.figures:
+            try:
+                lines += [_figure(cols, spec, out_dir, study, units), ""]
+            except (KeyError, ValueError) as e:
+                lines += [f"*figure {spec.y}: {e}*", ""]
+    if study.report.notes:
+        lines += [study.report.notes.strip(), ""]
+    path = out_dir / "report.md"
+    path.write_text("\n".join(lines))
+    return path

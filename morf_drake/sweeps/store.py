@@ -1,0 +1,214 @@
+"""The result store: ``results.csv`` written as points finish, units, provenance, time series.
+
+Layout of an output folder::
+
+    results.csv        one row per point × seed (see RESULT_COLUMNS, then the
+                       axis keys, then every metric); rows appended and flushed
+                       as points finish, rewritten sorted by ``index`` at the end
+    units.json         column → unit
+    study.yaml         the resolved study (base scenario inline), re-runnable
+    provenance.json    package and Drake versions, commands, dates, executors
+    timeseries/        <point_id>.csv.gz per trial, when the study keeps them
+
+A new metric column (a condition whose scenario reports more metrics) makes
+the table be rewritten with the wider header: by a temporary file renamed
+over the old one, so an interruption at any moment leaves a whole table.
+Values are written with Python's shortest round-trip ``repr``; missing values
+are empty.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import platform
+import sys
+from datetime import UTC, datetime
+from pathlib import Path
+
+#: Columns every row has, in this order (axis keys follow ``condition``).
+LEADING = ("index", "point_id", "condition")
+TRAILING = ("seed_index", "seed", "status", "error", "wall_time")
+RESULTS = "results.csv"
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else repr(v)
+    if isinstance(v, list | dict):
+        return json.dumps(v)
+    return str(v)
+
+
+class ResultStore:
+    """Rows of one study, on disk as ``results.csv``; keeps rows as text in memory."""
+
+    def __init__(self, out_dir: Path, axis_keys: list[str]):
+        self.out_dir = Path(out_dir)
+        self.path = self.out_dir / RESULTS
+        self.axis_keys = list(axis_keys)
+        self.columns = [*LEADING, *self.axis_keys, *TRAILING]
+        self.rows: dict[str, dict[str, str]] = {}
+        self.units: dict[str, str] = {"wall_time": "s"}
+        self._fh = None
+        self._load()
+
+    # -- reading ------------------------------------------------------------
+    def _load(self) -> None:
+        units = self.out_dir / "units.json"
+        if units.is_file():
+            self.units.update(json.loads(units.read_text()))
+        if not self.path.is_file():
+            return
+        with self.path.open(newline="") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            if not header:
+                return
+            for rec in reader:
+                # A row cut short by a killed process is dropped (it reruns).
+                if len(rec) != len(header):
+                    continue
+                row = dict(zip(header, rec, strict=True))
+                if row.get("status") in ("ok", "failed") and row.get("point_id"):
+                    self.rows[row["point_id"]] = row
+        for c in header:
+            if c not in self.columns:
+                self.columns.append(c)
+
+    def done_ids(self) -> set[str]:
+        return set(self.rows)
+
+    def counts(self) -> dict[str, int]:
+        out = {"ok": 0, "failed": 0}
+        for r in self.rows.values():
+            out[r["status"]] = out.get(r["status"], 0) + 1
+        return out
+
+    # -- writing ------------------------------------------------------------
+    def _line(self, row: dict[str, str]) -> str:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow([row.get(c, "") for c in self.columns])
+        return buf.getvalue()
+
+    def _rewrite(self, order: list[str] | None = None) -> None:
+        self.close()
+        tmp = self.path.with_suffix(".csv.tmp")
+        ids = order if order is not None else list(self.rows)
+        with tmp.open("w", newline="") as f:
+            f.write(self._line({c: c for c in self.columns}))
+            for pid in ids:
+                f.write(self._line(self.rows[pid]))
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, self.path)
+
+    def add(self, point, values: dict, units: dict[str, str]) -> None:
+        """Record a finished point (``values``: the worker's row)."""
+        row = {"index": str(point.index), "point_id": point.point_id, "condition": point.condition}
+        for k, v in point.values:
+            row[k] = _fmt(v)
+        row["seed_index"], row["seed"] = str(point.seed_index), str(point.seed)
+        for k, v in values.items():
+            row[k] = _fmt(v)
+        self.rows[point.point_id] = row
+        self.units.update(units)
+        new = [k for k in row if k not in self.columns]
+        if new or not self.path.is_file():
+            self.columns += new
+            self._rewrite()
+            return
+        if self._fh is None:
+            self._fh = self.path.open("a", newline="")
+        self._fh.write(self._line(row))
+        self._fh.flush()
+
+    def finalize(self) -> None:
+        """Rewrite sorted by point index with the columns in a fixed order; write units."""
+        rows = sorted(self.rows.values(), key=lambda r: int(r["index"]))
+        fixed = [*LEADING, *self.axis_keys, *TRAILING]
+        metrics: list[str] = []
+        for r in rows:
+            metrics += [k for k in r if k not in fixed and k not in metrics]
+        self.columns = fixed + metrics
+        self._rewrite([r["point_id"] for r in rows])
+        units = {c: self.units.get(c, "") for c in self.columns}
+        (self.out_dir / "units.json").write_text(json.dumps(units, indent=2) + "\n")
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+
+def write_timeseries(out_dir: Path, point_id: str, data: bytes) -> Path:
+    folder = Path(out_dir) / "timeseries"
+    folder.mkdir(exist_ok=True)
+    path = folder / f"{point_id}.csv.gz"
+    tmp = path.with_suffix(".tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+    return path
+
+
+def versions() -> dict[str, str]:
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for dist in ("morf-drake", "drake", "numpy", "dask", "distributed", "pandas"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            pass
+    return out
+
+
+def record_provenance(out_dir: Path, run_info: dict) -> None:
+    """Append this invocation (command, date, executor, counts) to provenance.json."""
+    path = Path(out_dir) / "provenance.json"
+    prov = json.loads(path.read_text()) if path.is_file() else {"runs": []}
+    entry = {
+        "date": datetime.now(UTC).isoformat(timespec="seconds"),
+        "command": " ".join(["morf-drake", *sys.argv[1:]]) if sys.argv else "",
+        "versions": versions(),
+        "platform": platform.platform(),
+        **run_info,
+    }
+    prov.setdefault("runs", []).append(entry)
+    prov["versions"] = entry["versions"]
+    path.write_text(json.dumps(prov, indent=2) + "\n")
+
+
+def read_results(path: str | Path) -> dict:
+    """``results.csv`` as {column: numpy array} (floats where every value parses).
+
+    With pandas installed, ``pandas.read_csv(path)`` reads the same file.
+    """
+    import numpy as np
+
+    path = Path(path)
+    if path.is_dir():
+        path = path / RESULTS
+    with path.open(newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        cols: list[list[str]] = [[] for _ in header]
+        for rec in reader:
+            if len(rec) != len(header):
+                continue
+            for i, v in enumerate(rec):
+                cols[i].append(v)
+    out = {}
+    for name, vals in zip(header, cols, strict=True):
+        try:
+            out[name] = np.array([float(v) if v != "" else np.nan for v in vals])
+        except ValueError:
+            out[name] = np.array(vals, dtype=object)
+    return out

@@ -1,0 +1,566 @@
+"""Study files: a base scenario, axes over dotted scenario keys, seeds and conditions.
+
+A study file is YAML read into the typed dataclasses below with
+``pydrake.common.yaml.yaml_load_typed``; every key is checked first, so an
+unknown key or a value of the wrong type is a :class:`StudyError` naming the
+dotted key and the file. Example::
+
+    description: "phi sweep on the stand"
+    base:
+      scenario: morf_stand_dil_high_phi   # a file, or a bundled scenario's name
+      duration: 20.0                      # any scenario key, applied over the file
+      controller: {adaptation: {mechanism: none}}
+    axes:
+      - {key: controller.phi0, values: "linspace(0.05, 0.5, 10)"}
+      - {key: robot.supply_voltage, values: [15.5, 12.8]}
+    seeds: 3                              # trials per point
+    seed: 7                               # the study seed every trial seed derives from
+    conditions:                           # named override sets (default: one, "base")
+      - {name: NA, set: [controller.adaptation.mechanism=none]}
+      - {name: DIL, set: [controller.adaptation.mechanism=dil]}
+    record: {timeseries: false}
+    report: {figures: [{kind: curve, x: controller.phi0, y: sensor_amplitude}]}
+
+Axes combine as a grid (cartesian product) except those sharing a ``zip``
+name, which vary together (equal lengths). An axis's ``values`` is a list or
+a SPEC string: ``a,b,c``, ``start:stop:step`` (stop included when it falls on
+the grid) or ``linspace(a, b, n)``.
+
+The study's points are (condition, axis values) × seed index; the scenario
+seed of trial *k* is derived from the study seed and *k* only, so the trials
+of every point and condition share their noise realisations (paired trials),
+and the same study gives the same seeds under any executor.
+"""
+
+
+import copy
+import dataclasses
+import hashlib
+import itertools
+import json
+import re
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from morf_drake.paths import scenarios_dir
+
+
+class StudyError(ValueError):
+    """A study file or value a user can fix; the message names the key and the file."""
+
+
+# --------------------------------------------------------------------------- schema
+
+
+@dataclass
+class Axis:
+    """One swept scenario key: ``key`` (dotted, list items as ``[i]``) over ``values``.
+
+    ``values``: a list, or a SPEC string (``a,b``, ``start:stop:step``,
+    ``linspace(a,b,n)``). ``zip``: axes with the same non-empty name vary together.
+    """
+
+    key: str = ""
+    values: list[str] = field(default_factory=list)
+    zip: str = ""
+
+
+@dataclass
+class Condition:
+    """A named override set (``dotted.key=value`` strings, YAML values)."""
+
+    name: str = ""
+    set: list[str] = field(default_factory=list)
+
+
+@dataclass
+class RecordConfig:
+    """What each trial records.
+
+    ``metrics``: summary metrics to keep (empty: all of them).
+    ``derived``: per-point quantities from the time series (see
+    :data:`morf_drake.sweeps.worker.DERIVED`); empty: all.
+    ``joint``: the joint the derived amplitudes are taken from (empty: the
+    first fed-back joint). ``window``: seconds at the end of the run the
+    derived quantities average over (0: the last half).
+    ``timeseries``: keep each trial's time series as compressed CSV.
+    """
+
+    metrics: list[str] = field(default_factory=list)
+    derived: list[str] = field(default_factory=list)
+    joint: str = ""
+    window: float = 0.0
+    timeseries: bool = False
+
+
+@dataclass
+class FigureSpec:
+    """A report figure.
+
+    ``kind``: ``curve`` (``y`` against axis ``x``, mean ± SD over seeds, one
+    line per ``group``), ``bars`` (``y`` per ``group``, mean ± SD) or
+    ``timeseries`` (column ``y`` against time per condition, from the kept time
+    series, mean ± SD band). ``file``: name without extension (PNG and SVG).
+    """
+
+    kind: str = "curve"
+    x: str = ""
+    y: str = ""
+    group: str = ""
+    file: str = ""
+    title: str = ""
+
+
+@dataclass
+class TableSpec:
+    """A report table: ``kind`` ``comparison`` (metric per ``by``, ordering, Welch
+    test) or ``curve`` (metric per axis value, mean ± SD)."""
+
+    kind: str = "comparison"
+    metric: str = ""
+    by: str = "condition"
+    x: str = ""
+
+
+@dataclass
+class ReportConfig:
+    title: str = ""
+    figures: list[FigureSpec] = field(default_factory=list)
+    tables: list[TableSpec] = field(default_factory=list)
+    #: Free text appended to the report (e.g. a "published vs ours" section).
+    notes: str = ""
+
+
+@dataclass
+class StudyFile:
+    """The typed part of a study file (everything but ``base``)."""
+
+    description: str = ""
+    seeds: int = 1
+    seed: int = 0
+    axes: list[Axis] = field(default_factory=list)
+    conditions: list[Condition] = field(default_factory=list)
+    record: RecordConfig = field(default_factory=RecordConfig)
+    report: ReportConfig = field(default_factory=ReportConfig)
+
+
+@dataclass
+class Study(StudyFile):
+    """A parametric study (see the module docstring). ``base`` is kept as raw
+    scenario data and checked by the scenario layer."""
+
+    #: Raw scenario data (resolved: the base file merged with the inline keys).
+    base: dict = field(default_factory=dict)
+    #: Folder relative policy paths of the base are resolved against.
+    base_dir: str = ""
+
+
+FIGURE_KINDS = ("curve", "bars", "timeseries")
+TABLE_KINDS = ("comparison", "curve")
+
+
+# --------------------------------------------------------------------------- key checks
+
+
+def _check(raw, schema, path: str, source: str) -> None:
+    """Check raw YAML data against a dataclass schema; errors name the dotted key."""
+    if dataclasses.is_dataclass(schema):
+        if not isinstance(raw, dict):
+            raise StudyError(f"{source}: '{path or 'the document root'}' must be a mapping")
+        hints = typing.get_type_hints(schema)
+        names = [f.name for f in dataclasses.fields(schema)]
+        for key, value in raw.items():
+            dotted = f"{path}.{key}" if path else str(key)
+            if key not in names:
+                raise StudyError(
+                    f"{source}: unknown key '{dotted}'; allowed keys here: {', '.join(names)}"
+                )
+            _check(value, hints[key], dotted, source)
+    elif typing.get_origin(schema) is list:
+        if not isinstance(raw, list):
+            raise StudyError(f"{source}: '{path}' must be a list, got {raw!r}")
+        (item,) = typing.get_args(schema)
+        for i, value in enumerate(raw):
+            _check(value, item, f"{path}[{i}]", source)
+    elif schema is int:
+        if isinstance(raw, bool) or not isinstance(raw, int | float) or not float(raw).is_integer():
+            raise StudyError(f"{source}: '{path}' must be an integer, got {raw!r}")
+    elif schema is float:
+        if isinstance(raw, bool) or not isinstance(raw, int | float):
+            raise StudyError(f"{source}: '{path}' must be a number, got {raw!r}")
+    elif schema is bool and not isinstance(raw, bool):
+        raise StudyError(f"{source}: '{path}' must be true or false, got {raw!r}")
+    elif schema is str and not isinstance(raw, str):
+        raise StudyError(f"{source}: '{path}' must be a string, got {raw!r}")
+
+
+# --------------------------------------------------------------------------- dotted keys
+
+_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
+
+
+def _split_key(key: str, source: str) -> list:
+    """``a.b[2].c`` → ``['a', 'b', 2, 'c']``."""
+    parts: list = []
+    for piece in key.strip().split("."):
+        m = _PART.match(piece)
+        if not m:
+            raise StudyError(f"{source}: '{key}' is not a dotted key (e.g. controller.phi0)")
+        parts.append(m.group(1))
+        parts += [int(i) for i in re.findall(r"\[(\d+)\]", m.group(2))]
+    return parts
+
+
+def set_dotted(raw: dict, key: str, value, source: str) -> None:
+    """Set ``raw[key]`` for a dotted key with optional list indices (lists must exist)."""
+    parts = _split_key(key, source)
+    node = raw
+    for i, part in enumerate(parts[:-1]):
+        nxt = parts[i + 1]
+        if isinstance(part, int):
+            if not isinstance(node, list) or part >= len(node):
+                raise StudyError(f"{source}: '{key}': no list item [{part}] here")
+            node = node[part]
+            continue
+        if not isinstance(node, dict):
+            raise StudyError(f"{source}: '{key}' does not name a field")
+        if part not in node or node[part] is None:
+            node[part] = [] if isinstance(nxt, int) else {}
+        node = node[part]
+    last = parts[-1]
+    if isinstance(last, int):
+        if not isinstance(node, list) or last >= len(node):
+            raise StudyError(f"{source}: '{key}': no list item [{last}] here")
+        node[last] = value
+    elif not isinstance(node, dict):
+        raise StudyError(f"{source}: '{key}' does not name a field")
+    else:
+        node[last] = value
+
+
+def parse_override(item: str, source: str) -> tuple[str, object]:
+    """``key=value`` → (key, YAML-parsed value)."""
+    if "=" not in item:
+        raise StudyError(f"{source}: expected dotted.key=value, got {item!r}")
+    key, value = item.split("=", 1)
+    try:
+        return key.strip(), yaml.safe_load(value)
+    except yaml.YAMLError as e:
+        raise StudyError(f"{source}: '{key.strip()}': value {value!r} is not YAML: {e}") from None
+
+
+def apply_dotted(raw: dict, overrides: typing.Iterable[str], source: str) -> dict:
+    for item in overrides:
+        key, value = parse_override(item, source)
+        set_dotted(raw, key, value, source)
+    return raw
+
+
+# --------------------------------------------------------------------------- value specs
+
+_LINSPACE = re.compile(r"^\s*linspace\s*\(\s*([^,]+),([^,]+),([^,)]+)\)\s*$")
+
+
+def _number(text: str, what: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise StudyError(f"{what}: {text.strip()!r} is not a number") from None
+
+
+def parse_values(spec, what: str) -> list:
+    """Axis values from a list or a SPEC string (see the module docstring).
+
+    Numbers come out as ``float`` (``int`` when the text is an integer) and
+    other items as their YAML value (strings, booleans).
+    """
+    if isinstance(spec, list):
+        items = spec
+    else:
+        text = str(spec)
+        m = _LINSPACE.match(text)
+        if m:
+            a, b = _number(m.group(1), what), _number(m.group(2), what)
+            n = _number(m.group(3), what)
+            if not n.is_integer() or n < 1:
+                raise StudyError(f"{what}: linspace needs n >= 1 points, got {m.group(3).strip()}")
+            return [float(v) for v in np.linspace(a, b, int(n))]
+        if text.count(":") == 2 and "," not in text:
+            start, stop, step = (_number(p, what) for p in text.split(":"))
+            if step == 0 or (stop - start) / step < 0:
+                raise StudyError(
+                    f"{what}: range {text!r} is empty (step must be non-zero and point "
+                    "from start to stop)"
+                )
+            n = int(np.floor((stop - start) / step + 1e-9)) + 1
+            return [float(round(start + i * step, 12)) for i in range(n)]
+        items = [p for p in (s.strip() for s in text.split(",")) if p != ""]
+    out = []
+    for item in items:
+        value = yaml.safe_load(item) if isinstance(item, str) else item
+        out.append(value)
+    if not out:
+        raise StudyError(f"{what}: no values")
+    return out
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def resolve_scenario_file(name: str, relative_to: Path | None = None) -> Path:
+    """A scenario path as given (or relative to the study file), else a bundled name."""
+    candidates = [Path(name)]
+    if relative_to is not None and not Path(name).is_absolute():
+        candidates.insert(0, relative_to / name)
+    for p in candidates:
+        if p.is_file():
+            return p
+    bundled = scenarios_dir() / (name if name.endswith(".yaml") else f"{name}.yaml")
+    if bundled.is_file():
+        return bundled
+    raise StudyError(
+        f"scenario file not found: {name} (not a file, nor a bundled scenario; "
+        "see `morf-drake list`)"
+    )
+
+
+def _deep_merge(into: dict, over: dict) -> dict:
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(into.get(k), dict):
+            _deep_merge(into[k], v)
+        else:
+            into[k] = copy.deepcopy(v)
+    return into
+
+
+def _resolve_base(base, source: str, folder: Path | None) -> tuple[dict, str]:
+    """The base scenario's raw data (file merged with inline keys) and its folder."""
+    if base is None:
+        base = {}
+    if isinstance(base, str):
+        base = {"scenario": base}
+    if not isinstance(base, dict):
+        raise StudyError(f"{source}: 'base' must be a scenario name or a mapping")
+    base = copy.deepcopy(base)
+    name = base.pop("scenario", "")
+    raw: dict = {}
+    base_dir = str(folder.resolve()) if folder is not None else ""
+    if name:
+        if not isinstance(name, str):
+            raise StudyError(f"{source}: 'base.scenario' must be a string, got {name!r}")
+        path = resolve_scenario_file(name, folder)
+        try:
+            raw = yaml.safe_load(path.read_text()) or {}
+        except yaml.YAMLError as e:
+            raise StudyError(f"{path}: not valid YAML: {e}") from None
+        base_dir = str(path.resolve().parent)
+    return _deep_merge(raw, base), base_dir
+
+
+def _normalise(raw: dict) -> dict:
+    """Axis value lists as YAML scalar strings (the typed schema holds strings)."""
+    for i, ax in enumerate(raw.get("axes") or []):
+        if isinstance(ax, dict) and "values" in ax:
+            v = ax["values"]
+            if isinstance(v, list):
+                ax["values"] = [x if isinstance(x, str) else yaml.safe_dump(x).strip() for x in v]
+                ax["values"] = [s.removesuffix("\n...") for s in ax["values"]]
+            elif isinstance(v, str | int | float):
+                ax["values"] = [str(v)] if not isinstance(v, str) else [v]
+            else:
+                raise StudyError(f"axes[{i}].values must be a list or a string, got {v!r}")
+    return raw
+
+
+def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
+    """Check and read raw study data (see :func:`load_study`)."""
+    if not isinstance(raw, dict):
+        raise StudyError(f"{source}: the document root must be a mapping")
+    raw = copy.deepcopy(raw)
+    base = raw.pop("base", None)
+    try:
+        _normalise(raw)
+        _check(raw, StudyFile, "", source)
+    except StudyError as e:
+        msg = str(e).replace("allowed keys here: description", "allowed keys here: base, description")
+        raise StudyError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+    try:
+        typed = yaml_load_typed(schema=StudyFile, data=yaml.safe_dump(raw))
+    except (RuntimeError, ValueError, TypeError) as e:
+        raise StudyError(f"{source}: {e}") from None
+    study = Study(**{f.name: getattr(typed, f.name) for f in dataclasses.fields(StudyFile)})
+    study.base, study.base_dir = _resolve_base(base, source, folder)
+    return validate_study(study, source)
+
+
+def validate_study(study: Study, source: str) -> Study:
+    """Range checks; errors name the dotted key."""
+
+    def err(msg: str):
+        raise StudyError(f"{source}: {msg}")
+
+    if study.seeds < 1:
+        err(f"'seeds' must be an integer >= 1, got {study.seeds}")
+    if not 0 <= study.seed < 2**31:
+        err(f"'seed' must be an integer in [0, 2147483647], got {study.seed}")
+    keys = set()
+    for i, ax in enumerate(study.axes):
+        if not ax.key:
+            err(f"'axes[{i}].key' must name a dotted scenario key")
+        _split_key(ax.key, f"{source}: axes[{i}].key")
+        if ax.key in keys:
+            err(f"'axes[{i}].key': {ax.key} is swept twice")
+        keys.add(ax.key)
+        if not ax.values:
+            err(f"'axes[{i}].values' must give at least one value")
+    zips: dict[str, int] = {}
+    for i, ax in enumerate(study.axes):
+        if ax.zip:
+            n = len(axis_values(ax, f"{source}: axes[{i}].values"))
+            if zips.setdefault(ax.zip, n) != n:
+                err(f"'axes[{i}].values': zipped axes '{ax.zip}' must have equal lengths")
+    names = [c.name for c in study.conditions]
+    for i, c in enumerate(study.conditions):
+        if not c.name or not re.match(r"^[A-Za-z0-9_.+-]+$", c.name):
+            err(f"'conditions[{i}].name' must be a non-empty name of letters, digits, _.+-")
+        for item in c.set:
+            parse_override(item, f"{source}: conditions[{i}].set")
+    if len(set(names)) != len(names):
+        err("'conditions': names must be unique")
+    for i, f in enumerate(study.report.figures):
+        if f.kind not in FIGURE_KINDS:
+            err(f"'report.figures[{i}].kind' must be one of {list(FIGURE_KINDS)}, got {f.kind!r}")
+        if not f.y:
+            err(f"'report.figures[{i}].y' must name a metric or column")
+        if f.kind == "curve" and not f.x:
+            err(f"'report.figures[{i}].x' must name an axis key")
+    for i, t in enumerate(study.report.tables):
+        if t.kind not in TABLE_KINDS:
+            err(f"'report.tables[{i}].kind' must be one of {list(TABLE_KINDS)}, got {t.kind!r}")
+        if not t.metric:
+            err(f"'report.tables[{i}].metric' must name a metric")
+    if study.record.window < 0:
+        err(f"'record.window' must be >= 0 s, got {study.record.window}")
+    return study
+
+
+def read_study_raw(path: str | Path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise StudyError(f"study file not found: {path}")
+    try:
+        raw = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise StudyError(f"{path}: not valid YAML: {e}") from None
+    if not isinstance(raw, dict):
+        raise StudyError(f"{path}: the document root must be a mapping")
+    return raw
+
+
+def load_study(path: str | Path, overrides: list[str] | None = None) -> Study:
+    """Read a study file; ``overrides`` (``--set``) change the study file itself,
+    e.g. ``seeds=2`` or ``base.duration=20``."""
+    path = Path(path)
+    raw = read_study_raw(path)
+    source = str(path)
+    if overrides:
+        apply_dotted(raw, overrides, f"{path} (--set)")
+        source = f"{path} (with --set)"
+    return study_from_raw(raw, source, path.resolve().parent)
+
+
+def study_to_raw(study: Study) -> dict:
+    """The resolved study as plain data (``base`` inline, so it re-runs as is)."""
+    raw = dataclasses.asdict(study)
+    raw.pop("base_dir")
+    raw["base"] = copy.deepcopy(study.base)
+    return raw
+
+
+def dump_study(study: Study) -> str:
+    return yaml.safe_dump(study_to_raw(study), sort_keys=False)
+
+
+# --------------------------------------------------------------------------- points
+
+
+def axis_values(ax: Axis, what: str = "") -> list:
+    what = what or f"axis {ax.key}"
+    if len(ax.values) == 1:
+        return parse_values(ax.values[0], what)
+    return parse_values(list(ax.values), what)
+
+
+def trial_seed(study_seed: int, seed_index: int) -> int:
+    """The scenario seed of trial ``seed_index`` (a 31-bit integer)."""
+    state = np.random.SeedSequence([int(study_seed), int(seed_index)]).generate_state(1)
+    return int(state[0] & 0x7FFFFFFF)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One run of the study: a condition, axis values, a trial."""
+
+    index: int
+    condition: str
+    values: tuple  # ((key, value), ...) in axis order
+    seed_index: int
+    seed: int
+
+    @property
+    def point_id(self) -> str:
+        """Stable identity of the point (independent of its index and of other points)."""
+        text = json.dumps([self.condition, list(map(list, self.values)), self.seed_index])
+        return hashlib.sha1(text.encode()).hexdigest()[:12]
+
+    def overrides(self, study: Study) -> list[str]:
+        """The point's scenario overrides: condition's, then the axis values, then the seed."""
+        cond = next((c for c in study.conditions if c.name == self.condition), None)
+        out = list(cond.set) if cond is not None else []
+        out += [f"{k}={json.dumps(v)}" for k, v in self.values]
+        out.append(f"seed={self.seed}")
+        return out
+
+    def label(self) -> str:
+        vals = ", ".join(f"{k}={v}" for k, v in self.values)
+        return f"[{self.condition}] {vals} seed#{self.seed_index}".replace("  ", " ")
+
+
+def axis_grid(study: Study) -> list[tuple]:
+    """Every combination of axis values: zipped groups, then the cartesian product."""
+    groups: list[list[tuple]] = []
+    zipped: dict[str, int] = {}
+    for ax in study.axes:
+        vals = axis_values(ax)
+        if ax.zip and ax.zip in zipped:
+            g = groups[zipped[ax.zip]]
+            for i, v in enumerate(vals):
+                g[i] = (*g[i], (ax.key, v))
+        else:
+            if ax.zip:
+                zipped[ax.zip] = len(groups)
+            groups.append([((ax.key, v),) for v in vals])
+    combos = []
+    for prod in itertools.product(*groups):
+        combos.append(tuple(kv for part in prod for kv in part))
+    return combos
+
+
+def study_points(study: Study) -> list[Point]:
+    """All points in a fixed order: condition, axis grid, seed index."""
+    conditions = [c.name for c in study.conditions] or ["base"]
+    points = []
+    for cond in conditions:
+        for values in axis_grid(study):
+            for k in range(study.seeds):
+                points.append(Point(len(points), cond, values, k, trial_seed(study.seed, k)))
+    return points
+
+
+def axis_keys(study: Study) -> list[str]:
+    return [ax.key for ax in study.axes]

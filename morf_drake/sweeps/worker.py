@@ -1,0 +1,373 @@
+"""Run one study point: scenario from overrides, Diagram (built or reused), metrics.
+
+A task is a plain dict (picklable, also for Dask); :func:`run_task` returns a
+row (dict of column → value) and, when asked, the trial's time series as
+gzip-compressed CSV bytes. Every exception, validation refusal or
+non-finite signal becomes a ``failed`` row with its message; nothing escapes.
+
+**Diagram reuse.** Each worker process keeps the last few built Diagrams,
+keyed by the scenario with the Context-settable keys blanked out
+(:data:`CONTEXT_KEYS`). A point whose key matches reuses that Diagram with a
+fresh Context in which *every* Context-settable value is set from the point
+(so a result never depends on which point built the Diagram); any other
+difference rebuilds. Context-settable keys, by ``controller.adaptation.mechanism``:
+
+* all: ``duration``, ``description``; ``seed`` (the sensor-noise seed, a
+  Context parameter; without noise the seed changes nothing);
+  ``perturbations.sensor_noise_variance`` while it stays above 0 (0 removes
+  the noise system: a different structure);
+* ``none``: ``controller.phi0`` (SO(2) parameter and the logged constant),
+  ``controller.alpha``;
+* ``dl``, ``dil``: ``controller.phi0``, ``controller.alpha``,
+  ``controller.adaptation.bias``, ``.phi_min``, ``.phi_max``, ``.start_delay_steps``;
+* ``afdc``: ``controller.phi0`` (initial φ state), ``controller.adaptation.phase_shift``.
+
+Everything else (robot, supply and current schedules, blocks, pattern,
+policy, parameter sets, error form, delays, logging) is structure.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import gzip
+import io
+import time
+import traceback
+from collections import OrderedDict
+
+import numpy as np
+import yaml
+
+#: Derived per-point quantities and their units (see :func:`derived_quantities`).
+DERIVED = {
+    "sensor_amplitude": "rad",
+    "target_amplitude": "rad",
+    "amplitude_error": "rad",
+    "forward_model_error": "rad",
+    "phi_mean": "rad/step",
+    "phi_ripple": "rad/step",
+    "cpg_frequency": "Hz",
+}
+
+_ALWAYS = ("duration", "description", "seed", "perturbations.sensor_noise_variance")
+_SO2 = ("controller.phi0", "controller.alpha")
+_LEARNER = (
+    "controller.adaptation.bias",
+    "controller.adaptation.phi_min",
+    "controller.adaptation.phi_max",
+    "controller.adaptation.start_delay_steps",
+)
+#: Keys set in the Context instead of rebuilding, per mechanism (module docstring).
+CONTEXT_KEYS = {
+    "none": _ALWAYS + _SO2,
+    "dl": _ALWAYS + _SO2 + _LEARNER,
+    "dil": _ALWAYS + _SO2 + _LEARNER,
+    "afdc": _ALWAYS + ("controller.phi0", "controller.adaptation.phase_shift"),
+    "hopf": _ALWAYS,
+}
+
+_CACHE_SIZE = 4
+_cache: OrderedDict = OrderedDict()
+#: Builds and reuses in this process (for tests and benchmarks).
+stats = {"builds": 0, "reuses": 0}
+
+
+def _get(raw: dict, dotted: str):
+    node = raw
+    for part in dotted.split("."):
+        node = node.get(part) if isinstance(node, dict) else None
+    return node
+
+
+def _blank(raw: dict, dotted: str) -> None:
+    *head, last = dotted.split(".")
+    node = raw
+    for part in head:
+        node = node.get(part, {})
+    if isinstance(node, dict) and last in node:
+        node[last] = "<context>"
+
+
+def structure_key(scenario) -> str:
+    """The scenario with its Context-settable values blanked (YAML text)."""
+    from morf_drake.scenario import dump_scenario
+
+    raw = yaml.safe_load(dump_scenario(scenario))
+    mech = scenario.controller.adaptation.mechanism
+    noisy = scenario.perturbations.sensor_noise_variance > 0
+    for key in CONTEXT_KEYS.get(mech, _ALWAYS):
+        _blank(raw, key)
+    raw["_noise"] = noisy
+    return yaml.safe_dump(raw, sort_keys=True)
+
+
+def _system(diagram, name: str):
+    for s in diagram.GetSystems():
+        if s.get_name() == name:
+            return s
+    return None
+
+
+def _logged_constant(built, column: str):
+    """The ConstantVectorSource feeding the log of ``column`` (NA's φ), if any."""
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    sinks = [sink for names, sink in built.logs if names == [column]]
+    if not sinks:
+        return None
+    for (dst, _), (src, _) in built.diagram.connection_map().items():
+        if dst is sinks[0] and isinstance(src, ConstantVectorSource):
+            return src
+    return None
+
+
+def set_context_values(built, scenario, context) -> None:
+    """Write every Context-settable value of ``scenario`` into ``context``."""
+    from morf_drake.systems.learners import LearnerParameters
+
+    d = built.diagram
+    ctrl, adapt = scenario.controller, scenario.controller.adaptation
+    mech = adapt.mechanism
+    noise = _system(d, "sensor_noise")
+    if noise is not None:
+        nctx = noise.GetMyMutableContextFromRoot(context)
+        noise.set_variance(nctx, scenario.perturbations.sensor_noise_variance)
+        noise.set_seed(nctx, scenario.seed)
+    cpg = built.systems["cpg"]
+    cctx = cpg.GetMyMutableContextFromRoot(context)
+    if mech in ("none", "dl", "dil"):
+        cpg.set_phi(cctx, ctrl.phi0)
+        cpg.set_alpha(cctx, ctrl.alpha)
+    if mech == "none":
+        const = _logged_constant(built, "phi")
+        if const is not None:
+            const.get_mutable_source_value(
+                const.GetMyMutableContextFromRoot(context)
+            ).SetFromVector([ctrl.phi0])
+    if mech in ("dl", "dil"):
+        ad = built.systems["adapter"]
+        actx = ad.GetMyMutableContextFromRoot(context)
+        bias = adapt.bias if adapt.bias >= 0 else LearnerParameters.resolve(adapt.parameter_set).bias
+        ad.set_bias(actx, bias)
+        # Widen the bounds to hold both φ0s, set φ0, then the point's bounds
+        # (which check φ0 against them as a fresh build would).
+        lo, hi = ad.get_phi_bounds(actx)
+        old = ad.get_phi0(actx)
+        ad.set_phi_bounds(
+            actx, min(lo, adapt.phi_min, ctrl.phi0, old), max(hi, adapt.phi_max, ctrl.phi0, old)
+        )
+        ad.set_phi0(actx, ctrl.phi0)
+        ad.set_phi_bounds(actx, adapt.phi_min, adapt.phi_max)
+        ad.set_start_delay_steps(actx, adapt.start_delay_steps)
+    if mech == "afdc":
+        cpg.set_phase_shift(cctx, adapt.phase_shift)
+        cpg.set_phi(cctx, ctrl.phi0)
+
+
+def _built_for(scenario, reuse: bool):
+    """A BuiltScenario for ``scenario`` (cached Diagram when the structure matches)."""
+    from morf_drake.build import build_scenario
+
+    if not reuse:
+        stats["builds"] += 1
+        return build_scenario(scenario), False
+    key = structure_key(scenario)
+    built = _cache.get(key)
+    if built is None:
+        stats["builds"] += 1
+        built = build_scenario(scenario)
+        _cache[key] = built
+        while len(_cache) > _CACHE_SIZE:
+            _cache.popitem(last=False)
+        return built, False
+    _cache.move_to_end(key)
+    stats["reuses"] += 1
+    return dataclasses.replace(built, scenario=scenario), True
+
+
+def simulate_point(scenario, reuse: bool = True) -> tuple[dict, object]:
+    """Simulate ``scenario`` (reusing a cached Diagram when possible); (table, built)."""
+    from pydrake.systems.analysis import Simulator
+
+    from morf_drake import run
+
+    built, reused = _built_for(scenario, reuse)
+    if not reused:
+        return run.simulate(built), built
+    context = built.diagram.CreateDefaultContext()
+    set_context_values(built, scenario, context)
+    sim = Simulator(built.diagram, context)
+    run._set_initial_conditions(built, context)
+    sim.Initialize()
+    chunks = max(1, min(100, int(scenario.duration)))
+    for i in range(1, chunks + 1):
+        sim.AdvanceTo(scenario.duration * i / chunks)
+    table: dict[str, np.ndarray] = {}
+    for names, sink in built.logs:
+        log = sink.FindLog(context)
+        if "time" not in table:
+            table["time"] = np.array(log.sample_times())
+        data = np.array(log.data())
+        for i, name in enumerate(names):
+            table[name] = data[i, : len(table["time"])]
+    run._derive_columns(table, built)
+    return table, built
+
+
+# --------------------------------------------------------------------------- derived
+
+
+def _cycle_amplitude(t, y, cycle_starts) -> float:
+    """Mean over whole cycles of half the peak-to-peak value (SPEC 2.3)."""
+    if len(cycle_starts) < 2:
+        return 0.5 * float(np.max(y) - np.min(y))
+    amps = []
+    for a, b in zip(cycle_starts[:-1], cycle_starts[1:], strict=True):
+        m = (t >= a) & (t < b)
+        if m.sum() >= 2:
+            amps.append(0.5 * float(np.max(y[m]) - np.min(y[m])))
+    return float(np.mean(amps)) if amps else 0.5 * float(np.max(y) - np.min(y))
+
+
+def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0.0) -> dict:
+    """Per-point quantities over the last ``window`` s (0: last half) of the run.
+
+    Amplitudes are half the peak-to-peak value per CPG cycle (cycles from
+    upward crossings of ``cpg_o0``), averaged; the amplitude error is
+    G·A_target − A_sensor (SPEC 2.3); the forward-model error is the mean of
+    |G·target(n − d) − sensor(n)| with the scenario's delay d (SPEC 2.2).
+    φ's ripple is half its peak-to-peak value in the window.
+    """
+    from morf_drake.analysis import measure_frequency, upward_crossings
+    from morf_drake.build import forward_model_delay_steps
+    from morf_drake.timing import CONTROL_PERIOD
+
+    t = np.asarray(table["time"], dtype=float)
+    span = t[-1] - t[0] if t.size else 0.0
+    w = window if window > 0 else 0.5 * span
+    m = t >= t[-1] - w
+    out = {k: float("nan") for k in DERIVED}
+    adapt = scenario.controller.adaptation
+    joint = joint or adapt.feedback_joints[0]
+    g = adapt.forward_model_gain
+    if "cpg_o0" in table and m.sum() >= 3:
+        o0 = np.asarray(table["cpg_o0"])[m]
+        starts = upward_crossings(t[m], o0, 0.0)
+        out["cpg_frequency"] = measure_frequency(t[m], o0, 0.0)
+    else:
+        starts = np.array([])
+    pos, tgt = table.get(f"position_{joint}"), table.get(f"target_{joint}")
+    if pos is not None and tgt is not None and m.sum() >= 3:
+        pos, tgt = np.asarray(pos), np.asarray(tgt)
+        a_s = _cycle_amplitude(t[m], pos[m], starts)
+        a_t = _cycle_amplitude(t[m], tgt[m], starts)
+        out["sensor_amplitude"], out["target_amplitude"] = a_s, a_t
+        out["amplitude_error"] = g * a_t - a_s
+        period = float(np.median(np.diff(t))) if t.size > 1 else CONTROL_PERIOD
+        d = int(round(forward_model_delay_steps(scenario) * CONTROL_PERIOD / period))
+        shifted = np.concatenate([np.full(d, tgt[0]), tgt[: len(tgt) - d]]) if d else tgt
+        out["forward_model_error"] = float(np.mean(np.abs(g * shifted[m] - pos[m])))
+    if "phi" in table and m.sum() >= 1:
+        phi = np.asarray(table["phi"])[m]
+        out["phi_mean"] = float(np.mean(phi))
+        out["phi_ripple"] = 0.5 * float(np.max(phi) - np.min(phi))
+    return out
+
+
+def flatten_summary(summary: dict) -> dict[str, tuple[float, str]]:
+    """``summarize`` output → {column: (value, unit)}; lists become numbered columns."""
+    out: dict[str, tuple[float, str]] = {}
+    for key, entry in summary.items():
+        if isinstance(entry, dict) and "value" in entry:
+            v = entry["value"]
+            out[key] = (float("nan") if v is None else float(v), entry.get("unit", ""))
+        elif isinstance(entry, list):
+            for i, item in enumerate(entry, start=1):
+                for k, sub in item.items():
+                    if isinstance(sub, dict) and "value" in sub:
+                        v = sub["value"]
+                        out[f"{k}_{i}"] = (float("nan") if v is None else float(v), sub["unit"])
+                    elif k == "time":
+                        out[f"event_time_{i}"] = (float(sub), "s")
+    return out
+
+
+def _non_finite(table: dict) -> str | None:
+    for name, col in table.items():
+        a = np.asarray(col, dtype=float)
+        bad = ~np.isfinite(a)
+        if bad.any():
+            i = int(np.argmax(bad))
+            at = float(np.asarray(table["time"])[i]) if "time" in table else float("nan")
+            return f"diverged: logged signal '{name}' is not finite from t = {at:.3f} s"
+    return None
+
+
+def timeseries_bytes(table: dict) -> bytes:
+    """The table as gzip-compressed CSV (header row; ``pandas.read_csv`` reads it)."""
+    cols = list(table)
+    data = np.column_stack([np.asarray(table[c], dtype=float) for c in cols])
+    buf = io.StringIO()
+    np.savetxt(buf, data, delimiter=",", header=",".join(cols), comments="", fmt="%.17g")
+    return gzip.compress(buf.getvalue().encode(), mtime=0)
+
+
+# --------------------------------------------------------------------------- task
+
+
+def make_scenario(base: dict, base_dir: str, overrides: list[str], label: str):
+    """The point's validated Scenario (errors name the key, the range and the point)."""
+    from morf_drake.scenario import ScenarioError, scenario_from_yaml
+    from morf_drake.sweeps.study import apply_dotted
+
+    raw = apply_dotted(copy.deepcopy(base), overrides, label)
+    try:
+        return scenario_from_yaml(yaml.safe_dump(raw), base_dir=base_dir)
+    except ScenarioError as e:
+        msg = str(e).removeprefix("<string>: ")
+        raise ScenarioError(msg) from None
+
+
+def run_task(task: dict) -> dict:
+    """Run one point; returns {"row": {...}, "units": {...}, "timeseries": bytes | None}."""
+    from morf_drake.metrics import summarize
+
+    t0 = time.perf_counter()
+    row: dict = {"status": "ok", "error": ""}
+    units: dict[str, str] = {}
+    ts = None
+    try:
+        scenario = make_scenario(task["base"], task["base_dir"], task["overrides"], task["label"])
+        table, built = simulate_point(scenario, reuse=task.get("reuse", True))
+        bad = _non_finite(table)
+        if bad:
+            raise FloatingPointError(bad)
+        summary = summarize(
+            table,
+            total_mass=built.robot.total_mass,
+            perturbation_times=built.perturbation_times,
+            skip_time=scenario.controller.hold_time,
+        )
+        wanted = set(task.get("metrics") or [])
+        for k, (v, u) in flatten_summary(summary).items():
+            if not wanted or k in wanted:
+                row[k], units[k] = v, u
+        wanted_d = task.get("derived") or list(DERIVED)
+        dq = derived_quantities(table, scenario, task.get("joint", ""), task.get("window", 0.0))
+        for k in wanted_d:
+            row[k], units[k] = dq[k], DERIVED[k]
+        if task.get("timeseries"):
+            ts = timeseries_bytes(table)
+    except KeyboardInterrupt:
+        raise
+    except Exception as e:  # noqa: BLE001 - every failure becomes a failed row
+        row["status"] = "failed"
+        msg = str(e).strip() or type(e).__name__
+        if not isinstance(e, ValueError | FloatingPointError | RuntimeError):
+            msg = f"{type(e).__name__}: {msg}"
+        row["error"] = " ".join(msg.split())
+        if task.get("debug"):
+            row["error"] += " | " + " ".join(traceback.format_exc().split())
+    row["wall_time"] = time.perf_counter() - t0
+    return {"row": row, "units": units, "timeseries": ts}

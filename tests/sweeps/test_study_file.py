@@ -1,0 +1,110 @@
+"""Study files: value specs, grids and zips, seeds, conditions, errors naming keys."""
+
+import textwrap
+
+import pytest
+
+from morf_drake.sweeps.study import (
+    StudyError,
+    load_study,
+    parse_values,
+    study_from_raw,
+    study_points,
+    trial_seed,
+)
+
+
+def _study(text: str, tmp_path, name="s.yaml", overrides=None):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return load_study(p, overrides)
+
+
+def test_value_specs():
+    assert parse_values("0.1,0.2, 0.3", "k") == [0.1, 0.2, 0.3]
+    assert parse_values("0.1:0.5:0.1", "k") == [0.1, 0.2, 0.3, 0.4, 0.5]
+    assert parse_values("1:10:4", "k") == [1.0, 5.0, 9.0]
+    assert parse_values("linspace(0, 1, 5)", "k") == [0.0, 0.25, 0.5, 0.75, 1.0]
+    assert parse_values("none,dl,dil", "k") == ["none", "dl", "dil"]
+    assert parse_values([0.5, "afdc", True], "k") == [0.5, "afdc", True]
+    with pytest.raises(StudyError, match="k: range '0:1:-1' is empty"):
+        parse_values("0:1:-1", "k")
+    with pytest.raises(StudyError, match="linspace needs n >= 1"):
+        parse_values("linspace(0,1,0)", "k")
+
+
+def test_grid_zip_conditions_and_seeds(tmp_path):
+    s = _study(
+        """
+        base: {scenario: sled_light_none, duration: 0.5}
+        seeds: 3
+        seed: 11
+        axes:
+          - {key: controller.phi0, values: "linspace(0.1, 0.3, 3)"}
+          - {key: robot.supply_voltage, values: [15.5, 12.8], zip: v}
+          - {key: robot.friction, values: [0.5, 0.6], zip: v}
+        conditions:
+          - {name: NA, set: [controller.adaptation.mechanism=none]}
+          - {name: DIL, set: [controller.adaptation.mechanism=dil]}
+        """,
+        tmp_path,
+    )
+    pts = study_points(s)
+    assert len(pts) == 2 * 3 * 2 * 3
+    combos = {p.values for p in pts}
+    # Zipped axes vary together: 12.8 V always with friction 0.6.
+    assert all(dict(v)["robot.friction"] == {15.5: 0.5, 12.8: 0.6}[dict(v)["robot.supply_voltage"]]
+               for v in combos)
+    # Seeds depend on the study seed and the trial only (paired across points).
+    assert {p.seed for p in pts if p.seed_index == 1} == {trial_seed(11, 1)}
+    assert len({trial_seed(11, k) for k in range(3)}) == 3
+    assert trial_seed(12, 0) != trial_seed(11, 0)
+    assert len({p.point_id for p in pts}) == len(pts)
+    dil = next(p for p in pts if p.condition == "DIL")
+    ov = dil.overrides(s)
+    assert ov[0] == "controller.adaptation.mechanism=dil" and ov[-1] == f"seed={dil.seed}"
+    # The base merges the bundled file with the inline keys.
+    assert s.base["duration"] == 0.5 and s.base["robot"]["name"] == "sled_light"
+
+
+def test_set_overrides_the_study_file(tmp_path):
+    text = """
+        base: {scenario: sled_light_none}
+        seeds: 4
+        axes: [{key: controller.phi0, values: "0.1,0.2"}]
+        """
+    s = _study(text, tmp_path, overrides=["seeds=2", "base.duration=0.25"])
+    assert s.seeds == 2 and s.base["duration"] == 0.25
+    assert len(study_points(s)) == 4
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("seeds: 2\nfoo: 1\n", "unknown key 'foo'; allowed keys here: base, description"),
+        ("axes: [{key: a.b, valuez: [1]}]\n", "unknown key 'axes[0].valuez'"),
+        ("record: {timeseries: 3}\n", "'record.timeseries' must be true or false"),
+        ("seeds: 0\n", "'seeds' must be an integer >= 1"),
+        ("seeds: 1.5\n", "'seeds' must be an integer"),
+        ("axes: [{key: 'a..b', values: [1]}]\n", "'a..b' is not a dotted key"),
+        (
+            "axes: [{key: a, values: [1, 2], zip: z}, {key: b, values: [1], zip: z}]\n",
+            "zipped axes 'z' must have equal lengths",
+        ),
+        ("report: {figures: [{kind: pie, y: x}]}\n", "'report.figures[0].kind' must be one of"),
+        ("conditions: [{name: A}, {name: A}]\n", "names must be unique"),
+        ("base: {scenario: no_such_scenario}\n", "scenario file not found: no_such_scenario"),
+    ],
+)
+def test_errors_name_the_key_and_the_file(tmp_path, text, message):
+    with pytest.raises(StudyError) as e:
+        _study(text, tmp_path, name="bad_study.yaml")
+    assert message in str(e.value)
+    if "scenario file" not in message:
+        assert "bad_study.yaml" in str(e.value)
+
+
+def test_inline_base_without_file():
+    s = study_from_raw({"base": {"duration": 0.2, "robot": {"name": "sled_heavy"}}}, "<inline>")
+    assert s.base == {"duration": 0.2, "robot": {"name": "sled_heavy"}}
+    assert [p.condition for p in study_points(s)] == ["base"]
