@@ -88,9 +88,7 @@ def _mean_sd(v: np.ndarray) -> tuple[float, float, int]:
     return float(np.mean(v)), float(np.std(v, ddof=1)) if v.size > 1 else 0.0, int(v.size)
 
 
-def curves(
-    table, x: str, quantities: Sequence[str], group_by: Sequence[str] = ()
-) -> list[Curve]:
+def curves(table, x: str, quantities: Sequence[str], group_by: Sequence[str] = ()) -> list[Curve]:
     """Mean ± SD over seeds of ``quantities`` per value of column ``x``, per group."""
     cols = ok_rows(table)
     if x not in cols:
@@ -349,8 +347,9 @@ def welch_t_test(a, b) -> TestResult:
     va, vb = np.var(a, ddof=1) / a.size, np.var(b, ddof=1) / b.size
     diff = float(np.mean(a) - np.mean(b))
     if va + vb == 0:
-        return TestResult(math.copysign(math.inf, diff) if diff else 0.0, math.nan,
-                          0.0 if diff else 1.0)
+        return TestResult(
+            math.copysign(math.inf, diff) if diff else 0.0, math.nan, 0.0 if diff else 1.0
+        )
     t = diff / math.sqrt(va + vb)
     df = (va + vb) ** 2 / (va**2 / (a.size - 1) + vb**2 / (b.size - 1))
     return TestResult(float(t), float(df), float(t_sf_two_sided(t, df)))
@@ -461,15 +460,14 @@ def compare(
             v = v[np.isfinite(v)]
             m, sd, n = _mean_sd(v)
             stats.append(ConditionStats(name, m, sd, n, v))
-        ranked = sorted(
-            [s for s in stats if s.n], key=lambda s: (s.mean, s.name)
-        )
+        ranked = sorted([s for s in stats if s.n], key=lambda s: (s.mean, s.name))
         tests = [
             (a.name, b.name, welch_t_test(a.values, b.values), mann_whitney_u(a.values, b.values))
             for a, b in zip(ranked[:-1], ranked[1:], strict=True)
         ]
         out.append(
-            Comparison(metric, dict(zip(group_by, g, strict=True)), stats,
-                       [s.name for s in ranked], tests)
+            Comparison(
+                metric, dict(zip(group_by, g, strict=True)), stats, [s.name for s in ranked], tests
+            )
         )
     return out

@@ -9,6 +9,7 @@ table holds every point finished so far; ``--resume`` completes it).
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 
 #: Exit status when some points of the study failed (their rows say why).
@@ -43,6 +44,21 @@ def _add_executor_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress line")
 
 
+def _command_line(args) -> str:
+    """The command as typed, rebuilt from the parsed options (for provenance)."""
+    words = ["morf-drake", args.command, getattr(args, "file", None) or args.scenario]
+    for ax in getattr(args, "axis", None) or []:
+        words += ["--axis", ax]
+    for item in args.set or []:
+        words += ["--set", item]
+    for opt in ("duration", "seeds", "workers", "dask_local", "scheduler"):
+        v = getattr(args, opt, None)
+        if v not in (None, 0, ""):
+            words += [f"--{opt.replace('_', '-')}", str(v)]
+    words += ["--out", args.out] + (["--resume"] if args.resume else [])
+    return shlex.join(words)
+
+
 def _run(study, args) -> int:
     from morf_drake.sweeps.engine import run_study
 
@@ -59,6 +75,7 @@ def _run(study, args) -> int:
             scheduler=args.scheduler,
             resume=args.resume,
             progress=False if args.no_progress else None,
+            run_info={"command": _command_line(args)},
         )
     except KeyboardInterrupt:
         print(
@@ -73,8 +90,7 @@ def _run(study, args) -> int:
     )
     if out.failed:
         print(
-            f"morf-drake: {out.failed} point(s) failed; their rows in results.csv give the "
-            "reason",
+            f"morf-drake: {out.failed} point(s) failed; their rows in results.csv give the reason",
             file=sys.stderr,
         )
         return EXIT_FAILED_POINTS

@@ -110,9 +110,7 @@ def run_dask(
     scheduler: str = "",
 ):
     if not dask_available():
-        raise ExecutorError(
-            "--dask-local/--scheduler need Dask: pip install \"morf-drake[dask]\""
-        )
+        raise ExecutorError('--dask-local/--scheduler need Dask: pip install "morf-drake[dask]"')
     from distributed import Client, LocalCluster, wait
 
     cluster = None

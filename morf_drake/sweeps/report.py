@@ -42,7 +42,9 @@ def _curve_table(cols, spec: TableSpec, units: dict) -> str:
         for i, xv in enumerate(c.x):
             g = [str(c.group[k]) for k in group]
             m, sd, n = c.mean[spec.metric][i], c.sd[spec.metric][i], c.n[spec.metric][i]
-            lines.append("| " + " | ".join([*g, f"{xv:.4g}", f"{_fmt(m)} ± {_fmt(sd)}", str(n)]) + " |")
+            lines.append(
+                "| " + " | ".join([*g, f"{xv:.4g}", f"{_fmt(m)} ± {_fmt(sd)}", str(n)]) + " |"
+            )
     if spec.metric == "sensor_amplitude":
         lines.append("")
         for c in cs:

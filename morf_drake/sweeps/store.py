@@ -176,7 +176,7 @@ def record_provenance(out_dir: Path, run_info: dict) -> None:
     prov = json.loads(path.read_text()) if path.is_file() else {"runs": []}
     entry = {
         "date": datetime.now(UTC).isoformat(timespec="seconds"),
-        "command": " ".join(["morf-drake", *sys.argv[1:]]) if sys.argv else "",
+        "command": " ".join(sys.argv),
         "versions": versions(),
         "platform": platform.platform(),
         **run_info,

@@ -32,7 +32,6 @@ of every point and condition share their noise realisations (paired trials),
 and the same study gives the same seeds under any executor.
 """
 
-
 import copy
 import dataclasses
 import hashlib
@@ -188,7 +187,11 @@ def _check(raw, schema, path: str, source: str) -> None:
         for i, value in enumerate(raw):
             _check(value, item, f"{path}[{i}]", source)
     elif schema is int:
-        if isinstance(raw, bool) or not isinstance(raw, int | float) or not float(raw).is_integer():
+        if (
+            isinstance(raw, bool)
+            or not isinstance(raw, int | float)
+            or not float(raw).is_integer()
+        ):
             raise StudyError(f"{source}: '{path}' must be an integer, got {raw!r}")
     elif schema is float:
         if isinstance(raw, bool) or not isinstance(raw, int | float):
@@ -387,7 +390,9 @@ def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
         _normalise(raw)
         _check(raw, StudyFile, "", source)
     except StudyError as e:
-        msg = str(e).replace("allowed keys here: description", "allowed keys here: base, description")
+        msg = str(e).replace(
+            "allowed keys here: description", "allowed keys here: base, description"
+        )
         raise StudyError(msg if msg.startswith(source) else f"{source}: {msg}") from None
     try:
         typed = yaml_load_typed(schema=StudyFile, data=yaml.safe_dump(raw))

@@ -148,7 +148,9 @@ def set_context_values(built, scenario, context) -> None:
     if mech in ("dl", "dil"):
         ad = built.systems["adapter"]
         actx = ad.GetMyMutableContextFromRoot(context)
-        bias = adapt.bias if adapt.bias >= 0 else LearnerParameters.resolve(adapt.parameter_set).bias
+        bias = (
+            adapt.bias if adapt.bias >= 0 else LearnerParameters.resolve(adapt.parameter_set).bias
+        )
         ad.set_bias(actx, bias)
         # Widen the bounds to hold both φ0s, set φ0, then the point's bounds
         # (which check φ0 against them as a fresh build would).

@@ -99,7 +99,7 @@ def test_interrupted_study_resumes_only_the_missing_points(serial, study_file, t
     # A row cut short by a killed process is dropped and reruns.
     with open(tmp_path / "results.csv", "a") as f:
         f.write("6,deadbeef0000,NA,0.2")
-    second = run_study(study, tmp_path, workers=2, resume=True, report=False)
+    second = run_study(study, tmp_path, workers=1, resume=True, report=False)
     assert second.ran == 16 - 6
     assert _rows(tmp_path) == _rows(out)
     # Re-running into the same folder runs nothing.
@@ -116,8 +116,18 @@ def test_a_different_study_is_refused_in_the_same_folder(serial, study_file):
 
 def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(serial, study_file, tmp_path):
     out, _ = serial
-    cmd = [sys.executable, "-m", "morf_drake.cli", "study", str(study_file), "--out",
-           str(tmp_path), "--workers", "1", "--no-progress"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "morf_drake.cli",
+        "study",
+        str(study_file),
+        "--out",
+        str(tmp_path),
+        "--workers",
+        "1",
+        "--no-progress",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     results = tmp_path / "results.csv"

@@ -53,8 +53,10 @@ def test_grid_zip_conditions_and_seeds(tmp_path):
     assert len(pts) == 2 * 3 * 2 * 3
     combos = {p.values for p in pts}
     # Zipped axes vary together: 12.8 V always with friction 0.6.
-    assert all(dict(v)["robot.friction"] == {15.5: 0.5, 12.8: 0.6}[dict(v)["robot.supply_voltage"]]
-               for v in combos)
+    assert all(
+        dict(v)["robot.friction"] == {15.5: 0.5, 12.8: 0.6}[dict(v)["robot.supply_voltage"]]
+        for v in combos
+    )
     # Seeds depend on the study seed and the trial only (paired across points).
     assert {p.seed for p in pts if p.seed_index == 1} == {trial_seed(11, 1)}
     assert len({trial_seed(11, k) for k in range(3)}) == 3

@@ -1,0 +1,190 @@
+"""Failed points are recorded with their message; the commands' outputs and exit status."""
+
+import csv
+import json
+
+import pytest
+
+from morf_drake.cli import main
+from morf_drake.sweeps.cli import EXIT_FAILED_POINTS
+from morf_drake.sweeps.store import read_results
+from morf_drake.sweeps.study import load_study
+
+
+def _rows(path):
+    with open(path / "results.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_out_of_range_values_fail_with_key_and_range_and_the_rest_complete(tmp_path, capsys):
+    rc = main(
+        [
+            "sweep",
+            "sled_light_none",
+            "--axis",
+            "controller.phi0=0.2,3.5,0.3,-0.1",
+            "--axis",
+            "controller.alpha=1.01,-1",
+            "--duration",
+            "0.25",
+            "--out",
+            str(tmp_path),
+            "--workers",
+            "1",
+        ]
+    )
+    assert rc == EXIT_FAILED_POINTS
+    assert "6 point(s) failed" in capsys.readouterr().err
+    rows = _rows(tmp_path)
+    assert len(rows) == 8
+    for r in rows:
+        phi, alpha = float(r["controller.phi0"]), float(r["controller.alpha"])
+        if 0 < phi < 3.14 and alpha > 0:
+            assert r["status"] == "ok" and r["error"] == "" and float(r["final_phi"]) == phi
+        else:
+            assert r["status"] == "failed"
+            if not 0 < phi < 3.14:
+                assert "controller.phi0 must be in (0, 3.14159)" in r["error"], r["error"]
+                assert f"got {phi}" in r["error"]
+            else:
+                assert "controller.alpha" in r["error"] and "(0, inf)" in r["error"]
+            assert r["mean_tracking_error"] == ""
+    assert "## Failed points" in (tmp_path / "report.md").read_text()
+
+
+def test_a_point_that_raises_in_the_build_is_recorded_and_the_study_goes_on(tmp_path):
+    rc = main(
+        [
+            "sweep",
+            "sled_light_dil",
+            "--axis",
+            "controller.adaptation.feedback_joints=[BC],[NOPE]",
+            "--set",
+            "perturbations.current=[]",
+            "--duration",
+            "0.25",
+            "--out",
+            str(tmp_path),
+            "--workers",
+            "1",
+        ]
+    )
+    assert rc == EXIT_FAILED_POINTS
+    ok, bad = _rows(tmp_path)
+    assert ok["status"] == "ok" and json.loads(ok["controller.adaptation.feedback_joints"]) == [
+        "BC"
+    ]
+    assert bad["status"] == "failed"
+    assert "unknown joint 'NOPE'" in bad["error"]
+
+
+def test_bad_axis_key_is_an_error_naming_it(tmp_path, capsys):
+    rc = main(["sweep", "sled_light_none", "--axis", "controller.phi0", "--out", str(tmp_path)])
+    assert rc == 2
+    assert "expected KEY=SPEC" in capsys.readouterr().err
+    rc = main(
+        [
+            "sweep",
+            "sled_light_none",
+            "--axis",
+            "controller.nope=1,2",
+            "--duration",
+            "0.2",
+            "--out",
+            str(tmp_path / "b"),
+            "--workers",
+            "1",
+        ]
+    )
+    assert rc == EXIT_FAILED_POINTS
+    assert "unknown key 'controller.nope'" in _rows(tmp_path / "b")[0]["error"]
+
+
+def test_study_command_writes_report_figures_provenance_and_rerunnable_study(tmp_path, capsys):
+    study = tmp_path / "s.yaml"
+    study.write_text(
+        """
+description: "phi sweep with two conditions"
+base: {scenario: sled_light_none, duration: 2.0, perturbations: {current: []}}
+axes: [{key: controller.phi0, values: "0.15:0.35:0.1"}]
+seeds: 3
+conditions:
+  - {name: NA, set: [controller.adaptation.mechanism=none]}
+  - {name: DIL, set: [controller.adaptation.mechanism=dil]}
+report:
+  figures:
+    - {kind: curve, x: controller.phi0, y: sensor_amplitude, group: condition, file: amp}
+    - {kind: bars, y: mean_tracking_error, file: bars}
+  tables:
+    - {kind: comparison, metric: mean_tracking_error}
+    - {kind: curve, metric: sensor_amplitude, x: controller.phi0}
+  notes: "## Published vs ours\\n\\n(none here)"
+"""
+    )
+    out = tmp_path / "out"
+    args = [
+        "study",
+        str(study),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--set",
+        "seeds=1",
+        "--set",
+        "base.duration=0.3",
+    ]
+    assert main(args) == 0
+    assert "6 points, 6 run now, 6 ok, 0 failed" in capsys.readouterr().out
+    report = (out / "report.md").read_text()
+    assert "Ordering (ascending):" in report and "Published vs ours" in report
+    assert "knee of the sensor amplitude" in report
+    for name in ("amp", "bars"):
+        for ext in ("png", "svg"):
+            assert (out / "figures" / f"{name}.{ext}").stat().st_size > 1000
+    prov = json.loads((out / "provenance.json").read_text())
+    assert prov["versions"]["drake"].startswith("1.51")
+    assert prov["runs"][0]["command"].startswith("morf-drake study")
+    units = json.loads((out / "units.json").read_text())
+    assert units["mean_tracking_error"] == "rad" and units["final_phi"] == "rad/step"
+    # The resolved study re-runs as it is (the --set values are in it) to the same table.
+    resolved = load_study(out / "study.yaml")
+    assert resolved.seeds == 1 and resolved.base["duration"] == 0.3
+    assert (
+        main(
+            ["study", str(out / "study.yaml"), "--out", str(tmp_path / "again"), "--workers", "1"]
+        )
+        == 0
+    )
+    a, b = read_results(out), read_results(tmp_path / "again")
+    assert list(a) == list(b)
+    for col in a:
+        if col != "wall_time":
+            assert [str(x) for x in a[col]] == [str(x) for x in b[col]], col
+    # Re-running into the same folder computes nothing.
+    assert main(args) == 0
+    assert "6 points, 0 run now" in capsys.readouterr().out
+
+
+def test_results_read_with_pandas(tmp_path):
+    pd = pytest.importorskip("pandas", reason="pandas is not installed")
+    assert (
+        main(
+            [
+                "sweep",
+                "sled_light_none",
+                "--axis",
+                "controller.phi0=0.2,0.3",
+                "--duration",
+                "0.2",
+                "--out",
+                str(tmp_path),
+                "--workers",
+                "1",
+            ]
+        )
+        == 0
+    )
+    df = pd.read_csv(tmp_path / "results.csv")
+    assert list(df["controller.phi0"]) == [0.2, 0.3]
+    assert (df["status"] == "ok").all()
