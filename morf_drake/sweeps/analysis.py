@@ -160,15 +160,18 @@ class Estimate:
 
 def _hinge_fit(x: np.ndarray, y: np.ndarray, candidates: np.ndarray) -> float:
     """k minimising the squared error of y ≈ c (x ≤ k), c + s (x − k) (x > k), s < 0."""
-    h = np.maximum(0.0, x[None, :] - candidates[:, None])  # (K, N)
-    hc = h - h.mean(axis=1, keepdims=True)
     yc = y - y.mean()
-    shh = np.sum(hc * hc, axis=1)
-    shy = hc @ yc
-    valid = shh > 1e-15
-    slope = np.where(valid, shy / np.where(valid, shh, 1.0), 0.0)
-    sse = np.sum(yc * yc) - np.where(valid, shy * slope, 0.0)
-    sse = np.where(valid & (slope < 0), sse, np.inf)
+    sse = np.empty(candidates.size)
+    for i in range(0, candidates.size, 256):  # bounded memory for long curves
+        k = candidates[i : i + 256]
+        h = np.maximum(0.0, x[None, :] - k[:, None])  # (K, N)
+        hc = h - h.mean(axis=1, keepdims=True)
+        shh = np.sum(hc * hc, axis=1)
+        shy = hc @ yc
+        valid = shh > 1e-15
+        slope = np.where(valid, shy / np.where(valid, shh, 1.0), 0.0)
+        part = np.sum(yc * yc) - np.where(valid, shy * slope, 0.0)
+        sse[i : i + 256] = np.where(valid & (slope < 0), part, np.inf)
     if not np.isfinite(sse).any():
         return float("nan")
     # The first of equally good knees (a plateau's end is where the fall starts).
@@ -206,7 +209,8 @@ def knee(
     """Where ``y(x)`` stops being flat and starts to fall (e.g. the sensor amplitude vs φ).
 
     Fits a plateau followed by a straight fall, the knee anywhere between the
-    first and last x (searched on a grid 20 × finer than the data's), and
+    first and last x (searched on a grid 20 × finer than the data's, at most
+    2001 candidates), and
     bootstraps over the per-x seed ``samples`` for the SD. NaN when the best
     fit does not fall.
     """
@@ -222,7 +226,7 @@ def knee(
     x, y = x[order], y[order]
     if samples is not None:
         samples = [samples[i] for i in order]
-    cand = np.linspace(x[0], x[-1], 20 * (x.size - 1) + 1)
+    cand = np.linspace(x[0], x[-1], min(20 * (x.size - 1), 2000) + 1)
 
     def est(xx, yy):
         return _hinge_fit(xx, yy, cand)

@@ -90,6 +90,7 @@ def run_study(
     report: bool = True,
     limit: int | None = None,
     run_info: dict | None = None,
+    executor: str | None = None,
 ) -> StudyOutcome:
     """Run the points of ``study`` that ``out_dir`` does not hold yet.
 
@@ -97,7 +98,9 @@ def run_study(
     ``None`` one per core; ``dask_local``/``scheduler`` use Dask instead.
     ``limit``: run at most this many of the missing points (the rest stay
     missing, as after an interruption). ``progress``: a status line on stderr
-    (default: when stderr is a terminal).
+    (default: when stderr is a terminal). ``executor``: force ``serial`` or
+    ``processes`` (e.g. one worker process, for benchmarks); default: serial
+    for one worker, processes for more.
     """
     from morf_drake.sweeps.worker import make_scenario
 
@@ -153,13 +156,15 @@ def run_study(
     else:
         n = workers if workers is not None else executors.default_workers()
         kind = "serial" if n <= 1 or len(missing) <= 1 else "processes"
+        if executor in ("serial", "processes"):
+            kind = executor
     try:
         if kind == "dask":
             executors.run_dask(
                 tasks(), on_result, bar.start, dask_local=dask_local, scheduler=scheduler
             )
         elif kind == "processes":
-            executors.run_processes(tasks(), min(n, len(missing)), on_result, bar.start)
+            executors.run_processes(tasks(), max(1, min(n, len(missing))), on_result, bar.start)
         else:
             executors.run_serial(tasks(), on_result, bar.start)
     finally:

@@ -134,7 +134,10 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
 
 def _default_tables(study: Study, cols) -> list[TableSpec]:
     specs = []
-    numeric_axes = [a.key for a in study.axes if a.key in cols]
+    # Long axes (> 50 values) are left to figures and results.csv.
+    numeric_axes = [
+        a.key for a in study.axes if a.key in cols and len(set(cols[a.key].tolist())) <= 50
+    ]
     for key in numeric_axes:
         for m in _DEFAULT_METRICS:
             if m in cols:

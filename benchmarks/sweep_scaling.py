@@ -1,0 +1,127 @@
+"""How studies scale over worker processes and Dask, and the parent's memory.
+
+    python benchmarks/sweep_scaling.py [--duration 10] [--points 16] [--big 1000]
+
+1. A 16-point φ sweep of walking MORF (``morf_open_loop``, ``--duration`` s
+   each) run serially, with 1 and 2 local worker processes and on a 2-worker
+   Dask ``LocalCluster`` on loopback; prints each wall time and the ratios
+   (targets: 2 workers ≥ 1.8 × faster than 1 worker; Dask within 1.15 × of
+   2 local processes). Every run writes a fresh folder; the tables are
+   checked to be identical.
+2. A ``--big``-point sweep of a cheap scenario (light sled leg, 0.1 s each)
+   with 2 local workers, in a child process that prints its own peak
+   resident memory (``ru_maxrss``; target < 500 MB).
+
+Figures depend on the machine and its load (the load average is printed);
+docs/performance.md records a run on the project's 2-core machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from morf_drake.sweeps.engine import run_study
+from morf_drake.sweeps.study import study_from_raw
+
+
+def _study(scenario: str, n: int, duration: float, lo: float, hi: float):
+    raw = {
+        "description": f"{n}-point phi sweep of {scenario}",
+        "base": {"scenario": scenario, "duration": duration},
+        "axes": [{"key": "controller.phi0", "values": f"linspace({lo}, {hi}, {n})"}],
+    }
+    return study_from_raw(raw, "benchmark")
+
+
+def _rows(folder: Path) -> list[dict]:
+    with open(folder / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        r.pop("wall_time")
+    return rows
+
+
+def _timed(study, folder: Path, **kw) -> float:
+    t0 = time.perf_counter()
+    out = run_study(study, folder, report=False, progress=False, **kw)
+    wall = time.perf_counter() - t0
+    assert out.failed == 0, f"{out.failed} points failed in {folder}"
+    return wall
+
+
+BIG_CHILD = """
+import resource, sys, time
+from morf_drake.sweeps.engine import run_study
+from morf_drake.sweeps.study import study_from_raw
+n, out = int(sys.argv[1]), sys.argv[2]
+raw = {"base": {"scenario": "sled_light_none", "duration": 0.1},
+       "axes": [{"key": "controller.phi0", "values": f"linspace(0.05, 0.5, {n})"}]}
+t0 = time.perf_counter()
+o = run_study(study_from_raw(raw, "benchmark"), out, workers=2, progress=False)
+print(f"{o.ok} {o.failed} {time.perf_counter() - t0:.1f} "
+      f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f}")
+"""
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=10.0, help="simulated s per MORF point")
+    ap.add_argument("--points", type=int, default=16)
+    ap.add_argument("--big", type=int, default=1000, help="points of the memory run (0: skip)")
+    ap.add_argument("--no-dask", action="store_true")
+    args = ap.parse_args()
+
+    print(f"cores: {len(os.sched_getaffinity(0))}, load average: {os.getloadavg()}")
+    study = _study("morf_open_loop", args.points, args.duration, 0.1, 0.4)
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        walls = {
+            "serial": _timed(study, tmp / "serial", workers=1),
+            "1 worker": _timed(study, tmp / "p1", workers=1, executor="processes"),
+            "2 workers": _timed(study, tmp / "p2", workers=2),
+        }
+        if not args.no_dask:
+            walls["dask 2"] = _timed(study, tmp / "dask", dask_local=2)
+        ref = _rows(tmp / "serial")
+        for name in ("p1", "p2", "dask"):
+            if (tmp / name).is_dir():
+                assert _rows(tmp / name) == ref, f"{name}: table differs from the serial one"
+        print(f"\n{args.points}-point MORF sweep (morf_open_loop, {args.duration:g} s each):")
+        for k, v in walls.items():
+            print(f"  {k:<10} {v:7.2f} s")
+        print(
+            f"  speed-up 2 workers / 1 worker: {walls['1 worker'] / walls['2 workers']:.2f} "
+            "(target >= 1.8)"
+        )
+        print(f"  speed-up 2 workers / serial:   {walls['serial'] / walls['2 workers']:.2f}")
+        if "dask 2" in walls:
+            print(
+                f"  Dask 2 / local 2 workers:      {walls['dask 2'] / walls['2 workers']:.2f} "
+                "(target <= 1.15)"
+            )
+        print("  tables identical under every executor: yes")
+
+        if args.big:
+            res = subprocess.run(
+                [sys.executable, "-c", BIG_CHILD, str(args.big), str(tmp / "big")],
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            ok, failed, wall, rss = res.stdout.split()[-4:]
+            print(
+                f"\n{args.big}-point sweep of sled_light_none (0.1 s each), 2 workers: "
+                f"{ok} ok, {failed} failed, {wall} s; parent peak RSS {rss} MB "
+                "(target < 500)"
+            )
+
+
+if __name__ == "__main__":
+    main()
