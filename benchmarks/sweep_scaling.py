@@ -49,10 +49,19 @@ def _rows(folder: Path) -> list[dict]:
 
 
 def _timed(study, folder: Path, **kw) -> float:
+    load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
     out = run_study(study, folder, report=False, progress=False, **kw)
     wall = time.perf_counter() - t0
     assert out.failed == 0, f"{out.failed} points failed in {folder}"
+    with open(folder / "results.csv", newline="") as f:
+        per_point = [float(r["wall_time"]) for r in csv.DictReader(f)]
+    print(
+        f"  {folder.name:<7} wall {wall:7.2f} s, "
+        f"mean per point {sum(per_point) / len(per_point):.2f} s,"
+        f" load average {load0:.1f} -> {os.getloadavg()[0]:.1f}",
+        flush=True,
+    )
     return wall
 
 
