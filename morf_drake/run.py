@@ -44,10 +44,12 @@ def _set_initial_conditions(built: BuiltScenario, context) -> None:
         cpg.set_state(cctx, o)
 
 
-def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarray]:
+def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict[str, np.ndarray]:
     """Run the built scenario for its duration; return the logged table."""
     sc = built.scenario
-    sim = Simulator(built.diagram)
+    # context: a Context of built.diagram to run in (a study sets parameters
+    # in it to reuse the Diagram for another point); by default a new one.
+    sim = Simulator(built.diagram) if context is None else Simulator(built.diagram, context)
     context = sim.get_mutable_context()
     _set_initial_conditions(built, context)
     sim.Initialize()

@@ -108,7 +108,7 @@ def _cmd_study(args) -> int:
 
 def sweep_study_raw(scenario: str, axes: list[str], seeds: int, duration, sets: list[str]):
     """The study a ``sweep`` command line describes (raw study data)."""
-    from morf_drake.sweeps.study import StudyError, apply_dotted
+    from morf_drake.sweeps.study import StudyError
 
     raw_axes = []
     for item in axes:
@@ -116,12 +116,10 @@ def sweep_study_raw(scenario: str, axes: list[str], seeds: int, duration, sets: 
             raise StudyError(f"--axis: expected KEY=SPEC, got {item!r}")
         key, spec = item.split("=", 1)
         raw_axes.append({"key": key.strip(), "values": spec.strip()})
-    base: dict = {"scenario": scenario}
-    raw = {"description": f"sweep of {scenario}", "base": base, "axes": raw_axes, "seeds": seeds}
+    base: dict = {"scenario": scenario, "set": list(sets)}
     if duration is not None:
-        base["duration"] = float(duration)
-    apply_dotted(base, sets, "--set")
-    return raw
+        base["set"].append(f"duration={float(duration)!r}")
+    return {"description": f"sweep of {scenario}", "base": base, "axes": raw_axes, "seeds": seeds}
 
 
 def _cmd_sweep(args) -> int:

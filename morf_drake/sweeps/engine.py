@@ -102,16 +102,9 @@ def run_study(
     ``processes`` (e.g. one worker process, for benchmarks); default: serial
     for one worker, processes for more.
     """
-    from morf_drake.sweeps.worker import make_scenario
-
     out_dir = Path(out_dir)
     text = dump_study(study)
     _check_folder(out_dir, text, resume)
-    # The base must be a valid scenario before any point runs.
-    try:
-        make_scenario(study.base, study.base_dir, [], "base")
-    except ValueError as e:
-        raise StudyError(f"base scenario: {e}") from None
     if dask_local and scheduler:
         raise StudyError("--dask-local and --scheduler exclude each other")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -131,8 +124,7 @@ def run_study(
             yield {
                 "point_id": p.point_id,
                 "label": p.label(),
-                "base": study.base,
-                "base_dir": study.base_dir,
+                "base": study.condition_yaml(p.condition),
                 "overrides": p.overrides(study),
                 "metrics": list(rec.metrics),
                 "derived": list(rec.derived),

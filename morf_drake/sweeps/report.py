@@ -105,12 +105,14 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
     group = spec.group or "condition"
     ok = analysis.ok_rows(cols)
     names = np.asarray(ok[group]).astype(str)
+    ts_first: dict = {}
     for name in dict.fromkeys(names.tolist()):
         traces = []
         for pid in np.asarray(ok["point_id"])[names == name]:
             p = out_dir / "timeseries" / f"{pid}.csv.gz"
             if p.is_file():
                 ts = _read_ts(p)
+                ts_first = ts_first or ts
                 if spec.y in ts:
                     traces.append((ts["time"], ts[spec.y]))
         if not traces:
@@ -120,13 +122,16 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
         m, sd = ys.mean(axis=0), ys.std(axis=0, ddof=1) if len(ys) > 1 else np.zeros(len(t))
         ax.plot(t, m, label=f"{name} (n={len(ys)})")
         ax.fill_between(t, m - sd, m + sd, alpha=0.25)
-    per = study.base.get("perturbations", {}) or {}
-    events = sorted(
-        [float(s.get("time", 0)) for s in per.get("supply", []) or []]
-        + [float(c.get("time", 0)) for c in per.get("current", []) or []]
-    )
-    for a, b in zip(events[0::2], events[1::2], strict=False):
-        ax.axvspan(a, b, color="0.85", zorder=0)
+    # Perturbation zones: where the logged supply or current limit leaves its initial value.
+    for col in ("supply_voltage", "current_limit"):
+        if col in ts_first:
+            t, v = ts_first["time"], ts_first[col]
+            off = np.abs(v - v[0]) > 1e-9
+            edges = np.flatnonzero(np.diff(off.astype(int)))
+            bounds = [t[0]] + [t[i + 1] for i in edges] + [t[-1]]
+            for a, b, on in zip(bounds[:-1], bounds[1:], [off[0], *off[edges + 1]], strict=False):
+                if on:
+                    ax.axvspan(a, b, color="0.85", zorder=0)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(spec.y)
     ax.legend(fontsize=8)

@@ -9,15 +9,15 @@ dotted key and the file. Example::
     base:
       scenario: morf_stand_dil_high_phi   # a file, or a bundled scenario's name
       duration: 20.0                      # any scenario key, applied over the file
-      controller: {adaptation: {mechanism: none}}
+      set: [controller.phi0=0.2]          # more overrides, as on the command line
     axes:
       - {key: controller.phi0, values: "linspace(0.05, 0.5, 10)"}
       - {key: robot.supply_voltage, values: [15.5, 12.8]}
     seeds: 3                              # trials per point
     seed: 7                               # the study seed every trial seed derives from
     conditions:                           # named override sets (default: one, "base")
-      - {name: NA, set: [controller.adaptation.mechanism=none]}
-      - {name: DIL, set: [controller.adaptation.mechanism=dil]}
+      - {name: NA, scenario: sled_light_none}    # a condition may start from its own file
+      - {name: DIL, scenario: sled_light_dil, set: [controller.adaptation.bias=0.05]}
     record: {timeseries: false}
     report: {figures: [{kind: curve, x: controller.phi0, y: sensor_amplitude}]}
 
@@ -71,10 +71,18 @@ class Axis:
 
 @dataclass
 class Condition:
-    """A named override set (``dotted.key=value`` strings, YAML values)."""
+    """A named override set (``dotted.key=value`` strings, YAML values).
+
+    ``scenario``: a scenario file or bundled name this condition starts from
+    instead of the base's (the base's inline keys still apply), e.g. one
+    bundled file per mechanism. ``scenario_yaml``: that scenario resolved
+    (written into the resolved ``study.yaml``).
+    """
 
     name: str = ""
     set: list[str] = field(default_factory=list)
+    scenario: str = ""
+    scenario_yaml: str = ""
 
 
 @dataclass
@@ -150,13 +158,22 @@ class StudyFile:
 
 @dataclass
 class Study(StudyFile):
-    """A parametric study (see the module docstring). ``base`` is kept as raw
-    scenario data and checked by the scenario layer."""
+    """A parametric study (see the module docstring).
 
-    #: Raw scenario data (resolved: the base file merged with the inline keys).
-    base: dict = field(default_factory=dict)
-    #: Folder relative policy paths of the base are resolved against.
-    base_dir: str = ""
+    ``base_yaml`` is the base scenario resolved by the scenario layer (file,
+    inline keys and ``set`` applied, every default filled in): the text of
+    ``morf_drake.scenario.dump_scenario``. Points are that scenario plus
+    their overrides, read with ``morf_drake.scenario.load_scenario``.
+    """
+
+    base_yaml: str = ""
+
+    def condition_yaml(self, name: str) -> str:
+        """The resolved scenario a condition's points start from."""
+        for c in self.conditions:
+            if c.name == name and c.scenario_yaml:
+                return c.scenario_yaml
+        return self.base_yaml
 
 
 FIGURE_KINDS = ("curve", "bars", "timeseries")
@@ -332,17 +349,38 @@ def resolve_scenario_file(name: str, relative_to: Path | None = None) -> Path:
     )
 
 
-def _deep_merge(into: dict, over: dict) -> dict:
-    for k, v in over.items():
-        if isinstance(v, dict) and isinstance(into.get(k), dict):
-            _deep_merge(into[k], v)
+def _flatten(raw: dict, prefix: str = "") -> list[str]:
+    """Nested scenario keys → ``dotted.key=value`` overrides (values as JSON, valid YAML)."""
+    out = []
+    for k, v in raw.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and v:
+            out += _flatten(v, f"{key}.")
         else:
-            into[k] = copy.deepcopy(v)
-    return into
+            out.append(f"{key}={json.dumps(v)}")
+    return out
 
 
-def _resolve_base(base, source: str, folder: Path | None) -> tuple[dict, str]:
-    """The base scenario's raw data (file merged with inline keys) and its folder."""
+def resolve_scenario_text(
+    name: str, text: str, overrides: list[str], source: str, folder: Path | None
+) -> str:
+    """Load a scenario (a file or bundled ``name``, or YAML ``text``) with ``overrides``
+    through the scenario layer; return its resolved dump."""
+    from morf_drake.scenario import dump_scenario
+    from morf_drake.sweeps.worker import load_point_scenario, scenario_file
+
+    if not name and not text:
+        text = "{}\n"  # the schema's defaults, with the inline keys
+    path = scenario_file(text) if text else resolve_scenario_file(name, folder)
+    try:
+        scenario = load_point_scenario(path, overrides)
+    except ValueError as e:
+        raise StudyError(f"{source}: {e}") from None
+    return dump_scenario(scenario)
+
+
+def _resolve_base(base, source: str, folder: Path | None) -> tuple[str, list[str]]:
+    """The base scenario's file or text, and its inline keys and ``set`` as overrides."""
     if base is None:
         base = {}
     if isinstance(base, str):
@@ -350,19 +388,15 @@ def _resolve_base(base, source: str, folder: Path | None) -> tuple[dict, str]:
     if not isinstance(base, dict):
         raise StudyError(f"{source}: 'base' must be a scenario name or a mapping")
     base = copy.deepcopy(base)
-    name = base.pop("scenario", "")
-    raw: dict = {}
-    base_dir = str(folder.resolve()) if folder is not None else ""
-    if name:
-        if not isinstance(name, str):
-            raise StudyError(f"{source}: 'base.scenario' must be a string, got {name!r}")
-        path = resolve_scenario_file(name, folder)
-        try:
-            raw = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as e:
-            raise StudyError(f"{path}: not valid YAML: {e}") from None
-        base_dir = str(path.resolve().parent)
-    return _deep_merge(raw, base), base_dir
+    name, text, sets = base.pop("scenario", ""), base.pop("yaml", ""), base.pop("set", [])
+    for key, v in (("scenario", name), ("yaml", text)):
+        if not isinstance(v, str):
+            raise StudyError(f"{source}: 'base.{key}' must be a string, got {v!r}")
+    if not isinstance(sets, list) or not all(isinstance(x, str) for x in sets):
+        raise StudyError(f"{source}: 'base.set' must be a list of dotted.key=value strings")
+    if name and text:
+        raise StudyError(f"{source}: 'base' takes either 'scenario' or 'yaml', not both")
+    return (name, text), _flatten(base) + list(sets)
 
 
 def _normalise(raw: dict) -> dict:
@@ -399,8 +433,17 @@ def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
     except (RuntimeError, ValueError, TypeError) as e:
         raise StudyError(f"{source}: {e}") from None
     study = Study(**{f.name: getattr(typed, f.name) for f in dataclasses.fields(StudyFile)})
-    study.base, study.base_dir = _resolve_base(base, source, folder)
-    return validate_study(study, source)
+    validate_study(study, source)
+    (name, text), overrides = _resolve_base(base, source, folder)
+    study.base_yaml = resolve_scenario_text(name, text, overrides, f"{source}: base", folder)
+    for i, c in enumerate(study.conditions):
+        where = f"{source}: conditions[{i}].scenario"
+        if c.scenario:
+            c.scenario_yaml = resolve_scenario_text(c.scenario, "", overrides, where, folder)
+            c.scenario = ""
+        elif c.scenario_yaml:
+            c.scenario_yaml = resolve_scenario_text("", c.scenario_yaml, [], where, folder)
+    return study
 
 
 def validate_study(study: Study, source: str) -> Study:
@@ -434,7 +477,8 @@ def validate_study(study: Study, source: str) -> Study:
         if not c.name or not re.match(r"^[A-Za-z0-9_.+-]+$", c.name):
             err(f"'conditions[{i}].name' must be a non-empty name of letters, digits, _.+-")
         for item in c.set:
-            parse_override(item, f"{source}: conditions[{i}].set")
+            if "=" not in item:
+                err(f"'conditions[{i}].set': expected dotted.key=value, got {item!r}")
     if len(set(names)) != len(names):
         err("'conditions': names must be unique")
     for i, f in enumerate(study.report.figures):
@@ -480,15 +524,29 @@ def load_study(path: str | Path, overrides: list[str] | None = None) -> Study:
 
 
 def study_to_raw(study: Study) -> dict:
-    """The resolved study as plain data (``base`` inline, so it re-runs as is)."""
+    """The resolved study as plain data (scenarios inline, so it re-runs as is)."""
     raw = dataclasses.asdict(study)
-    raw.pop("base_dir")
-    raw["base"] = copy.deepcopy(study.base)
+    raw.pop("base_yaml")
+    raw = {"base": {"yaml": study.base_yaml}, **raw}
+    for c in raw["conditions"]:
+        if not c["scenario_yaml"]:
+            c.pop("scenario_yaml")
+        c.pop("scenario")
     return raw
 
 
+class _BlockDumper(yaml.SafeDumper):
+    """Multi-line strings (the inline scenarios) as literal blocks."""
+
+
+_BlockDumper.add_representer(
+    str,
+    lambda d, v: d.represent_scalar("tag:yaml.org,2002:str", v, style="|" if "\n" in v else None),
+)
+
+
 def dump_study(study: Study) -> str:
-    return yaml.safe_dump(study_to_raw(study), sort_keys=False)
+    return yaml.dump(study_to_raw(study), Dumper=_BlockDumper, sort_keys=False, allow_unicode=True)
 
 
 # --------------------------------------------------------------------------- points

@@ -31,13 +31,16 @@ from __future__ import annotations
 import copy
 import dataclasses
 import gzip
+import hashlib
 import io
+import os
+import tempfile
 import time
 import traceback
 from collections import OrderedDict
+from pathlib import Path
 
 import numpy as np
-import yaml
 
 #: Derived per-point quantities and their units (see :func:`derived_quantities`).
 DERIVED = {
@@ -73,33 +76,64 @@ _cache: OrderedDict = OrderedDict()
 stats = {"builds": 0, "reuses": 0}
 
 
-def _get(raw: dict, dotted: str):
-    node = raw
-    for part in dotted.split("."):
-        node = node.get(part) if isinstance(node, dict) else None
-    return node
+#: Mechanism names by the adaptation settings' type (tagged-union schemas).
+_MECHANISM_OF_TYPE = {
+    "NoAdaptation": "none",
+    "DualLearner": "dl",
+    "DualIntegralLearner": "dil",
+    "Afdc": "afdc",
+    "HopfAfo": "hopf",
+}
 
 
-def _blank(raw: dict, dotted: str) -> None:
+def mechanism(scenario) -> str:
+    """The mechanism: ``none``, ``dl``, ``dil``, ``afdc`` or ``hopf``."""
+    adapt = scenario.controller.adaptation
+    name = getattr(adapt, "mechanism", None)
+    if isinstance(name, str):
+        return name
+    return _MECHANISM_OF_TYPE.get(type(adapt).__name__, type(adapt).__name__)
+
+
+def learner_bias(scenario) -> float:
+    """β the learner uses: the scenario's, else its parameter set's."""
+    from morf_drake.systems.learners import LearnerParameters
+
+    adapt = scenario.controller.adaptation
+    bias = adapt.bias
+    # A schema with a ``mechanism`` field marks "the set's own" with −1; one
+    # with a tagged union uses None (and honours negative values).
+    if bias is None or (hasattr(adapt, "mechanism") and bias < 0):
+        return LearnerParameters.resolve(adapt.parameter_set).bias
+    return float(bias)
+
+
+def tracking_settings(scenario) -> tuple[list[str], float]:
+    """(fed-back joints, forward-model gain) wherever the schema keeps them."""
+    ctrl = scenario.controller
+    te = getattr(ctrl, "tracking_error", None)
+    if te is not None and hasattr(te, "joints"):
+        return list(te.joints), float(te.forward_model_gain)
+    return list(ctrl.adaptation.feedback_joints), float(ctrl.adaptation.forward_model_gain)
+
+
+def _set_path(obj, dotted: str, value) -> None:
     *head, last = dotted.split(".")
-    node = raw
     for part in head:
-        node = node.get(part, {})
-    if isinstance(node, dict) and last in node:
-        node[last] = "<context>"
+        obj = getattr(obj, part, None)
+        if obj is None:
+            return
+    if hasattr(obj, last):
+        setattr(obj, last, value)
 
 
 def structure_key(scenario) -> str:
-    """The scenario with its Context-settable values blanked (YAML text)."""
-    from morf_drake.scenario import dump_scenario
-
-    raw = yaml.safe_load(dump_scenario(scenario))
-    mech = scenario.controller.adaptation.mechanism
+    """The scenario with its Context-settable values blanked (a deterministic text)."""
+    s = copy.deepcopy(scenario)
     noisy = scenario.perturbations.sensor_noise_variance > 0
-    for key in CONTEXT_KEYS.get(mech, _ALWAYS):
-        _blank(raw, key)
-    raw["_noise"] = noisy
-    return yaml.safe_dump(raw, sort_keys=True)
+    for key in CONTEXT_KEYS.get(mechanism(scenario), _ALWAYS):
+        _set_path(s, key, "<context>")
+    return f"noise={noisy} {s!r}"
 
 
 def _system(diagram, name: str):
@@ -124,11 +158,9 @@ def _logged_constant(built, column: str):
 
 def set_context_values(built, scenario, context) -> None:
     """Write every Context-settable value of ``scenario`` into ``context``."""
-    from morf_drake.systems.learners import LearnerParameters
-
     d = built.diagram
     ctrl, adapt = scenario.controller, scenario.controller.adaptation
-    mech = adapt.mechanism
+    mech = mechanism(scenario)
     noise = _system(d, "sensor_noise")
     if noise is not None:
         nctx = noise.GetMyMutableContextFromRoot(context)
@@ -148,10 +180,7 @@ def set_context_values(built, scenario, context) -> None:
     if mech in ("dl", "dil"):
         ad = built.systems["adapter"]
         actx = ad.GetMyMutableContextFromRoot(context)
-        bias = (
-            adapt.bias if adapt.bias >= 0 else LearnerParameters.resolve(adapt.parameter_set).bias
-        )
-        ad.set_bias(actx, bias)
+        ad.set_bias(actx, learner_bias(scenario))
         # Widen the bounds to hold both φ0s, set φ0, then the point's bounds
         # (which check φ0 against them as a fresh build would).
         lo, hi = ad.get_phi_bounds(actx)
@@ -190,31 +219,14 @@ def _built_for(scenario, reuse: bool):
 
 def simulate_point(scenario, reuse: bool = True) -> tuple[dict, object]:
     """Simulate ``scenario`` (reusing a cached Diagram when possible); (table, built)."""
-    from pydrake.systems.analysis import Simulator
-
-    from morf_drake import run
+    from morf_drake.run import simulate
 
     built, reused = _built_for(scenario, reuse)
     if not reused:
-        return run.simulate(built), built
+        return simulate(built), built
     context = built.diagram.CreateDefaultContext()
     set_context_values(built, scenario, context)
-    sim = Simulator(built.diagram, context)
-    run._set_initial_conditions(built, context)
-    sim.Initialize()
-    chunks = max(1, min(100, int(scenario.duration)))
-    for i in range(1, chunks + 1):
-        sim.AdvanceTo(scenario.duration * i / chunks)
-    table: dict[str, np.ndarray] = {}
-    for names, sink in built.logs:
-        log = sink.FindLog(context)
-        if "time" not in table:
-            table["time"] = np.array(log.sample_times())
-        data = np.array(log.data())
-        for i, name in enumerate(names):
-            table[name] = data[i, : len(table["time"])]
-    run._derive_columns(table, built)
-    return table, built
+    return simulate(built, context=context), built
 
 
 # --------------------------------------------------------------------------- derived
@@ -250,9 +262,8 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     w = window if window > 0 else 0.5 * span
     m = t >= t[-1] - w
     out = {k: float("nan") for k in DERIVED}
-    adapt = scenario.controller.adaptation
-    joint = joint or adapt.feedback_joints[0]
-    g = adapt.forward_model_gain
+    joints, g = tracking_settings(scenario)
+    joint = joint or joints[0]
     if "cpg_o0" in table and m.sum() >= 3:
         o0 = np.asarray(table["cpg_o0"])[m]
         starts = upward_crossings(t[m], o0, 0.0)
@@ -318,17 +329,33 @@ def timeseries_bytes(table: dict) -> bytes:
 # --------------------------------------------------------------------------- task
 
 
-def make_scenario(base: dict, base_dir: str, overrides: list[str], label: str):
-    """The point's validated Scenario (errors name the key, the range and the point)."""
-    from morf_drake.scenario import ScenarioError, scenario_from_yaml
-    from morf_drake.sweeps.study import apply_dotted
+def scenario_file(text: str) -> Path:
+    """A file holding scenario ``text`` (in the temp folder, named by its hash)."""
+    digest = hashlib.sha1(text.encode()).hexdigest()[:16]
+    path = Path(tempfile.gettempdir()) / f"morf-drake-study-{digest}.yaml"
+    if not path.is_file() or path.read_text() != text:
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    return path
 
-    raw = apply_dotted(copy.deepcopy(base), overrides, label)
+
+def load_point_scenario(path: Path, overrides: list[str]):
+    """``load_scenario(path, overrides)``; errors without the temp file's name."""
+    from morf_drake.scenario import ScenarioError, load_scenario
+
     try:
-        return scenario_from_yaml(yaml.safe_dump(raw), base_dir=base_dir)
+        return load_scenario(path, list(overrides))
     except ScenarioError as e:
-        msg = str(e).removeprefix("<string>: ")
+        msg = str(e)
+        if path.name.startswith("morf-drake-study-"):
+            msg = msg.replace(f"{path} (with --set): ", "").replace(f"{path}: ", "")
         raise ScenarioError(msg) from None
+
+
+def make_scenario(base_yaml: str, overrides: list[str], label: str = ""):
+    """The point's validated Scenario: the resolved base plus the point's overrides."""
+    return load_point_scenario(scenario_file(base_yaml), overrides)
 
 
 def run_task(task: dict) -> dict:
@@ -340,7 +367,7 @@ def run_task(task: dict) -> dict:
     units: dict[str, str] = {}
     ts = None
     try:
-        scenario = make_scenario(task["base"], task["base_dir"], task["overrides"], task["label"])
+        scenario = make_scenario(task["base"], task["overrides"], task["label"])
         table, built = simulate_point(scenario, reuse=task.get("reuse", True))
         bad = _non_finite(table)
         if bad:

@@ -2,15 +2,13 @@
 
 import numpy as np
 import pytest
-import yaml
 
 from morf_drake.sweeps import worker
 from morf_drake.sweeps.study import resolve_scenario_file
 
 
 def _scenario(name, overrides):
-    base = yaml.safe_load(resolve_scenario_file(name).read_text())
-    return worker.make_scenario(base, "", overrides, name)
+    return worker.load_point_scenario(resolve_scenario_file(name), overrides)
 
 
 def _same(a, b):
@@ -80,7 +78,7 @@ def test_structure_changes_rebuild():
     assert len(keys) == 1
     for ov in (
         ["perturbations.supply=[{time: 0.1, voltage: 12.0}]"],
-        ["controller.adaptation.parameter_set=paper5"],
+        ["controller.adaptation.parameter_set=paper2_morf"],
         ["perturbations.sensor_noise_variance=0.05"],
         ["robot.name=sled_heavy"],
     ):

@@ -19,7 +19,6 @@ from morf_drake.sweeps.study import load_study, study_points
 STUDY = """
 description: "small study for executor tests"
 base:
-  scenario: sled_light_none
   duration: 0.4
   perturbations: {sensor_noise_variance: 0.01, current: []}
 axes:
@@ -27,8 +26,10 @@ axes:
 seeds: 2
 seed: 5
 conditions:
-  - {name: NA, set: [controller.adaptation.mechanism=none]}
-  - {name: DIL, set: ["controller.adaptation.mechanism=dil", "controller.adaptation.bias=0.02"]}
+  - {name: NA, scenario: sled_light_none}
+  - name: DIL
+    scenario: sled_light_dil
+    set: [controller.adaptation.bias=0.02, controller.adaptation.start_delay_steps=0]
 record: {timeseries: true}
 """
 

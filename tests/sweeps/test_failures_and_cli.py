@@ -105,12 +105,12 @@ def test_study_command_writes_report_figures_provenance_and_rerunnable_study(tmp
     study.write_text(
         """
 description: "phi sweep with two conditions"
-base: {scenario: sled_light_none, duration: 2.0, perturbations: {current: []}}
+base: {duration: 2.0, perturbations: {current: []}}
 axes: [{key: controller.phi0, values: "0.15:0.35:0.1"}]
 seeds: 3
 conditions:
-  - {name: NA, set: [controller.adaptation.mechanism=none]}
-  - {name: DIL, set: [controller.adaptation.mechanism=dil]}
+  - {name: NA, scenario: sled_light_none}
+  - {name: DIL, scenario: sled_light_dil}
 report:
   figures:
     - {kind: curve, x: controller.phi0, y: sensor_amplitude, group: condition, file: amp}
@@ -149,7 +149,8 @@ report:
     assert units["mean_tracking_error"] == "rad" and units["final_phi"] == "rad/step"
     # The resolved study re-runs as it is (the --set values are in it) to the same table.
     resolved = load_study(out / "study.yaml")
-    assert resolved.seeds == 1 and resolved.base["duration"] == 0.3
+    assert resolved.seeds == 1 and "duration: 0.3" in resolved.base_yaml
+    assert "sled_light" in resolved.condition_yaml("DIL")
     assert (
         main(
             ["study", str(out / "study.yaml"), "--out", str(tmp_path / "again"), "--workers", "1"]

@@ -44,8 +44,8 @@ def test_grid_zip_conditions_and_seeds(tmp_path):
           - {key: robot.supply_voltage, values: [15.5, 12.8], zip: v}
           - {key: robot.friction, values: [0.5, 0.6], zip: v}
         conditions:
-          - {name: NA, set: [controller.adaptation.mechanism=none]}
-          - {name: DIL, set: [controller.adaptation.mechanism=dil]}
+          - {name: NA, set: [controller.alpha=1.02]}
+          - {name: DIL, scenario: sled_light_dil}
         """,
         tmp_path,
     )
@@ -62,11 +62,15 @@ def test_grid_zip_conditions_and_seeds(tmp_path):
     assert len({trial_seed(11, k) for k in range(3)}) == 3
     assert trial_seed(12, 0) != trial_seed(11, 0)
     assert len({p.point_id for p in pts}) == len(pts)
-    dil = next(p for p in pts if p.condition == "DIL")
-    ov = dil.overrides(s)
-    assert ov[0] == "controller.adaptation.mechanism=dil" and ov[-1] == f"seed={dil.seed}"
-    # The base merges the bundled file with the inline keys.
-    assert s.base["duration"] == 0.5 and s.base["robot"]["name"] == "sled_light"
+    na = next(p for p in pts if p.condition == "NA")
+    ov = na.overrides(s)
+    assert ov[0] == "controller.alpha=1.02" and ov[-1] == f"seed={na.seed}"
+    # The base is the bundled file with the inline keys, resolved by the scenario layer;
+    # the DIL condition starts from its own file with the same inline keys.
+    assert "duration: 0.5" in s.base_yaml and "name: sled_light" in s.base_yaml
+    assert s.condition_yaml("NA") == s.base_yaml
+    dil = s.condition_yaml("DIL")
+    assert dil != s.base_yaml and "duration: 0.5" in dil
 
 
 def test_set_overrides_the_study_file(tmp_path):
@@ -76,7 +80,7 @@ def test_set_overrides_the_study_file(tmp_path):
         axes: [{key: controller.phi0, values: "0.1,0.2"}]
         """
     s = _study(text, tmp_path, overrides=["seeds=2", "base.duration=0.25"])
-    assert s.seeds == 2 and s.base["duration"] == 0.25
+    assert s.seeds == 2 and "duration: 0.25" in s.base_yaml
     assert len(study_points(s)) == 4
 
 
@@ -108,5 +112,15 @@ def test_errors_name_the_key_and_the_file(tmp_path, text, message):
 
 def test_inline_base_without_file():
     s = study_from_raw({"base": {"duration": 0.2, "robot": {"name": "sled_heavy"}}}, "<inline>")
-    assert s.base == {"duration": 0.2, "robot": {"name": "sled_heavy"}}
+    assert "duration: 0.2" in s.base_yaml and "name: sled_heavy" in s.base_yaml
     assert [p.condition for p in study_points(s)] == ["base"]
+
+
+def test_base_values_are_checked_by_the_scenario_layer(tmp_path):
+    with pytest.raises(StudyError) as e:
+        _study(
+            "base: {scenario: sled_light_none, controller: {phi0: 7.0}}\n",
+            tmp_path,
+            name="bad_base.yaml",
+        )
+    assert "bad_base.yaml: base" in str(e.value) and "controller.phi0" in str(e.value)

@@ -4,16 +4,16 @@ import gzip
 import io
 
 import numpy as np
-import yaml
 
+from morf_drake.scenario import dump_scenario
 from morf_drake.sweeps import worker
 from morf_drake.sweeps.engine import Progress
 from morf_drake.sweeps.study import resolve_scenario_file
 
 
 def _task(overrides, **kw):
-    base = yaml.safe_load(resolve_scenario_file("sled_light_none").read_text())
-    return {"base": base, "base_dir": "", "overrides": overrides, "label": "p", **kw}
+    base = dump_scenario(worker.load_point_scenario(resolve_scenario_file("sled_light_none"), []))
+    return {"base": base, "overrides": overrides, "label": "p", **kw}
 
 
 def test_a_diverging_run_is_a_failed_row(monkeypatch):
