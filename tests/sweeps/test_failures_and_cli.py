@@ -47,18 +47,28 @@ def test_out_of_range_values_fail_with_key_and_range_and_the_rest_complete(tmp_p
                 assert "controller.phi0 must be in (0, 3.14159)" in r["error"], r["error"]
                 assert f"got {phi}" in r["error"]
             else:
-                assert "controller.alpha" in r["error"] and "(0, inf)" in r["error"]
+                assert "controller.alpha must be in" in r["error"] and "got -1" in r["error"]
             assert r["mean_tracking_error"] == ""
     assert "## Failed points" in (tmp_path / "report.md").read_text()
 
 
-def test_a_point_that_raises_in_the_build_is_recorded_and_the_study_goes_on(tmp_path):
+def test_a_point_whose_run_raises_is_recorded_and_the_study_goes_on(tmp_path, monkeypatch):
+    import morf_drake.run
+
+    real = morf_drake.run.simulate
+
+    def simulate(built, *args, **kw):
+        if built.scenario.controller.phi0 == 0.3:
+            raise RuntimeError("the plant could not be finalized")
+        return real(built, *args, **kw)
+
+    monkeypatch.setattr(morf_drake.run, "simulate", simulate)
     rc = main(
         [
             "sweep",
             "sled_light_dil",
             "--axis",
-            "controller.adaptation.feedback_joints=[BC],[NOPE]",
+            "controller.phi0=0.2,0.3,0.4",
             "--set",
             "perturbations.current=[]",
             "--duration",
@@ -70,12 +80,10 @@ def test_a_point_that_raises_in_the_build_is_recorded_and_the_study_goes_on(tmp_
         ]
     )
     assert rc == EXIT_FAILED_POINTS
-    ok, bad = _rows(tmp_path)
-    assert ok["status"] == "ok" and json.loads(ok["controller.adaptation.feedback_joints"]) == [
-        "BC"
-    ]
+    ok1, bad, ok2 = _rows(tmp_path)
+    assert ok1["status"] == ok2["status"] == "ok"
     assert bad["status"] == "failed"
-    assert "unknown joint 'NOPE'" in bad["error"]
+    assert bad["error"] == "the plant could not be finalized"
 
 
 def test_bad_axis_key_is_an_error_naming_it(tmp_path, capsys):

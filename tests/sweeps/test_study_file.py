@@ -111,8 +111,8 @@ def test_errors_name_the_key_and_the_file(tmp_path, text, message):
 
 
 def test_inline_base_without_file():
-    s = study_from_raw({"base": {"duration": 0.2, "robot": {"name": "sled_heavy"}}}, "<inline>")
-    assert "duration: 0.2" in s.base_yaml and "name: sled_heavy" in s.base_yaml
+    s = study_from_raw({"base": {"duration": 0.2, "robot": {"on_stand": True}}}, "<inline>")
+    assert "duration: 0.2" in s.base_yaml and "on_stand: true" in s.base_yaml
     assert [p.condition for p in study_points(s)] == ["base"]
 
 
