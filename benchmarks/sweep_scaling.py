@@ -1,6 +1,6 @@
 """How studies scale over worker processes and Dask, and the parent's memory.
 
-    python benchmarks/sweep_scaling.py [--duration 10] [--points 16] [--big 1000]
+    python benchmarks/sweep_scaling.py [--duration 10] [--points 16] [--repeats 1] [--big 1000]
 
 1. A 16-point φ sweep of walking MORF (``morf_open_loop``, ``--duration`` s
    each) run serially, with 1 and 2 local worker processes and on a 2-worker
@@ -84,6 +84,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=10.0, help="simulated s per MORF point")
     ap.add_argument("--points", type=int, default=16)
     ap.add_argument("--big", type=int, default=1000, help="points of the memory run (0: skip)")
+    ap.add_argument("--repeats", type=int, default=1, help="runs per executor (fastest kept)")
     ap.add_argument("--no-dask", action="store_true")
     args = ap.parse_args()
 
@@ -91,18 +92,27 @@ def main() -> None:
     study = _study("morf_open_loop", args.points, args.duration, 0.1, 0.4)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        walls = {
-            "serial": _timed(study, tmp / "serial", workers=1),
-            "1 worker": _timed(study, tmp / "p1", workers=1, executor="processes"),
-            "2 workers": _timed(study, tmp / "p2", workers=2),
+        runs = {
+            "serial": ("serial", {"workers": 1}),
+            "1 worker": ("p1", {"workers": 1, "executor": "processes"}),
+            "2 workers": ("p2", {"workers": 2}),
         }
         if not args.no_dask:
-            walls["dask 2"] = _timed(study, tmp / "dask", dask_local=2)
-        ref = _rows(tmp / "serial")
-        for name in ("p1", "p2", "dask"):
-            if (tmp / name).is_dir():
-                assert _rows(tmp / name) == ref, f"{name}: table differs from the serial one"
-        print(f"\n{args.points}-point MORF sweep (morf_open_loop, {args.duration:g} s each):")
+            runs["dask 2"] = ("dask", {"dask_local": 2})
+        walls: dict[str, float] = {}
+        # Interleaved repeats, the fastest of each kept: other load on the
+        # machine only ever slows a run down.
+        for r in range(args.repeats):
+            for name, (folder, kw) in runs.items():
+                path = tmp / f"{folder}{r}"
+                wall = _timed(study, path, **kw)
+                walls[name] = min(walls.get(name, wall), wall)
+                if r == 0 and folder != "serial":
+                    assert _rows(path) == _rows(tmp / "serial0"), f"{name}: table differs"
+        print(
+            f"\n{args.points}-point MORF sweep (morf_open_loop, {args.duration:g} s each, "
+            f"fastest of {args.repeats}):"
+        )
         for k, v in walls.items():
             print(f"  {k:<10} {v:7.2f} s")
         print(

@@ -68,7 +68,14 @@ def test_serial_run_is_complete(serial):
     assert dil0[0]["final_phi"] != dil0[1]["final_phi"]
     dil = [r for r in rows if r["condition"] == "DIL"]
     assert any(float(r["final_phi"]) != float(r["controller.phi0"]) for r in dil)
-    assert len(list((out / "timeseries").glob("*.csv.gz"))) == 16
+    series = sorted((out / "timeseries").glob("*.csv.gz"))
+    assert {p.stem.removesuffix(".csv") for p in series} == {r["point_id"] for r in rows}
+    try:
+        import pandas as pd
+    except ImportError:
+        return
+    ts = pd.read_csv(series[0])
+    assert ts.columns[0] == "time" and "phi" in ts.columns and len(ts) > 10
 
 
 def test_two_local_workers_give_the_identical_table(serial, study_file, tmp_path):
