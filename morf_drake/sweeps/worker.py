@@ -34,6 +34,7 @@ import gzip
 import hashlib
 import io
 import os
+import re
 import tempfile
 import time
 import traceback
@@ -340,6 +341,9 @@ def scenario_file(text: str) -> Path:
     return path
 
 
+_TEMP_SOURCE = re.compile(r"\S*morf-drake-study-[0-9a-f]+\.yaml(?: \(with --set\))?: ")
+
+
 def load_point_scenario(path: Path, overrides: list[str]):
     """``load_scenario(path, overrides)``; errors without the temp file's name."""
     from morf_drake.scenario import ScenarioError, load_scenario
@@ -347,10 +351,7 @@ def load_point_scenario(path: Path, overrides: list[str]):
     try:
         return load_scenario(path, list(overrides))
     except ScenarioError as e:
-        msg = str(e)
-        if path.name.startswith("morf-drake-study-"):
-            msg = msg.replace(f"{path} (with --set): ", "").replace(f"{path}: ", "")
-        raise ScenarioError(msg) from None
+        raise ScenarioError(_TEMP_SOURCE.sub("", str(e))) from None
 
 
 def make_scenario(base_yaml: str, overrides: list[str], label: str = ""):
@@ -395,6 +396,8 @@ def run_task(task: dict) -> dict:
         msg = str(e).strip() or type(e).__name__
         if not isinstance(e, ValueError | FloatingPointError | RuntimeError):
             msg = f"{type(e).__name__}: {msg}"
+        # The base scenario's temporary file is no place a user knows.
+        msg = _TEMP_SOURCE.sub("", msg)
         row["error"] = " ".join(msg.split())
         if task.get("debug"):
             row["error"] += " | " + " ".join(traceback.format_exc().split())
