@@ -12,8 +12,11 @@
    with 2 local workers, in a child process that prints its own peak
    resident memory (``ru_maxrss``; target < 500 MB).
 
-Figures depend on the machine and its load (the load average is printed);
-docs/performance.md records a run on the project's 2-core machine.
+Figures depend on the machine and its load: each run prints the load
+average and the CPU seconds it used (this process and its finished worker
+processes) and how many cores that is on average; on a machine shared with
+other work the wall-time ratios say more about the others than about the
+engine. docs/performance.md records runs on the project's 2-core machine.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from __future__ import annotations
 import argparse
 import csv
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -48,18 +52,29 @@ def _rows(folder: Path) -> list[dict]:
     return rows
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished (waited-for) descendants."""
+    me, kids = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def _timed(study, folder: Path, **kw) -> float:
     load0 = os.getloadavg()[0]
+    cpu0 = _cpu()
     t0 = time.perf_counter()
     out = run_study(study, folder, report=False, progress=False, **kw)
     wall = time.perf_counter() - t0
+    cpu = _cpu() - cpu0
     assert out.failed == 0, f"{out.failed} points failed in {folder}"
     with open(folder / "results.csv", newline="") as f:
         per_point = [float(r["wall_time"]) for r in csv.DictReader(f)]
     print(
         f"  {folder.name:<7} wall {wall:7.2f} s, "
-        f"mean per point {sum(per_point) / len(per_point):.2f} s,"
-        f" load average {load0:.1f} -> {os.getloadavg()[0]:.1f}",
+        f"mean per point {sum(per_point) / len(per_point):.2f} s, CPU {cpu:6.1f} s "
+        f"({cpu / wall:.2f} cores), load average {load0:.1f} -> {os.getloadavg()[0]:.1f}",
         flush=True,
     )
     return wall
