@@ -46,8 +46,6 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from morf_drake.paths import scenarios_dir
-
 
 class StudyError(ValueError):
     """A study file or value a user can fix; the message names the key and the file."""
@@ -333,20 +331,13 @@ def parse_values(spec, what: str) -> list:
 
 
 def resolve_scenario_file(name: str, relative_to: Path | None = None) -> Path:
-    """A scenario path as given (or relative to the study file), else a bundled name."""
-    candidates = [Path(name)]
-    if relative_to is not None and not Path(name).is_absolute():
-        candidates.insert(0, relative_to / name)
-    for p in candidates:
-        if p.is_file():
-            return p
-    bundled = scenarios_dir() / (name if name.endswith(".yaml") else f"{name}.yaml")
-    if bundled.is_file():
-        return bundled
-    raise StudyError(
-        f"scenario file not found: {name} (not a file, nor a bundled scenario; "
-        "see `morf-drake list`)"
-    )
+    """A scenario file relative to the study file, else as the command line takes it
+    (a path, or a bundled scenario's name)."""
+    from morf_drake.cli import _scenario_path
+
+    if relative_to is not None and not Path(name).is_absolute() and (relative_to / name).is_file():
+        return relative_to / name
+    return _scenario_path(name)
 
 
 def _flatten(raw: dict, prefix: str = "") -> list[str]:
@@ -371,8 +362,8 @@ def resolve_scenario_text(
 
     if not name and not text:
         text = "{}\n"  # the schema's defaults, with the inline keys
-    path = scenario_file(text) if text else resolve_scenario_file(name, folder)
     try:
+        path = scenario_file(text) if text else resolve_scenario_file(name, folder)
         scenario = load_point_scenario(path, overrides)
     except ValueError as e:
         raise StudyError(f"{source}: {e}") from None

@@ -11,27 +11,26 @@ from morf_drake.sweeps.store import read_results
 from morf_drake.sweeps.study import load_study
 
 
+def _sweep(out, scenario, *args) -> int:
+    """``morf-drake sweep`` serially, 0.25 s per point."""
+    return main(
+        ["sweep", scenario, *args, "--duration", "0.25", "--out", str(out), "--workers", "1"]
+    )
+
+
 def _rows(path):
     with open(path / "results.csv", newline="") as f:
         return list(csv.DictReader(f))
 
 
 def test_out_of_range_values_fail_with_key_and_range_and_the_rest_complete(tmp_path, capsys):
-    rc = main(
-        [
-            "sweep",
-            "sled_light_none",
-            "--axis",
-            "controller.phi0=0.2,3.5,0.3,-0.1",
-            "--axis",
-            "controller.alpha=1.01,-1",
-            "--duration",
-            "0.25",
-            "--out",
-            str(tmp_path),
-            "--workers",
-            "1",
-        ]
+    rc = _sweep(
+        tmp_path,
+        "sled_light_none",
+        "--axis",
+        "controller.phi0=0.2,3.5,0.3,-0.1",
+        "--axis",
+        "controller.alpha=1.01,-1",
     )
     assert rc == EXIT_FAILED_POINTS
     assert "6 point(s) failed" in capsys.readouterr().err
@@ -63,21 +62,13 @@ def test_a_point_whose_run_raises_is_recorded_and_the_study_goes_on(tmp_path, mo
         return real(built, *args, **kw)
 
     monkeypatch.setattr(morf_drake.run, "simulate", simulate)
-    rc = main(
-        [
-            "sweep",
-            "sled_light_dil",
-            "--axis",
-            "controller.phi0=0.2,0.3,0.4",
-            "--set",
-            "perturbations.current=[]",
-            "--duration",
-            "0.25",
-            "--out",
-            str(tmp_path),
-            "--workers",
-            "1",
-        ]
+    rc = _sweep(
+        tmp_path,
+        "sled_light_dil",
+        "--axis",
+        "controller.phi0=0.2,0.3,0.4",
+        "--set",
+        "perturbations.current=[]",
     )
     assert rc == EXIT_FAILED_POINTS
     ok1, bad, ok2 = _rows(tmp_path)
