@@ -359,10 +359,30 @@ def welch_t_test(a, b) -> TestResult:
     return TestResult(float(t), float(df), float(t_sf_two_sided(t, df)))
 
 
-def mann_whitney_u(a, b) -> TestResult:
-    """Mann–Whitney U (two-sided, normal approximation with tie and continuity correction).
+def _u_distribution(n1: int, n2: int) -> np.ndarray:
+    """Counts of the orderings of n1 + n2 distinct values giving U = 0 … n1·n2."""
+    # f[i][j] over U, built up one sample at a time: the last value is from a
+    # (it is above all j values of b: U grows by j) or from b (U unchanged).
+    f = [[None] * (n2 + 1) for _ in range(n1 + 1)]
+    for i in range(n1 + 1):
+        for j in range(n2 + 1):
+            if i == 0 or j == 0:
+                f[i][j] = np.zeros(i * j + 1)
+                f[i][j][0] = 1.0
+                continue
+            c = np.zeros(i * j + 1)
+            c[j : j + (i - 1) * j + 1] += f[i - 1][j]
+            c[: i * (j - 1) + 1] += f[i][j - 1]
+            f[i][j] = c
+    return f[n1][n2]
 
-    ``statistic`` is U of ``a``; ``df`` is NaN.
+
+def mann_whitney_u(a, b) -> TestResult:
+    """Mann–Whitney U, two-sided.
+
+    Exact (the distribution of U over all orderings) without ties and with
+    n1·n2 ≤ 400; otherwise the normal approximation with tie and continuity
+    corrections. ``statistic`` is U of ``a``; ``df`` is NaN.
     """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -385,6 +405,11 @@ def mann_whitney_u(a, b) -> TestResult:
         ties += t**3 - t
         i = j + 1
     u1 = float(np.sum(ranks[:n1]) - n1 * (n1 + 1) / 2.0)
+    if ties == 0 and n1 * n2 <= 400:
+        dist = _u_distribution(n1, n2)
+        k = int(round(u1))
+        tail = min(dist[: k + 1].sum(), dist[k:].sum()) / dist.sum()
+        return TestResult(u1, float("nan"), float(min(1.0, 2.0 * tail)))
     mu = n1 * n2 / 2.0
     n = n1 + n2
     var = n1 * n2 / 12.0 * ((n + 1) - ties / (n * (n - 1))) if n > 1 else 0.0

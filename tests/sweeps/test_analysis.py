@@ -128,9 +128,16 @@ def test_welch_and_mann_whitney_on_known_samples():
         np.var([11.0, 12.5, 9.5, 13.0, 12.0], ddof=1) / 5,
     )
     assert w.df == pytest.approx((va + vb) ** 2 / (va**2 / 4 + vb**2 / 4))
+    # Exact: complete separation of 4 and 4 is 2 of C(8, 4) = 70 orderings.
     mw = an.mann_whitney_u([1, 2, 3, 4], [5, 6, 7, 8])
-    assert mw.statistic == 0.0 and mw.p_value == pytest.approx(0.03038, rel=1e-3)
+    assert mw.statistic == 0.0 and mw.p_value == pytest.approx(2 / 70)
+    assert an.mann_whitney_u([1, 2, 3], [4, 5, 6]).p_value == pytest.approx(2 / 20)
+    # U = 1 of 3 vs 3: P(U <= 1) = 2/20, two-sided 0.2.
+    assert an.mann_whitney_u([1, 2, 4], [3, 5, 6]).p_value == pytest.approx(0.2)
     assert an.mann_whitney_u([1, 2, 3], [1, 2, 3]).p_value == pytest.approx(1.0)
+    # Ties or large samples: normal approximation (continuity-corrected).
+    mw = an.mann_whitney_u([1, 2, 3, 4, 4], [4, 5, 6, 7, 8])
+    assert 0.01 < mw.p_value < 0.05
 
 
 def test_comparison_ordering_and_significance():
