@@ -54,6 +54,27 @@ def _curve_table(cols, spec: TableSpec, units: dict) -> str:
     return "\n".join(lines)
 
 
+def _knee_table(cols, spec: TableSpec) -> str:
+    """The knee of a curve per group and where the error reaches each bias (φ*(β))."""
+    metric = spec.metric or "sensor_amplitude"
+    group = [spec.by] if spec.by and spec.by in cols and spec.by != spec.x else []
+    qs = [metric] + ([spec.error] if spec.biases else [])
+    head = [*group, f"knee of {metric}"] + [f"φ*({spec.error} = {b:g})" for b in spec.biases]
+    lines = [
+        f"Knee of **{metric}** against `{spec.x}` (plateau-then-fall fit; ± the larger of "
+        "the bootstrap SD over seeds and half the grid step)"
+        + (f" and where **{spec.error}** first reaches each bias" if spec.biases else ""),
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
+    for c in analysis.curves(cols, spec.x, qs, group):
+        cells = [str(c.group[k]) for k in group] + [str(analysis.curve_knee(c, metric))]
+        cells += [str(analysis.predicted_set_point(c, b, spec.error)) for b in spec.biases]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) -> str:
     import matplotlib
 
@@ -188,10 +209,12 @@ def write_report(study: Study, out_dir: str | Path) -> Path:
                 if spec.kind == "comparison":
                     for c in analysis.compare(cols, spec.metric, spec.by):
                         lines += [c.markdown(units.get(spec.metric, "")), ""]
+                elif spec.kind == "knee":
+                    lines += [_knee_table(cols, spec), ""]
                 else:
                     lines += [_curve_table(cols, spec, units), ""]
             except KeyError as e:
-                lines += [f"*table {spec.metric}: {e}*", ""]
+                lines += [f"*table {spec.kind} {spec.metric}: {e}*", ""]
         if study.report.figures:
             lines += ["## Figures", ""]
         for spec in study.report.figures:

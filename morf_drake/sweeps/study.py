@@ -123,13 +123,22 @@ class FigureSpec:
 
 @dataclass
 class TableSpec:
-    """A report table: ``kind`` ``comparison`` (metric per ``by``, ordering, Welch
-    test) or ``curve`` (metric per axis value, mean ± SD)."""
+    """A report table.
+
+    ``kind``: ``comparison`` (``metric`` per ``by``: mean ± SD, the ordering,
+    Welch and Mann–Whitney tests), ``curve`` (``metric`` per value of axis
+    ``x``, mean ± SD, per ``by``) or ``knee`` (per ``by``: the knee of
+    ``metric`` — default ``sensor_amplitude`` — against ``x``, and, for each
+    of ``biases``, where ``error`` first reaches it: the DIL's predicted
+    set point φ*(β)).
+    """
 
     kind: str = "comparison"
     metric: str = ""
     by: str = "condition"
     x: str = ""
+    error: str = "amplitude_error"
+    biases: list[float] = field(default_factory=list)
 
 
 @dataclass
@@ -175,7 +184,7 @@ class Study(StudyFile):
 
 
 FIGURE_KINDS = ("curve", "bars", "timeseries")
-TABLE_KINDS = ("comparison", "curve")
+TABLE_KINDS = ("comparison", "curve", "knee")
 
 
 # --------------------------------------------------------------------------- key checks
@@ -482,8 +491,10 @@ def validate_study(study: Study, source: str) -> Study:
     for i, t in enumerate(study.report.tables):
         if t.kind not in TABLE_KINDS:
             err(f"'report.tables[{i}].kind' must be one of {list(TABLE_KINDS)}, got {t.kind!r}")
-        if not t.metric:
+        if not t.metric and t.kind != "knee":
             err(f"'report.tables[{i}].metric' must name a metric")
+        if t.kind in ("curve", "knee") and not t.x:
+            err(f"'report.tables[{i}].x' must name an axis key")
     if study.record.window < 0:
         err(f"'record.window' must be >= 0 s, got {study.record.window}")
     return study

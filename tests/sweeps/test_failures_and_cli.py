@@ -116,6 +116,7 @@ report:
     - {kind: bars, y: mean_tracking_error, file: bars}
   tables:
     - {kind: comparison, metric: mean_tracking_error}
+    - {kind: knee, x: controller.phi0, by: condition, biases: [0.01, 0.05]}
     - {kind: curve, metric: sensor_amplitude, x: controller.phi0}
   notes: "## Published vs ours\\n\\n(none here)"
 """
@@ -138,6 +139,8 @@ report:
     report = (out / "report.md").read_text()
     assert "Ordering (ascending):" in report and "Published vs ours" in report
     assert "knee of the sensor amplitude" in report
+    assert "| condition | knee of sensor_amplitude | φ*(amplitude_error = 0.01) |" in report
+    assert "| NA | " in report and "| DIL | " in report
     for name in ("amp", "bars"):
         for ext in ("png", "svg"):
             assert (out / "figures" / f"{name}.{ext}").stat().st_size > 1000
