@@ -41,6 +41,7 @@ from pathlib import Path
 from morf_drake.bench import configure_bench, run_bench
 from morf_drake.paths import scenarios_dir
 from morf_drake.scenario import ScenarioError, ScenarioWarning, scenario_description
+from morf_drake.sweeps import cli as sweeps_cli
 
 QUICKSTART_SCENARIO = "quickstart.yaml"
 #: Exit status of a user error (bad option, file, key or value).
@@ -307,6 +308,7 @@ def make_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description or cmd.help)
         cmd.configure(p)
         p.set_defaults(func=cmd.run)
+    sweeps_cli.add_subcommands(sub)
     return parser
 
 

@@ -255,7 +255,7 @@ def _set_initial_conditions(built: BuiltScenario, context) -> None:
         cpg.set_state(cctx, o)
 
 
-def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarray]:
+def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict[str, np.ndarray]:
     """Run the built scenario for its duration; return the logged table.
 
     Raises :class:`~morf_drake.monitor.RunAborted` (status ``fallen``,
@@ -264,7 +264,9 @@ def simulate(built: BuiltScenario, progress: bool = False) -> dict[str, np.ndarr
     terrain or the state blows up, including when Drake's solver fails.
     """
     sc = built.scenario
-    sim = Simulator(built.diagram)
+    # context: a Context of built.diagram to run in (a study sets parameters
+    # in it to reuse the Diagram for another point); by default a new one.
+    sim = Simulator(built.diagram) if context is None else Simulator(built.diagram, context)
     context = sim.get_mutable_context()
     _set_initial_conditions(built, context)
     system = built.systems.get("run_monitor")
