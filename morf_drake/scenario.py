@@ -1039,13 +1039,14 @@ def _from_text(text: str, source: str) -> Scenario:
 _KEY_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[[0-9]+\])*)$")
 
 
-def _key_path(key: str, source: str) -> list:
-    """``a.b[1].c`` → ``["a", "b", 1, "c"]``."""
+def split_dotted_key(key: str, source: str = "") -> list:
+    """``a.b[1].c`` → ``["a", "b", 1, "c"]``; a malformed key raises :class:`ScenarioError`."""
     path: list = []
     for part in key.split("."):
         m = _KEY_PART.match(part)
         if not m:
-            raise ScenarioError(f"{source}: '{key}' is not a dotted key (e.g. robot.name)")
+            where = f"{source}: " if source else ""
+            raise ScenarioError(f"{where}'{key}' is not a dotted key (e.g. robot.name)")
         path.append(m.group(1))
         path += [int(i) for i in re.findall(r"\[([0-9]+)\]", m.group(2))]
     return path
@@ -1062,7 +1063,7 @@ def _override_doc(item: str, source: str, scenario: Scenario) -> tuple[str, dict
         raise ScenarioError(f"{source}: expected dotted.key=value, got {item!r}")
     key, value = item.split("=", 1)
     key = key.strip()
-    path = _key_path(key, source)
+    path = split_dotted_key(key, source)
     parsed = _parse_yaml(value, source, what="the value is not valid YAML")
     if any(isinstance(p, int) for p in path):
         first_index = next(i for i, p in enumerate(path) if isinstance(p, int))

@@ -228,19 +228,15 @@ def _check(raw, schema, path: str, source: str) -> None:
 
 # --------------------------------------------------------------------------- dotted keys
 
-_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
-
 
 def _split_key(key: str, source: str) -> list:
-    """``a.b[2].c`` → ``['a', 'b', 2, 'c']``."""
-    parts: list = []
-    for piece in key.strip().split("."):
-        m = _PART.match(piece)
-        if not m:
-            raise StudyError(f"{source}: '{key}' is not a dotted key (e.g. controller.phi0)")
-        parts.append(m.group(1))
-        parts += [int(i) for i in re.findall(r"\[(\d+)\]", m.group(2))]
-    return parts
+    """``a.b[2].c`` → ``['a', 'b', 2, 'c']`` (the scenario loader's dotted keys)."""
+    from morf_drake.scenario import ScenarioError, split_dotted_key
+
+    try:
+        return split_dotted_key(key.strip())
+    except ScenarioError:
+        raise StudyError(f"{source}: '{key}' is not a dotted key (e.g. controller.phi0)") from None
 
 
 def set_dotted(raw: dict, key: str, value, source: str) -> None:
