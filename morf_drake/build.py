@@ -71,17 +71,10 @@ class BuiltScenario:
 
 
 def _zoh_source(builder, times, values, name):
-    """Piecewise-constant source: ``values[i]`` from ``times[i]`` on (a TrajectorySource)."""
-    from pydrake.systems.primitives import TrajectorySource
-    from pydrake.trajectories import PiecewisePolynomial
+    """Piecewise-constant source: ``values[i]`` from ``times[i]`` on, added to ``builder``."""
+    from morf_drake.robots.perturbations import piecewise_constant_source
 
-    times = list(times)
-    values = [np.atleast_1d(np.asarray(v, dtype=float)) for v in values]
-    # ZeroOrderHold needs strictly increasing breaks and at least two of them.
-    breaks = times + [max(times[-1], 0.0) + 1e6]
-    samples = np.column_stack([*values, values[-1]])
-    traj = PiecewisePolynomial.ZeroOrderHold(breaks, samples)
-    src = builder.AddSystem(TrajectorySource(traj))
+    src = builder.AddSystem(piecewise_constant_source(times, values))
     src.set_name(name)
     return src
 

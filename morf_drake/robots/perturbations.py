@@ -356,7 +356,25 @@ def supply_voltage_schedule(times: Sequence[float], voltages: Sequence[float]) -
         raise ValueError(f"times must start at 0 and increase strictly, got {t.tolist()}")
     for x in v:
         check_nonnegative("voltages", x)
-    t_end = max(1e6, t[-1] + 1e6)
-    breaks = np.append(t, t_end)
-    samples = np.append(v, v[-1]).reshape(1, -1)
+    return piecewise_constant_source(t, v)
+
+
+def piecewise_constant_source(times: Sequence[float], values: Sequence) -> TrajectorySource:
+    """A (C++) TrajectorySource holding ``values[i]`` from ``times[i]`` until ``times[i+1]``.
+
+    ``times`` increase strictly; each value is a scalar or a vector (all of one
+    size); the last value holds forever (a final break 1e6 s later, since a
+    zero-order hold needs two breaks). The one piecewise-constant schedule of
+    the package: supply, current-limit and module-enable schedules use it.
+    """
+    t = [float(x) for x in times]
+    if not t or len(t) != len(values):
+        raise ValueError(
+            f"times and values must be non-empty and of equal length, got {len(t)}, {len(values)}"
+        )
+    if any(b <= a for a, b in zip(t, t[1:], strict=False)):
+        raise ValueError(f"times must increase strictly, got {t}")
+    columns = [np.atleast_1d(np.asarray(v, dtype=float)) for v in values]
+    breaks = np.append(t, t[-1] + 1e6)
+    samples = np.column_stack([*columns, columns[-1]])
     return TrajectorySource(PiecewisePolynomial.ZeroOrderHold(breaks, samples))

@@ -47,13 +47,12 @@ from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
     Gain,
-    MatrixGain,
     Multiplexer,
     PortSwitch,
     SymbolicVectorSystem,
 )
 
-from morf_drake.robots.handles import add_joint_selectors
+from morf_drake.robots.handles import add_joint_selectors, select_rows
 from morf_drake.validation import check_nonnegative, check_positive
 
 RPM = 2.0 * math.pi / 60.0
@@ -561,7 +560,7 @@ def add_servos(
 
     The plant must be finalized and its joints prepared by
     :func:`configure_servo_joints` (checked). Wires measured q and v from the
-    plant's state output (through a C++ MatrixGain selector) and the servo's
+    plant's state output (through a C++ Selector) and the servo's
     ``actuation`` into the plant's actuation input of ``model_instance``.
     Every actuator of that model instance must belong to one of ``joint_names``.
     Leaves ``joint_targets``, ``supply_voltage`` and ``current_limit`` for the
@@ -599,11 +598,9 @@ def add_servos(
     builder.Connect(v, servo.joint_velocities_input_port)
     # The plant's actuation input of this instance is ordered by actuator index.
     order = sorted(act_index)
-    perm = np.zeros((n, n))
-    for row, a in enumerate(order):
-        perm[row, joints.index(act_index[a])] = 1.0
-    to_plant = builder.AddSystem(MatrixGain(perm))
-    to_plant.set_name(f"{servo.get_name()}_to_actuators")
-    builder.Connect(servo.actuation_output_port, to_plant.get_input_port())
-    builder.Connect(to_plant.get_output_port(), plant.get_actuation_input_port(model_instance))
+    rows = [joints.index(act_index[a]) for a in order]
+    to_plant = select_rows(
+        builder, servo.actuation_output_port, rows, f"{servo.get_name()}_to_actuators"
+    )
+    builder.Connect(to_plant, plant.get_actuation_input_port(model_instance))
     return servo
