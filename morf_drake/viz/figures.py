@@ -44,33 +44,35 @@ def overview_panels(table: Mapping[str, np.ndarray], *, walking: bool = True) ->
     return panels
 
 
+#: Per error form: (raw trace label, filtered trace label, y label).
+_ERROR_LABELS = {
+    # Papers I/II: e = A_expected − A_actual, signed (negative when the joint
+    # swings wider than the forward model expects).
+    "amplitude": (
+        "before the low-pass",
+        "A_expected − A_actual (fed to the adapter)",
+        "amplitude error\nA_expected − A_actual (rad)",
+    ),
+    # Paper V: |forward model − actual| and its low-pass filtered mean.
+    "forward_model": (
+        "|expected − actual|",
+        "low-pass filtered (fed to the adapter)",
+        "forward-model error (rad)",
+    ),
+}
+
+
 def _draw_error(ax, t, table, error: str) -> None:
+    raw_label, filtered_label, ylabel = _ERROR_LABELS[
+        "amplitude" if error == "amplitude" else "forward_model"
+    ]
+    if "tracking_error" in table:
+        ax.plot(t, table["tracking_error"], color="0.7", lw=0.6, label=raw_label)
+    if "tracking_error_filtered" in table:
+        ax.plot(t, table["tracking_error_filtered"], color="C3", label=filtered_label)
     if error == "amplitude":
-        # Papers I/II: e = A_expected − A_actual, signed (negative when the
-        # joint swings wider than the forward model expects).
-        if "tracking_error" in table:
-            ax.plot(t, table["tracking_error"], color="0.7", lw=0.6, label="before the low-pass")
-        if "tracking_error_filtered" in table:
-            ax.plot(
-                t,
-                table["tracking_error_filtered"],
-                color="C3",
-                label="A_expected − A_actual (fed to the adapter)",
-            )
         ax.axhline(0.0, color="0.4", lw=0.6)
-        ax.set_ylabel("amplitude error\nA_expected − A_actual (rad)")
-    else:
-        # Paper V: |forward model − actual| and its low-pass filtered mean.
-        if "tracking_error" in table:
-            ax.plot(t, table["tracking_error"], color="0.7", lw=0.6, label="|expected − actual|")
-        if "tracking_error_filtered" in table:
-            ax.plot(
-                t,
-                table["tracking_error_filtered"],
-                color="C3",
-                label="low-pass filtered (fed to the adapter)",
-            )
-        ax.set_ylabel("forward-model error (rad)")
+    ax.set_ylabel(ylabel)
     ax.legend(loc="upper right", fontsize=8)
 
 
