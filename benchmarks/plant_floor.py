@@ -102,37 +102,21 @@ def build_floor(time_step: float, times, q):
 def build_builtin_pd(time_step: float, times, q):
     """(diagram, initialiser): the same MORF model with Drake's joint PD instead of the servos."""
     from pydrake.math import RigidTransform, RollPitchYaw
-    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.plant import AddMultibodyPlant
     from pydrake.multibody.tree import PdControllerGains
 
     from morf_drake.robots import morf as morf_module
-    from morf_drake.robots.servo import configure_servo_joints
-    from morf_drake.robots.terrain import ContactMaterial, add_flat_ground
+    from morf_drake.robots.terrain import add_terrain
 
     options = morf_module.MorfOptions(time_step=time_step).validate()
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(
-            time_step=time_step,
-            contact_model="point",
-            discrete_contact_approximation=options.contact_approximation,
-        ),
-        builder,
-    )
-    parser = morf_module.morf_parser(plant)
-    text, _ = morf_module._morf_sdf_text(parser, options)
-    (instance,) = parser.AddModelsFromString(text, "sdf")
-    add_flat_ground(
-        plant,
-        ContactMaterial(
-            friction=options.ground_friction,
-            stiffness=options.contact_stiffness,
-            dissipation=options.contact_dissipation,
-        ),
-    )
+    plant, scene_graph = AddMultibodyPlant(options.plant_config(), builder)
+    # The model as add_morf adds it (joints prepared for the servos), then PD gains.
+    model = morf_module.add_morf_model(plant, scene_graph, options)
+    instance = model.instance
+    add_terrain(plant, options.terrain, options.ground_material())
     spec = options.servo
     names = morf_module.MORF_JOINT_NAMES
-    configure_servo_joints(plant, instance, names, spec)
     kp = spec.kp(options.nominal_voltage)
     kd = spec.velocity_gain * spec.stall_torque(options.nominal_voltage)
     for name in names:
@@ -152,12 +136,8 @@ def build_builtin_pd(time_step: float, times, q):
     builder.Connect(zero.get_output_port(), plant.get_actuation_input_port(instance))
     diagram = builder.Build()
     q0 = options.joint_positions0()
-    feet = [
-        morf_module._foot_offset(plant, scene_graph, instance, leg)
-        for leg in range(morf_module.NUM_LEGS)
-    ]
-    height = morf_module.standing_height(plant, instance, q0, feet)
-    body = plant.GetBodyByName("body", instance)
+    height = morf_module.standing_height(plant, instance, q0, model.foot_offsets)
+    body = model.body
 
     def init(root):
         ctx = plant.GetMyMutableContextFromRoot(root)

@@ -2,7 +2,7 @@
 
 import json
 
-from morf_drake.bench import available
+from morf_drake.bench import _load, available
 from morf_drake.cli import main
 
 
@@ -28,3 +28,15 @@ def test_scenario_speed_writes_json(tmp_path, capsys):
     assert data["duration"] == 0.1 and data["reps"] == 1
     assert data["scenarios"]["quickstart"]["wall"] > 0
     assert "| quickstart |" in capsys.readouterr().out
+
+
+def test_plant_floor_measures_floor_builtin_pd_and_a_controller(tmp_path, capsys):
+    """The floor benchmark builds all its variants on the current robot API and writes JSON."""
+    out = tmp_path / "plant_floor.json"
+    args = ["--duration", "0.2", "--reps", "1", "--steps", "0.004"]
+    args += ["--controllers", "quickstart", "--json", str(out)]
+    _load("plant_floor").main(args)
+    text = capsys.readouterr().out
+    for variant in ("floor", "builtin_pd", "quickstart", "quickstart replay"):
+        assert f"| {variant} |" in text
+    assert out.is_file()
