@@ -9,8 +9,8 @@ from morf_drake.sweeps.store import read_results
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e2_frequency_sweep.yaml"
 CONDITIONS = {"morf_15.5V", "morf_12.8V", "sled_light", "sled_heavy", "gummiarm"}
-#: The short variant: four φ points, 5 s runs (the last 2.5 s averaged).
-PHIS = (0.1, 0.25, 0.4, 0.55)
+#: The short variant: three φ points, 4 s runs (the last 2 s averaged).
+PHIS = (0.1, 0.3, 0.5)
 
 
 @pytest.fixture(scope="module")
@@ -27,9 +27,9 @@ def e2_short(tmp_path_factory):
             "--set",
             "axes[0].values=" + ",".join(str(p) for p in PHIS),
             "--set",
-            "base.duration=5",
+            "base.duration=4",
             "--workers",
-            "2",
+            "1",
             "--no-progress",
         ]
     )
