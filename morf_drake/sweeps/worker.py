@@ -51,6 +51,7 @@ DERIVED = {
     "forward_model_error": "rad",
     "phi_mean": "rad/step",
     "phi_ripple": "rad/step",
+    "phi_converge_time": "s",
     "cpg_frequency": "Hz",
 }
 
@@ -252,7 +253,9 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     upward crossings of ``cpg_o0``), averaged; the amplitude error is
     G·A_target − A_sensor (SPEC 2.3); the forward-model error is the mean of
     |G·target(n − d) − sensor(n)| with the scenario's delay d (SPEC 2.2).
-    φ's ripple is half its peak-to-peak value in the window.
+    φ's ripple is half its peak-to-peak value in the window; φ's converge
+    time is the first time after which φ stays in the window's band
+    [min, max] widened by 5 % of the window's mean φ on each side.
     """
     from morf_drake.analysis import measure_frequency, upward_crossings
     from morf_drake.build import forward_model_delay_steps
@@ -286,6 +289,10 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
         phi = np.asarray(table["phi"])[m]
         out["phi_mean"] = float(np.mean(phi))
         out["phi_ripple"] = 0.5 * float(np.max(phi) - np.min(phi))
+        pad = 0.05 * abs(out["phi_mean"])
+        full = np.asarray(table["phi"], dtype=float)
+        outside = np.flatnonzero((full < phi.min() - pad) | (full > phi.max() + pad))
+        out["phi_converge_time"] = float(t[outside[-1] + 1] - t[0]) if outside.size else 0.0
     return out
 
 
