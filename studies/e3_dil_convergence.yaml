@@ -81,6 +81,10 @@ report:
     stepping frequency and the sampling (≈ 0.5–1.1 Hz); the DIL's proportional
     gain B_f/(1−A_f) + B_s/(1−A_s) = 6 rad/step per rad turns that into the
     ±0.015 of φ. The final value of a run is a sample of that ripple at an
-    arbitrary phase, hence the spread. With the extremum refined by a parabola
-    (the benchmark's `interp` counterfactual) the ripple shrinks; it is not a
-    setting of the model and was not applied here.
+    arbitrary phase, hence the spread. With each extremum refined by a parabola
+    through three samples (the benchmark's `interp` counterfactual, `python
+    benchmarks/e3_phi_ripple.py --variants interp`) φ's ripple halves to ±0.009
+    (φ0 0.45 and 0.05, 90 s) but does not vanish; that extractor is a
+    diagnostic, not a setting of the model, and was not applied here.
+    Re-running this study into an existing folder after editing this text is
+    refused (the stored `study.yaml` differs); use a new `--out`.
