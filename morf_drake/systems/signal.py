@@ -16,7 +16,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import (
+    BasicVector,
+    Diagram,
+    DiagramBuilder,
+    LeafSystem,
+    ValueProducer,
+)
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from morf_drake.timing import CONTROL_PERIOD
@@ -306,6 +313,13 @@ class TrackingError(LeafSystem):
                 self.all_input_ports_ticket(),
             },
         )
+        # The raw mean of the current inputs, computed once per input change and
+        # shared by the ``error`` output and the update that reads it in one tick.
+        self._raw_cache = self.DeclareCacheEntry(
+            "raw mean |expected - actual|",
+            ValueProducer(allocate=lambda: AbstractValue.Make(0.0), calc=self._calc_raw),
+            {self.all_input_ports_ticket()},
+        )
         self.raw_error_output_port = self.DeclareStateOutputPort("raw_error", self._raw_state)
         self.latest_error_output_port = self.DeclareStateOutputPort("latest_error", self._state)
 
@@ -317,10 +331,13 @@ class TrackingError(LeafSystem):
             0, check_filter_coefficient("a", a)
         )
 
-    def _raw(self, context) -> float:
+    def _calc_raw(self, context, value) -> None:
         f = self.expected_input_port.Eval(context)
         s = self.actual_input_port.Eval(context)
-        return float(np.mean(np.abs(f[self.channels] - s[self.channels])))
+        value.set_value(float(np.mean(np.abs(f[self.channels] - s[self.channels]))))
+
+    def _raw(self, context) -> float:
+        return self._raw_cache.Eval(context)
 
     def _filtered(self, context, raw: float) -> float:
         a = self.get_a(context)
