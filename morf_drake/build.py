@@ -62,9 +62,16 @@ class BuiltScenario:
     diagram: object
     robot: object
     systems: dict
-    logs: list = field(default_factory=list)  # (name prefix list, LogVectorSink)
+    logs: list = field(default_factory=list)  # (column names, VectorLogSink)
     perturbation_times: list = field(default_factory=list)
     meshcat: object = None
+    #: Column order of the run's table (logged columns first, then those
+    #: computed after the run from hidden logged columns, e.g. the feet).
+    columns: list = field(default_factory=list)
+
+
+#: Logged columns that only serve to compute others after the run (not in the table).
+HIDDEN_COLUMN_PREFIX = "_"
 
 
 # --------------------------------------------------------------------------- helpers
@@ -106,13 +113,49 @@ def _selector(names: list[str], chosen: list[str], what: str) -> np.ndarray:
 
 
 class _Logs:
-    """The run's VectorLogSinks, each with the column names of its entries."""
+    """The run's logged columns: one ``Multiplexer`` into one ``VectorLogSink``.
+
+    ``add(names, port)`` adds the port's entries as columns (in that order);
+    ``add(..., own_sink=True)`` gives a port its own sink (a value a study
+    resets in the Context finds its sink by the column name). ``finish()``
+    adds the systems and returns the (names, sink) entries.
+    """
 
     def __init__(self, builder, period: float):
-        self.builder, self.period, self.entries = builder, period, []
+        self.builder, self.period = builder, period
+        self._ports: list[tuple[list[str], object, bool]] = []
+        self.entries: list = []
 
-    def add(self, names: list[str], port) -> None:
-        self.entries.append((list(names), LogVectorOutput(port, self.builder, self.period)))
+    def add(self, names: list[str], port, own_sink: bool = False) -> None:
+        self._ports.append((list(names), port, own_sink))
+
+    def add_computed(self, names: list[str]) -> None:
+        """Columns computed after the run (their place in the table's order)."""
+        self._ports.append((list(names), None, False))
+
+    def finish(self) -> list:
+        from pydrake.systems.primitives import Multiplexer
+
+        shared = [(n, p) for n, p, own in self._ports if not own and p is not None]
+        if shared:
+            mux = self.builder.AddSystem(Multiplexer([p.size() for _, p in shared]))
+            mux.set_name("logged_columns")
+            for i, (_, port) in enumerate(shared):
+                self.builder.Connect(port, mux.get_input_port(i))
+            sink = LogVectorOutput(mux.get_output_port(), self.builder, self.period)
+            sink.set_name("log")
+            self.entries.append(([c for n, _ in shared for c in n], sink))
+        for names, port, own in self._ports:
+            if own:
+                sink = LogVectorOutput(port, self.builder, self.period)
+                sink.set_name(f"log_{names[0]}")
+                self.entries.append((names, sink))
+        return self.entries
+
+    @property
+    def columns(self) -> list[str]:
+        """All logged column names in the order they were added."""
+        return [c for n, _, _ in self._ports for c in n]
 
 
 def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
@@ -156,7 +199,8 @@ def _build(sc: Scenario, meshcat) -> BuiltScenario:
 
     measured = _add_sensor_noise(builder, sc, robot)
     phi_port = _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs)
-    logs.add(["phi"], phi_port)
+    # NA's φ comes from a constant a study resets in the Context: its own sink.
+    logs.add(["phi"], phi_port, own_sink=isinstance(sc.controller.adaptation, NoAdaptation))
     logs.add(["cpg_o0", "cpg_o1"], cpg_out)
 
     ptimes = _add_perturbations(builder, sc, robot, logs)
@@ -172,9 +216,12 @@ def _build(sc: Scenario, meshcat) -> BuiltScenario:
             builder, robot.scene_graph, meshcat, publish_period=REPLAY_PERIOD
         )
 
+    entries = logs.finish()
     diagram = builder.Build()
     diagram.set_name(f"scenario: {sc.description or sc.robot.name}")
-    return BuiltScenario(sc, diagram, robot, systems, logs.entries, ptimes, meshcat)
+    built = BuiltScenario(sc, diagram, robot, systems, entries, ptimes, meshcat)
+    built.columns = ["time"] + [c for c in logs.columns if not c.startswith(HIDDEN_COLUMN_PREFIX)]
+    return built
 
 
 def _feedback_command_phase(sc: Scenario, robot) -> float:
@@ -321,9 +368,42 @@ def _add_robot_logs(sc: Scenario, robot, logs: _Logs) -> None:
     if robot.body_velocity is not None:
         logs.add([f"body_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")], robot.body_velocity)
     feet = robot.foot_positions
-    if feet is not None:
-        legs = feet.size() // 3
-        logs.add([f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"], feet)
+    if feet is None:
+        return
+    legs = feet.size() // 3
+    names = [f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"]
+    if hasattr(robot, "foot_positions_from_states"):
+        # Computed after the run from the logged state of the robot's instance
+        # (nothing evaluates the feet at the controller rate).
+        state = robot.instance_state
+        logs.add([f"{FEET_STATE_PREFIX}{i}" for i in range(state.size())], state)
+        logs.add_computed(names)
+    else:
+        logs.add(names, feet)
+
+
+#: Hidden columns of the robot instance's state the foot positions are computed from.
+FEET_STATE_PREFIX = HIDDEN_COLUMN_PREFIX + "instance_state_"
+
+
+def add_computed_columns(built: BuiltScenario, table: dict) -> None:
+    """Fill the columns computed after the run (the feet) and drop the hidden ones."""
+    hidden = [k for k in table if k.startswith(FEET_STATE_PREFIX)]
+    if hidden:
+        states = np.column_stack([table[k] for k in hidden])
+        feet = built.robot.foot_positions_from_states(states)
+        legs = feet.shape[1] // 3
+        names = [f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"]
+        for i, name in enumerate(names):
+            table[name] = feet[:, i]
+    for k in [k for k in table if k.startswith(HIDDEN_COLUMN_PREFIX)]:
+        del table[k]
+    if built.columns:
+        order = [c for c in built.columns if c in table]
+        rest = [c for c in table if c not in set(order)]
+        reordered = {c: table[c] for c in order + rest}
+        table.clear()
+        table.update(reordered)
 
 
 def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict):

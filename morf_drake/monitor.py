@@ -14,7 +14,8 @@ momentum cost … is NaN") is turned into the same exception with status
 ``diverged``.
 
 Checks, once per ``check_period`` of simulated time (default the controller
-period, 1/60 s; a Simulator monitor is called after every step and returns
+period, 1/60 s; the scenario Diagrams check every
+:data:`SCENARIO_CHECK_PERIOD`, 0.1 s; a Simulator monitor is called after every step and returns
 at once in between, which costs a Python call per plant step). A Drake
 solver failure between two checks still ends the run as ``diverged``; the
 logged table is cut at the last healthy check. Cost:
@@ -225,7 +226,13 @@ class RunMonitor:
         self.reset()
 
     @classmethod
-    def for_robot(cls, robot, robot_name: str, body_fixed: bool = False) -> RunMonitor:
+    def for_robot(
+        cls,
+        robot,
+        robot_name: str,
+        body_fixed: bool = False,
+        check_period: float = CONTROL_PERIOD,
+    ) -> RunMonitor:
         """The monitor for a robot's :class:`RobotHandles` (limits by ``robot_name``).
 
         The base body is the handles' ``body``; ``body_fixed`` (on a stand), or a
@@ -236,7 +243,7 @@ class RunMonitor:
         fixed = body_fixed or (limits.below_ground is None and limits.max_tilt is None)
         body = None if fixed else base_body(robot)
         terrain = terrain_extent(robot.scene_graph) if body is not None else None
-        return cls(robot.plant, body, terrain, limits)
+        return cls(robot.plant, body, terrain, limits, check_period)
 
     def reset(self) -> None:
         self._next_check = -math.inf
@@ -290,11 +297,29 @@ class RunMonitor:
 
     def check_pose(self, plant_context) -> tuple[RunStatus, str] | None:
         """The ``left_terrain`` and ``fallen`` checks on a (finite) plant context."""
-        lim = self.limits
         if self._body is None:
             return None
         X_WB = self._plant.EvalBodyPoseInWorld(plant_context, self._body)
         px, py, pz = X_WB.translation()
+        return self.check_position_and_tilt(px, py, pz, X_WB.rotation().matrix()[2, 2])
+
+    def check_body_pose(self, pose) -> tuple[RunStatus, str] | None:
+        """The same checks on a (finite) body pose vector (qw, qx, qy, qz, x, y, z).
+
+        The quaternion need not be of unit norm (the plant's drifts): the
+        tilt is that of the normalised one, ``z_B · z_W = 1 − 2 (qx² + qy²) / |q|²``.
+        """
+        if self._body is None:
+            return None
+        qw, qx, qy, qz, px, py, pz = (float(v) for v in pose)
+        cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / (qw * qw + qx * qx + qy * qy + qz * qz)
+        return self.check_position_and_tilt(px, py, pz, cos_tilt)
+
+    def check_position_and_tilt(
+        self, px: float, py: float, pz: float, cos_tilt: float
+    ) -> tuple[RunStatus, str] | None:
+        """``left_terrain`` and ``fallen`` from the body origin (m) and ``z_B · z_W``."""
+        lim = self.limits
         terrain = self.terrain
         if terrain is not None:
             support = terrain.support_height(px, py)
@@ -315,7 +340,6 @@ class RunMonitor:
                     f"the terrain surface z = {support:.3f} m under it",
                 )
         if self._cos_tilt is not None:
-            cos_tilt = X_WB.rotation().matrix()[2, 2]  # z_B · z_W
             if cos_tilt < self._cos_tilt:
                 tilt = math.degrees(math.acos(max(-1.0, min(1.0, cos_tilt))))
                 return (
@@ -331,11 +355,15 @@ class RunMonitorSystem(LeafSystem):
 
     Called from C++ only once per ``check_period`` (not after every simulator
     step, as a Simulator monitor is), so it costs one Python call per
-    controller step. On a failed check the event returns
+    check. On a failed check the event returns
     ``EventStatus.ReachedTermination`` and ``AdvanceTo`` returns at that time.
 
     Ports:
-        state (input, plant states): the plant's state output.
+        state (input, plant states): the plant's state output (``diverged``).
+        body_pose (input, 7): the base body's pose (qw, qx, qy, qz, x, y, z),
+            e.g. the robot handles' ``body_pose`` (``fallen``,
+            ``left_terrain``); unconnected, those checks evaluate the body's
+            pose in a Context of the plant of this system's own.
 
     State: none (the outcome is kept in :attr:`monitor`: ``status``,
     ``message``, ``time``, ``last_ok_time``; :meth:`reset` it before reusing
@@ -348,8 +376,9 @@ class RunMonitorSystem(LeafSystem):
         super().__init__()
         self.monitor = monitor
         plant = monitor._plant
-        self._plant_context = plant.CreateDefaultContext()
+        self._plant_context = None
         self.state_input_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
+        self.body_pose_input_port = self.DeclareVectorInputPort("body_pose", 7)
         self.DeclarePeriodicPublishEvent(monitor.check_period, 0.0, self.Check)
 
     def reset(self) -> None:
@@ -357,23 +386,43 @@ class RunMonitorSystem(LeafSystem):
 
     def Check(self, context) -> EventStatus:
         m = self.monitor
-        x = self.state_input_port.Eval(context)
-        problem = m.check_state(x)
-        if problem is None:
-            m._plant.SetPositionsAndVelocities(self._plant_context, x)
-            problem = m.check_pose(self._plant_context)
+        problem = m.check_state(self.state_input_port.Eval(context))
+        if problem is None and m._body is not None:
+            if self.body_pose_input_port.HasValue(context):
+                problem = m.check_body_pose(self.body_pose_input_port.Eval(context))
+            else:
+                if self._plant_context is None:
+                    self._plant_context = m._plant.CreateDefaultContext()
+                x = self.state_input_port.Eval(context)
+                m._plant.SetPositionsAndVelocities(self._plant_context, x)
+                problem = m.check_pose(self._plant_context)
         if m.record(problem, context.get_time()):
             return EventStatus.Succeeded()
         return EventStatus.ReachedTermination(self, f"{m.status.value}: {m.message}")
 
 
-def add_run_monitor(builder, robot, robot_name: str, body_fixed: bool = False):
-    """Add a :class:`RunMonitorSystem` for ``robot`` (its plant's state) to ``builder``."""
+#: Check period of the scenario Diagrams' monitor (s): 10 Hz, off the controller rate.
+#: A fall or a departure from the terrain takes longer than 0.1 s to matter,
+#: a blow-up between checks ends the run through the solver (``diverged``)
+#: or at the next check; each check is a Python call (≈ 20 µs).
+SCENARIO_CHECK_PERIOD = 0.1
+
+
+def add_run_monitor(
+    builder,
+    robot,
+    robot_name: str,
+    body_fixed: bool = False,
+    check_period: float = SCENARIO_CHECK_PERIOD,
+):
+    """Add a :class:`RunMonitorSystem` for ``robot`` (its plant's state, its body pose)."""
     system = builder.AddSystem(
-        RunMonitorSystem(RunMonitor.for_robot(robot, robot_name, body_fixed))
+        RunMonitorSystem(RunMonitor.for_robot(robot, robot_name, body_fixed, check_period))
     )
     system.set_name("run_monitor")
     builder.Connect(robot.plant.get_state_output_port(), system.state_input_port)
+    if system.monitor._body is not None and robot.body_pose is not None:
+        builder.Connect(robot.body_pose, system.body_pose_input_port)
     return system
 
 

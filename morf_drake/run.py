@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from morf_drake.build import BuiltScenario, build_scenario
+from morf_drake.build import BuiltScenario, add_computed_columns, build_scenario
 from morf_drake.monitor import RunAborted, RunMonitor, RunStatus, is_solver_failure
 from morf_drake.robots import registry as robots_registry
 from morf_drake.rotations import normalized_wxyz, roll_pitch_yaw
@@ -316,6 +316,7 @@ def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict
         keep = table["time"] <= monitor.last_ok_time
         table = {k: v[keep] for k, v in table.items()}
         aborted = RunAborted(monitor.status, monitor.message, monitor.time, monitor.last_ok_time)
+    add_computed_columns(built, table)
     if len(table["time"]) >= 2:
         _derive_columns(table, built)
     if viz is not None:

@@ -264,6 +264,29 @@ class MorfHandles(RobotHandles):
         """The options' masses and start state (:func:`set_morf_state`)."""
         set_morf_state(self, root_context)
 
+    @property
+    def instance_state(self) -> OutputPort:
+        """The plant's state output of MORF's model instance (q then v)."""
+        return self.plant.get_state_output_port(self.model_instance)
+
+    def foot_positions_from_states(self, states: np.ndarray) -> np.ndarray:
+        """Foot-sphere centres (samples × 18, m) from logged :attr:`instance_state` rows.
+
+        The values :attr:`foot_positions` gives for those states (computed after
+        a run from its log, so that nothing evaluates the feet at the
+        controller rate). ``states``: samples × the instance's state size.
+        """
+        plant = self.plant
+        ctx = plant.CreateDefaultContext()
+        states = np.atleast_2d(np.asarray(states, float))
+        out = np.empty((states.shape[0], 3 * len(self.foot_bodies)))
+        offsets = [np.asarray(p, float).reshape(3) for p in self.foot_offsets]
+        for k, x in enumerate(states):
+            plant.SetPositionsAndVelocities(ctx, self.model_instance, x)
+            for leg, (body, p) in enumerate(zip(self.foot_bodies, offsets, strict=True)):
+                out[k, 3 * leg : 3 * leg + 3] = plant.EvalBodyPoseInWorld(ctx, body) @ p
+        return out
+
     def block_target(self, name: str) -> tuple[RigidBody, np.ndarray, bool]:
         """``foot0`` … ``foot5`` (the foot-sphere centre), ``body`` or a link name."""
         if name.startswith("foot") and not self.plant.HasBodyNamed(name, self.model_instance):

@@ -12,10 +12,20 @@ import math
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.symbolic import Expression, Variable, cos, sin, tanh
+from pydrake.symbolic import max as sym_max
+from pydrake.symbolic import min as sym_min
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
 from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX
 from morf_drake.systems.so2 import SO2_REFERENCE_INITIAL_STATE
+from morf_drake.systems.symbolic import (
+    StartedState,
+    parameter_source,
+    read_parameters,
+    write_parameters,
+)
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import (
     check_array,
@@ -181,7 +191,7 @@ def afdc_step(
     return o_n, phi_n, np.array([beta_n, gamma_n, eps_n])
 
 
-class AfdcOscillator(LeafSystem):
+class AfdcOscillator(Diagram):
     """SO(2) CPG with AFDC frequency adaptation to an external perturbation P.
 
     Network, one step per controller period (n → n + 1), with
@@ -259,8 +269,15 @@ class AfdcOscillator(LeafSystem):
         phi (output, 1): φ, rad/step (f ≈ φ·60/2π Hz). Read from state.
         coupling (output, 3): (β, γ, ε) = (w(H2←H0), w(H0←H2), w(H2←P)).
 
-    State (discrete, updated every ``period`` s, default 1/60 s, offset 0):
-        cpg (o0, o1), h2 (o2), phi (φ), coupling (β, γ, ε).
+    State (discrete, of the ``afdc`` subsystem, updated every ``period`` s,
+    default 1/60 s, offset 0): (o0, o1, o2, φ, β, γ, ε) and a ``started`` flag
+    (see :mod:`morf_drake.systems.symbolic`).
+
+    Built of Drake's C++ systems, nothing in Python while it runs: the
+    update is a discrete ``SymbolicVectorSystem`` (``afdc``, the law of
+    :func:`afdc_step`; a test checks them equal within 1e-12 on a
+    trajectory), the parameters a ``ConstantVectorSource``, the outputs a
+    ``Demultiplexer`` of the state.
 
     Parameters (Context, one numeric parameter vector in
     :class:`AfdcParameters` field order; use :meth:`set_parameter` /
@@ -307,23 +324,75 @@ class AfdcOscillator(LeafSystem):
         self.form = form
 
         q = np.array([getattr(params, n) for n in _NAMES])
-        self._param = self.DeclareNumericParameter(BasicVector(q))
-        self._cpg = self.DeclareDiscreteState(BasicVector(x0))
-        self._h2 = self.DeclareDiscreteState(1)
-        self._phi = self.DeclareDiscreteState(BasicVector([phi0]))
-        self._coupling = self.DeclareDiscreteState(
-            BasicVector([params.beta_init, params.gamma_init, params.epsilon_init])
+        initial = [x0[0], x0[1], 0.0, phi0, params.beta_init, params.gamma_init]
+        self._x = StartedState("x", [*initial, params.epsilon_init])
+        builder = DiagramBuilder()
+        self._params = parameter_source(builder, q, "parameters")
+        law = self._law(self._x, self.period)
+        self._afdc = builder.AddNamedSystem("afdc", law)
+        mux = builder.AddNamedSystem("inputs", Multiplexer([1, len(_NAMES)]))
+        demux = builder.AddNamedSystem("outputs", Demultiplexer([2, 1, 3]))
+        builder.Connect(self._params.get_output_port(), mux.get_input_port(1))
+        builder.Connect(mux.get_output_port(), law.get_input_port())
+        builder.Connect(law.get_output_port(), demux.get_input_port())
+        builder.ExportInput(mux.get_input_port(0), "perturbation")
+        builder.ExportOutput(demux.get_output_port(0), "cpg")
+        builder.ExportOutput(demux.get_output_port(1), "phi")
+        builder.ExportOutput(demux.get_output_port(2), "coupling")
+        builder.BuildInto(self)
+        self.perturbation_input_port = self.GetInputPort("perturbation")
+        self.cpg_output_port = self.GetOutputPort("cpg")
+        self.phi_output_port = self.GetOutputPort("phi")
+        self.coupling_output_port = self.GetOutputPort("coupling")
+
+    @staticmethod
+    def _law(x: StartedState, period: float) -> SymbolicVectorSystem:
+        """:func:`afdc_step` as a discrete ``SymbolicVectorSystem`` (input (P, parameters))."""
+        p_in = Variable("P")
+        q = [Variable(n) for n in _NAMES]
+        o0, o1, o2, phi, beta, gamma, eps = x.value
+        k = dict(zip(_NAMES, q, strict=True))
+        alpha, lag = k["alpha"], k["phase_shift"] + k["input_phase"]
+        cd, sd = cos(lag), sin(lag)
+        c, s = cos(phi), sin(phi)
+        u0 = cd * o0 - sd * o1
+        u1 = sd * o0 + cd * o1
+        w01 = alpha * s
+        a0 = alpha * c * o0 + w01 * o1 + gamma * cd * o2
+        a1 = -w01 * o0 + alpha * c * o1 - gamma * sd * o2
+        o2n = tanh(beta * u0 + eps * p_in)
+        phi_n = phi + k["learning_rate"] * gamma * o2n * w01 * u1
+        phi_n = sym_min(sym_max(phi_n, k["phi_min"]), k["phi_max"])
+        beta_n = beta + k["hebb_beta"] * u0 * o2n - k["decay_beta"] * (beta - k["beta0"])
+        gamma_n = gamma + k["hebb_gamma"] * u0 * o2n - k["decay_gamma"] * (gamma - k["gamma0"])
+        drive = eps * p_in / k["drive_amplitude"]
+        eps_n = (
+            eps
+            + k["hebb_epsilon"] * p_in * o2n
+            - k["decay_epsilon"] * (eps - k["epsilon0"])
+            + k["homeostasis_rate"] * eps * (1.0 - 2.0 * drive * drive)
         )
-        self.perturbation_input_port = self.DeclareVectorInputPort("perturbation", 1)
-        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self.Update)
-        self.cpg_output_port = self.DeclareStateOutputPort("cpg", self._cpg)
-        self.phi_output_port = self.DeclareStateOutputPort("phi", self._phi)
-        self.coupling_output_port = self.DeclareStateOutputPort("coupling", self._coupling)
+        eps_n = sym_min(sym_max(eps_n, 0.0), k["epsilon_max"])
+        return SymbolicVectorSystem(
+            state=x.state,
+            input=[p_in, *q],
+            dynamics=[tanh(a0), tanh(a1), o2n, phi_n, beta_n, gamma_n, eps_n, Expression(1.0)],
+            output=[o0, o1, phi, beta, gamma, eps],
+            time_period=period,
+        )
+
+    def _values(self, context) -> np.ndarray:
+        ctx = self.GetSubsystemContext(self._afdc, context)
+        return self._x.read(ctx.get_discrete_state_vector().CopyToVector())
+
+    def _set_values(self, context, values) -> None:
+        ctx = self.GetMutableSubsystemContext(self._afdc, context)
+        ctx.get_mutable_discrete_state_vector().SetFromVector(self._x.stored(values))
 
     # -- parameters ---------------------------------------------------------
     def get_parameter(self, context, name: str) -> float:
         check_choice("name", name, _NAMES)
-        return float(context.get_numeric_parameter(self._param).GetAtIndex(_INDEX[name]))
+        return float(read_parameters(self, self._params, context)[_INDEX[name]])
 
     def set_parameter(self, context, name: str, value: float) -> None:
         """Set one :class:`AfdcParameters` field in the Context (validated).
@@ -338,16 +407,13 @@ class AfdcOscillator(LeafSystem):
                 "set (beta, gamma, epsilon) with set_coupling"
             )
         v = _validate(name, value)
-        vec = context.get_mutable_numeric_parameter(self._param)
-        if name == "phi_min" and not v < vec.GetAtIndex(_INDEX["phi_max"]):
-            raise ValueError(
-                f"phi_min must be < phi_max ({vec.GetAtIndex(_INDEX['phi_max']):.6g}), got {v}"
-            )
-        if name == "phi_max" and not v > vec.GetAtIndex(_INDEX["phi_min"]):
-            raise ValueError(
-                f"phi_max must be > phi_min ({vec.GetAtIndex(_INDEX['phi_min']):.6g}), got {v}"
-            )
-        vec.SetAtIndex(_INDEX[name], v)
+        vec = read_parameters(self, self._params, context)
+        if name == "phi_min" and not v < vec[_INDEX["phi_max"]]:
+            raise ValueError(f"phi_min must be < phi_max ({vec[_INDEX['phi_max']]:.6g}), got {v}")
+        if name == "phi_max" and not v > vec[_INDEX["phi_min"]]:
+            raise ValueError(f"phi_max must be > phi_min ({vec[_INDEX['phi_min']]:.6g}), got {v}")
+        vec[_INDEX[name]] = v
+        write_parameters(self, self._params, context, vec)
 
     def set_learning_rate(self, context, mu: float) -> None:
         self.set_parameter(context, "learning_rate", mu)
@@ -366,33 +432,23 @@ class AfdcOscillator(LeafSystem):
         """Set the current φ (state) in the Context."""
         lo = self.get_parameter(context, "phi_min")
         hi = self.get_parameter(context, "phi_max")
-        context.get_mutable_discrete_state(self._phi).SetAtIndex(
-            0, check_range("phi", check_phi("phi", phi), lo, hi)
-        )
+        x = self._values(context)
+        x[3] = check_range("phi", check_phi("phi", phi), lo, hi)
+        self._set_values(context, x)
 
     def get_phi(self, context) -> float:
-        return float(context.get_discrete_state(self._phi).GetAtIndex(0))
+        return float(self._values(context)[3])
 
     def set_state(self, context, o) -> None:
         """Set (o0, o1) in the Context."""
-        context.get_mutable_discrete_state(self._cpg).SetFromVector(check_array("state", o, (2,)))
+        x = self._values(context)
+        x[:2] = check_array("state", o, (2,))
+        self._set_values(context, x)
 
     def set_coupling(self, context, coupling) -> None:
         """Set (β, γ, ε) in the Context."""
         w = check_array("coupling", coupling, (3,))
         check_nonnegative("epsilon", w[2])
-        context.get_mutable_discrete_state(self._coupling).SetFromVector(w)
-
-    # -- dynamics -----------------------------------------------------------
-    def Update(self, context, discrete_state):
-        q = context.get_numeric_parameter(self._param).get_value()
-        o01 = context.get_discrete_state(self._cpg).get_value()
-        o2 = context.get_discrete_state(self._h2).GetAtIndex(0)
-        phi = context.get_discrete_state(self._phi).GetAtIndex(0)
-        w = context.get_discrete_state(self._coupling).get_value()
-        p_in = float(self.perturbation_input_port.Eval(context)[0])
-        o, phi_n, w_n = afdc_step(np.array([o01[0], o01[1], o2]), phi, w, p_in, q)
-        discrete_state.get_mutable_vector(self._cpg).SetFromVector(o[:2])
-        discrete_state.get_mutable_vector(self._h2).SetAtIndex(0, o[2])
-        discrete_state.get_mutable_vector(self._phi).SetAtIndex(0, phi_n)
-        discrete_state.get_mutable_vector(self._coupling).SetFromVector(w_n)
+        x = self._values(context)
+        x[4:] = w
+        self._set_values(context, x)

@@ -13,13 +13,28 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.symbolic import (
+    Expression,
+    Variable,
+    if_then_else,
+    logical_and,
+    logical_or,
+)
+from pydrake.symbolic import max as sym_max
+from pydrake.symbolic import min as sym_min
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
 from morf_drake.systems.learners import (
     LEARNER_COEFFICIENTS,
     LearnerParameters,
     check_bias,
-    dual_learner_step,
+)
+from morf_drake.systems.symbolic import (
+    parameter_source,
+    read_parameters,
+    variables,
+    write_parameters,
 )
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import (
@@ -34,6 +49,9 @@ from morf_drake.validation import (
 DEFAULT_PHI_MIN = 0.03
 DEFAULT_PHI_MAX = 0.5 * math.pi
 
+#: Parameter vector (A_f, A_s, B_f, B_s, C_f, C_s, β, φ0, φ_min, φ_max, start delay).
+_N_PARAMS = 11
+
 
 def _check_phi_bounds(phi0: float, phi_min: float, phi_max: float) -> tuple[float, float, float]:
     phi_min = check_phi("phi_min", phi_min)
@@ -45,7 +63,7 @@ def _check_phi_bounds(phi0: float, phi_min: float, phi_max: float) -> tuple[floa
     return phi0, phi_min, phi_max
 
 
-class FrequencyAdapter(LeafSystem):
+class FrequencyAdapter(Diagram):
     """Turns a tracking error ε into the SO(2) frequency parameter φ (SPEC 2.4).
 
     .. code-block:: text
@@ -81,9 +99,16 @@ class FrequencyAdapter(LeafSystem):
             (the CPG uses φ(n−1) at step n).
         learner_state (output, 3): (x_f, x_s, I); I stays 0 for the DL.
 
-    State (discrete, updated every ``period`` s, default 1/60 s, offset 0):
-        learner (3): x_f, x_s, I — zero initially;
-        steps (1): updates counted, for the delayed start.
+    State (discrete, of the ``learner`` subsystem, updated every ``period`` s,
+    default 1/60 s, offset 0): x_f, x_s, I — zero initially; the updates
+    counted, for the delayed start.
+
+    Built of Drake's C++ systems, nothing in Python while it runs: the
+    update is a discrete ``SymbolicVectorSystem`` (``learner``), φ a
+    stateless one (``phi``) reading the learner's state and the parameters
+    (so no path from ``tracking_error`` to ``phi``), the parameters a
+    ``ConstantVectorSource`` (``parameters``). A test checks it against
+    :func:`~morf_drake.systems.learners.dual_learner_step` within 1e-12.
 
     Parameters (Context; validated setters):
         coefficients (A_f, A_s, B_f, B_s, C_f, C_s) — ``set_learner_parameter``;
@@ -118,35 +143,87 @@ class FrequencyAdapter(LeafSystem):
         start_delay_steps = check_int("start_delay_steps", start_delay_steps, low=0)
         self.period = check_positive("period", period)
 
-        self._coeff_param = self.DeclareNumericParameter(BasicVector(params.coefficients()))
-        self._bias_param = self.DeclareNumericParameter(BasicVector([bias]))
-        self._phi_param = self.DeclareNumericParameter(BasicVector([phi0, phi_min, phi_max]))
-        self._delay_param = self.DeclareNumericParameter(BasicVector([float(start_delay_steps)]))
+        builder = DiagramBuilder()
+        values = [*params.coefficients(), bias, phi0, phi_min, phi_max, float(start_delay_steps)]
+        self._params = parameter_source(builder, values, "parameters")
+        learner, phi_law = self._laws(self._use_integral, self.period)
+        self._learner = builder.AddNamedSystem("learner", learner)
+        phi_sys = builder.AddNamedSystem("phi", phi_law)
+        learner_in = builder.AddNamedSystem("learner_inputs", Multiplexer([1, _N_PARAMS]))
+        phi_in = builder.AddNamedSystem("phi_inputs", Multiplexer([4, _N_PARAMS]))
+        split = builder.AddNamedSystem("learner_outputs", Demultiplexer([1, 3]))
+        builder.Connect(self._params.get_output_port(), learner_in.get_input_port(1))
+        builder.Connect(learner_in.get_output_port(), learner.get_input_port())
+        builder.Connect(learner.get_output_port(), phi_in.get_input_port(0))
+        builder.Connect(self._params.get_output_port(), phi_in.get_input_port(1))
+        builder.Connect(phi_in.get_output_port(), phi_sys.get_input_port())
+        builder.Connect(learner.get_output_port(), split.get_input_port())
+        builder.ExportInput(learner_in.get_input_port(0), "tracking_error")
+        builder.ExportOutput(phi_sys.get_output_port(), "phi")
+        builder.ExportOutput(split.get_output_port(1), "learner_state")
+        builder.BuildInto(self)
+        self.tracking_error_input_port = self.GetInputPort("tracking_error")
+        self.phi_output_port = self.GetOutputPort("phi")
+        self.learner_state_output_port = self.GetOutputPort("learner_state")
 
-        self._learner = self.DeclareDiscreteState(3)
-        self._steps = self.DeclareDiscreteState(1)
-
-        self.tracking_error_input_port = self.DeclareVectorInputPort("tracking_error", 1)
-        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self.Update)
-        self.phi_output_port = self.DeclareVectorOutputPort(
-            "phi",
-            1,
-            self.CalcPhi,
-            prerequisites_of_calc={self.xd_ticket(), self.all_parameters_ticket()},
+    @staticmethod
+    def _laws(use_integral: bool, period: float):
+        """The learner's update and the φ output as ``SymbolicVectorSystem``s."""
+        xf, xs, integral, steps = (Variable(n) for n in ("x_f", "x_s", "I", "steps"))
+        eps = Variable("tracking_error")
+        p = [Variable(n) for n in (*LEARNER_COEFFICIENTS, "bias", "phi0", "phi_min", "phi_max")]
+        a_f, a_s, b_f, b_s, c_f, c_s, beta, phi0, lo, hi = p
+        delay = Variable("start_delay_steps")
+        e = eps - beta
+        if use_integral:
+            i1 = integral + e
+            fast = a_f * xf + b_f * e + c_f * i1
+            slow = a_s * xs + b_s * e + c_s * i1
+            phi = phi0 - (fast + slow)
+            windup = logical_or(logical_and(phi < lo, e > 0.0), logical_and(phi > hi, e < 0.0))
+            # Anti-windup: this step's error is not integrated (I stays I(n−1)).
+            fast = if_then_else(windup, a_f * xf + b_f * e + c_f * integral, fast)
+            slow = if_then_else(windup, a_s * xs + b_s * e + c_s * integral, slow)
+            i1 = if_then_else(windup, integral, i1)
+        else:
+            fast = a_f * xf + b_f * e
+            slow = a_s * xs + b_s * e
+            i1 = Expression(integral)
+        held = steps < delay
+        learner = SymbolicVectorSystem(
+            state=[xf, xs, integral, steps],
+            input=[eps, *p, delay],
+            dynamics=[
+                if_then_else(held, xf, fast),
+                if_then_else(held, xs, slow),
+                if_then_else(held, integral, i1),
+                steps + 1.0,
+            ],
+            output=[xf + xs, xf, xs, integral],
+            time_period=period,
         )
-        self.learner_state_output_port = self.DeclareStateOutputPort(
-            "learner_state", self._learner
+        x, fx, sx, ix = (Variable(n) for n in ("x", "xf_out", "xs_out", "I_out"))
+        phi_law = SymbolicVectorSystem(
+            input=[x, fx, sx, ix, *variables("p", _N_PARAMS - 4), phi0, lo, hi, delay],
+            output=[sym_min(sym_max(phi0 - x, lo), hi)],
         )
+        return learner, phi_law
 
     # -- parameters ---------------------------------------------------------
+    def _get(self, context) -> np.ndarray:
+        return read_parameters(self, self._params, context)
+
+    def _set(self, context, index: slice | int, values) -> None:
+        v = self._get(context)
+        v[index] = values
+        write_parameters(self, self._params, context, v)
+
     def get_coefficients(self, context) -> np.ndarray:
-        return context.get_numeric_parameter(self._coeff_param).CopyToVector()
+        return self._get(context)[:6].copy()
 
     def set_learner_parameters(self, context, parameters: str | LearnerParameters) -> None:
         """Set (A_f, ..., C_s) from a set name or object (the bias is not changed)."""
-        context.get_mutable_numeric_parameter(self._coeff_param).SetFromVector(
-            LearnerParameters.resolve(parameters).coefficients()
-        )
+        self._set(context, slice(0, 6), LearnerParameters.resolve(parameters).coefficients())
 
     def set_learner_parameter(self, context, name: str, value: float) -> None:
         """Set one coefficient ``"A_f"``, ..., ``"C_s"`` (validated, ordering warned)."""
@@ -156,35 +233,33 @@ class FrequencyAdapter(LeafSystem):
         self.set_learner_parameters(context, LearnerParameters(*coeffs))
 
     def get_bias(self, context) -> float:
-        return float(context.get_numeric_parameter(self._bias_param).GetAtIndex(0))
+        return float(self._get(context)[6])
 
     def set_bias(self, context, bias: float) -> None:
-        context.get_mutable_numeric_parameter(self._bias_param).SetAtIndex(0, check_bias(bias))
+        self._set(context, 6, check_bias(bias))
 
     def get_phi0(self, context) -> float:
-        return float(context.get_numeric_parameter(self._phi_param).GetAtIndex(0))
+        return float(self._get(context)[7])
 
     def get_phi_bounds(self, context) -> tuple[float, float]:
-        v = context.get_numeric_parameter(self._phi_param).get_value()
-        return float(v[1]), float(v[2])
+        v = self._get(context)
+        return float(v[8]), float(v[9])
 
     def set_phi0(self, context, phi0: float) -> None:
         """Set φ0 (φ follows at once: φ = φ0 − x, and φ0 while the learner is zero)."""
         lo, hi = self.get_phi_bounds(context)
         phi0, lo, hi = _check_phi_bounds(phi0, lo, hi)
-        context.get_mutable_numeric_parameter(self._phi_param).SetFromVector([phi0, lo, hi])
+        self._set(context, slice(7, 10), [phi0, lo, hi])
 
     def set_phi_bounds(self, context, phi_min: float, phi_max: float) -> None:
         phi0, lo, hi = _check_phi_bounds(self.get_phi0(context), phi_min, phi_max)
-        context.get_mutable_numeric_parameter(self._phi_param).SetFromVector([phi0, lo, hi])
+        self._set(context, slice(7, 10), [phi0, lo, hi])
 
     def get_start_delay_steps(self, context) -> int:
-        return int(context.get_numeric_parameter(self._delay_param).GetAtIndex(0))
+        return int(self._get(context)[10])
 
     def set_start_delay_steps(self, context, steps: int) -> None:
-        context.get_mutable_numeric_parameter(self._delay_param).SetAtIndex(
-            0, float(check_int("start_delay_steps", steps, low=0))
-        )
+        self._set(context, 10, float(check_int("start_delay_steps", steps, low=0)))
 
     # -- state ----------------------------------------------------------------
     def get_phi(self, context) -> float:
@@ -193,33 +268,6 @@ class FrequencyAdapter(LeafSystem):
 
     def reset(self, context) -> None:
         """Learner state and step count to zero (so φ = φ0)."""
-        context.get_mutable_discrete_state(self._learner).SetZero()
-        context.get_mutable_discrete_state(self._steps).SetZero()
-
-    # -- dynamics -------------------------------------------------------------
-    def CalcPhi(self, context, output):
-        phi0, lo, hi = context.get_numeric_parameter(self._phi_param).get_value()
-        xf, xs, _ = context.get_discrete_state(self._learner).get_value()
-        output.SetAtIndex(0, min(max(phi0 - (xf + xs), lo), hi))
-
-    def Update(self, context, discrete_state):
-        steps = float(context.get_discrete_state(self._steps).GetAtIndex(0))
-        phi0, lo, hi = context.get_numeric_parameter(self._phi_param).get_value()
-        if steps < context.get_numeric_parameter(self._delay_param).GetAtIndex(0):
-            discrete_state.get_mutable_vector(self._steps).SetAtIndex(0, steps + 1.0)
-            return
-        e = self.tracking_error_input_port.Eval(context)[0] - self.get_bias(context)
-        coeffs = self.get_coefficients(context)
-        xf, xs, integral = context.get_discrete_state(self._learner).get_value()
-        fast, slow, new_integral = dual_learner_step(
-            xf, xs, integral, e, coeffs, use_integral=self._use_integral
-        )
-        phi = phi0 - (fast + slow)
-        if self._use_integral and ((phi < lo and e > 0.0) or (phi > hi and e < 0.0)):
-            # Anti-windup: this step's error is not integrated (I stays I(n−1)).
-            a_f, a_s, b_f, b_s, c_f, c_s = coeffs
-            fast = a_f * xf + b_f * e + c_f * integral
-            slow = a_s * xs + b_s * e + c_s * integral
-            new_integral = integral
-        discrete_state.get_mutable_vector(self._learner).SetFromVector([fast, slow, new_integral])
-        discrete_state.get_mutable_vector(self._steps).SetAtIndex(0, steps + 1.0)
+        self.GetMutableSubsystemContext(
+            self._learner, context
+        ).get_mutable_discrete_state_vector().SetZero()

@@ -16,16 +16,26 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from pydrake.common.value import AbstractValue
+from pydrake.symbolic import Variable
 from pydrake.systems.framework import (
     BasicVector,
     Diagram,
     DiagramBuilder,
     LeafSystem,
-    ValueProducer,
 )
-from pydrake.systems.primitives import MatrixGain, Multiplexer
+from pydrake.systems.primitives import (
+    Demultiplexer,
+    MatrixGain,
+    Multiplexer,
+    SymbolicVectorSystem,
+)
 
+from morf_drake.systems.symbolic import (
+    parameter_source,
+    read_parameters,
+    variables,
+    write_parameters,
+)
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_int, check_positive, check_range
 
@@ -241,7 +251,7 @@ class AmplitudeExtractor(LeafSystem):
         discrete_state.get_mutable_vector(self._amp).SetFromVector(lpf_step(amp, s[_RAW], a))
 
 
-class TrackingError(LeafSystem):
+class TrackingError(Diagram):
     """Paper V tracking error ``ε(n) = LPF( mean_{j∈J} |f_j(n) − s_j(n)| )`` (SPEC 2.3).
 
     .. code-block:: text
@@ -270,9 +280,13 @@ class TrackingError(LeafSystem):
     those a publish event saw just before; log these ports, not ``error``.
     With them, ``latest_error(n) = a · latest_error(n−1) + (1 − a) · raw_error(n)``.
 
-    State:
-        discrete (1): ε(n−1), updated every ``period`` seconds (default 1/60 s);
-        discrete (1): the raw mean consumed at that update. Both zero initially.
+    Built of Drake's C++ systems: a discrete ``SymbolicVectorSystem``
+    (``law``; inputs expected, actual and a; output the three values) and a
+    ``Demultiplexer`` into the three ports; nothing runs in Python.
+
+    State (of ``law``):
+        discrete (2): ε(n−1) and the raw mean consumed at that update, updated
+        every ``period`` seconds (default 1/60 s); both zero initially.
 
     Parameters (Context):
         a in [0, 1) (default 0.996, the reference code's error filter).
@@ -297,59 +311,46 @@ class TrackingError(LeafSystem):
         self.size = size
         self.period = period
         self.channels = _check_channels(channels, size)
-        self._a_param = self.DeclareNumericParameter(BasicVector([a]))
-        self._state = self.DeclareDiscreteState(1)
-        self._raw_state = self.DeclareDiscreteState(1)
-        self.expected_input_port = self.DeclareVectorInputPort("expected", size)
-        self.actual_input_port = self.DeclareVectorInputPort("actual", size)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Update)
-        self.error_output_port = self.DeclareVectorOutputPort(
-            "error",
-            1,
-            self.CalcError,
-            prerequisites_of_calc={
-                self.xd_ticket(),
-                self.all_parameters_ticket(),
-                self.all_input_ports_ticket(),
-            },
+        f, sv = variables("f", size), variables("s", size)
+        eps, raw_state, a_var = Variable("eps"), Variable("raw"), Variable("a")
+        terms = [abs(f[j] - sv[j]) for j in self.channels]
+        total = terms[0]
+        for t in terms[1:]:
+            total = total + t
+        raw = total / float(len(terms))
+        filtered = lpf_step(eps, raw, a_var)
+        law = SymbolicVectorSystem(
+            state=[eps, raw_state],
+            input=[*f, *sv, a_var],
+            dynamics=[filtered, raw],
+            output=[filtered, raw_state, eps],
+            time_period=period,
         )
-        # The raw mean of the current inputs, computed once per input change and
-        # shared by the ``error`` output and the update that reads it in one tick.
-        self._raw_cache = self.DeclareCacheEntry(
-            "raw mean |expected - actual|",
-            ValueProducer(allocate=lambda: AbstractValue.Make(0.0), calc=self._calc_raw),
-            {self.all_input_ports_ticket()},
-        )
-        self.raw_error_output_port = self.DeclareStateOutputPort("raw_error", self._raw_state)
-        self.latest_error_output_port = self.DeclareStateOutputPort("latest_error", self._state)
+        builder = DiagramBuilder()
+        self._law = builder.AddNamedSystem("law", law)
+        self._params = parameter_source(builder, [a], "parameters")
+        mux = builder.AddNamedSystem("inputs", Multiplexer([size, size, 1]))
+        demux = builder.AddNamedSystem("outputs", Demultiplexer([1, 1, 1]))
+        builder.Connect(self._params.get_output_port(), mux.get_input_port(2))
+        builder.Connect(mux.get_output_port(), law.get_input_port())
+        builder.Connect(law.get_output_port(), demux.get_input_port())
+        builder.ExportInput(mux.get_input_port(0), "expected")
+        builder.ExportInput(mux.get_input_port(1), "actual")
+        builder.ExportOutput(demux.get_output_port(0), "error")
+        builder.ExportOutput(demux.get_output_port(1), "raw_error")
+        builder.ExportOutput(demux.get_output_port(2), "latest_error")
+        builder.BuildInto(self)
+        self.expected_input_port = self.GetInputPort("expected")
+        self.actual_input_port = self.GetInputPort("actual")
+        self.error_output_port = self.GetOutputPort("error")
+        self.raw_error_output_port = self.GetOutputPort("raw_error")
+        self.latest_error_output_port = self.GetOutputPort("latest_error")
 
     def get_a(self, context) -> float:
-        return float(context.get_numeric_parameter(self._a_param).GetAtIndex(0))
+        return float(read_parameters(self, self._params, context)[0])
 
     def set_a(self, context, a: float) -> None:
-        context.get_mutable_numeric_parameter(self._a_param).SetAtIndex(
-            0, check_filter_coefficient("a", a)
-        )
-
-    def _calc_raw(self, context, value) -> None:
-        f = self.expected_input_port.Eval(context)
-        s = self.actual_input_port.Eval(context)
-        value.set_value(float(np.mean(np.abs(f[self.channels] - s[self.channels]))))
-
-    def _raw(self, context) -> float:
-        return self._raw_cache.Eval(context)
-
-    def _filtered(self, context, raw: float) -> float:
-        a = self.get_a(context)
-        return lpf_step(float(context.get_discrete_state(self._state).GetAtIndex(0)), raw, a)
-
-    def CalcError(self, context, output):
-        output.SetAtIndex(0, self._filtered(context, self._raw(context)))
-
-    def Update(self, context, discrete_state):
-        raw = self._raw(context)
-        discrete_state.get_mutable_vector(self._state).SetAtIndex(0, self._filtered(context, raw))
-        discrete_state.get_mutable_vector(self._raw_state).SetAtIndex(0, raw)
+        write_parameters(self, self._params, context, [check_filter_coefficient("a", a)])
 
 
 class AmplitudeTrackingError(Diagram):

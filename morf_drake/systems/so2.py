@@ -5,8 +5,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.symbolic import Expression, Variable, cos, sin, tanh
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
+from morf_drake.systems.symbolic import (
+    StartedState,
+    parameter_source,
+    read_parameters,
+    write_parameters,
+)
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_phi, check_positive
 
@@ -20,7 +28,7 @@ def so2_step(o: np.ndarray, phi: float, alpha: float) -> np.ndarray:
     return np.tanh(alpha * np.array([c * o[0] + s * o[1], -s * o[0] + c * o[1]]))
 
 
-class SO2Oscillator(LeafSystem):
+class SO2Oscillator(Diagram):
     """Two fully connected tanh neurons with an SO(2) weight matrix.
 
     ``o_i(n+1) = tanh(Σ_j w_ij o_j(n))``, ``W = α [[cos φ, sin φ], [−sin φ, cos φ]]``.
@@ -40,6 +48,11 @@ class SO2Oscillator(LeafSystem):
         phi* ─────►│ SO2Oscillator ├────► cpg  (o0, o1)
                    └───────────────┘
 
+    Built of Drake's C++ systems (nothing in Python while it runs): a
+    discrete ``SymbolicVectorSystem`` (``so2``) whose update is the map above
+    (the same law as :func:`so2_step`; a test checks them equal within 1e-12
+    on a trajectory).
+
     Ports:
         phi (input, optional, 1): φ in rad/step, present when ``phi_input=True``;
             it then replaces the ``phi`` parameter. Used as given (the
@@ -49,7 +62,8 @@ class SO2Oscillator(LeafSystem):
     State:
         discrete (2): (o0, o1), updated every ``period`` seconds (default 1/60 s).
 
-    Parameters (Context):
+    Parameters (Context; set them with the setters below, which take this
+    system's Context):
         phi (rad/step, in (0, π)), alpha (> 0, dimensionless).
     """
 
@@ -67,34 +81,66 @@ class SO2Oscillator(LeafSystem):
         alpha = check_positive("alpha", alpha)
         period = check_positive("period", period)
         x0 = check_array("initial_state", initial_state, (2,))
-        self._phi_param = self.DeclareNumericParameter(BasicVector([phi]))
-        self._alpha_param = self.DeclareNumericParameter(BasicVector([alpha]))
-        self._state = self.DeclareDiscreteState(BasicVector(x0))
-        self.phi_input_port = self.DeclareVectorInputPort("phi", 1) if phi_input else None
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Update)
-        self.cpg_output_port = self.DeclareStateOutputPort("cpg", self._state)
+        self._o = StartedState("o", x0)
+        o = self._o.value
+        phi_in, phi_p, alpha_p = Variable("phi_in"), Variable("phi"), Variable("alpha")
+        p = phi_in if phi_input else phi_p
+        c, s = cos(p), sin(p)
+        law = SymbolicVectorSystem(
+            state=self._o.state,
+            input=[phi_in, phi_p, alpha_p] if phi_input else [phi_p, alpha_p],
+            dynamics=[
+                tanh(alpha_p * (c * o[0] + s * o[1])),
+                tanh(alpha_p * (-s * o[0] + c * o[1])),
+                Expression(1.0),
+            ],
+            output=o,
+            time_period=period,
+        )
+        builder = DiagramBuilder()
+        self._law = builder.AddNamedSystem("so2", law)
+        self._params = parameter_source(builder, [phi, alpha], "parameters")
+        if phi_input:
+            mux = builder.AddNamedSystem("inputs", Multiplexer([1, 2]))
+            builder.Connect(self._params.get_output_port(), mux.get_input_port(1))
+            builder.Connect(mux.get_output_port(), law.get_input_port())
+            builder.ExportInput(mux.get_input_port(0), "phi")
+        else:
+            builder.Connect(self._params.get_output_port(), law.get_input_port())
+        builder.ExportOutput(law.get_output_port(), "cpg")
+        builder.BuildInto(self)
+        self.phi_input_port = self.GetInputPort("phi") if phi_input else None
+        self.cpg_output_port = self.GetOutputPort("cpg")
         self.period = period
 
     # -- parameters ---------------------------------------------------------
     def get_phi(self, context) -> float:
         """φ from the Context parameter (ignores the input port)."""
-        return float(context.get_numeric_parameter(self._phi_param).GetAtIndex(0))
+        return float(read_parameters(self, self._params, context)[0])
 
     def set_phi(self, context, phi: float) -> None:
-        context.get_mutable_numeric_parameter(self._phi_param).SetAtIndex(0, check_phi("phi", phi))
+        write_parameters(
+            self, self._params, context, [check_phi("phi", phi), self.get_alpha(context)]
+        )
 
     def get_alpha(self, context) -> float:
-        return float(context.get_numeric_parameter(self._alpha_param).GetAtIndex(0))
+        return float(read_parameters(self, self._params, context)[1])
 
     def set_alpha(self, context, alpha: float) -> None:
-        context.get_mutable_numeric_parameter(self._alpha_param).SetAtIndex(
-            0, check_positive("alpha", alpha)
+        write_parameters(
+            self, self._params, context, [self.get_phi(context), check_positive("alpha", alpha)]
         )
+
+    def get_state(self, context) -> np.ndarray:
+        """(o0, o1) in the Context."""
+        ctx = self.GetSubsystemContext(self._law, context)
+        return self._o.read(ctx.get_discrete_state_vector().CopyToVector())
 
     def set_state(self, context, o) -> None:
         """Set (o0, o1) in the Context."""
-        context.get_mutable_discrete_state(self._state).SetFromVector(
-            check_array("state", o, (2,))
+        ctx = self.GetMutableSubsystemContext(self._law, context)
+        ctx.get_mutable_discrete_state_vector().SetFromVector(
+            self._o.stored(check_array("state", o, (2,)))
         )
 
     def current_phi(self, context) -> float:
@@ -102,9 +148,3 @@ class SO2Oscillator(LeafSystem):
         if self.phi_input_port is not None:
             return float(self.phi_input_port.Eval(context)[0])
         return self.get_phi(context)
-
-    # -- dynamics -----------------------------------------------------------
-    def Update(self, context, discrete_state):
-        o = context.get_discrete_state(self._state).get_value()
-        o_next = so2_step(o, self.current_phi(context), self.get_alpha(context))
-        discrete_state.get_mutable_vector(self._state).SetFromVector(o_next)

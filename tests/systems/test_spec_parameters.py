@@ -90,7 +90,8 @@ def test_timing_and_so2_defaults():
     ctx = cpg.CreateDefaultContext()
     assert cpg.get_alpha(ctx) == 1.01
     assert cpg.get_phi(ctx) == pytest.approx(0.015 * math.pi, rel=1e-15)
-    np.testing.assert_array_equal(ctx.get_discrete_state_vector().CopyToVector(), [0.2012, 0.0])
+    np.testing.assert_array_equal(cpg.get_state(ctx), [0.2012, 0.0])
+    np.testing.assert_array_equal(cpg.cpg_output_port.Eval(ctx), [0.2012, 0.0])
     assert cpg.period == pytest.approx(1 / 60, rel=1e-15)
 
 
