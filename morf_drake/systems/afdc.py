@@ -12,18 +12,19 @@ import math
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
-from pydrake.symbolic import Expression, Variable, cos, sin, tanh
+from pydrake.symbolic import Variable, cos, sin, tanh
 from pydrake.symbolic import max as sym_max
 from pydrake.symbolic import min as sym_min
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
 from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX
 from morf_drake.systems.so2 import SO2_REFERENCE_INITIAL_STATE
 from morf_drake.systems.symbolic import (
-    StartedState,
+    DiscreteLaw,
     parameter_source,
     read_parameters,
+    select,
+    variables,
     write_parameters,
 )
 from morf_drake.timing import CONTROL_PERIOD
@@ -269,15 +270,14 @@ class AfdcOscillator(Diagram):
         phi (output, 1): φ, rad/step (f ≈ φ·60/2π Hz). Read from state.
         coupling (output, 3): (β, γ, ε) = (w(H2←H0), w(H0←H2), w(H2←P)).
 
-    State (discrete, of the ``afdc`` subsystem, updated every ``period`` s,
-    default 1/60 s, offset 0): (o0, o1, o2, φ, β, γ, ε) and a ``started`` flag
-    (see :mod:`morf_drake.systems.symbolic`).
+    State (discrete, of the ``afdc`` register, updated every ``period`` s,
+    default 1/60 s, offset 0): (o0, o1, o2, φ, β, γ, ε).
 
-    Built of Drake's C++ systems, nothing in Python while it runs: the
-    update is a discrete ``SymbolicVectorSystem`` (``afdc``, the law of
+    Built of Drake's C++ systems, nothing in Python while it runs: a
+    :class:`~morf_drake.systems.symbolic.DiscreteLaw` (``afdc``, the law of
     :func:`afdc_step`; a test checks them equal within 1e-12 on a
-    trajectory), the parameters a ``ConstantVectorSource``, the outputs a
-    ``Demultiplexer`` of the state.
+    trajectory), the parameters a ``ConstantVectorSource``, the outputs
+    ``MatrixGain`` selections of the state.
 
     Parameters (Context, one numeric parameter vector in
     :class:`AfdcParameters` field order; use :meth:`set_parameter` /
@@ -323,22 +323,23 @@ class AfdcOscillator(Diagram):
         self.period = check_positive("period", period)
         self.form = form
 
-        q = np.array([getattr(params, n) for n in _NAMES])
+        q_values = np.array([getattr(params, n) for n in _NAMES])
         initial = [x0[0], x0[1], 0.0, phi0, params.beta_init, params.gamma_init]
-        self._x = StartedState("x", [*initial, params.epsilon_init])
+        initial.append(params.epsilon_init)
+        x = variables("x", 7)
+        p_in = Variable("P")
+        q = [Variable(n) for n in _NAMES]
         builder = DiagramBuilder()
-        self._params = parameter_source(builder, q, "parameters")
-        law = self._law(self._x, self.period)
-        self._afdc = builder.AddNamedSystem("afdc", law)
-        mux = builder.AddNamedSystem("inputs", Multiplexer([1, len(_NAMES)]))
-        demux = builder.AddNamedSystem("outputs", Demultiplexer([2, 1, 3]))
-        builder.Connect(self._params.get_output_port(), mux.get_input_port(1))
-        builder.Connect(mux.get_output_port(), law.get_input_port())
-        builder.Connect(law.get_output_port(), demux.get_input_port())
-        builder.ExportInput(mux.get_input_port(0), "perturbation")
-        builder.ExportOutput(demux.get_output_port(0), "cpg")
-        builder.ExportOutput(demux.get_output_port(1), "phi")
-        builder.ExportOutput(demux.get_output_port(2), "coupling")
+        self._params = parameter_source(builder, q_values, "parameters")
+        self._law = DiscreteLaw(
+            builder, "afdc", x, initial, [[p_in], q], self._dynamics(x, p_in, q), self.period
+        )
+        builder.Connect(self._params.get_output_port(), self._law.input_port(1))
+        state = self._law.register.get_output_port()
+        builder.ExportInput(self._law.input_port(0), "perturbation")
+        builder.ExportOutput(select(builder, state, [0, 1], "cpg"), "cpg")
+        builder.ExportOutput(select(builder, state, [3], "phi"), "phi")
+        builder.ExportOutput(select(builder, state, [4, 5, 6], "coupling"), "coupling")
         builder.BuildInto(self)
         self.perturbation_input_port = self.GetInputPort("perturbation")
         self.cpg_output_port = self.GetOutputPort("cpg")
@@ -346,11 +347,9 @@ class AfdcOscillator(Diagram):
         self.coupling_output_port = self.GetOutputPort("coupling")
 
     @staticmethod
-    def _law(x: StartedState, period: float) -> SymbolicVectorSystem:
-        """:func:`afdc_step` as a discrete ``SymbolicVectorSystem`` (input (P, parameters))."""
-        p_in = Variable("P")
-        q = [Variable(n) for n in _NAMES]
-        o0, o1, o2, phi, beta, gamma, eps = x.value
+    def _dynamics(x, p_in, q) -> list:
+        """:func:`afdc_step` as expressions of the state (o0, o1, o2, φ, β, γ, ε), P, q."""
+        o0, o1, o2, phi, beta, gamma, eps = x
         k = dict(zip(_NAMES, q, strict=True))
         alpha, lag = k["alpha"], k["phase_shift"] + k["input_phase"]
         cd, sd = cos(lag), sin(lag)
@@ -373,21 +372,13 @@ class AfdcOscillator(Diagram):
             + k["homeostasis_rate"] * eps * (1.0 - 2.0 * drive * drive)
         )
         eps_n = sym_min(sym_max(eps_n, 0.0), k["epsilon_max"])
-        return SymbolicVectorSystem(
-            state=x.state,
-            input=[p_in, *q],
-            dynamics=[tanh(a0), tanh(a1), o2n, phi_n, beta_n, gamma_n, eps_n, Expression(1.0)],
-            output=[o0, o1, phi, beta, gamma, eps],
-            time_period=period,
-        )
+        return [tanh(a0), tanh(a1), o2n, phi_n, beta_n, gamma_n, eps_n]
 
     def _values(self, context) -> np.ndarray:
-        ctx = self.GetSubsystemContext(self._afdc, context)
-        return self._x.read(ctx.get_discrete_state_vector().CopyToVector())
+        return self._law.get_state(self, context)
 
     def _set_values(self, context, values) -> None:
-        ctx = self.GetMutableSubsystemContext(self._afdc, context)
-        ctx.get_mutable_discrete_state_vector().SetFromVector(self._x.stored(values))
+        self._law.set_state(self, context, values)
 
     # -- parameters ---------------------------------------------------------
     def get_parameter(self, context, name: str) -> float:

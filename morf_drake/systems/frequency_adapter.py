@@ -23,7 +23,7 @@ from pydrake.symbolic import (
 from pydrake.symbolic import max as sym_max
 from pydrake.symbolic import min as sym_min
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
+from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
 from morf_drake.systems.learners import (
     LEARNER_COEFFICIENTS,
@@ -31,8 +31,10 @@ from morf_drake.systems.learners import (
     check_bias,
 )
 from morf_drake.systems.symbolic import (
+    DiscreteLaw,
     parameter_source,
     read_parameters,
+    select,
     variables,
     write_parameters,
 )
@@ -99,13 +101,14 @@ class FrequencyAdapter(Diagram):
             (the CPG uses φ(n−1) at step n).
         learner_state (output, 3): (x_f, x_s, I); I stays 0 for the DL.
 
-    State (discrete, of the ``learner`` subsystem, updated every ``period`` s,
+    State (discrete, of the ``learner`` register, updated every ``period`` s,
     default 1/60 s, offset 0): x_f, x_s, I — zero initially; the updates
     counted, for the delayed start.
 
     Built of Drake's C++ systems, nothing in Python while it runs: the
-    update is a discrete ``SymbolicVectorSystem`` (``learner``), φ a
-    stateless one (``phi``) reading the learner's state and the parameters
+    update is a :class:`~morf_drake.systems.symbolic.DiscreteLaw`
+    (``learner``), φ a stateless ``SymbolicVectorSystem`` (``phi``) reading
+    the learner's state and the parameters
     (so no path from ``tracking_error`` to ``phi``), the parameters a
     ``ConstantVectorSource`` (``parameters``). A test checks it against
     :func:`~morf_drake.systems.learners.dual_learner_step` within 1e-12.
@@ -146,34 +149,49 @@ class FrequencyAdapter(Diagram):
         builder = DiagramBuilder()
         values = [*params.coefficients(), bias, phi0, phi_min, phi_max, float(start_delay_steps)]
         self._params = parameter_source(builder, values, "parameters")
-        learner, phi_law = self._laws(self._use_integral, self.period)
-        self._learner = builder.AddNamedSystem("learner", learner)
-        phi_sys = builder.AddNamedSystem("phi", phi_law)
-        learner_in = builder.AddNamedSystem("learner_inputs", Multiplexer([1, _N_PARAMS]))
+        state = [Variable(n) for n in ("x_f", "x_s", "I", "steps")]
+        eps = Variable("tracking_error")
+        p = [Variable(n) for n in (*LEARNER_COEFFICIENTS, "bias", "phi0", "phi_min", "phi_max")]
+        p.append(Variable("start_delay_steps"))
+        self._learner = DiscreteLaw(
+            builder,
+            "learner",
+            state,
+            np.zeros(4),
+            [[eps], p],
+            self._dynamics(state, eps, p, self._use_integral),
+            self.period,
+        )
+        builder.Connect(self._params.get_output_port(), self._learner.input_port(1))
+        learner_out = self._learner.register.get_output_port()
+        # φ from the learner's state and the parameters only (no path from the error).
         phi_in = builder.AddNamedSystem("phi_inputs", Multiplexer([4, _N_PARAMS]))
-        split = builder.AddNamedSystem("learner_outputs", Demultiplexer([1, 3]))
-        builder.Connect(self._params.get_output_port(), learner_in.get_input_port(1))
-        builder.Connect(learner_in.get_output_port(), learner.get_input_port())
-        builder.Connect(learner.get_output_port(), phi_in.get_input_port(0))
+        x = variables("x", 4)
+        _, _, _, _, _, _, _, phi0_v, lo_v, hi_v, _ = q = variables("p", _N_PARAMS)
+        phi_law = builder.AddNamedSystem(
+            "phi",
+            SymbolicVectorSystem(
+                input=[*x, *q], output=[sym_min(sym_max(phi0_v - (x[0] + x[1]), lo_v), hi_v)]
+            ),
+        )
+        builder.Connect(learner_out, phi_in.get_input_port(0))
         builder.Connect(self._params.get_output_port(), phi_in.get_input_port(1))
-        builder.Connect(phi_in.get_output_port(), phi_sys.get_input_port())
-        builder.Connect(learner.get_output_port(), split.get_input_port())
-        builder.ExportInput(learner_in.get_input_port(0), "tracking_error")
-        builder.ExportOutput(phi_sys.get_output_port(), "phi")
-        builder.ExportOutput(split.get_output_port(1), "learner_state")
+        builder.Connect(phi_in.get_output_port(), phi_law.get_input_port())
+        builder.ExportInput(self._learner.input_port(0), "tracking_error")
+        builder.ExportOutput(phi_law.get_output_port(), "phi")
+        builder.ExportOutput(
+            select(builder, learner_out, [0, 1, 2], "learner_state"), "learner_state"
+        )
         builder.BuildInto(self)
         self.tracking_error_input_port = self.GetInputPort("tracking_error")
         self.phi_output_port = self.GetOutputPort("phi")
         self.learner_state_output_port = self.GetOutputPort("learner_state")
 
     @staticmethod
-    def _laws(use_integral: bool, period: float):
-        """The learner's update and the φ output as ``SymbolicVectorSystem``s."""
-        xf, xs, integral, steps = (Variable(n) for n in ("x_f", "x_s", "I", "steps"))
-        eps = Variable("tracking_error")
-        p = [Variable(n) for n in (*LEARNER_COEFFICIENTS, "bias", "phi0", "phi_min", "phi_max")]
-        a_f, a_s, b_f, b_s, c_f, c_s, beta, phi0, lo, hi = p
-        delay = Variable("start_delay_steps")
+    def _dynamics(state, eps, p, use_integral: bool) -> list:
+        """One DL/DIL step with anti-windup and the delayed start, as expressions."""
+        xf, xs, integral, steps = state
+        a_f, a_s, b_f, b_s, c_f, c_s, beta, phi0, lo, hi, delay = p
         e = eps - beta
         if use_integral:
             i1 = integral + e
@@ -190,24 +208,12 @@ class FrequencyAdapter(Diagram):
             slow = a_s * xs + b_s * e
             i1 = Expression(integral)
         held = steps < delay
-        learner = SymbolicVectorSystem(
-            state=[xf, xs, integral, steps],
-            input=[eps, *p, delay],
-            dynamics=[
-                if_then_else(held, xf, fast),
-                if_then_else(held, xs, slow),
-                if_then_else(held, integral, i1),
-                steps + 1.0,
-            ],
-            output=[xf + xs, xf, xs, integral],
-            time_period=period,
-        )
-        x, fx, sx, ix = (Variable(n) for n in ("x", "xf_out", "xs_out", "I_out"))
-        phi_law = SymbolicVectorSystem(
-            input=[x, fx, sx, ix, *variables("p", _N_PARAMS - 4), phi0, lo, hi, delay],
-            output=[sym_min(sym_max(phi0 - x, lo), hi)],
-        )
-        return learner, phi_law
+        return [
+            if_then_else(held, xf, fast),
+            if_then_else(held, xs, slow),
+            if_then_else(held, integral, i1),
+            steps + 1.0,
+        ]
 
     # -- parameters ---------------------------------------------------------
     def _get(self, context) -> np.ndarray:
@@ -268,6 +274,4 @@ class FrequencyAdapter(Diagram):
 
     def reset(self, context) -> None:
         """Learner state and step count to zero (so φ = φ0)."""
-        self.GetMutableSubsystemContext(
-            self._learner, context
-        ).get_mutable_discrete_state_vector().SetZero()
+        self._learner.set_state(self, context, np.zeros(4))

@@ -23,16 +23,13 @@ from pydrake.systems.framework import (
     DiagramBuilder,
     LeafSystem,
 )
-from pydrake.systems.primitives import (
-    Demultiplexer,
-    MatrixGain,
-    Multiplexer,
-    SymbolicVectorSystem,
-)
+from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from morf_drake.systems.symbolic import (
+    DiscreteLaw,
     parameter_source,
     read_parameters,
+    select,
     variables,
     write_parameters,
 )
@@ -280,11 +277,11 @@ class TrackingError(Diagram):
     those a publish event saw just before; log these ports, not ``error``.
     With them, ``latest_error(n) = a · latest_error(n−1) + (1 − a) · raw_error(n)``.
 
-    Built of Drake's C++ systems: a discrete ``SymbolicVectorSystem``
-    (``law``; inputs expected, actual and a; output the three values) and a
-    ``Demultiplexer`` into the three ports; nothing runs in Python.
+    Built of Drake's C++ systems, nothing in Python while it runs: a
+    :class:`~morf_drake.systems.symbolic.DiscreteLaw` (``tracking_error``)
+    and ``MatrixGain`` selections for the three ports.
 
-    State (of ``law``):
+    State (of the ``tracking_error`` register):
         discrete (2): ε(n−1) and the raw mean consumed at that update, updated
         every ``period`` seconds (default 1/60 s); both zero initially.
 
@@ -319,27 +316,27 @@ class TrackingError(Diagram):
             total = total + t
         raw = total / float(len(terms))
         filtered = lpf_step(eps, raw, a_var)
-        law = SymbolicVectorSystem(
-            state=[eps, raw_state],
-            input=[*f, *sv, a_var],
-            dynamics=[filtered, raw],
-            output=[filtered, raw_state, eps],
-            time_period=period,
-        )
         builder = DiagramBuilder()
-        self._law = builder.AddNamedSystem("law", law)
         self._params = parameter_source(builder, [a], "parameters")
-        mux = builder.AddNamedSystem("inputs", Multiplexer([size, size, 1]))
-        demux = builder.AddNamedSystem("outputs", Demultiplexer([1, 1, 1]))
-        builder.Connect(self._params.get_output_port(), mux.get_input_port(2))
-        builder.Connect(mux.get_output_port(), law.get_input_port())
-        builder.Connect(law.get_output_port(), demux.get_input_port())
-        builder.ExportInput(mux.get_input_port(0), "expected")
-        builder.ExportInput(mux.get_input_port(1), "actual")
-        builder.ExportOutput(demux.get_output_port(0), "error")
-        builder.ExportOutput(demux.get_output_port(1), "raw_error")
-        builder.ExportOutput(demux.get_output_port(2), "latest_error")
+        law = DiscreteLaw(
+            builder,
+            "tracking_error",
+            [eps, raw_state],
+            [0.0, 0.0],
+            [f, sv, [a_var]],
+            [filtered, raw],
+            period,
+        )
+        builder.Connect(self._params.get_output_port(), law.input_port(2))
+        state = law.register.get_output_port()
+        builder.ExportInput(law.input_port(0), "expected")
+        builder.ExportInput(law.input_port(1), "actual")
+        # ``error`` is the law's ε(n) with the current inputs (direct feedthrough).
+        builder.ExportOutput(select(builder, law.law.get_output_port(), [0], "error"), "error")
+        builder.ExportOutput(select(builder, state, [1], "raw_error"), "raw_error")
+        builder.ExportOutput(select(builder, state, [0], "latest_error"), "latest_error")
         builder.BuildInto(self)
+        self._law = law
         self.expected_input_port = self.GetInputPort("expected")
         self.actual_input_port = self.GetInputPort("actual")
         self.error_output_port = self.GetOutputPort("error")

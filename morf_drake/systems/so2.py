@@ -5,12 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.symbolic import Expression, Variable, cos, sin, tanh
+from pydrake.symbolic import Variable, cos, sin, tanh
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
 from morf_drake.systems.symbolic import (
-    StartedState,
+    DiscreteLaw,
     parameter_source,
     read_parameters,
     write_parameters,
@@ -49,9 +48,9 @@ class SO2Oscillator(Diagram):
                    └───────────────┘
 
     Built of Drake's C++ systems (nothing in Python while it runs): a
-    discrete ``SymbolicVectorSystem`` (``so2``) whose update is the map above
-    (the same law as :func:`so2_step`; a test checks them equal within 1e-12
-    on a trajectory).
+    :class:`~morf_drake.systems.symbolic.DiscreteLaw` (``so2``) whose update
+    is the map above (the law of :func:`so2_step`; a test checks them equal
+    within 1e-12 on a trajectory), the parameters a ``ConstantVectorSource``.
 
     Ports:
         phi (input, optional, 1): φ in rad/step, present when ``phi_input=True``;
@@ -81,33 +80,25 @@ class SO2Oscillator(Diagram):
         alpha = check_positive("alpha", alpha)
         period = check_positive("period", period)
         x0 = check_array("initial_state", initial_state, (2,))
-        self._o = StartedState("o", x0)
-        o = self._o.value
+        o = [Variable("o0"), Variable("o1")]
         phi_in, phi_p, alpha_p = Variable("phi_in"), Variable("phi"), Variable("alpha")
         p = phi_in if phi_input else phi_p
         c, s = cos(p), sin(p)
-        law = SymbolicVectorSystem(
-            state=self._o.state,
-            input=[phi_in, phi_p, alpha_p] if phi_input else [phi_p, alpha_p],
-            dynamics=[
-                tanh(alpha_p * (c * o[0] + s * o[1])),
-                tanh(alpha_p * (-s * o[0] + c * o[1])),
-                Expression(1.0),
-            ],
-            output=o,
-            time_period=period,
-        )
         builder = DiagramBuilder()
-        self._law = builder.AddNamedSystem("so2", law)
         self._params = parameter_source(builder, [phi, alpha], "parameters")
+        self._law = DiscreteLaw(
+            builder,
+            "so2",
+            o,
+            x0,
+            [[phi_in], [phi_p, alpha_p]] if phi_input else [[phi_p, alpha_p]],
+            [tanh(alpha_p * (c * o[0] + s * o[1])), tanh(alpha_p * (-s * o[0] + c * o[1]))],
+            period,
+        )
         if phi_input:
-            mux = builder.AddNamedSystem("inputs", Multiplexer([1, 2]))
-            builder.Connect(self._params.get_output_port(), mux.get_input_port(1))
-            builder.Connect(mux.get_output_port(), law.get_input_port())
-            builder.ExportInput(mux.get_input_port(0), "phi")
-        else:
-            builder.Connect(self._params.get_output_port(), law.get_input_port())
-        builder.ExportOutput(law.get_output_port(), "cpg")
+            builder.ExportInput(self._law.input_port(0), "phi")
+        builder.Connect(self._params.get_output_port(), self._law.input_port(int(phi_input)))
+        builder.ExportOutput(self._law.register.get_output_port(), "cpg")
         builder.BuildInto(self)
         self.phi_input_port = self.GetInputPort("phi") if phi_input else None
         self.cpg_output_port = self.GetOutputPort("cpg")
@@ -133,15 +124,11 @@ class SO2Oscillator(Diagram):
 
     def get_state(self, context) -> np.ndarray:
         """(o0, o1) in the Context."""
-        ctx = self.GetSubsystemContext(self._law, context)
-        return self._o.read(ctx.get_discrete_state_vector().CopyToVector())
+        return self._law.get_state(self, context)
 
     def set_state(self, context, o) -> None:
         """Set (o0, o1) in the Context."""
-        ctx = self.GetMutableSubsystemContext(self._law, context)
-        ctx.get_mutable_discrete_state_vector().SetFromVector(
-            self._o.stored(check_array("state", o, (2,)))
-        )
+        self._law.set_state(self, context, check_array("state", o, (2,)))
 
     def current_phi(self, context) -> float:
         """φ in use: the input port's value when present, else the parameter."""

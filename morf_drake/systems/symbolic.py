@@ -1,21 +1,29 @@
 """Building blocks for mechanisms made of Drake's C++ systems (no Python while they run).
 
-A 60 Hz mechanism is written as a discrete ``SymbolicVectorSystem`` whose
-update and output are symbolic expressions. Drake evaluates those in C++, so
-a step costs a few microseconds instead of a Python callback (about 15–50 µs
-with the pybind11 call and numpy on small vectors).
+A 60 Hz mechanism ``x(n+1) = f(x(n), u(n), p)`` is built as
+:class:`DiscreteLaw`:
 
-``SymbolicVectorSystem`` has one vector input port, one output port, default
-state zero and no way to give its numeric parameters defaults from Python.
-:func:`parameter_source` and :class:`StartedState` make up for that:
+.. code-block:: text
 
-* parameters are the value of a ``ConstantVectorSource`` (a Context
-  parameter of that source, with the construction value as default),
-  multiplexed behind the signal inputs;
-* a state whose initial value is not zero carries a flag ``started`` (0 in a
-  default Context): the expressions use the construction's initial value
-  while it is 0, and the update sets it to 1. The arithmetic is the same as
-  with the value in the state (no offset, no rounding).
+            ┌─────────────────────────────────────────────────────────┐
+    u ─────►│ Multiplexer ─► SymbolicVectorSystem f ─► register x ─┬──┼──► x
+    p ─────►│   ▲            (stateless)                (AffineSystem) │  │
+            │   └─────────────────────────────────────────────────────┘  │
+            └──────────────────────────────────────────────────────────┘
+
+* ``f`` is a stateless ``SymbolicVectorSystem``: Drake evaluates its
+  expressions in C++ (a few microseconds instead of a Python callback with
+  numpy on small vectors, about 15–50 µs).
+* The state lives in a discrete ``AffineSystem`` used as a register
+  (``x(n+1) = u``, ``y = x``; A = 0, B = C = I, D = 0) with the
+  construction's initial value as its default state. Its output depends on
+  its state only, so whatever reads it is recomputed once per controller
+  step. (A ``SymbolicVectorSystem``'s own output, like a ``Multiplexer``'s,
+  depends on time, so everything behind it would be recomputed at every
+  plant step.) ``f`` is evaluated only by the register's update.
+* Parameters are the value of a ``ConstantVectorSource``
+  (:func:`parameter_source`): a Context parameter with the construction
+  value as default, which the mechanisms' setters write.
 """
 
 from __future__ import annotations
@@ -23,8 +31,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from pydrake.symbolic import Expression, Variable, if_then_else
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.symbolic import Variable
+from pydrake.systems.primitives import (
+    AffineSystem,
+    ConstantVectorSource,
+    MatrixGain,
+    Multiplexer,
+    SymbolicVectorSystem,
+)
 
 
 def variables(name: str, n: int) -> list[Variable]:
@@ -32,44 +46,80 @@ def variables(name: str, n: int) -> list[Variable]:
     return [Variable(f"{name}{i}") for i in range(n)]
 
 
-class StartedState:
-    """A state vector with a construction-time initial value, and its ``started`` flag.
+def register(period: float, initial: Sequence[float]) -> AffineSystem:
+    """A discrete ``AffineSystem`` holding a vector: ``x(n+1) = u(n)``, output ``x``."""
+    x0 = np.asarray(initial, dtype=float)
+    n = x0.size
+    reg = AffineSystem(
+        np.zeros((n, n)), np.eye(n), np.zeros(n), np.eye(n), np.zeros((n, n)), np.zeros(n), period
+    )
+    reg.configure_default_state(x0)
+    return reg
 
-    ``x`` (the state variables as stored) and ``started`` are the variables of
-    the ``SymbolicVectorSystem`` state ``[*x, started]``; :attr:`value` are the
-    expressions to compute with (the initial value until the first update).
+
+class DiscreteLaw:
+    """``x(n+1) = f(x(n), inputs)`` added to a builder (see the module docstring).
+
+    ``state``: the state variables and ``initial`` their default values;
+    ``inputs``: groups of input variables (each group one port of the
+    ``Multiplexer``, in order, after the state); ``dynamics``: expressions
+    of the state and input variables, one per state variable.
+
+    Attributes: ``mux`` (input port ``k + 1`` takes group ``k``), ``law``
+    (the stateless ``SymbolicVectorSystem``), ``register`` (the state;
+    its output port is ``x``).
     """
 
-    def __init__(self, name: str, initial: Sequence[float]):
-        self.initial = np.asarray(initial, dtype=float)
-        self.x = variables(name, len(self.initial))
-        self.started = Variable(f"{name}_started")
-        if np.any(self.initial != 0.0):
-            self.value = [
-                if_then_else(self.started > 0.5, xi, Expression(float(x0)))
-                for xi, x0 in zip(self.x, self.initial, strict=True)
-            ]
-        else:
-            self.value = [Expression(xi) for xi in self.x]
+    def __init__(
+        self,
+        builder,
+        name: str,
+        state: Sequence[Variable],
+        initial: Sequence[float],
+        inputs: Sequence[Sequence[Variable]],
+        dynamics,
+        period: float,
+    ):
+        state = list(state)
+        flat = [v for group in inputs for v in group]
+        self.mux = builder.AddNamedSystem(
+            f"{name}_inputs", Multiplexer([len(state), *(len(g) for g in inputs)])
+        )
+        self.law = builder.AddNamedSystem(
+            f"{name}_law", SymbolicVectorSystem(input=[*state, *flat], output=list(dynamics))
+        )
+        self.register = builder.AddNamedSystem(name, register(period, initial))
+        builder.Connect(self.register.get_output_port(), self.mux.get_input_port(0))
+        builder.Connect(self.mux.get_output_port(), self.law.get_input_port())
+        builder.Connect(self.law.get_output_port(), self.register.get_input_port())
 
-    @property
-    def state(self) -> list[Variable]:
-        return [*self.x, self.started]
+    def input_port(self, group: int):
+        """The ``Multiplexer`` input of input group ``group``."""
+        return self.mux.get_input_port(group + 1)
 
-    def stored(self, values) -> np.ndarray:
-        """The state vector ``[*values, 1]`` that makes :attr:`value` equal ``values``."""
-        return np.concatenate([np.asarray(values, dtype=float), [1.0]])
+    def get_state(self, diagram, context) -> np.ndarray:
+        ctx = diagram.GetSubsystemContext(self.register, context)
+        return ctx.get_discrete_state_vector().CopyToVector()
 
-    def read(self, vector) -> np.ndarray:
-        """The values :attr:`value` has for a stored state vector."""
-        v = np.asarray(vector, dtype=float)
-        return v[:-1].copy() if v[-1] > 0.5 else self.initial.copy()
+    def set_state(self, diagram, context, x) -> None:
+        ctx = diagram.GetMutableSubsystemContext(self.register, context)
+        ctx.get_mutable_discrete_state_vector().SetFromVector(np.asarray(x, dtype=float))
+
+
+def select(builder, port, rows: Sequence[int], name: str):
+    """A ``MatrixGain`` picking entries ``rows`` of ``port`` (its output keeps the port's
+    dependencies, unlike a ``Demultiplexer``'s, which depends on time)."""
+    sel = np.zeros((len(rows), port.size()))
+    for i, r in enumerate(rows):
+        sel[i, r] = 1.0
+    gain = builder.AddNamedSystem(name, MatrixGain(sel))
+    builder.Connect(port, gain.get_input_port())
+    return gain.get_output_port()
 
 
 def parameter_source(builder, values, name: str) -> ConstantVectorSource:
     """A ``ConstantVectorSource`` holding a mechanism's parameters (its Context parameter)."""
-    src = builder.AddNamedSystem(name, ConstantVectorSource(np.asarray(values, dtype=float)))
-    return src
+    return builder.AddNamedSystem(name, ConstantVectorSource(np.asarray(values, dtype=float)))
 
 
 def read_parameters(diagram, source, context) -> np.ndarray:

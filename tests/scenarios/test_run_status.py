@@ -114,9 +114,9 @@ def test_non_finite_controller_state_ends_diverged(monkeypatch):
     def inject_nan(built, context):
         original(built, context)
         cpg = built.systems["cpg"]
-        law = cpg.GetSubsystemByName("so2")  # its state: (o0, o1, started)
-        law.GetMyMutableContextFromRoot(context).get_mutable_discrete_state(0).SetFromVector(
-            [math.nan, math.nan, 1.0]
+        state = cpg.GetSubsystemByName("so2")  # the register holding (o0, o1)
+        state.GetMyMutableContextFromRoot(context).get_mutable_discrete_state(0).SetFromVector(
+            [math.nan, math.nan]
         )
 
     monkeypatch.setattr(run, "_set_initial_conditions", inject_nan)
