@@ -184,7 +184,9 @@ def _build(sc: Scenario, meshcat) -> BuiltScenario:
     systems: dict = {}
     logs = _Logs(builder, sc.logging.period)
 
-    robot = robots_registry.add_robot(builder, sc.robot)
+    robot = robots_registry.add_robot(
+        builder, sc.robot, plant_config=robots_registry.scenario_plant_config(sc.robot)
+    )
     names = list(robot.joint_names)
 
     cpg = _add_cpg(builder, sc, _feedback_command_phase(sc, robot))

@@ -41,6 +41,7 @@ from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
 
 from morf_drake.systems.afdc import AfdcParameters
 from morf_drake.systems.cpg_rbf import add_cpg_rbf
@@ -106,6 +107,12 @@ class RobotConfig:
     range (MORF's XM430-W350: 10–16 V, default 14.8).
     ``on_stand``: body held in the air (legs free).
     ``middle_legs_lifted``: MORF-D (SPEC 3.1).
+    ``plant``: Drake's ``MultibodyPlantConfig`` for the robot's plant
+    (contact model, discrete contact approximation, penetration allowance,
+    …); ``None``: the robot's own (MORF: point contact, SAP lagged). Its
+    ``time_step`` applies when ``robot.time_step`` is ``None``; a
+    ``robot.time_step`` that is set takes precedence. The step must be in
+    [1e-5, 1/60] s either way (the plant stays discrete).
     """
 
     name: str = "morf"
@@ -116,6 +123,7 @@ class RobotConfig:
     on_stand: bool = False
     middle_legs_lifted: bool = False
     terrain: str = "flat"
+    plant: MultibodyPlantConfig | None = None
 
 
 @dataclass
@@ -430,6 +438,8 @@ def resolve_defaults(scenario: Scenario) -> Scenario:
 
     sc = copy.deepcopy(scenario)
     facts = robot_facts(sc.robot.name)
+    if sc.robot.time_step is None and sc.robot.plant is not None:
+        sc.robot.time_step = float(sc.robot.plant.time_step)
     for name, value in facts.defaults.items():
         if getattr(sc.robot, name) is None:
             setattr(sc.robot, name, value)
@@ -578,6 +588,14 @@ def _validate_robot(c: _Checker, r: RobotConfig) -> None:
             MIN_TIME_STEP,
             CONTROL_PERIOD,
             note="s; no larger than the controller period 1/60 s",
+        )
+    elif r.plant is not None:
+        c.range(
+            "robot.plant.time_step",
+            r.plant.time_step,
+            MIN_TIME_STEP,
+            CONTROL_PERIOD,
+            note="s; no larger than the controller period 1/60 s (robot.time_step is unset)",
         )
     if r.total_mass is not None:
         if r.name == "morf":
@@ -933,6 +951,19 @@ def _check_keys(raw, schema, path: str, source: str, current=None):
                 )
             sub = getattr(current, key, None) if current is not None else None
             raw[key] = _check_keys(value, hints[key], dotted, source, sub)
+        return raw
+    if hasattr(schema, "__fields__") and not dataclasses.is_dataclass(schema):
+        # A Drake config struct (e.g. MultibodyPlantConfig): its keys.
+        if not isinstance(raw, dict):
+            raise ScenarioError(f"{source}: '{path}' must be a mapping, got {raw!r}", field=path)
+        names = [f.name for f in schema.__fields__]
+        for key in raw:
+            if key not in names:
+                dotted = f"{path}.{key}"
+                raise ScenarioError(
+                    f"{source}: unknown key '{dotted}'; allowed keys here: {', '.join(names)}",
+                    field=dotted,
+                )
         return raw
     if origin is list:
         if not isinstance(raw, list):

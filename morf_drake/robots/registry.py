@@ -17,6 +17,7 @@ plant (:func:`add_robot`), and knows per robot
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -153,6 +154,21 @@ def add_robot(
         add_scene(plant, scene_graph)
     plant.Finalize()
     return kind.wire(builder, plant, scene_graph, model)
+
+
+def scenario_plant_config(cfg) -> MultibodyPlantConfig | None:
+    """The plant configuration a RobotConfig asks for, or None for the robot's own.
+
+    ``cfg.plant`` (a ``MultibodyPlantConfig``) with ``cfg.time_step`` as its
+    step when that is set (the per-robot step takes precedence).
+    """
+    plant = getattr(cfg, "plant", None)
+    if plant is None:
+        return None
+    config = copy.deepcopy(plant)
+    if cfg.time_step is not None:
+        config.time_step = float(cfg.time_step)
+    return config
 
 
 def nominal_voltage(handles: RobotHandles) -> float:

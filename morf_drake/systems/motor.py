@@ -363,20 +363,25 @@ class MotorLayer(LeafSystem):
             return np.broadcast_to(w, (self.num_legs, JOINTS_PER_LEG, self.num_kernels))
         return w[self._set_of_leg]
 
-    def CalcRawMotor(self, context, output):
-        p = np.asarray(self.kernels_input_port.Eval(context))
-        k = np.broadcast_to(p, (self.num_legs, self.num_kernels))
+    def _raw_motor(self, context) -> np.ndarray:
+        p = self.kernels_input_port.Eval(context)
         if self.delayed_legs:
-            pd = np.asarray(self.kernels_delayed_input_port.Eval(context))
-            k = np.where(self._delayed[:, None], pd[None, :], k)
-        w = self._per_leg(self.get_base_weights(context))
+            pd = self.kernels_delayed_input_port.Eval(context)
+            k = np.where(self._delayed[:, None], pd[None, :], p[None, :])
+        else:
+            k = np.broadcast_to(p, (self.num_legs, self.num_kernels))
+        base = context.get_numeric_parameter(self._base_param).get_value()
+        w = self._per_leg(base.reshape(self.weight_shape))
         for name in self.modules:
             s = self._module_gain(context, name)
             if s is not None:
                 w = w + s[:, None, None] * self._per_leg(self.get_module_weights(context, name))
-        m = np.einsum("ljh,lh->lj", w, k)
-        output.SetFromVector(m.ravel())
+        return np.einsum("ljh,lh->lj", w, k).ravel()
+
+    def CalcRawMotor(self, context, output):
+        output.SetFromVector(self._raw_motor(context))
 
     def CalcJointTargets(self, context, output):
-        raw = np.asarray(self.raw_motor_output_port.Eval(context))
+        # Computed here rather than read from raw_motor: one Python call per step.
+        raw = self._raw_motor(context)
         output.SetFromVector(np.clip(self._flip * raw, self._lower, self._upper))

@@ -205,8 +205,13 @@ class RbfLayer(LeafSystem):
 
     # -- outputs ------------------------------------------------------------
     def _activations(self, context, sign: float) -> np.ndarray:
-        o = sign * self.cpg_input_port.Eval(context)
-        return rbf_activations(o, self.get_centres(context), self.get_sigma2(context))
+        # rbf_activations on the parameters' own arrays (no copies, one pass).
+        o = self.cpg_input_port.Eval(context)
+        c = context.get_numeric_parameter(self._centres_param).get_value()
+        sigma2 = context.get_numeric_parameter(self._sigma2_param).get_value()[0]
+        d0 = c[0::2] - sign * o[0]
+        d1 = c[1::2] - sign * o[1]
+        return np.exp(-(d0 * d0 + d1 * d1) / sigma2)
 
     def CalcKernels(self, context, output):
         output.SetFromVector(self._activations(context, 1.0))
