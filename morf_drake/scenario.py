@@ -573,6 +573,19 @@ def validate_scenario(s: Scenario, *, warn: bool = True) -> None:
         warnings.warn(message, ScenarioWarning, stacklevel=2)
 
 
+def _check_block_body(c: _Checker, name: str, body: str, robot: str) -> None:
+    """A block's body must be one the robot has (checked at load, before any build)."""
+    from morf_drake.robots import registry
+
+    special, links = registry.block_names(robot)
+    if body not in special and body not in links:
+        c.fail(
+            name,
+            f"must name a body of robot {robot!r}: one of {', '.join(special)} or a link "
+            f"({', '.join(links)}), got {body!r}",
+        )
+
+
 def _validate_robot(c: _Checker, r: RobotConfig) -> None:
     c.choice("robot.name", r.name, ROBOTS)
     c.choice("robot.terrain", r.terrain, TERRAINS)
@@ -745,6 +758,7 @@ def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, not
     for i, b in enumerate(per.blocks):
         if not b.body:
             c.fail(f"perturbations.blocks[{i}].body", "must name a body")
+        _check_block_body(c, f"perturbations.blocks[{i}].body", b.body, s.robot.name)
         c.range(
             f"perturbations.blocks[{i}].stiffness",
             b.stiffness,

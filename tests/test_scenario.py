@@ -456,12 +456,22 @@ def test_every_bundled_description_reads():
         assert desc and desc == load_scenario(p).description.splitlines()[0], p.name
 
 
-def test_build_time_errors_name_the_file(tmp_path):
-    from morf_drake.build import build_scenario
-
+def test_unknown_block_body_is_refused_at_load_naming_the_file_and_field(tmp_path):
     p = _write(tmp_path, "perturbations: {blocks: [{body: foot9, start: 0.1, end: 0.2}]}\n")
-    with pytest.raises(ScenarioError, match=r"t\.yaml: perturbations\.blocks body 'foot9'"):
-        build_scenario(load_scenario(p))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(p)  # before any build
+    assert info.value.field == "perturbations.blocks[0].body"
+    text = str(info.value)
+    assert text.startswith(str(p)) and "got 'foot9'" in text and "foot5" in text
+    for robot, ok in (("sled_light", "foot"), ("gummiarm", "forearm")):
+        joint = "BC" if robot.startswith("sled") else "elbow"
+        good = (
+            f"robot: {{name: {robot}}}\ncontroller: {{tracking_error: {{joints: [{joint}]}}}}\n"
+            f"perturbations: {{blocks: [{{body: {ok}, start: 0.1, end: 0.2}}]}}\n"
+        )
+        load_scenario(_write(tmp_path, good))
+        with pytest.raises(ScenarioError, match=r"must name a body of robot"):
+            load_scenario(_write(tmp_path, good.replace(f"body: {ok}", "body: foot9")))
 
 
 def test_afdc_and_hopf_phi_bounds_reach_the_oscillator():

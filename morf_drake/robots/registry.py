@@ -18,6 +18,7 @@ plant (:func:`add_robot`), and knows per robot
 from __future__ import annotations
 
 import copy
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -242,6 +243,30 @@ def joint_limits(handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
 def block_target(handles: RobotHandles, name: str):
     """(body, point in body frame, holds orientation) for a blocked body name."""
     return handles.block_target(name)
+
+
+@functools.cache
+def block_names(robot_name: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(names besides the links, link names) a block window of robot ``robot_name`` takes.
+
+    ``body`` and the robot's own names (MORF: ``foot0`` … ``foot5``; a sled
+    leg: ``foot``), and the bodies of its model instance; read once from a
+    throwaway build of the robot, so a scenario's blocks are checked when it
+    is loaded.
+    """
+    from pydrake.systems.framework import DiagramBuilder
+
+    from morf_drake.scenario import RobotConfig
+
+    handles = add_robot(DiagramBuilder(), RobotConfig(name=robot_name))
+    plant = handles.plant
+    links = tuple(plant.get_body(i).name() for i in plant.GetBodyIndices(handles.model_instance))
+    special = ["body"]
+    if robot_name == "morf":
+        special += [f"foot{leg}" for leg in range(NUM_LEGS)]
+    elif robot_name.startswith("sled"):
+        special.append("foot")
+    return tuple(special), links
 
 
 def add_blocks(builder, handles: RobotHandles, windows) -> list:
