@@ -6,8 +6,8 @@ For each scenario, simulates (best of ``--repeats``, process CPU time, which
 is robust to other load on a shared machine): the Diagram without any
 monitor; with the :class:`RunMonitorSystem` the scenario builder adds (a
 publish event every ``SCENARIO_CHECK_PERIOD``, 0.1 s); and without it but
-with a :class:`RunMonitor` installed as the Simulator's monitor (a Python call after every step). Prints
-the CPU seconds and the relative cost of each.
+with a :class:`RunMonitor` installed as the Simulator's monitor (a Python
+call after every step). Prints the CPU seconds and the relative cost of each.
 """
 
 from __future__ import annotations
