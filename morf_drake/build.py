@@ -115,8 +115,16 @@ class _Logs:
         self.entries.append((list(names), LogVectorOutput(port, self.builder, self.period)))
 
 
-def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
+def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScenario:
     """Build the Diagram a scenario describes (does not simulate).
+
+    ``controls`` (optional) replaces the scheduled supply voltage, module
+    enables and blocking windows, and the fixed φ of a run without
+    adaptation, by sources it adds itself (e.g. Meshcat sliders and buttons,
+    :class:`morf_drake.viz.interactive.MeshcatControls`). It provides
+    ``supply_voltage_port(builder, initial)``, ``phi_port(builder, phi0)``,
+    ``module_enable_port(builder, module, initial)`` (output ports) and
+    ``block_force_ports(builder, robot)`` (a list of spatial-force outputs).
 
     Checks the scenario's values first (:func:`~morf_drake.scenario.validate_scenario`).
     Raises :class:`ScenarioError` for values that only the build can check (a
@@ -127,7 +135,7 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
     try:
         # A scenario made in Python has not been through load_scenario's checks.
         validate_scenario(scenario, warn=False)
-        return _build(scenario, meshcat)
+        return _build(scenario, meshcat, controls)
     except ValueError as e:
         # ScenarioError, or a builder's option check naming the option: name the file.
         where = scenario.source
@@ -136,7 +144,7 @@ def build_scenario(scenario: Scenario, meshcat=None) -> BuiltScenario:
         raise ScenarioError(f"{where}: {e}", field=getattr(e, "field", None)) from None
 
 
-def _build(sc: Scenario, meshcat) -> BuiltScenario:
+def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
     builder = DiagramBuilder()
     systems: dict = {}
     logs = _Logs(builder, sc.logging.period)
@@ -144,22 +152,22 @@ def _build(sc: Scenario, meshcat) -> BuiltScenario:
     robot = robots_registry.add_robot(builder, sc.robot)
     names = list(robot.joint_names)
 
-    cpg = _add_cpg(builder, sc, _feedback_command_phase(sc, robot))
+    cpg = _add_cpg(builder, sc, _feedback_command_phase(sc, robot), controls is not None)
     systems["cpg"] = cpg
     cpg_out = cpg.GetOutputPort("cpg")
     if sc.controller.pattern == "cpg":
         targets = _add_cpg_gait(builder, sc, robot, cpg_out)
     else:
-        targets = _add_rbf_pattern(builder, sc, cpg_out, len(names), systems)
+        targets = _add_rbf_pattern(builder, sc, cpg_out, len(names), systems, controls)
     builder.Connect(targets, robot.joint_targets)
     logs.add([f"target_{j}" for j in names], targets)
 
     measured = _add_sensor_noise(builder, sc, robot)
-    phi_port = _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs)
+    phi_port = _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, controls)
     logs.add(["phi"], phi_port)
     logs.add(["cpg_o0", "cpg_o1"], cpg_out)
 
-    ptimes = _add_perturbations(builder, sc, robot, logs)
+    ptimes = _add_perturbations(builder, sc, robot, logs, controls)
     _add_robot_logs(sc, robot, logs)
     from morf_drake.monitor import add_run_monitor
 
@@ -194,7 +202,7 @@ def _feedback_command_phase(sc: Scenario, robot) -> float:
     return math.pi if names.index(joint) // 3 in TRIPOD_DELAYED_LEGS else 0.0
 
 
-def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0):
+def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0, phi_input: bool = False):
     """SO(2) (φ from the adapter for DL/DIL, fixed for NA), AFDC or Hopf AFO.
 
     AFDC and Hopf get the fed-back joint's command phase ψ and their variant's φ
@@ -205,7 +213,9 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0):
         from morf_drake.systems.so2 import SO2Oscillator
 
         cpg = SO2Oscillator(
-            phi=ctrl.phi0, alpha=ctrl.alpha, phi_input=not isinstance(adapt, NoAdaptation)
+            phi=ctrl.phi0,
+            alpha=ctrl.alpha,
+            phi_input=phi_input or not isinstance(adapt, NoAdaptation),
         )
     elif isinstance(adapt, Afdc):
         from morf_drake.systems.afdc import AfdcOscillator
@@ -268,7 +278,7 @@ def _add_sensor_noise(builder, sc: Scenario, robot):
     return noise.noisy_output_port
 
 
-def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs):
+def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, controls=None):
     """Feedback joints → tracking error → frequency adaptation; returns the φ port."""
     ctrl = sc.controller
     adapt = ctrl.adaptation
@@ -304,6 +314,10 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs):
     if isinstance(adapt, Afdc | HopfAfo):
         builder.Connect(pick_actual.get_output_port(), cpg.GetInputPort("perturbation"))
         return cpg.GetOutputPort("phi")
+    if controls is not None:
+        phi = controls.phi_port(builder, ctrl.phi0)
+        builder.Connect(phi, cpg.GetInputPort("phi"))
+        return phi
     return builder.AddSystem(ConstantVectorSource([ctrl.phi0])).get_output_port()
 
 
@@ -326,7 +340,7 @@ def _add_robot_logs(sc: Scenario, robot, logs: _Logs) -> None:
         logs.add([f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"], feet)
 
 
-def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict):
+def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, controls=None):
     """RBF premotor layer + motor layer with the scenario's policy (SPEC 2.6–2.7)."""
     from morf_drake.learning.policy_files import read_policy, read_reference_job
     from morf_drake.systems.cpg_rbf import add_cpg_rbf
@@ -385,8 +399,11 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict):
         for w in windows:
             steps += [(w.start, float(w.enabled)), (w.end, outside)]
         times, values = _schedule(outside, steps)
-        src = _zoh_source(builder, times, values, f"enable_{m}")
-        builder.Connect(src.get_output_port(), motor.GetInputPort(f"enable_{m}"))
+        if controls is not None:
+            enable = controls.module_enable_port(builder, m, values[0])
+        else:
+            enable = _zoh_source(builder, times, values, f"enable_{m}").get_output_port()
+        builder.Connect(enable, motor.GetInputPort(f"enable_{m}"))
     return motor.GetOutputPort("joint_targets")
 
 
@@ -422,16 +439,22 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
     return error.GetOutputPort("error")
 
 
-def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs) -> list[float]:
-    """Supply and current schedules, blocking windows; returns the event times."""
+def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs, controls=None) -> list[float]:
+    """Supply and current schedules, blocking windows; returns the event times.
+
+    With ``controls`` the supply and the blocks come from it, not the schedules.
+    """
     per = sc.perturbations
     times_out: list[float] = []
     v_nom = robots_registry.nominal_voltage(robot)
     times, values = _schedule(v_nom, [(s.time, s.voltage) for s in per.supply])
-    supply = _zoh_source(builder, times, values, "supply_voltage")
-    builder.Connect(supply.get_output_port(), robot.supply_voltage)
-    logs.add(["supply_voltage"], supply.get_output_port())
-    times_out += [s.time for s in per.supply]
+    if controls is not None:
+        supply = controls.supply_voltage_port(builder, values[0])
+    else:
+        supply = _zoh_source(builder, times, values, "supply_voltage").get_output_port()
+        times_out += [s.time for s in per.supply]
+    builder.Connect(supply, robot.supply_voltage)
+    logs.add(["supply_voltage"], supply)
     if per.current:
         i_nom = robots_registry.nominal_current_limit(robot)
         times, values = _schedule(i_nom, [(c.time, i_nom - c.reduction) for c in per.current])
@@ -440,11 +463,15 @@ def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs) -> list[float]
         logs.add(["current_limit"], src.get_output_port())
         times_out += [c.time for c in per.current]
     windows = [(b.body, b.start, b.end, b.stiffness) for b in per.blocks]
+    if controls is not None:
+        windows = []  # the controls' switched holds block instead
     hold = sc.controller.hold_time
     if hold > 0 and robot.body_pose is not None:
         windows.append(("body", 0.0, hold, None))
-    if windows:
-        robots_registry.add_blocks(builder, robot, windows)
-        for w in per.blocks:
-            times_out += [w.start, w.end]
+    switched = controls.block_force_ports(builder, robot) if controls is not None else []
+    if windows or switched:
+        robots_registry.add_blocks(builder, robot, windows, extra_ports=switched)
+        if controls is None:
+            for w in per.blocks:
+                times_out += [w.start, w.end]
     return times_out

@@ -7,7 +7,9 @@ Subcommands (one entry each in :data:`SUBCOMMANDS`):
   writes the run summary, time series, overview figure and a Meshcat HTML
   replay into DIR.
 * ``run SCENARIO.yaml --out DIR [--set k=v ...] [--duration S] [--html FILE]
-  [--meshcat] [--no-progress]``: run one scenario file.
+  [--meshcat] [--interactive] [--no-progress]``: run one scenario file;
+  ``--interactive`` runs it in real time with Meshcat sliders and buttons
+  (``morf_drake.viz.interactive``) until Stop or Ctrl-C.
 * ``diagram SCENARIO.yaml --svg FILE``: draw the built Diagram's system graph.
 * ``list``: the bundled scenarios with a one-line description each.
 
@@ -141,6 +143,7 @@ def _cmd_run(args) -> int:
         html=html,
         meshcat=args.meshcat,
         progress=not args.no_progress,
+        interactive=_interactive_options(args),
     )
     print(result.report())
     if result.aborted is not None:
@@ -149,6 +152,15 @@ def _cmd_run(args) -> int:
         # The server lives as long as this process: keep it for the viewer.
         _wait_for_viewer(result.meshcat)
     return EXIT_RUN_ABORTED if result.aborted is not None else 0
+
+
+def _interactive_options(args):
+    """``--interactive``: a real-time session until Stop/Ctrl-C, or ``--duration`` if given."""
+    if not getattr(args, "interactive", False):
+        return False
+    from morf_drake.viz.interactive import InteractiveOptions
+
+    return InteractiveOptions(until=args.duration)
 
 
 def _cmd_quickstart(args) -> int:
@@ -206,6 +218,13 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="serve the run live in Meshcat and print its URL; on a terminal the "
         "server stays up (with the recording to replay) until you press Enter",
+    )
+    p.add_argument(
+        "--interactive",
+        action="store_true",
+        help="run in real time in Meshcat (implies --meshcat) with sliders and buttons for "
+        "the supply, phi or the adapter's bias, blocking, modules, pause, save replay and "
+        "stop; runs until Stop or Ctrl-C (or --duration), then writes the outputs",
     )
     p.add_argument(
         "--no-progress",

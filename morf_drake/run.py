@@ -23,7 +23,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -255,8 +255,15 @@ def _set_initial_conditions(built: BuiltScenario, context) -> None:
         cpg.set_state(cctx, o)
 
 
-def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict[str, np.ndarray]:
+def simulate(
+    built: BuiltScenario, progress: bool = False, context=None, run_loop=None
+) -> dict[str, np.ndarray]:
     """Run the built scenario for its duration; return the logged table.
+
+    ``run_loop(simulator, monitor)``, if given, advances the initialized
+    Simulator instead of the fixed-duration loop (an interactive session runs
+    until its user stops it); the table, the replay and the status checks
+    are the same.
 
     Raises :class:`~morf_drake.monitor.RunAborted` (status ``fallen``,
     ``left_terrain`` or ``diverged``, a message, the time, and the table
@@ -289,6 +296,9 @@ def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict
     chunks = max(1, min(100, int(sc.duration)))
     t0 = time.monotonic()
     try:
+        if run_loop is not None:
+            run_loop(sim, monitor)
+            chunks = 0
         for i in range(1, chunks + 1):
             sim.AdvanceTo(sc.duration * i / chunks)
             if monitor.status is not RunStatus.OK:
@@ -303,14 +313,7 @@ def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict
         monitor.message = f"Drake's solver failed: {first[:300]}"
     if show:
         sys.stderr.write("\n")
-    table: dict[str, np.ndarray] = {}
-    for names, sink in built.logs:
-        log = sink.FindLog(context)
-        if "time" not in table:
-            table["time"] = np.array(log.sample_times())
-        data = np.array(log.data())
-        for i, name in enumerate(names):
-            table[name] = data[i, : len(table["time"])]
+    table = logged_table(built, context)
     aborted = None
     if monitor.status is not RunStatus.OK:
         keep = table["time"] <= monitor.last_ok_time
@@ -326,6 +329,19 @@ def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict
     if aborted is not None:
         aborted.table = table
         raise aborted
+    return table
+
+
+def logged_table(built: BuiltScenario, context) -> dict[str, np.ndarray]:
+    """The run's logs in ``context`` so far: ``time`` and one column per logged signal."""
+    table: dict[str, np.ndarray] = {}
+    for names, sink in built.logs:
+        log = sink.FindLog(context)
+        if "time" not in table:
+            table["time"] = np.array(log.sample_times())
+        data = np.array(log.data())
+        for i, name in enumerate(names):
+            table[name] = data[i, : len(table["time"])]
     return table
 
 
@@ -429,8 +445,14 @@ def run_scenario(
     html: Path | None = None,
     meshcat: bool = False,
     progress: bool = True,
+    interactive=False,
 ) -> RunResult:
-    """Build, simulate and write the outputs of one scenario (see ``morf-drake run``)."""
+    """Build, simulate and write the outputs of one scenario (see ``morf-drake run``).
+
+    ``interactive``: True or an :class:`~morf_drake.viz.interactive.InteractiveOptions`
+    runs an interactive Meshcat session (implies ``meshcat``) instead of a
+    fixed-duration run; the outputs then describe the session.
+    """
     from morf_drake.metrics import summarize
     from morf_drake.viz.figures import overview_figure
 
@@ -438,6 +460,7 @@ def run_scenario(
     html = Path(html) if html is not None else None
     check_output_paths(out_dir, html)
     mc = None
+    meshcat = meshcat or bool(interactive)
     if html is not None or meshcat:
         from pydrake.geometry import MeshcatParams
 
@@ -446,13 +469,19 @@ def run_scenario(
         # Drake logs "Meshcat listening for connections at URL" only for a
         # server meant to be visited, not for one that only writes the HTML.
         mc = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=not meshcat)
-    built = build_scenario(scenario, meshcat=mc)
+    session = _interactive_session(scenario, mc, out_dir, interactive)
+    built = session.build() if session else build_scenario(scenario, meshcat=mc)
     aborted = None
     try:
-        table = simulate(built, progress=progress)
+        loop = session.loop if session else None
+        table = simulate(built, progress=progress and not session, run_loop=loop)
     except RunAborted as e:
         # Outputs cover the run up to its last healthy check; the summary says so.
         aborted, table = e, e.table
+    if session:
+        # The outputs describe what happened: the session's changes as schedules.
+        scenario = built.scenario = session.recorded_scenario(float(table["time"][-1]))
+        built.perturbation_times = sorted({t for t, _, _ in session.events})
     walks = robot_walks(built)
     summary = {}
     if len(table["time"]) >= 3:
@@ -482,9 +511,23 @@ def run_scenario(
         overview_figure(table, staged / "overview.png", title=scenario.description, **options)
         if html is not None:
             stage.html_staged.write_text(mc.StaticHtml(), encoding="utf-8")
+        if session:
+            session.write_events(staged / "interactive_events.csv")
     return RunResult(
         out_dir, summary, table, html, mc if meshcat else None, stage.removed, options, aborted
     )
+
+
+def _interactive_session(scenario, mc, out_dir: Path, interactive):
+    """The interactive session ``run_scenario`` was asked for, or None."""
+    if not interactive:
+        return None
+    from morf_drake.viz.interactive import InteractiveOptions, InteractiveSession
+
+    options = interactive if isinstance(interactive, InteractiveOptions) else InteractiveOptions()
+    if options.replay_dir is None:
+        options = replace(options, replay_dir=out_dir)
+    return InteractiveSession(scenario, mc, options)
 
 
 def overview_options(built: BuiltScenario) -> dict:

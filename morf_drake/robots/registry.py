@@ -228,10 +228,12 @@ def block_target(handles: RobotHandles, name: str):
     return handles.block_target(name)
 
 
-def add_blocks(builder, handles: RobotHandles, windows) -> list:
+def add_blocks(builder, handles: RobotHandles, windows, extra_ports=()) -> list:
     """A :class:`~morf_drake.robots.perturbations.BodyHold` per (name, start, end, stiffness).
 
     ``stiffness`` None → the hold's default (``BASE_HOLD_GAINS`` for ``body``).
+    ``extra_ports``: more spatial-force outputs (e.g. switched holds) that
+    share the plant's applied-force input with these holds.
     """
     from morf_drake.robots.perturbations import (
         BASE_HOLD_GAINS,
@@ -249,7 +251,7 @@ def add_blocks(builder, handles: RobotHandles, windows) -> list:
         hold = BodyHold.connect(builder, handles.plant, body, start, end, **kwargs)
         holds.append(hold)
         ports.append(hold.spatial_forces_output_port)
-    connect_spatial_forces(builder, handles.plant, ports)
+    connect_spatial_forces(builder, handles.plant, ports + list(extra_ports))
     return holds
 
 

@@ -1,0 +1,109 @@
+"""A body hold switched on and off by an input instead of a fixed time window.
+
+:class:`~morf_drake.robots.perturbations.BodyHold` holds a body from a start
+to an end time fixed when the Diagram is built. :class:`SwitchedBodyHold` is
+the same spring–damper hand, but it grips while its ``hold`` input is ≥ 0.5
+and lets go when the input drops, so the moment of blocking can come from
+anything in the Diagram: a Meshcat button in an interactive session
+(``morf_drake.viz.interactive``), a sensor, a schedule.
+"""
+
+from __future__ import annotations
+
+from morf_drake.robots.perturbations import BodyHold
+from morf_drake.validation import check_positive
+
+#: Never: the end of the parent's time window (the switch decides instead).
+_NEVER = 1.0e9
+
+
+class SwitchedBodyHold(BodyHold):
+    """Hold a point of one body in place while the ``hold`` input is on (≥ 0.5).
+
+    .. code-block:: text
+
+                                 ┌──────────────────┐
+        hold ───────────────────►│                  ├────► spatial_forces
+        body_poses ─────────────►│ SwitchedBodyHold │
+        body_spatial_velocities ►│                  ├────► active (1)
+                                 └──────────────────┘
+
+    Every ``update_period`` s (default: the plant step) the system samples
+    ``hold``: when it has turned on, the point's position (and the body's
+    orientation) becomes the anchor and the spring–damper of
+    :class:`~morf_drake.robots.perturbations.BodyHold` acts from the next
+    plant step on; when it has turned off, the force stops. Turning it on
+    again takes a new anchor where the point is then.
+
+    Ports:
+        hold (input, 1): ≥ 0.5 holds, < 0.5 releases (dimensionless).
+        body_poses (input, abstract): the plant's ``body_poses`` output.
+        body_spatial_velocities (input, abstract): the plant's
+            ``body_spatial_velocities`` output.
+        spatial_forces (output, abstract list of ExternallyAppliedSpatialForce):
+            for the plant's ``applied_spatial_force`` input (empty while released).
+        active (output, 1): 1 while holding, else 0.
+
+    State:
+        discrete (8): anchor position (3, m), anchor orientation quaternion
+        (4, wxyz), holding flag (1), updated by the periodic switch event.
+
+    Parameters (Context):
+        stiffness (N/m), damping (N·s/m), rotational_stiffness (N·m/rad),
+        rotational_damping (N·m·s/rad), as in ``BodyHold``.
+    """
+
+    def __init__(
+        self,
+        plant,
+        body,
+        point_in_body=(0.0, 0.0, 0.0),
+        stiffness: float = 1.0e4,
+        damping: float = 50.0,
+        rotational_stiffness: float = 0.0,
+        rotational_damping: float = 0.0,
+        update_period: float | None = None,
+    ):
+        period = plant.time_step() if update_period is None else update_period
+        period = check_positive("update_period", period)
+        super().__init__(
+            plant,
+            body,
+            0.0,
+            _NEVER,
+            point_in_body=point_in_body,
+            stiffness=stiffness,
+            damping=damping,
+            rotational_stiffness=rotational_stiffness,
+            rotational_damping=rotational_damping,
+            update_period=period,
+        )
+        self.hold_input_port = self.DeclareVectorInputPort("hold", 1)
+        # The parent's one-shot events call Capture at t = 0 and Release at
+        # _NEVER; this periodic event makes Capture the switch.
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Capture)
+
+    @classmethod
+    def connect(cls, builder, plant, body, **kwargs) -> SwitchedBodyHold:
+        """Add a SwitchedBodyHold to ``builder`` with its plant inputs connected.
+
+        ``hold`` and ``spatial_forces`` are left for the caller.
+        """
+        hold = builder.AddSystem(cls(plant, body, **kwargs))
+        builder.Connect(plant.get_body_poses_output_port(), hold.body_poses_input_port)
+        builder.Connect(
+            plant.get_body_spatial_velocities_output_port(),
+            hold.body_spatial_velocities_input_port,
+        )
+        return hold
+
+    def _holding(self, context) -> bool:
+        return context.get_discrete_state(self._state).GetAtIndex(7) > 0.5
+
+    def Capture(self, context, discrete_state):
+        """Switch: anchor when ``hold`` turns on, release when it turns off."""
+        on = self.hold_input_port.Eval(context)[0] >= 0.5
+        if on and not self._holding(context):
+            super().Capture(context, discrete_state)
+        elif not on:
+            self.Release(context, discrete_state)

@@ -1,0 +1,581 @@
+"""An interactive Meshcat session: poke a running robot in real time.
+
+``morf-drake run SCENARIO --meshcat --interactive`` builds the scenario with
+:class:`MeshcatControls` in place of its schedules and runs it at Drake's
+target real-time rate 1.0 until the user stops it. The Meshcat page gets:
+
+* sliders: **Supply voltage (V)** (the servos' supply range), **phi** (runs
+  without frequency adaptation) or **Adapter bias** (DL/DIL runs);
+* toggle buttons: **Block <body>** (MORF: each foot; a sled leg: its foot;
+  GummiArm: the forearm), **Module <name>** (each CPG-RBF module),
+  **Pause / resume**;
+* buttons: **Save replay** (an HTML replay of the run so far, beside the
+  outputs) and **Stop** (ends the run and writes the normal outputs, as
+  Ctrl-C does);
+* a readout of φ, the CPG frequency and the tracking error: display-only
+  sliders in the control panel (Drake's Meshcat draws no text, but it shows
+  every slider's number and updates it in every open page) and a strip chart
+  of the last seconds drawn with ``Meshcat.SetLine`` beside the robot.
+
+How the inputs reach the Diagram: supply, φ, blocks and module enables come
+from small source systems (:class:`MeshcatSliderSource`,
+:class:`MeshcatToggleSource`) that sample their Meshcat control in a
+periodic discrete update every controller period (1/60 s) and output it from
+state; ``morf_drake.build.build_scenario(..., controls=MeshcatControls(...))``
+connects them where the schedules' sources would be (supply input, SO(2)
+``phi`` input, ``SwitchedBodyHold`` ``hold`` inputs, motor-layer
+``enable_<module>`` inputs). A control changed while the simulation stands
+at a controller tick t acts from t on (supply, φ, enables) or from the next
+plant step (blocks): within one controller period. The adapter's bias is a
+Context parameter (``FrequencyAdapter.set_bias``), written by the session
+between its steps of one controller period.
+
+The session is scriptable: :class:`InteractiveOptions` ``on_tick`` is called
+before every step with the session (tests click buttons through it).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat, Rgba, Sphere
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from morf_drake.timing import CONTROL_PERIOD, phi_to_hz
+from morf_drake.validation import check_nonnegative, check_positive
+
+# Control labels (the names Meshcat shows; tests and scripts use them too).
+SUPPLY = "Supply voltage (V)"
+PHI = "phi (rad/step)"
+BIAS = "Adapter bias (rad)"
+PAUSE = "Pause / resume"
+STOP = "Stop"
+SAVE = "Save replay"
+READ_PHI = "readout: phi (rad/step)"
+READ_HZ = "readout: frequency (Hz)"
+READ_ERROR = "readout: tracking error (rad)"
+
+#: Where the strip chart and the block markers live in the Meshcat scene tree.
+CHART_PATH = "/interactive/chart"
+MARKER_PATH = "/interactive/blocked"
+#: Seconds of history the strip chart shows.
+CHART_SECONDS = 10.0
+
+
+def block_label(body: str) -> str:
+    """The toggle button that blocks ``body``."""
+    return f"Block {body}"
+
+
+def module_label(module: str) -> str:
+    """The toggle button that enables and disables a motor-layer module."""
+    return f"Module {module} on/off"
+
+
+def blockable_bodies(robot_name: str) -> list[str]:
+    """The bodies a session offers to block: MORF's feet, a sled leg's foot, the arm."""
+    if robot_name == "morf":
+        from morf_drake.layout import NUM_LEGS
+
+        return [f"foot{leg}" for leg in range(NUM_LEGS)]
+    if robot_name.startswith("sled"):
+        return ["foot"]
+    return ["forearm"]
+
+
+# --------------------------------------------------------------------------- sources
+
+
+class MeshcatSliderSource(LeafSystem):
+    """Output a Meshcat slider's value, sampled every controller period.
+
+    .. code-block:: text
+
+        ┌─────────────────────┐
+        │ MeshcatSliderSource ├────► value (1)
+        └─────────────────────┘
+
+    Adds the slider (``Meshcat.AddSlider``) when constructed.
+
+    Ports:
+        value (output, 1): the slider's value at the last sample (the slider's
+            unit), read from state.
+
+    State:
+        discrete (1): the value, set to ``Meshcat.GetSliderValue(name)`` by a
+        periodic update every ``period`` s (offset 0); starts at ``value``.
+    """
+
+    def __init__(
+        self,
+        meshcat: Meshcat,
+        name: str,
+        low: float,
+        high: float,
+        step: float,
+        value: float,
+        period: float = CONTROL_PERIOD,
+    ):
+        super().__init__()
+        if not low < high:
+            raise ValueError(f"slider {name!r}: low must be < high, got {low}, {high}")
+        self.meshcat, self.name = meshcat, name
+        actual = meshcat.AddSlider(name, low, high, check_positive("step", step), value)
+        self._state = self.DeclareDiscreteState(BasicVector([actual]))
+        self.DeclarePeriodicDiscreteUpdateEvent(check_positive("period", period), 0.0, self.Update)
+        self.value_output_port = self.DeclareStateOutputPort("value", self._state)
+
+    def Update(self, context, discrete_state):
+        discrete_state.get_mutable_vector(self._state).SetAtIndex(
+            0, self.meshcat.GetSliderValue(self.name)
+        )
+
+
+class MeshcatToggleSource(LeafSystem):
+    """Output 1 or 0, flipped by each click of a Meshcat button, sampled every controller period.
+
+    .. code-block:: text
+
+        ┌─────────────────────┐
+        │ MeshcatToggleSource ├────► on (1)
+        └─────────────────────┘
+
+    Adds the button (``Meshcat.AddButton``, which zeroes its click count) when
+    constructed.
+
+    Ports:
+        on (output, 1): ``initial`` with as many flips as the button has
+            clicks at the last sample (1 on, 0 off), read from state.
+
+    State:
+        discrete (1): the on/off value, updated every ``period`` s (offset 0)
+        from ``Meshcat.GetButtonClicks(name)``.
+    """
+
+    def __init__(
+        self, meshcat: Meshcat, name: str, initial: bool = False, period: float = CONTROL_PERIOD
+    ):
+        super().__init__()
+        self.meshcat, self.name, self.initial = meshcat, name, bool(initial)
+        meshcat.AddButton(name)
+        self._state = self.DeclareDiscreteState(BasicVector([float(self.initial)]))
+        self.DeclarePeriodicDiscreteUpdateEvent(check_positive("period", period), 0.0, self.Update)
+        self.on_output_port = self.DeclareStateOutputPort("on", self._state)
+
+    def Update(self, context, discrete_state):
+        on = self.initial ^ bool(self.meshcat.GetButtonClicks(self.name) % 2)
+        discrete_state.get_mutable_vector(self._state).SetAtIndex(0, float(on))
+
+
+# --------------------------------------------------------------------------- build hook
+
+
+class MeshcatControls:
+    """What ``build_scenario(..., controls=...)`` connects instead of a scenario's schedules.
+
+    Each method adds one source to the builder, remembers it (``supply``,
+    ``phi``, ``modules[name]``, ``blocks[body]``), and returns the port to
+    connect. The slider ranges come from the robot: the servos' supply range
+    (:func:`morf_drake.scenario.robot_facts`) and φ from 0.01 to 0.6 rad/step
+    (at least 1.5·φ0).
+    """
+
+    def __init__(self, meshcat: Meshcat, scenario, period: float = CONTROL_PERIOD):
+        self.meshcat, self.scenario, self.period = meshcat, scenario, period
+        self.supply: MeshcatSliderSource | None = None
+        self.phi: MeshcatSliderSource | None = None
+        self.modules: dict[str, MeshcatToggleSource] = {}
+        self.blocks: dict[str, tuple[MeshcatToggleSource, object]] = {}
+
+    def supply_voltage_port(self, builder, initial: float):
+        from morf_drake.scenario import robot_facts
+
+        low, high = robot_facts(self.scenario.robot.name).supply_range
+        self.supply = builder.AddSystem(
+            MeshcatSliderSource(self.meshcat, SUPPLY, low, high, 0.1, initial, self.period)
+        )
+        self.supply.set_name("supply_voltage_slider")
+        return self.supply.value_output_port
+
+    def phi_port(self, builder, phi0: float):
+        self.phi = builder.AddSystem(
+            MeshcatSliderSource(
+                self.meshcat, PHI, 0.01, max(0.6, 1.5 * phi0), 0.001, phi0, self.period
+            )
+        )
+        self.phi.set_name("phi_slider")
+        return self.phi.value_output_port
+
+    def module_enable_port(self, builder, module: str, initial: float):
+        src = builder.AddSystem(
+            MeshcatToggleSource(self.meshcat, module_label(module), initial >= 0.5, self.period)
+        )
+        src.set_name(f"enable_{module}_button")
+        self.modules[module] = src
+        return src.on_output_port
+
+    def block_force_ports(self, builder, robot) -> list:
+        from morf_drake.robots.switched_hold import SwitchedBodyHold
+        from morf_drake.scenario import BlockWindow
+
+        stiffness = {b.body: b.stiffness for b in self.scenario.perturbations.blocks}
+        ports = []
+        for body in blockable_bodies(self.scenario.robot.name):
+            target, point, _ = robot.block_target(body)
+            toggle = builder.AddSystem(
+                MeshcatToggleSource(self.meshcat, block_label(body), False, self.period)
+            )
+            toggle.set_name(f"block_{body}_button")
+            hold = SwitchedBodyHold.connect(
+                builder,
+                robot.plant,
+                target,
+                point_in_body=point,
+                stiffness=stiffness.get(body, BlockWindow().stiffness),
+            )
+            hold.set_name(f"block_{body}")
+            builder.Connect(toggle.on_output_port, hold.hold_input_port)
+            self.blocks[body] = (toggle, hold)
+            ports.append(hold.spatial_forces_output_port)
+        return ports
+
+
+# --------------------------------------------------------------------------- session
+
+
+@dataclass
+class InteractiveOptions:
+    """How an interactive session runs.
+
+    Attributes:
+        realtime_rate: Drake's target real-time rate (1.0: simulated time
+            follows the wall clock; 0: as fast as possible).
+        until: end at this simulated time (s); None runs until Stop or Ctrl-C.
+        readout_period: simulated seconds between readout and chart updates.
+        replay_dir: where Save replay writes ``replay-t<time>s.html``
+            (default: the run's output folder).
+        on_tick: called with the session before every step (scripting, tests).
+        quiet: no line on stderr per control change.
+    """
+
+    realtime_rate: float = 1.0
+    until: float | None = None
+    readout_period: float = 0.1
+    replay_dir: Path | None = None
+    on_tick: Callable[[InteractiveSession], None] | None = None
+    quiet: bool = False
+
+    def __post_init__(self):
+        check_nonnegative("realtime_rate", self.realtime_rate)
+        check_positive("readout_period", self.readout_period)
+        if self.until is not None:
+            check_positive("until", self.until)
+
+
+class InteractiveSession:
+    """One interactive run of a scenario in Meshcat (see the module docstring).
+
+    Use :meth:`build`, then pass :meth:`loop` to
+    :func:`morf_drake.run.simulate` as ``run_loop`` (``run_scenario(...,
+    interactive=...)`` does both). :attr:`events` lists every control change
+    as (simulated time s, control label, new value).
+    """
+
+    def __init__(self, scenario, meshcat: Meshcat, options: InteractiveOptions | None = None):
+        self.scenario, self.meshcat = scenario, meshcat
+        self.options = options or InteractiveOptions()
+        self.period = CONTROL_PERIOD
+        self.controls = MeshcatControls(meshcat, scenario, self.period)
+        self.built = None
+        self.simulator = None
+        self.monitor = None
+        self.paused = False
+        self.saved: list[Path] = []
+        self.events: list[tuple[float, str, float]] = []
+        self._bias: float | None = None
+        self._last: dict[str, float] = {}
+        self._history: deque = deque()
+        self._next_readout = 0.0
+        self._extent = None
+
+    # -- set-up ---------------------------------------------------------------
+    def build(self):
+        """Build the scenario with the Meshcat controls; add the session's own controls."""
+        from morf_drake.build import build_scenario
+
+        self.built = build_scenario(self.scenario, meshcat=self.meshcat, controls=self.controls)
+        mc = self.meshcat
+        adapter = self.built.systems.get("adapter")
+        if adapter is not None:
+            bias = adapter.get_bias(adapter.CreateDefaultContext())
+            self._bias = bias
+            mc.AddSlider(BIAS, 0.0, max(0.1, 4.0 * bias), 0.001, bias)
+        mc.AddButton(PAUSE, "Space")
+        mc.AddButton(SAVE)
+        mc.AddButton(STOP)
+        mc.AddSlider(READ_PHI, 0.0, 0.5 * math.pi, 1e-4, 0.0)
+        mc.AddSlider(READ_HZ, 0.0, phi_to_hz(0.5 * math.pi), 1e-3, 0.0)
+        mc.AddSlider(READ_ERROR, 0.0, 1.0, 1e-4, 0.0)
+        self._sinks = {names[0]: sink for names, sink in self.built.logs if len(names) == 1}
+        return self.built
+
+    def attach(self, simulator, monitor) -> None:
+        """Take over an initialized Simulator (:meth:`loop` does this first)."""
+        from morf_drake.run import _robot_extent
+        from morf_drake.viz.meshcat import frame_camera
+
+        self.simulator, self.monitor = simulator, monitor
+        simulator.set_target_realtime_rate(self.options.realtime_rate)
+        simulator.ResetStatistics()
+        context = simulator.get_context()
+        self._extent = _robot_extent(self.built, context)
+        frame_camera(self.meshcat, *self._extent)
+        self._last = self._control_values(context)
+        self._next_readout = context.get_time()
+        self._update_readout(context)
+
+    def loop(self, simulator, monitor) -> None:
+        """Step until Stop, Ctrl-C, ``until`` or a stopped run (fallen, diverged)."""
+        self.attach(simulator, monitor)
+        try:
+            while self.tick():
+                pass
+        except KeyboardInterrupt:
+            self._say("interrupted: ending the session and writing the outputs")
+
+    # -- one step -------------------------------------------------------------
+    @property
+    def context(self):
+        return self.simulator.get_mutable_context()
+
+    def time(self) -> float:
+        return self.context.get_time()
+
+    def stop_requested(self) -> bool:
+        return self.meshcat.GetButtonClicks(STOP) > 0
+
+    def tick(self) -> bool:
+        """One controller period of simulation (or a pause of as long); False when the run ends."""
+        if self.options.on_tick is not None:
+            self.options.on_tick(self)
+        if self.stop_requested():
+            self._say("stop")
+            return False
+        context = self.context
+        self._poll_session_controls(context)
+        if self.paused:
+            time.sleep(self.period)
+            return True
+        k = int(round(context.get_time() / self.period)) + 1
+        self.simulator.AdvanceTo(k * self.period)
+        self._record_changes(context)
+        if context.get_time() >= self._next_readout - 1e-9:
+            self._update_readout(context)
+        if self.monitor is not None and self.monitor.status.value != "ok":
+            return False
+        return self.options.until is None or context.get_time() < self.options.until - 1e-9
+
+    def _poll_session_controls(self, context) -> None:
+        paused = bool(self.meshcat.GetButtonClicks(PAUSE) % 2)
+        if paused != self.paused:
+            self.paused = paused
+            self._event(context.get_time(), PAUSE, float(paused))
+            if not paused:
+                # Real-time pacing starts again from here, not from before the pause.
+                self.simulator.ResetStatistics()
+        if self._bias is not None:
+            bias = self.meshcat.GetSliderValue(BIAS)
+            if bias != self._bias:
+                adapter = self.built.systems["adapter"]
+                adapter.set_bias(adapter.GetMyMutableContextFromRoot(context), bias)
+                self._bias = bias
+                self._event(context.get_time(), BIAS, bias)
+        clicks = self.meshcat.GetButtonClicks(SAVE)
+        if clicks > len(self.saved):
+            self.save_replay()
+
+    # -- controls -------------------------------------------------------------
+    def _control_values(self, context) -> dict[str, float]:
+        c = self.controls
+        sources = {}
+        if c.supply is not None:
+            sources[SUPPLY] = c.supply.value_output_port
+        if c.phi is not None:
+            sources[PHI] = c.phi.value_output_port
+        for m, src in c.modules.items():
+            sources[module_label(m)] = src.on_output_port
+        for body, (src, _) in c.blocks.items():
+            sources[block_label(body)] = src.on_output_port
+        return {
+            name: float(port.Eval(port.get_system().GetMyContextFromRoot(context))[0])
+            for name, port in sources.items()
+        }
+
+    def _record_changes(self, context) -> None:
+        values = self._control_values(context)
+        # The sources took the new value at the tick this step started from.
+        t = context.get_time() - self.period
+        for name, v in values.items():
+            if v != self._last.get(name):
+                self._event(t, name, v)
+        self._last = values
+
+    def _event(self, t: float, name: str, value: float) -> None:
+        self.events.append((round(t, 9), name, value))
+        self._say(f"t = {t:.3f} s: {name} = {value:g}")
+
+    def _say(self, text: str) -> None:
+        if not self.options.quiet:
+            print(f"morf-drake interactive: {text}", file=sys.stderr, flush=True)
+
+    # -- readout --------------------------------------------------------------
+    def _signal(self, name: str, context) -> float | None:
+        sink = self._sinks.get(name)
+        if sink is None:
+            return None
+        port = sink.get_input_port()
+        return float(port.Eval(sink.GetMyContextFromRoot(context))[0])
+
+    def readout(self) -> dict[str, float | None]:
+        """φ (rad/step), frequency (Hz), tracking error (rad) and supply (V) now."""
+        context = self.context
+        phi = self._signal("phi", context)
+        return {
+            "phi": phi,
+            "frequency_hz": None if phi is None else phi_to_hz(phi),
+            "tracking_error": self._signal("tracking_error_filtered", context),
+            "supply_voltage": self._signal("supply_voltage", context),
+        }
+
+    def _update_readout(self, context) -> None:
+        self._next_readout = context.get_time() + self.options.readout_period
+        r = self.readout()
+        mc = self.meshcat
+        if r["phi"] is not None:
+            mc.SetSliderValue(READ_PHI, r["phi"])
+            mc.SetSliderValue(READ_HZ, r["frequency_hz"])
+        if r["tracking_error"] is not None:
+            mc.SetSliderValue(READ_ERROR, r["tracking_error"])
+        self._draw_chart(context.get_time(), r)
+        self._draw_block_markers(context)
+
+    def _draw_chart(self, t: float, r: dict) -> None:
+        """Frequency (blue, 0–6 Hz) and tracking error (red, 0–0.2 rad) over the last seconds.
+
+        A 0.6 m × 0.25 m panel standing behind the robot's start (world frame).
+        """
+        self._history.append((t, r["frequency_hz"] or 0.0, r["tracking_error"] or 0.0))
+        while self._history and self._history[0][0] < t - CHART_SECONDS:
+            self._history.popleft()
+        if len(self._history) < 2:
+            return
+        h = np.array(self._history)
+        x = (h[:, 0] - t) / CHART_SECONDS * 0.6 + 0.3
+        for col, scale, colour, name in (
+            (1, 6.0, Rgba(0.1, 0.3, 0.9, 1), "frequency"),
+            (2, 0.2, Rgba(0.9, 0.1, 0.1, 1), "tracking_error"),
+        ):
+            z = 0.35 + 0.25 * np.clip(h[:, col] / scale, 0.0, 1.0)
+            points = np.vstack([x, np.full_like(x, 0.4), z])
+            self.meshcat.SetLine(f"{CHART_PATH}/{name}", points, 2.0, colour)
+        frame = np.array([[-0.3, 0.3, 0.3, -0.3, -0.3], [0.4] * 5, [0.35, 0.35, 0.6, 0.6, 0.35]])
+        self.meshcat.SetLine(f"{CHART_PATH}/frame", frame, 1.0, Rgba(0.3, 0.3, 0.3, 1))
+
+    def _draw_block_markers(self, context) -> None:
+        """A red sphere where each held point is anchored, while it is held."""
+        for body, (_, hold) in self.controls.blocks.items():
+            path = f"{MARKER_PATH}/{body}"
+            hctx = hold.GetMyContextFromRoot(context)
+            active = hold.active_output_port.Eval(hctx)[0] > 0.5
+            if active and not self.meshcat.HasPath(path):
+                self.meshcat.SetObject(path, Sphere(0.025), Rgba(0.9, 0.1, 0.1, 0.6))
+                anchor = hctx.get_discrete_state_vector().get_value()[:3]
+                self.meshcat.SetTransform(path, RigidTransform(anchor))
+            elif not active and self.meshcat.HasPath(path):
+                self.meshcat.Delete(path)
+
+    # -- replay ---------------------------------------------------------------
+    def save_replay(self, path: str | Path | None = None) -> Path:
+        """Write an HTML replay of the run so far (``Meshcat.StaticHtml``); returns its path.
+
+        The recording goes on; in the live page it becomes available in the
+        animation controls (not played automatically).
+        """
+        from morf_drake.run import _frame_replay, logged_table
+
+        t = self.time()
+        if path is None:
+            folder = self.options.replay_dir or Path(".")
+            path = Path(folder) / f"replay-t{t:08.2f}s.html"
+        path = Path(path)
+        viz = self.built.systems["visualizer"]
+        table = logged_table(self.built, self.context)
+        if len(table["time"]) >= 2:
+            _frame_replay(self.built, viz, table, *self._extent)
+        viz.get_mutable_recording().set_autoplay(False)
+        viz.PublishRecording()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(self.meshcat.StaticHtml(), encoding="utf-8")
+        viz.get_mutable_recording().set_autoplay(True)
+        self.saved.append(path)
+        self._say(f"saved {path}")
+        return path
+
+    # -- outputs --------------------------------------------------------------
+    def recorded_scenario(self, end: float):
+        """The scenario with the session's supply steps, blocks and module switches as schedules.
+
+        Rerunning it replays those changes (blocks start a plant step earlier
+        than the session's). φ and bias changes have no scenario field: the
+        description says when there were any, and :attr:`events` lists them.
+        """
+        from morf_drake.scenario import BlockWindow, ModuleWindow, SupplyStep
+
+        sc = self.scenario
+        per = replace(sc.perturbations)
+        per.supply = [SupplyStep(t, v) for t, n, v in self.events if n == SUPPLY]
+        stiffness = {b.body: b.stiffness for b in sc.perturbations.blocks}
+        blocks = []
+        for body in self.controls.blocks:
+            for start, stop in self._windows(block_label(body), False, end):
+                k = stiffness.get(body, BlockWindow().stiffness)
+                blocks.append(BlockWindow(body, start, float(stop), k))
+        per.blocks = sorted(blocks, key=lambda b: b.start)
+        modules = []
+        for m, src in self.controls.modules.items():
+            for start, stop in self._windows(module_label(m), src.initial, end):
+                modules.append(ModuleWindow(m, start, float(stop), not src.initial))
+        per.modules = sorted(modules, key=lambda w: w.start)
+        untold = sorted({n for _, n, _ in self.events if n in (PHI, BIAS)})
+        description = f"{sc.description} (interactive session)"
+        if untold:
+            description += f"; not replayed: changes of {', '.join(untold)}"
+        return replace(sc, description=description, duration=float(end), perturbations=per)
+
+    def _windows(self, label: str, initial: bool, end: float) -> list[tuple[float, float]]:
+        """(start, end) of the spans in which a toggle differed from its initial state."""
+        out, start = [], None
+        for t, name, v in self.events:
+            if name != label:
+                continue
+            if bool(v) != initial and start is None:
+                start = t
+            elif bool(v) == initial and start is not None:
+                out.append((start, t))
+                start = None
+        if start is not None and start < end:
+            out.append((start, end))
+        return [(a, b) for a, b in out if b > a]
+
+    def write_events(self, path: Path) -> None:
+        """The control changes as CSV: time (s), control, value."""
+        lines = ["time,control,value"] + [f"{t:.6g},{n},{v:.6g}" for t, n, v in self.events]
+        Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")

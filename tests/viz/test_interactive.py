@@ -1,0 +1,321 @@
+"""The interactive Meshcat session, driven headless through pydrake's Meshcat API.
+
+Sliders are set with ``Meshcat.SetSliderValue``; button clicks are the
+websocket messages a browser sends (``{"type": "button", "name": ...}``, msgpack),
+handed to Meshcat through its ``_InjectWebsocketMessage`` test hook, which
+runs the same code path as a message from a connected page. Everything runs
+on localhost, with no browser.
+"""
+
+import base64
+import json
+import re
+import time
+import warnings
+
+import msgpack
+import numpy as np
+import pytest
+from pydrake.geometry import MeshcatParams
+
+from morf_drake.run import run_scenario, simulate
+from morf_drake.scenario import ScenarioWarning, load_scenario
+from morf_drake.timing import CONTROL_PERIOD
+from morf_drake.viz import interactive as ia
+from morf_drake.viz.meshcat import start_meshcat
+
+
+@pytest.fixture
+def meshcat():
+    return start_meshcat(MeshcatParams(host="localhost", port=0), quiet=True)
+
+
+def click(meshcat, name: str) -> None:
+    """What a browser sends when its button ``name`` is clicked."""
+    meshcat._InjectWebsocketMessage(msgpack.packb({"type": "button", "name": name}))
+
+
+def move_slider(meshcat, name: str, value: float) -> None:
+    """What a browser sends when its slider ``name`` is moved."""
+    meshcat._InjectWebsocketMessage(
+        msgpack.packb({"type": "slider", "name": name, "value": value})
+    )
+
+
+def _load_written(path):
+    """A written scenario.yaml (its learner starts after the short run ends: expected)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ScenarioWarning)
+        return load_scenario(path)
+
+
+def _eval(port, context):
+    return np.array(port.Eval(port.get_system().GetMyContextFromRoot(context)))
+
+
+def _session(meshcat, scenario="quickstart", sets=(), **options):
+    sc = load_scenario(scenario, list(sets))
+    options.setdefault("realtime_rate", 0.0)
+    options.setdefault("quiet", True)
+    session = ia.InteractiveSession(sc, meshcat, ia.InteractiveOptions(**options))
+    return session, session.build()
+
+
+def _scripted(session, built, script):
+    """Run ``script(session)`` as the session's loop inside ``simulate``; return the table."""
+
+    def loop(simulator, monitor):
+        session.attach(simulator, monitor)
+        script(session)
+
+    return simulate(built, run_loop=loop)
+
+
+def _ticks(session, seconds: float) -> None:
+    for _ in range(int(round(seconds / CONTROL_PERIOD))):
+        assert session.tick()
+
+
+def test_supply_slider_and_block_button_act_within_one_controller_period(meshcat):
+    session, built = _session(meshcat)
+    robot = built.robot
+    toggle, hold = session.controls.blocks["foot0"]
+    _, other = session.controls.blocks["foot3"]
+    seen = {}
+
+    def script(s):
+        _ticks(s, 0.5)
+        ctx = s.context
+        assert _eval(robot.supply_voltage, ctx)[0] == pytest.approx(15.5)
+        assert _eval(hold.active_output_port, ctx)[0] == 0.0
+        assert _eval(hold.spatial_forces_output_port, ctx).size == 0
+        t0 = s.time()
+        meshcat.SetSliderValue(ia.SUPPLY, 12.0)
+        click(meshcat, ia.block_label("foot0"))
+        assert s.tick()
+        assert s.time() == pytest.approx(t0 + CONTROL_PERIOD)
+        # The Diagram's supply input and the hold took the new values in this period.
+        assert _eval(robot.supply_voltage, ctx)[0] == pytest.approx(12.0)
+        assert _eval(hold.active_output_port, ctx)[0] == 1.0
+        assert len(hold.spatial_forces_output_port.Eval(hold.GetMyContextFromRoot(ctx))) == 1
+        assert _eval(other.active_output_port, ctx)[0] == 0.0
+        anchor = hold.GetMyContextFromRoot(ctx).get_discrete_state_vector().get_value()[:3]
+        seen["anchor"], seen["t_block"] = anchor.copy(), s.time()
+        _ticks(s, 0.5)
+        t1 = s.time()
+        click(meshcat, ia.block_label("foot0"))
+        assert s.tick()
+        assert s.time() == pytest.approx(t1 + CONTROL_PERIOD)
+        assert _eval(hold.active_output_port, ctx)[0] == 0.0
+        seen["t_release"] = t1
+        _ticks(s, 0.2)
+
+    table = _scripted(session, built, script)
+    t = table["time"]
+    foot = np.column_stack([table[f"foot0_{a}"] for a in "xyz"])
+    before = (t > 0.0) & (t < 0.5)
+    held = (t > seen["t_block"] + 0.05) & (t <= seen["t_release"])
+    # Unheld, the walking foot swings by centimetres; held, it stays near the anchor
+    # (2000 N/m, the scenario default: a soft hand, within 3 cm of the anchor).
+    swing = np.ptp(foot[before], axis=0).max()
+    assert swing > 0.05
+    assert np.ptp(foot[held], axis=0).max() < 0.2 * swing
+    assert np.linalg.norm(foot[held] - seen["anchor"], axis=1).max() < 0.03
+    assert table["supply_voltage"][-1] == pytest.approx(12.0)
+    assert (0.5, ia.SUPPLY, 12.0) in session.events
+    assert (0.5, ia.block_label("foot0"), 1.0) in session.events
+
+
+def _animation(html: str) -> dict:
+    blobs = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
+    for blob in blobs:
+        message = msgpack.unpackb(base64.b64decode(blob))
+        if isinstance(message, dict) and message.get("type") == "set_animation":
+            return message
+    raise AssertionError("no set_animation message in the replay")
+
+
+def test_save_button_writes_a_replay_with_the_recording(meshcat, tmp_path):
+    session, built = _session(meshcat, replay_dir=tmp_path)
+
+    def script(s):
+        _ticks(s, 0.4)
+        assert not list(tmp_path.glob("*.html"))
+        click(meshcat, ia.SAVE)
+        assert s.tick()
+        _ticks(s, 0.4)
+        click(meshcat, ia.SAVE)
+        assert s.tick()
+
+    _scripted(session, built, script)
+    assert len(session.saved) == 2
+    first, second = session.saved
+    assert first.parent == tmp_path and first.name.startswith("replay-t")
+    html = first.read_text()
+    assert "<html" in html.lower()
+    message = _animation(html)
+    clips = {a["path"]: a["clip"] for a in message["animations"]}
+    tibia = [p for p in clips if p.endswith("/morf/tibia_0")]
+    assert tibia, sorted(clips)
+    clip = clips[tibia[0]]
+    # Frames at 30 per second from 0 to the save at 0.4 s (the second file: 0.8 s).
+    last = max(k["time"] for track in clip["tracks"] for k in track["keys"])
+    assert last / clip["fps"] == pytest.approx(0.4, abs=2.0 / clip["fps"])
+    clip2 = {a["path"]: a["clip"] for a in _animation(second.read_text())["animations"]}
+    last2 = max(k["time"] for track in clip2[tibia[0]]["tracks"] for k in track["keys"])
+    assert last2 / clip["fps"] == pytest.approx(0.8, abs=2.0 / clip["fps"])
+
+
+def test_stop_button_ends_a_real_time_run_and_writes_the_outputs(tmp_path):
+    out = tmp_path / "out"
+    sc = load_scenario("quickstart")
+
+    def on_tick(s):
+        t = s.time()
+        if t == pytest.approx(0.1):
+            move_slider(s.meshcat, ia.SUPPLY, 13.0)
+        if t >= 0.3:
+            click(s.meshcat, ia.STOP)
+
+    wall = time.monotonic()
+    result = run_scenario(
+        sc,
+        out,
+        progress=False,
+        interactive=ia.InteractiveOptions(realtime_rate=1.0, on_tick=on_tick, quiet=True),
+    )
+    wall = time.monotonic() - wall
+    t_end = result.table["time"][-1]
+    assert t_end == pytest.approx(0.3, abs=1.5 * CONTROL_PERIOD)
+    assert wall >= 0.9 * t_end  # paced by the wall clock, not as fast as possible
+    for name in ("summary.json", "timeseries.csv", "scenario.yaml", "overview.png"):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok"
+    # The written scenario replays the session's supply change and loads as is.
+    again = _load_written(out / "scenario.yaml")
+    assert [(s.time, s.voltage) for s in again.perturbations.supply] == [
+        (pytest.approx(0.1), 13.0)
+    ]
+    assert again.duration == pytest.approx(t_end)
+    assert "Supply voltage (V),13" in (out / "interactive_events.csv").read_text()
+
+
+def test_ctrl_c_ends_the_session_cleanly_with_outputs(tmp_path):
+    def on_tick(s):
+        if s.time() >= 0.2:
+            raise KeyboardInterrupt
+
+    result = run_scenario(
+        load_scenario("morf_open_loop"),
+        tmp_path,
+        progress=False,
+        interactive=ia.InteractiveOptions(realtime_rate=0.0, on_tick=on_tick, quiet=True),
+    )
+    assert result.table["time"][-1] == pytest.approx(0.2, abs=CONTROL_PERIOD)
+    assert (tmp_path / "summary.json").is_file() and (tmp_path / "timeseries.csv").is_file()
+
+
+def test_pause_holds_simulated_time(meshcat):
+    session, built = _session(meshcat, "morf_open_loop")
+
+    def script(s):
+        _ticks(s, 0.1)
+        t0 = s.time()
+        click(meshcat, ia.PAUSE)
+        for _ in range(3):
+            assert s.tick()
+        assert s.paused and s.time() == t0
+        click(meshcat, ia.PAUSE)
+        assert s.tick()
+        assert not s.paused and s.time() == pytest.approx(t0 + CONTROL_PERIOD)
+
+    _scripted(session, built, script)
+
+
+def test_phi_slider_drives_the_open_loop_cpg(meshcat):
+    session, built = _session(meshcat, "morf_open_loop")
+    cpg = built.systems["cpg"]
+
+    def script(s):
+        _ticks(s, 0.1)
+        assert cpg.current_phi(cpg.GetMyContextFromRoot(s.context)) == pytest.approx(0.2)
+        meshcat.SetSliderValue(ia.PHI, 0.35)
+        assert s.tick()
+        assert cpg.current_phi(cpg.GetMyContextFromRoot(s.context)) == pytest.approx(0.35)
+        _ticks(s, 0.2)
+        assert s.readout()["frequency_hz"] == pytest.approx(0.35 * 60 / (2 * np.pi))
+        assert meshcat.GetSliderValue(ia.READ_PHI) == pytest.approx(0.35, abs=1e-4)
+
+    table = _scripted(session, built, script)
+    assert table["phi"][0] == pytest.approx(0.2) and table["phi"][-1] == pytest.approx(0.35)
+
+
+def test_bias_slider_sets_the_adapters_bias(meshcat):
+    session, built = _session(meshcat)
+    adapter = built.systems["adapter"]
+
+    def script(s):
+        _ticks(s, 0.1)
+        ctx = adapter.GetMyContextFromRoot(s.context)
+        assert adapter.get_bias(ctx) == pytest.approx(0.03)
+        move_slider(meshcat, ia.BIAS, 0.05)
+        assert s.tick()
+        assert adapter.get_bias(ctx) == pytest.approx(0.05)
+
+    _scripted(session, built, script)
+    assert (pytest.approx(0.1), ia.BIAS, 0.05) in session.events
+
+
+def test_module_button_switches_the_motor_layer_module(meshcat):
+    session, built = _session(
+        meshcat,
+        "morf_open_loop",
+        [
+            "controller.pattern=cpg_rbf",
+            "perturbations.modules=[{module: tilt, start: 1.0, end: 2.0, enabled: false}]",
+        ],
+    )
+    enable = built.systems["motor"].GetInputPort("enable_tilt")
+
+    def script(s):
+        _ticks(s, 0.1)
+        assert _eval(enable, s.context)[0] == 1.0  # on outside its "disabled" window
+        click(meshcat, ia.module_label("tilt"))
+        assert s.tick()
+        assert _eval(enable, s.context)[0] == 0.0
+        _ticks(s, 0.1)
+        click(meshcat, ia.module_label("tilt"))
+        assert s.tick()
+        assert _eval(enable, s.context)[0] == 1.0
+
+    _scripted(session, built, script)
+    recorded = session.recorded_scenario(session.time())
+    assert [(w.module, w.enabled) for w in recorded.perturbations.modules] == [("tilt", False)]
+    (w,) = recorded.perturbations.modules
+    assert (w.start, w.end) == (pytest.approx(0.1), pytest.approx(0.2 + CONTROL_PERIOD))
+
+
+def test_gummiarm_offers_its_forearm_and_the_cli_flag_runs(tmp_path):
+    from morf_drake.cli import main
+
+    out = tmp_path / "arm"
+    rc = main(
+        [
+            "run",
+            "gummiarm_sawing_dil_block",
+            "--out",
+            str(out),
+            "--interactive",
+            "--duration",
+            "0.2",
+            "--no-progress",
+        ]
+    )
+    assert rc == 0
+    table = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
+    assert table["time"][-1] == pytest.approx(0.2, abs=CONTROL_PERIOD)
+    # The scheduled block (20–30 s) is replaced by the session's button: none recorded.
+    again = _load_written(out / "scenario.yaml")
+    assert again.perturbations.blocks == []
+    assert ia.blockable_bodies("gummiarm") == ["forearm"]
