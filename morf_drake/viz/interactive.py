@@ -64,8 +64,9 @@ READ_HZ = "readout: frequency (Hz)"
 READ_ERROR = "readout: tracking error (rad)"
 
 #: Where the strip chart and the block markers live in the Meshcat scene tree.
-CHART_PATH = "/interactive/chart"
-MARKER_PATH = "/interactive/blocked"
+SESSION_PATH = "/interactive"
+CHART_PATH = f"{SESSION_PATH}/chart"
+MARKER_PATH = f"{SESSION_PATH}/blocked"
 #: Seconds of history the strip chart shows.
 CHART_SECONDS = 10.0
 
@@ -89,6 +90,11 @@ def blockable_bodies(robot_name: str) -> list[str]:
     if robot_name.startswith("sled"):
         return ["foot"]
     return ["forearm"]
+
+
+def _eval_port(port, root_context) -> np.ndarray:
+    """An output or input port's value, from the Diagram's root Context."""
+    return np.asarray(port.Eval(port.get_system().GetMyContextFromRoot(root_context)))
 
 
 # --------------------------------------------------------------------------- sources
@@ -305,6 +311,7 @@ class InteractiveSession:
         self._history: deque = deque()
         self._next_readout = 0.0
         self._extent = None
+        self._walks = False
 
     # -- set-up ---------------------------------------------------------------
     def build(self):
@@ -329,10 +336,11 @@ class InteractiveSession:
 
     def attach(self, simulator, monitor) -> None:
         """Take over an initialized Simulator (:meth:`loop` does this first)."""
-        from morf_drake.run import _robot_extent
+        from morf_drake.run import _robot_extent, robot_walks
         from morf_drake.viz.meshcat import frame_camera
 
         self.simulator, self.monitor = simulator, monitor
+        self._walks = robot_walks(self.built)
         simulator.set_target_realtime_rate(self.options.realtime_rate)
         simulator.ResetStatistics()
         context = simulator.get_context()
@@ -350,6 +358,10 @@ class InteractiveSession:
                 pass
         except KeyboardInterrupt:
             self._say("interrupted: ending the session and writing the outputs")
+        finally:
+            # The controls act no more; the page keeps the scene and the recording.
+            self.meshcat.DeleteAddedControls()
+            self.meshcat.Delete(SESSION_PATH)
 
     # -- one step -------------------------------------------------------------
     @property
@@ -414,10 +426,7 @@ class InteractiveSession:
             sources[module_label(m)] = src.on_output_port
         for body, (src, _) in c.blocks.items():
             sources[block_label(body)] = src.on_output_port
-        return {
-            name: float(port.Eval(port.get_system().GetMyContextFromRoot(context))[0])
-            for name, port in sources.items()
-        }
+        return {name: float(_eval_port(port, context)[0]) for name, port in sources.items()}
 
     def _record_changes(self, context) -> None:
         values = self._control_values(context)
@@ -441,8 +450,7 @@ class InteractiveSession:
         sink = self._sinks.get(name)
         if sink is None:
             return None
-        port = sink.get_input_port()
-        return float(port.Eval(sink.GetMyContextFromRoot(context))[0])
+        return float(_eval_port(sink.get_input_port(), context)[0])
 
     def readout(self) -> dict[str, float | None]:
         """φ (rad/step), frequency (Hz), tracking error (rad) and supply (V) now."""
@@ -470,7 +478,8 @@ class InteractiveSession:
     def _draw_chart(self, t: float, r: dict) -> None:
         """Frequency (blue, 0–6 Hz) and tracking error (red, 0–0.2 rad) over the last seconds.
 
-        A 0.6 m × 0.25 m panel standing behind the robot's start (world frame).
+        A 0.6 m × 0.25 m panel standing 0.4 m to the robot's left (+y), moved
+        along with a robot that walks.
         """
         self._history.append((t, r["frequency_hz"] or 0.0, r["tracking_error"] or 0.0))
         while self._history and self._history[0][0] < t - CHART_SECONDS:
@@ -488,6 +497,10 @@ class InteractiveSession:
             self.meshcat.SetLine(f"{CHART_PATH}/{name}", points, 2.0, colour)
         frame = np.array([[-0.3, 0.3, 0.3, -0.3, -0.3], [0.4] * 5, [0.35, 0.35, 0.6, 0.6, 0.35]])
         self.meshcat.SetLine(f"{CHART_PATH}/frame", frame, 1.0, Rgba(0.3, 0.3, 0.3, 1))
+        pose = self.built.robot.body_pose
+        if self._walks and pose is not None:
+            x, y = _eval_port(pose, self.context)[4:6]
+            self.meshcat.SetTransform(CHART_PATH, RigidTransform([x, y, 0.0]))
 
     def _draw_block_markers(self, context) -> None:
         """A red sphere where each held point is anchored, while it is held."""
@@ -523,6 +536,9 @@ class InteractiveSession:
         viz.get_mutable_recording().set_autoplay(False)
         viz.PublishRecording()
         path.parent.mkdir(parents=True, exist_ok=True)
+        # The chart and markers show the session's present, not the replay's: leave
+        # them out (the next readout draws them again).
+        self.meshcat.Delete(SESSION_PATH)
         path.write_text(self.meshcat.StaticHtml(), encoding="utf-8")
         viz.get_mutable_recording().set_autoplay(True)
         self.saved.append(path)

@@ -102,6 +102,9 @@ def test_supply_slider_and_block_button_act_within_one_controller_period(meshcat
         anchor = hold.GetMyContextFromRoot(ctx).get_discrete_state_vector().get_value()[:3]
         seen["anchor"], seen["t_block"] = anchor.copy(), s.time()
         _ticks(s, 0.5)
+        # The page marks the held point (a red sphere at the anchor).
+        assert meshcat.HasPath(f"{ia.MARKER_PATH}/foot0")
+        assert not meshcat.HasPath(f"{ia.MARKER_PATH}/foot3")
         t1 = s.time()
         click(meshcat, ia.block_label("foot0"))
         assert s.tick()
@@ -153,6 +156,11 @@ def test_save_button_writes_a_replay_with_the_recording(meshcat, tmp_path):
     assert first.parent == tmp_path and first.name.startswith("replay-t")
     html = first.read_text()
     assert "<html" in html.lower()
+    # The live chart is not part of the replay.
+    assert ia.CHART_PATH.encode() not in b"".join(
+        base64.b64decode(b)
+        for b in re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
+    )
     message = _animation(html)
     clips = {a["path"]: a["clip"] for a in message["animations"]}
     tibia = [p for p in clips if p.endswith("/morf/tibia_0")]
@@ -246,6 +254,8 @@ def test_phi_slider_drives_the_open_loop_cpg(meshcat):
         _ticks(s, 0.2)
         assert s.readout()["frequency_hz"] == pytest.approx(0.35 * 60 / (2 * np.pi))
         assert meshcat.GetSliderValue(ia.READ_PHI) == pytest.approx(0.35, abs=1e-4)
+        assert meshcat.GetSliderValue(ia.READ_HZ) == pytest.approx(3.342, abs=1e-3)
+        assert meshcat.HasPath(f"{ia.CHART_PATH}/frequency")
 
     table = _scripted(session, built, script)
     assert table["phi"][0] == pytest.approx(0.2) and table["phi"][-1] == pytest.approx(0.35)
