@@ -330,7 +330,7 @@ class InteractiveSession:
         mc.AddButton(STOP)
         mc.AddSlider(READ_PHI, 0.0, 0.5 * math.pi, 1e-4, 0.0)
         mc.AddSlider(READ_HZ, 0.0, phi_to_hz(0.5 * math.pi), 1e-3, 0.0)
-        mc.AddSlider(READ_ERROR, 0.0, 1.0, 1e-4, 0.0)
+        mc.AddSlider(READ_ERROR, -1.0, 1.0, 1e-4, 0.0)  # amplitude errors can be < 0
         self._sinks = {names[0]: sink for names, sink in self.built.logs if len(names) == 1}
         return self.built
 
@@ -349,6 +349,7 @@ class InteractiveSession:
         self._last = self._control_values(context)
         self._next_readout = context.get_time()
         self._update_readout(context)
+        self._say(f"running at {self.meshcat.web_url()}; Stop (in the page) or Ctrl-C ends it")
 
     def loop(self, simulator, monitor) -> None:
         """Step until Stop, Ctrl-C, ``until`` or a stopped run (fallen, diverged)."""

@@ -9,9 +9,12 @@ on localhost, with no browser.
 
 import base64
 import json
+import os
 import re
+import socket
 import time
 import warnings
+from urllib.parse import urlparse
 
 import msgpack
 import numpy as np
@@ -40,6 +43,43 @@ def move_slider(meshcat, name: str, value: float) -> None:
     meshcat._InjectWebsocketMessage(
         msgpack.packb({"type": "slider", "name": name, "value": value})
     )
+
+
+class _Page:
+    """A stand-in for a browser page: a websocket client on loopback, sending what a page sends."""
+
+    def __init__(self, meshcat):
+        url = urlparse(meshcat.ws_url())
+        self.sock = socket.create_connection((url.hostname, url.port), timeout=10)
+        key = base64.b64encode(os.urandom(16)).decode()
+        self.sock.sendall(
+            (
+                f"GET / HTTP/1.1\r\nHost: {url.hostname}:{url.port}\r\nUpgrade: websocket\r\n"
+                f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\n"
+                "Sec-WebSocket-Version: 13\r\n\r\n"
+            ).encode()
+        )
+        reply = b""
+        while b"\r\n\r\n" not in reply:
+            reply += self.sock.recv(1024)
+        assert reply.startswith(b"HTTP/1.1 101"), reply[:100]
+
+    def send(self, message: dict) -> None:
+        """One masked binary frame (client to server), payload < 126 bytes."""
+        payload = msgpack.packb(message)
+        mask = os.urandom(4)
+        masked = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
+        self.sock.sendall(bytes([0x82, 0x80 | len(payload)]) + mask + masked)
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+def _wait_for(condition, timeout=5.0) -> None:
+    end = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < end, "the server did not see the page's message"
+        time.sleep(0.01)
 
 
 def _load_written(path):
@@ -329,3 +369,61 @@ def test_gummiarm_offers_its_forearm_and_the_cli_flag_runs(tmp_path):
     again = _load_written(out / "scenario.yaml")
     assert again.perturbations.blocks == []
     assert ia.blockable_bodies("gummiarm") == ["forearm"]
+
+
+def test_sigint_ends_the_cli_session_and_writes_the_outputs(tmp_path):
+    """A real Ctrl-C (SIGINT) to ``morf-drake run --interactive`` in a subprocess."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "morf_drake.cli", "run", "morf_open_loop", "--out", str(out)]
+        + ["--interactive", "--no-progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        # A shell may start background jobs with SIGINT ignored; Ctrl-C needs it.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        lines = []
+        for line in proc.stdout:
+            lines.append(line)
+            if "Ctrl-C ends it" in line:
+                break
+        time.sleep(0.3)
+        proc.send_signal(signal.SIGINT)
+        rest, _ = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    text = "".join(lines) + rest
+    assert proc.returncode == 0, text
+    assert "interrupted: ending the session" in text
+    for name in ("summary.json", "timeseries.csv", "scenario.yaml", "overview.png"):
+        assert (out / name).is_file(), (name, text)
+
+
+def test_a_page_connected_over_a_websocket_drives_the_session(meshcat):
+    """The browser's path: a websocket client on localhost moves a slider and clicks a button."""
+    session, built = _session(meshcat, "morf_open_loop")
+    _, hold = session.controls.blocks["foot2"]
+    page = _Page(meshcat)
+
+    def script(s):
+        _ticks(s, 0.1)
+        page.send({"type": "slider", "name": ia.SUPPLY, "value": 11.5})
+        page.send({"type": "button", "name": ia.block_label("foot2")})
+        _wait_for(lambda: meshcat.GetButtonClicks(ia.block_label("foot2")) == 1)
+        _wait_for(lambda: meshcat.GetSliderValue(ia.SUPPLY) == pytest.approx(11.5))
+        assert s.tick()
+        assert _eval(built.robot.supply_voltage, s.context)[0] == pytest.approx(11.5)
+        assert _eval(hold.active_output_port, s.context)[0] == 1.0
+
+    try:
+        _scripted(session, built, script)
+    finally:
+        page.close()
