@@ -121,7 +121,7 @@ def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScen
     ``controls`` (optional) replaces the scheduled supply voltage, module
     enables and blocking windows, and the fixed φ of a run without
     adaptation, by sources it adds itself (e.g. Meshcat sliders and buttons,
-    :class:`morf_drake.viz.interactive.MeshcatControls`). It provides
+    :class:`morf_drake.viz.meshcat_controls.MeshcatControls`). It provides
     ``supply_voltage_port(builder, initial)``, ``phi_port(builder, phi0)``,
     ``module_enable_port(builder, module, initial)`` (output ports) and
     ``block_force_ports(builder, robot)`` (a list of spatial-force outputs).

@@ -18,10 +18,10 @@ target real-time rate 1.0 until the user stops it. The Meshcat page gets:
   of the last seconds drawn with ``Meshcat.SetLine`` beside the robot.
 
 How the inputs reach the Diagram: supply, φ, blocks and module enables come
-from small source systems (:class:`MeshcatSliderSource`,
-:class:`MeshcatToggleSource`) that sample their Meshcat control in a
-periodic discrete update every controller period (1/60 s) and output it from
-state; ``morf_drake.build.build_scenario(..., controls=MeshcatControls(...))``
+from small source systems (``MeshcatSliderSource``, ``MeshcatToggleSource``
+in :mod:`morf_drake.viz.meshcat_controls`) that sample their Meshcat control
+in a periodic discrete update every controller period (1/60 s) and output it
+from state; ``morf_drake.build.build_scenario(..., controls=MeshcatControls(...))``
 connects them where the schedules' sources would be (supply input, SO(2)
 ``phi`` input, ``SwitchedBodyHold`` ``hold`` inputs, motor-layer
 ``enable_<module>`` inputs). A control changed while the simulation stands
@@ -47,14 +47,22 @@ from pathlib import Path
 import numpy as np
 from pydrake.geometry import Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.monitor import RunStatus
 from morf_drake.timing import CONTROL_PERIOD, phi_to_hz
 from morf_drake.validation import check_nonnegative, check_positive
+from morf_drake.viz.meshcat_controls import (
+    PHI,
+    SUPPLY,
+    MeshcatControls,
+    MeshcatSliderSource,
+    MeshcatToggleSource,
+    block_label,
+    blockable_bodies,
+    module_label,
+)
 
-# Control labels (the names Meshcat shows; tests and scripts use them too).
-SUPPLY = "Supply voltage (V)"
-PHI = "phi (rad/step)"
+# Session control labels (the names Meshcat shows; tests and scripts use them too).
 BIAS = "Adapter bias (rad)"
 PAUSE = "Pause / resume"
 STOP = "Stop"
@@ -71,187 +79,9 @@ MARKER_PATH = f"{SESSION_PATH}/blocked"
 CHART_SECONDS = 10.0
 
 
-def block_label(body: str) -> str:
-    """The toggle button that blocks ``body``."""
-    return f"Block {body}"
-
-
-def module_label(module: str) -> str:
-    """The toggle button that enables and disables a motor-layer module."""
-    return f"Module {module} on/off"
-
-
-def blockable_bodies(robot_name: str) -> list[str]:
-    """The bodies a session offers to block: MORF's feet, a sled leg's foot, the arm."""
-    if robot_name == "morf":
-        from morf_drake.layout import NUM_LEGS
-
-        return [f"foot{leg}" for leg in range(NUM_LEGS)]
-    if robot_name.startswith("sled"):
-        return ["foot"]
-    return ["forearm"]
-
-
 def _eval_port(port, root_context) -> np.ndarray:
     """An output or input port's value, from the Diagram's root Context."""
     return np.asarray(port.Eval(port.get_system().GetMyContextFromRoot(root_context)))
-
-
-# --------------------------------------------------------------------------- sources
-
-
-class MeshcatSliderSource(LeafSystem):
-    """Output a Meshcat slider's value, sampled every controller period.
-
-    .. code-block:: text
-
-        ┌─────────────────────┐
-        │ MeshcatSliderSource ├────► value (1)
-        └─────────────────────┘
-
-    Adds the slider (``Meshcat.AddSlider``) when constructed.
-
-    Ports:
-        value (output, 1): the slider's value at the last sample (the slider's
-            unit), read from state.
-
-    State:
-        discrete (1): the value, set to ``Meshcat.GetSliderValue(name)`` by a
-        periodic update every ``period`` s (offset 0); starts at ``value``.
-    """
-
-    def __init__(
-        self,
-        meshcat: Meshcat,
-        name: str,
-        low: float,
-        high: float,
-        step: float,
-        value: float,
-        period: float = CONTROL_PERIOD,
-    ):
-        super().__init__()
-        if not low < high:
-            raise ValueError(f"slider {name!r}: low must be < high, got {low}, {high}")
-        self.meshcat, self.name = meshcat, name
-        actual = meshcat.AddSlider(name, low, high, check_positive("step", step), value)
-        self._state = self.DeclareDiscreteState(BasicVector([actual]))
-        self.DeclarePeriodicDiscreteUpdateEvent(check_positive("period", period), 0.0, self.Update)
-        self.value_output_port = self.DeclareStateOutputPort("value", self._state)
-
-    def Update(self, context, discrete_state):
-        discrete_state.get_mutable_vector(self._state).SetAtIndex(
-            0, self.meshcat.GetSliderValue(self.name)
-        )
-
-
-class MeshcatToggleSource(LeafSystem):
-    """Output 1 or 0, flipped by each click of a Meshcat button, sampled every controller period.
-
-    .. code-block:: text
-
-        ┌─────────────────────┐
-        │ MeshcatToggleSource ├────► on (1)
-        └─────────────────────┘
-
-    Adds the button (``Meshcat.AddButton``, which zeroes its click count) when
-    constructed.
-
-    Ports:
-        on (output, 1): ``initial`` with as many flips as the button has
-            clicks at the last sample (1 on, 0 off), read from state.
-
-    State:
-        discrete (1): the on/off value, updated every ``period`` s (offset 0)
-        from ``Meshcat.GetButtonClicks(name)``.
-    """
-
-    def __init__(
-        self, meshcat: Meshcat, name: str, initial: bool = False, period: float = CONTROL_PERIOD
-    ):
-        super().__init__()
-        self.meshcat, self.name, self.initial = meshcat, name, bool(initial)
-        meshcat.AddButton(name)
-        self._state = self.DeclareDiscreteState(BasicVector([float(self.initial)]))
-        self.DeclarePeriodicDiscreteUpdateEvent(check_positive("period", period), 0.0, self.Update)
-        self.on_output_port = self.DeclareStateOutputPort("on", self._state)
-
-    def Update(self, context, discrete_state):
-        on = self.initial ^ bool(self.meshcat.GetButtonClicks(self.name) % 2)
-        discrete_state.get_mutable_vector(self._state).SetAtIndex(0, float(on))
-
-
-# --------------------------------------------------------------------------- build hook
-
-
-class MeshcatControls:
-    """What ``build_scenario(..., controls=...)`` connects instead of a scenario's schedules.
-
-    Each method adds one source to the builder, remembers it (``supply``,
-    ``phi``, ``modules[name]``, ``blocks[body]``), and returns the port to
-    connect. The slider ranges come from the robot: the servos' supply range
-    (:func:`morf_drake.scenario.robot_facts`) and φ from 0.01 to 0.6 rad/step
-    (at least 1.5·φ0).
-    """
-
-    def __init__(self, meshcat: Meshcat, scenario, period: float = CONTROL_PERIOD):
-        self.meshcat, self.scenario, self.period = meshcat, scenario, period
-        self.supply: MeshcatSliderSource | None = None
-        self.phi: MeshcatSliderSource | None = None
-        self.modules: dict[str, MeshcatToggleSource] = {}
-        self.blocks: dict[str, tuple[MeshcatToggleSource, object]] = {}
-
-    def supply_voltage_port(self, builder, initial: float):
-        from morf_drake.scenario import robot_facts
-
-        low, high = robot_facts(self.scenario.robot.name).supply_range
-        self.supply = builder.AddSystem(
-            MeshcatSliderSource(self.meshcat, SUPPLY, low, high, 0.1, initial, self.period)
-        )
-        self.supply.set_name("supply_voltage_slider")
-        return self.supply.value_output_port
-
-    def phi_port(self, builder, phi0: float):
-        self.phi = builder.AddSystem(
-            MeshcatSliderSource(
-                self.meshcat, PHI, 0.01, max(0.6, 1.5 * phi0), 0.001, phi0, self.period
-            )
-        )
-        self.phi.set_name("phi_slider")
-        return self.phi.value_output_port
-
-    def module_enable_port(self, builder, module: str, initial: float):
-        src = builder.AddSystem(
-            MeshcatToggleSource(self.meshcat, module_label(module), initial >= 0.5, self.period)
-        )
-        src.set_name(f"enable_{module}_button")
-        self.modules[module] = src
-        return src.on_output_port
-
-    def block_force_ports(self, builder, robot) -> list:
-        from morf_drake.robots.switched_hold import SwitchedBodyHold
-        from morf_drake.scenario import BlockWindow
-
-        stiffness = {b.body: b.stiffness for b in self.scenario.perturbations.blocks}
-        ports = []
-        for body in blockable_bodies(self.scenario.robot.name):
-            target, point, _ = robot.block_target(body)
-            toggle = builder.AddSystem(
-                MeshcatToggleSource(self.meshcat, block_label(body), False, self.period)
-            )
-            toggle.set_name(f"block_{body}_button")
-            hold = SwitchedBodyHold.connect(
-                builder,
-                robot.plant,
-                target,
-                point_in_body=point,
-                stiffness=stiffness.get(body, BlockWindow().stiffness),
-            )
-            hold.set_name(f"block_{body}")
-            builder.Connect(toggle.on_output_port, hold.hold_input_port)
-            self.blocks[body] = (toggle, hold)
-            ports.append(hold.spatial_forces_output_port)
-        return ports
 
 
 # --------------------------------------------------------------------------- session
@@ -324,7 +154,7 @@ class InteractiveSession:
         if adapter is not None:
             bias = adapter.get_bias(adapter.CreateDefaultContext())
             self._bias = bias
-            mc.AddSlider(BIAS, 0.0, max(0.1, 4.0 * bias), 0.001, bias)
+            mc.AddSlider(BIAS, min(0.0, bias), max(0.1, 4.0 * abs(bias)), 0.001, bias)
         mc.AddButton(PAUSE, "Space")
         mc.AddButton(SAVE)
         mc.AddButton(STOP)
@@ -392,7 +222,7 @@ class InteractiveSession:
         self._record_changes(context)
         if context.get_time() >= self._next_readout - 1e-9:
             self._update_readout(context)
-        if self.monitor is not None and self.monitor.status.value != "ok":
+        if self.monitor is not None and self.monitor.status is not RunStatus.OK:
             return False
         return self.options.until is None or context.get_time() < self.options.until - 1e-9
 
@@ -596,3 +426,24 @@ class InteractiveSession:
         """The control changes as CSV: time (s), control, value."""
         lines = ["time,control,value"] + [f"{t:.6g},{n},{v:.6g}" for t, n, v in self.events]
         Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+__all__ = [
+    "BIAS",
+    "PAUSE",
+    "PHI",
+    "READ_ERROR",
+    "READ_HZ",
+    "READ_PHI",
+    "SAVE",
+    "STOP",
+    "SUPPLY",
+    "InteractiveOptions",
+    "InteractiveSession",
+    "MeshcatControls",
+    "MeshcatSliderSource",
+    "MeshcatToggleSource",
+    "block_label",
+    "blockable_bodies",
+    "module_label",
+]

@@ -427,3 +427,31 @@ def test_a_page_connected_over_a_websocket_drives_the_session(meshcat):
         _scripted(session, built, script)
     finally:
         page.close()
+
+
+def test_slider_and_toggle_sources_in_a_hand_built_diagram(meshcat):
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+
+    from morf_drake.systems.so2 import SO2Oscillator
+
+    builder = DiagramBuilder()
+    phi = builder.AddSystem(ia.MeshcatSliderSource(meshcat, "my phi", 0.01, 0.5, 0.01, 0.1))
+    cpg = builder.AddSystem(SO2Oscillator(phi_input=True))
+    toggle = builder.AddSystem(ia.MeshcatToggleSource(meshcat, "my switch", initial=True))
+    builder.Connect(phi.value_output_port, cpg.phi_input_port)
+    sim = Simulator(builder.Build())
+    ctx = sim.get_mutable_context()
+    sim.AdvanceTo(0.1)
+    assert cpg.current_phi(cpg.GetMyContextFromRoot(ctx)) == pytest.approx(0.1)
+    assert _eval(toggle.on_output_port, ctx)[0] == 1.0
+    meshcat.SetSliderValue("my phi", 0.3)
+    click(meshcat, "my switch")
+    sim.AdvanceTo(0.1 + CONTROL_PERIOD)
+    assert cpg.current_phi(cpg.GetMyContextFromRoot(ctx)) == pytest.approx(0.3)
+    assert _eval(toggle.on_output_port, ctx)[0] == 0.0
+    click(meshcat, "my switch")
+    sim.AdvanceTo(0.1 + 2 * CONTROL_PERIOD)
+    assert _eval(toggle.on_output_port, ctx)[0] == 1.0
+    with pytest.raises(ValueError, match="low must be < high"):
+        ia.MeshcatSliderSource(meshcat, "bad", 1.0, 0.5, 0.1, 0.7)
