@@ -22,7 +22,7 @@ import pytest
 from pydrake.geometry import MeshcatParams
 
 from morf_drake.run import run_scenario, simulate
-from morf_drake.scenario import ScenarioWarning, load_scenario
+from morf_drake.scenario import ScenarioWarning, load_scenario, validate_scenario
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.viz import interactive as ia
 from morf_drake.viz.meshcat import start_meshcat
@@ -167,6 +167,13 @@ def test_supply_slider_and_block_button_act_within_one_controller_period(meshcat
     assert table["supply_voltage"][-1] == pytest.approx(12.0)
     assert (0.5, ia.SUPPLY, 12.0) in session.events
     assert (0.5, ia.block_label("foot0"), 1.0) in session.events
+    # As schedules, the session's changes make a valid scenario.
+    recorded = session.recorded_scenario(t[-1])
+    validate_scenario(recorded, warn=False)
+    assert [(s.time, s.voltage) for s in recorded.perturbations.supply] == [(0.5, 12.0)]
+    (block,) = recorded.perturbations.blocks
+    assert (block.body, block.start) == ("foot0", 0.5)
+    assert block.end == pytest.approx(seen["t_release"])
 
 
 def _animation(html: str) -> dict:
