@@ -11,7 +11,7 @@ anything in the Diagram: a Meshcat button in an interactive session
 from __future__ import annotations
 
 from morf_drake.robots.perturbations import BodyHold
-from morf_drake.validation import check_positive
+from morf_drake.validation import check_nonnegative, check_positive
 
 #: Never: the end of the parent's time window (the switch decides instead).
 _NEVER = 1.0e9
@@ -28,8 +28,8 @@ class SwitchedBodyHold(BodyHold):
         body_spatial_velocities ►│                  ├────► active (1)
                                  └──────────────────┘
 
-    Every ``update_period`` s (default: the plant step) the system samples
-    ``hold``: when it has turned on, the point's position (and the body's
+    Every ``switch_period`` s from ``switch_offset`` on (default: every plant
+    step) the system samples ``hold``: when it has turned on, the point's position (and the body's
     orientation) becomes the anchor and the spring–damper of
     :class:`~morf_drake.robots.perturbations.BodyHold` acts from the next
     plant step on; when it has turned off, the force stops. Turning it on
@@ -43,6 +43,11 @@ class SwitchedBodyHold(BodyHold):
         spatial_forces (output, abstract list of ExternallyAppliedSpatialForce):
             for the plant's ``applied_spatial_force`` input (empty while released).
         active (output, 1): 1 while holding, else 0.
+
+    A ``hold`` signal that changes only at controller ticks (every 1/60 s)
+    needs no faster sampling: ``switch_period=1/60, switch_offset=h`` (h the
+    plant step) reacts at the same plant step as sampling every step, with
+    one Python event per tick instead of one per plant step.
 
     State:
         discrete (8): anchor position (3, m), anchor orientation quaternion
@@ -63,9 +68,14 @@ class SwitchedBodyHold(BodyHold):
         rotational_stiffness: float = 0.0,
         rotational_damping: float = 0.0,
         update_period: float | None = None,
+        switch_period: float | None = None,
+        switch_offset: float = 0.0,
     ):
         period = plant.time_step() if update_period is None else update_period
         period = check_positive("update_period", period)
+        switch = period if switch_period is None else switch_period
+        switch = check_positive("switch_period", switch)
+        switch_offset = check_nonnegative("switch_offset", switch_offset)
         super().__init__(
             plant,
             body,
@@ -81,7 +91,7 @@ class SwitchedBodyHold(BodyHold):
         self.hold_input_port = self.DeclareVectorInputPort("hold", 1)
         # The parent's one-shot events call Capture at t = 0 and Release at
         # _NEVER; this periodic event makes Capture the switch.
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Capture)
+        self.DeclarePeriodicDiscreteUpdateEvent(switch, switch_offset, self.Capture)
 
     @classmethod
     def connect(cls, builder, plant, body, **kwargs) -> SwitchedBodyHold:

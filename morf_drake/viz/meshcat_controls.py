@@ -195,6 +195,9 @@ class MeshcatControls:
                 target,
                 point_in_body=point,
                 stiffness=stiffness.get(body, BlockWindow().stiffness),
+                # The toggle changes at controller ticks only: sample one plant step after.
+                switch_period=self.period,
+                switch_offset=robot.plant.time_step(),
             )
             hold.set_name(f"block_{body}")
             builder.Connect(toggle.on_output_port, hold.hold_input_port)
