@@ -151,6 +151,7 @@ class MeshcatControls:
         self.blocks: dict[str, tuple[MeshcatToggleSource, object]] = {}
 
     def supply_voltage_port(self, builder, initial: float):
+        """A supply slider (V, the servos' range, 0.1 V steps) starting at ``initial``."""
         from morf_drake.scenario import robot_facts
 
         low, high = robot_facts(self.scenario.robot.name).supply_range
@@ -161,15 +162,16 @@ class MeshcatControls:
         return self.supply.value_output_port
 
     def phi_port(self, builder, phi0: float):
+        """A φ slider (rad/step, 0.001 steps) starting at ``phi0``."""
+        low, high = min(0.01, phi0), max(0.6, 1.5 * phi0)
         self.phi = builder.AddSystem(
-            MeshcatSliderSource(
-                self.meshcat, PHI, 0.01, max(0.6, 1.5 * phi0), 0.001, phi0, self.period
-            )
+            MeshcatSliderSource(self.meshcat, PHI, low, high, 0.001, phi0, self.period)
         )
         self.phi.set_name("phi_slider")
         return self.phi.value_output_port
 
     def module_enable_port(self, builder, module: str, initial: float):
+        """A toggle for ``enable_<module>``, on when ``initial`` ≥ 0.5."""
         src = builder.AddSystem(
             MeshcatToggleSource(self.meshcat, module_label(module), initial >= 0.5, self.period)
         )
@@ -178,6 +180,11 @@ class MeshcatControls:
         return src.on_output_port
 
     def block_force_ports(self, builder, robot) -> list:
+        """A toggle and a SwitchedBodyHold per blockable body; their spatial-force outputs.
+
+        The stiffness is the scenario's for that body (its ``perturbations.blocks``),
+        else the scenario default (``BlockWindow().stiffness``, N/m).
+        """
         from morf_drake.robots.switched_hold import SwitchedBodyHold
         from morf_drake.scenario import BlockWindow
 
