@@ -62,32 +62,18 @@ class SwitchedBodyHold(BodyHold):
         self,
         plant,
         body,
-        point_in_body=(0.0, 0.0, 0.0),
-        stiffness: float = 1.0e4,
-        damping: float = 50.0,
-        rotational_stiffness: float = 0.0,
-        rotational_damping: float = 0.0,
-        update_period: float | None = None,
+        *,
         switch_period: float | None = None,
         switch_offset: float = 0.0,
+        **hold_options,
     ):
-        period = plant.time_step() if update_period is None else update_period
-        period = check_positive("update_period", period)
-        switch = period if switch_period is None else switch_period
-        switch = check_positive("switch_period", switch)
-        switch_offset = check_nonnegative("switch_offset", switch_offset)
-        super().__init__(
-            plant,
-            body,
-            0.0,
-            _NEVER,
-            point_in_body=point_in_body,
-            stiffness=stiffness,
-            damping=damping,
-            rotational_stiffness=rotational_stiffness,
-            rotational_damping=rotational_damping,
-            update_period=period,
+        """``hold_options``: BodyHold's ``point_in_body``, gains and ``update_period``."""
+        super().__init__(plant, body, 0.0, _NEVER, **hold_options)
+        period = hold_options.get("update_period") or plant.time_step()
+        switch = check_positive(
+            "switch_period", period if switch_period is None else switch_period
         )
+        switch_offset = check_nonnegative("switch_offset", switch_offset)
         self.hold_input_port = self.DeclareVectorInputPort("hold", 1)
         # The parent's one-shot events call Capture at t = 0 and Release at
         # _NEVER; this periodic event makes Capture the switch.
