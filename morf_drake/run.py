@@ -484,7 +484,9 @@ def run_scenario(
         built.perturbation_times = sorted({t for t, _, _ in session.events})
     walks = robot_walks(built)
     summary = {}
-    if len(table["time"]) >= 3:
+    # Metrics average over the samples after the hold phase: a run (or a session
+    # stopped) within it has none, and no metrics.
+    if np.count_nonzero(table["time"] >= scenario.controller.hold_time) >= 3:
         summary = summarize(
             table,
             total_mass=built.robot.total_mass,

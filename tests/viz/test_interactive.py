@@ -462,3 +462,16 @@ def test_slider_and_toggle_sources_in_a_hand_built_diagram(meshcat):
     assert _eval(toggle.on_output_port, ctx)[0] == 1.0
     with pytest.raises(ValueError, match="low must be < high"):
         ia.MeshcatSliderSource(meshcat, "bad", 1.0, 0.5, 0.1, 0.7)
+
+
+def test_a_session_stopped_during_the_hold_phase_writes_outputs_without_metrics(tmp_path):
+    sc = load_scenario("quickstart", ["controller.hold_time=1.0"])
+    result = run_scenario(
+        sc,
+        tmp_path,
+        progress=False,
+        interactive=ia.InteractiveOptions(realtime_rate=0.0, until=0.2, quiet=True),
+    )
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["status"] == "ok" and "mean_tracking_error" not in summary
+    assert result.table["time"][-1] == pytest.approx(0.2, abs=CONTROL_PERIOD)
