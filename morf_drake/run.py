@@ -484,9 +484,10 @@ def run_scenario(
         built.perturbation_times = sorted({t for t, _, _ in session.events})
     walks = robot_walks(built)
     summary = {}
-    # Metrics average over the samples after the hold phase: a run (or a session
-    # stopped) within it has none, and no metrics.
-    if np.count_nonzero(table["time"] >= scenario.controller.hold_time) >= 3:
+    # Metrics average over the samples from the end of the hold phase on: a run
+    # (or a session stopped) before it has none, and no metrics.
+    after_hold = np.any(table["time"] >= scenario.controller.hold_time)
+    if len(table["time"]) >= 3 and after_hold:
         summary = summarize(
             table,
             total_mass=built.robot.total_mass,
