@@ -350,8 +350,9 @@ class InteractiveSession:
     def save_replay(self, path: str | Path | None = None) -> Path:
         """Write an HTML replay of the run so far (``Meshcat.StaticHtml``); returns its path.
 
-        The recording goes on; in the live page it becomes available in the
-        animation controls (not played automatically).
+        The file plays the replay when opened. The recording goes on; in the
+        live page the replay so far becomes available in the animation
+        controls (not played automatically).
         """
         from morf_drake.run import _frame_replay, logged_table
 
@@ -364,14 +365,18 @@ class InteractiveSession:
         table = logged_table(self.built, self.context)
         if len(table["time"]) >= 2:
             _frame_replay(self.built, viz, table, *self._extent)
-        viz.get_mutable_recording().set_autoplay(False)
-        viz.PublishRecording()
-        path.parent.mkdir(parents=True, exist_ok=True)
+        recording = viz.get_mutable_recording()
         # The chart and markers show the session's present, not the replay's: leave
         # them out (the next readout draws them again).
         self.meshcat.Delete(SESSION_PATH)
-        path.write_text(self.meshcat.StaticHtml(), encoding="utf-8")
-        viz.get_mutable_recording().set_autoplay(True)
+        recording.set_autoplay(True)  # the file plays when opened, as other replays do
+        viz.PublishRecording()
+        html = self.meshcat.StaticHtml()
+        recording.set_autoplay(False)  # the live page goes on showing the live run
+        viz.PublishRecording()
+        recording.set_autoplay(True)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(html, encoding="utf-8")
         self.saved.append(path)
         self._say(f"saved {path}")
         return path

@@ -209,6 +209,7 @@ def test_save_button_writes_a_replay_with_the_recording(meshcat, tmp_path):
         for b in re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
     )
     message = _animation(html)
+    assert message["options"]["play"] is True
     clips = {a["path"]: a["clip"] for a in message["animations"]}
     tibia = [p for p in clips if p.endswith("/morf/tibia_0")]
     assert tibia, sorted(clips)
