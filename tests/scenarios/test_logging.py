@@ -24,8 +24,15 @@ def _run(extra: str = ""):
 
 def test_one_shared_sink_and_the_table_in_the_columns_order():
     built, table = _run()
-    assert len(built.logs) == 2  # everything, and NA's constant φ on its own
-    assert [n for n, _ in built.logs][1] == ["phi"]
+    # Everything in one sink; phi, the filtered error and the supply also on
+    # their own (found by column name: a study's NA φ, an interactive readout).
+    assert len(built.logs) == 4
+    assert sorted(n[0] for n, _ in built.logs[1:]) == [
+        "phi",
+        "supply_voltage",
+        "tracking_error_filtered",
+    ]
+    assert len(built.logs[0][0]) > 100
     assert list(table)[: len(built.columns)] == built.columns
     assert not any(k.startswith("_") for k in table)
     assert {f"foot{leg}_{a}" for leg in range(6) for a in "xyz"} <= table.keys()
