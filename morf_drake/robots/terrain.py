@@ -13,9 +13,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.geometry import AddContactMaterial, Box, GeometryId, ProximityProperties, RoleAssign
-from pydrake.math import RigidTransform
+from pydrake.geometry import (
+    AddContactMaterial,
+    Box,
+    GeometryId,
+    ProximityProperties,
+    RoleAssign,
+    Sphere,
+)
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import CoulombFriction
+from pydrake.multibody.tree import FixedOffsetFrame, SpatialInertia, WeldJoint
 
 from morf_drake.validation import (
     check_array,
@@ -23,6 +31,7 @@ from morf_drake.validation import (
     check_int,
     check_nonnegative,
     check_positive,
+    check_range,
 )
 
 TERRAINS: tuple[str, ...] = ("flat", "none")
@@ -137,8 +146,6 @@ def add_box(
     color=(0.45, 0.35, 0.25, 1.0),
 ) -> None:
     """A box obstacle of ``size`` (x, y, z) centred at ``center`` (world), turned by ``yaw``."""
-    from pydrake.math import RotationMatrix
-
     size = check_array("size", size, (3,))
     if np.any(size <= 0):
         raise ValueError(f"size must be positive in x, y, z, got {size.tolist()}")
@@ -194,3 +201,132 @@ def add_steps(
             (x_start + run * (k + 0.5), 0.0, h / 2),
             material,
         )
+
+
+def _hanging_pose(center_xy, yaw: float, height: float, thickness: float) -> RigidTransform:
+    """Pose of a level box of ``thickness`` whose top is at ``height``."""
+    z = float(height) - float(thickness) / 2
+    return RigidTransform(RotationMatrix.MakeZRotation(float(yaw)), [*center_xy, z])
+
+
+@dataclass(frozen=True)
+class AdjustableBox:
+    """A level box welded to the world whose top height is a Context parameter.
+
+    Made by :func:`add_adjustable_box`. The box is ``max_height`` thick and
+    hangs from a :class:`~pydrake.multibody.tree.FixedOffsetFrame` of the
+    world whose pose is a parameter of the plant's Context, so
+    :meth:`set_height` moves it up or down without rebuilding the Diagram
+    (its bottom stays at or below the ground, z = 0). Geometry of bodies
+    welded to the world does not collide with the world's own geometry (the
+    plant filters it), so the sunk part is inert.
+
+    Attributes:
+        plant: the plant it was added to.
+        name: the box body's name.
+        frame: the world-fixed frame it hangs from (its pose holds the height).
+        size_xy: (length along its x, width along its y), m.
+        center_xy: footprint centre (world x, y), m.
+        yaw: rotation about world z, rad.
+        default_height: the top height of a default Context, m.
+        max_height: largest top height (the box's thickness), m.
+    """
+
+    plant: object
+    name: str
+    frame: object
+    size_xy: tuple[float, float]
+    center_xy: tuple[float, float]
+    yaw: float
+    default_height: float
+    max_height: float
+
+    def check_height(self, height: float, name: str = "height") -> float:
+        """``height`` if in (0, max_height], else ``ValueError`` naming ``name``."""
+        return check_range(name, height, 0.0, self.max_height, low_open=True)
+
+    def set_height(self, root_context, height: float) -> None:
+        """Put the box's top at ``height`` (m, in (0, max_height]) in a Diagram Context."""
+        height = self.check_height(height)
+        ctx = self.plant.GetMyMutableContextFromRoot(root_context)
+        self.frame.SetPoseInParentFrame(
+            ctx, _hanging_pose(self.center_xy, self.yaw, height, self.max_height)
+        )
+
+    def height(self, root_context) -> float:
+        """The box's top height (m) in a Diagram Context."""
+        ctx = self.plant.GetMyContextFromRoot(root_context)
+        return float(self.frame.GetPoseInParentFrame(ctx).translation()[2] + self.max_height / 2)
+
+    def contains_xy(self, x: float, y: float) -> bool:
+        """Whether world (x, y) lies over the box's footprint."""
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        dx, dy = x - self.center_xy[0], y - self.center_xy[1]
+        return abs(c * dx + s * dy) <= self.size_xy[0] / 2 and abs(c * dy - s * dx) <= (
+            self.size_xy[1] / 2
+        )
+
+
+def add_adjustable_box(
+    plant,
+    name: str,
+    size_xy,
+    center_xy,
+    height: float,
+    max_height: float = 0.1,
+    material: ContactMaterial | None = None,
+    yaw: float = 0.0,
+    color=(0.45, 0.35, 0.25, 1.0),
+) -> AdjustableBox:
+    """A box of footprint ``size_xy`` at ``center_xy`` whose top height is a Context parameter.
+
+    ``height`` (m, in (0, ``max_height``]) is the default top height; change
+    it per Context with :meth:`AdjustableBox.set_height`. Call before
+    ``plant.Finalize()``. Returns the :class:`AdjustableBox`.
+    """
+    size_xy = check_array("size_xy", size_xy, (2,))
+    if np.any(size_xy <= 0):
+        raise ValueError(f"size_xy must be positive in x and y, got {size_xy.tolist()}")
+    center_xy = check_array("center_xy", center_xy, (2,))
+    check_positive("max_height", max_height)
+    check_range("height", height, 0.0, max_height, low_open=True)
+    center = (float(center_xy[0]), float(center_xy[1]))
+    X_WF = _hanging_pose(center, float(yaw), height, max_height)
+    # A model instance of its own (MORF adds one; AddRigidBody then needs one).
+    if plant.HasModelInstanceNamed(name):
+        raise ValueError(f"name {name!r} is already a model instance of the plant")
+    instance = plant.AddModelInstance(name)
+    body = plant.AddRigidBody(name, instance, SpatialInertia.Zero())
+    frame = plant.AddFrame(FixedOffsetFrame(f"{name}_mount", plant.world_frame(), X_WF))
+    plant.AddJoint(WeldJoint(f"{name}_weld", frame, body.body_frame(), RigidTransform()))
+    shape = Box(float(size_xy[0]), float(size_xy[1]), float(max_height))
+    material = material or ContactMaterial()
+    plant.RegisterCollisionGeometry(body, RigidTransform(), shape, name, material.properties())
+    plant.RegisterVisualGeometry(
+        body, RigidTransform(), shape, f"{name}_visual", np.asarray(color, float)
+    )
+    return AdjustableBox(
+        plant,
+        name,
+        frame,
+        (float(size_xy[0]), float(size_xy[1])),
+        center,
+        float(yaw),
+        float(height),
+        float(max_height),
+    )
+
+
+def add_marker(
+    plant, name: str, position, radius: float = 0.03, color=(0.9, 0.1, 0.1, 1.0)
+) -> np.ndarray:
+    """A visual-only sphere on the world (no collision: sensors and feet ignore it).
+
+    For targets and waypoints. Returns its world position (3, m).
+    """
+    p = check_array("position", position, (3,))
+    check_positive("radius", radius)
+    plant.RegisterVisualGeometry(
+        plant.world_body(), RigidTransform(p), Sphere(radius), name, np.asarray(color, float)
+    )
+    return p
