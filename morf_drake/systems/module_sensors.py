@@ -45,8 +45,9 @@ from morf_drake.validation import check_array, check_int, check_positive, check_
 MORF_HEAD_SENSOR_MOUNT: tuple[float, float, float] = (0.26425, 0.0, 0.03927)
 #: The sensor's ray points this far forward of straight down (rad), SPEC 2.8.
 HEAD_SENSOR_TILT: float = math.radians(30.0)
-#: Longest distance the sensor reports (m); "nothing within range" reads as this.
-HEAD_SENSOR_RANGE: float = 0.3
+#: Longest distance the sensor reports (m), the range of the Sharp GP2Y0A51SK0F on
+#: the physical MORF (2–15 cm); "nothing within range" reads as this.
+HEAD_SENSOR_RANGE: float = 0.15
 
 
 class HeadDistanceSensor(LeafSystem):
@@ -154,22 +155,25 @@ class HeadDistanceSensor(LeafSystem):
 
     def cast(self, query) -> float:
         """Distance (m) along the ray to the first geometry not ignored, or ``max_range``."""
+        return self.trace(query)[0]
+
+    def trace(self, query) -> tuple[float, int]:
+        """(distance as :meth:`cast`, number of signed-distance queries it took)."""
         origin, u = self.ray_in_world(query)
         t = 0.0
-        for _ in range(self.max_iterations):
-            left = self.max_range - t
+        for step in range(1, self.max_iterations + 1):
             nearest = math.inf
-            for r in query.ComputeSignedDistanceToPoint(origin + t * u, left):
+            for r in query.ComputeSignedDistanceToPoint(origin + t * u, self.max_range - t):
                 if r.distance < nearest and r.id_G not in self._ignore:
                     nearest = r.distance
             if nearest == math.inf:
-                return self.max_range
+                return self.max_range, step
             if nearest <= self.tolerance:
-                return t
+                return t, step
             t += nearest
             if t >= self.max_range:
-                return self.max_range
-        return t
+                return self.max_range, step
+        return t, self.max_iterations
 
     def CalcDistance(self, context, output):
         output.SetAtIndex(0, self.cast(self.geometry_query_input_port.Eval(context)))

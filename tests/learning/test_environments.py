@@ -115,7 +115,7 @@ def test_head_sensor_cutoff_is_a_context_parameter(plate):
         assert _head(built, ctx)[1] == 1.0  # the low-walking module's longer reach
     finally:
         head.set_cutoff(hc, OBSTACLE_CUTOFF_DISTANCE)
-    with pytest.raises(ValueError, match=r"cutoff must be in \(0, 0.3\]"):
+    with pytest.raises(ValueError, match=r"cutoff must be in \(0, 0.15\]"):
         head.set_cutoff(hc, 0.5)
 
 

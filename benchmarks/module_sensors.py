@@ -1,0 +1,102 @@
+"""Cost of the module sensors per 60 Hz controller tick (the head ray cast above all).
+
+Prints, for MORF in the 0.04 m plate environment:
+
+* the head distance sensor's ray cast (sphere tracing on SceneGraph's
+  ``ComputeSignedDistanceToPoint``) on a fixed QueryObject, in µs per call
+  and signed-distance queries per cast, at poses along the approach to the
+  plate (flat ground ahead, plate edge in view, over the plate);
+* the same through the output port after the plant state changed (the
+  SceneGraph pose update included), as a controller tick sees it;
+* the wall time of a walking roll-out with the obstacle module's sensing
+  chain against the same roll-out with no module (difference per tick).
+
+Usage: ``python benchmarks/module_sensors.py [--repeats 2000] [--duration 4]``.
+Figures depend on the machine's load; the script says how many cores it saw.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+from pydrake.math import RigidTransform
+
+from morf_drake.learning.designed_gait import designed_base_weights
+from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
+from morf_drake.run import simulate
+from morf_drake.systems.module_sensors import MORF_HEAD_SENSOR_MOUNT
+from morf_drake.timing import CONTROL_PERIOD
+
+#: Body x positions (m) along the approach: ground ahead, edge in view, on the plate.
+POSES = {
+    "flat ground": 0.0,
+    "plate edge ahead": 0.5 - 0.03 - MORF_HEAD_SENSOR_MOUNT[0],
+    "over plate": 0.8,
+}
+
+
+def _cast_costs(repeats: int) -> None:
+    built = build_module_scenario(
+        module_scenario(1.0), "plate", ("obstacle",), base_weights=designed_base_weights()
+    )
+    ctx = built.diagram.CreateDefaultContext()
+    built.robot.set_initial_state(ctx)
+    plant, body, head = built.robot.plant, built.robot.body, built.systems["head_sensor"]
+    pc = plant.GetMyMutableContextFromRoot(ctx)
+    hc = head.GetMyContextFromRoot(ctx)
+    sg = built.robot.scene_graph
+    z0 = plant.EvalBodyPoseInWorld(pc, body).translation()[2]
+    for label, x in POSES.items():
+        dz = 0.04 if x > 0.5 else 0.0
+        plant.SetFreeBodyPose(pc, body, RigidTransform([x, 0.0, z0 + dz]))
+        query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(ctx))
+        d, steps = head.trace(query)
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            head.trace(query)
+        cast_us = (time.perf_counter() - t0) / repeats * 1e6
+        # Through the port, the plant state changed each time (pose update included).
+        q = plant.GetPositions(pc)
+        t0 = time.perf_counter()
+        for k in range(repeats // 4):
+            q[4] = x + 1e-7 * (k % 2)
+            plant.SetPositions(pc, q)
+            head.detection_output_port.Eval(hc)
+        tick_us = (time.perf_counter() - t0) / (repeats // 4) * 1e6
+        print(
+            f"{label:17s}: distance {d:.4f} m in {steps} queries; cast {cast_us:6.1f} µs, "
+            f"tick (state changed, port eval) {tick_us:6.1f} µs"
+        )
+
+
+def _rollout_cost(duration: float) -> None:
+    base = designed_base_weights()
+    walls = {}
+    for label, modules in (("no module", ()), ("obstacle module", ("obstacle",))):
+        built = build_module_scenario(
+            module_scenario(duration), "plate", modules, base_weights=base
+        )
+        simulate(built)  # warm up caches and imports
+        t0 = time.perf_counter()
+        simulate(built)
+        walls[label] = time.perf_counter() - t0
+        print(f"roll-out {duration:g} s, {label:15s}: wall {walls[label]:.3f} s")
+    ticks = duration / CONTROL_PERIOD
+    extra = (walls["obstacle module"] - walls["no module"]) / ticks * 1e6
+    print(f"obstacle sensing chain (sensor + filters + logs): {extra:.0f} µs per 60 Hz tick")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeats", type=int, default=2000)
+    p.add_argument("--duration", type=float, default=4.0)
+    args = p.parse_args()
+    print(f"cores: {os.cpu_count()}, load average: {os.getloadavg()[0]:.1f}")
+    _cast_costs(args.repeats)
+    _rollout_cost(args.duration)
+
+
+if __name__ == "__main__":
+    main()
