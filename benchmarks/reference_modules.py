@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from morf_drake.learning.environments import environment
+from morf_drake.learning.environments import environment, random_heights
 from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
 from morf_drake.learning.policy_files import read_reference_job
 from morf_drake.monitor import RunAborted
@@ -51,6 +51,7 @@ def warmup_steps(seed: int) -> int:
 
 
 def trial(module: str, with_module: bool, seed: int, height: float | None = None) -> dict:
+    """One roll-out; ``height``: the plate's or platform's (m), or None for the preset's."""
     env, duration, job = SETUP[module]
     if reference_dir() is None:
         raise SystemExit("reference material not found (set MORF_DRAKE_REFERENCE)")
@@ -90,12 +91,19 @@ def main() -> None:
     p.add_argument("--trials", type=int, default=10)
     p.add_argument("--modules", nargs="+", default=list(SETUP), choices=list(SETUP))
     p.add_argument("--height", type=float, default=None, help="plate/platform height (m)")
+    p.add_argument(
+        "--random-heights",
+        action="store_true",
+        help="E11: each trial's height drawn from its seed in [0.035, 0.075] m",
+    )
     args = p.parse_args()
     for module in args.modules:
         rows = {False: [], True: []}
         for seed in range(args.trials):
             for with_module in (False, True):
-                r = trial(module, with_module, seed, args.height)
+                h = random_heights(seed, 1)[0] if args.random_heights else args.height
+                r = trial(module, with_module, seed, h)
+                r["height"] = h
                 rows[with_module].append(r)
                 label = module if with_module else "base"
                 fields = {k: v for k, v in r.items() if k != "wall"}

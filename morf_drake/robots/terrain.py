@@ -1,5 +1,10 @@
 """Ground and obstacles welded to the world of a MultibodyPlant (ground, boxes, plates, steps).
 
+:func:`add_adjustable_box` adds a box whose top height is a Context parameter
+(one built Diagram serves many heights, e.g. E11's random platforms);
+:func:`add_marker` a visual-only sphere (a target that no sensor or foot
+touches).
+
 All geometry gets point-contact material (Coulomb friction, point stiffness and
 Hunt–Crossley dissipation, see :class:`ContactMaterial`); call these before
 ``plant.Finalize()``, on the plant the robot was added to. Heights in m, world
