@@ -167,6 +167,19 @@ class TargetScene(Scene):
 # --------------------------------------------------------------------------- environments
 
 
+def _check_box(env) -> None:
+    check_range("height", env.height, 0.0, MAX_OBSTACLE_HEIGHT, low_open=True)
+    check_positive("length", env.length)
+    check_positive("width", env.width)
+
+
+def _add_box(plant, env, centre, color) -> AdjustableBox:
+    size = (env.length, env.width)
+    return add_adjustable_box(
+        plant, env.name, size, centre, env.height, MAX_OBSTACLE_HEIGHT, color=color
+    )
+
+
 @dataclass(frozen=True)
 class PlateObstacle:
     """A plate across MORF's path (E10 obstacle reflex; generalisation up to 0.07 m).
@@ -185,21 +198,12 @@ class PlateObstacle:
     module = "obstacle"
 
     def __post_init__(self):
-        check_range("height", self.height, 0.0, MAX_OBSTACLE_HEIGHT, low_open=True)
+        _check_box(self)
         check_range("x_start", self.x_start, 0.3, math.inf)
-        check_positive("length", self.length)
-        check_positive("width", self.width)
 
     def __call__(self, plant, scene_graph=None) -> PlateScene:
-        box = add_adjustable_box(
-            plant,
-            self.name,
-            (self.length, self.width),
-            (self.x_start + self.length / 2, 0.0),
-            self.height,
-            MAX_OBSTACLE_HEIGHT,
-        )
-        return PlateScene(self, box)
+        centre = (self.x_start + self.length / 2, 0.0)
+        return PlateScene(self, _add_box(plant, self, centre, (0.45, 0.35, 0.25, 1.0)))
 
 
 @dataclass(frozen=True)
@@ -223,23 +227,14 @@ class RightPlatform:
     module = "tilt"
 
     def __post_init__(self):
-        check_range("height", self.height, 0.0, MAX_OBSTACLE_HEIGHT, low_open=True)
+        _check_box(self)
         check_range("y_edge", self.y_edge, -0.17, -0.07)
         check_range("x_start", self.x_start, -math.inf, -0.3)
         check_range("length", self.length, -self.x_start + 0.3, math.inf)
-        check_positive("width", self.width)
 
     def __call__(self, plant, scene_graph=None) -> PlatformScene:
-        box = add_adjustable_box(
-            plant,
-            self.name,
-            (self.length, self.width),
-            (self.x_start + self.length / 2, self.y_edge - self.width / 2),
-            self.height,
-            MAX_OBSTACLE_HEIGHT,
-            color=(0.35, 0.45, 0.3, 1.0),
-        )
-        return PlatformScene(self, box)
+        centre = (self.x_start + self.length / 2, self.y_edge - self.width / 2)
+        return PlatformScene(self, _add_box(plant, self, centre, (0.35, 0.45, 0.3, 1.0)))
 
 
 def random_heights(seed: int, count: int, low: float = E11_HEIGHT_RANGE[0], high=None):

@@ -36,8 +36,9 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource
 
+from morf_drake import build
 from morf_drake.build import BuiltScenario
 from morf_drake.learning.environments import ENVIRONMENTS, add_scenes, environment
 from morf_drake.robots import registry as robots_registry
@@ -114,14 +115,6 @@ def _check(sc: Scenario) -> None:
         raise ScenarioError("controller.adaptation must be NoAdaptation for module environments")
 
 
-class _Logs:
-    def __init__(self, builder, period):
-        self.builder, self.period, self.entries = builder, period, []
-
-    def add(self, names, port):
-        self.entries.append((list(names), LogVectorOutput(port, self.builder, self.period)))
-
-
 def build_module_scenario(
     scenario: Scenario,
     environments="flat",
@@ -183,7 +176,7 @@ def build_module_scenario(
     for scene in scenes:
         scene.wire(builder)
     systems: dict = {"scenes": scenes}
-    logs = _Logs(builder, sc.logging.period)
+    logs = build._Logs(builder, sc.logging.period)
 
     cpg = builder.AddSystem(SO2Oscillator(phi=ctrl.phi0, alpha=ctrl.alpha))
     cpg.set_name("cpg")
@@ -293,31 +286,17 @@ def _add_enable_schedules(builder, sc: Scenario, motor, modules) -> None:
         if not windows:
             continue
         outside = 0.0 if any(w.enabled for w in windows) else 1.0
-        times, values = [0.0], [outside]
-        for t, v in sorted(
-            [(w.start, float(w.enabled)) for w in windows] + [(w.end, outside) for w in windows]
-        ):
-            if t <= times[-1]:
-                values[-1] = v
-            else:
-                times.append(t)
-                values.append(v)
+        steps = [(w.start, float(w.enabled)) for w in windows]
+        times, values = build._schedule(outside, steps + [(w.end, outside) for w in windows])
         src = builder.AddSystem(piecewise_constant_source(times, values))
         src.set_name(f"enable_{m}")
         builder.Connect(src.get_output_port(), motor.get_enable_input_port(m))
 
 
-def _add_robot_logs(builder, sc: Scenario, robot, logs: _Logs) -> None:
-    names = list(robot.joint_names)
-    if sc.logging.joints:
-        logs.add([f"position_{j}" for j in names], robot.joint_positions)
-        logs.add([f"velocity_{j}" for j in names], robot.joint_velocities)
-    if sc.logging.torques:
-        logs.add([f"torque_{j}" for j in names], robot.joint_torques)
-    logs.add([f"body_{c}" for c in ("qw", "qx", "qy", "qz", "x", "y", "z")], robot.body_pose)
-    logs.add([f"body_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")], robot.body_velocity)
+def _add_robot_logs(builder, sc: Scenario, robot, logs) -> None:
+    """``build_scenario``'s robot columns, and the feet's plant contacts."""
+    build._add_robot_logs(sc, robot, logs)
     legs = robot.foot_positions.size() // 3
-    logs.add([f"foot{k}_{a}" for k in range(legs) for a in "xyz"], robot.foot_positions)
     contacts = builder.AddSystem(module_sensors.FootContacts(robot.foot_bodies))
     contacts.set_name("foot_contacts")
     builder.Connect(robot.contact_results, contacts.contact_results_input_port)

@@ -254,9 +254,9 @@ def test_simulator_reuses_the_built_diagram_across_heights():
     ctx = sim.get_mutable_context()
     scene = built.systems["scenes"][0]
     readings = []
-    for h in (0.02, 0.06):
+    for h in (0.05, 0.09):
         scene.set_height(ctx, h)
         built.robot.set_initial_state(ctx)
-        _place_body(built, ctx, 1.0, 0.15)
+        _place_body(built, ctx, 1.0, 0.12)
         readings.append(_head(built, ctx)[0])
     assert readings[0] - readings[1] == pytest.approx(0.04 / math.cos(HEAD_SENSOR_TILT), abs=1e-4)
