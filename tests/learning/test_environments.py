@@ -260,3 +260,21 @@ def test_simulator_reuses_the_built_diagram_across_heights():
         _place_body(built, ctx, 1.0, 0.12)
         readings.append(_head(built, ctx)[0])
     assert readings[0] - readings[1] == pytest.approx(0.04 / math.cos(HEAD_SENSOR_TILT), abs=1e-4)
+
+
+def test_height_set_in_the_context_runs_like_a_diagram_built_at_that_height():
+    """Change the Context, not the Diagram: a 0.06 m platform set in the Context of a
+    0.04 m build gives the roll-out of a 0.06 m build, bit for bit."""
+    weights = {"tilt": 0 * MODULE}
+    sc = module_scenario(1.5)
+    reused = build_module_scenario(sc, "platform", base_weights=BASE, module_weights=weights)
+    ctx = reused.diagram.CreateDefaultContext()
+    reused.systems["scenes"][0].set_height(ctx, 0.06)
+    a = simulate(reused, context=ctx)
+    fresh = build_module_scenario(
+        sc, RightPlatform(height=0.06), base_weights=BASE, module_weights=weights
+    )
+    b = simulate(fresh)
+    for col in ("body_z", "imu_roll", "foot3_z", "target_CF3"):
+        np.testing.assert_array_equal(a[col], b[col])
+    assert a["foot3_z"][0] == pytest.approx(0.06 + reused.robot.foot_radius, abs=2e-3)
