@@ -8,11 +8,12 @@ Prints, for MORF in the 0.04 m plate environment:
   plate (flat ground ahead, plate edge in view, over the plate);
 * the same through the output port after the plant state changed (the
   SceneGraph pose update included), as a controller tick sees it;
-* the wall time of a walking roll-out with the obstacle module's sensing
-  chain against the same roll-out with no module (difference per tick).
+* in a walking roll-out towards the plate: ray casts per tick and the CPU
+  time they take, against the roll-out's CPU time.
 
 Usage: ``python benchmarks/module_sensors.py [--repeats 2000] [--duration 4]``.
-Figures depend on the machine's load; the script says how many cores it saw.
+Figures depend on the machine's load; the script prints the cores and the load
+average it saw, and CPU time (this process) beside wall time.
 """
 
 from __future__ import annotations
@@ -53,39 +54,57 @@ def _cast_costs(repeats: int) -> None:
         plant.SetFreeBodyPose(pc, body, RigidTransform([x, 0.0, z0 + dz]))
         query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(ctx))
         d, steps = head.trace(query)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(repeats):
             head.trace(query)
         cast_us = (time.perf_counter() - t0) / repeats * 1e6
+        cast_cpu = (time.process_time() - c0) / repeats * 1e6
         # Through the port, the plant state changed each time (pose update included).
         q = plant.GetPositions(pc)
-        t0 = time.perf_counter()
-        for k in range(repeats // 4):
+        n = max(1, repeats // 4)
+        t0, c0 = time.perf_counter(), time.process_time()
+        for k in range(n):
             q[4] = x + 1e-7 * (k % 2)
             plant.SetPositions(pc, q)
             head.detection_output_port.Eval(hc)
-        tick_us = (time.perf_counter() - t0) / (repeats // 4) * 1e6
+        tick_us = (time.perf_counter() - t0) / n * 1e6
+        tick_cpu = (time.process_time() - c0) / n * 1e6
         print(
-            f"{label:17s}: distance {d:.4f} m in {steps} queries; cast {cast_us:6.1f} µs, "
-            f"tick (state changed, port eval) {tick_us:6.1f} µs"
+            f"{label:17s}: distance {d:.4f} m in {steps} queries; cast {cast_us:6.1f} µs wall "
+            f"({cast_cpu:5.1f} µs CPU); tick (state changed, port eval) {tick_us:6.1f} µs wall "
+            f"({tick_cpu:5.1f} µs CPU)"
         )
 
 
 def _rollout_cost(duration: float) -> None:
-    base = designed_base_weights()
-    walls = {}
-    for label, modules in (("no module", ()), ("obstacle module", ("obstacle",))):
-        built = build_module_scenario(
-            module_scenario(duration), "plate", modules, base_weights=base
-        )
-        simulate(built)  # warm up caches and imports
-        t0 = time.perf_counter()
-        simulate(built)
-        walls[label] = time.perf_counter() - t0
-        print(f"roll-out {duration:g} s, {label:15s}: wall {walls[label]:.3f} s")
+    """Time spent in the head sensor's ray casts during a walking roll-out towards the plate."""
+    built = build_module_scenario(
+        module_scenario(duration), "plate", ("obstacle",), base_weights=designed_base_weights()
+    )
+    head = built.systems["head_sensor"]
+    spent = {"calls": 0, "cpu": 0.0}
+    trace = head.trace
+
+    def timed(query):
+        c0 = time.process_time()
+        out = trace(query)
+        spent["cpu"] += time.process_time() - c0
+        spent["calls"] += 1
+        return out
+
+    head.trace = timed  # this instance only
+    simulate(built)  # warm up caches and imports
+    spent.update(calls=0, cpu=0.0)
+    t0, c0 = time.perf_counter(), time.process_time()
+    simulate(built)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     ticks = duration / CONTROL_PERIOD
-    extra = (walls["obstacle module"] - walls["no module"]) / ticks * 1e6
-    print(f"obstacle sensing chain (sensor + filters + logs): {extra:.0f} µs per 60 Hz tick")
+    print(
+        f"roll-out {duration:g} s ({ticks:.0f} ticks): wall {wall:.2f} s, CPU {cpu:.2f} s; "
+        f"{spent['calls'] / ticks:.2f} ray casts per tick, "
+        f"{spent['cpu'] / ticks * 1e6:.0f} µs CPU per tick in them "
+        f"({100 * spent['cpu'] / cpu:.1f} % of the roll-out's CPU)"
+    )
 
 
 def main() -> None:

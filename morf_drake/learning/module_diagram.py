@@ -16,7 +16,7 @@ set weights with ``motor.set_module_weights`` in the Context, heights with
 robot (MORF), ``controller.phi0``, ``alpha``, ``warmup_steps``,
 ``hold_time`` and ``policy`` (encoding, kernels, σ², base weights from
 ``policy.file`` unless given), ``perturbations.modules`` (enable windows:
-switching a module off online), ``logging``, ``duration`` and ``seed``; the
+switching a module off online), ``logging`` and ``duration``; the
 CPG runs at a fixed φ (NoAdaptation).
 
 Logged columns, beyond those of ``build_scenario`` (``body_*``,
