@@ -256,6 +256,23 @@ def module_reward(
     return out
 
 
+def reward_function(module: str):
+    """``reward(table, settings=None) -> dict`` of ``module``, for a learning task's registry.
+
+    ``settings`` may carry ``start`` (s) and ``body_rest_height`` (m); others
+    are ignored (a module's weights are :data:`MODULE_REWARD_WEIGHTS`).
+    """
+    check_choice("module", module, tuple(MODULE_REWARD_WEIGHTS))
+
+    def reward(table: Mapping[str, np.ndarray], settings=None) -> dict[str, float]:
+        start = getattr(settings, "start", STATS_START)
+        rest = getattr(settings, "body_rest_height", BODY_REST_HEIGHT)
+        return module_reward(table, module, start=start, body_rest_height=rest)
+
+    reward.__name__ = f"{module}_reward"
+    return reward
+
+
 def weights_table() -> list[dict]:
     """One row per module: its name and weights (for reports)."""
     return [
@@ -273,6 +290,7 @@ __all__ = [
     "instability",
     "min_lateral_foot_distance",
     "module_reward",
+    "reward_function",
     "slippage",
     "stats_window",
     "weights_table",

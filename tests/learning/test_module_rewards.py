@@ -9,6 +9,7 @@ from morf_drake.learning.module_rewards import (
     MODULE_REWARD_WEIGHTS,
     ModuleRewardWeights,
     module_reward,
+    reward_function,
 )
 
 RATE = 60
@@ -123,6 +124,18 @@ def test_advanced_module_terms():
     assert narrow["reward"] == pytest.approx(3 * D - 60 * 0.38, abs=1e-12)
     low = module_reward(_table(), "low")
     assert low["reward"] == pytest.approx(3 * D - 60 * (0.08 - 0.0345), abs=1e-12)
+
+
+def test_reward_function_for_a_task_registry():
+    from types import SimpleNamespace
+
+    reward = reward_function("obstacle")
+    tab = _table(body_x=np.where(T < 3.0, 0.0, 0.1 * (T - 3.0)))
+    assert reward(tab)["distance"] == pytest.approx(0.3, abs=1e-12)
+    # A later statistics window: the same walk, 0.1 m/s from 3 s to 6 s.
+    assert reward(tab, SimpleNamespace(start=3.5))["distance"] == pytest.approx(0.25, abs=1e-12)
+    with pytest.raises(ValueError, match="module must be one of"):
+        reward_function("fly")
 
 
 def test_custom_weights_errors_and_presets():
