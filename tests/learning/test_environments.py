@@ -278,3 +278,25 @@ def test_height_set_in_the_context_runs_like_a_diagram_built_at_that_height():
     for col in ("body_z", "imu_roll", "foot3_z", "target_CF3"):
         np.testing.assert_array_equal(a[col], b[col])
     assert a["foot3_z"][0] == pytest.approx(0.06 + reused.robot.foot_radius, abs=2e-3)
+
+
+def test_one_diagram_serves_successive_rollouts_with_weights_set_in_the_context():
+    """A roll-out worker's loop: a fresh Context of the one Diagram, module weights set in
+    it, simulate (a fresh Context, since the log sinks keep their samples in it)."""
+    near = PlateObstacle(x_start=0.3)
+    built = build_module_scenario(module_scenario(1.5), near, ("obstacle",), base_weights=BASE)
+    motor, diagram = built.systems["motor"], built.diagram
+    runs = []
+    for w in (MODULE, 0.5 * MODULE, MODULE):
+        ctx = diagram.CreateDefaultContext()
+        motor.set_module_weights(motor.GetMyMutableContextFromRoot(ctx), "obstacle", w)
+        runs.append(simulate(built, context=ctx))
+    fresh = simulate(
+        build_module_scenario(
+            module_scenario(1.5), near, base_weights=BASE, module_weights={"obstacle": MODULE}
+        )
+    )
+    for col in ("target_BC0", "body_x", "head_distance", "sensor_obstacle_0"):
+        np.testing.assert_array_equal(runs[0][col], fresh[col])
+        np.testing.assert_array_equal(runs[2][col], fresh[col])
+    assert np.abs(runs[1]["target_BC0"] - runs[0]["target_BC0"]).max() > 1e-3
