@@ -113,30 +113,58 @@ def _selector(names: list[str], chosen: list[str], what: str) -> np.ndarray:
 
 
 class _Logs:
-    """The run's logged columns: one ``Multiplexer`` into one ``VectorLogSink``.
+    """VectorLogSinks, one per ``add`` (each with the column names of its entries).
 
-    ``add(names, port)`` adds the port's entries as columns (in that order);
-    ``add(..., own_sink=True)`` gives a port its own sink (a value a study
-    resets in the Context finds its sink by the column name). ``finish()``
-    adds the systems and returns the (names, sink) entries.
+    Kept for Diagrams built outside :func:`build_scenario` that add their
+    logs as they go; :func:`build_scenario` uses :class:`_SharedLogs`.
     """
 
     def __init__(self, builder, period: float):
-        self.builder, self.period = builder, period
-        self._ports: list[tuple[list[str], object, bool]] = []
-        self.entries: list = []
+        self.builder, self.period, self.entries = builder, period, []
+        self._names: list[list[str]] = []
 
     def add(self, names: list[str], port, own_sink: bool = False) -> None:
-        self._ports.append((list(names), port, own_sink))
+        self._names.append(list(names))
+        self.entries.append((list(names), LogVectorOutput(port, self.builder, self.period)))
 
     def add_computed(self, names: list[str]) -> None:
         """Columns computed after the run (their place in the table's order)."""
-        self._ports.append((list(names), None, False))
+        self._names.append(list(names))
+
+    def finish(self) -> list:
+        return self.entries
+
+    @property
+    def columns(self) -> list[str]:
+        """All logged column names in the order they were added."""
+        return [c for n in self._names for c in n]
+
+
+class _SharedLogs(_Logs):
+    """The run's logged columns: one ``Multiplexer`` into one ``VectorLogSink``.
+
+    ``add(names, port)`` adds the port's entries as columns (in that order);
+    ``add(..., own_sink=True)`` gives a port its own sink instead (a value a
+    study resets in the Context, or an interactive readout, finds its sink
+    by the column name). ``finish()`` adds the systems and returns the
+    (names, sink) entries.
+    """
+
+    def __init__(self, builder, period: float):
+        super().__init__(builder, period)
+        self._ports: list[tuple[list[str], object, bool]] = []
+
+    def add(self, names: list[str], port, own_sink: bool = False) -> None:
+        self._names.append(list(names))
+        self._ports.append((list(names), port, own_sink))
+
+    def add_computed(self, names: list[str]) -> None:
+        self._names.append(list(names))
 
     def finish(self) -> list:
         from pydrake.systems.primitives import Multiplexer
 
-        shared = [(n, p) for n, p, own in self._ports if not own and p is not None]
+        shared = [(n, p) for n, p, own in self._ports if not own]
         if shared:
             mux = self.builder.AddSystem(Multiplexer([p.size() for _, p in shared]))
             mux.set_name("logged_columns")
@@ -151,11 +179,6 @@ class _Logs:
                 sink.set_name(f"log_{names[0]}")
                 self.entries.append((names, sink))
         return self.entries
-
-    @property
-    def columns(self) -> list[str]:
-        """All logged column names in the order they were added."""
-        return [c for n, _, _ in self._ports for c in n]
 
 
 def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScenario:
@@ -190,7 +213,7 @@ def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScen
 def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
     builder = DiagramBuilder()
     systems: dict = {}
-    logs = _Logs(builder, sc.logging.period)
+    logs = _SharedLogs(builder, sc.logging.period)
 
     robot = robots_registry.add_robot(
         builder, sc.robot, plant_config=robots_registry.scenario_plant_config(sc.robot)
