@@ -10,6 +10,8 @@ Subcommands (one entry each in :data:`SUBCOMMANDS`):
   [--meshcat] [--no-progress]``: run one scenario file.
 * ``diagram SCENARIO.yaml --svg FILE``: draw the built Diagram's system graph.
 * ``list``: the bundled scenarios with a one-line description each.
+* ``learn TASK --out DIR ...`` and ``policy export|show ...``: PIBB learning
+  of CPG-RBF weights and policy files (:mod:`morf_drake.learning.cli`).
 
 Errors a user can act on (an unknown key, a value out of range, a missing
 file, an option with a bad value, an output path that cannot be written)
@@ -39,6 +41,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from morf_drake.bench import configure_bench, run_bench
+from morf_drake.learning import cli as learning_cli
 from morf_drake.paths import scenarios_dir
 from morf_drake.scenario import ScenarioError, ScenarioWarning, scenario_description
 from morf_drake.sweeps import cli as sweeps_cli
@@ -281,6 +284,21 @@ SUBCOMMANDS: list[Subcommand] = [
         run_bench,
         "Run benchmarks/NAME.py from the source checkout (default: plant_floor and "
         "scenario_speed); each prints a table and writes DIR/NAME.json.",
+    ),
+    Subcommand(
+        "learn",
+        "learn CPG-RBF weights with PIBB (a task file or a bundled task)",
+        learning_cli.configure_learn,
+        learning_cli.run_learn,
+        "Run a learning task: PIBB iterations of parallel roll-outs; writes "
+        "DIR/learning.csv, policy.json (best roll-out), policy_final.json, "
+        "checkpoint.json (resume with --resume) and the learning-curve figures.",
+    ),
+    Subcommand(
+        "policy",
+        "export or show a policy file",
+        learning_cli.configure_policy,
+        learning_cli.run_policy,
     ),
 ]
 

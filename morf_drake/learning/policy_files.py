@@ -28,6 +28,13 @@ Project format (read and write), JSON::
 
 Floats are written with Python's shortest round-trip repr, so a write → read
 round trip is lossless.
+
+Export to the reference format (:func:`export_reference_job`) writes the
+fields a reference job has: ``ParameterSet`` (base weights in the reference
+index convention), ``SensorParameterSet`` (a module's weights, zeros when
+none is exported), ``checked``, ``iteration``, ``rollouts`` and the
+exploration samples ``noise_0``..``noise_{K-1}`` (``noise_sensor_k`` for a
+module job; zeros: a finished policy has no pending exploration).
 """
 
 from __future__ import annotations
@@ -122,6 +129,50 @@ def read_reference_job(path, num_kernels: int = DEFAULT_NUM_KERNELS) -> Referenc
         iteration=data.get("iteration"),
         rollouts=data.get("rollouts"),
     )
+
+
+def _reference_flat(weights: np.ndarray, encoding: str) -> list[float]:
+    """A weight set flattened in the reference index convention (inverse of the reader)."""
+    if encoding == "semi_indirect":
+        return weights.transpose(1, 0, 2).ravel().tolist()
+    return weights.ravel().tolist()
+
+
+def export_reference_job(
+    policy: "Policy", path, *, module: str | None = None, rollouts: int | None = None
+) -> Path:
+    """Write ``policy`` as a reference CPG-RBFN-framework job file (see the module docstring).
+
+    ``module``: the module whose weights become ``SensorParameterSet`` (the
+    reference keeps one module per job file). Direct encoding is refused (its
+    reference indexing is not documented).
+    """
+    if policy.encoding == "direct":
+        raise ValueError("policy encoding direct cannot be exported to the reference format")
+    if module is not None and module not in policy.modules:
+        raise ValueError(
+            f"--module must be one of the policy's modules {sorted(policy.modules)}, got {module!r}"
+        )
+    ref_encoding = {v: k for k, v in REFERENCE_ENCODINGS.items()}[policy.encoding]
+    base = _reference_flat(policy.base_weights, policy.encoding)
+    sensor = (
+        _reference_flat(policy.modules[module], policy.encoding)
+        if module is not None
+        else [0.0] * len(base)
+    )
+    k = int(rollouts if rollouts is not None else policy.metadata.get("rollouts", 8))
+    data = {"ParameterSet": base, "SensorParameterSet": sensor, "checked": ref_encoding}
+    data["iteration"] = int(policy.metadata.get("iteration", 0))
+    data["rollouts"] = k
+    noise_key = "noise_sensor_" if module is not None else "noise_"
+    for i in range(k):
+        data[f"{noise_key}{i}"] = [0.0] * len(base)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", encoding="utf-8") as f:
+        json.dump(data, f, indent=4)
+        f.write("\n")
+    return path
 
 
 @dataclass

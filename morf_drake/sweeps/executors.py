@@ -20,6 +20,12 @@ whatever the study's size.
 
 Results do not depend on the executor: a point's scenario, seed and Diagram
 Context are set from the task alone.
+
+Every executor runs ``fn`` (default :func:`~morf_drake.sweeps.worker.run_task`;
+any picklable top-level function of one task dict). A caller that runs many
+batches one after another (PIBB iterations) opens the pool once with
+:func:`process_pool` or :func:`dask_client` and passes it in, so that the
+worker processes, and the Diagrams they cache, live across batches.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 
 from morf_drake.sweeps.worker import run_task
 
@@ -42,11 +49,17 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def run_serial(tasks: Iterable[dict], on_result: Callable, on_start: Callable | None = None):
+def run_serial(
+    tasks: Iterable[dict],
+    on_result: Callable,
+    on_start: Callable | None = None,
+    *,
+    fn: Callable = run_task,
+):
     for task in tasks:
         if on_start:
             on_start(task)
-        on_result(task, run_task(task))
+        on_result(task, fn(task))
 
 
 def _bounded(submit, wait_first, tasks: Iterator[dict], limit: int, on_result, on_start):
@@ -71,16 +84,40 @@ def _bounded(submit, wait_first, tasks: Iterator[dict], limit: int, on_result, o
             on_result(task, fut.result())
 
 
-def run_processes(
-    tasks: Iterable[dict], workers: int, on_result: Callable, on_start: Callable | None = None
-):
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+def process_pool(workers: int):
+    """A ``ProcessPoolExecutor`` of ``workers`` spawned interpreters (see the module docstring)."""
+    from concurrent.futures import ProcessPoolExecutor
 
     ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+
+
+def run_processes(
+    tasks: Iterable[dict],
+    workers: int,
+    on_result: Callable,
+    on_start: Callable | None = None,
+    *,
+    fn: Callable = run_task,
+    pool=None,
+):
+    """Run ``tasks`` in ``workers`` processes; in ``pool`` (left open) when given."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    if pool is not None:
+        _bounded(
+            lambda t: pool.submit(fn, t),
+            lambda fs: wait(fs, return_when=FIRST_COMPLETED).done,
+            tasks,
+            2 * workers,
+            on_result,
+            on_start,
+        )
+        return
+    pool = process_pool(workers)
     try:
         _bounded(
-            lambda t: pool.submit(run_task, t),
+            lambda t: pool.submit(fn, t),
             lambda fs: wait(fs, return_when=FIRST_COMPLETED).done,
             tasks,
             2 * workers,
@@ -101,17 +138,12 @@ def dask_available() -> bool:
     return True
 
 
-def run_dask(
-    tasks: Iterable[dict],
-    on_result: Callable,
-    on_start: Callable | None = None,
-    *,
-    dask_local: int = 0,
-    scheduler: str = "",
-):
+@contextmanager
+def dask_client(dask_local: int = 0, scheduler: str = ""):
+    """A Dask ``Client``: on a LocalCluster of ``dask_local`` workers, or joining ``scheduler``."""
     if not dask_available():
         raise ExecutorError('--dask-local/--scheduler need Dask: pip install "morf-drake[dask]"')
-    from distributed import Client, LocalCluster, wait
+    from distributed import Client, LocalCluster
 
     cluster = None
     if dask_local:
@@ -126,16 +158,36 @@ def run_dask(
     else:
         client = Client(scheduler)
     try:
-        n = max(1, len(client.scheduler_info().get("workers", {})) or dask_local or 1)
-        _bounded(
-            lambda t: client.submit(run_task, t, pure=False),
-            lambda fs: wait(fs, return_when="FIRST_COMPLETED").done,
-            tasks,
-            2 * n,
-            on_result,
-            on_start,
-        )
+        yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def run_dask(
+    tasks: Iterable[dict],
+    on_result: Callable,
+    on_start: Callable | None = None,
+    *,
+    dask_local: int = 0,
+    scheduler: str = "",
+    fn: Callable = run_task,
+    client=None,
+):
+    """Run ``tasks`` on Dask; on ``client`` (left open) when given."""
+    if client is None:
+        with dask_client(dask_local, scheduler) as own:
+            run_dask(tasks, on_result, on_start, dask_local=dask_local, fn=fn, client=own)
+        return
+    from distributed import wait
+
+    n = max(1, len(client.scheduler_info().get("workers", {})) or dask_local or 1)
+    _bounded(
+        lambda t: client.submit(fn, t, pure=False),
+        lambda fs: wait(fs, return_when="FIRST_COMPLETED").done,
+        tasks,
+        2 * n,
+        on_result,
+        on_start,
+    )

@@ -1,0 +1,25 @@
+"""A Meshcat HTML replay of one roll-out of a policy (``morf-drake learn --html``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def replay_policy(task, policy_path, html_path) -> Path:
+    """Simulate the task's roll-out with ``policy_path``'s weights and write a replay."""
+    from pydrake.geometry import MeshcatParams
+
+    from morf_drake.build import build_scenario
+    from morf_drake.learning.policy_files import read_policy
+    from morf_drake.learning.rollout import simulate_rollout
+    from morf_drake.learning.task import rollout_scenario
+    from morf_drake.viz.meshcat import start_meshcat
+
+    policy = read_policy(policy_path)
+    meshcat = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=True)
+    built = build_scenario(rollout_scenario(task), meshcat=meshcat)
+    simulate_rollout(built, policy.base_weights, task.seed)
+    html_path = Path(html_path)
+    html_path.parent.mkdir(parents=True, exist_ok=True)
+    html_path.write_text(meshcat.StaticHtml(), encoding="utf-8")
+    return html_path

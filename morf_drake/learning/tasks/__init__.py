@@ -1,0 +1,1 @@
+"""Bundled learning task files (``morf-drake learn NAME``)."""
