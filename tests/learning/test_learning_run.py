@@ -1,0 +1,105 @@
+"""Short learning runs: outputs, Diagram reuse, same table for 1 and 2 workers and after resume."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from morf_drake.learning import rollout
+from morf_drake.learning.policy_files import read_policy
+from morf_drake.learning.runner import LearningRunError, learn, read_learning_csv
+from morf_drake.learning.task import load_task
+
+#: A short variant of base_walking: 3 iterations (baseline + 2) of 2 roll-outs of 1.6 s.
+SHORT = [
+    "pibb.iterations=2",
+    "pibb.rollouts=2",
+    "rollout.duration=1.6",
+    "rollout.hold_time=0.5",
+    "reward.start=0.8",
+    "rollout.set=[robot.time_step=0.008]",
+]
+
+
+def _rows_without_wall_time(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    i = rows[0].index("wall_time")
+    return [r[:i] + r[i + 1 :] for r in rows]
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial")
+    before = dict(rollout.stats)
+    outcome = learn(load_task("base_walking", SHORT), out, workers=1, progress=False)
+    return out, outcome, before, dict(rollout.stats)
+
+
+def test_short_run_writes_every_output(serial_run):
+    out, outcome, _, _ = serial_run
+    assert outcome.iterations_done == 3 and not outcome.interrupted
+    for name in (
+        "learning.csv",
+        "checkpoint.json",
+        "policy.json",
+        "policy_final.json",
+        "task.yaml",
+        "learning_curve.png",
+        "sub_rewards.png",
+        "provenance.json",
+    ):
+        assert (out / name).is_file(), name
+    table = read_learning_csv(out / "learning.csv")
+    assert table["iteration"].tolist() == [0, 0, 1, 1, 2, 2]
+    assert table["index"].tolist() == [0, 1] * 3
+    assert {"reward", "distance", "instability", "height_error", "slippage", "cot"} <= set(table)
+    assert set(table["status"]) == {"ok"}
+    # Iteration 0 is the σ = 0 baseline: both roll-outs identical; then σ = 2σ0.
+    assert table["sigma"].tolist()[:4] == [0.0, 0.0, 0.04, 0.04]
+    assert table["reward"][0] == table["reward"][1]
+    assert table["reward"][2] != table["reward"][3]
+    # The reward is the weighted sum of its parts.
+    parts = table["w_distance"] - table["w_instability"] - table["w_height_error"]
+    np.testing.assert_allclose(table["reward"], parts - table["w_slippage"], rtol=1e-12)
+    best = read_policy(out / "policy.json")
+    assert best.metadata["reward_value"] == pytest.approx(table["reward"].max())
+    assert best.metadata["robot"] == "morf" and best.metadata["reward"] == "base_walking"
+    assert best.base_weights.shape == (3, 20) and best.encoding == "indirect"
+    prov = json.loads((out / "provenance.json").read_text())
+    assert prov["rollouts_done"] == 6 and prov["simulated_time_s"] == pytest.approx(9.6)
+
+
+def test_each_worker_builds_the_rollout_diagram_once(serial_run):
+    _, _, before, after = serial_run
+    assert after["builds"] - before["builds"] <= 1
+    assert after["reuses"] - before["reuses"] >= 5
+
+
+def test_two_workers_give_the_same_table(serial_run, tmp_path):
+    out, _, _, _ = serial_run
+    learn(load_task("base_walking", SHORT), tmp_path, workers=2, progress=False)
+    assert _rows_without_wall_time(tmp_path / "learning.csv") == _rows_without_wall_time(
+        out / "learning.csv"
+    )
+    assert json.loads((tmp_path / "provenance.json").read_text())["executor"] == "processes"
+    assert read_policy(tmp_path / "policy_final.json").base_weights.tolist() == (
+        read_policy(out / "policy_final.json").base_weights.tolist()
+    )
+
+
+def test_interrupted_and_resumed_run_gives_the_same_table(serial_run, tmp_path):
+    out, _, _, _ = serial_run
+    task = load_task("base_walking", SHORT)
+    first = learn(task, tmp_path, workers=1, progress=False, stop_after=2)
+    assert first.interrupted and first.iterations_done == 2
+    with pytest.raises(LearningRunError, match="--resume"):
+        learn(task, tmp_path, workers=1, progress=False)
+    other = load_task("base_walking", [*SHORT, "seed=5"])
+    with pytest.raises(LearningRunError, match="task differs"):
+        learn(other, tmp_path, workers=1, progress=False, resume=True)
+    learn(task, tmp_path, workers=1, progress=False, resume=True)
+    assert _rows_without_wall_time(tmp_path / "learning.csv") == _rows_without_wall_time(
+        out / "learning.csv"
+    )
