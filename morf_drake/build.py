@@ -332,6 +332,7 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict):
     from morf_drake.systems.cpg_rbf import add_cpg_rbf
 
     pol = sc.controller.policy
+    encoding = pol.encoding
     modules = sorted({m.module for m in sc.perturbations.modules})
     if pol.file:
         path = resolve_policy_path(sc)
@@ -342,9 +343,11 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict):
         try:
             policy = read_policy(path)
             base, module_weights = policy.base_weights, dict(policy.modules)
+            # A project policy file states its own encoding.
+            encoding = policy.encoding
         except (ValueError, KeyError):
             job = read_reference_job(path, num_kernels=pol.kernels)
-            base, module_weights = job.base_weights, {}
+            base, module_weights, encoding = job.base_weights, {}, job.encoding
         modules = sorted(set(modules) | set(module_weights))
     else:
         from morf_drake.learning.designed_gait import designed_base_weights
@@ -358,12 +361,16 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict):
             cf_lift=robots_registry.MORF_CF_LIFT,
             ft_offset=robots_registry.MORF_FT_OFFSET,
         )
+        # The same pattern for every leg pair / leg in the other encodings.
+        from morf_drake.systems.motor import weight_shape
+
+        base = np.broadcast_to(base, weight_shape(encoding, pol.kernels)).copy()
         module_weights = {}
     rbf, motor = add_cpg_rbf(
         builder,
         cpg_out,
         base,
-        encoding=pol.encoding,
+        encoding=encoding,
         modules=modules,
         module_weights={k: v for k, v in module_weights.items() if k in modules},
         num_kernels=pol.kernels,

@@ -24,7 +24,11 @@ EXIT_INTERRUPTED = 130
 
 
 def configure_learn(p: argparse.ArgumentParser) -> None:
-    p.add_argument("task", help="task file, or a bundled task's name (e.g. base_walking)")
+    p.add_argument(
+        "task",
+        help="task file, a bundled task's name (e.g. base_walking), or a learning-study "
+        "file (top-level conditions: every condition × seed, evaluated, with a report)",
+    )
     p.add_argument("--out", required=True, help="output folder (created if needed)")
     p.add_argument(
         "--workers",
@@ -46,6 +50,9 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--html", metavar="FILE", help="write a Meshcat replay of the best roll-out")
     p.add_argument("--no-progress", action="store_true", help="no progress line")
+    p.add_argument(
+        "--seeds", default="", metavar="S1,S2", help="learning studies: the seeds to run"
+    )
 
 
 def _command_line(args) -> str:
@@ -61,9 +68,28 @@ def _command_line(args) -> str:
 
 def run_learn(args) -> int:
     from morf_drake.learning.runner import learn
+    from morf_drake.learning.study import is_learning_study, run_learning_study
     from morf_drake.learning.task import load_task
     from morf_drake.run import check_output_file, check_output_folder
 
+    if is_learning_study(args.task):
+        check_output_folder(Path(args.out), "--out")
+        try:
+            seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else None
+        except ValueError:
+            raise ValueError(f"--seeds must be integers separated by commas, got {args.seeds!r}")
+        out = run_learning_study(
+            args.task,
+            args.out,
+            workers=args.workers,
+            dask_local=args.dask_local,
+            scheduler=args.scheduler,
+            overrides=args.set,
+            seeds=seeds,
+            progress=not args.no_progress,
+        )
+        print(f"wrote {out}/summary.csv, report.md and the per-condition figures")
+        return 0
     task = load_task(args.task, args.set)
     check_output_folder(Path(args.out), "--out")
     if args.html:

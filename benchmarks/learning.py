@@ -1,0 +1,171 @@
+"""Learning speed: a base-walking PIBB run (101 × 8 roll-outs × 6 s) with 1 and 2 workers.
+
+Prints, per worker count, the wall and CPU time of the run, its
+simulated-to-wall ratio (80.8 simulated minutes for the full run; target ≥ 40
+on the 2-core machine), and, for one fresh roll-out, the time spent building
+the Diagram against simulating it. ``--iterations N`` runs N + 1 iterations
+(the baseline and N) and extrapolates the wall time of the full run linearly
+(say so when quoting it); on a loaded machine use few iterations.
+
+``--step-check`` first walks the reference base policy (when the reference
+folder is present, else the task's initial weights) for one roll-out at plant
+steps of 1, 2, 4, 8 and 16.7 ms and prints distance and reward against the
+1 ms run (the step used for learning must keep both within 5 %).
+
+Usage::
+
+    python benchmarks/learning.py [--iterations 100] [--workers 1,2] [--step 0.008]
+        [--step-check] [--out results/bench]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from morf_drake.learning.encodings import Encoding
+from morf_drake.learning.rollout import rollout_task, run_rollout
+from morf_drake.learning.runner import learn
+from morf_drake.learning.task import load_task, rollout_scenario
+from morf_drake.scenario import dump_scenario
+
+STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 60)
+
+
+def _reference_theta(task) -> tuple[np.ndarray, str]:
+    from morf_drake.learning.policy_files import read_reference_job
+    from morf_drake.paths import reference_dir
+
+    ref = reference_dir()
+    path = ref / "cpg_rbfn_framework" / "RL_job_base.json" if ref else None
+    if path is not None and path.is_file():
+        return read_reference_job(path).base_weights.ravel(), "reference base policy"
+    return np.asarray(task.initial.weights).ravel(), "initial weights (no reference folder)"
+
+
+def step_check(policy_theta=None) -> list[dict]:
+    rows = []
+    base = load_task("base_walking")
+    theta, what = _reference_theta(base) if policy_theta is None else (policy_theta, "policy")
+    print(f"plant step check, {what}, one 6 s roll-out each (reward: base_walking)")
+    print(f"{'step (ms)':>9} {'distance (m)':>12} {'reward':>8} {'d vs 1 ms':>10} {'R vs 1 ms':>10}")
+    for step in STEPS:
+        task = load_task("base_walking", [f"rollout.set=[robot.time_step={step!r}]"])
+        sc = dump_scenario(rollout_scenario(task))
+        r = run_rollout(
+            rollout_task(
+                sc,
+                Encoding("indirect"),
+                theta,
+                "base_walking",
+                task.reward.settings(),
+                task_seed=task.seed,
+                iteration=0,
+                index=0,
+            )
+        )
+        rows.append({"step": step, "distance": r["distance"], "reward": r["reward"]})
+        d0, r0 = rows[0]["distance"], rows[0]["reward"]
+        print(
+            f"{step * 1e3:9.1f} {r['distance']:12.4f} {r['reward']:8.4f} "
+            f"{100 * (r['distance'] / d0 - 1):+9.1f}% {100 * (r['reward'] / r0 - 1):+9.1f}%",
+            flush=True,
+        )
+    return rows
+
+
+def fresh_rollout(step: float) -> dict:
+    """Build vs simulate time of one fresh roll-out (this process, Diagram not cached)."""
+    from morf_drake.build import build_scenario
+    from morf_drake.learning.rollout import simulate_rollout
+
+    task = load_task("base_walking", [f"rollout.set=[robot.time_step={step!r}]"])
+    sc = rollout_scenario(task)
+    w0, c0 = time.perf_counter(), time.process_time()
+    built = build_scenario(sc)
+    build_wall, build_cpu = time.perf_counter() - w0, time.process_time() - c0
+    theta, _ = _reference_theta(task)
+    w0, c0 = time.perf_counter(), time.process_time()
+    simulate_rollout(built, theta.reshape(3, -1))
+    sim_wall, sim_cpu = time.perf_counter() - w0, time.process_time() - c0
+    return {
+        "build_wall_s": build_wall,
+        "build_cpu_s": build_cpu,
+        "simulate_wall_s": sim_wall,
+        "simulate_cpu_s": sim_cpu,
+    }
+
+
+def run(iterations: int, workers: int, step: float) -> dict:
+    task = load_task(
+        "base_walking", [f"pibb.iterations={iterations}", f"rollout.set=[robot.time_step={step!r}]"]
+    )
+    with tempfile.TemporaryDirectory() as d:
+        w0, c0 = time.perf_counter(), time.process_time()
+        c_children0 = os.times().children_user + os.times().children_system
+        outcome = learn(task, Path(d) / "run", workers=workers, progress=False)
+        wall = time.perf_counter() - w0
+        cpu = time.process_time() - c0
+        cpu += os.times().children_user + os.times().children_system - c_children0
+    n_it = iterations + 1
+    sim = n_it * task.pibb.rollouts * task.rollout.duration
+    full_sim = 101 * task.pibb.rollouts * task.rollout.duration
+    full_wall = wall * 101 / n_it
+    return {
+        "workers": workers,
+        "iterations_run": n_it,
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "simulated_s": sim,
+        "ratio": sim / wall,
+        "full_run_wall_s": full_wall,
+        "full_run_simulated_s": full_sim,
+        "extrapolated": n_it != 101,
+        "final_mean_reward": outcome.final_mean_reward,
+    }
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--iterations", type=int, default=100, help="PIBB iterations after the baseline")
+    p.add_argument("--workers", default="1,2", help="comma-separated worker counts")
+    p.add_argument("--step", type=float, default=0.008, help="plant step for the runs (s)")
+    p.add_argument("--step-check", action="store_true", help="first compare plant steps")
+    p.add_argument("--out", default="results/bench", help="folder for learning.json")
+    args = p.parse_args()
+    out = {"load_average_start": os.getloadavg()}
+    if args.step_check:
+        out["step_check"] = step_check()
+    fr = fresh_rollout(args.step)
+    out["fresh_rollout"] = fr
+    print(
+        f"fresh roll-out at {args.step * 1e3:g} ms: build {fr['build_wall_s']:.2f} s wall "
+        f"({fr['build_cpu_s']:.2f} CPU), simulate 6 s: {fr['simulate_wall_s']:.2f} s wall "
+        f"({fr['simulate_cpu_s']:.2f} CPU)"
+    )
+    out["runs"] = []
+    for n in [int(x) for x in args.workers.split(",")]:
+        r = run(args.iterations, n, args.step)
+        out["runs"].append(r)
+        tag = " (extrapolated from the iterations run)" if r["extrapolated"] else ""
+        print(
+            f"workers {n}: {r['iterations_run']} iterations in {r['wall_s']:.1f} s wall, "
+            f"{r['cpu_s']:.1f} s CPU; simulated/wall {r['ratio']:.1f}; full run "
+            f"(101 × 8 × 6 s = {r['full_run_simulated_s'] / 60:.1f} min simulated): "
+            f"{r['full_run_wall_s'] / 60:.1f} min wall{tag}",
+            flush=True,
+        )
+    out["load_average_end"] = os.getloadavg()
+    print(f"load average start {out['load_average_start']}, end {out['load_average_end']}")
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    (Path(args.out) / "learning.json").write_text(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,25 @@
+# E8 (Paper III Figs. 6-7): PIBB learning of MORF's CPG-RBF base weights with
+# indirect, semi-indirect and direct encodings against the CPG-only baseline
+# (an amplitude and an offset per joint group). Full run:
+#   morf-drake learn studies/e8_encodings.yaml --out results/e8 --workers 2
+id: E8
+description: >-
+  MORF base walking learned by PIBB from the reference's no-prior weights:
+  indirect, semi-indirect, direct encodings vs CPG-only; 3 seeds each.
+task: base_walking
+set:
+  - "rollout.set=[robot.time_step=0.008]"
+seeds: [1, 2, 3]
+conditions:
+  - {name: indirect, set: [encoding=indirect]}
+  - {name: semi_indirect, set: [encoding=semi_indirect]}
+  - {name: direct, set: [encoding=direct]}
+  # Start: no oscillation, the standing posture of the no-prior weights
+  # (BC 0, CF 2.06 rad, FT -0.04 rad).
+  - name: cpg_only
+    set: [encoding=cpg_only, "initial.cpg_only=[0, 0, 0, 0, 2.0595, -0.04]"]
+evaluate_time_step: 0.004
+published: >-
+  MORF learns walking in 13 min of simulated time with indirect encoding;
+  semi-indirect reaches the highest return and lowest CoT for MORF; CPG-only
+  cannot reach high returns (5 runs x 350 iterations x 8 roll-outs x 5 s).

@@ -1,0 +1,67 @@
+"""E8 and E9 learning studies in a short variant: every condition runs, is evaluated, reported."""
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from morf_drake.learning.study import load_learning_study, run_learning_study
+from morf_drake.paths import reference_dir
+
+STUDIES = Path(__file__).resolve().parents[2] / "studies"
+SHORT = [
+    "pibb.iterations=1",
+    "pibb.rollouts=2",
+    "rollout.duration=1.6",
+    "rollout.hold_time=0.5",
+    "reward.start=0.8",
+]
+
+
+def _summary(out):
+    with (out / "summary.csv").open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_e8_short_variant(tmp_path):
+    study = load_learning_study(STUDIES / "e8_encodings.yaml")
+    assert [c.name for c in study.conditions] == ["indirect", "semi_indirect", "direct", "cpg_only"]
+    out = run_learning_study(
+        STUDIES / "e8_encodings.yaml", tmp_path, workers=1, overrides=SHORT, seeds=[1],
+        progress=False,
+    )
+    rows = _summary(out)
+    assert [r["condition"] for r in rows] == ["indirect", "semi_indirect", "direct", "cpg_only"]
+    for r in rows:
+        assert int(r["iterations"]) == 2
+        assert r["eval_status"] == "ok"
+        assert float(r["eval_reward"]) == float(r["eval_reward"])  # finite, not NaN
+    report = (out / "report.md").read_text()
+    assert "| cpg_only | 1 |" in report and "Published:" in report
+    for c in ("indirect", "cpg_only"):
+        assert (out / c / "learning_curve.png").is_file()
+        assert (out / c / "seed_1" / "policy.json").is_file()
+
+
+def test_e9_short_variant(tmp_path):
+    ref = reference_dir()
+    if ref is None or not (ref / "cpg_rbfn_framework" / "RL_job_base.json").is_file():
+        pytest.skip("reference material absent: E9's prior is the reference base policy")
+    out = run_learning_study(
+        STUDIES / "e9_morf_d_prior.yaml", tmp_path, workers=1, overrides=SHORT, seeds=[1],
+        progress=False,
+    )
+    rows = _summary(out)
+    assert [r["condition"] for r in rows] == ["scratch", "prior"]
+    report = (out / "report.md").read_text()
+    assert "until the seed-mean of the iteration's mean reward first reaches" in report
+    assert "| prior |" in report and "| scratch |" in report
+    # Iteration 0 (σ = 0): the healthy prior walks on MORF-D, scratch stands.
+    from morf_drake.learning.runner import read_learning_csv
+
+    d = {
+        c: read_learning_csv(out / c / "seed_1" / "learning.csv")["distance"][0]
+        for c in ("scratch", "prior")
+    }
+    assert abs(d["scratch"]) < 0.005
+    assert d["prior"] > 0.01
