@@ -54,7 +54,9 @@ def step_check(policy_theta=None) -> list[dict]:
     base = load_task("base_walking")
     theta, what = _reference_theta(base) if policy_theta is None else (policy_theta, "policy")
     print(f"plant step check, {what}, one 6 s roll-out each (reward: base_walking)")
-    print(f"{'step (ms)':>9} {'distance (m)':>12} {'reward':>8} {'d vs 1 ms':>10} {'R vs 1 ms':>10}")
+    print(
+        f"{'step (ms)':>9} {'distance (m)':>12} {'reward':>8} {'d vs 1 ms':>10} {'R vs 1 ms':>10}"
+    )
     for step in STEPS:
         task = load_task("base_walking", [f"rollout.set=[robot.time_step={step!r}]"])
         sc = dump_scenario(rollout_scenario(task))
@@ -104,7 +106,8 @@ def fresh_rollout(step: float) -> dict:
 
 def run(iterations: int, workers: int, step: float) -> dict:
     task = load_task(
-        "base_walking", [f"pibb.iterations={iterations}", f"rollout.set=[robot.time_step={step!r}]"]
+        "base_walking",
+        [f"pibb.iterations={iterations}", f"rollout.set=[robot.time_step={step!r}]"],
     )
     with tempfile.TemporaryDirectory() as d:
         w0, c0 = time.perf_counter(), time.process_time()
@@ -133,7 +136,9 @@ def run(iterations: int, workers: int, step: float) -> dict:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--iterations", type=int, default=100, help="PIBB iterations after the baseline")
+    p.add_argument(
+        "--iterations", type=int, default=100, help="PIBB iterations after the baseline"
+    )
     p.add_argument("--workers", default="1,2", help="comma-separated worker counts")
     p.add_argument("--step", type=float, default=0.008, help="plant step for the runs (s)")
     p.add_argument("--step-check", action="store_true", help="first compare plant steps")

@@ -77,7 +77,9 @@ def run_learn(args) -> int:
         try:
             seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else None
         except ValueError:
-            raise ValueError(f"--seeds must be integers separated by commas, got {args.seeds!r}")
+            raise ValueError(
+                f"--seeds must be integers separated by commas, got {args.seeds!r}"
+            ) from None
         out = run_learning_study(
             args.task,
             args.out,

@@ -54,7 +54,9 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
         ax.fill_between(its, mean - sd, mean + sd, alpha=0.25, label=f"± SD ({len(runs)} runs)")
         ax.plot(its, mean, label="mean reward")
     for k, (rit, rmean) in enumerate(reference or []):
-        ax.plot(rit, rmean, color="0.5", lw=0.8, label="original learning logs" if k == 0 else None)
+        ax.plot(
+            rit, rmean, color="0.5", lw=0.8, label="original learning logs" if k == 0 else None
+        )
     ax.set_xlabel("iteration")
     ax.set_ylabel("reward")
     ax.set_title(title[:80] if title else "PIBB learning curve", fontsize=9)

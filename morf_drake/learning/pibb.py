@@ -60,7 +60,7 @@ def pibb_sigma(
 
 
 def pibb_weights(rewards, h: float = DEFAULT_H) -> np.ndarray:
-    """P_k = S_k / Σ S_k with S_k = exp(h·(R_k − min R)/(max R − min R)); all equal if max = min."""
+    """P_k = S_k / Σ S_k, S_k = exp(h·(R_k − min R)/(max R − min R)); all equal if max = min."""
     r = np.asarray(rewards, dtype=float)
     if r.ndim != 1 or r.size == 0 or not np.all(np.isfinite(r)):
         raise ValueError(f"rewards must be a non-empty vector of finite numbers, got {rewards!r}")

@@ -139,7 +139,7 @@ def _reference_flat(weights: np.ndarray, encoding: str) -> list[float]:
 
 
 def export_reference_job(
-    policy: "Policy", path, *, module: str | None = None, rollouts: int | None = None
+    policy: Policy, path, *, module: str | None = None, rollouts: int | None = None
 ) -> Path:
     """Write ``policy`` as a reference CPG-RBFN-framework job file (see the module docstring).
 
@@ -151,7 +151,8 @@ def export_reference_job(
         raise ValueError("policy encoding direct cannot be exported to the reference format")
     if module is not None and module not in policy.modules:
         raise ValueError(
-            f"--module must be one of the policy's modules {sorted(policy.modules)}, got {module!r}"
+            f"--module must be one of the policy's modules {sorted(policy.modules)}, "
+            f"got {module!r}"
         )
     ref_encoding = {v: k for k, v in REFERENCE_ENCODINGS.items()}[policy.encoding]
     base = _reference_flat(policy.base_weights, policy.encoding)

@@ -104,13 +104,13 @@ def simulate_rollout(built, weights, seed: int = 0):
 
 
 def worst_reward(settings: RewardSettings) -> float:
-    """The reward given to a roll-out whose reward cannot be computed: no distance, full penalties."""
+    """The reward of a roll-out whose reward cannot be computed: no distance, full penalties."""
     s = settings
     return -(s.instability_weight * s.instability_cap + s.height_weight + s.slip_weight)
 
 
 def run_rollout(task: dict) -> dict:
-    """Run one roll-out task; returns {"iteration", "index", "reward", sub-rewards..., "status"}."""
+    """Run one roll-out task; returns iteration, index, reward, sub-rewards, status, wall time."""
     t0 = time.perf_counter()
     settings = RewardSettings(
         **{k: tuple(v) if isinstance(v, list) else v for k, v in task["settings"].items()}

@@ -333,7 +333,9 @@ def learn(
     info: dict = {}
     interrupted = False
     with ExitStack() as stack:
-        run_batch, exec_info = _executor(stack, workers, dask_local, scheduler, opt.settings.rollouts)
+        run_batch, exec_info = _executor(
+            stack, workers, dask_local, scheduler, opt.settings.rollouts
+        )
         try:
             while opt.iteration < total:
                 if stop_after is not None and ran >= stop_after:
@@ -356,7 +358,7 @@ def learn(
                     for k in range(len(samples))
                 ]
                 results: dict[int, dict] = {}
-                run_batch(tasks, lambda t, r: results.__setitem__(t["index"], r))
+                run_batch(tasks, lambda t, r, out=results: out.__setitem__(t["index"], r))
                 rows = [{"sigma": sigma, **results[k]} for k in range(len(samples))]
                 info = opt.tell([r["reward"] for r in rows])
                 table.append(rows)

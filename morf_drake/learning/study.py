@@ -265,8 +265,7 @@ def _write_summary(study: LearningStudy, out_dir: Path, rows: list[dict]) -> Non
             it = int(hit[0]) if hit.size else None
             reach[name] = it
             lines.append(
-                f"| {name} | {it if it is not None else 'not reached'} | "
-                f"{(it + 1) * per_it:.1f} |"
+                f"| {name} | {it if it is not None else 'not reached'} | {(it + 1) * per_it:.1f} |"
                 if it is not None
                 else f"| {name} | not reached | > {n * per_it:.1f} |"
             )

@@ -255,7 +255,8 @@ def resolve_task_path(name: str | Path) -> Path:
         if bundled.is_file():
             return bundled
     raise LearningTaskError(
-        f"task file not found: {name} (not a file, nor a bundled task: {', '.join(bundled_tasks())})"
+        f"task file not found: {name} (not a file, nor a bundled task: "
+        f"{', '.join(bundled_tasks())})"
     )
 
 

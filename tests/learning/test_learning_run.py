@@ -103,3 +103,29 @@ def test_interrupted_and_resumed_run_gives_the_same_table(serial_run, tmp_path):
     assert _rows_without_wall_time(tmp_path / "learning.csv") == _rows_without_wall_time(
         out / "learning.csv"
     )
+
+
+def test_a_scenario_runs_the_learned_policy_file(serial_run, tmp_path):
+    from morf_drake.build import build_scenario
+    from morf_drake.scenario import load_scenario
+
+    out, _, _, _ = serial_run
+    policy = read_policy(out / "policy.json")
+    # Stored as semi-indirect too, to check that the file's own encoding is used.
+    from morf_drake.learning.policy_files import Policy, write_policy
+
+    semi = write_policy(
+        tmp_path / "semi.json",
+        Policy(np.broadcast_to(policy.base_weights, (3, 3, 20)), encoding="semi_indirect"),
+    )
+    for path, shape in ((out / "policy.json", (3, 20)), (semi, (3, 3, 20))):
+        sc = load_scenario(
+            "morf_reference_policy",
+            [f"controller.policy.file={path}", "controller.policy.skip_if_missing=false"],
+        )
+        built = build_scenario(sc)
+        motor = built.systems["motor"]
+        ctx = motor.GetMyContextFromRoot(built.diagram.CreateDefaultContext())
+        w = motor.get_base_weights(ctx)
+        assert w.shape == shape
+        np.testing.assert_array_equal(np.broadcast_to(policy.base_weights, shape), w)

@@ -17,7 +17,9 @@ from morf_drake.systems.motor import MotorLayer
 
 
 def _motor_outputs(encoding, base, modules=None, sensor=None):
-    layer = MotorLayer(20, encoding, tuple(modules or {}), base_weights=base, module_weights=modules)
+    layer = MotorLayer(
+        20, encoding, tuple(modules or {}), base_weights=base, module_weights=modules
+    )
     ctx = layer.CreateDefaultContext()
     rng = np.random.default_rng(0)
     outs = []
@@ -73,7 +75,9 @@ def test_exported_file_has_the_reference_fields_and_shapes(tmp_path):
     if base_job is None or not base_job.is_file():
         pytest.skip("reference material (shared/reference) absent: cannot compare fields")
     reference = json.loads(base_job.read_text())
-    policy = Policy(base_weights=read_reference_job(base_job).base_weights, metadata={"iteration": 75})
+    policy = Policy(
+        base_weights=read_reference_job(base_job).base_weights, metadata={"iteration": 75}
+    )
     data = json.loads(export_reference_job(policy, tmp_path / "job.json").read_text())
     assert set(data) == set(reference)
     for key, value in reference.items():

@@ -72,9 +72,7 @@ def test_instability_terms_and_cap():
     z = 0.08 + 0.01 * np.sign(np.sin(2 * np.pi * t))  # std ≈ 0.01 → 120·0.01 = 1.2
     table["body_z"] = z
     keep = t >= 1.3
-    expected = (
-        120 * np.std(z[keep]) + 3 * np.mean(np.abs(yaw[keep])) + 4 * 0.025 + 4 * 0.05
-    )
+    expected = 120 * np.std(z[keep]) + 3 * np.mean(np.abs(yaw[keep])) + 4 * 0.025 + 4 * 0.05
     r = base_walking_reward(table, RewardSettings())
     assert r["instability"] == pytest.approx(expected)
     capped = base_walking_reward(table, RewardSettings(instability_cap=0.5))

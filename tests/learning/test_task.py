@@ -37,7 +37,12 @@ def test_bundled_base_walking_is_the_reference_protocol():
 def test_overrides_and_dump_round_trip():
     task = load_task(
         "base_walking",
-        ["pibb.iterations=3", "seed=7", "rollout.set=[robot.time_step=0.008]", "reward.collision=true"],
+        [
+            "pibb.iterations=3",
+            "seed=7",
+            "rollout.set=[robot.time_step=0.008]",
+            "reward.collision=true",
+        ],
     )
     assert task.pibb.iterations == 3 and task.seed == 7
     assert rollout_scenario(task).robot.time_step == 0.008

@@ -25,9 +25,18 @@ def _summary(out):
 
 def test_e8_short_variant(tmp_path):
     study = load_learning_study(STUDIES / "e8_encodings.yaml")
-    assert [c.name for c in study.conditions] == ["indirect", "semi_indirect", "direct", "cpg_only"]
+    assert [c.name for c in study.conditions] == [
+        "indirect",
+        "semi_indirect",
+        "direct",
+        "cpg_only",
+    ]
     out = run_learning_study(
-        STUDIES / "e8_encodings.yaml", tmp_path, workers=1, overrides=SHORT, seeds=[1],
+        STUDIES / "e8_encodings.yaml",
+        tmp_path,
+        workers=1,
+        overrides=SHORT,
+        seeds=[1],
         progress=False,
     )
     rows = _summary(out)
@@ -48,7 +57,11 @@ def test_e9_short_variant(tmp_path):
     if ref is None or not (ref / "cpg_rbfn_framework" / "RL_job_base.json").is_file():
         pytest.skip("reference material absent: E9's prior is the reference base policy")
     out = run_learning_study(
-        STUDIES / "e9_morf_d_prior.yaml", tmp_path, workers=1, overrides=SHORT, seeds=[1],
+        STUDIES / "e9_morf_d_prior.yaml",
+        tmp_path,
+        workers=1,
+        overrides=SHORT,
+        seeds=[1],
         progress=False,
     )
     rows = _summary(out)
