@@ -19,6 +19,8 @@ conditions:
   - name: cpg_only
     set: [encoding=cpg_only, "initial.cpg_only=[0, 0, 0, 0, 2.0595, -0.04]"]
 evaluate_time_step: 0.004
+reference_policy: "reference:cpg_rbfn_framework/RL_job_base.json"
+reference_logs: true
 published: >-
   MORF learns walking in 13 min of simulated time with indirect encoding;
   semi-indirect reaches the highest return and lowest CoT for MORF; CPG-only

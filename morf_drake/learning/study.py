@@ -13,6 +13,9 @@ A learning-study file (``studies/e8_encodings.yaml``)::
     evaluate_time_step: 0.004     # plant step of the evaluation roll-outs (s)
     reach_condition: ""           # E9: iterations each condition needs to reach
                                   # this condition's final mean reward
+    reference_policy: "reference:cpg_rbfn_framework/RL_job_base.json"
+                                  # evaluated beside the runs (same reward and step)
+    reference_logs: true          # draw the original learning logs' curves
     published: "..."              # the published outcome, quoted in the report
 
 ``run_learning_study`` runs every (condition, seed) into
@@ -50,6 +53,8 @@ class LearningStudy:
     conditions: list[LearningCondition] = field(default_factory=list)
     evaluate_time_step: float = 0.004
     reach_condition: str = ""
+    reference_policy: str = ""
+    reference_logs: bool = False
     published: str = ""
     base_dir: str = ""
     source: str = field(default="", compare=False)
@@ -206,11 +211,40 @@ def run_learning_study(
                 row.update({f"eval_{k}": v for k, v in ev.items() if k != "status"})
                 row["eval_status"] = ev["status"]
             rows.append(row)
-    _write_summary(study, out_dir, rows)
+    reference = None
+    if evaluate and study.reference_policy:
+        reference = _evaluate_reference(study, overrides)
+    _write_summary(study, out_dir, rows, reference)
     return out_dir
 
 
-def _write_summary(study: LearningStudy, out_dir: Path, rows: list[dict]) -> None:
+def _evaluate_reference(study: LearningStudy, overrides) -> dict | None:
+    """The study's reference policy evaluated like the runs; None when its file is absent."""
+    from morf_drake.learning.task import resolve_initial_policy
+
+    task = condition_task(study, study.conditions[0], study.seeds[0], overrides)
+    task.initial.policy = study.reference_policy
+    path = resolve_initial_policy(task)
+    if not path.is_file():
+        return None
+    import tempfile
+
+    from morf_drake.learning.policy_files import policy_from_reference, write_policy
+
+    with tempfile.TemporaryDirectory() as d:
+        pol = write_policy(Path(d) / "reference.json", policy_from_reference(path))
+        if task.encoding != "indirect":
+            from morf_drake.learning.task import apply_task_overrides
+
+            task = apply_task_overrides(task, ["encoding=indirect"])
+        ev = evaluate_policy(task, pol, study.evaluate_time_step)
+    ev["path"] = path.name
+    return ev
+
+
+def _write_summary(
+    study: LearningStudy, out_dir: Path, rows: list[dict], reference: dict | None = None
+) -> None:
     from morf_drake.learning.figures import learning_figures
 
     cols = list(dict.fromkeys(k for r in rows for k in r))
@@ -243,7 +277,32 @@ def _write_summary(study: LearningStudy, out_dir: Path, rows: list[dict]) -> Non
             f"{ms('eval_reward')} | {ms('eval_distance_after_release')} | {ms('eval_speed')} | "
             f"{ms('eval_cot')} |"
         )
-        learning_figures(paths, _fig_dir(out_dir, cond.name), title=f"{study.id} {cond.name}")
+        learning_figures(
+            paths,
+            _fig_dir(out_dir, cond.name),
+            title=f"{study.id} {cond.name}",
+            reference=reference_log_curves() if study.reference_logs else None,
+        )
+    if reference is not None:
+        lines += [
+            "",
+            f"Reference policy `{reference['path']}` under the same reward and step: reward "
+            f"{reference['reward']:.3f} (80 %: {0.8 * reference['reward']:.3f}), distance after "
+            f"release {reference['distance_after_release']:.3f} m, speed "
+            f"{reference['speed']:.4f} m/s, CoT {reference['cot']:.3f}.",
+        ]
+    logs = reference_log_curves() if study.reference_logs else []
+    if logs:
+        n_log = min(len(c[1]) for c in logs)
+        mean_log = np.mean([c[1][:n_log] for c in logs], axis=0)
+        above = np.flatnonzero(mean_log >= 0.9)
+        lines += [
+            "",
+            f"Original learning logs ({len(logs)} runs, CoppeliaSim/Vortex, their own reward "
+            f"code): mean reward {mean_log[0]:.3f} at iteration 0, {mean_log[-1]:.3f} at "
+            f"iteration {n_log - 1}; the mean first passes 0.9 at iteration "
+            f"{int(above[0]) if above.size else 'never'}.",
+        ]
     if study.reach_condition:
         n = min(len(c) for cs in curves.values() for c in cs)
         target_curve = np.mean([c[:n] for c in curves[study.reach_condition]], axis=0)

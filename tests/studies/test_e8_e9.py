@@ -47,6 +47,9 @@ def test_e8_short_variant(tmp_path):
         assert float(r["eval_reward"]) == float(r["eval_reward"])  # finite, not NaN
     report = (out / "report.md").read_text()
     assert "| cpg_only | 1 |" in report and "Published:" in report
+    if reference_dir() is not None:
+        assert "Reference policy `RL_job_base.json` under the same reward" in report
+        assert "Original learning logs (5 runs" in report
     for c in ("indirect", "cpg_only"):
         assert (out / c / "learning_curve.png").is_file()
         assert (out / c / "seed_1" / "policy.json").is_file()
