@@ -270,7 +270,8 @@ def _write_summary(
 
         def ms(key, rs=rs):
             v = np.array([r.get(key, np.nan) for r in rs], dtype=float)
-            return f"{np.nanmean(v):.3f} ± {np.nanstd(v):.3f}" if v.size else "n/a"
+            v = v[np.isfinite(v)]
+            return f"{v.mean():.3f} ± {v.std():.3f}" if v.size else "n/a"
 
         lines.append(
             f"| {cond.name} | {len(rs)} | {ms('final_mean_reward')} | {ms('best_reward')} | "
