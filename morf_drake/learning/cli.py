@@ -29,17 +29,16 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
         help="task file, a bundled task's name (e.g. base_walking), or a learning-study "
         "file (top-level conditions: every condition × seed, evaluated, with a report)",
     )
-    p.add_argument("--out", required=True, help="output folder (created if needed)")
-    p.add_argument(
-        "--workers",
-        type=int,
-        help="local worker processes (default: one per core; 1 runs serially in this process)",
-    )
-    g = p.add_mutually_exclusive_group()
-    g.add_argument(
-        "--dask-local", type=int, default=0, metavar="N", help="a Dask LocalCluster of N workers"
-    )
-    g.add_argument("--scheduler", default="", metavar="ADDRESS", help="join a Dask scheduler")
+    from morf_drake.sweeps.cli import _add_executor_options
+
+    # --out, --workers, --dask-local/--scheduler, --seeds N (learning studies:
+    # seeds 1..N), --resume, --no-progress: as for studies.
+    _add_executor_options(p)
+    for action in p._actions:
+        if action.dest == "resume":
+            action.help = "continue the learning run in --out from its checkpoint"
+        elif action.dest == "seeds":
+            action.help = "learning studies: run seeds 1..N (instead of the study's seeds)"
     p.add_argument(
         "--set",
         action="append",
@@ -47,12 +46,7 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
         metavar="KEY=VALUE",
         help="override a task key (dotted, YAML value), e.g. pibb.iterations=5",
     )
-    p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--html", metavar="FILE", help="write a Meshcat replay of the best roll-out")
-    p.add_argument("--no-progress", action="store_true", help="no progress line")
-    p.add_argument(
-        "--seeds", default="", metavar="S1,S2", help="learning studies: the seeds to run"
-    )
 
 
 def _command_line(args) -> str:
@@ -74,12 +68,9 @@ def run_learn(args) -> int:
 
     if is_learning_study(args.task):
         check_output_folder(Path(args.out), "--out")
-        try:
-            seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else None
-        except ValueError:
-            raise ValueError(
-                f"--seeds must be integers separated by commas, got {args.seeds!r}"
-            ) from None
+        if args.seeds is not None and args.seeds < 1:
+            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+        seeds = list(range(1, args.seeds + 1)) if args.seeds else None
         out = run_learning_study(
             args.task,
             args.out,

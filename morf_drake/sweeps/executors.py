@@ -104,17 +104,9 @@ def run_processes(
     """Run ``tasks`` in ``workers`` processes; in ``pool`` (left open) when given."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    if pool is not None:
-        _bounded(
-            lambda t: pool.submit(fn, t),
-            lambda fs: wait(fs, return_when=FIRST_COMPLETED).done,
-            tasks,
-            2 * workers,
-            on_result,
-            on_start,
-        )
-        return
-    pool = process_pool(workers)
+    own = pool is None
+    if own:
+        pool = process_pool(workers)
     try:
         _bounded(
             lambda t: pool.submit(fn, t),
@@ -125,9 +117,11 @@ def run_processes(
             on_start,
         )
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
+        if own:
+            pool.shutdown(wait=False, cancel_futures=True)
         raise
-    pool.shutdown(wait=True)
+    if own:
+        pool.shutdown(wait=True)
 
 
 def dask_available() -> bool:

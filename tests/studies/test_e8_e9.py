@@ -18,6 +18,12 @@ SHORT = [
 ]
 
 
+def _run_short(name, tmp_path):
+    return run_learning_study(
+        STUDIES / name, tmp_path, workers=1, overrides=SHORT, seeds=[1], progress=False
+    )
+
+
 def _summary(out):
     with (out / "summary.csv").open(newline="") as f:
         return list(csv.DictReader(f))
@@ -31,14 +37,7 @@ def test_e8_short_variant(tmp_path):
         "direct",
         "cpg_only",
     ]
-    out = run_learning_study(
-        STUDIES / "e8_encodings.yaml",
-        tmp_path,
-        workers=1,
-        overrides=SHORT,
-        seeds=[1],
-        progress=False,
-    )
+    out = _run_short("e8_encodings.yaml", tmp_path)
     rows = _summary(out)
     assert [r["condition"] for r in rows] == ["indirect", "semi_indirect", "direct", "cpg_only"]
     for r in rows:
@@ -59,14 +58,7 @@ def test_e9_short_variant(tmp_path):
     ref = reference_dir()
     if ref is None or not (ref / "cpg_rbfn_framework" / "RL_job_base.json").is_file():
         pytest.skip("reference material absent: E9's prior is the reference base policy")
-    out = run_learning_study(
-        STUDIES / "e9_morf_d_prior.yaml",
-        tmp_path,
-        workers=1,
-        overrides=SHORT,
-        seeds=[1],
-        progress=False,
-    )
+    out = _run_short("e9_morf_d_prior.yaml", tmp_path)
     rows = _summary(out)
     assert [r["condition"] for r in rows] == ["scratch", "prior"]
     report = (out / "report.md").read_text()
