@@ -15,7 +15,7 @@ steps of 1, 2, 4, 8 and 16.7 ms and prints distance and reward against the
 Usage::
 
     python benchmarks/learning.py [--iterations 100] [--workers 1,2] [--step 0.008]
-        [--step-check] [--out results/bench]
+        [--step-check | --step-check-only] [--policy POLICY.json] [--out results/bench]
 """
 
 from __future__ import annotations
@@ -142,11 +142,22 @@ def main() -> None:
     p.add_argument("--workers", default="1,2", help="comma-separated worker counts")
     p.add_argument("--step", type=float, default=0.008, help="plant step for the runs (s)")
     p.add_argument("--step-check", action="store_true", help="first compare plant steps")
+    p.add_argument("--policy", default="", help="step-check this (indirect) policy file instead")
+    p.add_argument("--step-check-only", action="store_true", help="only the step check")
     p.add_argument("--out", default="results/bench", help="folder for learning.json")
     args = p.parse_args()
     out = {"load_average_start": os.getloadavg()}
-    if args.step_check:
-        out["step_check"] = step_check()
+    if args.step_check or args.step_check_only:
+        theta = None
+        if args.policy:
+            from morf_drake.learning.policy_files import read_policy
+
+            theta = read_policy(args.policy).base_weights.ravel()
+        out["step_check"] = step_check(theta)
+    if args.step_check_only:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        (Path(args.out) / "learning_step_check.json").write_text(json.dumps(out, indent=1))
+        return
     fr = fresh_rollout(args.step)
     out["fresh_rollout"] = fr
     print(
