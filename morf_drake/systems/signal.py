@@ -140,8 +140,25 @@ class LowPassFilter(LeafSystem):
 
 
 # Per-channel rows of the AmplitudeExtractor's detector state.
-_PREV, _SLOPE, _MAX, _MIN, _HAVE, _RAW = range(6)
-_ROWS = 6
+_PREV, _SLOPE, _MAX, _MIN, _HAVE, _RAW, _PREV2 = range(7)
+_ROWS = 7
+
+#: How the AmplitudeExtractor takes each extremum's value from the samples.
+PEAK_METHODS = ("parabolic", "sample")
+
+
+def parabolic_peak(before, at, after):
+    """Value at the vertex of the parabola through three equally spaced samples.
+
+    ``at`` is a sampled extremum (not below/above both neighbours); the
+    vertex lies within half a sample of it, so the refinement is bounded by
+    ``|before − after| / 8``. Where the three samples are collinear (no
+    curvature) the sample itself is returned. Elementwise on arrays.
+    """
+    before, at, after = (np.asarray(v, dtype=float) for v in (before, at, after))
+    curvature = before - 2.0 * at + after
+    safe = np.where(np.abs(curvature) > 1e-15, curvature, 1.0)
+    return np.where(np.abs(curvature) > 1e-15, at - (before - after) ** 2 / (8.0 * safe), at)
 
 
 class AmplitudeExtractor(LeafSystem):
@@ -153,6 +170,20 @@ class AmplitudeExtractor(LeafSystem):
     latest minimum, i.e. half the peak-to-peak over the last cycle; it is
     zero until both have been seen. The raw amplitude is smoothed by the
     single-pole low-pass ``A(n) = a · A(n−1) + (1 − a) · raw(n)``.
+
+    **Extremum value** (``peak``). The signal is a continuous joint motion (or
+    the CPG's smooth output) sampled every ``period``; its true extremum
+    generally falls between two samples, so the largest sample
+    underestimates it by up to ``A (1 − cos(π / N))`` for a sine of amplitude
+    A with N samples per period (1.1 % at N = 21, MORF stepping at 2.8 Hz),
+    and by an amount that changes from cycle to cycle with the phase of the
+    sampling: a ripple at the beat between the signal and the sampling
+    frequency. ``"parabolic"`` (default) takes the vertex of the parabola
+    through the extremal sample and its two neighbours (:func:`parabolic_peak`),
+    which brings that error to fourth order in the sampling step (at most
+    0.37 (π / N)⁴ A: 1.7e−4 A at N = 21, against 1.1e−2 A) at no added delay: the value is known when the extremum is
+    detected, one sample after it, as before. ``"sample"`` is the reference
+    code's plain extremal sample (the papers' PP unit as written).
 
     Meant for the CPG's smooth waveform: put a :class:`LowPassFilter` before it
     for noisy signals, or the noise creates spurious extrema.
@@ -171,12 +202,14 @@ class AmplitudeExtractor(LeafSystem):
             the amplitude low-pass consumes, same unit, read from state.
 
     State (discrete, updated every ``period`` seconds, default 1/60 s):
-        detector (6 × ``size``): previous sample, slope sign, latest maximum,
-        latest minimum, which extrema were seen, raw amplitude;
+        detector (7 × ``size``): previous sample, slope sign, latest maximum,
+        latest minimum, which extrema were seen, raw amplitude, the sample
+        before the previous one;
         amplitude (``size``): the filtered amplitude A.
 
     Parameters (Context):
         a in [0, 1): coefficient of the amplitude low-pass (default 0.9).
+        peak: 1 for ``"parabolic"``, 0 for ``"sample"`` (``set_peak``).
     """
 
     def __init__(
@@ -185,6 +218,7 @@ class AmplitudeExtractor(LeafSystem):
         a: float = SIGNAL_FILTER_COEFFICIENT,
         *,
         period: float = CONTROL_PERIOD,
+        peak: str = "parabolic",
     ):
         super().__init__()
         size = check_int("size", size, low=1)
@@ -193,6 +227,7 @@ class AmplitudeExtractor(LeafSystem):
         self.size = size
         self.period = period
         self._a_param = self.DeclareNumericParameter(BasicVector([a]))
+        self._peak_param = self.DeclareNumericParameter(BasicVector([self._peak_flag(peak)]))
         self._state = self.DeclareDiscreteState(_ROWS * size)
         self._amp = self.DeclareDiscreteState(size)
         self.signal_input_port = self.DeclareVectorInputPort("signal", size)
@@ -205,12 +240,28 @@ class AmplitudeExtractor(LeafSystem):
             prerequisites_of_calc={self.discrete_state_ticket(self._state)},
         )
 
+    @staticmethod
+    def _peak_flag(peak: str) -> float:
+        if peak not in PEAK_METHODS:
+            raise ValueError(f"peak must be one of {list(PEAK_METHODS)}, got {peak!r}")
+        return 1.0 if peak == "parabolic" else 0.0
+
     def get_a(self, context) -> float:
         return float(context.get_numeric_parameter(self._a_param).GetAtIndex(0))
 
     def set_a(self, context, a: float) -> None:
         context.get_mutable_numeric_parameter(self._a_param).SetAtIndex(
             0, check_filter_coefficient("a", a)
+        )
+
+    def get_peak(self, context) -> str:
+        """``"parabolic"`` or ``"sample"``: how extrema are valued in this Context."""
+        flag = context.get_numeric_parameter(self._peak_param).GetAtIndex(0)
+        return "parabolic" if flag else "sample"
+
+    def set_peak(self, context, peak: str) -> None:
+        context.get_mutable_numeric_parameter(self._peak_param).SetAtIndex(
+            0, self._peak_flag(peak)
         )
 
     def CalcRawAmplitude(self, context, output):
@@ -223,16 +274,22 @@ class AmplitudeExtractor(LeafSystem):
         a = self.get_a(context)
         have = s[_HAVE].astype(int)  # bit 1: a maximum seen, bit 2: a minimum seen
         started = (have & 4) != 0  # bit 4: a previous sample exists
+        two = (have & 8) != 0  # bit 8: the sample before the previous one exists
         d = np.where(started, x - s[_PREV], 0.0)
         slope = np.where(d > 0.0, 1.0, np.where(d < 0.0, -1.0, s[_SLOPE]))
         is_max = started & (s[_SLOPE] > 0.0) & (slope < 0.0)
         is_min = started & (s[_SLOPE] < 0.0) & (slope > 0.0)
-        s[_MAX] = np.where(is_max, s[_PREV], s[_MAX])
-        s[_MIN] = np.where(is_min, s[_PREV], s[_MIN])
-        have = have | np.where(is_max, 1, 0) | np.where(is_min, 2, 0) | 4
+        value = s[_PREV]
+        if is_max.any() or is_min.any():
+            if context.get_numeric_parameter(self._peak_param).GetAtIndex(0):
+                value = np.where(two, parabolic_peak(s[_PREV2], s[_PREV], x), s[_PREV])
+        s[_MAX] = np.where(is_max, value, s[_MAX])
+        s[_MIN] = np.where(is_min, value, s[_MIN])
+        have = have | np.where(is_max, 1, 0) | np.where(is_min, 2, 0) | np.where(started, 12, 4)
         both = (have & 3) == 3
         new = (is_max | is_min) & both
         s[_RAW] = np.where(new, 0.5 * (s[_MAX] - s[_MIN]), s[_RAW])
+        s[_PREV2] = s[_PREV]
         s[_PREV] = x
         s[_SLOPE] = slope
         s[_HAVE] = have

@@ -72,6 +72,67 @@ def test_amplitude_extractor_tracks_an_amplitude_drop_within_two_cycles():
     assert amp[450 + 120, 0] == pytest.approx(0.1, rel=0.02)
 
 
+def _amplitude_spread(peak: str, freq_hz: float, amplitude: float = 0.3):
+    """Last 10 s of the raw amplitude of a sine sampled at 60 Hz: (min, max)."""
+    n = 1800
+    ext = AmplitudeExtractor(a=0.0, peak=peak)
+    x = _sine(amplitude, freq_hz, n, phase=0.1)
+    raw, _ = drive(
+        ext, {ext.signal_input_port: x[:, None]}, ext.raw_amplitude_output_port, record="after"
+    )
+    tail = raw[-600:, 0]
+    return tail.min(), tail.max()
+
+
+@pytest.mark.parametrize("freq_hz", [2.79, 1.37, 4.1])
+def test_parabolic_peaks_measure_a_sampled_sine_without_the_sampling_ripple(freq_hz):
+    # 21.5, 43.8 and 14.6 samples per period: the sampled extremum falls up to
+    # half a sample from the true one, so the plain sample is low by up to
+    # A (1 - cos(pi / N)) and by a different amount each cycle (a ripple).
+    lo, hi = _amplitude_spread("sample", freq_hz)
+    n_per = 60.0 / freq_hz
+    assert lo < 0.3 * (1 - 0.5 * (1 - np.cos(np.pi / n_per)))  # a real sampling error
+    assert hi <= 0.3 + 1e-12
+    plo, phi_ = _amplitude_spread("parabolic", freq_hz)
+    # The parabola through three samples: error of 4th order in the step.
+    assert abs(plo - 0.3) < 0.3 * 0.4 * (np.pi / n_per) ** 4  # worst case 0.37 (pi/N)^4
+    assert abs(phi_ - 0.3) < 0.3 * 0.4 * (np.pi / n_per) ** 4
+    assert (phi_ - plo) < 0.05 * (hi - lo)
+
+
+def test_peak_method_is_a_context_parameter_and_sample_reproduces_the_reference_unit():
+    n = 600
+    x = _sine(0.3, 2.79, n)[:, None]
+    ext = AmplitudeExtractor(a=0.0)
+    ctx = ext.CreateDefaultContext()
+    assert ext.get_peak(ctx) == "parabolic"
+    ext.set_peak(ctx, "sample")
+    port = ext.raw_amplitude_output_port
+    raw, _ = drive(ext, {ext.signal_input_port: x}, port, ctx, record="after")
+    ref = AmplitudeExtractor(a=0.0, peak="sample")
+    raw_ref, _ = drive(
+        ref, {ref.signal_input_port: x}, ref.raw_amplitude_output_port, record="after"
+    )
+    np.testing.assert_array_equal(raw, raw_ref)
+    # The reference unit: half the distance of the latest extremal samples.
+    i = n - 1
+    while raw[i, 0] == raw[i - 1, 0]:
+        i -= 1
+    seg = x[i - 22 : i, 0]  # one period (21.5 samples) up to the extremum at i - 1
+    assert raw[i, 0] == pytest.approx(0.5 * (seg.max() - seg.min()), abs=1e-12)
+    with pytest.raises(ValueError, match=r"peak must be one of \['parabolic', 'sample'\]"):
+        AmplitudeExtractor(peak="cubic")
+
+
+def test_parabolic_peak_handles_a_plateau_and_collinear_samples():
+    from morf_drake.systems.signal import parabolic_peak
+
+    # Two equal top samples: the vertex is midway, above them.
+    assert parabolic_peak(1.0, 1.0, 0.0) == pytest.approx(1.125)
+    assert parabolic_peak(0.5, 0.5, 0.5) == 0.5  # no curvature: the sample
+    assert parabolic_peak(np.cos(-0.2), 1.0, np.cos(0.2)) == pytest.approx(1.0, abs=1e-4)
+
+
 def test_amplitude_tracking_error_is_difference_of_amplitudes():
     n = 600
     expected = np.column_stack([_sine(0.3, 1.0, n), _sine(0.3, 1.0, n)])
