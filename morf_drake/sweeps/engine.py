@@ -66,13 +66,29 @@ class Progress:
             sys.stderr.flush()
 
 
+def _without_report(text: str) -> str:
+    """The resolved study's text without its ``report`` section (which changes no result)."""
+    import yaml
+
+    raw = yaml.safe_load(text) or {}
+    raw.pop("report", None)
+    return yaml.safe_dump(raw, sort_keys=True)
+
+
 def _check_folder(out_dir: Path, text: str, resume: bool) -> None:
+    """Refuse a folder holding another study's results.
+
+    Studies that differ only in their ``report`` section (titles, tables,
+    figures, notes, published values) share their results: the folder is
+    taken, its ``study.yaml`` replaced and the report rewritten.
+    """
     existing = out_dir / "study.yaml"
     if existing.is_file():
-        if existing.read_text() != text:
+        old = existing.read_text()
+        if old != text and _without_report(old) != _without_report(text):
             raise StudyError(
-                f"{out_dir} holds the results of a different study (its study.yaml differs); "
-                "choose another --out or remove the folder"
+                f"{out_dir} holds the results of a different study (its study.yaml differs "
+                "outside the report section); choose another --out or remove the folder"
             )
     elif resume:
         raise StudyError(f"--resume: {out_dir} holds no study (no study.yaml)")

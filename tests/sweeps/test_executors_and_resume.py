@@ -122,6 +122,23 @@ def test_a_different_study_is_refused_in_the_same_folder(serial, study_file):
         run_study(other, out, workers=1, report=False)
 
 
+def test_a_study_differing_only_in_its_report_reuses_the_results(study_file, tmp_path):
+    study = load_study(study_file, ["axes[0].values=0.1,0.2", "seeds=1"])
+    first = run_study(study, tmp_path, workers=1, report=True)
+    assert first.ran == 4
+    rows = _rows(tmp_path)
+    retitled = load_study(
+        study_file,
+        ["axes[0].values=0.1,0.2", "seeds=1", "report.title=Another title", "report.notes=New"],
+    )
+    again = run_study(retitled, tmp_path, workers=1, report=True)
+    assert again.ran == 0 and again.ok == 4
+    assert _rows(tmp_path) == rows
+    report = (tmp_path / "report.md").read_text()
+    assert report.startswith("# Another title") and "New" in report
+    assert "Another title" in (tmp_path / "study.yaml").read_text()
+
+
 def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(serial, study_file, tmp_path):
     out, _ = serial
     cmd = [
