@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+from morf_drake.scenario import ScenarioWarning
 from morf_drake.sweeps import executors
 from morf_drake.sweeps.store import ResultStore, record_provenance, write_timeseries
 from morf_drake.sweeps.study import Study, StudyError, axis_keys, dump_study, study_points
@@ -151,8 +153,15 @@ def run_study(
 
     bar = Progress(len(missing), sys.stderr.isatty() if progress is None else progress)
 
+    shown: set = set()
+
     def on_result(task, result):
         p = by_id[task["point_id"]]
+        for note in result.get("warnings") or ():
+            # Once per condition and message, however many points share it.
+            if (p.condition, note) not in shown:
+                shown.add((p.condition, note))
+                warnings.warn(f"condition {p.condition}: {note}", ScenarioWarning, stacklevel=2)
         if result.get("timeseries"):
             write_timeseries(out_dir, p.point_id, result["timeseries"])
         store.add(p, result["row"], result["units"])

@@ -16,7 +16,7 @@ import numpy as np
 
 from morf_drake.sweeps import analysis
 from morf_drake.sweeps.store import read_results
-from morf_drake.sweeps.study import FigureSpec, Study, TableSpec
+from morf_drake.sweeps.study import FigureSpec, PublishedRow, Study, TableSpec
 
 _DEFAULT_METRICS = (
     "mean_tracking_error",
@@ -72,6 +72,106 @@ def _knee_table(cols, spec: TableSpec) -> str:
         cells = [str(c.group[k]) for k in group] + [str(analysis.curve_knee(c, metric))]
         cells += [str(analysis.predicted_set_point(c, b, spec.error)) for b in spec.biases]
         lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _selected(cols, where: list[str]) -> dict:
+    """The ok rows meeting every ``column=value`` / ``column=a,b`` filter."""
+    import yaml
+
+    ok = analysis.ok_rows(cols)
+    n = len(next(iter(ok.values()))) if ok else 0
+    keep = np.ones(n, dtype=bool)
+    for item in where:
+        key, text = (p.strip() for p in item.split("=", 1))
+        if key not in ok:
+            raise KeyError(f"no column {key!r} in the table")
+        wanted = [yaml.safe_load(v.strip()) for v in text.split(",")]
+        col = ok[key]
+        hit = np.zeros(n, dtype=bool)
+        for w in wanted:
+            if isinstance(w, int | float) and not isinstance(w, bool):
+                vals = analysis._float(col)
+                hit |= np.isclose(vals, float(w), rtol=0, atol=1e-9)
+            else:
+                hit |= np.asarray(col).astype(str) == str(w)
+        keep &= hit
+    return {k: v[keep] for k, v in ok.items()}
+
+
+def published_value(cols, row: PublishedRow) -> tuple[float, str, int]:
+    """Ours for one "published vs ours" row: (number, text, rows used)."""
+    sel = _selected(cols, row.where)
+    if row.metric not in sel:
+        raise KeyError(f"no column {row.metric!r} in the table")
+    d = row.digits
+    if row.stat in ("set_point", "knee"):
+        (curve, *rest) = analysis.curves(
+            sel, row.x, [row.metric, row.error][: 1 + (row.stat == "set_point")]
+        )
+        if rest:
+            raise ValueError(f"{row.where} selects more than one curve")
+        est = (
+            analysis.predicted_set_point(curve, row.bias, row.error)
+            if row.stat == "set_point"
+            else analysis.curve_knee(curve, row.metric)
+        )
+        return est.value, f"{est.value:.{d}g} ± {est.uncertainty:.2g}", len(curve.x)
+    v = analysis._float(sel[row.metric])
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return float("nan"), "n/a (no finite value)", 0
+    mean = float(np.mean(v))
+    sd = float(np.std(v, ddof=1)) if v.size > 1 else 0.0
+    stats = {
+        "mean": mean,
+        "sd": sd,
+        "min": float(v.min()),
+        "max": float(v.max()),
+        "range": float(v.max() - v.min()),
+        "range_pct": 100 * float(v.max() - v.min()) / abs(mean) if mean else float("nan"),
+        "sd_pct": 100 * sd / abs(mean) if mean else float("nan"),
+        "median": float(np.median(v)),
+        "count": float(v.size),
+    }
+    if row.stat == "mean_sd":
+        return mean, f"{mean:.{d}g} ± {sd:.2g}", int(v.size)
+    x = stats[row.stat]
+    text = f"{x:.{d}g}" + (" %" if row.stat.endswith("_pct") else "")
+    if row.stat in ("mean", "median") and v.size > 1:
+        text += f" (range {v.min():.{d}g}–{v.max():.{d}g})"
+    return x, text, int(v.size)
+
+
+def _published_table(cols, rows: list[PublishedRow], units: dict) -> str:
+    """ "Published vs ours": the paper's outcome beside ours, computed from this table."""
+    lines = [
+        "## Published vs ours",
+        "",
+        "Ours is computed from this run's `results.csv` (ok rows meeting the row's filter).",
+        "",
+        "| quantity | published | ours | ours − published | rows | from |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        try:
+            v, text, n = published_value(cols, r)
+        except (KeyError, ValueError) as e:
+            v, text, n = float("nan"), f"n/a ({e})", 0
+        u = units.get(r.metric, "") if r.stat not in ("range_pct", "sd_pct", "count") else ""
+        if u and not text.startswith("n/a"):
+            text += f" {u}"
+        diff = ""
+        if math.isfinite(r.value) and math.isfinite(v):
+            diff = f"{v - r.value:+.2g}"
+            if r.value:
+                diff += f" ({100 * (v - r.value) / abs(r.value):+.0f} %)"
+        src = f"{r.stat} of `{r.metric}`" + (
+            f" where {', '.join(f'`{w}`' for w in r.where)}" if r.where else ""
+        )
+        if r.note:
+            text += f"; {r.note}"
+        lines.append(f"| {r.quantity} | {r.published} | {text} | {diff} | {n} | {src} |")
     return "\n".join(lines)
 
 
@@ -222,6 +322,8 @@ def write_report(study: Study, out_dir: str | Path) -> Path:
                 lines += [_figure(cols, spec, out_dir, study, units), ""]
             except (KeyError, ValueError) as e:
                 lines += [f"*figure {spec.y}: {e}*", ""]
+    if study.report.published:
+        lines += [_published_table(cols, study.report.published, units), ""]
     if study.report.notes:
         lines += [study.report.notes.strip(), ""]
     path = out_dir / "report.md"

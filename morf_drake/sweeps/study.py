@@ -37,8 +37,10 @@ import dataclasses
 import hashlib
 import itertools
 import json
+import math
 import re
 import typing
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -141,12 +143,63 @@ class TableSpec:
     biases: list[float] = field(default_factory=list)
 
 
+#: Statistics a "published vs ours" row computes over the rows it selects.
+PUBLISHED_STATS = (
+    "mean",
+    "mean_sd",
+    "sd",
+    "min",
+    "max",
+    "range",
+    "range_pct",
+    "sd_pct",
+    "median",
+    "count",
+    "set_point",
+    "knee",
+)
+
+
+@dataclass
+class PublishedRow:
+    """One row of the report's "published vs ours" table; "ours" is computed from results.csv.
+
+    ``quantity``: what the row compares (text). ``published``: the published
+    outcome as the paper states it (text, SPEC 4). ``value``: the published
+    number, when there is one (then the row also gives ours − published).
+    ``metric``: the results column. ``where``: filters ``column=value`` or
+    ``column=a,b,c`` (one of; numbers compared as numbers) that the selected
+    rows meet, all of them (failed rows are never selected). ``stat``: one
+    of :data:`PUBLISHED_STATS` over the selected rows: ``range`` is max − min,
+    ``range_pct`` and ``sd_pct`` are in % of the mean, ``mean_sd`` is
+    "mean ± SD"; ``set_point`` and ``knee`` read the curve of ``metric``
+    against axis ``x`` (mean over seeds): where ``error`` first reaches
+    ``bias`` (the DIL's predicted φ*(β)), or the knee of ``metric``.
+    ``digits``: significant digits shown. ``note``: a short remark shown in
+    the row (e.g. the reason a number differs).
+    """
+
+    quantity: str = ""
+    published: str = ""
+    value: float = float("nan")
+    metric: str = ""
+    where: list[str] = field(default_factory=list)
+    stat: str = "mean"
+    x: str = ""
+    error: str = "amplitude_error"
+    bias: float = float("nan")
+    digits: int = 3
+    note: str = ""
+
+
 @dataclass
 class ReportConfig:
     title: str = ""
     figures: list[FigureSpec] = field(default_factory=list)
     tables: list[TableSpec] = field(default_factory=list)
-    #: Free text appended to the report (e.g. a "published vs ours" section).
+    #: The "published vs ours" table, computed from the results (see :class:`PublishedRow`).
+    published: list[PublishedRow] = field(default_factory=list)
+    #: Free text appended to the report (e.g. why ours differs from the published outcome).
     notes: str = ""
 
 
@@ -362,14 +415,19 @@ def resolve_scenario_text(
 ) -> str:
     """Load a scenario (a file or bundled ``name``, or YAML ``text``) with ``overrides``
     through the scenario layer; return its resolved dump."""
-    from morf_drake.scenario import dump_scenario
+    from morf_drake.scenario import ScenarioWarning, dump_scenario
     from morf_drake.sweeps.worker import load_point_scenario, scenario_file
 
     if not name and not text:
         text = "{}\n"  # the schema's defaults, with the inline keys
     try:
         path = scenario_file(text) if text else resolve_scenario_file(name, folder)
-        scenario = load_point_scenario(path, overrides)
+        # Values without effect (an event after the end) are not judged here:
+        # a condition's set or an axis may still move the event or the end.
+        # Each point's own scenario is checked when it runs (see the engine).
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ScenarioWarning)
+            scenario = load_point_scenario(path, overrides)
     except ValueError as e:
         raise StudyError(f"{source}: {e}") from None
     return dump_scenario(scenario)
@@ -491,6 +549,23 @@ def validate_study(study: Study, source: str) -> Study:
             err(f"'report.tables[{i}].metric' must name a metric")
         if t.kind in ("curve", "knee") and not t.x:
             err(f"'report.tables[{i}].x' must name an axis key")
+    for i, r in enumerate(study.report.published):
+        key = f"report.published[{i}]"
+        if not r.quantity:
+            err(f"'{key}.quantity' must say what the row compares")
+        if r.stat not in PUBLISHED_STATS:
+            err(f"'{key}.stat' must be one of {list(PUBLISHED_STATS)}, got {r.stat!r}")
+        if not r.metric:
+            err(f"'{key}.metric' must name a results column")
+        for item in r.where:
+            if "=" not in item:
+                err(f"'{key}.where': expected column=value or column=a,b, got {item!r}")
+        if r.stat in ("set_point", "knee") and not r.x:
+            err(f"'{key}.x' must name an axis key for stat {r.stat}")
+        if r.stat == "set_point" and not math.isfinite(r.bias):
+            err(f"'{key}.bias' must be a number for stat set_point")
+        if not 1 <= r.digits <= 12:
+            err(f"'{key}.digits' must be an integer in [1, 12], got {r.digits}")
     if study.record.window < 0:
         err(f"'record.window' must be >= 0 s, got {study.record.window}")
     return study

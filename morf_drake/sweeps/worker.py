@@ -38,6 +38,7 @@ import re
 import tempfile
 import time
 import traceback
+import warnings
 from collections import OrderedDict
 from pathlib import Path
 
@@ -296,6 +297,53 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     return out
 
 
+def event_quantities(table: dict, scenario, perturbation_times) -> dict[str, tuple[float, str]]:
+    """φ around each event of the run: {column: (value, unit)}.
+
+    Events are the perturbation times inside the run, numbered 1, 2, … as in
+    the summary's ``event_time_i`` / ``time_to_adapt_i``; interval *i* runs
+    from event *i* to the next (or the end); interval 0 runs from the start
+    to the first event. Per interval: ``phi_min_i`` (its lowest φ),
+    ``phi_end_i`` (mean φ over its last second, the value it adapted to) and,
+    for *i* ≥ 1, ``phi_drop_i`` = ``phi_min_i / phi_end_{i−1}`` (how far φ fell
+    from its value before the event: near 0 when the learner all but stops
+    the CPG). A learner (DL, DIL) adds ``learner_start`` (s) and
+    ``learner_time_to_adapt``: seconds after the learner starts until φ stays
+    within 5 % of interval 0's end value (:func:`morf_drake.metrics.time_to_adapt`).
+    """
+    from morf_drake.metrics import time_to_adapt
+    from morf_drake.timing import CONTROL_PERIOD
+
+    if "phi" not in table:
+        return {}
+    t = np.asarray(table["time"], dtype=float)
+    phi = np.asarray(table["phi"], dtype=float)
+    if t.size < 3:
+        return {}
+    events = sorted(x for x in perturbation_times if t[0] < x < t[-1])
+    bounds = [float(t[0]), *events, float(t[-1]) + 1e-9]
+    out: dict[str, tuple[float, str]] = {}
+    ends = []
+    for i, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+        m = (t >= a) & (t < b)
+        if not m.any():
+            ends.append(float("nan"))
+            continue
+        last = m & (t >= b - 1.0)
+        end = float(np.mean(phi[last if last.any() else m]))
+        ends.append(end)
+        out[f"phi_min_{i}"] = (float(np.min(phi[m])), "rad/step")
+        out[f"phi_end_{i}"] = (end, "rad/step")
+        if i and ends[i - 1]:
+            out[f"phi_drop_{i}"] = (float(np.min(phi[m])) / ends[i - 1], "1")
+    if mechanism(scenario) in ("dl", "dil"):
+        start = scenario.controller.adaptation.start_delay_steps * CONTROL_PERIOD
+        end = bounds[1] if len(bounds) > 2 else float(t[-1])
+        out["learner_start"] = (start, "s")
+        out["learner_time_to_adapt"] = (time_to_adapt(t, phi, start, end), "s")
+    return out
+
+
 def flatten_summary(summary: dict) -> dict[str, tuple[float, str]]:
     """``summarize`` output → {column: (value, unit)}; lists become numbered columns."""
     out: dict[str, tuple[float, str]] = {}
@@ -367,15 +415,22 @@ def make_scenario(base_yaml: str, overrides: list[str], label: str = ""):
 
 
 def run_task(task: dict) -> dict:
-    """Run one point; returns {"row": {...}, "units": {...}, "timeseries": bytes | None}."""
+    """Run one point; returns {"row": {...}, "units": {...}, "timeseries": bytes | None,
+    "warnings": [...]} (the point scenario's values without effect, e.g. an event after
+    its end: the engine shows each once per condition)."""
     from morf_drake.metrics import summarize
+    from morf_drake.scenario import ScenarioWarning
 
     t0 = time.perf_counter()
+    notes: list[str] = []
     row: dict = {"status": "ok", "error": ""}
     units: dict[str, str] = {}
     ts = None
     try:
-        scenario = make_scenario(task["base"], task["overrides"], task["label"])
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ScenarioWarning)
+            scenario = make_scenario(task["base"], task["overrides"], task["label"])
+        notes = list(dict.fromkeys(str(w.message) for w in caught))
         table, built = simulate_point(scenario, reuse=task.get("reuse", True))
         bad = _non_finite(table)
         if bad:
@@ -388,6 +443,10 @@ def run_task(task: dict) -> dict:
         )
         wanted = set(task.get("metrics") or [])
         for k, (v, u) in flatten_summary(summary).items():
+            if not wanted or k in wanted:
+                row[k], units[k] = v, u
+        events = event_quantities(table, scenario, built.perturbation_times)
+        for k, (v, u) in events.items():
             if not wanted or k in wanted:
                 row[k], units[k] = v, u
         wanted_d = task.get("derived") or list(DERIVED)
@@ -409,4 +468,4 @@ def run_task(task: dict) -> dict:
         if task.get("debug"):
             row["error"] += " | " + " ".join(traceback.format_exc().split())
     row["wall_time"] = time.perf_counter() - t0
-    return {"row": row, "units": units, "timeseries": ts}
+    return {"row": row, "units": units, "timeseries": ts, "warnings": notes}

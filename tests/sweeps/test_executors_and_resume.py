@@ -179,3 +179,39 @@ def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(serial, study_
 
 def test_default_workers_is_the_core_count():
     assert executors.default_workers() == len(os.sched_getaffinity(0))
+
+
+@pytest.mark.skipif(
+    not executors.dask_available(),
+    reason='Dask is not installed (pip install "morf-drake[dask]")',
+)
+def test_scheduler_option_joins_a_running_cluster(serial, study_file, tmp_path):
+    import json
+
+    from distributed import Client, LocalCluster
+
+    from morf_drake.cli import main
+
+    out, _ = serial
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        argv = ["study", str(study_file), "--out", str(tmp_path), "--no-progress"]
+        rc = main([*argv, "--scheduler", address])
+        with Client(address) as client:
+            # The cluster's own workers ran the points (and kept their Diagrams).
+            stats = client.run(lambda: __import__("morf_drake.sweeps.worker").sweeps.worker.stats)
+        # The cluster outlives the study that joined it.
+        assert cluster.status.name == "running"
+    assert rc == 0
+    assert _rows(tmp_path) == _rows(out)
+    prov = json.loads((tmp_path / "provenance.json").read_text())
+    assert prov["runs"][-1]["executor"] == "dask"
+    assert prov["runs"][-1]["workers"] == address
+    assert sum(s["builds"] + s["reuses"] for s in stats.values()) == 16
