@@ -159,6 +159,7 @@ def _published_table(cols, rows: list[PublishedRow], units: dict) -> str:
         except (KeyError, ValueError) as e:
             v, text, n = float("nan"), f"n/a ({e})", 0
         u = units.get(r.metric, "") if r.stat not in ("range_pct", "sd_pct", "count") else ""
+        u = "" if u == "1" else u
         if u and not text.startswith("n/a"):
             text += f" {u}"
         diff = ""
@@ -181,6 +182,8 @@ def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) ->
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    if spec.where:
+        cols = _selected(cols, spec.where)
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     name = spec.file or f"{spec.kind}_{spec.y}".replace(".", "_")
     u = units.get(spec.y, "")
@@ -221,6 +224,30 @@ def _read_ts(path: Path) -> dict[str, np.ndarray]:
     return {h: data[:, i] for i, h in enumerate(header)}
 
 
+def _shade_events(ax, ok, study: Study) -> None:
+    """Shade the plotted points' held-body windows (red) and learner start delay (grey)."""
+    import warnings
+
+    from morf_drake.scenario import ScenarioWarning
+    from morf_drake.sweeps.study import study_points
+    from morf_drake.sweeps.worker import make_scenario, mechanism
+    from morf_drake.timing import CONTROL_PERIOD
+
+    ids = set(np.asarray(ok["point_id"]).astype(str).tolist()) if "point_id" in ok else set()
+    point = next((p for p in study_points(study) if p.point_id in ids), None)
+    if point is None:
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ScenarioWarning)
+        sc = make_scenario(study.condition_yaml(point.condition), point.overrides(study))
+    for w in sc.perturbations.blocks:
+        ax.axvspan(w.start, min(w.end, sc.duration), color="tab:red", alpha=0.2, zorder=0)
+    if mechanism(sc) in ("dl", "dil"):
+        delay = sc.controller.adaptation.start_delay_steps * CONTROL_PERIOD
+        if delay > 0:
+            ax.axvspan(0.0, delay, color="0.6", alpha=0.3, zorder=0)
+
+
 def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) -> None:
     """Column ``spec.y`` against time, mean ± SD over trials per condition; events shaded."""
     group = spec.group or "condition"
@@ -243,6 +270,7 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
         m, sd = ys.mean(axis=0), ys.std(axis=0, ddof=1) if len(ys) > 1 else np.zeros(len(t))
         ax.plot(t, m, label=f"{name} (n={len(ys)})")
         ax.fill_between(t, m - sd, m + sd, alpha=0.25)
+    _shade_events(ax, ok, study)
     # Perturbation zones: where the logged supply or current limit leaves its initial value.
     for col in ("supply_voltage", "current_limit"):
         if col in ts_first:
@@ -252,7 +280,7 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
             bounds = [t[0]] + [t[i + 1] for i in edges] + [t[-1]]
             for a, b, on in zip(bounds[:-1], bounds[1:], [off[0], *off[edges + 1]], strict=False):
                 if on:
-                    ax.axvspan(a, b, color="0.85", zorder=0)
+                    ax.axvspan(a, b, color="gold", alpha=0.3, zorder=0)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(spec.y)
     ax.legend(fontsize=8)

@@ -112,7 +112,10 @@ class FigureSpec:
     ``kind``: ``curve`` (``y`` against axis ``x``, mean ± SD over seeds, one
     line per ``group``), ``bars`` (``y`` per ``group``, mean ± SD) or
     ``timeseries`` (column ``y`` against time per condition, from the kept time
-    series, mean ± SD band). ``file``: name without extension (PNG and SVG).
+    series, mean ± SD band; supply or current changes shaded yellow, held
+    bodies red, the learner's start delay grey). ``file``: name without
+    extension (PNG and SVG). ``where``: plot only the rows meeting these
+    filters (as in :class:`PublishedRow`).
     """
 
     kind: str = "curve"
@@ -121,6 +124,8 @@ class FigureSpec:
     group: str = ""
     file: str = ""
     title: str = ""
+    #: Filters ``column=value`` / ``column=a,b`` on the rows plotted (e.g. one condition).
+    where: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -542,6 +547,9 @@ def validate_study(study: Study, source: str) -> Study:
             err(f"'report.figures[{i}].y' must name a metric or column")
         if f.kind == "curve" and not f.x:
             err(f"'report.figures[{i}].x' must name an axis key")
+        for item in f.where:
+            if "=" not in item:
+                err(f"'report.figures[{i}].where': expected column=value, got {item!r}")
     for i, t in enumerate(study.report.tables):
         if t.kind not in TABLE_KINDS:
             err(f"'report.tables[{i}].kind' must be one of {list(TABLE_KINDS)}, got {t.kind!r}")

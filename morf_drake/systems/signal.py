@@ -181,8 +181,9 @@ class AmplitudeExtractor(LeafSystem):
     frequency. ``"parabolic"`` (default) takes the vertex of the parabola
     through the extremal sample and its two neighbours (:func:`parabolic_peak`),
     which brings that error to fourth order in the sampling step (at most
-    0.37 (π / N)⁴ A: 1.7e−4 A at N = 21, against 1.1e−2 A) at no added delay: the value is known when the extremum is
-    detected, one sample after it, as before. ``"sample"`` is the reference
+    0.37 (π / N)⁴ A: 1.7e−4 A at N = 21, against 1.1e−2 A) at no added
+    delay: the value is known when the extremum is detected, one sample
+    after it, as before. ``"sample"`` is the reference
     code's plain extremal sample (the papers' PP unit as written).
 
     Meant for the CPG's smooth waveform: put a :class:`LowPassFilter` before it

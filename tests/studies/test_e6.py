@@ -1,0 +1,71 @@
+"""E6: the DIL reacts to a held leg and to a supply drop (SPEC 4; Paper II Figs. 11-12).
+
+Runs the study file's short variant (the same events compressed into 12 s on
+the stand and 24 s walking) the way CI does: ``morf-drake study
+studies/e6_dil_perturbations.yaml --set ...``.
+"""
+
+import csv
+import math
+from pathlib import Path
+
+from morf_drake.cli import main
+
+STUDY = Path(__file__).resolve().parents[2] / "studies" / "e6_dil_perturbations.yaml"
+STAND = '[duration=12, "perturbations.blocks[0].start=7", "perturbations.blocks[0].end=9"]'
+WALK = (
+    "[duration=24, controller.adaptation.start_delay_steps=60, "
+    '"perturbations.supply=[{time: 8.0, voltage: 12.8}, {time: 13.0, voltage: 15.5}]", '
+    '"perturbations.blocks[0].start=18", "perturbations.blocks[0].end=21"]'
+)
+
+
+def short_variant(out: Path) -> list[str]:
+    return [
+        "study",
+        str(STUDY),
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-progress",
+        "--set",
+        f"conditions[0].set={STAND}",
+        "--set",
+        f"conditions[1].set={WALK}",
+    ]
+
+
+def test_e6_short_variant_adapts_to_each_event_and_reports_them(tmp_path):
+    assert main(short_variant(tmp_path)) == 0
+    for name in ("results.csv", "report.md", "figures/phi_stand.png", "figures/phi_walking.svg"):
+        assert (tmp_path / name).is_file(), name
+    rows = {r["condition"]: r for r in csv.DictReader((tmp_path / "results.csv").open())}
+    assert set(rows) == {"stand", "walking"}
+    assert all(r["status"] == "ok" for r in rows.values()), [r["error"] for r in rows.values()]
+    stand, walk = ({k: float(v) for k, v in rows[c].items() if _num(v)} for c in rows)
+    # The events are where the short variant put them.
+    assert [stand["event_time_1"], stand["event_time_2"]] == [7.0, 9.0]
+    assert [walk[f"event_time_{i}"] for i in (1, 2, 3, 4)] == [8.0, 13.0, 18.0, 21.0]
+    # Held: φ falls to a small fraction of its adapted value, within seconds.
+    for r, k in ((stand, 1), (walk, 3)):
+        assert r[f"phi_drop_{k}"] < 0.25, r[f"phi_drop_{k}"]
+        assert r[f"time_to_adapt_{k}"] < 2.0
+    # Walking: lower φ at 12.8 V, back up at 15.5 V; each adaptation within 5 s.
+    assert walk["phi_end_1"] < 0.95 * walk["phi_end_0"]
+    assert walk["phi_end_2"] > 1.05 * walk["phi_end_1"]
+    # (the short variant gives the first adaptation only 7 s: within 10 %)
+    assert abs(walk["phi_end_2"] - walk["phi_end_0"]) < 0.1 * walk["phi_end_0"]
+    for key in ("learner_time_to_adapt", "time_to_adapt_1", "time_to_adapt_2"):
+        assert 0.0 <= walk[key] < 5.0, (key, walk[key])
+    report = (tmp_path / "report.md").read_text()
+    assert "## Published vs ours" in report
+    line = next(x for x in report.splitlines() if x.startswith("| walking: time to adapt to 12.8"))
+    assert f"| {walk['time_to_adapt_1']:.3g} s |" in line  # computed from this run
+
+
+def _num(v: str) -> bool:
+    try:
+        return math.isfinite(float(v))
+    except ValueError:
+        return False
