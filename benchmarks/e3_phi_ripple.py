@@ -6,11 +6,12 @@ Runs ``morf_stand_dil_high_phi`` (DIL, Paper II set, amplitude error) and
 prints, over the last 30 s: φ's mean and ripple (half peak-to-peak), the
 amplitude error ε's mean and ripple, the dominant frequency of φ's ripple
 against the beat ``f_cpg · frac(60 / f_cpg)`` between the stepping frequency
-and the 60 Hz controller, and the DIL's proportional gain. Then the same run
-with two diagnostic variants of the amplitude extractor (not settings of the
-model, counterfactuals): ``interp`` takes each extremum from a parabola
-through the three samples around it (no sampling ripple, no added lag), and
-``a=0.99`` smooths the raw amplitude more (ripple filtered, lag added).
+and the 60 Hz controller, and the DIL's proportional gain. Variants of the
+amplitude extractor (``AmplitudeExtractor(peak=...)``): ``parabolic`` (the
+default: each extremum at the vertex of the parabola through the three
+samples around it), ``sample`` (the reference unit's extremal sample: a
+sampling ripple at the beat) and ``a=0.99`` (parabolic, the raw amplitude
+smoothed more: a counterfactual, lag added).
 ``--open-loop PHI`` holds φ at PHI (no learner) to measure ε's own ripple.
 """
 
@@ -22,45 +23,22 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-VARIANTS = ("as built", "interp", "a=0.99")
+VARIANTS = ("parabolic", "sample", "a=0.99")
 
 
-def _interpolating_extractor():
-    """AmplitudeExtractor whose extrema are refined by a parabola through 3 samples."""
+def _extractor(peak: str, a: float | None = None):
+    """The AmplitudeExtractor with its extrema valued by ``peak`` (and low-pass ``a``)."""
     from morf_drake.systems import signal
 
-    class Interp(signal.AmplitudeExtractor):
-        def __init__(self, size=1, a=signal.SIGNAL_FILTER_COEFFICIENT, *, period=None):
-            super().__init__(size, a, period=period or signal.CONTROL_PERIOD)
-            self._prev2 = self.DeclareDiscreteState(size)
+    base = signal.AmplitudeExtractor
 
-        def Update(self, context, discrete_state):
-            x = self.signal_input_port.Eval(context)
-            s = context.get_discrete_state(self._state).get_value().reshape(6, self.size).copy()
-            x2 = context.get_discrete_state(self._prev2).get_value().copy()
-            have = s[4].astype(int)
-            started = (have & 4) != 0
-            d = np.where(started, x - s[0], 0.0)
-            slope = np.where(d > 0.0, 1.0, np.where(d < 0.0, -1.0, s[1]))
-            is_max = started & (s[1] > 0.0) & (slope < 0.0)
-            is_min = started & (s[1] < 0.0) & (slope > 0.0)
-            den = x2 - 2.0 * s[0] + x
-            with np.errstate(divide="ignore", invalid="ignore"):
-                peak = np.where(np.abs(den) > 1e-12, s[0] - (x2 - x) ** 2 / (8.0 * den), s[0])
-            s[2] = np.where(is_max, peak, s[2])
-            s[3] = np.where(is_min, peak, s[3])
-            have = have | np.where(is_max, 1, 0) | np.where(is_min, 2, 0) | 4
-            new = (is_max | is_min) & ((have & 3) == 3)
-            s[5] = np.where(new, 0.5 * (s[2] - s[3]), s[5])
-            x2[:] = s[0]
-            s[0], s[1], s[4] = x, slope, have
-            amp = context.get_discrete_state(self._amp).get_value()
-            discrete_state.get_mutable_vector(self._state).SetFromVector(s.ravel())
-            discrete_state.get_mutable_vector(self._prev2).SetFromVector(x2)
-            a = self.get_a(context)
-            discrete_state.get_mutable_vector(self._amp).SetFromVector(a * amp + (1 - a) * s[5])
+    class Variant(base):
+        def __init__(self, size=1, a_=signal.SIGNAL_FILTER_COEFFICIENT, *, period=None, **_):
+            super().__init__(
+                size, a if a is not None else a_, period=period or signal.CONTROL_PERIOD, peak=peak
+            )
 
-    return Interp
+    return Variant
 
 
 def run(phi0: float, duration: float, variant: str, open_loop: bool = False) -> dict:
@@ -71,16 +49,10 @@ def run(phi0: float, duration: float, variant: str, open_loop: bool = False) -> 
     from morf_drake.systems import signal
     from morf_drake.systems.learners import LEARNER_PARAMETER_SETS
 
-    if variant == "interp":
-        signal.AmplitudeExtractor = _interpolating_extractor()
+    if variant == "sample":
+        signal.AmplitudeExtractor = _extractor("sample")
     elif variant == "a=0.99":
-        base = signal.AmplitudeExtractor
-
-        class Smooth(base):
-            def __init__(self, size=1, a=0.99, *, period=signal.CONTROL_PERIOD):
-                super().__init__(size, 0.99, period=period)
-
-        signal.AmplitudeExtractor = Smooth
+        signal.AmplitudeExtractor = _extractor("parabolic", 0.99)
     path = scenarios_dir() / "morf_stand_dil_high_phi.yaml"
     sc = load_scenario(
         path,

@@ -93,6 +93,25 @@ def run_processes(
     pool.shutdown(wait=True)
 
 
+#: Dask settings of the LocalCluster's workers (``--dask-local``). A point is
+#: one long, pure-Python-heavy task holding the GIL; the worker's own
+#: housekeeping threads and callbacks take the GIL from it: the statistical
+#: profiler samples every stack each 10 ms, the event loop ticks every 20 ms,
+#: the memory and system monitors poll every 100 and 500 ms. None of that
+#: serves a study (no dashboard is served; the memory limit is not used), so
+#: the profiler is off and the rest poll at seconds. Measured on 8-point
+#: MORF sweeps, CPU seconds of the whole worker process per point (not the
+#: first): 0.75-0.79 s with Dask's defaults, 0.59-0.65 s with these, 0.51-0.73 s
+#: in a local process (``benchmarks/sweep_scaling.py``, loaded machine).
+#: Workers of a cluster joined with ``--scheduler`` keep their own settings.
+QUIET_WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "5s",
+}
+
+
 def dask_available() -> bool:
     try:
         import distributed  # noqa: F401
@@ -115,13 +134,16 @@ def run_dask(
 
     cluster = None
     if dask_local:
-        cluster = LocalCluster(
-            n_workers=dask_local,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        )
+        import dask
+
+        with dask.config.set(QUIET_WORKER_CONFIG):
+            cluster = LocalCluster(
+                n_workers=dask_local,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+            )
         client = Client(cluster)
     else:
         client = Client(scheduler)

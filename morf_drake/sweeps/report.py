@@ -159,6 +159,8 @@ def _published_table(cols, rows: list[PublishedRow], units: dict) -> str:
         except (KeyError, ValueError) as e:
             v, text, n = float("nan"), f"n/a ({e})", 0
         u = units.get(r.metric, "") if r.stat not in ("range_pct", "sd_pct", "count") else ""
+        if r.stat in ("set_point", "knee"):
+            u = units.get(r.x, "")  # a value of the axis, not of the metric
         u = "" if u == "1" else u
         if u and not text.startswith("n/a"):
             text += f" {u}"

@@ -57,3 +57,8 @@ def test_e3_short_variant_writes_its_report_and_the_dil_runs_converge(tmp_path):
         assert float(r["phi_ripple"]) >= 0.0 and float(r["phi_converge_time"]) >= 0.0
     report = (tmp_path / "report.md").read_text()
     assert "## Published vs ours" in report and "φ*(amplitude_error = 0.008)" in report
+    # The published-vs-ours figures are this run's (here: two φ0), not typed in.
+    line = next(x for x in report.splitlines() if "final φ over the six φ0: range" in x)
+    spread = 100 * abs(finals[1] - finals[0]) / (0.5 * (finals[0] + finals[1]))
+    assert f"| {spread:.2g} % |" in line, line
+    assert "| 2 | range_pct of `final_phi`" in line
