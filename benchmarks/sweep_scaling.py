@@ -11,6 +11,14 @@
 2. A ``--big``-point sweep of a cheap scenario (light sled leg, 0.1 s each)
    with 2 local workers, in a child process that prints its own peak
    resident memory (``ru_maxrss``; target < 500 MB).
+3. ``--cpu N``: where Dask's per-point time goes, in a form that survives a
+   loaded machine: N MORF points (3 s each) one after the other in one
+   local worker process, in one Dask worker with Dask's default settings,
+   and in one with the study's settings
+   (``morf_drake.sweeps.executors.QUIET_WORKER_CONFIG``); per point (the
+   first, which imports and builds, apart) the CPU seconds of the whole
+   worker process, all its threads (``time.process_time``), and the wall
+   time; plus each executor's start-up and shut-down wall time.
 
 Figures depend on the machine and its load: each run prints the load
 average and the CPU seconds it used (this process and its finished worker
@@ -94,6 +102,91 @@ print(f"{o.ok} {o.failed} {time.perf_counter() - t0:.1f} "
 """
 
 
+def _cpu_timed_task(task: dict) -> tuple[float, float]:
+    """Run one point; (CPU s of this whole process, wall s)."""
+    from morf_drake.sweeps.worker import run_task
+
+    c0, w0 = time.process_time(), time.perf_counter()
+    run_task(task)
+    return time.process_time() - c0, time.perf_counter() - w0
+
+
+def _cpu_probe(n: int, rounds: int) -> None:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    from morf_drake.sweeps.executors import QUIET_WORKER_CONFIG
+    from morf_drake.sweeps.study import study_points
+
+    study = _study("morf_open_loop", n, 3.0, 0.1, 0.4)
+    rec = study.record
+    tasks = [
+        {
+            "point_id": p.point_id,
+            "label": p.label(),
+            "base": study.condition_yaml(p.condition),
+            "overrides": p.overrides(study),
+            "metrics": list(rec.metrics),
+            "derived": list(rec.derived),
+            "joint": rec.joint,
+            "window": rec.window,
+            "timeseries": rec.timeseries,
+        }
+        for p in study_points(study)
+    ]
+
+    def local():
+        t0 = time.perf_counter()
+        pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+        t1 = time.perf_counter()
+        res = [pool.submit(_cpu_timed_task, t).result() for t in tasks]
+        t2 = time.perf_counter()
+        pool.shutdown()
+        return t1 - t0, res, time.perf_counter() - t2
+
+    def on_dask(cfg):
+        def go():
+            t0 = time.perf_counter()
+            with dask.config.set(cfg):
+                cluster = LocalCluster(
+                    n_workers=1,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                )
+            client = Client(cluster)
+            t1 = time.perf_counter()
+            res = [client.submit(_cpu_timed_task, t, pure=False).result() for t in tasks]
+            t2 = time.perf_counter()
+            client.close()
+            cluster.close()
+            return t1 - t0, res, time.perf_counter() - t2
+
+        return go
+
+    runs = {
+        "local process": local,
+        "Dask, defaults": on_dask({}),
+        "Dask, study settings": on_dask(QUIET_WORKER_CONFIG),
+    }
+    print(f"\nper-point CPU, {n} MORF points of 3 s in one worker, {rounds} interleaved rounds:")
+    for r in range(rounds):
+        for name, go in runs.items():
+            start, res, stop = go()
+            cpu = [c for c, _ in res[1:]]
+            wall = [w for _, w in res[1:]]
+            print(
+                f"  round {r + 1} {name:<21} CPU/point {sum(cpu) / len(cpu):.3f} s, "
+                f"wall/point {sum(wall) / len(wall):.3f} s, first point CPU {res[0][0]:.2f} s, "
+                f"start {start:.2f} s, stop {stop:.2f} s, load {os.getloadavg()[0]:.1f}",
+                flush=True,
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=10.0, help="simulated s per MORF point")
@@ -101,7 +194,12 @@ def main() -> None:
     ap.add_argument("--big", type=int, default=1000, help="points of the memory run (0: skip)")
     ap.add_argument("--repeats", type=int, default=1, help="runs per executor (fastest kept)")
     ap.add_argument("--no-dask", action="store_true")
+    ap.add_argument("--cpu", type=int, default=0, help="points of the CPU probe (0: skip)")
+    ap.add_argument("--only-cpu", action="store_true", help="run only the per-point CPU probe")
     args = ap.parse_args()
+    if args.only_cpu:
+        _cpu_probe(args.cpu or 8, args.repeats)
+        return
 
     print(f"cores: {len(os.sched_getaffinity(0))}, load average: {os.getloadavg()}")
     study = _study("morf_open_loop", args.points, args.duration, 0.1, 0.4)
@@ -155,6 +253,8 @@ def main() -> None:
                 f"{ok} ok, {failed} failed, {wall} s; parent peak RSS {rss} MB "
                 "(target < 500)"
             )
+    if args.cpu:
+        _cpu_probe(args.cpu, args.repeats)
 
 
 if __name__ == "__main__":
