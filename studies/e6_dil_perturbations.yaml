@@ -27,11 +27,6 @@ report:
   title: "E6 — DIL: a held leg on the stand, and continuous walking through a supply drop and a held leg"
   tables:
     - {kind: comparison, metric: mean_tracking_error, by: condition}
-    - {kind: comparison, metric: learner_time_to_adapt, by: condition}
-    - {kind: comparison, metric: time_to_adapt_1, by: condition}
-    - {kind: comparison, metric: time_to_adapt_2, by: condition}
-    - {kind: comparison, metric: time_to_adapt_3, by: condition}
-    - {kind: comparison, metric: time_to_adapt_4, by: condition}
   figures:
     - {kind: timeseries, y: phi, where: [condition=stand], file: phi_stand, title: "stand: φ, foot held (red); learner start (grey)"}
     - {kind: timeseries, y: phi, where: [condition=walking], file: phi_walking, title: "walking: φ, supply 12.8 V (yellow), foot held (red)"}
@@ -69,11 +64,12 @@ report:
     While a leg is held the DIL's error jumps by far more than its bias, so φ
     falls within a fraction of a second to the learner's floor `phi_min`
     (0.03 rad/step, 0.29 Hz): "nearly zero" in the paper, where no floor is
-    stated. A ±5 % band around a level that itself ripples a few percent
-    (E3's steady ripple) makes the re-adaptation times after a release or a
-    supply step sensitive to where the ripple sits when the band is first
-    entered; the φ traces above show the shape. Our walking φ sits higher than
-    the paper's (E5 explains why: our servo model's speed limit against the
-    gait's amplitude and the knee), so the learner moves φ up, not down, from
-    φ0 = 0.35 at 15.5 V; the paper's "high walking frequency" start lies above
-    its own set point. One seed, no sensor noise.
+    stated. After a release φ climbs back from that floor more slowly than
+    it fell (the "re-adapt after release" rows). A ±5 % band around a level
+    that itself ripples a few percent (E3's steady ripple) makes the
+    re-adaptation times sensitive to where the ripple sits when the band is
+    first entered; the φ traces above show the shape. Our walking φ sits
+    higher than the paper's (E5 explains why: our servo model's speed limit
+    against the gait's amplitude and the knee): where "φ adapted at 15.5 V"
+    is above φ0 = 0.35, the learner moved φ up from the paper's "high
+    walking frequency" start, not down. One seed, no sensor noise.
