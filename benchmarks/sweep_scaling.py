@@ -118,25 +118,12 @@ def _cpu_probe(n: int, rounds: int) -> None:
     import dask
     from distributed import Client, LocalCluster
 
+    from morf_drake.sweeps.engine import point_task
     from morf_drake.sweeps.executors import QUIET_WORKER_CONFIG
     from morf_drake.sweeps.study import study_points
 
     study = _study("morf_open_loop", n, 3.0, 0.1, 0.4)
-    rec = study.record
-    tasks = [
-        {
-            "point_id": p.point_id,
-            "label": p.label(),
-            "base": study.condition_yaml(p.condition),
-            "overrides": p.overrides(study),
-            "metrics": list(rec.metrics),
-            "derived": list(rec.derived),
-            "joint": rec.joint,
-            "window": rec.window,
-            "timeseries": rec.timeseries,
-        }
-        for p in study_points(study)
-    ]
+    tasks = [point_task(study, p) for p in study_points(study)]
 
     def local():
         t0 = time.perf_counter()

@@ -11,7 +11,14 @@ from pathlib import Path
 from morf_drake.scenario import ScenarioWarning
 from morf_drake.sweeps import executors
 from morf_drake.sweeps.store import ResultStore, record_provenance, write_timeseries
-from morf_drake.sweeps.study import Study, StudyError, axis_keys, dump_study, study_points
+from morf_drake.sweeps.study import (
+    Point,
+    Study,
+    StudyError,
+    axis_keys,
+    dump_study,
+    study_points,
+)
 
 
 @dataclass
@@ -96,6 +103,22 @@ def _check_folder(out_dir: Path, text: str, resume: bool) -> None:
         raise StudyError(f"--resume: {out_dir} holds no study (no study.yaml)")
 
 
+def point_task(study: Study, point: Point) -> dict:
+    """The task (a plain, picklable dict) that runs ``point`` of ``study`` in a worker."""
+    rec = study.record
+    return {
+        "point_id": point.point_id,
+        "label": point.label(),
+        "base": study.condition_yaml(point.condition),
+        "overrides": point.overrides(study),
+        "metrics": list(rec.metrics),
+        "derived": list(rec.derived),
+        "joint": rec.joint,
+        "window": rec.window,
+        "timeseries": rec.timeseries,
+    }
+
+
 def run_study(
     study: Study,
     out_dir: str | Path,
@@ -135,21 +158,10 @@ def run_study(
     if limit is not None:
         missing = missing[:limit]
     by_id = {p.point_id: p for p in missing}
-    rec = study.record
 
     def tasks():
         for p in missing:
-            yield {
-                "point_id": p.point_id,
-                "label": p.label(),
-                "base": study.condition_yaml(p.condition),
-                "overrides": p.overrides(study),
-                "metrics": list(rec.metrics),
-                "derived": list(rec.derived),
-                "joint": rec.joint,
-                "window": rec.window,
-                "timeseries": rec.timeseries,
-            }
+            yield point_task(study, p)
 
     bar = Progress(len(missing), sys.stderr.isatty() if progress is None else progress)
 

@@ -7,33 +7,27 @@ Runs the study file's short variant (two φ0, short runs) the way CI does:
 import csv
 from pathlib import Path
 
+from study_helpers import study_argv
+
 from morf_drake.cli import main
 
-STUDY = Path(__file__).resolve().parents[2] / "studies" / "e3_dil_convergence.yaml"
+STUDY = "e3_dil_convergence.yaml"
 NA_SHORT = '[duration=6, "controller.adaptation=!NoAdaptation {}"]'
 PHI0 = (0.05, 0.5)
 
 
 def short_variant(out: Path) -> list[str]:
-    return [
-        "study",
-        str(STUDY),
-        "--out",
-        str(out),
-        "--workers",
-        "1",
-        "--no-progress",
-        "--set",
-        "axes[0].values=" + ",".join(str(p) for p in PHI0),
-        "--set",
-        "base.duration=12",
-        "--set",
-        f"conditions[1].set={NA_SHORT}",
-        "--set",
-        f"conditions[2].set={NA_SHORT[:-1]}, robot.supply_voltage=15.5]",
-        "--set",
-        "record.window=4",
-    ]
+    return study_argv(
+        STUDY,
+        out,
+        [
+            "axes[0].values=" + ",".join(str(p) for p in PHI0),
+            "base.duration=12",
+            f"conditions[1].set={NA_SHORT}",
+            f"conditions[2].set={NA_SHORT[:-1]}, robot.supply_voltage=15.5]",
+            "record.window=4",
+        ],
+    )
 
 
 def test_e3_short_variant_writes_its_report_and_the_dil_runs_converge(tmp_path):

@@ -9,9 +9,11 @@ import csv
 import math
 from pathlib import Path
 
+from study_helpers import study_argv
+
 from morf_drake.cli import main
 
-STUDY = Path(__file__).resolve().parents[2] / "studies" / "e6_dil_perturbations.yaml"
+STUDY = "e6_dil_perturbations.yaml"
 STAND = '[duration=12, "perturbations.blocks[0].start=7", "perturbations.blocks[0].end=9"]'
 WALK = (
     "[duration=24, controller.adaptation.start_delay_steps=60, "
@@ -21,19 +23,7 @@ WALK = (
 
 
 def short_variant(out: Path) -> list[str]:
-    return [
-        "study",
-        str(STUDY),
-        "--out",
-        str(out),
-        "--workers",
-        "2",
-        "--no-progress",
-        "--set",
-        f"conditions[0].set={STAND}",
-        "--set",
-        f"conditions[1].set={WALK}",
-    ]
+    return study_argv(STUDY, out, [f"conditions[0].set={STAND}", f"conditions[1].set={WALK}"])
 
 
 def test_e6_short_variant_adapts_to_each_event_and_reports_them(tmp_path):

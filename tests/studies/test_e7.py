@@ -5,18 +5,18 @@ Runs the study file's short variant (20 s, the forearm held from 12 s to
 """
 
 import csv
-from pathlib import Path
+
+from study_helpers import study_argv
 
 from morf_drake.cli import main
 
-STUDY = Path(__file__).resolve().parents[2] / "studies" / "e7_gummiarm_block.yaml"
+STUDY = "e7_gummiarm_block.yaml"
 SHORT = '[duration=20, "perturbations.blocks[0].start=12", "perturbations.blocks[0].end=15"]'
 PHI0 = 0.0314  # gummiarm_sawing_dil_block's
 
 
 def test_e7_short_variant_adapts_then_slows_the_held_arm(tmp_path):
-    argv = ["study", str(STUDY), "--out", str(tmp_path), "--workers", "1", "--no-progress"]
-    assert main([*argv, "--set", f"base.set={SHORT}"]) == 0
+    assert main(study_argv(STUDY, tmp_path, [f"base.set={SHORT}"])) == 0
     for name in ("results.csv", "report.md", "figures/phi_against_time.png"):
         assert (tmp_path / name).is_file(), name
     (row,) = list(csv.DictReader((tmp_path / "results.csv").open()))
