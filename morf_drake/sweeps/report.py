@@ -16,7 +16,7 @@ import numpy as np
 
 from morf_drake.sweeps import analysis
 from morf_drake.sweeps.store import read_results
-from morf_drake.sweeps.study import FigureSpec, Study, TableSpec
+from morf_drake.sweeps.study import FigureSpec, PublishedRow, Study, TableSpec
 
 _DEFAULT_METRICS = (
     "mean_tracking_error",
@@ -75,12 +75,117 @@ def _knee_table(cols, spec: TableSpec) -> str:
     return "\n".join(lines)
 
 
+def _selected(cols, where: list[str]) -> dict:
+    """The ok rows meeting every ``column=value`` / ``column=a,b`` filter."""
+    import yaml
+
+    ok = analysis.ok_rows(cols)
+    n = len(next(iter(ok.values()))) if ok else 0
+    keep = np.ones(n, dtype=bool)
+    for item in where:
+        key, text = (p.strip() for p in item.split("=", 1))
+        if key not in ok:
+            raise KeyError(f"no column {key!r} in the table")
+        wanted = [yaml.safe_load(v.strip()) for v in text.split(",")]
+        col = ok[key]
+        hit = np.zeros(n, dtype=bool)
+        for w in wanted:
+            if isinstance(w, int | float) and not isinstance(w, bool):
+                vals = analysis._float(col)
+                hit |= np.isclose(vals, float(w), rtol=0, atol=1e-9)
+            else:
+                hit |= np.asarray(col).astype(str) == str(w)
+        keep &= hit
+    return {k: v[keep] for k, v in ok.items()}
+
+
+def published_value(cols, row: PublishedRow) -> tuple[float, str, int]:
+    """Ours for one "published vs ours" row: (number, text, rows used)."""
+    sel = _selected(cols, row.where)
+    if row.metric not in sel:
+        raise KeyError(f"no column {row.metric!r} in the table")
+    d = row.digits
+    if row.stat in ("set_point", "knee"):
+        (curve, *rest) = analysis.curves(
+            sel, row.x, [row.metric, row.error][: 1 + (row.stat == "set_point")]
+        )
+        if rest:
+            raise ValueError(f"{row.where} selects more than one curve")
+        est = (
+            analysis.predicted_set_point(curve, row.bias, row.error)
+            if row.stat == "set_point"
+            else analysis.curve_knee(curve, row.metric)
+        )
+        return est.value, f"{est.value:.{d}g} ± {est.uncertainty:.2g}", len(curve.x)
+    v = analysis._float(sel[row.metric])
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return float("nan"), "n/a (no finite value)", 0
+    mean = float(np.mean(v))
+    sd = float(np.std(v, ddof=1)) if v.size > 1 else 0.0
+    stats = {
+        "mean": mean,
+        "sd": sd,
+        "min": float(v.min()),
+        "max": float(v.max()),
+        "range": float(v.max() - v.min()),
+        "range_pct": 100 * float(v.max() - v.min()) / abs(mean) if mean else float("nan"),
+        "sd_pct": 100 * sd / abs(mean) if mean else float("nan"),
+        "median": float(np.median(v)),
+        "count": float(v.size),
+    }
+    if row.stat == "mean_sd":
+        return mean, f"{mean:.{d}g} ± {sd:.2g}", int(v.size)
+    x = stats[row.stat]
+    text = f"{x:.{d}g}" + (" %" if row.stat.endswith("_pct") else "")
+    if row.stat in ("mean", "median") and v.size > 1:
+        text += f" (range {v.min():.{d}g}–{v.max():.{d}g})"
+    return x, text, int(v.size)
+
+
+def _published_table(cols, rows: list[PublishedRow], units: dict) -> str:
+    """ "Published vs ours": the paper's outcome beside ours, computed from this table."""
+    lines = [
+        "## Published vs ours",
+        "",
+        "Ours is computed from this run's `results.csv` (ok rows meeting the row's filter).",
+        "",
+        "| quantity | published | ours | ours − published | rows | from |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        try:
+            v, text, n = published_value(cols, r)
+        except (KeyError, ValueError) as e:
+            v, text, n = float("nan"), f"n/a ({e})", 0
+        u = units.get(r.metric, "") if r.stat not in ("range_pct", "sd_pct", "count") else ""
+        if r.stat in ("set_point", "knee"):
+            u = units.get(r.x, "")  # a value of the axis, not of the metric
+        u = "" if u == "1" else u
+        if u and not text.startswith("n/a"):
+            text += f" {u}"
+        diff = ""
+        if math.isfinite(r.value) and math.isfinite(v):
+            diff = f"{v - r.value:+.2g}"
+            if r.value:
+                diff += f" ({100 * (v - r.value) / abs(r.value):+.0f} %)"
+        src = f"{r.stat} of `{r.metric}`" + (
+            f" where {', '.join(f'`{w}`' for w in r.where)}" if r.where else ""
+        )
+        if r.note:
+            text += f"; {r.note}"
+        lines.append(f"| {r.quantity} | {r.published} | {text} | {diff} | {n} | {src} |")
+    return "\n".join(lines)
+
+
 def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) -> str:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    if spec.where:
+        cols = _selected(cols, spec.where)
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     name = spec.file or f"{spec.kind}_{spec.y}".replace(".", "_")
     u = units.get(spec.y, "")
@@ -121,6 +226,30 @@ def _read_ts(path: Path) -> dict[str, np.ndarray]:
     return {h: data[:, i] for i, h in enumerate(header)}
 
 
+def _shade_events(ax, ok, study: Study) -> None:
+    """Shade the plotted points' held-body windows (red) and learner start delay (grey)."""
+    import warnings
+
+    from morf_drake.scenario import ScenarioWarning
+    from morf_drake.sweeps.study import study_points
+    from morf_drake.sweeps.worker import make_scenario, mechanism
+    from morf_drake.timing import CONTROL_PERIOD
+
+    ids = set(np.asarray(ok["point_id"]).astype(str).tolist()) if "point_id" in ok else set()
+    point = next((p for p in study_points(study) if p.point_id in ids), None)
+    if point is None:
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ScenarioWarning)
+        sc = make_scenario(study.condition_yaml(point.condition), point.overrides(study))
+    for w in sc.perturbations.blocks:
+        ax.axvspan(w.start, min(w.end, sc.duration), color="tab:red", alpha=0.2, zorder=0)
+    if mechanism(sc) in ("dl", "dil"):
+        delay = sc.controller.adaptation.start_delay_steps * CONTROL_PERIOD
+        if delay > 0:
+            ax.axvspan(0.0, delay, color="0.6", alpha=0.3, zorder=0)
+
+
 def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) -> None:
     """Column ``spec.y`` against time, mean ± SD over trials per condition; events shaded."""
     group = spec.group or "condition"
@@ -143,6 +272,7 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
         m, sd = ys.mean(axis=0), ys.std(axis=0, ddof=1) if len(ys) > 1 else np.zeros(len(t))
         ax.plot(t, m, label=f"{name} (n={len(ys)})")
         ax.fill_between(t, m - sd, m + sd, alpha=0.25)
+    _shade_events(ax, ok, study)
     # Perturbation zones: where the logged supply or current limit leaves its initial value.
     for col in ("supply_voltage", "current_limit"):
         if col in ts_first:
@@ -152,7 +282,7 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
             bounds = [t[0]] + [t[i + 1] for i in edges] + [t[-1]]
             for a, b, on in zip(bounds[:-1], bounds[1:], [off[0], *off[edges + 1]], strict=False):
                 if on:
-                    ax.axvspan(a, b, color="0.85", zorder=0)
+                    ax.axvspan(a, b, color="gold", alpha=0.3, zorder=0)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(spec.y)
     ax.legend(fontsize=8)
@@ -222,6 +352,8 @@ def write_report(study: Study, out_dir: str | Path) -> Path:
                 lines += [_figure(cols, spec, out_dir, study, units), ""]
             except (KeyError, ValueError) as e:
                 lines += [f"*figure {spec.y}: {e}*", ""]
+    if study.report.published:
+        lines += [_published_table(cols, study.report.published, units), ""]
     if study.report.notes:
         lines += [study.report.notes.strip(), ""]
     path = out_dir / "report.md"

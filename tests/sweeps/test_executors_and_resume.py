@@ -122,6 +122,23 @@ def test_a_different_study_is_refused_in_the_same_folder(serial, study_file):
         run_study(other, out, workers=1, report=False)
 
 
+def test_a_study_differing_only_in_its_report_reuses_the_results(study_file, tmp_path):
+    study = load_study(study_file, ["axes[0].values=0.1,0.2", "seeds=1"])
+    first = run_study(study, tmp_path, workers=1, report=True)
+    assert first.ran == 4
+    rows = _rows(tmp_path)
+    retitled = load_study(
+        study_file,
+        ["axes[0].values=0.1,0.2", "seeds=1", "report.title=Another title", "report.notes=New"],
+    )
+    again = run_study(retitled, tmp_path, workers=1, report=True)
+    assert again.ran == 0 and again.ok == 4
+    assert _rows(tmp_path) == rows
+    report = (tmp_path / "report.md").read_text()
+    assert report.startswith("# Another title") and "New" in report
+    assert "Another title" in (tmp_path / "study.yaml").read_text()
+
+
 def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(serial, study_file, tmp_path):
     out, _ = serial
     cmd = [
@@ -162,3 +179,39 @@ def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(serial, study_
 
 def test_default_workers_is_the_core_count():
     assert executors.default_workers() == len(os.sched_getaffinity(0))
+
+
+@pytest.mark.skipif(
+    not executors.dask_available(),
+    reason='Dask is not installed (pip install "morf-drake[dask]")',
+)
+def test_scheduler_option_joins_a_running_cluster(serial, study_file, tmp_path):
+    import json
+
+    from distributed import Client, LocalCluster
+
+    from morf_drake.cli import main
+
+    out, _ = serial
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        argv = ["study", str(study_file), "--out", str(tmp_path), "--no-progress"]
+        rc = main([*argv, "--scheduler", address])
+        with Client(address) as client:
+            # The cluster's own workers ran the points (and kept their Diagrams).
+            stats = client.run(lambda: __import__("morf_drake.sweeps.worker").sweeps.worker.stats)
+        # The cluster outlives the study that joined it.
+        assert cluster.status.name == "running"
+    assert rc == 0
+    assert _rows(tmp_path) == _rows(out)
+    prov = json.loads((tmp_path / "provenance.json").read_text())
+    assert prov["runs"][-1]["executor"] == "dask"
+    assert prov["runs"][-1]["workers"] == address
+    assert sum(s["builds"] + s["reuses"] for s in stats.values()) == 16
