@@ -131,6 +131,7 @@ def run_study(
                 "joint": rec.joint,
                 "window": rec.window,
                 "timeseries": rec.timeseries,
+                "columns": list(rec.columns),
             }
 
     bar = Progress(len(missing), sys.stderr.isatty() if progress is None else progress)

@@ -75,9 +75,88 @@ def _knee_table(cols, spec: TableSpec) -> str:
     return "\n".join(lines)
 
 
+def _group_label(group: dict) -> str:
+    return ", ".join(f"{v}" for v in group.values())
+
+
+def _descending(cmp: analysis.Comparison, alpha: float = 0.05) -> str:
+    """The ordering highest first, e.g. ``NA > DL ≈ DIL`` (≈: Welch's p ≥ ``alpha``)."""
+    if not cmp.ordering:
+        return ""
+    out = cmp.ordering[-1]
+    for a, _b, welch, _ in reversed(cmp.tests):
+        sig = math.isfinite(welch.p_value) and welch.p_value < alpha
+        out += (" > " if sig else " ≈ ") + a
+    return out
+
+
+def _summary_table(cols, spec: TableSpec, units: dict) -> str:
+    """Each of ``spec.metrics``, mean ± SD over trials, per group and ``by`` value."""
+    per_metric = [analysis.compare(cols, m, spec.by, spec.group_by) for m in spec.metrics]
+    head = [*spec.group_by, spec.by]
+    head += [f"{m} ({units[m]})" if units.get(m) else m for m in spec.metrics] + ["n"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for g, first in enumerate(per_metric[0]):
+        for k, st in enumerate(first.stats):
+            cells = [str(first.group[c]) for c in spec.group_by] + [st.name]
+            for comps in per_metric:
+                s = comps[g].stats[k]
+                cells.append(f"{_fmt(s.mean)} ± {_fmt(s.sd)}")
+            lines.append("| " + " | ".join([*cells, str(st.n)]) + " |")
+    return "\n".join(lines)
+
+
+def _published_table(cols, spec: TableSpec, units: dict) -> str:
+    """``spec.metric`` per ``by`` value and group: published against ours (computed)."""
+    u = units.get(spec.metric, "")
+    lines = []
+    for cmp in analysis.compare(cols, spec.metric, spec.by, spec.group_by):
+        where = _group_label(cmp.group)
+        title = f"**{spec.metric}**" + (f" ({u})" if u else "") + (f", {where}" if where else "")
+        lines += [title, ""]
+        pub = {p.condition: p for p in spec.published if not p.group or p.group == where}
+        lines += ["| condition | published | ours (mean ± SD) | n | ours − published |"]
+        lines += ["|---|---|---|---|---|"]
+        for s in cmp.stats:
+            p = pub.get(s.name)
+            ptxt = f"{p.value:g}" + (f" ({p.source})" if p.source else "") if p else "—"
+            diff = (
+                f"{s.mean - p.value:+.3g} ({100 * (s.mean - p.value) / p.value:+.0f} %)"
+                if p and p.value
+                else "—"
+            )
+            lines.append(f"| {s.name} | {ptxt} | {_fmt(s.mean)} ± {_fmt(s.sd)} | {s.n} | {diff} |")
+        lines.append("")
+        if spec.order:
+            ours = [n for n in reversed(cmp.ordering) if n in spec.order]
+            desc = _descending(cmp)
+            agrees = ours == [n for n in spec.order if n in ours]
+            lines.append(
+                f"* published ordering: {' > '.join(spec.order)}; ours: {desc} "
+                f"(≈: Welch p ≥ 0.05); same order: **{'yes' if agrees else 'no'}**"
+            )
+            lines.append("")
+    return "\n".join(lines)
+
+
+def _where(cols, conditions: list[str]):
+    """The rows of ``cols`` for which every ``column=value`` of ``conditions`` holds."""
+    if not conditions:
+        return cols
+    n = len(next(iter(cols.values())))
+    keep = np.ones(n, dtype=bool)
+    for item in conditions:
+        key, _, value = item.partition("=")
+        if key.strip() not in cols:
+            raise KeyError(f"no column {key.strip()!r} in the table")
+        keep &= np.asarray(cols[key.strip()]).astype(str) == value.strip()
+    return {k: np.asarray(v)[keep] for k, v in cols.items()}
+
+
 def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) -> str:
     import matplotlib
 
+    cols = _where(cols, spec.where)
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -207,8 +286,14 @@ def write_report(study: Study, out_dir: str | Path) -> Path:
         for spec in tables:
             try:
                 if spec.kind == "comparison":
-                    for c in analysis.compare(cols, spec.metric, spec.by):
+                    for c in analysis.compare(cols, spec.metric, spec.by, spec.group_by):
+                        if c.group:
+                            lines += [f"*{_group_label(c.group)}*", ""]
                         lines += [c.markdown(units.get(spec.metric, "")), ""]
+                elif spec.kind == "summary":
+                    lines += [_summary_table(cols, spec, units), ""]
+                elif spec.kind == "published":
+                    lines += [_published_table(cols, spec, units), ""]
                 elif spec.kind == "knee":
                     lines += [_knee_table(cols, spec), ""]
                 else:

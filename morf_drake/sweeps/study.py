@@ -94,6 +94,8 @@ class RecordConfig:
     first fed-back joint). ``window``: seconds at the end of the run the
     derived quantities average over (0: the last half).
     ``timeseries``: keep each trial's time series as compressed CSV.
+    ``columns``: the time-series columns kept (``time`` always; empty: all),
+    e.g. ``[phi, current_limit]`` to keep long runs small.
     """
 
     metrics: list[str] = field(default_factory=list)
@@ -101,6 +103,7 @@ class RecordConfig:
     joint: str = ""
     window: float = 0.0
     timeseries: bool = False
+    columns: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -111,6 +114,8 @@ class FigureSpec:
     line per ``group``), ``bars`` (``y`` per ``group``, mean ± SD) or
     ``timeseries`` (column ``y`` against time per condition, from the kept time
     series, mean ± SD band). ``file``: name without extension (PNG and SVG).
+    ``where``: ``column=value`` filters on the results' rows (all must hold),
+    e.g. ``[robot.name=sled_light]`` for one robot's figure.
     """
 
     kind: str = "curve"
@@ -119,6 +124,19 @@ class FigureSpec:
     group: str = ""
     file: str = ""
     title: str = ""
+    where: list[str] = field(default_factory=list)
+
+
+@dataclass
+class PublishedValue:
+    """A published value of a ``published`` table: ``condition`` (the ``by``
+    value), optional ``group`` (the ``group_by`` values joined by ", "; empty:
+    every group), ``value``, and ``source`` (e.g. "Paper II Fig. 10")."""
+
+    condition: str = ""
+    group: str = ""
+    value: float = 0.0
+    source: str = ""
 
 
 @dataclass
@@ -130,7 +148,13 @@ class TableSpec:
     ``x``, mean ± SD, per ``by``) or ``knee`` (per ``by``: the knee of
     ``metric`` — default ``sensor_amplitude`` — against ``x``, and, for each
     of ``biases``, where ``error`` first reaches it: the DIL's predicted
-    set point φ*(β)).
+    set point φ*(β)), ``summary`` (each of ``metrics``, mean ± SD, one row
+    per ``by`` value and ``group_by`` group) or ``published`` (``metric``
+    per ``by`` and group against the paper: ``order`` is the published
+    ordering, highest first, and ``published`` the published values; ours,
+    the ordering found and whether it agrees are computed from the results).
+    ``group_by``: columns (e.g. an axis key) that split a ``comparison``,
+    ``summary`` or ``published`` table into groups.
     """
 
     kind: str = "comparison"
@@ -139,6 +163,10 @@ class TableSpec:
     x: str = ""
     error: str = "amplitude_error"
     biases: list[float] = field(default_factory=list)
+    group_by: list[str] = field(default_factory=list)
+    metrics: list[str] = field(default_factory=list)
+    order: list[str] = field(default_factory=list)
+    published: list[PublishedValue] = field(default_factory=list)
 
 
 @dataclass
@@ -184,7 +212,7 @@ class Study(StudyFile):
 
 
 FIGURE_KINDS = ("curve", "bars", "timeseries")
-TABLE_KINDS = ("comparison", "curve", "knee")
+TABLE_KINDS = ("comparison", "curve", "knee", "summary", "published")
 
 
 # --------------------------------------------------------------------------- key checks
@@ -487,7 +515,10 @@ def validate_study(study: Study, source: str) -> Study:
     for i, t in enumerate(study.report.tables):
         if t.kind not in TABLE_KINDS:
             err(f"'report.tables[{i}].kind' must be one of {list(TABLE_KINDS)}, got {t.kind!r}")
-        if not t.metric and t.kind != "knee":
+        if t.kind == "summary":
+            if not t.metrics:
+                err(f"'report.tables[{i}].metrics' must name at least one metric")
+        elif not t.metric and t.kind != "knee":
             err(f"'report.tables[{i}].metric' must name a metric")
         if t.kind in ("curve", "knee") and not t.x:
             err(f"'report.tables[{i}].x' must name an axis key")

@@ -395,6 +395,9 @@ def run_task(task: dict) -> dict:
         for k in wanted_d:
             row[k], units[k] = dq[k], DERIVED[k]
         if task.get("timeseries"):
+            keep = task.get("columns") or []
+            if keep:
+                table = {k: v for k, v in table.items() if k == "time" or k in keep}
             ts = timeseries_bytes(table)
     except KeyboardInterrupt:
         raise

@@ -1,0 +1,94 @@
+# E5 (SPEC 4; Paper II Fig. 10): MORF walking, supply 15.5 V -> 12.8 V from
+# 10 s to 30 s, DIL against AFDC, 5 trials.
+#
+#   morf-drake study studies/e5_supply_drop.yaml --out results/e5 --workers 2
+#
+# Short variant (CI): two trials of the two Paper II conditions, 14 s with the
+# drop at 4-9 s:
+#   morf-drake study studies/e5_supply_drop.yaml --out /tmp/e5 --workers 1 \
+#     --set seeds=2 --set base.duration=14 \
+#     --set 'base.set=[perturbations.sensor_noise_variance=2.4e-6, "perturbations.supply=[{time: 4, voltage: 12.8}, {time: 9, voltage: 15.5}]"]' \
+#     --set 'conditions=[{name: DIL, set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.34]}, {name: AFDC, set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}", controller.phi0=0.33]}]' \
+#     --set record.window=14
+#
+# The protocol as Paper II states it, and where we had to choose:
+# * the DIL with the Paper II set (SPEC 2.4) and its bias 0.008, on the
+#   amplitude error of one BC joint (BC0: Paper II says "a BC joint");
+#   AFDC with the phase shift 0.2 pi (the model's AFDC parameters; Paper II's
+#   learning rate 8 is not a scenario key);
+# * "the initial adaptation of the two mechanisms was not included": each
+#   starts at the phi it reaches walking at 15.5 V (mean over 10-30 s of a
+#   30 s run from phi0 = 0.3: DIL 0.34, AFDC 0.33; DIL_fm 0.38);
+# * the physical robot's trials differ by its sensor noise; ours would be
+#   identical without noise, so the joint angles carry noise of one encoder
+#   count (XM430: 2 pi / 4096 = 0.0015 rad, variance 2.4e-6 rad^2), small
+#   enough to leave the amplitude extraction unchanged
+#   (`python benchmarks/e4_noise_amplitude.py` prints the effect of noise);
+# * DIL_fm is the bundled scenario's setting (`morf_supply_drop_dil`):
+#   forward-model error with the identified delay (Paper V's form) and bias
+#   0.03, shown beside Paper II's because it is what the toolkit ships.
+# Metrics over the whole run: amplitude_error (Paper II's tracking error,
+# from the true BC0 angle), forward_model_error, cost_of_transport
+# (mechanical; Paper II's is electrical, V*I), phi_mean, phi_ripple, final_phi
+# (at 45 s, walking at 15.5 V again).
+description: "E5: MORF walking, supply 15.5 -> 12.8 V from 10 s to 30 s; DIL (Paper II set, bias 0.008, amplitude error) against AFDC (0.2 pi), and the bundled DIL setting; 5 trials"
+base:
+  scenario: morf_supply_drop_dil
+  duration: 45.0
+  set:
+    - perturbations.sensor_noise_variance=2.4e-6
+    - "controller.tracking_error={joints: [BC0], form: amplitude}"
+seeds: 5
+seed: 5
+conditions:
+  - name: DIL
+    set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.34]
+  - name: AFDC
+    set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}", controller.phi0=0.33]
+  - name: DIL_fm
+    set: ["controller.tracking_error={joints: [BC0], form: forward_model}", "controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.03, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.38]
+record:
+  window: 45.0
+  timeseries: true
+  columns: [phi, supply_voltage, tracking_error_filtered]
+report:
+  title: "E5 — DIL against AFDC on walking MORF through a supply drop (Paper II protocol)"
+  tables:
+    - kind: summary
+      by: condition
+      metrics: [amplitude_error, forward_model_error, cost_of_transport, phi_mean, phi_ripple, final_phi, mean_speed]
+    - kind: published
+      metric: amplitude_error
+      order: [AFDC, DIL]
+      published:
+        - {condition: DIL, value: 0.008, source: "Paper II Fig. 10"}
+        - {condition: AFDC, value: 0.010, source: "Paper II Fig. 10"}
+    - kind: published
+      metric: cost_of_transport
+      order: [AFDC, DIL]
+      published:
+        - {condition: DIL, value: 2.75, source: "Paper II Fig. 10"}
+        - {condition: AFDC, value: 2.90, source: "Paper II Fig. 10"}
+    - kind: published
+      metric: final_phi
+      published:
+        - {condition: DIL, value: 0.25, source: "Paper II Sect. IV-B"}
+    - kind: published
+      metric: phi_mean
+      published:
+        - {condition: DIL, value: 0.25, source: "Paper II Sect. IV-B"}
+  figures:
+    - {kind: timeseries, y: phi, file: phi_against_time, title: "phi (mean ± SD over trials); supply drop shaded"}
+    - {kind: timeseries, y: tracking_error_filtered, file: error_against_time, title: "the adapter's tracking error (each condition's own form)"}
+    - {kind: bars, y: cost_of_transport, file: cot, title: "CoT (mechanical)"}
+  notes: |
+    ## Published vs ours
+
+    Published (Paper II Fig. 10, five trials on the physical MORF): mean
+    tracking error 0.008 (DIL) against 0.010 (AFDC), CoT 2.75 against 2.90,
+    and the DIL walking at φ ≈ 0.25. The "published" tables above set our
+    numbers from this run beside them. Why our walking φ is higher, with the
+    numbers behind it (`python benchmarks/na_error_curves.py --preset e5`:
+    the error curve of walking MORF without adaptation, the servo's speed
+    against the speed the gait asks for), is written up in `docs/studies.md`
+    (section E5).

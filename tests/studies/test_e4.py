@@ -1,0 +1,108 @@
+"""E4: NA, DL, AFDC and DIL under a power cut with joint-sensor noise (SPEC 4; Paper I).
+
+Runs the study file's short variant (the light sled leg only, two trials, 12 s
+with the current cut at 4–8 s) the way CI does: ``morf-drake study
+studies/e4_mechanism_comparison.yaml --set ...``, and checks the protocol
+reached the runs and the report computes its tables from the results.
+"""
+
+import csv
+import gzip
+import re
+from pathlib import Path
+
+import numpy as np
+
+from morf_drake.cli import main
+from morf_drake.sweeps import analysis
+from morf_drake.sweeps.store import read_results
+
+STUDY = Path(__file__).resolve().parents[2] / "studies" / "e4_mechanism_comparison.yaml"
+PHI0 = 0.28
+CUT = (4.0, 8.0)
+
+
+def short_variant(out: Path) -> list[str]:
+    return [
+        "study",
+        str(STUDY),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-progress",
+        "--set",
+        "seeds=2",
+        "--set",
+        "base.duration=12",
+        "--set",
+        "axes[0].values=[sled_light]",
+        "--set",
+        "axes[1].values=[[BC]]",
+        "--set",
+        f"axes[2].values=[{PHI0}]",
+        "--set",
+        f"axes[3].values=[[{{time: {CUT[0]}, reduction: 1.5}}, {{time: {CUT[1]}, reduction: 0}}]]",
+        "--set",
+        "record.window=12",
+    ]
+
+
+def _timeseries(path: Path) -> dict:
+    with gzip.open(path, "rt") as f:
+        header = f.readline().strip().split(",")
+        data = np.loadtxt(f, delimiter=",", ndmin=2)
+    return {h: data[:, i] for i, h in enumerate(header)}
+
+
+def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path):
+    assert main(short_variant(tmp_path)) == 0
+    for name in ("results.csv", "report.md", "study.yaml", "figures/phi_light_sled.png"):
+        assert (tmp_path / name).is_file(), name
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows]
+    by = {}
+    for r in rows:
+        by.setdefault(r["condition"], []).append(r)
+    assert sorted(by) == ["AFDC", "DIL", "DL", "NA"]
+    assert all(len(v) == 2 for v in by.values())
+    # Trials differ by their noise seed only.
+    seeds = {r["seed"] for r in rows}
+    assert len(seeds) == 2
+    # NA never reads the (noisy) sensor for its motion: both trials move the
+    # same, so their true-angle error and CoT agree; the noisy error it logs differs.
+    na = by["NA"]
+    assert float(na[0]["final_phi"]) == PHI0 == float(na[1]["final_phi"])
+    assert na[0]["cost_of_transport"] == na[1]["cost_of_transport"]
+    assert na[0]["amplitude_error"] == na[1]["amplitude_error"]
+    assert na[0]["mean_tracking_error"] != na[1]["mean_tracking_error"]
+    # The adapting mechanisms do read the noise: their two trials differ.
+    for name in ("DIL", "AFDC"):
+        assert by[name][0]["final_phi"] != by[name][1]["final_phi"], name
+    # Every mechanism keeps φ in its declared range (0.03–0.6 here).
+    for r in rows:
+        assert 0.03 <= float(r["final_phi"]) <= 0.6, r
+    # The power cut reached the runs: the kept time series (only the chosen
+    # columns) show the current limit lowered by 1.5 A from 4 s to 8 s.
+    ts = _timeseries(tmp_path / "timeseries" / f"{rows[0]['point_id']}.csv.gz")
+    assert set(ts) == {"time", "phi", "current_limit", "tracking_error_filtered"}
+    t, i_lim = ts["time"], ts["current_limit"]
+    during = i_lim[(t > CUT[0] + 0.1) & (t < CUT[1] - 0.1)]
+    outside = i_lim[(t < CUT[0] - 0.1) | (t > CUT[1] + 0.1)]
+    assert np.allclose(outside - during.mean(), 1.5)
+
+    report = (tmp_path / "report.md").read_text()
+    assert "## Published vs ours" in report
+    # The summary table has a row per robot × mechanism with n = 2.
+    for name in by:
+        assert re.search(rf"\| sled_light \| {name} \| .* \| 2 \|", report), name
+    # The "published" sections' orderings are computed from results.csv.
+    cols = read_results(tmp_path)
+    for metric in ("amplitude_error", "forward_model_error", "cost_of_transport"):
+        (cmp,) = analysis.compare(cols, metric, "condition", ["robot.name"])
+        ours = list(reversed(cmp.ordering))
+        agrees = ours == ["NA", "DL", "AFDC", "DIL"]
+        section = report[report.index(f"**{metric}** (") :]
+        line = next(ln for ln in section.splitlines() if ln.startswith("* published ordering"))
+        assert line.startswith("* published ordering: NA > DL > AFDC > DIL; ours: " + ours[0])
+        assert line.endswith(f"same order: **{'yes' if agrees else 'no'}**"), line
