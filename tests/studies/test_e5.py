@@ -1,0 +1,85 @@
+"""E5: DIL against AFDC on walking MORF through a supply drop (SPEC 4; Paper II Fig. 10).
+
+Runs the study file's short variant (the two Paper II conditions, two trials,
+14 s with the drop at 4–9 s) the way CI does and checks that the drop reached
+the runs and that the report's "published vs ours" numbers are computed from
+``results.csv``.
+"""
+
+import csv
+import gzip
+import re
+from pathlib import Path
+
+import numpy as np
+
+from morf_drake.cli import main
+
+STUDY = Path(__file__).resolve().parents[2] / "studies" / "e5_supply_drop.yaml"
+DROP = (4.0, 9.0)
+DIL = (
+    '"controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, '
+    'start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.34'
+)
+AFDC = (
+    '"controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, '
+    'phi_max: 0.6}", controller.phi0=0.33'
+)
+
+
+def short_variant(out: Path) -> list[str]:
+    supply = f"[{{time: {DROP[0]}, voltage: 12.8}}, {{time: {DROP[1]}, voltage: 15.5}}]"
+    return [
+        "study",
+        str(STUDY),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-progress",
+        "--set",
+        "seeds=2",
+        "--set",
+        "base.duration=14",
+        "--set",
+        f'base.set=[perturbations.sensor_noise_variance=2.4e-6, "perturbations.supply={supply}"]',
+        "--set",
+        f"conditions=[{{name: DIL, set: [{DIL}]}}, {{name: AFDC, set: [{AFDC}]}}]",
+        "--set",
+        "record.window=14",
+    ]
+
+
+def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path):
+    assert main(short_variant(tmp_path)) == 0
+    for name in ("results.csv", "report.md", "figures/phi_against_time.png", "figures/cot.png"):
+        assert (tmp_path / name).is_file(), name
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows]
+    by: dict[str, list] = {}
+    for r in rows:
+        by.setdefault(r["condition"], []).append(r)
+    assert sorted(by) == ["AFDC", "DIL"] and all(len(v) == 2 for v in by.values())
+    for r in rows:
+        assert 0.03 <= float(r["final_phi"]) <= 0.6, r
+        assert float(r["mean_speed"]) > 0.1, r  # MORF walks under both mechanisms
+    # The supply schedule reached the runs.
+    with gzip.open(tmp_path / "timeseries" / f"{rows[0]['point_id']}.csv.gz", "rt") as f:
+        header = f.readline().strip().split(",")
+        ts = np.loadtxt(f, delimiter=",", ndmin=2)
+    t, v = ts[:, header.index("time")], ts[:, header.index("supply_voltage")]
+    assert np.allclose(v[(t > DROP[0] + 0.1) & (t < DROP[1] - 0.1)], 12.8)
+    assert np.allclose(v[(t < DROP[0] - 0.1) | (t > DROP[1] + 0.1)], 15.5)
+
+    report = (tmp_path / "report.md").read_text()
+    assert "## Published vs ours" in report
+    # Each "published" row holds the paper's value and our mean of results.csv.
+    for metric, published in (("amplitude_error", 0.008), ("cost_of_transport", 2.75)):
+        section = report[report.index(f"**{metric}** (") :]
+        row = next(ln for ln in section.splitlines() if ln.startswith("| DIL |"))
+        ours = np.mean([float(r[metric]) for r in by["DIL"]])
+        m = re.match(r"\| DIL \| ([0-9.]+) \(Paper II[^|]*\| ([-0-9.e]+) ± ", row)
+        assert m, row
+        assert float(m.group(1)) == published
+        assert float(m.group(2)) == float(f"{ours:.4g}")
+        assert "same order: **" in section.split("\n\n**")[0] or metric == "final_phi"
