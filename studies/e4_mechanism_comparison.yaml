@@ -7,9 +7,9 @@
 # Short variant (CI): one robot, two trials, 30 s with the power cut at 10-20 s:
 #   morf-drake study studies/e4_mechanism_comparison.yaml --out /tmp/e4 --workers 1 \
 #     --set seeds=2 --set base.duration=30 \
-#     --set 'axes[0].values=[sled_light]' --set 'axes[1].values=[[BC]]' \
-#     --set 'axes[2].values=[0.28]' \
-#     --set 'axes[3].values=[[{time: 10, reduction: 1.5}, {time: 20, reduction: 0}]]' \
+#     --set 'axes[0].values=[sled_light]' --set 'axes[1].values=[1.0]' --set 'axes[2].values=[0.08]' \
+#     --set 'axes[3].values=[12.0]' --set 'axes[4].values=[[BC]]' --set 'axes[5].values=[0.28]' \
+#     --set 'axes[6].values=[[{time: 10, reduction: 1.5}, {time: 20, reduction: 0}]]' \
 #     --set record.window=30
 #
 # The protocol as Paper I states it (Sect. III; thesis text), and where we had
@@ -48,6 +48,10 @@ base:
 axes:
   # The robots, with what differs between them (zipped: one value per robot).
   - {key: robot.name, values: [sled_light, sled_heavy, morf], zip: robot}
+  # Each robot's own defaults (the base file is the light sled's).
+  - {key: robot.total_mass, values: [1.0, 2.5, 4.2], zip: robot}
+  - {key: robot.friction, values: [0.08, 0.08, 1.0], zip: robot}
+  - {key: robot.supply_voltage, values: [12.0, 12.0, 14.8], zip: robot}
   - {key: controller.tracking_error.joints, values: [[BC], [BC], [BC1]], zip: robot}
   - {key: controller.phi0, values: [0.28, 0.23, 0.29], zip: robot}
   - key: perturbations.current

@@ -38,11 +38,17 @@ def short_variant(out: Path) -> list[str]:
         "--set",
         "axes[0].values=[sled_light]",
         "--set",
-        "axes[1].values=[[BC]]",
+        "axes[1].values=[1.0]",
         "--set",
-        f"axes[2].values=[{PHI0}]",
+        "axes[2].values=[0.08]",
         "--set",
-        f"axes[3].values=[[{{time: {CUT[0]}, reduction: 1.5}}, {{time: {CUT[1]}, reduction: 0}}]]",
+        "axes[3].values=[12.0]",
+        "--set",
+        "axes[4].values=[[BC]]",
+        "--set",
+        f"axes[5].values=[{PHI0}]",
+        "--set",
+        f"axes[6].values=[[{{time: {CUT[0]}, reduction: 1.5}}, {{time: {CUT[1]}, reduction: 0}}]]",
         "--set",
         "record.window=12",
     ]
@@ -106,3 +112,29 @@ def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path):
         line = next(ln for ln in section.splitlines() if ln.startswith("* published ordering"))
         assert line.startswith("* published ordering: NA > DL > AFDC > DIL; ours: " + ours[0])
         assert line.endswith(f"same order: **{'yes' if agrees else 'no'}**"), line
+
+
+def test_e4_full_study_loads_every_robot_and_mechanism_with_the_paper1_protocol():
+    """Every point of the full study (3 robots × 4 mechanisms, trial 0) is a valid scenario."""
+    from morf_drake.sweeps.study import load_study, study_points
+    from morf_drake.sweeps.worker import make_scenario, mechanism
+
+    study = load_study(STUDY)
+    assert study.seeds == 10
+    points = [p for p in study_points(study) if p.seed_index == 0]
+    assert len(points) == 12
+    seen = set()
+    for p in points:
+        sc = make_scenario(study.condition_yaml(p.condition), p.overrides(study))
+        assert sc.duration == 600.0
+        assert sc.perturbations.sensor_noise_variance == 0.05
+        assert [c.time for c in sc.perturbations.current] == [200.0, 400.0]
+        assert sc.controller.tracking_error.form == "amplitude"
+        adapt = sc.controller.adaptation
+        if mechanism(sc) in ("dl", "dil"):
+            assert adapt.parameter_set == "paper1" and adapt.bias == 0.05
+        seen.add((sc.robot.name, mechanism(sc)))
+        if sc.robot.name == "morf":
+            assert sc.controller.tracking_error.joints == ["BC1"]
+            assert sc.robot.total_mass == 4.2
+    assert len(seen) == 12
