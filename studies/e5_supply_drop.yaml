@@ -3,13 +3,13 @@
 #
 #   morf-drake study studies/e5_supply_drop.yaml --out results/e5 --workers 2
 #
-# Short variant (CI): two trials of the two Paper II conditions, 14 s with the
-# drop at 4-9 s:
+# Short variant (CI, tests/studies/test_e5.py): two trials of the two Paper II
+# conditions, 10 s with the drop at 3-7 s:
 #   morf-drake study studies/e5_supply_drop.yaml --out /tmp/e5 --workers 1 \
-#     --set seeds=2 --set base.duration=14 \
-#     --set 'base.set=[perturbations.sensor_noise_variance=2.4e-6, "perturbations.supply=[{time: 4, voltage: 12.8}, {time: 9, voltage: 15.5}]"]' \
-#     --set 'conditions=[{name: DIL, set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.34]}, {name: AFDC, set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}", controller.phi0=0.33]}]' \
-#     --set record.window=14
+#     --set seeds=2 --set base.duration=10 \
+#     --set 'base.set=[perturbations.sensor_noise_variance=2.4e-6, "controller.tracking_error={joints: [BC0], form: amplitude}", "perturbations.supply=[{time: 3, voltage: 12.8}, {time: 7, voltage: 15.5}]"]' \
+#     --set 'conditions=[{name: DIL, set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33]}, {name: AFDC, set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}", controller.phi0=0.33]}]' \
+#     --set record.window=10
 #
 # The protocol as Paper II states it, and where we had to choose:
 # * the DIL with the Paper II set (SPEC 2.4) and its bias 0.008, on the
@@ -17,8 +17,12 @@
 #   AFDC with the phase shift 0.2 pi (the model's AFDC parameters; Paper II's
 #   learning rate 8 is not a scenario key);
 # * "the initial adaptation of the two mechanisms was not included": each
-#   starts at the phi it reaches walking at 15.5 V (mean over 10-30 s of a
-#   30 s run from phi0 = 0.3: DIL 0.34, AFDC 0.33; DIL_fm 0.38);
+#   starts near the phi it reaches walking at 15.5 V: AFDC's (mean over
+#   10-30 s of a 30 s run from phi0 = 0.3) is 0.33, and the DIL starts there
+#   too (its learner starts after 2.5 s, so it adapts before the drop);
+#   DIL_fm at 0.38, where the bundled scenario's DIL settles at 15.5 V;
+# * the base file's bias (0.03) would survive a switch of tag to the same
+#   type, so every learner's bias is written out;
 # * the physical robot's trials differ by its sensor noise; ours would be
 #   identical without noise, so the joint angles carry noise of one encoder
 #   count (XM430: 2 pi / 4096 = 0.0015 rad, variance 2.4e-6 rad^2), small
@@ -42,7 +46,7 @@ seeds: 5
 seed: 5
 conditions:
   - name: DIL
-    set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.34]
+    set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33]
   - name: AFDC
     set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}", controller.phi0=0.33]
   - name: DIL_fm

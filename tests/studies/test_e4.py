@@ -1,7 +1,7 @@
 """E4: NA, DL, AFDC and DIL under a power cut with joint-sensor noise (SPEC 4; Paper I).
 
-Runs the study file's short variant (the light sled leg only, two trials, 12 s
-with the current cut at 4–8 s) the way CI does: ``morf-drake study
+Runs the study file's short variant (the light sled leg only, two trials, 9 s
+with the current cut at 3–6 s) the way CI does: ``morf-drake study
 studies/e4_mechanism_comparison.yaml --set ...``, and checks the protocol
 reached the runs and the report computes its tables from the results.
 """
@@ -19,7 +19,7 @@ from morf_drake.sweeps.store import read_results
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e4_mechanism_comparison.yaml"
 PHI0 = 0.28
-CUT = (4.0, 8.0)
+CUT = (3.0, 6.0)
 
 
 def short_variant(out: Path) -> list[str]:
@@ -34,7 +34,7 @@ def short_variant(out: Path) -> list[str]:
         "--set",
         "seeds=2",
         "--set",
-        "base.duration=12",
+        "base.duration=9",
         "--set",
         "axes[0].values=[sled_light]",
         "--set",
@@ -50,7 +50,7 @@ def short_variant(out: Path) -> list[str]:
         "--set",
         f"axes[6].values=[[{{time: {CUT[0]}, reduction: 1.5}}, {{time: {CUT[1]}, reduction: 0}}]]",
         "--set",
-        "record.window=12",
+        "record.window=9",
     ]
 
 

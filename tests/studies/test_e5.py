@@ -1,7 +1,7 @@
 """E5: DIL against AFDC on walking MORF through a supply drop (SPEC 4; Paper II Fig. 10).
 
 Runs the study file's short variant (the two Paper II conditions, two trials,
-14 s with the drop at 4–9 s) the way CI does and checks that the drop reached
+10 s with the drop at 3–7 s) the way CI does and checks that the drop reached
 the runs and that the report's "published vs ours" numbers are computed from
 ``results.csv``.
 """
@@ -16,10 +16,10 @@ import numpy as np
 from morf_drake.cli import main
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e5_supply_drop.yaml"
-DROP = (4.0, 9.0)
+DROP = (3.0, 7.0)
 DIL = (
     '"controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, '
-    'start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.34'
+    'bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33'
 )
 AFDC = (
     '"controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, '
@@ -40,13 +40,14 @@ def short_variant(out: Path) -> list[str]:
         "--set",
         "seeds=2",
         "--set",
-        "base.duration=14",
+        "base.duration=10",
         "--set",
-        f'base.set=[perturbations.sensor_noise_variance=2.4e-6, "perturbations.supply={supply}"]',
+        "base.set=[perturbations.sensor_noise_variance=2.4e-6, "
+        f'"controller.tracking_error={{joints: [BC0], form: amplitude}}", "perturbations.supply={supply}"]',
         "--set",
         f"conditions=[{{name: DIL, set: [{DIL}]}}, {{name: AFDC, set: [{AFDC}]}}]",
         "--set",
-        "record.window=14",
+        "record.window=10",
     ]
 
 
@@ -83,3 +84,30 @@ def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path)
         assert float(m.group(1)) == published
         assert float(m.group(2)) == float(f"{ours:.4g}")
         assert "same order: **" in section.split("\n\n**")[0] or metric == "final_phi"
+
+
+def test_e5_full_study_points_follow_the_paper2_protocol():
+    from morf_drake.sweeps.study import load_study, study_points
+    from morf_drake.sweeps.worker import learner_bias, make_scenario, mechanism
+
+    study = load_study(STUDY)
+    assert study.seeds == 5
+    points = [p for p in study_points(study) if p.seed_index == 0]
+    got = {}
+    for p in points:
+        sc = make_scenario(study.condition_yaml(p.condition), p.overrides(study))
+        assert sc.robot.name == "morf" and sc.robot.supply_voltage == 15.5
+        assert [(s.time, s.voltage) for s in sc.perturbations.supply] == [
+            (10.0, 12.8),
+            (30.0, 15.5),
+        ]
+        assert sc.perturbations.sensor_noise_variance == 2.4e-6
+        got[p.condition] = (mechanism(sc), sc.controller.tracking_error.form)
+        if mechanism(sc) == "dil":
+            assert sc.controller.adaptation.parameter_set == "paper2_morf"
+            assert learner_bias(sc) == (0.008 if p.condition == "DIL" else 0.03)
+    assert got == {
+        "DIL": ("dil", "amplitude"),
+        "AFDC": ("afdc", "amplitude"),
+        "DIL_fm": ("dil", "forward_model"),
+    }
