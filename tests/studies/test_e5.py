@@ -43,7 +43,8 @@ def short_variant(out: Path) -> list[str]:
         "base.duration=10",
         "--set",
         "base.set=[perturbations.sensor_noise_variance=2.4e-6, "
-        f'"controller.tracking_error={{joints: [BC0], form: amplitude}}", "perturbations.supply={supply}"]',
+        '"controller.tracking_error={joints: [BC0], form: amplitude}", '
+        f'"perturbations.supply={supply}"]',
         "--set",
         f"conditions=[{{name: DIL, set: [{DIL}]}}, {{name: AFDC, set: [{AFDC}]}}]",
         "--set",
