@@ -151,8 +151,11 @@ def main(argv=None) -> None:
         for phi in grid
     ]
     t0 = time.perf_counter()
+    rows = []
     with ProcessPoolExecutor(args.workers) as ex:
-        rows = list(ex.map(run_point, tasks))
+        for r in ex.map(run_point, tasks):
+            rows.append(r)
+            print(f"done {r['label']} phi {r['phi']:.3f}", flush=True)
     cols = ["phi", "hz", "A_cmd", "A_sens", "amp_err", "fm_err", "lag", "v_peak", "v_req", "v_0"]
     cols += ["CoT", "speed"]
     for label in dict.fromkeys(r["label"] for r in rows):
