@@ -85,8 +85,10 @@ def _descending(cmp: analysis.Comparison, alpha: float = 0.05) -> str:
         return ""
     out = cmp.ordering[-1]
     for a, _b, welch, _ in reversed(cmp.tests):
-        sig = math.isfinite(welch.p_value) and welch.p_value < alpha
-        out += (" > " if sig else " ≈ ") + a
+        if not math.isfinite(welch.p_value):
+            out += " >? " + a  # no test (fewer than two trials or no spread): by the means
+        else:
+            out += (" > " if welch.p_value < alpha else " ≈ ") + a
     return out
 
 
@@ -133,7 +135,8 @@ def _published_table(cols, spec: TableSpec, units: dict) -> str:
             agrees = ours == [n for n in spec.order if n in ours]
             lines.append(
                 f"* published ordering: {' > '.join(spec.order)}; ours: {desc} "
-                f"(≈: Welch p ≥ 0.05); same order: **{'yes' if agrees else 'no'}**"
+                f"(≈: Welch p ≥ 0.05; >?: by the means, untested); "
+                f"same order: **{'yes' if agrees else 'no'}**"
             )
             lines.append("")
     return "\n".join(lines)
@@ -234,7 +237,10 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
                     ax.axvspan(a, b, color="0.85", zorder=0)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(spec.y)
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no kept time series", ha="center", transform=ax.transAxes)
 
 
 def _default_tables(study: Study, cols) -> list[TableSpec]:
