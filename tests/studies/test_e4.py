@@ -22,36 +22,18 @@ PHI0 = 0.28
 CUT = (3.0, 6.0)
 
 
-def short_variant(out: Path) -> list[str]:
-    return [
-        "study",
-        str(STUDY),
-        "--out",
-        str(out),
-        "--workers",
-        "1",
-        "--no-progress",
-        "--set",
-        "seeds=2",
-        "--set",
-        "base.duration=9",
-        "--set",
-        "axes[0].values=[sled_light]",
-        "--set",
-        "axes[1].values=[1.0]",
-        "--set",
-        "axes[2].values=[0.08]",
-        "--set",
-        "axes[3].values=[12.0]",
-        "--set",
-        "axes[4].values=[[BC]]",
-        "--set",
-        f"axes[5].values=[{PHI0}]",
-        "--set",
-        f"axes[6].values=[[{{time: {CUT[0]}, reduction: 1.5}}, {{time: {CUT[1]}, reduction: 0}}]]",
-        "--set",
-        "record.window=9",
-    ]
+SETS = [
+    "seeds=2",
+    "base.duration=9",
+    "axes[0].values=[sled_light]",
+    "axes[1].values=[1.0]",
+    "axes[2].values=[0.08]",
+    "axes[3].values=[12.0]",
+    "axes[4].values=[[BC]]",
+    f"axes[5].values=[{PHI0}]",
+    f"axes[6].values=[[{{time: {CUT[0]}, reduction: 1.5}}, {{time: {CUT[1]}, reduction: 0}}]]",
+    "record.window=9",
+]
 
 
 def _timeseries(path: Path) -> dict:
@@ -61,8 +43,8 @@ def _timeseries(path: Path) -> dict:
     return {h: data[:, i] for i, h in enumerate(header)}
 
 
-def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path):
-    assert main(short_variant(tmp_path)) == 0
+def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path, study_argv):
+    assert main(study_argv(STUDY.name, tmp_path, SETS)) == 0
     for name in ("results.csv", "report.md", "study.yaml", "figures/phi_light_sled.png"):
         assert (tmp_path / name).is_file(), name
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))

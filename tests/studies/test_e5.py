@@ -27,33 +27,20 @@ AFDC = (
 )
 
 
-def short_variant(out: Path) -> list[str]:
-    supply = f"[{{time: {DROP[0]}, voltage: 12.8}}, {{time: {DROP[1]}, voltage: 15.5}}]"
-    return [
-        "study",
-        str(STUDY),
-        "--out",
-        str(out),
-        "--workers",
-        "1",
-        "--no-progress",
-        "--set",
-        "seeds=2",
-        "--set",
-        "base.duration=10",
-        "--set",
-        "base.set=[perturbations.sensor_noise_variance=2.4e-6, "
-        '"controller.tracking_error={joints: [BC0], form: amplitude}", '
-        f'"perturbations.supply={supply}"]',
-        "--set",
-        f"conditions=[{{name: DIL, set: [{DIL}]}}, {{name: AFDC, set: [{AFDC}]}}]",
-        "--set",
-        "record.window=10",
-    ]
+SUPPLY = f"[{{time: {DROP[0]}, voltage: 12.8}}, {{time: {DROP[1]}, voltage: 15.5}}]"
+SETS = [
+    "seeds=2",
+    "base.duration=10",
+    "base.set=[perturbations.sensor_noise_variance=2.4e-6, "
+    '"controller.tracking_error={joints: [BC0], form: amplitude}", '
+    f'"perturbations.supply={SUPPLY}"]',
+    f"conditions=[{{name: DIL, set: [{DIL}]}}, {{name: AFDC, set: [{AFDC}]}}]",
+    "record.window=10",
+]
 
 
-def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path):
-    assert main(short_variant(tmp_path)) == 0
+def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path, study_argv):
+    assert main(study_argv(STUDY.name, tmp_path, SETS)) == 0
     for name in ("results.csv", "report.md", "figures/phi_against_time.png", "figures/cot.png"):
         assert (tmp_path / name).is_file(), name
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
