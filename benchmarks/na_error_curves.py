@@ -107,9 +107,7 @@ def run_point(args) -> dict:
     shifted = np.concatenate([np.full(d, tgt[0]), tgt[: len(tgt) - d]]) if d else tgt
     whole = (t >= starts[0]) & (t < starts[-1]) if len(starts) >= 2 else m
     lag = float(np.angle(_fourier(t[whole], tgt[whole], f) / _fourier(t[whole], pos[whole], f)))
-    servo = next(iter(SERVO_SPECS[n] for n in ("XM430-W350", "MX-106") if n in SERVO_SPECS))
-    if sc.robot.name != "morf":
-        servo = SERVO_SPECS["MX-106"]
+    servo = SERVO_SPECS["XM430-W350" if sc.robot.name == "morf" else "MX-106"]
     volt = float(np.asarray(tab["supply_voltage"])[m].mean())
     v0 = float(np.interp(volt, servo.voltages, servo.no_load_speeds_rpm)) * 2 * math.pi / 60
     return {
@@ -143,12 +141,15 @@ def main(argv=None) -> None:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--duration", type=float, default=30.0, help="s per point")
     p.add_argument("--biases", type=float, nargs="+", default=None)
+    p.add_argument("--only", default="", help="run only conditions whose label contains this")
+    p.add_argument("--phi", type=float, nargs="+", default=None, help="φ grid (default: preset's)")
     args = p.parse_args(argv)
     biases = args.biases or ([0.05] if args.preset == "e4" else [0.008, 0.03])
     tasks = [
         (label, base, ov, float(phi), args.duration)
         for label, base, ov, grid in PRESETS[args.preset]
-        for phi in grid
+        if args.only in label
+        for phi in (args.phi or grid)
     ]
     t0 = time.perf_counter()
     rows = []
