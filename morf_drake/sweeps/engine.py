@@ -116,6 +116,7 @@ def point_task(study: Study, point: Point) -> dict:
         "joint": rec.joint,
         "window": rec.window,
         "timeseries": rec.timeseries,
+        "columns": list(rec.columns),
     }
 
 

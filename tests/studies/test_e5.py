@@ -1,0 +1,101 @@
+"""E5: DIL against AFDC on walking MORF through a supply drop (SPEC 4; Paper II Fig. 10).
+
+Runs the study file's short variant (the two Paper II conditions, two trials,
+10 s with the drop at 3–7 s) the way CI does and checks that the drop reached
+the runs and that the report's "published vs ours" numbers are computed from
+``results.csv``.
+"""
+
+import csv
+import gzip
+import re
+from pathlib import Path
+
+import numpy as np
+
+from morf_drake.cli import main
+
+STUDY = Path(__file__).resolve().parents[2] / "studies" / "e5_supply_drop.yaml"
+DROP = (3.0, 7.0)
+DIL = (
+    '"controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, '
+    'bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33'
+)
+AFDC = (
+    '"controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, '
+    'phi_max: 0.6}", controller.phi0=0.33'
+)
+
+
+SUPPLY = f"[{{time: {DROP[0]}, voltage: 12.8}}, {{time: {DROP[1]}, voltage: 15.5}}]"
+SETS = [
+    "seeds=2",
+    "base.duration=10",
+    "base.set=[perturbations.sensor_noise_variance=2.4e-6, "
+    '"controller.tracking_error={joints: [BC0], form: amplitude}", '
+    f'"perturbations.supply={SUPPLY}"]',
+    f"conditions=[{{name: DIL, set: [{DIL}]}}, {{name: AFDC, set: [{AFDC}]}}]",
+    "record.window=10",
+]
+
+
+def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path, study_argv):
+    assert main(study_argv(STUDY.name, tmp_path, SETS)) == 0
+    for name in ("results.csv", "report.md", "figures/phi_against_time.png", "figures/cot.png"):
+        assert (tmp_path / name).is_file(), name
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows]
+    by: dict[str, list] = {}
+    for r in rows:
+        by.setdefault(r["condition"], []).append(r)
+    assert sorted(by) == ["AFDC", "DIL"] and all(len(v) == 2 for v in by.values())
+    for r in rows:
+        assert 0.03 <= float(r["final_phi"]) <= 0.6, r
+        assert float(r["mean_speed"]) > 0.1, r  # MORF walks under both mechanisms
+    # The supply schedule reached the runs.
+    with gzip.open(tmp_path / "timeseries" / f"{rows[0]['point_id']}.csv.gz", "rt") as f:
+        header = f.readline().strip().split(",")
+        ts = np.loadtxt(f, delimiter=",", ndmin=2)
+    t, v = ts[:, header.index("time")], ts[:, header.index("supply_voltage")]
+    assert np.allclose(v[(t > DROP[0] + 0.1) & (t < DROP[1] - 0.1)], 12.8)
+    assert np.allclose(v[(t < DROP[0] - 0.1) | (t > DROP[1] + 0.1)], 15.5)
+
+    report = (tmp_path / "report.md").read_text()
+    assert "## Published vs ours" in report
+    # Each "published" row holds the paper's value and our mean of results.csv.
+    for metric, published in (("amplitude_error", 0.008), ("cost_of_transport", 2.75)):
+        section = report[report.index(f"**{metric}** (") :]
+        row = next(ln for ln in section.splitlines() if ln.startswith("| DIL |"))
+        ours = np.mean([float(r[metric]) for r in by["DIL"]])
+        m = re.match(r"\| DIL \| ([0-9.]+) \(Paper II[^|]*\| ([-0-9.e]+) ± ", row)
+        assert m, row
+        assert float(m.group(1)) == published
+        assert float(m.group(2)) == float(f"{ours:.4g}")
+        assert "same order: **" in section.split("\n\n**")[0] or metric == "final_phi"
+
+
+def test_e5_full_study_points_follow_the_paper2_protocol():
+    from morf_drake.sweeps.study import load_study, study_points
+    from morf_drake.sweeps.worker import learner_bias, make_scenario, mechanism
+
+    study = load_study(STUDY)
+    assert study.seeds == 5
+    points = [p for p in study_points(study) if p.seed_index == 0]
+    got = {}
+    for p in points:
+        sc = make_scenario(study.condition_yaml(p.condition), p.overrides(study))
+        assert sc.robot.name == "morf" and sc.robot.supply_voltage == 15.5
+        assert [(s.time, s.voltage) for s in sc.perturbations.supply] == [
+            (10.0, 12.8),
+            (30.0, 15.5),
+        ]
+        assert sc.perturbations.sensor_noise_variance == 2.4e-6
+        got[p.condition] = (mechanism(sc), sc.controller.tracking_error.form)
+        if mechanism(sc) == "dil":
+            assert sc.controller.adaptation.parameter_set == "paper2_morf"
+            assert learner_bias(sc) == (0.008 if p.condition == "DIL" else 0.03)
+    assert got == {
+        "DIL": ("dil", "amplitude"),
+        "AFDC": ("afdc", "amplitude"),
+        "DIL_fm": ("dil", "forward_model"),
+    }
