@@ -28,7 +28,6 @@ from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
-    Saturation,
 )
 
 from morf_drake.layout import MORF_START_POSTURE
@@ -230,29 +229,10 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0):
 
 def _add_cpg_gait(builder, sc: Scenario, robot, cpg_out):
     """The robot's CPG gait ``q_d = D·o + y0`` (an AffineSystem), clipped to the joint limits."""
-    from pydrake.systems.primitives import AffineSystem
+    from morf_drake.gaits import cpg_gait
 
-    D, y0 = robots_registry.cpg_gait(sc.robot, robot)
-    n = len(y0)
-    gait = builder.AddSystem(
-        AffineSystem(
-            A=np.zeros((0, 0)),
-            B=np.zeros((0, 2)),
-            f0=np.zeros(0),
-            C=np.zeros((n, 0)),
-            D=np.asarray(D),
-            y0=np.asarray(y0),
-            time_period=0.0,
-        )
-    )
-    gait.set_name("cpg_gait")
-    builder.Connect(cpg_out, gait.get_input_port())
-    # Clip to the joints' limits, as the motor layer does for CPG-RBF patterns.
-    lower, upper = robots_registry.joint_limits(robot)
-    clip = builder.AddSystem(Saturation(lower, upper))
-    clip.set_name("joint_limits")
-    builder.Connect(gait.get_output_port(), clip.get_input_port())
-    return clip.get_output_port()
+    # Clipped to the joints' limits, as the motor layer does for CPG-RBF patterns.
+    return cpg_gait(robot).add_to(builder, cpg_out, robot)
 
 
 def _add_sensor_noise(builder, sc: Scenario, robot):

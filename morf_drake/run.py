@@ -255,7 +255,9 @@ def _set_initial_conditions(built: BuiltScenario, context) -> None:
         cpg.set_state(cctx, o)
 
 
-def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict[str, np.ndarray]:
+def simulate(
+    built: BuiltScenario, progress: bool = False, context=None, simulator=None
+) -> dict[str, np.ndarray]:
     """Run the built scenario for its duration; return the logged table.
 
     Raises :class:`~morf_drake.monitor.RunAborted` (status ``fallen``,
@@ -266,7 +268,12 @@ def simulate(built: BuiltScenario, progress: bool = False, context=None) -> dict
     sc = built.scenario
     # context: a Context of built.diagram to run in (a study sets parameters
     # in it to reuse the Diagram for another point); by default a new one.
-    sim = Simulator(built.diagram) if context is None else Simulator(built.diagram, context)
+    # simulator: a Simulator of built.diagram to run in, its Context at t = 0
+    # (morf_drake.runner.Runner keeps one across runs).
+    if simulator is not None:
+        sim = simulator
+    else:
+        sim = Simulator(built.diagram) if context is None else Simulator(built.diagram, context)
     context = sim.get_mutable_context()
     _set_initial_conditions(built, context)
     system = built.systems.get("run_monitor")

@@ -24,26 +24,19 @@ from typing import Any
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 
-from morf_drake.layout import MORF_START_POSTURE, NUM_LEGS, RIGHT_LEGS, TRIPOD_DELAYED_LEGS
+from morf_drake import gaits
+from morf_drake.gaits import (  # noqa: F401  (the gait numbers live in gaits; re-exported)
+    CPG_AMPLITUDE,
+    GUMMIARM_SAW_AMPLITUDE,
+    MORF_BC_AMPLITUDE,
+    MORF_CF_LIFT,
+    MORF_FT_OFFSET,
+    SLED_CF_LIFT_GAIN,
+    SLED_CF_STANCE,
+    SLED_FT_STANCE,
+)
 from morf_drake.robots.handles import RobotHandles
 from morf_drake.robots.terrain import ContactMaterial, add_terrain
-
-#: SO(2) limit-cycle amplitude at α = 1.01 (SPEC 2.1), to turn CPG units into radians.
-CPG_AMPLITUDE = 0.198
-
-#: MORF's built-in CPG tripod gait (rad): BC swings ±MORF_BC_AMPLITUDE with o0
-#: (positive BC moves the foot backward after the right-side flip), CF lifts
-#: the foot with o1 while BC swings forward, FT stays at MORF_FT_OFFSET.
-MORF_BC_AMPLITUDE = 0.30
-MORF_CF_LIFT = -0.25
-MORF_FT_OFFSET = 0.0
-
-#: GummiArm sawing amplitude on shoulder pitch and elbow (rad).
-GUMMIARM_SAW_AMPLITUDE = 0.5
-
-#: Sled legs: CF = CF_STANCE + CF_LIFT_GAIN · o1 (foot lifts while BC swings forward).
-SLED_CF_STANCE, SLED_FT_STANCE, SLED_CF_LIFT_GAIN = -0.05, -0.3, -1.5
-
 
 #: Delay (controller steps) between a joint target and the measured angle
 #: following it, identified by the lag that minimises |target(n − d) − q(n)| in
@@ -174,37 +167,13 @@ def nominal_current_limit(handles: RobotHandles) -> float:
 
 
 def cpg_gait(cfg, handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
-    """(D, y0) of the robot's default CPG gait, ``q_d = D · (o0, o1) + y0`` (rad)."""
-    n = len(handles.joint_names)
-    D = np.zeros((n, 2))
-    y0 = np.zeros(n)
-    if cfg.name == "morf":
-        a = MORF_BC_AMPLITUDE / CPG_AMPLITUDE
-        c = MORF_CF_LIFT / CPG_AMPLITUDE
-        for leg in range(NUM_LEGS):
-            s = -1.0 if leg in TRIPOD_DELAYED_LEGS else 1.0  # half a period: −o
-            flip = -1.0 if leg in RIGHT_LEGS else 1.0  # right-side BC sign flip
-            D[3 * leg] = [flip * s * a, 0.0]
-            D[3 * leg + 1] = [0.0, s * c]
-            y0[3 * leg : 3 * leg + 3] = [
-                MORF_START_POSTURE[0],
-                MORF_START_POSTURE[1],
-                MORF_FT_OFFSET,
-            ]
-        return D, y0
-    if cfg.name in ("sled_light", "sled_heavy"):
-        a = handles.bc_amplitude / CPG_AMPLITUDE
-        D[0] = [a, 0.0]
-        D[1] = [0.0, SLED_CF_LIFT_GAIN]
-        y0[:] = [0.0, SLED_CF_STANCE, SLED_FT_STANCE]
-        return D, y0
-    # GummiArm: sawing on shoulder pitch and elbow (SPEC 3.3), in antiphase so
-    # the forearm stays level; the other joints hold 0.
-    names = list(handles.joint_names)
-    a = GUMMIARM_SAW_AMPLITUDE / CPG_AMPLITUDE
-    D[names.index("shoulder_pitch")] = [-a, 0.0]
-    D[names.index("elbow")] = [a, 0.0]
-    return D, y0
+    """(D, y0) of the robot's default CPG gait, ``q_d = D · (o0, o1) + y0`` (rad).
+
+    See :func:`morf_drake.gaits.cpg_gait` (by robot name or handles) for the
+    conventions; this is its forward gait for the robot ``cfg`` names.
+    """
+    gait = gaits.cpg_gait(handles if handles is not None else cfg.name)
+    return gait.matrix.copy(), gait.offset.copy()
 
 
 def foot_radius(handles: RobotHandles) -> float | None:
@@ -214,13 +183,7 @@ def foot_radius(handles: RobotHandles) -> float | None:
 
 def joint_limits(handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
     """Position limits (rad) of the actuated joints, from the plant, in joint-vector order."""
-    plant, inst = handles.plant, handles.model_instance
-    lo, hi = [], []
-    for name in handles.joint_names:
-        joint = plant.GetJointByName(name, inst)
-        lo.append(float(joint.position_lower_limits()[0]))
-        hi.append(float(joint.position_upper_limits()[0]))
-    return np.array(lo), np.array(hi)
+    return gaits.joint_limits(handles)
 
 
 def block_target(handles: RobotHandles, name: str):
