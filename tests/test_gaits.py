@@ -7,8 +7,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from morf_drake.gaits import CPG_AMPLITUDE, GAIT_ROBOTS, cpg_gait
 from morf_drake.layout import MORF_START_POSTURE
-from morf_drake.robots import MorfOptions, SledLegOptions, add_morf, add_sled_leg
-from morf_drake.robots import registry
+from morf_drake.robots import MorfOptions, SledLegOptions, add_morf, add_sled_leg, registry
 from morf_drake.runner import Runner
 from morf_drake.scenario import RobotConfig
 from morf_drake.systems import SO2Oscillator
