@@ -17,6 +17,11 @@ def scenarios_dir() -> Path:
     return Path(str(resources.files("morf_drake.scenarios")))
 
 
+def studies_dir() -> Path:
+    """Folder of the bundled study files (the repository's ``studies/``)."""
+    return Path(str(resources.files("morf_drake.studies")))
+
+
 def reference_dir() -> Path | None:
     """The reference material folder (``shared/reference`` beside the checkout).
 

@@ -496,10 +496,23 @@ def validate_study(study: Study, source: str) -> Study:
     return study
 
 
-def read_study_raw(path: str | Path) -> dict:
-    path = Path(path)
+def resolve_study_path(name: str | Path) -> Path:
+    """A study file as given, or the name of a bundled study (with or without .yaml)."""
+    from morf_drake.paths import studies_dir
+
+    path = Path(name)
+    text = str(name)
+    if not path.is_file() and "/" not in text:
+        bundled = studies_dir() / (text if text.endswith(".yaml") else f"{text}.yaml")
+        if bundled.is_file():
+            return bundled
     if not path.is_file():
-        raise StudyError(f"study file not found: {path}")
+        raise StudyError(f"study file not found: {path} (not a file, nor a bundled study)")
+    return path
+
+
+def read_study_raw(path: str | Path) -> dict:
+    path = resolve_study_path(path)
     try:
         raw = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as e:
@@ -512,7 +525,7 @@ def read_study_raw(path: str | Path) -> dict:
 def load_study(path: str | Path, overrides: list[str] | None = None) -> Study:
     """Read a study file; ``overrides`` (``--set``) change the study file itself,
     e.g. ``seeds=2`` or ``base.duration=20``."""
-    path = Path(path)
+    path = resolve_study_path(path)
     raw = read_study_raw(path)
     source = str(path)
     if overrides:

@@ -1,0 +1,1 @@
+"""Bundled study files (installed as ``morf_drake.studies``)."""
