@@ -1,0 +1,132 @@
+"""The scenario and CLI references agree with the schema, the range checks and the parser."""
+
+import copy
+import dataclasses
+import math
+from pathlib import Path
+
+import pytest
+
+from morf_drake import docs_gen
+from morf_drake import scenario as schema
+
+DOCS = Path(__file__).resolve().parents[2] / "docs"
+
+
+@pytest.mark.parametrize("page", sorted(docs_gen.PAGES))
+def test_committed_reference_equals_the_generated_one(page):
+    committed = (DOCS / page).read_text(encoding="utf-8")
+    assert committed == docs_gen.PAGES[page](), (
+        f"docs/{page} is out of date with the code: run `python -m morf_drake.docs_gen docs`"
+    )
+
+
+def test_every_schema_field_is_documented_and_nothing_else():
+    keys = [f.key for f in docs_gen.schema_fields()]
+    assert len(keys) == len(set(keys))
+    assert set(keys) == set(docs_gen.FIELD_DOCS), (
+        f"undocumented: {sorted(set(keys) - set(docs_gen.FIELD_DOCS))}; "
+        f"not in the schema: {sorted(set(docs_gen.FIELD_DOCS) - set(keys))}"
+    )
+    # Spot checks that the walk reads the dataclasses, not a copy of them.
+    by_key = {f.key: f for f in docs_gen.schema_fields()}
+    assert by_key["duration"].default == schema.Scenario().duration
+    assert by_key["controller.tracking_error.joints"].default == ["BC0"]
+    assert by_key["robot.supply_voltage"].type == "float or null"
+
+
+_ITEMS = {
+    "perturbations.supply": lambda: schema.SupplyStep(time=1.0, voltage=15.0),
+    "perturbations.current": lambda: schema.CurrentStep(time=1.0, reduction=0.5),
+    "perturbations.blocks": lambda: schema.BlockWindow(body="foot0", start=1.0, end=2.0),
+    "perturbations.modules": lambda: schema.ModuleWindow(module="obstacle", start=1.0, end=2.0),
+}
+
+
+def _with_value(key: str, value) -> tuple[schema.Scenario, str]:
+    """A default scenario with ``key`` set to ``value``; the dotted field an error names."""
+    sc = copy.deepcopy(schema.Scenario())
+    if "!" in key:
+        head, rest = key.split("!")
+        tag, name = rest.split(".")
+        sc.controller.adaptation = getattr(schema, tag)()
+        setattr(sc.controller.adaptation, name, value)
+        if name == "phi_min":  # phi_min must also stay below phi_max: widen that
+            sc.controller.adaptation.phi_max = math.nextafter(math.pi, 0.0)
+        return sc, f"{head}.{name}"
+    if "[]" in key:
+        head, name = key.split("[].")
+        item = _ITEMS[head]()
+        setattr(item, name, value)
+        setattr(sc.perturbations, head.split(".")[1], [item])
+        if head == "perturbations.modules":
+            sc.controller.pattern = "cpg_rbf"
+        return sc, f"{head}[0].{name}"
+    *path, name = key.split(".")
+    obj = sc
+    for part in path:
+        obj = getattr(obj, part)
+    setattr(obj, name, value)
+    return sc, key
+
+
+def _error_field(sc: schema.Scenario):
+    try:
+        schema.validate_scenario(sc, warn=False)
+    except schema.ScenarioError as e:
+        return e.field
+    return None
+
+
+def _probes(lo, hi, lo_open, hi_open, integer):
+    """(value, inside) pairs just either side of each stated bound."""
+
+    def step(x):
+        return 1 if integer else 1e-6 * max(1.0, abs(x))
+
+    out = []
+    if lo is not None:
+        out += [(lo - step(lo), False), (lo + step(lo), True)]
+        out.append((lo, not lo_open))
+    if hi is not None:
+        out += [(hi + step(hi), False), (hi - step(hi), True)]
+        out.append((hi, not hi_open))
+    return out
+
+
+RANGED = sorted(k for k, d in docs_gen.FIELD_DOCS.items() if d.bounds is not None)
+
+
+@pytest.mark.parametrize("key", RANGED)
+def test_stated_range_is_the_enforced_range(key):
+    lo, hi, lo_open, hi_open = docs_gen.FIELD_DOCS[key].bounds
+    default = {f.key: f.default for f in docs_gen.schema_fields()}[key]
+    integer = isinstance(default, int) and not isinstance(default, bool)
+    integer = integer or key.endswith(("forward_model_delay", "_steps", "kernels", "seed"))
+    for value, inside in _probes(lo, hi, lo_open, hi_open, integer):
+        sc, field = _with_value(key, int(value) if integer else float(value))
+        got = _error_field(sc)
+        if inside:
+            assert got != field, f"{key} = {value} is inside the stated range but is refused"
+        else:
+            assert got == field, f"{key} = {value} is outside the stated range; error on {got}"
+
+
+def test_cli_reference_lists_every_option_of_every_subcommand():
+    from morf_drake.cli import make_parser
+
+    text = docs_gen.cli_reference()
+    subs = docs_gen._subparsers(make_parser())
+    assert {"run", "quickstart", "study", "sweep"} <= set(subs)
+    for name, sub in subs.items():
+        section = text.split(f"## morf-drake {name}\n", 1)[1].split("\n## ", 1)[0]
+        for action in sub._actions:
+            for flag in action.option_strings:
+                if flag not in ("-h", "--help"):
+                    assert f"`{flag}" in section, f"{name} {flag}"
+
+
+def test_range_text_reads_the_bounds():
+    d = docs_gen.FieldDoc("s", "x", (0.0, math.pi, True, False), "more")
+    assert d.range_text() == "(0, π]; more"
+    assert dataclasses.replace(d, bounds=None).range_text() == "more"
