@@ -324,8 +324,7 @@ def scenario_reference() -> str:
         ("logging", ("logging.",)),
     ]
     for title, prefixes in sections:
-        lines += [f"## {title}", "", "| key | type | default | unit | allowed | meaning |"]
-        lines.append("|---|---|---|---|---|---|")
+        lines += [f"## {title}", "", *_TABLE_HEAD]
         for key, f in rows.items():
             if "!" in key or not key.startswith(prefixes):
                 continue
@@ -354,6 +353,9 @@ def scenario_reference() -> str:
         lines += [_row(k, rows[k], display=f"{UNION_KEY}.{k.split('.')[-1]}") for k in keys]
         lines.append("")
     return "\n".join(lines).rstrip() + "\n"
+
+
+_TABLE_HEAD = ("| key | type | default | unit | allowed | meaning |", "|---|---|---|---|---|---|")
 
 
 def _row(key: str, f: SchemaField, display: str | None = None) -> str:
