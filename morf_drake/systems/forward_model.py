@@ -39,9 +39,10 @@ class ForwardModel(Diagram):
     Parameters:
         gain: G, a scalar (broadcast) or one value per channel (size ``size``).
         delay_steps: d ≥ 0, controller steps (d = 5 ≈ 83 ms at 60 Hz).
-        G and d are fixed at construction (built-in systems; change them by
-        building a new model). When a plant's sensor reads the state that a
-        command reaches one update later, d counts that step too.
+
+    G and d are fixed at construction (built-in systems; change them by
+    building a new model). When a plant's sensor reads the state that a
+    command reaches one update later, d counts that step too.
     """
 
     def __init__(
