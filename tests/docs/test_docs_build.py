@@ -42,3 +42,16 @@ def test_python_snippets_in_the_guide_run(page, tmp_path, monkeypatch):
         exec(compile(code, f"docs/{page}", "exec"), scope)  # noqa: S102
     if page == "concepts.md":  # a faster CPG walks farther in the same 5 s
         assert scope["x_faster"][-1] > scope["x"][-1] > 0.3
+
+
+def test_readme_python_examples_run_outside_the_checkout(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+    assert len(blocks) >= 2
+    scopes = []
+    for code in blocks:
+        scopes.append({})
+        exec(compile(code, "README.md", "exec"), scopes[-1])  # noqa: S102
+    runs = scopes[1]
+    assert runs["runner"].runs == 2
+    assert runs["table"]["phi"][-1] != runs["table_2"]["phi"][-1]  # the new bias acted
