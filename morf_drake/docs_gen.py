@@ -20,6 +20,8 @@ import typing
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+
 from morf_drake import scenario as schema
 
 #: Tagged-union variants are keyed ``controller.adaptation!Tag.field``.
@@ -28,199 +30,77 @@ UNION_KEY = "controller.adaptation"
 
 @dataclass(frozen=True)
 class FieldDoc:
-    """What the dataclasses do not say about a scenario field.
+    """What the dataclasses do not say about a scenario field (``scenario_fields.yaml``).
 
-    ``unit``: physical unit ("" for none). ``bounds``: (low, high, low_open,
-    high_open) of a numeric range ``validate_scenario`` checks the same for
-    every robot (None where a side is not fixed); ``allowed``: the range or
-    choices in words when they depend on the robot or on other fields.
-    ``doc``: one line of meaning.
+    ``unit``: physical unit ("" for none). ``range``: the interval
+    ``validate_scenario`` enforces for every robot, as text (``(0, 3600]``,
+    ``[0, ∞)``; π and 1/60 allowed; a side in words is not probed).
+    ``allowed``: what depends on the robot or on other fields, in words;
+    ``choices``: the options. ``doc``: one line of meaning.
     """
 
     unit: str
     doc: str
-    bounds: tuple | None = None
+    range: str = ""
     allowed: str = ""
+    choices: tuple[str, ...] = ()
+
+    @property
+    def bounds(self) -> tuple | None:
+        """(low, high, low_open, high_open) of ``range``; None for a side not a number."""
+        if not self.range:
+            return None
+        lo, hi = (part.strip() for part in self.range[1:-1].split(","))
+        return (_parse(lo), _parse(hi), self.range[0] == "(", self.range[-1] == ")")
 
     def range_text(self) -> str:
-        if self.bounds is None:
-            return self.allowed
-        lo, hi, lo_open, hi_open = self.bounds
-        text = (
-            f"{'(' if lo_open else '['}{_num(lo, '-∞')}, {_num(hi, '∞')}{')' if hi_open else ']'}"
-        )
-        return f"{text}; {self.allowed}" if self.allowed else text
+        parts = [self.range, " | ".join(self.choices), self.allowed]
+        return "; ".join(p for p in parts if p)
 
 
-def _num(x, infinite: str) -> str:
-    if x is None or (isinstance(x, float) and math.isinf(x)):
-        return infinite
-    if isinstance(x, int):
-        return str(x)
-    if x == schema.CONTROL_PERIOD:
-        return "1/60"
-    if x == math.pi:
-        return "π"
-    if x == -math.pi:
-        return "−π"
-    return f"{x:g}"
+_NAMED = {"π": math.pi, "-π": -math.pi, "1/60": schema.CONTROL_PERIOD}
 
 
-_PI = math.pi
-_SERVO_RANGE = "the servos' supply range: MORF 10–16, sled legs 10–14.8, GummiArm 10–12"
-_PHI_MIN = FieldDoc(
-    "rad/step", "lower φ clamp", (0.0, _PI, True, True), "below phi_max; phi0 within them"
-)
-_PHI_MAX = FieldDoc("rad/step", "upper φ clamp", (0.0, _PI, True, True))
+def _parse(text: str):
+    if text in _NAMED:
+        return _NAMED[text]
+    for kind in (int, float):
+        try:
+            value = kind(text)
+        except ValueError:
+            continue
+        return None if math.isinf(value) else value
+    return None  # ∞ or a bound in words
+
+
+#: The option lists ``choices`` may name, from the schema.
+_CHOICES = {
+    "ROBOTS": schema.ROBOTS,
+    "TERRAINS": schema.TERRAINS,
+    "PATTERNS": schema.PATTERNS,
+    "ENCODINGS": schema.ENCODINGS,
+    "ERROR_FORMS": schema.ERROR_FORMS,
+    "LEARNER_PARAMETER_SETS": tuple(schema.LEARNER_PARAMETER_SETS),
+    "ADAPTATIONS": tuple(f"!{t.__name__}" for t in schema.ADAPTATIONS),
+}
+
+
+def _field_docs() -> dict[str, FieldDoc]:
+    raw = yaml.safe_load((Path(__file__).parent / "scenario_fields.yaml").read_text("utf-8"))
+    docs = {}
+    for key, entry in raw.items():
+        entry = dict(entry)
+        entry["choices"] = tuple(_CHOICES[entry["choices"]]) if "choices" in entry else ()
+        docs[key] = FieldDoc(**entry)
+    # The dual integral learner has the dual learner's settings.
+    prefix = f"{UNION_KEY}!DualLearner."
+    for key in [k for k in docs if k.startswith(prefix)]:
+        docs[key.replace("!DualLearner.", "!DualIntegralLearner.")] = docs[key]
+    return docs
+
 
 #: Unit, range and meaning of every scenario field, by dotted key.
-FIELD_DOCS: dict[str, FieldDoc] = {
-    "description": FieldDoc("", "one line shown by `morf-drake list` and in figures"),
-    "duration": FieldDoc("s", "simulated time", (0.0, schema.MAX_DURATION, True, False)),
-    "seed": FieldDoc(
-        "", "seeds every stochastic part (sensor noise)", (0, 2**31 - 1, False, False)
-    ),
-    "robot.name": FieldDoc("", "which robot", allowed=" | ".join(schema.ROBOTS)),
-    "robot.time_step": FieldDoc(
-        "s",
-        "plant step; null: the robot's measured one (MORF 0.004)",
-        (schema.MIN_TIME_STEP, schema.CONTROL_PERIOD, False, False),
-    ),
-    "robot.total_mass": FieldDoc(
-        "kg",
-        "MORF: the whole robot (null: 4.2); sled legs: the body (null: 1.0 / 2.5)",
-        allowed="MORF [2, 20], sled legs [0.1, 20]; not for the GummiArm",
-    ),
-    "robot.friction": FieldDoc(
-        "",
-        "Coulomb μ of MORF's ground, or of a sled leg's skid on the floor",
-        allowed="MORF [0, 10] (0: frictionless), sled legs (0, 2); not for the GummiArm",
-    ),
-    "robot.supply_voltage": FieldDoc(
-        "V",
-        "nominal servo supply; null: MORF 14.8, sled legs 12, GummiArm 12",
-        allowed=_SERVO_RANGE,
-    ),
-    "robot.on_stand": FieldDoc("", "body held in the air, legs free"),
-    "robot.middle_legs_lifted": FieldDoc("", "MORF-D: the middle legs lifted"),
-    "robot.terrain": FieldDoc("", "the ground", allowed=" | ".join(schema.TERRAINS)),
-    "controller.pattern": FieldDoc(
-        "",
-        "cpg: the robot's CPG gait (morf_drake.gaits); cpg_rbf: RBF premotor + motor layer",
-        allowed=" | ".join(schema.PATTERNS),
-    ),
-    "controller.phi0": FieldDoc(
-        "rad/step",
-        "initial φ (f ≈ φ·60/2π Hz)",
-        (0.0, _PI, True, True),
-        "and within the adaptation's phi_min..phi_max",
-    ),
-    "controller.alpha": FieldDoc(
-        "", "SO(2) α: the oscillation dies out for α ≤ 1", (1.0, 2.0, True, False)
-    ),
-    "controller.warmup_steps": FieldDoc(
-        "steps", "CPG steps run before t = 0 (SO(2) mechanisms only)", (0, 100_000, False, False)
-    ),
-    "controller.hold_time": FieldDoc(
-        "s", "the body is held fixed for this long at the start", (0.0, 3600.0, False, False)
-    ),
-    "controller.policy.file": FieldDoc(
-        "",
-        "project policy or reference JSON; relative to the scenario file, "
-        "or reference:REL inside the reference folder; empty: the designed gait",
-    ),
-    "controller.policy.encoding": FieldDoc(
-        "", "weight sharing across legs", allowed=" | ".join(schema.ENCODINGS)
-    ),
-    "controller.policy.kernels": FieldDoc("", "RBF kernels H", (2, 200, False, False)),
-    "controller.policy.sigma2": FieldDoc("", "RBF width σ²", (0.0, 1.0, True, False)),
-    "controller.policy.skip_if_missing": FieldDoc(
-        "", "an absent policy file skips the run (exit status 3) instead of failing"
-    ),
-    "controller.tracking_error.joints": FieldDoc(
-        "", "fed-back joints (sled legs: [BC])", allowed="at least one of the robot's joints"
-    ),
-    "controller.tracking_error.form": FieldDoc(
-        "",
-        "forward_model (Paper V) or amplitude (Papers I/II)",
-        allowed=" | ".join(schema.ERROR_FORMS),
-    ),
-    "controller.tracking_error.forward_model_delay": FieldDoc(
-        "steps", "forward-model delay d; null: the robot's identified (2)", (0, 60, False, False)
-    ),
-    "controller.tracking_error.forward_model_gain": FieldDoc(
-        "", "expected / commanded amplitude", (0.0, 2.0, True, False)
-    ),
-    "controller.tracking_error.filter": FieldDoc(
-        "", "low-pass coefficient on the error", (0.0, 1.0, False, True)
-    ),
-    "controller.adaptation": FieldDoc(
-        "",
-        "the frequency-adaptation mechanism, a tagged union (YAML tag = mechanism)",
-        allowed=" | ".join(f"!{t.__name__}" for t in schema.ADAPTATIONS),
-    ),
-    "perturbations.supply[].time": FieldDoc(
-        "s", "from this time on (steps in time order)", (0.0, None, False, False)
-    ),
-    "perturbations.supply[].voltage": FieldDoc("V", "the supply", allowed=_SERVO_RANGE),
-    "perturbations.current[].time": FieldDoc(
-        "s", "from this time on (steps in time order)", (0.0, None, False, False)
-    ),
-    "perturbations.current[].reduction": FieldDoc(
-        "A",
-        "servo current limit lowered this much below nominal (0 restores it)",
-        (0.0, None, False, True),
-        "below the servos' stall current at the supply",
-    ),
-    "perturbations.blocks[].body": FieldDoc(
-        "",
-        "the body held",
-        allowed="MORF foot0…foot5, body; sled legs foot, body; any link of the robot",
-    ),
-    "perturbations.blocks[].start": FieldDoc("s", "hold from", (0.0, None, False, False)),
-    "perturbations.blocks[].end": FieldDoc("s", "hold until", allowed="after start"),
-    "perturbations.blocks[].stiffness": FieldDoc(
-        "N/m", "spring of the hold", (0.0, 1e6, True, False)
-    ),
-    "perturbations.modules[].module": FieldDoc(
-        "", "a motor-layer module (pattern cpg_rbf)", allowed="a module name"
-    ),
-    "perturbations.modules[].start": FieldDoc("s", "window from", (0.0, None, False, False)),
-    "perturbations.modules[].end": FieldDoc("s", "window until", allowed="after start"),
-    "perturbations.modules[].enabled": FieldDoc("", "the module's state inside the window"),
-    "perturbations.sensor_noise_variance": FieldDoc(
-        "rad²", "Gaussian noise on the joint angles the controller sees", (0.0, 0.1, False, False)
-    ),
-    "logging.period": FieldDoc(
-        "s", "sample period of the logs", (None, 1.0, False, False), "from the plant step"
-    ),
-    "logging.joints": FieldDoc("", "log joint targets, positions and velocities"),
-    "logging.torques": FieldDoc("", "log joint torques"),
-    "logging.body": FieldDoc("", "log the body's pose and velocity and MORF's feet"),
-    "controller.adaptation!DualLearner.parameter_set": FieldDoc(
-        "", "a published learner set", allowed=" | ".join(schema.LEARNER_PARAMETER_SETS)
-    ),
-    "controller.adaptation!DualLearner.bias": FieldDoc(
-        "rad", "β; null: the parameter set's own", (-1.0, 1.0, False, False)
-    ),
-    "controller.adaptation!DualLearner.phi_min": _PHI_MIN,
-    "controller.adaptation!DualLearner.phi_max": _PHI_MAX,
-    "controller.adaptation!DualLearner.start_delay_steps": FieldDoc(
-        "steps", "controller steps before the learner starts", (0, 10_000_000, False, False)
-    ),
-    "controller.adaptation!Afdc.phase_shift": FieldDoc(
-        "rad", "desired phase shift Δφ of the fed-back joint", (-_PI, _PI, False, False)
-    ),
-    "controller.adaptation!Afdc.phi_min": _PHI_MIN,
-    "controller.adaptation!Afdc.phi_max": _PHI_MAX,
-    "controller.adaptation!HopfAfo.phi_min": _PHI_MIN,
-    "controller.adaptation!HopfAfo.phi_max": _PHI_MAX,
-}
-# The dual integral learner has the dual learner's settings.
-for _name in ("parameter_set", "bias", "phi_min", "phi_max", "start_delay_steps"):
-    FIELD_DOCS[f"controller.adaptation!DualIntegralLearner.{_name}"] = FIELD_DOCS[
-        f"controller.adaptation!DualLearner.{_name}"
-    ]
+FIELD_DOCS: dict[str, FieldDoc] = _field_docs()
 
 
 # --------------------------------------------------------------------------- schema walk

@@ -126,7 +126,9 @@ def test_cli_reference_lists_every_option_of_every_subcommand():
                     assert f"`{flag}" in section, f"{name} {flag}"
 
 
-def test_range_text_reads_the_bounds():
-    d = docs_gen.FieldDoc("s", "x", (0.0, math.pi, True, False), "more")
+def test_range_text_and_bounds():
+    d = docs_gen.FieldDoc("s", "x", "(0, π]", "more")
     assert d.range_text() == "(0, π]; more"
-    assert dataclasses.replace(d, bounds=None).range_text() == "more"
+    assert d.bounds == (0, math.pi, True, False)
+    assert docs_gen.FieldDoc("s", "x", "[the plant step, 1e6)").bounds == (None, 1e6, False, True)
+    assert dataclasses.replace(d, range="").range_text() == "more"
