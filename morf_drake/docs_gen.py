@@ -3,7 +3,8 @@
 ``python -m morf_drake.docs_gen [DOCS_DIR]`` writes ``scenario_reference.md``
 (every field of :class:`morf_drake.scenario.Scenario` with its type and
 default read from the dataclasses, and its unit, allowed range and meaning
-from :data:`FIELD_DOCS`) and ``cli_reference.md`` (every subcommand and
+from :data:`FIELD_DOCS`, read from ``scenario_fields.yaml``) and
+``cli_reference.md`` (every subcommand and
 option of :func:`morf_drake.cli.make_parser`). ``tests/docs`` checks that the
 committed pages equal what this module generates, that :data:`FIELD_DOCS`
 covers exactly the schema's fields, and that each numeric range stated here
