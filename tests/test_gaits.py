@@ -7,7 +7,14 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from morf_drake.gaits import CPG_AMPLITUDE, GAIT_ROBOTS, cpg_gait
 from morf_drake.layout import MORF_START_POSTURE
-from morf_drake.robots import MorfOptions, SledLegOptions, add_morf, add_sled_leg, registry
+from morf_drake.robots import (
+    MorfOptions,
+    SledLegOptions,
+    add_gummiarm,
+    add_morf,
+    add_sled_leg,
+    registry,
+)
 from morf_drake.runner import Runner
 from morf_drake.scenario import RobotConfig
 from morf_drake.systems import SO2Oscillator
@@ -70,3 +77,23 @@ def test_direction_plus_one_walks_forward(add_robot, options, duration, least):
     backward = _walked(add_robot, options, -1, duration)
     assert forward > least, forward
     assert backward < -least / 2, backward
+
+
+@pytest.mark.parametrize(
+    ("add_robot", "options"),
+    [(add_morf, MorfOptions()), (add_sled_leg, SledLegOptions("heavy")), (add_gummiarm, None)],
+    ids=["morf", "sled_heavy", "gummiarm"],
+)
+def test_start_posture_is_where_the_robot_starts(add_robot, options):
+    builder = DiagramBuilder()
+    robot = add_robot(builder, options)
+    context = builder.Build().CreateDefaultContext()
+    robot.set_initial_state(context)
+    plant_context = robot.plant.GetMyContextFromRoot(context)
+    q = [
+        robot.plant.GetJointByName(name, robot.model_instance).get_angle(plant_context)
+        for name in robot.joint_names
+    ]
+    gait = cpg_gait(robot)
+    np.testing.assert_allclose(q, gait.start_posture, atol=1e-12)
+    assert gait.joint_names == tuple(robot.joint_names)
