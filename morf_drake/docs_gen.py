@@ -277,13 +277,15 @@ def _option_rows(parser: argparse.ArgumentParser) -> list[str]:
         if a.option_strings and a.nargs != 0:
             value = a.metavar or a.dest.upper()
         elif not a.option_strings:
-            value = "one or more" if a.nargs in ("*", "+") else "required"
+            value = {"*": "zero or more", "+": "one or more", "?": "optional"}.get(
+                a.nargs, "required"
+            )
         else:
             value = ""
         if a.required and a.option_strings:
             value = f"{value} (required)"
         default = a.default
-        shown = "" if default in (None, False, [], argparse.SUPPRESS) else f"`{default}`"
+        shown = "" if default in (None, False, [], "", argparse.SUPPRESS) else f"`{default}`"
         rows.append(
             "| " + " | ".join(_cell(c) for c in (f"`{name}`", value, shown, a.help or "")) + " |"
         )
@@ -312,7 +314,8 @@ def cli_reference() -> str:
     ]
     for name, sub in _subparsers(parser).items():
         lines += [f"## morf-drake {name}", "", sub.description or "", "", "```text"]
-        lines += [_usage(sub), "```", "", *_option_rows(sub), ""]
+        rows = _option_rows(sub)
+        lines += [_usage(sub), "```", ""] + (rows + [""] if len(rows) > 2 else [])
     return "\n".join(lines).rstrip() + "\n"
 
 

@@ -144,7 +144,7 @@ def add_subcommands(sub) -> None:
             "when some points failed."
         ),
     )
-    p.add_argument("file", help="the study YAML file")
+    p.add_argument("file", help="a study YAML file, or the name of a bundled one")
     p.add_argument(
         "--set",
         action="append",
