@@ -48,12 +48,13 @@ np.savetxt(OUT / "frequency.csv", rows, delimiter=",", header="phi,expected_hz,m
 
 # %% Figure: the two outputs and the frequency per segment.
 fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 5), constrained_layout=True)
-ax0.plot(t, o[0], label="o0")
-ax0.plot(t, o[1], label="o1 (leads o0 by π/2)")
+ax0.plot(t, o[0], lw=0.8, label="o0")
+ax0.plot(t, o[1], lw=0.8, label="o1 (leads o0 by π/2)")
 ax0.set(xlabel="time (s)", ylabel="CPG output", title="SO(2) CPG, φ changed online")
 ax0.legend(loc="upper right")
 starts = SEGMENT * np.arange(len(PHIS))
-ax1.step(starts, [r[1] for r in rows], where="post", label="φ·60/2π")
+expected = [r[1] for r in rows]
+ax1.step([*starts, len(PHIS) * SEGMENT], [*expected, expected[-1]], where="post", label="φ·60/2π")
 ax1.plot(starts + SEGMENT / 2, [r[2] for r in rows], "o", label="measured")
 ax1.set(xlabel="time (s)", ylabel="frequency (Hz)")
 ax1.legend(loc="upper left")

@@ -43,7 +43,10 @@ study = study_from_raw(
     },
     "example 5",
 )
-outcome = run_study(study, OUT, workers=1 if QUICK else None, report=False, progress=False)
+# Serially in this process. workers=None runs one process per core; those
+# processes start by importing the calling script (spawn), so a script that
+# asks for them keeps its top-level code under `if __name__ == "__main__":`.
+outcome = run_study(study, OUT, workers=1, report=False, progress=False)
 print(f"{outcome.ok} of {outcome.total} points ok in {outcome.wall_time:.1f} s")
 
 # %% The table, as a DataFrame.
