@@ -56,7 +56,7 @@ class Runner:
 
     ``Runner(diagram, logs={"name": sink, ...}, initialize=fn)`` with a
     hand-built Diagram: each :meth:`run` returns ``{"t": sample times, name:
-    data (size × samples)}`` of the given ``VectorLogSink`` s
+    data (size × samples)}`` of the given log sinks
     (:func:`morf_drake.simulation.collect_logs`); ``initialize(root_context)``,
     if given, is called after every reset (e.g. ``handles.set_initial_state``
     to put a robot in its start posture).
