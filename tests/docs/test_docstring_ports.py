@@ -33,6 +33,7 @@ MAKERS = {
     "DynamixelServo": [lambda cls: cls(robots.XM430_W350, 3)],
     "SO2Oscillator": [lambda cls: cls(), lambda cls: cls(phi_input=True)],
     "MotorLayer": [lambda cls: cls(), lambda cls: cls(modules=["obstacle", "tilt"])],
+    "ObstacleSensing": [lambda cls: cls(), lambda cls: cls(distance_input=True)],
 }
 
 
