@@ -23,6 +23,8 @@ nav:
       - Architecture: architecture.md
       - Robots: robots.md
       - Studies: studies.md
+      - Learning: learning.md
+      - Motor-layer modules: modules.md
       - Meshcat and replays: viz.md
       - Performance: performance.md
 markdown_extensions:

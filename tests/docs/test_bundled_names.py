@@ -13,8 +13,9 @@ def test_bundled_names_load_outside_the_checkout(tmp_path, monkeypatch):
     assert load_scenario("quickstart.yaml").duration == 30.0
     assert scenario_description("morf_open_loop")
     assert resolve_scenario_file("quickstart") == scenarios_dir() / "quickstart.yaml"
-    names = sorted(p.stem for p in studies_dir().glob("*.yaml"))
-    assert names, "no bundled study files"
+    # studies/ also holds learning-study files (morf-drake learn); these two are sweeps.
+    names = ["e2_frequency_sweep", "e3_dil_convergence"]
+    assert all((studies_dir() / f"{n}.yaml").is_file() for n in names)
     for name in names:
         assert load_study(name) == load_study(f"{name}.yaml")
         assert load_study(name).base_yaml
