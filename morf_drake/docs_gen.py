@@ -1,0 +1,338 @@
+"""Reference pages generated from the code: the scenario schema and the command line.
+
+``python -m morf_drake.docs_gen [DOCS_DIR]`` writes ``scenario_reference.md``
+(every field of :class:`morf_drake.scenario.Scenario` with its type and
+default read from the dataclasses, and its unit, allowed range and meaning
+from :data:`FIELD_DOCS`, read from ``scenario_fields.yaml``) and
+``cli_reference.md`` (every subcommand and
+option of :func:`morf_drake.cli.make_parser`). ``tests/docs`` checks that the
+committed pages equal what this module generates, that :data:`FIELD_DOCS`
+covers exactly the schema's fields, and that each numeric range stated here
+is the one ``validate_scenario`` enforces.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+import typing
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from morf_drake import scenario as schema
+
+#: Tagged-union variants are keyed ``controller.adaptation!Tag.field``.
+UNION_KEY = "controller.adaptation"
+
+
+@dataclass(frozen=True)
+class FieldDoc:
+    """What the dataclasses do not say about a scenario field (``scenario_fields.yaml``).
+
+    ``unit``: physical unit ("" for none). ``range``: the interval
+    ``validate_scenario`` enforces for every robot, as text (``(0, 3600]``,
+    ``[0, ∞)``; π and 1/60 allowed; a side in words is not probed).
+    ``allowed``: what depends on the robot or on other fields, in words;
+    ``choices``: the options. ``doc``: one line of meaning.
+    """
+
+    unit: str
+    doc: str
+    range: str = ""
+    allowed: str = ""
+    choices: tuple[str, ...] = ()
+
+    @property
+    def bounds(self) -> tuple | None:
+        """(low, high, low_open, high_open) of ``range``; None for a side not a number."""
+        if not self.range:
+            return None
+        lo, hi = (part.strip() for part in self.range[1:-1].split(","))
+        return (_parse(lo), _parse(hi), self.range[0] == "(", self.range[-1] == ")")
+
+    def range_text(self) -> str:
+        parts = [self.range, " | ".join(self.choices), self.allowed]
+        return "; ".join(p for p in parts if p)
+
+
+_NAMED = {"π": math.pi, "-π": -math.pi, "1/60": schema.CONTROL_PERIOD}
+
+
+def _parse(text: str):
+    if text in _NAMED:
+        return _NAMED[text]
+    for kind in (int, float):
+        try:
+            value = kind(text)
+        except ValueError:
+            continue
+        return None if math.isinf(value) else value
+    return None  # ∞ or a bound in words
+
+
+#: The option lists ``choices`` may name, from the schema.
+_CHOICES = {
+    "ROBOTS": schema.ROBOTS,
+    "TERRAINS": schema.TERRAINS,
+    "PATTERNS": schema.PATTERNS,
+    "ENCODINGS": schema.ENCODINGS,
+    "ERROR_FORMS": schema.ERROR_FORMS,
+    "LEARNER_PARAMETER_SETS": tuple(schema.LEARNER_PARAMETER_SETS),
+    "ADAPTATIONS": tuple(f"!{t.__name__}" for t in schema.ADAPTATIONS),
+}
+
+
+def _field_docs() -> dict[str, FieldDoc]:
+    raw = yaml.safe_load((Path(__file__).parent / "scenario_fields.yaml").read_text("utf-8"))
+    docs = {}
+    for key, entry in raw.items():
+        entry = dict(entry)
+        entry["choices"] = tuple(_CHOICES[entry["choices"]]) if "choices" in entry else ()
+        docs[key] = FieldDoc(**entry)
+    # The dual integral learner has the dual learner's settings.
+    prefix = f"{UNION_KEY}!DualLearner."
+    for key in [k for k in docs if k.startswith(prefix)]:
+        docs[key.replace("!DualLearner.", "!DualIntegralLearner.")] = docs[key]
+    return docs
+
+
+#: Unit, range and meaning of every scenario field, by dotted key.
+FIELD_DOCS: dict[str, FieldDoc] = _field_docs()
+
+
+# --------------------------------------------------------------------------- schema walk
+
+
+@dataclass(frozen=True)
+class SchemaField:
+    """One field of the scenario schema: dotted key, type text and default value."""
+
+    key: str
+    type: str
+    default: object
+
+
+def _type_text(tp) -> str:
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin is list:
+        return f"list of {_type_text(args[0])}"
+    if args and type(None) in args:
+        rest = [a for a in args if a is not type(None)]
+        return f"{' | '.join(_type_text(a) for a in rest)} or null"
+    return getattr(tp, "__name__", str(tp))
+
+
+def _default(f: dataclasses.Field):
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    return f.default_factory()
+
+
+def schema_fields(cls=None, prefix: str = "") -> list[SchemaField]:
+    """Every leaf field of the scenario schema, in declaration order.
+
+    Nested dataclasses are walked; list items get ``[]`` in their key; the
+    adaptation union is listed as itself plus ``controller.adaptation!Tag.field``
+    for each variant's fields. Runtime fields (``base_dir``, ``source``) are left out.
+    """
+    cls = cls or schema.Scenario
+    hints = typing.get_type_hints(cls)
+    out: list[SchemaField] = []
+    for f in dataclasses.fields(cls):
+        if f.name in schema._RUNTIME_FIELDS:
+            continue
+        key, tp = f"{prefix}{f.name}", hints[f.name]
+        args = typing.get_args(tp)
+        if key == UNION_KEY:
+            out.append(SchemaField(key, "tagged union", _default(f)))
+            for variant in schema.ADAPTATIONS:
+                out += schema_fields(variant, f"{key}!{variant.__name__}.")
+        elif dataclasses.is_dataclass(tp):
+            out += schema_fields(tp, f"{key}.")
+        elif typing.get_origin(tp) is list and args and dataclasses.is_dataclass(args[0]):
+            out += schema_fields(args[0], f"{key}[].")
+        else:
+            out.append(SchemaField(key, _type_text(tp), _default(f)))
+    return out
+
+
+def _default_text(value) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, float):
+        return repr(value)
+    if dataclasses.is_dataclass(value):
+        return f"{schema.mechanism_tag(value)} {{}}"
+    return str(value)
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
+def scenario_reference() -> str:
+    """The scenario reference page (Markdown)."""
+    rows = {f.key: f for f in schema_fields()}
+    lines = [
+        "# Scenario reference",
+        "",
+        "<!-- Generated by `python -m morf_drake.docs_gen docs` from the schema in",
+        "     morf_drake/scenario.py; tests/docs checks it. Do not edit by hand. -->",
+        "",
+        "Every field of a scenario file, by its dotted key (the key `--set` takes).",
+        "Defaults are those of the schema's dataclasses; `null` means the default",
+        "of the system that owns the value (stated in the resolved `scenario.yaml` a",
+        "run writes). Ranges are checked before anything is built: a value outside",
+        "stops the run with one line naming the dotted key and the range.",
+        "List items are keyed `list[].field` here; on the command line one item is",
+        "`list[0].field`.",
+        "",
+    ]
+    sections = [
+        ("Run", ("description", "duration", "seed")),
+        ("robot", ("robot.",)),
+        ("controller", ("controller.",)),
+        ("perturbations", ("perturbations.",)),
+        ("logging", ("logging.",)),
+    ]
+    for title, prefixes in sections:
+        lines += [f"## {title}", "", *_TABLE_HEAD]
+        for key, f in rows.items():
+            if "!" in key or not key.startswith(prefixes):
+                continue
+            if prefixes[0].endswith(".") or key in prefixes:
+                lines.append(_row(key, f))
+        lines.append("")
+    lines += [
+        "## controller.adaptation mechanisms",
+        "",
+        "`controller.adaptation` takes one of these tags, each with only its own",
+        "settings, e.g. `adaptation: !DualIntegralLearner {parameter_set: paper5}`.",
+        "",
+    ]
+    for variant in schema.ADAPTATIONS:
+        tag = variant.__name__
+        doc = (variant.__doc__ or "").strip().splitlines()[0]
+        lines += [f"### !{tag}", "", doc, ""]
+        keys = [k for k in rows if k.startswith(f"{UNION_KEY}!{tag}.")]
+        if not keys:
+            lines += ["No settings.", ""]
+            continue
+        lines += [
+            "| key | type | default | unit | allowed | meaning |",
+            "|---|---|---|---|---|---|",
+        ]
+        lines += [_row(k, rows[k], display=f"{UNION_KEY}.{k.split('.')[-1]}") for k in keys]
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"
+
+
+_TABLE_HEAD = ("| key | type | default | unit | allowed | meaning |", "|---|---|---|---|---|---|")
+
+
+def _row(key: str, f: SchemaField, display: str | None = None) -> str:
+    d = FIELD_DOCS[key]
+    cells = [
+        f"`{display or key}`",
+        f.type,
+        f"`{_default_text(f.default)}`",
+        d.unit,
+        d.range_text(),
+        d.doc,
+    ]
+    return "| " + " | ".join(_cell(c) for c in cells) + " |"
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return dict(action.choices)
+    return {}
+
+
+def _usage(parser: argparse.ArgumentParser) -> str:
+    formatter = argparse.HelpFormatter(parser.prog, width=88)
+    formatter.add_usage(parser.usage, parser._actions, parser._mutually_exclusive_groups)
+    return formatter.format_help().strip()
+
+
+def _option_rows(parser: argparse.ArgumentParser) -> list[str]:
+    rows = ["| argument | value | default | meaning |", "|---|---|---|---|"]
+    for a in parser._actions:
+        if isinstance(a, argparse._HelpAction | argparse._SubParsersAction):
+            continue
+        name = ", ".join(a.option_strings) or a.dest
+        if a.option_strings and a.nargs != 0:
+            value = a.metavar or a.dest.upper()
+        elif not a.option_strings:
+            value = {"*": "zero or more", "+": "one or more", "?": "optional"}.get(
+                a.nargs, "required"
+            )
+        else:
+            value = ""
+        if a.required and a.option_strings:
+            value = f"{value} (required)"
+        default = a.default
+        shown = "" if default in (None, False, [], "", argparse.SUPPRESS) else f"`{default}`"
+        rows.append(
+            "| " + " | ".join(_cell(c) for c in (f"`{name}`", value, shown, a.help or "")) + " |"
+        )
+    return rows
+
+
+def cli_reference() -> str:
+    """The command-line reference page (Markdown), from ``morf_drake.cli.make_parser``."""
+    from morf_drake.cli import make_parser
+
+    parser = make_parser()
+    lines = [
+        "# Command-line reference",
+        "",
+        "<!-- Generated by `python -m morf_drake.docs_gen docs` from the argparse parser",
+        "     in morf_drake/cli.py; tests/docs checks it. Do not edit by hand. -->",
+        "",
+        parser.description or "",
+        "",
+        "```text",
+        _usage(parser),
+        "```",
+        "",
+        *_option_rows(parser),
+        "",
+    ]
+    for name, sub in _subparsers(parser).items():
+        lines += [f"## morf-drake {name}", "", sub.description or "", "", "```text"]
+        rows = _option_rows(sub)
+        lines += [_usage(sub), "```", ""] + (rows + [""] if len(rows) > 2 else [])
+    return "\n".join(lines).rstrip() + "\n"
+
+
+#: Generated pages: file name in docs/ → function returning its text.
+PAGES = {"scenario_reference.md": scenario_reference, "cli_reference.md": cli_reference}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Write the generated pages into the folder given (default ``docs``)."""
+    argv = sys.argv[1:] if argv is None else argv
+    folder = Path(argv[0] if argv else "docs")
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, page in PAGES.items():
+        (folder / name).write_text(page(), encoding="utf-8")
+        print(f"wrote {folder / name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
