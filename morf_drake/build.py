@@ -28,7 +28,6 @@ from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
-    Saturation,
 )
 
 from morf_drake.layout import MORF_START_POSTURE
@@ -314,29 +313,10 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0, phi_input: bool = 
 
 def _add_cpg_gait(builder, sc: Scenario, robot, cpg_out):
     """The robot's CPG gait ``q_d = D·o + y0`` (an AffineSystem), clipped to the joint limits."""
-    from pydrake.systems.primitives import AffineSystem
+    from morf_drake.gaits import cpg_gait
 
-    D, y0 = robots_registry.cpg_gait(sc.robot, robot)
-    n = len(y0)
-    gait = builder.AddSystem(
-        AffineSystem(
-            A=np.zeros((0, 0)),
-            B=np.zeros((0, 2)),
-            f0=np.zeros(0),
-            C=np.zeros((n, 0)),
-            D=np.asarray(D),
-            y0=np.asarray(y0),
-            time_period=0.0,
-        )
-    )
-    gait.set_name("cpg_gait")
-    builder.Connect(cpg_out, gait.get_input_port())
-    # Clip to the joints' limits, as the motor layer does for CPG-RBF patterns.
-    lower, upper = robots_registry.joint_limits(robot)
-    clip = builder.AddSystem(Saturation(lower, upper))
-    clip.set_name("joint_limits")
-    builder.Connect(gait.get_output_port(), clip.get_input_port())
-    return clip.get_output_port()
+    # Clipped to the joints' limits, as the motor layer does for CPG-RBF patterns.
+    return cpg_gait(robot).add_to(builder, cpg_out, robot)
 
 
 def _add_sensor_noise(builder, sc: Scenario, robot):
@@ -457,6 +437,7 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
     from morf_drake.systems.cpg_rbf import add_cpg_rbf
 
     pol = sc.controller.policy
+    encoding = pol.encoding
     modules = sorted({m.module for m in sc.perturbations.modules})
     if pol.file:
         path = resolve_policy_path(sc)
@@ -467,9 +448,11 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
         try:
             policy = read_policy(path)
             base, module_weights = policy.base_weights, dict(policy.modules)
+            # A project policy file states its own encoding.
+            encoding = policy.encoding
         except (ValueError, KeyError):
             job = read_reference_job(path, num_kernels=pol.kernels)
-            base, module_weights = job.base_weights, {}
+            base, module_weights, encoding = job.base_weights, {}, job.encoding
         modules = sorted(set(modules) | set(module_weights))
     else:
         from morf_drake.learning.designed_gait import designed_base_weights
@@ -483,12 +466,16 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
             cf_lift=robots_registry.MORF_CF_LIFT,
             ft_offset=robots_registry.MORF_FT_OFFSET,
         )
+        # The same pattern for every leg pair / leg in the other encodings.
+        from morf_drake.systems.motor import weight_shape
+
+        base = np.broadcast_to(base, weight_shape(encoding, pol.kernels)).copy()
         module_weights = {}
     rbf, motor = add_cpg_rbf(
         builder,
         cpg_out,
         base,
-        encoding=pol.encoding,
+        encoding=encoding,
         modules=modules,
         module_weights={k: v for k, v in module_weights.items() if k in modules},
         num_kernels=pol.kernels,

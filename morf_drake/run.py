@@ -256,7 +256,11 @@ def _set_initial_conditions(built: BuiltScenario, context) -> None:
 
 
 def simulate(
-    built: BuiltScenario, progress: bool = False, context=None, run_loop=None
+    built: BuiltScenario,
+    progress: bool = False,
+    context=None,
+    run_loop=None,
+    simulator=None,
 ) -> dict[str, np.ndarray]:
     """Run the built scenario for its duration; return the logged table.
 
@@ -273,7 +277,12 @@ def simulate(
     sc = built.scenario
     # context: a Context of built.diagram to run in (a study sets parameters
     # in it to reuse the Diagram for another point); by default a new one.
-    sim = Simulator(built.diagram) if context is None else Simulator(built.diagram, context)
+    # simulator: a Simulator of built.diagram to run in, its Context at t = 0
+    # (morf_drake.runner.Runner keeps one across runs).
+    if simulator is not None:
+        sim = simulator
+    else:
+        sim = Simulator(built.diagram) if context is None else Simulator(built.diagram, context)
     context = sim.get_mutable_context()
     _set_initial_conditions(built, context)
     system = built.systems.get("run_monitor")

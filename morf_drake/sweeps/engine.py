@@ -4,12 +4,21 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+from morf_drake.scenario import ScenarioWarning
 from morf_drake.sweeps import executors
 from morf_drake.sweeps.store import ResultStore, record_provenance, write_timeseries
-from morf_drake.sweeps.study import Study, StudyError, axis_keys, dump_study, study_points
+from morf_drake.sweeps.study import (
+    Point,
+    Study,
+    StudyError,
+    axis_keys,
+    dump_study,
+    study_points,
+)
 
 
 @dataclass
@@ -66,16 +75,49 @@ class Progress:
             sys.stderr.flush()
 
 
+def _without_report(text: str) -> str:
+    """The resolved study's text without its ``report`` section (which changes no result)."""
+    import yaml
+
+    raw = yaml.safe_load(text) or {}
+    raw.pop("report", None)
+    return yaml.safe_dump(raw, sort_keys=True)
+
+
 def _check_folder(out_dir: Path, text: str, resume: bool) -> None:
+    """Refuse a folder holding another study's results.
+
+    Studies that differ only in their ``report`` section (titles, tables,
+    figures, notes, published values) share their results: the folder is
+    taken, its ``study.yaml`` replaced and the report rewritten.
+    """
     existing = out_dir / "study.yaml"
     if existing.is_file():
-        if existing.read_text() != text:
+        old = existing.read_text()
+        if old != text and _without_report(old) != _without_report(text):
             raise StudyError(
-                f"{out_dir} holds the results of a different study (its study.yaml differs); "
-                "choose another --out or remove the folder"
+                f"{out_dir} holds the results of a different study (its study.yaml differs "
+                "outside the report section); choose another --out or remove the folder"
             )
     elif resume:
         raise StudyError(f"--resume: {out_dir} holds no study (no study.yaml)")
+
+
+def point_task(study: Study, point: Point) -> dict:
+    """The task (a plain, picklable dict) that runs ``point`` of ``study`` in a worker."""
+    rec = study.record
+    return {
+        "point_id": point.point_id,
+        "label": point.label(),
+        "base": study.condition_yaml(point.condition),
+        "overrides": point.overrides(study),
+        "metrics": list(rec.metrics),
+        "derived": list(rec.derived),
+        "joint": rec.joint,
+        "window": rec.window,
+        "timeseries": rec.timeseries,
+        "columns": list(rec.columns),
+    }
 
 
 def run_study(
@@ -117,26 +159,22 @@ def run_study(
     if limit is not None:
         missing = missing[:limit]
     by_id = {p.point_id: p for p in missing}
-    rec = study.record
 
     def tasks():
         for p in missing:
-            yield {
-                "point_id": p.point_id,
-                "label": p.label(),
-                "base": study.condition_yaml(p.condition),
-                "overrides": p.overrides(study),
-                "metrics": list(rec.metrics),
-                "derived": list(rec.derived),
-                "joint": rec.joint,
-                "window": rec.window,
-                "timeseries": rec.timeseries,
-            }
+            yield point_task(study, p)
 
     bar = Progress(len(missing), sys.stderr.isatty() if progress is None else progress)
 
+    shown: set = set()
+
     def on_result(task, result):
         p = by_id[task["point_id"]]
+        for note in result.get("warnings") or ():
+            # Once per condition and message, however many points share it.
+            if (p.condition, note) not in shown:
+                shown.add((p.condition, note))
+                warnings.warn(f"condition {p.condition}: {note}", ScenarioWarning, stacklevel=2)
         if result.get("timeseries"):
             write_timeseries(out_dir, p.point_id, result["timeseries"])
         store.add(p, result["row"], result["units"])

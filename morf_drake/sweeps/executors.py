@@ -20,6 +20,12 @@ whatever the study's size.
 
 Results do not depend on the executor: a point's scenario, seed and Diagram
 Context are set from the task alone.
+
+Every executor runs ``fn`` (default :func:`~morf_drake.sweeps.worker.run_task`;
+any picklable top-level function of one task dict). A caller that runs many
+batches one after another (PIBB iterations) opens the pool once with
+:func:`process_pool` or :func:`dask_client` and passes it in, so that the
+worker processes, and the Diagrams they cache, live across batches.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 
 from morf_drake.sweeps.worker import run_task
 
@@ -42,11 +49,17 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def run_serial(tasks: Iterable[dict], on_result: Callable, on_start: Callable | None = None):
+def run_serial(
+    tasks: Iterable[dict],
+    on_result: Callable,
+    on_start: Callable | None = None,
+    *,
+    fn: Callable = run_task,
+):
     for task in tasks:
         if on_start:
             on_start(task)
-        on_result(task, run_task(task))
+        on_result(task, fn(task))
 
 
 def _bounded(submit, wait_first, tasks: Iterator[dict], limit: int, on_result, on_start):
@@ -71,16 +84,32 @@ def _bounded(submit, wait_first, tasks: Iterator[dict], limit: int, on_result, o
             on_result(task, fut.result())
 
 
-def run_processes(
-    tasks: Iterable[dict], workers: int, on_result: Callable, on_start: Callable | None = None
-):
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+def process_pool(workers: int):
+    """A ``ProcessPoolExecutor`` of ``workers`` spawned interpreters (see the module docstring)."""
+    from concurrent.futures import ProcessPoolExecutor
 
     ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+
+
+def run_processes(
+    tasks: Iterable[dict],
+    workers: int,
+    on_result: Callable,
+    on_start: Callable | None = None,
+    *,
+    fn: Callable = run_task,
+    pool=None,
+):
+    """Run ``tasks`` in ``workers`` processes; in ``pool`` (left open) when given."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    own = pool is None
+    if own:
+        pool = process_pool(workers)
     try:
         _bounded(
-            lambda t: pool.submit(run_task, t),
+            lambda t: pool.submit(fn, t),
             lambda fs: wait(fs, return_when=FIRST_COMPLETED).done,
             tasks,
             2 * workers,
@@ -88,9 +117,30 @@ def run_processes(
             on_start,
         )
     except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
+        if own:
+            pool.shutdown(wait=False, cancel_futures=True)
         raise
-    pool.shutdown(wait=True)
+    if own:
+        pool.shutdown(wait=True)
+
+
+#: Dask settings of the LocalCluster's workers (``--dask-local``). A point is
+#: one long, pure-Python-heavy task holding the GIL; the worker's own
+#: housekeeping threads and callbacks take the GIL from it: the statistical
+#: profiler samples every stack each 10 ms, the event loop ticks every 20 ms,
+#: the memory and system monitors poll every 100 and 500 ms. None of that
+#: serves a study (no dashboard is served; the memory limit is not used), so
+#: the profiler is off and the rest poll at seconds. Measured on 8-point
+#: MORF sweeps, CPU seconds of the whole worker process per point (not the
+#: first): 0.75-0.79 s with Dask's defaults, 0.59-0.65 s with these, 0.51-0.73 s
+#: in a local process (``benchmarks/sweep_scaling.py``, loaded machine).
+#: Workers of a cluster joined with ``--scheduler`` keep their own settings.
+QUIET_WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "5s",
+}
 
 
 def dask_available() -> bool:
@@ -101,6 +151,36 @@ def dask_available() -> bool:
     return True
 
 
+@contextmanager
+def dask_client(dask_local: int = 0, scheduler: str = ""):
+    """A Dask ``Client``: on a LocalCluster of ``dask_local`` workers, or joining ``scheduler``."""
+    if not dask_available():
+        raise ExecutorError('--dask-local/--scheduler need Dask: pip install "morf-drake[dask]"')
+    from distributed import Client, LocalCluster
+
+    cluster = None
+    if dask_local:
+        import dask
+
+        with dask.config.set(QUIET_WORKER_CONFIG):
+            cluster = LocalCluster(
+                n_workers=dask_local,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+            )
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
 def run_dask(
     tasks: Iterable[dict],
     on_result: Callable,
@@ -108,34 +188,22 @@ def run_dask(
     *,
     dask_local: int = 0,
     scheduler: str = "",
+    fn: Callable = run_task,
+    client=None,
 ):
-    if not dask_available():
-        raise ExecutorError('--dask-local/--scheduler need Dask: pip install "morf-drake[dask]"')
-    from distributed import Client, LocalCluster, wait
+    """Run ``tasks`` on Dask; on ``client`` (left open) when given."""
+    if client is None:
+        with dask_client(dask_local, scheduler) as own:
+            run_dask(tasks, on_result, on_start, dask_local=dask_local, fn=fn, client=own)
+        return
+    from distributed import wait
 
-    cluster = None
-    if dask_local:
-        cluster = LocalCluster(
-            n_workers=dask_local,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        )
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
-    try:
-        n = max(1, len(client.scheduler_info().get("workers", {})) or dask_local or 1)
-        _bounded(
-            lambda t: client.submit(run_task, t, pure=False),
-            lambda fs: wait(fs, return_when="FIRST_COMPLETED").done,
-            tasks,
-            2 * n,
-            on_result,
-            on_start,
-        )
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    n = max(1, len(client.scheduler_info().get("workers", {})) or dask_local or 1)
+    _bounded(
+        lambda t: client.submit(fn, t, pure=False),
+        lambda fs: wait(fs, return_when="FIRST_COMPLETED").done,
+        tasks,
+        2 * n,
+        on_result,
+        on_start,
+    )

@@ -37,8 +37,10 @@ import dataclasses
 import hashlib
 import itertools
 import json
+import math
 import re
 import typing
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -94,6 +96,8 @@ class RecordConfig:
     first fed-back joint). ``window``: seconds at the end of the run the
     derived quantities average over (0: the last half).
     ``timeseries``: keep each trial's time series as compressed CSV.
+    ``columns``: the time-series columns kept (``time`` always; empty: all),
+    e.g. ``[phi, current_limit]`` to keep long runs small.
     """
 
     metrics: list[str] = field(default_factory=list)
@@ -101,6 +105,7 @@ class RecordConfig:
     joint: str = ""
     window: float = 0.0
     timeseries: bool = False
+    columns: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -110,7 +115,10 @@ class FigureSpec:
     ``kind``: ``curve`` (``y`` against axis ``x``, mean ± SD over seeds, one
     line per ``group``), ``bars`` (``y`` per ``group``, mean ± SD) or
     ``timeseries`` (column ``y`` against time per condition, from the kept time
-    series, mean ± SD band). ``file``: name without extension (PNG and SVG).
+    series, mean ± SD band; supply or current changes shaded yellow, held
+    bodies red, the learner's start delay grey). ``file``: name without
+    extension (PNG and SVG). ``where``: plot only the rows meeting these
+    filters (as in :class:`PublishedRow`).
     """
 
     kind: str = "curve"
@@ -119,6 +127,20 @@ class FigureSpec:
     group: str = ""
     file: str = ""
     title: str = ""
+    #: Filters ``column=value`` / ``column=a,b`` on the rows plotted (e.g. one condition).
+    where: list[str] = field(default_factory=list)
+
+
+@dataclass
+class PublishedValue:
+    """A published value of a ``published`` table: ``condition`` (the ``by``
+    value), optional ``group`` (the ``group_by`` values joined by ", "; empty:
+    every group), ``value``, and ``source`` (e.g. "Paper II Fig. 10")."""
+
+    condition: str = ""
+    group: str = ""
+    value: float = 0.0
+    source: str = ""
 
 
 @dataclass
@@ -130,7 +152,13 @@ class TableSpec:
     ``x``, mean ± SD, per ``by``) or ``knee`` (per ``by``: the knee of
     ``metric`` — default ``sensor_amplitude`` — against ``x``, and, for each
     of ``biases``, where ``error`` first reaches it: the DIL's predicted
-    set point φ*(β)).
+    set point φ*(β)), ``summary`` (each of ``metrics``, mean ± SD, one row
+    per ``by`` value and ``group_by`` group) or ``published`` (``metric``
+    per ``by`` and group against the paper: ``order`` is the published
+    ordering, highest first, and ``published`` the published values; ours,
+    the ordering found and whether it agrees are computed from the results).
+    ``group_by``: columns (e.g. an axis key) that split a ``comparison``,
+    ``summary`` or ``published`` table into groups.
     """
 
     kind: str = "comparison"
@@ -139,6 +167,59 @@ class TableSpec:
     x: str = ""
     error: str = "amplitude_error"
     biases: list[float] = field(default_factory=list)
+    group_by: list[str] = field(default_factory=list)
+    metrics: list[str] = field(default_factory=list)
+    order: list[str] = field(default_factory=list)
+    published: list[PublishedValue] = field(default_factory=list)
+
+
+#: Statistics a "published vs ours" row computes over the rows it selects.
+PUBLISHED_STATS = (
+    "mean",
+    "mean_sd",
+    "sd",
+    "min",
+    "max",
+    "range",
+    "range_pct",
+    "sd_pct",
+    "median",
+    "count",
+    "set_point",
+    "knee",
+)
+
+
+@dataclass
+class PublishedRow:
+    """One row of the report's "published vs ours" table; "ours" is computed from results.csv.
+
+    ``quantity``: what the row compares (text). ``published``: the published
+    outcome as the paper states it (text, SPEC 4). ``value``: the published
+    number, when there is one (then the row also gives ours − published).
+    ``metric``: the results column. ``where``: filters ``column=value`` or
+    ``column=a,b,c`` (one of; numbers compared as numbers) that the selected
+    rows meet, all of them (failed rows are never selected). ``stat``: one
+    of :data:`PUBLISHED_STATS` over the selected rows: ``range`` is max − min,
+    ``range_pct`` and ``sd_pct`` are in % of the mean, ``mean_sd`` is
+    "mean ± SD"; ``set_point`` and ``knee`` read the curve of ``metric``
+    against axis ``x`` (mean over seeds): where ``error`` first reaches
+    ``bias`` (the DIL's predicted φ*(β)), or the knee of ``metric``.
+    ``digits``: significant digits shown. ``note``: a short remark shown in
+    the row (e.g. the reason a number differs).
+    """
+
+    quantity: str = ""
+    published: str = ""
+    value: float = float("nan")
+    metric: str = ""
+    where: list[str] = field(default_factory=list)
+    stat: str = "mean"
+    x: str = ""
+    error: str = "amplitude_error"
+    bias: float = float("nan")
+    digits: int = 3
+    note: str = ""
 
 
 @dataclass
@@ -146,7 +227,9 @@ class ReportConfig:
     title: str = ""
     figures: list[FigureSpec] = field(default_factory=list)
     tables: list[TableSpec] = field(default_factory=list)
-    #: Free text appended to the report (e.g. a "published vs ours" section).
+    #: The "published vs ours" table, computed from the results (see :class:`PublishedRow`).
+    published: list[PublishedRow] = field(default_factory=list)
+    #: Free text appended to the report (e.g. why ours differs from the published outcome).
     notes: str = ""
 
 
@@ -184,7 +267,7 @@ class Study(StudyFile):
 
 
 FIGURE_KINDS = ("curve", "bars", "timeseries")
-TABLE_KINDS = ("comparison", "curve", "knee")
+TABLE_KINDS = ("comparison", "curve", "knee", "summary", "published")
 
 
 # --------------------------------------------------------------------------- key checks
@@ -362,14 +445,19 @@ def resolve_scenario_text(
 ) -> str:
     """Load a scenario (a file or bundled ``name``, or YAML ``text``) with ``overrides``
     through the scenario layer; return its resolved dump."""
-    from morf_drake.scenario import dump_scenario
+    from morf_drake.scenario import ScenarioWarning, dump_scenario
     from morf_drake.sweeps.worker import load_point_scenario, scenario_file
 
     if not name and not text:
         text = "{}\n"  # the schema's defaults, with the inline keys
     try:
         path = scenario_file(text) if text else resolve_scenario_file(name, folder)
-        scenario = load_point_scenario(path, overrides)
+        # Values without effect (an event after the end) are not judged here:
+        # a condition's set or an axis may still move the event or the end.
+        # Each point's own scenario is checked when it runs (see the engine).
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ScenarioWarning)
+            scenario = load_point_scenario(path, overrides)
     except ValueError as e:
         raise StudyError(f"{source}: {e}") from None
     return dump_scenario(scenario)
@@ -484,22 +572,58 @@ def validate_study(study: Study, source: str) -> Study:
             err(f"'report.figures[{i}].y' must name a metric or column")
         if f.kind == "curve" and not f.x:
             err(f"'report.figures[{i}].x' must name an axis key")
+        for item in f.where:
+            if "=" not in item:
+                err(f"'report.figures[{i}].where': expected column=value, got {item!r}")
     for i, t in enumerate(study.report.tables):
         if t.kind not in TABLE_KINDS:
             err(f"'report.tables[{i}].kind' must be one of {list(TABLE_KINDS)}, got {t.kind!r}")
-        if not t.metric and t.kind != "knee":
+        if t.kind == "summary":
+            if not t.metrics:
+                err(f"'report.tables[{i}].metrics' must name at least one metric")
+        elif not t.metric and t.kind != "knee":
             err(f"'report.tables[{i}].metric' must name a metric")
         if t.kind in ("curve", "knee") and not t.x:
             err(f"'report.tables[{i}].x' must name an axis key")
+    for i, r in enumerate(study.report.published):
+        key = f"report.published[{i}]"
+        if not r.quantity:
+            err(f"'{key}.quantity' must say what the row compares")
+        if r.stat not in PUBLISHED_STATS:
+            err(f"'{key}.stat' must be one of {list(PUBLISHED_STATS)}, got {r.stat!r}")
+        if not r.metric:
+            err(f"'{key}.metric' must name a results column")
+        for item in r.where:
+            if "=" not in item:
+                err(f"'{key}.where': expected column=value or column=a,b, got {item!r}")
+        if r.stat in ("set_point", "knee") and not r.x:
+            err(f"'{key}.x' must name an axis key for stat {r.stat}")
+        if r.stat == "set_point" and not math.isfinite(r.bias):
+            err(f"'{key}.bias' must be a number for stat set_point")
+        if not 1 <= r.digits <= 12:
+            err(f"'{key}.digits' must be an integer in [1, 12], got {r.digits}")
     if study.record.window < 0:
         err(f"'record.window' must be >= 0 s, got {study.record.window}")
     return study
 
 
-def read_study_raw(path: str | Path) -> dict:
-    path = Path(path)
+def resolve_study_path(name: str | Path) -> Path:
+    """A study file as given, or the name of a bundled study (with or without .yaml)."""
+    from morf_drake.paths import studies_dir
+
+    path = Path(name)
+    text = str(name)
+    if not path.is_file() and "/" not in text:
+        bundled = studies_dir() / (text if text.endswith(".yaml") else f"{text}.yaml")
+        if bundled.is_file():
+            return bundled
     if not path.is_file():
-        raise StudyError(f"study file not found: {path}")
+        raise StudyError(f"study file not found: {path} (not a file, nor a bundled study)")
+    return path
+
+
+def read_study_raw(path: str | Path) -> dict:
+    path = resolve_study_path(path)
     try:
         raw = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as e:
@@ -512,7 +636,7 @@ def read_study_raw(path: str | Path) -> dict:
 def load_study(path: str | Path, overrides: list[str] | None = None) -> Study:
     """Read a study file; ``overrides`` (``--set``) change the study file itself,
     e.g. ``seeds=2`` or ``base.duration=20``."""
-    path = Path(path)
+    path = resolve_study_path(path)
     raw = read_study_raw(path)
     source = str(path)
     if overrides:
