@@ -47,6 +47,9 @@ robot.terrain:
   unit: ""
   doc: the ground
   choices: TERRAINS
+robot.plant:
+  unit: ""
+  doc: "Drake's MultibodyPlantConfig of the robot's plant (null: the robot's own; fields left out take Drake's defaults); robot.time_step, when set, takes precedence over its time_step, which must be in [1e-5, 1/60] s"
 controller.pattern:
   unit: ""
   doc: 'cpg: the robot''s CPG gait (morf_drake.gaits); cpg_rbf: RBF premotor + motor layer'

@@ -60,4 +60,4 @@ def test_hand_built_diagram_keeps_parameters_and_resets_state():
     with pytest.raises(ValueError, match="duration"):
         runner.run()
     with pytest.raises(TypeError, match="Diagram or a BuiltScenario"):
-        Runner(cpg)
+        Runner(log)

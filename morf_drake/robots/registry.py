@@ -37,6 +37,7 @@ from morf_drake.gaits import (  # noqa: F401  (the gait numbers live in gaits; r
     SLED_CF_STANCE,
     SLED_FT_STANCE,
 )
+from morf_drake.layout import NUM_LEGS
 from morf_drake.robots.handles import RobotHandles
 from morf_drake.robots.terrain import ContactMaterial, add_terrain
 
