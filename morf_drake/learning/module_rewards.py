@@ -60,10 +60,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from morf_drake.learning import rewards
+from morf_drake.learning.rewards import SLIP_SPEED
 from morf_drake.validation import check_choice
 
-#: Horizontal foot speed above which a foot in contact slips (m/s, SPEC 2.10).
-SLIP_SPEED = 0.025
 #: MORF's body-origin height when the body rests on the ground (m): half the
 #: main body box (0.069 m, SPEC 3.1).
 BODY_REST_HEIGHT = 0.0345
@@ -127,62 +127,26 @@ def _col(table: Mapping[str, np.ndarray], name: str) -> np.ndarray:
 
 def stats_window(table: Mapping[str, np.ndarray], start: float = STATS_START) -> np.ndarray:
     """Boolean mask of the samples at ``t ≥ start`` (at least two, else ``ValueError``)."""
-    t = _col(table, "time")
-    keep = t >= start - 1e-9
-    if keep.sum() < 2:
-        end = float(t[-1]) if t.size else 0.0
-        raise ValueError(
-            f"the roll-out has fewer than 2 samples after t = {start:g} s (ends {end:g} s)"
-        )
-    return keep
+    _col(table, "time")
+    return rewards.stats_window(table, start)
 
 
 def displacement(table, keep) -> float:
     """d: displacement (m) of the body origin along its heading at the window's start."""
-    x, y = _col(table, "body_x")[keep], _col(table, "body_y")[keep]
-    yaw0 = float(_col(table, "body_yaw")[keep][0])
-    return float((x[-1] - x[0]) * math.cos(yaw0) + (y[-1] - y[0]) * math.sin(yaw0))
+    _col(table, "body_yaw")
+    return rewards.displacement_along_heading(table, keep)
 
 
 def instability(table, keep) -> float:
     """γ before the cap: 120·std(z) + 3·mean|ψ − ψ₀| + 4·mean|θ| + 4·mean|ϕ|."""
-    z = _col(table, "body_z")[keep]
-    yaw = np.unwrap(_col(table, "body_yaw")[keep])
-    pitch, roll = _col(table, "body_pitch")[keep], _col(table, "body_roll")[keep]
-    return float(
-        120.0 * np.std(z)
-        + 3.0 * np.mean(np.abs(yaw - yaw[0]))
-        + 4.0 * np.mean(np.abs(pitch))
-        + 4.0 * np.mean(np.abs(roll))
-    )
-
-
-def _legs(table) -> list[int]:
-    legs = []
-    while f"foot{len(legs)}_x" in table:
-        legs.append(len(legs))
-    return legs
+    for name in ("body_z", "body_yaw", "body_pitch", "body_roll"):
+        _col(table, name)
+    return rewards.instability(table, keep)
 
 
 def slippage(table, keep, speed: float = SLIP_SPEED) -> float:
     """ς: the worst leg's fraction of contact samples with horizontal foot speed > ``speed``."""
-    t = _col(table, "time")
-    worst = 0.0
-    legs = _legs(table)
-    if not legs:
-        raise ValueError("slippage needs the foot<leg>_x/y columns of the roll-out's table")
-    for leg in legs:
-        name = f"foot_in_contact_{leg}"
-        if name not in table:
-            name = f"foot_contact_{leg}"
-        contact = (_col(table, name) > 0.5)[keep]
-        if not contact.any():
-            continue
-        vx = np.gradient(_col(table, f"foot{leg}_x"), t)[keep]
-        vy = np.gradient(_col(table, f"foot{leg}_y"), t)[keep]
-        slipping = contact & (np.hypot(vx, vy) > speed)
-        worst = max(worst, float(slipping.sum() / contact.sum()))
-    return worst
+    return rewards.slippage(table, keep, speed)
 
 
 def min_lateral_foot_distance(table, keep) -> float:

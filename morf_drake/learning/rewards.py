@@ -99,7 +99,8 @@ def get_reward(name: str) -> RewardFunction:
     return REWARDS[name]
 
 
-def _window(table: Mapping[str, np.ndarray], start: float) -> np.ndarray:
+def stats_window(table: Mapping[str, np.ndarray], start: float) -> np.ndarray:
+    """Boolean mask of the samples at ``t ≥ start`` (at least two, else ``ValueError``)."""
     t = np.asarray(table["time"], dtype=float)
     keep = t >= start - 1e-9
     if keep.sum() < 2:
@@ -142,14 +143,19 @@ def foot_legs(table) -> list[int]:
 def slippage(table, keep, speed: float = SLIP_SPEED, foot_radius: float | None = None) -> float:
     """Worst leg's fraction of ground-contact samples with horizontal foot speed > ``speed``.
 
-    Contact from the ``foot_contact_<leg>`` columns when logged, else (with
+    Contact from the ``foot_in_contact_<leg>`` (the module sensors') or
+    ``foot_contact_<leg>`` columns when logged, else (with
     ``foot_radius``) the foot sphere within 1 mm of the ground.
     """
     t = np.asarray(table["time"], dtype=float)
     worst = 0.0
+    if not foot_legs(table):
+        raise ValueError("slippage needs the foot<leg>_x/y columns of the roll-out's table")
     for leg in foot_legs(table):
-        if f"foot_contact_{leg}" in table:
-            contact = np.asarray(table[f"foot_contact_{leg}"]) > 0.5
+        names = (f"foot_in_contact_{leg}", f"foot_contact_{leg}")
+        name = next((n for n in names if n in table), "")
+        if name:
+            contact = np.asarray(table[name]) > 0.5
         elif foot_radius is not None:
             contact = np.asarray(table[f"foot{leg}_z"]) < foot_radius + 1e-3
         else:
@@ -184,7 +190,7 @@ def min_neighbour_foot_distance(table, keep) -> float:
 def base_walking_reward(table: Mapping[str, np.ndarray], settings: RewardSettings) -> dict:
     """Base walking (Paper IV eq. 6), with Paper III's collision term as an option."""
     s = settings
-    keep = _window(table, s.start)
+    keep = stats_window(table, s.start)
     d = displacement_along_heading(table, keep)
     gamma_raw = instability(table, keep, s.instability_terms)
     gamma = min(gamma_raw, s.instability_cap)
@@ -218,7 +224,7 @@ def gait_metrics(table: Mapping[str, np.ndarray], start: float, total_mass: floa
     """Speed (m/s), mean mechanical power (W) and cost of transport of the window (SPEC 2.11)."""
     from morf_drake.metrics import G_PAPERS, mechanical_power
 
-    keep = _window(table, start)
+    keep = stats_window(table, start)
     t = np.asarray(table["time"])[keep]
     d = displacement_along_heading(table, keep)
     speed = d / (t[-1] - t[0])
