@@ -219,6 +219,7 @@ class MotorLayer(LeafSystem):
             delayed[check_int("delayed_legs entry", leg, low=0, high=n - 1)] = True
         self.delayed_legs = tuple(int(i) for i in np.nonzero(delayed)[0])
         self._delayed = delayed
+        self._leg_row = delayed.astype(np.intp) if delayed.any() else np.zeros(n, dtype=np.intp)
 
         if self.encoding == "indirect":
             self._set_of_leg = np.zeros(n, dtype=int)
@@ -355,28 +356,32 @@ class MotorLayer(LeafSystem):
         if not sensor.HasValue(context):
             return None
         s = np.asarray(sensor.Eval(context))
-        return s if np.any(s != 0.0) else None
+        return s if s.any() else None
 
-    def _per_leg(self, w: np.ndarray) -> np.ndarray:
-        """Weight set → per-leg weights (L, 3, H)."""
+    def _motor(self, w: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """Σ_h P_h · w[j, h] per leg (L, 3) for one weight set ``w`` (flat, in place)."""
+        w = w.reshape(self.weight_shape)
         if self.encoding == "indirect":
-            return np.broadcast_to(w, (self.num_legs, JOINTS_PER_LEG, self.num_kernels))
-        return w[self._set_of_leg]
+            # One (2, H) × (H, 3) product; each leg takes its row.
+            return (rows @ w.T)[self._leg_row]
+        return np.einsum("ljh,lh->lj", w[self._set_of_leg], rows[self._leg_row])
 
     def _raw_motor(self, context) -> np.ndarray:
         p = self.kernels_input_port.Eval(context)
         if self.delayed_legs:
-            pd = self.kernels_delayed_input_port.Eval(context)
-            k = np.where(self._delayed[:, None], pd[None, :], p[None, :])
+            # Row 0: kernels, row 1: delayed kernels; leg l reads row _leg_row[l].
+            rows = np.vstack((p, self.kernels_delayed_input_port.Eval(context)))
         else:
-            k = np.broadcast_to(p, (self.num_legs, self.num_kernels))
-        base = context.get_numeric_parameter(self._base_param).get_value()
-        w = self._per_leg(base.reshape(self.weight_shape))
+            rows = p.reshape(1, -1)
+        raw = self._motor(context.get_numeric_parameter(self._base_param).get_value(), rows)
+        # Modules add S_k · (their own motor output): a leg with S_k = 0 keeps the
+        # base output bit for bit.
         for name in self.modules:
             s = self._module_gain(context, name)
             if s is not None:
-                w = w + s[:, None, None] * self._per_leg(self.get_module_weights(context, name))
-        return np.einsum("ljh,lh->lj", w, k).ravel()
+                wk = context.get_numeric_parameter(self._module_params[name]).get_value()
+                raw += s[:, None] * self._motor(wk, rows)
+        return raw.ravel()
 
     def CalcRawMotor(self, context, output):
         output.SetFromVector(self._raw_motor(context))
@@ -384,4 +389,7 @@ class MotorLayer(LeafSystem):
     def CalcJointTargets(self, context, output):
         # Computed here rather than read from raw_motor: one Python call per step.
         raw = self._raw_motor(context)
-        output.SetFromVector(np.clip(self._flip * raw, self._lower, self._upper))
+        raw *= self._flip
+        # np.clip's result (low <= high is checked at construction), in place.
+        np.maximum(raw, self._lower, out=raw)
+        output.SetFromVector(np.minimum(raw, self._upper, out=raw))

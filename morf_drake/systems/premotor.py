@@ -209,9 +209,14 @@ class RbfLayer(LeafSystem):
         o = self.cpg_input_port.Eval(context)
         c = context.get_numeric_parameter(self._centres_param).get_value()
         sigma2 = context.get_numeric_parameter(self._sigma2_param).get_value()[0]
+        # In place: exp(−(d0² + d1²)/σ²) with two temporaries (bit-identical).
         d0 = c[0::2] - sign * o[0]
         d1 = c[1::2] - sign * o[1]
-        return np.exp(-(d0 * d0 + d1 * d1) / sigma2)
+        d0 *= d0
+        d1 *= d1
+        d0 += d1
+        np.divide(d0, -sigma2, out=d0)
+        return np.exp(d0, out=d0)
 
     def CalcKernels(self, context, output):
         output.SetFromVector(self._activations(context, 1.0))
