@@ -370,7 +370,7 @@ class MotorLayer(LeafSystem):
         p = self.kernels_input_port.Eval(context)
         if self.delayed_legs:
             # Row 0: kernels, row 1: delayed kernels; leg l reads row _leg_row[l].
-            rows = np.vstack((p, self.kernels_delayed_input_port.Eval(context)))
+            rows = np.array((p, self.kernels_delayed_input_port.Eval(context)))
         else:
             rows = p.reshape(1, -1)
         raw = self._motor(context.get_numeric_parameter(self._base_param).get_value(), rows)
