@@ -1,4 +1,17 @@
-"""morf_drake.learning: PIBB, rewards, roll-outs and policy files."""
+"""morf_drake.learning: PIBB, rewards, roll-outs and policy files.
+
+The public API of a learning run from Python::
+
+    from morf_drake.learning import learn, load_task, read_learning_csv, read_policy
+
+    task = load_task("base_walking", ["pibb.iterations=3"])   # a bundled task + overrides
+    outcome = learn(task, "results/base", workers=2)   # learning.csv, policy.json, …
+    curve = read_learning_csv(outcome.out_dir / "learning.csv")
+    policy = read_policy(outcome.out_dir / "policy.json")
+
+``learn``, ``load_task``, ``read_learning_csv``, ``Pibb`` and ``PibbSettings``
+are imported on first use (they pull in the scenario and simulation code).
+"""
 
 from morf_drake.learning.policy_files import (
     Policy,
@@ -9,10 +22,37 @@ from morf_drake.learning.policy_files import (
     write_policy,
 )
 
+#: Names imported lazily: name -> module.
+_LAZY = {
+    "learn": "morf_drake.learning.runner",
+    "LearnOutcome": "morf_drake.learning.runner",
+    "read_learning_csv": "morf_drake.learning.runner",
+    "load_task": "morf_drake.learning.task",
+    "LearningTask": "morf_drake.learning.task",
+    "Pibb": "morf_drake.learning.pibb",
+    "PibbSettings": "morf_drake.learning.pibb",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'morf_drake.learning' has no attribute {name!r}")
+
+
 __all__ = [
+    "LearnOutcome",
+    "LearningTask",
+    "Pibb",
+    "PibbSettings",
     "Policy",
     "ReferenceJob",
+    "learn",
+    "load_task",
     "policy_from_reference",
+    "read_learning_csv",
     "read_policy",
     "read_reference_job",
     "write_policy",

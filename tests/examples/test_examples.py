@@ -25,6 +25,7 @@ EXPECTED = {
     "03_hand_wired_morf": ["hand_wired_morf.png", "phi.csv"],
     "04_custom_module": ["custom_module.png"],
     "05_frequency_sweep": ["frequency_sweep.png", "results.csv"],
+    "06_learn_base_gait": ["learn_base_gait.png", "base_gait_policy.json", "distance.txt"],
     "07_meshcat_replay": ["replay.html"],
 }
 
@@ -66,6 +67,24 @@ def test_example_runs_quickly_and_writes_its_outputs(script, tmp_path):
             assert "meshcat" in f.read_text(encoding="utf-8")[:200_000].lower(), f
     if script.stem == "03_hand_wired_morf":
         _check_hand_wired_matches_quickstart(script, out / "phi.csv")
+    if script.stem == "06_learn_base_gait":
+        _check_learned_policy(out)
+
+
+def _check_learned_policy(out: Path) -> None:
+    """The quick run's table, the saved best policy and the reloaded run agree."""
+    from morf_drake.learning import read_learning_csv, read_policy
+
+    columns = read_learning_csv(out / "run" / "learning.csv")
+    # QUICK: 2 iterations (σ = 0 baseline, then exploring) × 4 roll-outs.
+    assert list(columns["iteration"]) == [0, 0, 0, 0, 1, 1, 1, 1]
+    assert np.all(columns["sigma"][:4] == 0) and np.all(columns["sigma"][4:] > 0)
+    policy = read_policy(out / "base_gait_policy.json")
+    best = read_policy(out / "run" / "policy.json")
+    np.testing.assert_array_equal(policy.base_weights, best.base_weights)
+    assert policy.metadata["reward_value"] == np.max(columns["reward"])
+    distance = float((out / "distance.txt").read_text())
+    assert np.isfinite(distance) and abs(distance) < 1.0
 
 
 def _check_hand_wired_matches_quickstart(script: Path, phi_csv: Path) -> None:
