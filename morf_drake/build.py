@@ -433,7 +433,6 @@ def add_computed_columns(built: BuiltScenario, table: dict) -> None:
 
 def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, controls=None):
     """RBF premotor layer + motor layer with the scenario's policy (SPEC 2.6–2.7)."""
-    from morf_drake.learning.policy_files import read_policy, read_reference_job
     from morf_drake.systems.cpg_rbf import add_cpg_rbf
 
     pol = sc.controller.policy
@@ -445,14 +444,8 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
             if pol.skip_if_missing:
                 raise ScenarioSkipped(f"policy file not found: {path} (skip_if_missing is set)")
             raise ScenarioError(f"controller.policy.file: policy file not found: {path}")
-        try:
-            policy = read_policy(path)
-            base, module_weights = policy.base_weights, dict(policy.modules)
-            # A project policy file states its own encoding.
-            encoding = policy.encoding
-        except (ValueError, KeyError):
-            job = read_reference_job(path, num_kernels=pol.kernels)
-            base, module_weights, encoding = job.base_weights, {}, job.encoding
+        # A project policy file states its own encoding.
+        base, module_weights, encoding = _read_policy_file(path, pol.kernels)
         modules = sorted(set(modules) | set(module_weights))
     else:
         from morf_drake.learning.designed_gait import designed_base_weights
@@ -471,6 +464,8 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
 
         base = np.broadcast_to(base, weight_shape(encoding, pol.kernels)).copy()
         module_weights = {}
+    swaps = _policy_swaps(sc, encoding, np.shape(base))
+    modules = sorted(set(modules).union(*(m for _, _, m in swaps)))
     rbf, motor = add_cpg_rbf(
         builder,
         cpg_out,
@@ -488,6 +483,8 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
             f"controller.pattern: cpg_rbf drives {motor.num_legs * 3} joints, the robot has {n}"
         )
     systems["rbf"], systems["motor"] = rbf, motor
+    if swaps:
+        systems["policy_swaps"] = swaps
     for m in modules:
         windows = [w for w in sc.perturbations.modules if w.module == m]
         # A module with an "enabled" window is off outside its windows; one
@@ -503,6 +500,54 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
             enable = _zoh_source(builder, times, values, f"enable_{m}").get_output_port()
         builder.Connect(enable, motor.GetInputPort(f"enable_{m}"))
     return motor.GetOutputPort("joint_targets")
+
+
+def _read_policy_file(path, kernels: int) -> tuple[np.ndarray, dict, str]:
+    """(base weights, module weights, encoding) of a project or reference policy file."""
+    from morf_drake.learning.policy_files import read_policy, read_reference_job
+
+    try:
+        policy = read_policy(path)
+        return policy.base_weights, dict(policy.modules), policy.encoding
+    except (ValueError, KeyError):
+        job = read_reference_job(path, num_kernels=kernels)
+        return job.base_weights, {}, job.encoding
+
+
+def _policy_swaps(sc: Scenario, encoding: str, shape) -> list:
+    """[(time, base weights, module weights)] of ``perturbations.policy_swaps``, checked."""
+    out = []
+    for i, sw in enumerate(sc.perturbations.policy_swaps):
+        key = f"perturbations.policy_swaps[{i}].file"
+        path = resolve_policy_path(sc, sw.file)
+        if not path.is_file():
+            raise ScenarioError(f"{key}: policy file not found: {path}")
+        try:
+            base, modules, enc = _read_policy_file(path, sc.controller.policy.kernels)
+        except (ValueError, KeyError) as e:
+            raise ScenarioError(f"{key}: {path} is not a policy file: {e}") from None
+        if enc != encoding or np.shape(base) != tuple(shape):
+            raise ScenarioError(
+                f"{key}: {path} has encoding {enc} with weights {np.shape(base)}; "
+                f"the run's motor layer has {encoding} with {tuple(shape)}"
+            )
+        out.append((float(sw.time), np.asarray(base, dtype=float), modules))
+    return out
+
+
+def apply_policy_weights(built: BuiltScenario, context, base, modules: dict) -> None:
+    """Set a policy's weights in the motor layer of ``built`` (root ``context``).
+
+    ``base`` replaces the base weights; every module of the layer gets its
+    weights from ``modules``, or zeros when they have none (so the motor
+    output is the one a run with this policy from the start gives).
+    """
+    motor = built.systems["motor"]
+    mctx = motor.GetMyMutableContextFromRoot(context)
+    motor.set_base_weights(mctx, base)
+    for name in motor.modules:
+        w = modules.get(name)
+        motor.set_module_weights(mctx, name, np.zeros(motor.weight_shape) if w is None else w)
 
 
 def forward_model_delay_steps(sc: Scenario) -> int:

@@ -29,7 +29,12 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from morf_drake.build import BuiltScenario, add_computed_columns, build_scenario
+from morf_drake.build import (
+    BuiltScenario,
+    add_computed_columns,
+    apply_policy_weights,
+    build_scenario,
+)
 from morf_drake.monitor import RunAborted, RunMonitor, RunStatus, is_solver_failure
 from morf_drake.robots import registry as robots_registry
 from morf_drake.rotations import normalized_wxyz, roll_pitch_yaw
@@ -292,6 +297,15 @@ def simulate(
     else:
         monitor = RunMonitor.for_robot(built.robot, sc.robot.name, sc.robot.on_stand)
         monitor.install(sim)
+    # Policy swaps (perturbations.policy_swaps; not in an interactive loop):
+    # the simulation stops at each swap time and the motor layer's weight
+    # parameters are replaced in the Context; the weights the run started
+    # with are restored when it ends (a Runner reuses the Context).
+    swaps = built.systems.get("policy_swaps", []) if run_loop is None else []
+    start_weights = _motor_weights(built, context) if swaps else None
+    for t, base, modules in swaps:
+        if t <= 0.0:
+            apply_policy_weights(built, context, base, modules)
     sim.Initialize()
     viz = built.systems.get("visualizer")
     if viz is not None:
@@ -303,23 +317,33 @@ def simulate(
     if progress and not on_terminal:
         print(f"morf-drake: simulating {sc.duration:g} s", file=sys.stderr, flush=True)
     chunks = max(1, min(100, int(sc.duration)))
+    stops = sorted(
+        {sc.duration * i / chunks for i in range(1, chunks + 1)}
+        | {t for t, _, _ in swaps if 0.0 < t < sc.duration}
+    )
     t0 = time.monotonic()
     try:
         if run_loop is not None:
             run_loop(sim, monitor)
-            chunks = 0
-        for i in range(1, chunks + 1):
-            sim.AdvanceTo(sc.duration * i / chunks)
+            stops = []
+        for stop in stops:
+            sim.AdvanceTo(stop)
             if monitor.status is not RunStatus.OK:
                 break
+            for t, base, modules in swaps:
+                if t == stop:
+                    apply_policy_weights(built, context, base, modules)
             if show:
-                _progress_bar(i / chunks, time.monotonic() - t0, sc.duration * i / chunks)
+                _progress_bar(stop / sc.duration, time.monotonic() - t0, stop)
     except RuntimeError as e:
         if not is_solver_failure(e):
             raise
         monitor.status, monitor.time = RunStatus.DIVERGED, context.get_time()
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         monitor.message = f"Drake's solver failed: {first[:300]}"
+    finally:
+        if start_weights is not None:
+            apply_policy_weights(built, context, *start_weights)
     if show:
         sys.stderr.write("\n")
     table = logged_table(built, context)
@@ -340,6 +364,14 @@ def simulate(
         aborted.table = table
         raise aborted
     return table
+
+
+def _motor_weights(built: BuiltScenario, context) -> tuple[np.ndarray, dict]:
+    """(base weights, {module: weights}) of the motor layer in ``context``."""
+    motor = built.systems["motor"]
+    mctx = motor.GetMyContextFromRoot(context)
+    modules = {m: motor.get_module_weights(mctx, m) for m in motor.modules}
+    return motor.get_base_weights(mctx), modules
 
 
 def logged_table(built: BuiltScenario, context) -> dict[str, np.ndarray]:

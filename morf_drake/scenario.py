@@ -301,6 +301,21 @@ class ModuleWindow:
 
 
 @dataclass
+class PolicySwap:
+    """From ``time`` (s) on, the CPG-RBF motor layer runs the weights of policy ``file``.
+
+    ``file``: a policy file like ``controller.policy.file`` (the project's
+    format or the reference JSON; a relative path from the scenario's
+    folder); its encoding and kernel count must be the run's. The swap sets
+    the motor layer's weight parameters in the Context between simulation
+    segments; the CPG and every state carry on.
+    """
+
+    time: float = 0.0
+    file: str = ""
+
+
+@dataclass
 class PerturbationConfig:
     """What happens to the robot during the run (events listed in time order)."""
 
@@ -308,6 +323,7 @@ class PerturbationConfig:
     current: list[CurrentStep] = field(default_factory=list)
     blocks: list[BlockWindow] = field(default_factory=list)
     modules: list[ModuleWindow] = field(default_factory=list)
+    policy_swaps: list[PolicySwap] = field(default_factory=list)
     sensor_noise_variance: float = 0.0
 
 
@@ -723,6 +739,12 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
             "switches motor-layer modules: it needs controller.pattern cpg_rbf, "
             f"got {ctrl.pattern!r}",
         )
+    if s.perturbations.policy_swaps and ctrl.pattern != "cpg_rbf":
+        c.fail(
+            "perturbations.policy_swaps",
+            "swaps CPG-RBF weights: it needs controller.pattern cpg_rbf, "
+            f"got {ctrl.pattern!r}",
+        )
 
 
 def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, notes: list):
@@ -772,6 +794,11 @@ def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, not
         if not m.module:
             c.fail(f"perturbations.modules[{i}].module", "must name a module")
     _check_windows(c, "perturbations.modules", per.modules, "module", s.duration, notes)
+    swaps = per.policy_swaps
+    _check_events(c, "perturbations.policy_swaps", [x.time for x in swaps], s.duration, notes)
+    for i, sw in enumerate(swaps):
+        if not sw.file:
+            c.fail(f"perturbations.policy_swaps[{i}].file", "must name a policy file")
     c.range(
         "perturbations.sensor_noise_variance",
         per.sensor_noise_variance,
@@ -1241,20 +1268,25 @@ def dump_scenario(scenario: Scenario, filename: str | Path | None = None) -> str
     policy_file = scenario.controller.policy.file
     if policy_file and scenario.base_dir and not policy_file.startswith("reference:"):
         raw["controller"]["policy"]["file"] = str(resolve_policy_path(scenario))
+    for i, sw in enumerate(scenario.perturbations.policy_swaps):
+        if sw.file and scenario.base_dir and not sw.file.startswith("reference:"):
+            path = resolve_policy_path(scenario, sw.file)
+            raw["perturbations"]["policy_swaps"][i]["file"] = str(path)
     text = _dump_raw(raw)
     if filename is not None:
         Path(filename).write_text(text)
     return text
 
 
-def resolve_policy_path(scenario: Scenario) -> Path:
-    """The policy file path.
+def resolve_policy_path(scenario: Scenario, text: str | None = None) -> Path:
+    """The policy file path (``controller.policy.file``, or ``text``: another policy entry).
 
     ``reference:REL`` names a file inside the reference material folder
     (:func:`morf_drake.paths.reference_dir`); other relative paths are taken
     from the scenario file's folder.
     """
-    text = scenario.controller.policy.file
+    if text is None:
+        text = scenario.controller.policy.file
     if text.startswith("reference:"):
         from morf_drake.paths import reference_dir
 

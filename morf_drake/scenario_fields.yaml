@@ -161,6 +161,14 @@ perturbations.modules[].end:
 perturbations.modules[].enabled:
   unit: ""
   doc: the module's state inside the window
+perturbations.policy_swaps[].time:
+  unit: s
+  doc: the swap time (CPG-RBF weights replaced from here on)
+  range: '[0, ∞)'
+perturbations.policy_swaps[].file:
+  unit: ""
+  doc: the policy file run from the swap on (pattern cpg_rbf; same encoding and kernels)
+  allowed: a policy file
 perturbations.sensor_noise_variance:
   unit: rad²
   doc: Gaussian noise on the joint angles the controller sees
