@@ -742,8 +742,7 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
     if s.perturbations.policy_swaps and ctrl.pattern != "cpg_rbf":
         c.fail(
             "perturbations.policy_swaps",
-            "swaps CPG-RBF weights: it needs controller.pattern cpg_rbf, "
-            f"got {ctrl.pattern!r}",
+            f"swaps CPG-RBF weights: it needs controller.pattern cpg_rbf, got {ctrl.pattern!r}",
         )
 
 
