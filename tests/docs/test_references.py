@@ -40,6 +40,7 @@ _ITEMS = {
     "perturbations.current": lambda: schema.CurrentStep(time=1.0, reduction=0.5),
     "perturbations.blocks": lambda: schema.BlockWindow(body="foot0", start=1.0, end=2.0),
     "perturbations.modules": lambda: schema.ModuleWindow(module="obstacle", start=1.0, end=2.0),
+    "perturbations.policy_swaps": lambda: schema.PolicySwap(time=1.0, file="policy.json"),
 }
 
 
@@ -59,7 +60,7 @@ def _with_value(key: str, value) -> tuple[schema.Scenario, str]:
         item = _ITEMS[head]()
         setattr(item, name, value)
         setattr(sc.perturbations, head.split(".")[1], [item])
-        if head == "perturbations.modules":
+        if head in ("perturbations.modules", "perturbations.policy_swaps"):
             sc.controller.pattern = "cpg_rbf"
         return sc, f"{head}[0].{name}"
     *path, name = key.split(".")
