@@ -26,15 +26,17 @@ OUT.mkdir(parents=True, exist_ok=True)
 SETTINGS = (
     ["pibb.iterations=1", "pibb.rollouts=4", "rollout.duration=2"]
     if QUICK
-    else ["pibb.iterations=15"]
+    else ["pibb.iterations=10"]
 )
 
 # %% Learn: one call; the run folder gets learning.csv, checkpoints, policy.json, figures.
+# Serially in this process (the same table as any worker count). workers=2 or
+# None (one process per core) spawns worker processes, which re-import this
+# script: a script that asks for them keeps its top-level code under
+# `if __name__ == "__main__":`.
 task = load_task("base_walking", SETTINGS)
 run_dir = OUT / "run"
-outcome = learn(
-    task, run_dir, workers=1 if QUICK else 2, resume=(run_dir / "checkpoint.json").is_file()
-)
+outcome = learn(task, run_dir, workers=1, resume=(run_dir / "checkpoint.json").is_file())
 print(
     f"{outcome.iterations_done} iterations, best reward {outcome.best_reward:+.3f} "
     f"(iteration {outcome.best_iteration}), {outcome.wall_time:.0f} s wall"
