@@ -9,6 +9,10 @@ The public API of a learning run from Python::
     curve = read_learning_csv(outcome.out_dir / "learning.csv")
     policy = read_policy(outcome.out_dir / "policy.json")
 
+With ``workers`` > 1 the roll-outs run in spawned processes, which re-import
+the calling script: keep a script's top-level code under
+``if __name__ == "__main__":`` (``workers=1`` runs them in this process).
+
 ``learn``, ``load_task``, ``read_learning_csv``, ``Pibb`` and ``PibbSettings``
 are imported on first use (they pull in the scenario and simulation code).
 """
