@@ -5,7 +5,8 @@
 # no-prior initial weights, Paper IV's reward) run for a few PIBB iterations
 # from Python. The best roll-out's weights go into a project policy file,
 # which a scenario then loads (`controller.policy.file`) and walks with.
-# A real run is `pibb.iterations=100` (101 iterations × 8 roll-outs of 6 s).
+# Without QUICK: 11 iterations × 8 roll-outs of 6 s (about 75 s serially); a
+# full run is `pibb.iterations=100` (101 iterations).
 
 # %%
 import os
