@@ -89,3 +89,50 @@ def test_the_check_can_fail():
     assert not _named("cpg", doc)
     assert _named("enable_tilt", "enable_<module> (input, 1)")
     assert not _named("cpg", "the cpg_rbf pattern")
+
+
+def _plant_with_box():
+    plant = MultibodyPlant(0.001)
+    body = plant.AddRigidBody("box", SpatialInertia.SolidBoxWithMass(1.0, 0.1, 0.1, 0.1))
+    plant.Finalize()
+    return plant, body
+
+
+def _meshcat():
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    return Meshcat(MeshcatParams(host="localhost"))
+
+
+def _extra_systems():
+    """Public systems that live outside the two packages' ``__all__`` (sensors, controls)."""
+    from pydrake.geometry import SceneGraph
+
+    from morf_drake.robots.switched_hold import SwitchedBodyHold
+    from morf_drake.systems import module_sensors as ms
+    from morf_drake.viz.meshcat_controls import MeshcatSliderSource, MeshcatToggleSource
+
+    def head(cls):
+        return cls(SceneGraph.world_frame_id())
+
+    return {
+        "HeadDistanceSensor": (ms.HeadDistanceSensor, head),
+        "BodyOrientation": (ms.BodyOrientation, lambda c: c()),
+        "TargetBearing": (ms.TargetBearing, lambda c: c()),
+        "FootContacts": (ms.FootContacts, lambda c: c([_plant_with_box()[1]])),
+        "SwitchedBodyHold": (SwitchedBodyHold, lambda c: c(*_plant_with_box())),
+        "MeshcatSliderSource": (
+            MeshcatSliderSource,
+            lambda c: c(_meshcat(), "supply", 10.0, 16.0, 0.1, 15.5),
+        ),
+        "MeshcatToggleSource": (MeshcatToggleSource, lambda c: c(_meshcat(), "hold")),
+    }
+
+
+@pytest.mark.parametrize("name", sorted(_extra_systems()))
+def test_docstrings_of_sensor_and_control_systems_name_every_port(name):
+    cls, make = _extra_systems()[name]
+    doc = inspect.getdoc(cls) or ""
+    system = make(cls)
+    missing = [p for p in _port_names(system) if not _named(p, doc)]
+    assert not missing, f"{name}'s docstring does not name its port(s) {missing}"
