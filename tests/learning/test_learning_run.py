@@ -10,6 +10,7 @@ from morf_drake.learning import rollout
 from morf_drake.learning.policy_files import read_policy
 from morf_drake.learning.runner import LearningRunError, learn, read_learning_csv
 from morf_drake.learning.task import load_task
+from morf_drake.sweeps import executors
 
 #: A short variant of base_walking: 3 iterations (baseline + 2) of 2 roll-outs of 1.6 s.
 SHORT = [
@@ -87,6 +88,19 @@ def test_two_workers_give_the_same_table(serial_run, tmp_path):
     assert read_policy(tmp_path / "policy_final.json").base_weights.tolist() == (
         read_policy(out / "policy_final.json").base_weights.tolist()
     )
+
+
+@pytest.mark.skipif(
+    not executors.dask_available(),
+    reason='Dask is not installed (pip install "morf-drake[dask]")',
+)
+def test_a_dask_local_cluster_gives_the_same_table(serial_run, tmp_path):
+    out, _, _, _ = serial_run
+    learn(load_task("base_walking", SHORT), tmp_path, dask_local=2, progress=False)
+    assert _rows_without_wall_time(tmp_path / "learning.csv") == _rows_without_wall_time(
+        out / "learning.csv"
+    )
+    assert json.loads((tmp_path / "provenance.json").read_text())["executor"] == "dask"
 
 
 def test_interrupted_and_resumed_run_gives_the_same_table(serial_run, tmp_path):
