@@ -564,7 +564,7 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
     forward model is a plain gain and ε = A_expected − A_actual.
     """
     from morf_drake.systems.forward_model import ForwardModel
-    from morf_drake.systems.signal import AmplitudeTrackingError, TrackingError
+    from morf_drake.systems.signal import AmplitudeTrackingError, LowPassFilter, TrackingError
 
     te = sc.controller.tracking_error
     if te.form == "forward_model":
@@ -576,8 +576,19 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
     error = builder.AddSystem(error)
     error.set_name("tracking_error")
     builder.Connect(pick_target.get_output_port(), fm.GetInputPort("command"))
-    builder.Connect(fm.GetOutputPort("expected"), error.GetInputPort("expected"))
-    builder.Connect(pick_actual.get_output_port(), error.GetInputPort("actual"))
+    expected, actual = fm.GetOutputPort("expected"), pick_actual.get_output_port()
+    if te.signal_filter is not None:
+        # The same single-pole filter on both signals before the error (SPEC 2.3).
+        filtered = []
+        for side, port in (("expected", expected), ("actual", actual)):
+            lpf = LowPassFilter(te.signal_filter, k)
+            lpf = builder.AddNamedSystem(f"{side}_signal_filter", lpf)
+            builder.Connect(port, lpf.get_input_port(0))
+            systems[f"{side}_signal_filter"] = lpf
+            filtered.append(lpf.get_output_port(0))
+        expected, actual = filtered
+    builder.Connect(expected, error.GetInputPort("expected"))
+    builder.Connect(actual, error.GetInputPort("actual"))
     systems["forward_model"], systems["tracking_error"] = fm, error
     return error.GetOutputPort("error")
 

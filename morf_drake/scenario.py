@@ -158,6 +158,13 @@ class TrackingErrorConfig:
     robot's identified delay (``morf_drake.robots.registry``; MORF: 2 steps).
     ``forward_model_gain``: expected/commanded amplitude ratio.
     ``filter``: coefficient of the error's low-pass filter, in [0, 1).
+    ``signal_filter``: coefficient a of a single-pole low-pass filter applied
+    to both the expected and the measured signal before the error is formed
+    (SPEC 2.3: the reference code used a = 0.90 on the signals), in [0, 1);
+    ``None``: no signal filter (the signals go straight into the error). The
+    same filter on both sides keeps a noise-free error's sign; it attenuates
+    both amplitudes alike (by ≈ 0.33 at φ = 0.30 for a = 0.9), so a bias is
+    read against the filtered amplitudes.
     """
 
     joints: list[str] = field(default_factory=lambda: ["BC0"])
@@ -165,6 +172,7 @@ class TrackingErrorConfig:
     forward_model_delay: int | None = None
     forward_model_gain: float = 1.0
     filter: float = ERROR_FILTER_COEFFICIENT
+    signal_filter: float | None = None
 
 
 @dataclass
@@ -690,6 +698,10 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
         low_open=True,
     )
     c.range("controller.tracking_error.filter", te.filter, 0.0, 1.0, high_open=True)
+    if te.signal_filter is not None:
+        c.range(
+            "controller.tracking_error.signal_filter", te.signal_filter, 0.0, 1.0, high_open=True
+        )
     a = ctrl.adaptation
     tag = mechanism_tag(a)
     if not isinstance(a, ADAPTATIONS):

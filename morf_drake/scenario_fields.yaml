@@ -109,6 +109,10 @@ controller.tracking_error.filter:
   unit: ""
   doc: low-pass coefficient on the error
   range: '[0, 1)'
+controller.tracking_error.signal_filter:
+  unit: ""
+  doc: 'low-pass coefficient on both signals before the error; null: none'
+  range: '[0, 1)'
 controller.adaptation:
   unit: ""
   doc: the frequency-adaptation mechanism, a tagged union (YAML tag = mechanism)

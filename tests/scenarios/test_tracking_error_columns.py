@@ -57,3 +57,28 @@ def test_amplitude_mode_raw_column_is_the_raw_amplitude_difference():
         atol=1e-12,
     )
     assert np.any(raw < 0.0)  # signed, A_expected − A_actual; not |target − position|
+
+
+def test_signal_filter_filters_both_signals_before_the_error():
+    built, filtered = _run(
+        "perturbations.sensor_noise_variance=0.01", "controller.tracking_error.signal_filter=0.9"
+    )
+    assert {"expected_signal_filter", "actual_signal_filter"} <= set(built.systems)
+    _, unfiltered = _run("perturbations.sensor_noise_variance=0.01")
+    # The sensor noise (σ = 0.1 rad) is averaged down by the filter: E|δ + noise|
+    # falls from ≥ 0.08 rad towards the noise-free error.
+    assert np.mean(filtered["tracking_error"][10:]) < 0.5 * np.mean(
+        unfiltered["tracking_error"][10:]
+    )
+    _, none = _run("controller.tracking_error.signal_filter=null")
+    _, default = _run()
+    np.testing.assert_array_equal(none["tracking_error"], default["tracking_error"])
+
+
+@pytest.mark.parametrize("value", [1.0, -0.1])
+def test_signal_filter_outside_its_range_is_refused(value):
+    with pytest.raises(ValueError, match=r"controller\.tracking_error\.signal_filter"):
+        load_scenario(
+            scenarios_dir() / "morf_open_loop.yaml",
+            [f"controller.tracking_error.signal_filter={value}"],
+        )
