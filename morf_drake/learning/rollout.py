@@ -63,20 +63,15 @@ def built_rollout(scenario_yaml: str):
     """The BuiltScenario of ``scenario_yaml`` in this process (built on first use)."""
     from morf_drake.build import build_scenario
     from morf_drake.scenario import scenario_from_yaml
+    from morf_drake.sweeps.worker import cached_build
 
-    built = _built.get(scenario_yaml)
-    if built is not None:
-        _built.move_to_end(scenario_yaml)
-        stats["reuses"] += 1
+    def build():
+        t0 = time.perf_counter()
+        built = build_scenario(scenario_from_yaml(scenario_yaml))
+        stats["build_time"] += time.perf_counter() - t0
         return built
-    t0 = time.perf_counter()
-    built = build_scenario(scenario_from_yaml(scenario_yaml))
-    stats["build_time"] += time.perf_counter() - t0
-    stats["builds"] += 1
-    _built[scenario_yaml] = built
-    while len(_built) > _CACHE_SIZE:
-        _built.popitem(last=False)
-    return built
+
+    return cached_build(_built, scenario_yaml, build, _CACHE_SIZE, stats)[0]
 
 
 def _encoding(spec: dict) -> Encoding:

@@ -199,6 +199,24 @@ def set_context_values(built, scenario, context) -> None:
         cpg.set_phi(cctx, ctrl.phi0)
 
 
+def cached_build(cache: OrderedDict, key, build, size: int, counts: dict):
+    """``(cache[key], True)``, or ``(build(), False)`` stored under ``key``.
+
+    A least-recently-used cache of at most ``size`` built Diagrams per
+    process; ``counts["builds"]`` / ``counts["reuses"]`` count the outcomes.
+    """
+    built = cache.get(key)
+    if built is not None:
+        cache.move_to_end(key)
+        counts["reuses"] += 1
+        return built, True
+    counts["builds"] += 1
+    built = cache[key] = build()
+    while len(cache) > size:
+        cache.popitem(last=False)
+    return built, False
+
+
 def _built_for(scenario, reuse: bool):
     """A BuiltScenario for ``scenario`` (cached Diagram when the structure matches)."""
     from morf_drake.build import build_scenario
@@ -206,17 +224,11 @@ def _built_for(scenario, reuse: bool):
     if not reuse:
         stats["builds"] += 1
         return build_scenario(scenario), False
-    key = structure_key(scenario)
-    built = _cache.get(key)
-    if built is None:
-        stats["builds"] += 1
-        built = build_scenario(scenario)
-        _cache[key] = built
-        while len(_cache) > _CACHE_SIZE:
-            _cache.popitem(last=False)
+    built, reused = cached_build(
+        _cache, structure_key(scenario), lambda: build_scenario(scenario), _CACHE_SIZE, stats
+    )
+    if not reused:
         return built, False
-    _cache.move_to_end(key)
-    stats["reuses"] += 1
     return dataclasses.replace(built, scenario=scenario), True
 
 
