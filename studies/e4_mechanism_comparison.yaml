@@ -44,7 +44,7 @@ base:
   set:
     - perturbations.sensor_noise_variance=0.05
     - perturbations.current=[]   # each robot's schedule is set by the axis below
-    - "controller.tracking_error={joints: [BC], form: amplitude}"
+    - "controller.tracking_error={joints: [BC], form: amplitude, signal_filter: 0.9}"
 axes:
   # The robots, with what differs between them (zipped: one value per robot).
   - {key: robot.name, values: [sled_light, sled_heavy, morf], zip: robot}
