@@ -85,7 +85,7 @@ def _zoh_source(builder, times, values, name):
     return src
 
 
-def _schedule(initial: float, steps: list[tuple[float, float]]):
+def piecewise_schedule(initial: float, steps: list[tuple[float, float]]):
     """Merge a piecewise-constant schedule into (times, values) starting at t = 0."""
     times, values = [0.0], [initial]
     for t, v in sorted(steps):
@@ -111,11 +111,11 @@ def _selector(names: list[str], chosen: list[str], what: str) -> np.ndarray:
 # --------------------------------------------------------------------------- build
 
 
-class _Logs:
+class Logs:
     """VectorLogSinks, one per ``add`` (each with the column names of its entries).
 
     Kept for Diagrams built outside :func:`build_scenario` that add their
-    logs as they go; :func:`build_scenario` uses :class:`_SharedLogs`.
+    logs as they go; :func:`build_scenario` uses :class:`SharedLogs`.
     """
 
     def __init__(self, builder, period: float):
@@ -139,7 +139,7 @@ class _Logs:
         return [c for n in self._names for c in n]
 
 
-class _SharedLogs(_Logs):
+class SharedLogs(Logs):
     """The run's logged columns: one ``Multiplexer`` into one ``VectorLogSink``.
 
     ``add(names, port)`` adds the port's entries as columns (in that order);
@@ -212,7 +212,7 @@ def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScen
 def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
     builder = DiagramBuilder()
     systems: dict = {}
-    logs = _SharedLogs(builder, sc.logging.period)
+    logs = SharedLogs(builder, sc.logging.period)
 
     robot = robots_registry.add_robot(
         builder, sc.robot, plant_config=robots_registry.scenario_plant_config(sc.robot)
@@ -238,7 +238,7 @@ def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
     logs.add(["cpg_o0", "cpg_o1"], cpg_out)
 
     ptimes = _add_perturbations(builder, sc, robot, logs, controls)
-    _add_robot_logs(sc, robot, logs)
+    add_robot_logs(sc, robot, logs)
     from morf_drake.monitor import add_run_monitor
 
     systems["run_monitor"] = add_run_monitor(builder, robot, sc.robot.name, sc.robot.on_stand)
@@ -379,7 +379,8 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, c
     return builder.AddSystem(ConstantVectorSource([ctrl.phi0])).get_output_port()
 
 
-def _add_robot_logs(sc: Scenario, robot, logs: _Logs) -> None:
+def add_robot_logs(sc: Scenario, robot, logs: Logs) -> None:
+    """Add the robot's logged columns (``sc.logging``: joints, torques, body, feet) to ``logs``."""
     names = list(robot.joint_names)
     if sc.logging.joints:
         logs.add([f"position_{j}" for j in names], robot.joint_positions)
@@ -406,6 +407,12 @@ def _add_robot_logs(sc: Scenario, robot, logs: _Logs) -> None:
     else:
         logs.add(names, feet)
 
+
+# Former private names (kept for code that imported them).
+_schedule = piecewise_schedule
+_Logs = Logs
+_SharedLogs = SharedLogs
+_add_robot_logs = add_robot_logs
 
 #: Hidden columns of the robot instance's state the foot positions are computed from.
 FEET_STATE_PREFIX = HIDDEN_COLUMN_PREFIX + "instance_state_"
@@ -493,7 +500,7 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
         steps = []
         for w in windows:
             steps += [(w.start, float(w.enabled)), (w.end, outside)]
-        times, values = _schedule(outside, steps)
+        times, values = piecewise_schedule(outside, steps)
         if controls is not None:
             enable = controls.module_enable_port(builder, m, values[0])
         else:
@@ -593,7 +600,7 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
     return error.GetOutputPort("error")
 
 
-def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs, controls=None) -> list[float]:
+def _add_perturbations(builder, sc: Scenario, robot, logs: Logs, controls=None) -> list[float]:
     """Supply and current schedules, blocking windows; returns the event times.
 
     With ``controls`` the supply and the blocks come from it, not the schedules.
@@ -601,7 +608,7 @@ def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs, controls=None)
     per = sc.perturbations
     times_out: list[float] = []
     v_nom = robots_registry.nominal_voltage(robot)
-    times, values = _schedule(v_nom, [(s.time, s.voltage) for s in per.supply])
+    times, values = piecewise_schedule(v_nom, [(s.time, s.voltage) for s in per.supply])
     if controls is not None:
         supply = controls.supply_voltage_port(builder, values[0])
     else:
@@ -611,7 +618,9 @@ def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs, controls=None)
     logs.add(["supply_voltage"], supply, own_sink=True)
     if per.current:
         i_nom = robots_registry.nominal_current_limit(robot)
-        times, values = _schedule(i_nom, [(c.time, i_nom - c.reduction) for c in per.current])
+        times, values = piecewise_schedule(
+            i_nom, [(c.time, i_nom - c.reduction) for c in per.current]
+        )
         src = _zoh_source(builder, times, values, "current_limit")
         builder.Connect(src.get_output_port(), robot.current_limit)
         logs.add(["current_limit"], src.get_output_port())
