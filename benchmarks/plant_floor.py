@@ -166,13 +166,13 @@ def _build_bundled(name: str, time_step: float, duration: float):
 
 
 def build_controller(name: str, time_step: float, duration: float):
-    """(diagram, initialiser) of a bundled scenario, or None with a reason when it cannot run."""
-    from morf_drake.run import _set_initial_conditions
+    """A ``run(timings)`` of a bundled scenario (``run.simulate``), or None with a reason."""
+    from morf_drake.run import simulate
 
     sc, built = _build_bundled(name, time_step, duration)
     if sc is None:
         return None, built
-    return (built.diagram, lambda ctx: _set_initial_conditions(built, ctx)), ""
+    return (lambda timings: simulate(built, timings=timings)), ""
 
 
 def record_controller(name: str, time_step: float, duration: float):
@@ -217,14 +217,34 @@ def build_replay(sc, table):
     return diagram, lambda ctx: registry.set_initial_state(sc.robot, robot, ctx), robot.body_pose
 
 
-def time_run(diagram, init, duration: float) -> tuple[float, float]:
-    """(wall s, CPU s) of Initialize + AdvanceTo(duration) from the initialised Context."""
-    sim = Simulator(diagram)
-    init(sim.get_mutable_context())
-    w0, c0 = time.perf_counter(), time.process_time()
-    sim.Initialize()
-    sim.AdvanceTo(duration)
-    return time.perf_counter() - w0, time.process_time() - c0
+def plant_run(diagram, init, duration: float):
+    """A ``run(timings)`` of a Diagram without logs: initialise, ``Initialize``, ``AdvanceTo``."""
+
+    def run(timings: dict) -> None:
+        w0, c0 = time.perf_counter(), time.process_time()
+        sim = Simulator(diagram)
+        init(sim.get_mutable_context())
+        sim.Initialize()
+        w1, c1 = time.perf_counter(), time.process_time()
+        sim.AdvanceTo(duration)
+        w2, c2 = time.perf_counter(), time.process_time()
+        timings.update(setup=(w1 - w0, c1 - c0), advance=(w2 - w1, c2 - c1), post=(0.0, 0.0))
+
+    return run
+
+
+#: Phases of a timed run: ``setup`` (initial state, ``Initialize``), ``advance``
+#: (``AdvanceTo``, the simulation), ``post`` (after the run: the table from the
+#: logs, the feet and the derived columns; nothing for the plant-only variants).
+PHASES = ("setup", "advance", "post")
+
+
+def time_run(run) -> dict:
+    """{phase: (wall s, CPU s)} of one ``run(timings)``, plus ``total``."""
+    timings: dict = {}
+    run(timings)
+    timings["total"] = tuple(sum(timings[p][i] for p in PHASES) for i in (0, 1))
+    return timings
 
 
 def measure(steps, controllers, duration: float, reps: int) -> dict:
@@ -232,8 +252,8 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
     results: dict = {"duration": duration, "reps": reps, "steps": {}}
     for h in steps:
         builders = {
-            "floor": lambda h=h: (build_floor(h, times, q), ""),
-            "builtin_pd": lambda h=h: (build_builtin_pd(h, times, q), ""),
+            "floor": lambda h=h: (plant_run(*build_floor(h, times, q), duration), ""),
+            "builtin_pd": lambda h=h: (plant_run(*build_builtin_pd(h, times, q), duration), ""),
         }
         for name in controllers:
             builders[name] = lambda name=name, h=h: build_controller(name, h, duration)
@@ -244,7 +264,7 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
 
             def make_replay(sc=sc, table=table):
                 diagram, init, _ = build_replay(sc, table)
-                return (diagram, init), ""
+                return plant_run(diagram, init, duration), ""
 
             builders[f"{name} replay"] = make_replay
         samples: dict[str, list] = {k: [] for k in builders}
@@ -253,64 +273,91 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
             for name, make in builders.items():
                 if name in skipped:
                     continue
-                built, why = make()
-                if built is None:
+                run, why = make()  # build excluded from the timings
+                if run is None:
                     skipped[name] = why
                     continue
-                samples[name].append(time_run(*built, duration))
+                samples[name].append(time_run(run))
         row = {}
         for name, s in samples.items():
             if not s:
                 continue
-            row[name] = {
-                "wall": statistics.median(w for w, _ in s),
-                "cpu": statistics.median(c for _, c in s),
-                "wall_samples": [w for w, _ in s],
-                "cpu_samples": [c for _, c in s],
-            }
+            r: dict = {}
+            for phase in (*PHASES, "total"):
+                r[phase] = {
+                    "wall": statistics.median(x[phase][0] for x in s),
+                    "cpu": statistics.median(x[phase][1] for x in s),
+                    "cpu_samples": [x[phase][1] for x in s],
+                }
+            # Kept under the previous keys: the whole run.
+            r["wall"], r["cpu"] = r["total"]["wall"], r["total"]["cpu"]
+            row[name] = r
         floor = row["floor"]
         for name, r in row.items():
-            r["wall_ratio_to_floor"] = r["wall"] / floor["wall"]
-            r["cpu_ratio_to_floor"] = r["cpu"] / floor["cpu"]
-            r["real_time_factor"] = duration / r["wall"]
+            r["real_time_factor"] = duration / r["advance"]["wall"]
+            for phase in ("advance", "total"):
+                r[f"cpu_ratio_to_floor_{phase}"] = r[phase]["cpu"] / floor[phase]["cpu"]
+                r[f"wall_ratio_to_floor_{phase}"] = r[phase]["wall"] / floor[phase]["wall"]
+            r["cpu_ratio_to_floor"] = r["cpu_ratio_to_floor_total"]
+            r["wall_ratio_to_floor"] = r["wall_ratio_to_floor_total"]
             replay = row.get(f"{name} replay")
             if replay is not None:
-                r["wall_ratio_to_replay"] = r["wall"] / replay["wall"]
                 r["cpu_ratio_to_replay"] = r["cpu"] / replay["cpu"]
+                r["wall_ratio_to_replay"] = r["wall"] / replay["wall"]
         pd = row["builtin_pd"]
-        row["floor"]["wall_ratio_to_builtin_pd"] = floor["wall"] / pd["wall"]
-        row["floor"]["cpu_ratio_to_builtin_pd"] = floor["cpu"] / pd["cpu"]
+        floor["cpu_ratio_to_builtin_pd"] = floor["cpu"] / pd["cpu"]
+        floor["wall_ratio_to_builtin_pd"] = floor["wall"] / pd["wall"]
         results["steps"][f"{h * 1e3:.1f} ms"] = {"time_step": h, "runs": row, "skipped": skipped}
     return results
+
+
+#: The targets (issue: each bundled controller / floor, whole run, CPU time).
+TARGETS = {4e-3: 1.10, 1 / 60: 1.25}
 
 
 def print_table(results: dict) -> None:
     print(
         f"{results['duration']:.0f} s simulated, medians of {results['reps']} interleaved "
-        "repetitions; ratio = wall (CPU) time / floor's"
+        "repetitions, process CPU seconds (build excluded). setup: initial state + "
+        "Initialize; advance: AdvanceTo; post: table, feet and derived columns after the run "
+        "(run.simulate; none for floor, builtin_pd and the replays). Ratios are CPU time / "
+        "floor's: 'advance' compares the simulations alone, 'total' the whole runs "
+        "(the targets' ratio)."
     )
     print(
-        "| plant step | variant | wall (s) | CPU (s) | real-time factor | ratio wall | ratio CPU "
-        "| / own replay, wall | / own replay, CPU |"
+        "| plant step | variant | setup | advance | post | total | wall total "
+        "| ratio advance | **ratio total** | / own replay (total) |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for label, step in results["steps"].items():
         for name, r in step["runs"].items():
-            own = " | "
-            if "wall_ratio_to_replay" in r:
-                own = f"{r['wall_ratio_to_replay']:.3f} | {r['cpu_ratio_to_replay']:.3f}"
+            own = f"{r['cpu_ratio_to_replay']:.3f}" if "cpu_ratio_to_replay" in r else ""
             print(
-                f"| {label} | {name} | {r['wall']:.3f} | {r['cpu']:.3f} | "
-                f"{r['real_time_factor']:.1f} | {r['wall_ratio_to_floor']:.3f} | "
-                f"{r['cpu_ratio_to_floor']:.3f} | {own} |"
+                f"| {label} | {name} | {r['setup']['cpu']:.3f} | {r['advance']['cpu']:.3f} | "
+                f"{r['post']['cpu']:.3f} | {r['total']['cpu']:.3f} | {r['total']['wall']:.3f} | "
+                f"{r['cpu_ratio_to_floor_advance']:.3f} | **{r['cpu_ratio_to_floor_total']:.3f}** "
+                f"| {own} |"
             )
         fl = step["runs"]["floor"]
-        print(
-            f"| {label} | floor / builtin_pd | | | | {fl['wall_ratio_to_builtin_pd']:.3f} | "
-            f"{fl['cpu_ratio_to_builtin_pd']:.3f} | | |"
-        )
+        pd_ratio = fl["cpu_ratio_to_builtin_pd"]
+        print(f"| {label} | floor / builtin_pd | | | | | | | **{pd_ratio:.3f}** | |")
         for name, why in step["skipped"].items():
-            print(f"| {label} | {name} | skipped: {why} | | | | | | |")
+            print(f"| {label} | {name} | skipped: {why} | | | | | | | |")
+    print()
+    print("Targets: controller / floor (whole run, CPU) and floor / builtin_pd <= 1.15")
+    print("| plant step | controller | ratio total | target | met |")
+    print("|---|---|---|---|---|")
+    for label, step in results["steps"].items():
+        target = next((v for h, v in TARGETS.items() if abs(h - step["time_step"]) < 1e-9), None)
+        if target is None:
+            continue
+        for name, r in step["runs"].items():
+            if name in ("floor", "builtin_pd") or name.endswith(" replay"):
+                continue
+            ratio = r["cpu_ratio_to_floor_total"]
+            print(f"| {label} | {name} | {ratio:.3f} | {target:.2f} | {ratio <= target} |")
+        ratio = step["runs"]["floor"]["cpu_ratio_to_builtin_pd"]
+        print(f"| {label} | floor / builtin_pd | {ratio:.3f} | 1.15 | {ratio <= 1.15} |")
 
 
 def main(argv=None) -> dict:

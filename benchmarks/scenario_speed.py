@@ -3,7 +3,9 @@
     morf-drake bench scenario_speed [--duration 10] [--reps 3]
 
 Prints one row per scenario: build time, simulated seconds, wall and CPU
-(process) seconds and the real-time factor (simulated / wall), medians of
+(process) seconds of ``run.simulate`` (and how much of the CPU was inside
+``AdvanceTo`` and after it: the table, the feet, the derived columns) and the
+real-time factor (simulated / wall), medians of
 ``--reps`` interleaved repetitions. Figures depend on the machine; the table
 in docs/performance.md was measured on 2 shared cores.
 """
@@ -38,9 +40,12 @@ def measure(names, duration: float, reps: int) -> dict:
             t0 = time.perf_counter()
             built = build_scenario(sc)
             t1, c1 = time.perf_counter(), time.process_time()
-            simulate(built)
+            phases: dict = {}
+            simulate(built, timings=phases)
             t2, c2 = time.perf_counter(), time.process_time()
-            samples[name].append((t1 - t0, t2 - t1, c2 - c1))
+            samples[name].append(
+                (t1 - t0, t2 - t1, c2 - c1, phases["advance"][1], phases["post"][1])
+            )
     out = {}
     for name, s in samples.items():
         wall = statistics.median(x[1] for x in s)
@@ -48,6 +53,8 @@ def measure(names, duration: float, reps: int) -> dict:
             "build": statistics.median(x[0] for x in s),
             "wall": wall,
             "cpu": statistics.median(x[2] for x in s),
+            "advance_cpu": statistics.median(x[3] for x in s),
+            "post_cpu": statistics.median(x[4] for x in s),
             "real_time_factor": duration / wall,
         }
     return {"duration": duration, "reps": reps, "scenarios": out}
@@ -64,12 +71,16 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     results = measure(args.names, args.duration, args.reps)
     print(f"medians of {args.reps} interleaved repetitions")
-    print("| scenario | build (s) | simulated (s) | wall (s) | CPU (s) | real-time factor |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| scenario | build (s) | simulated (s) | wall (s) | CPU (s) | of which AdvanceTo "
+        "| of which after the run | real-time factor |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     for name, r in results["scenarios"].items():
         print(
             f"| {name} | {r['build']:.2f} | {args.duration:.1f} | {r['wall']:.2f} | "
-            f"{r['cpu']:.2f} | {r['real_time_factor']:.1f} |"
+            f"{r['cpu']:.2f} | {r['advance_cpu']:.2f} | {r['post_cpu']:.3f} | "
+            f"{r['real_time_factor']:.1f} |"
         )
     write_json("scenario_speed", results, args.json)
     return results

@@ -266,6 +266,7 @@ def simulate(
     context=None,
     run_loop=None,
     simulator=None,
+    timings: dict | None = None,
 ) -> dict[str, np.ndarray]:
     """Run the built scenario for its duration; return the logged table.
 
@@ -278,7 +279,13 @@ def simulate(
     ``left_terrain`` or ``diverged``, a message, the time, and the table
     logged up to the last healthy step) when the robot falls, leaves the
     terrain or the state blows up, including when Drake's solver fails.
+
+    ``timings`` (a dict, optional) receives the (wall s, CPU s) of each
+    phase: ``setup`` (initial conditions and ``Initialize``), ``advance``
+    (the ``AdvanceTo`` loop) and ``post`` (the table, the columns computed
+    from it, the replay's framing).
     """
+    clock = _PhaseClock(timings)
     sc = built.scenario
     # context: a Context of built.diagram to run in (a study sets parameters
     # in it to reuse the Diagram for another point); by default a new one.
@@ -307,6 +314,7 @@ def simulate(
         if t <= 0.0:
             apply_policy_weights(built, context, base, modules)
     sim.Initialize()
+    clock.lap("setup")
     viz = built.systems.get("visualizer")
     if viz is not None:
         framed = _robot_extent(built, context)
@@ -344,6 +352,7 @@ def simulate(
     finally:
         if start_weights is not None:
             apply_policy_weights(built, context, *start_weights)
+    clock.lap("advance")
     if show:
         sys.stderr.write("\n")
     table = logged_table(built, context)
@@ -360,10 +369,26 @@ def simulate(
         if len(table["time"]) >= 2:
             _frame_replay(built, viz, table, *framed)
         viz.PublishRecording()
+    clock.lap("post")
     if aborted is not None:
         aborted.table = table
         raise aborted
     return table
+
+
+class _PhaseClock:
+    """(wall s, CPU s) since the previous lap, written into ``timings[name]`` (if a dict)."""
+
+    def __init__(self, timings: dict | None):
+        self.timings = timings
+        self._last = (time.perf_counter(), time.process_time())
+
+    def lap(self, name: str) -> None:
+        if self.timings is None:
+            return
+        now = (time.perf_counter(), time.process_time())
+        self.timings[name] = (now[0] - self._last[0], now[1] - self._last[1])
+        self._last = now
 
 
 def _motor_weights(built: BuiltScenario, context) -> tuple[np.ndarray, dict]:
