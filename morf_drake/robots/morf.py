@@ -259,6 +259,7 @@ class MorfHandles(RobotHandles):
     contact_results: OutputPort
     link_masses: dict[str, float]
     options: MorfOptions
+    _foot_kinematics: Any = field(default=None, init=False, repr=False, compare=False)
 
     def set_initial_state(self, root_context) -> None:
         """The options' masses and start state (:func:`set_morf_state`)."""
@@ -274,18 +275,14 @@ class MorfHandles(RobotHandles):
 
         The values :attr:`foot_positions` gives for those states (computed after
         a run from its log, so that nothing evaluates the feet at the
-        controller rate). ``states``: samples × the instance's state size.
+        controller rate), all samples at once (:class:`FootKinematics`).
+        ``states``: samples × the instance's state size (positions first).
         """
-        plant = self.plant
-        ctx = plant.CreateDefaultContext()
-        states = np.atleast_2d(np.asarray(states, float))
-        out = np.empty((states.shape[0], 3 * len(self.foot_bodies)))
-        offsets = [np.asarray(p, float).reshape(3) for p in self.foot_offsets]
-        for k, x in enumerate(states):
-            plant.SetPositionsAndVelocities(ctx, self.model_instance, x)
-            for leg, (body, p) in enumerate(zip(self.foot_bodies, offsets, strict=True)):
-                out[k, 3 * leg : 3 * leg + 3] = plant.EvalBodyPoseInWorld(ctx, body) @ p
-        return out
+        if self._foot_kinematics is None:
+            self._foot_kinematics = FootKinematics(
+                self.plant, self.model_instance, self.foot_bodies, self.foot_offsets
+            )
+        return self._foot_kinematics.positions(states)
 
     def block_target(self, name: str) -> tuple[RigidBody, np.ndarray, bool]:
         """``foot0`` … ``foot5`` (the foot-sphere centre), ``body`` or a link name."""
@@ -416,6 +413,115 @@ class FootPositions(LeafSystem):
         poses = self.body_poses_input_port.Eval(context)
         out = [poses[i] @ p for i, p in zip(self._indices, self._offsets, strict=True)]
         output.SetFromVector(np.concatenate(out))
+
+
+class FootKinematics:
+    """World positions of points on bodies from a model instance's positions, many samples at once.
+
+    The chain from each body to the world is read from the plant once:
+    revolute joints (rotation about the joint's axis), a quaternion-floating
+    joint (the quaternion normalised, as Drake's mobilizer does) and joints
+    without positions (welds: a fixed transform). For N samples the points
+    are then transformed with numpy, N at a time, instead of setting a plant
+    Context and evaluating the body poses N times (≈ 40 µs per sample for
+    MORF's six feet). A test checks it against the plant's body poses.
+
+    Args:
+        plant: the finalized plant; instance: the model instance whose
+        positions are given; bodies: one body per point; offsets: the
+        points in their bodies' frames (m).
+    """
+
+    def __init__(self, plant: MultibodyPlant, instance, bodies, offsets):
+        nq = plant.num_positions()
+        index = plant.GetPositionsFromArray(instance, np.arange(nq, dtype=float))
+        local = {int(round(g)): i for i, g in enumerate(index)}
+        self.num_positions = len(local)
+        by_child = {}
+        for i in plant.GetJointIndices():
+            joint = plant.get_joint(i)
+            by_child[int(joint.child_body().index())] = joint
+        world = int(plant.world_body().index())
+        ctx = plant.CreateDefaultContext()
+        self._chains = []
+        for body, offset in zip(bodies, offsets, strict=True):
+            chain = []
+            b = body
+            while int(b.index()) != world:
+                joint = by_child[int(b.index())]
+                parent = joint.parent_body()
+                X_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame()
+                X_MC = joint.frame_on_child().GetFixedPoseInBodyFrame().inverse()
+                kind = joint.type_name()
+                if joint.num_positions() == 0:
+                    X = plant.CalcRelativeTransform(ctx, parent.body_frame(), b.body_frame())
+                    chain.append(("fixed", _rt(X), None, None))
+                elif kind == "revolute":
+                    axis = np.asarray(joint.revolute_axis(), float)
+                    chain.append(
+                        ("revolute", _rt(X_PF), (axis, local[joint.position_start()]), _rt(X_MC))
+                    )
+                elif kind == "quaternion_floating":
+                    start = local[joint.position_start()]
+                    chain.append(("quaternion", _rt(X_PF), start, _rt(X_MC)))
+                else:
+                    raise ValueError(f"FootKinematics: joint {joint.name()} of type {kind}")
+                b = parent
+            self._chains.append((np.asarray(offset, float).reshape(3), chain))
+
+    def positions(self, states: np.ndarray) -> np.ndarray:
+        """Points in world (samples × 3·points, m) from rows of the instance's positions.
+
+        ``states`` may hold the velocities after the positions (they are ignored).
+        """
+        q = np.atleast_2d(np.asarray(states, float))[:, : self.num_positions]
+        out = np.empty((q.shape[0], 3 * len(self._chains)))
+        for k, (offset, chain) in enumerate(self._chains):
+            p = np.broadcast_to(offset, (q.shape[0], 3))
+            for kind, X_PF, arg, X_MC in chain:
+                if kind == "fixed":
+                    p = _apply(X_PF, p)
+                elif kind == "revolute":
+                    axis, i = arg
+                    p = _apply(X_PF, _rotate_about(axis, q[:, i], _apply(X_MC, p)))
+                else:
+                    quat, xyz = q[:, arg : arg + 4], q[:, arg + 4 : arg + 7]
+                    p = _apply(X_PF, _rotate_by_quaternion(quat, _apply(X_MC, p)) + xyz)
+            out[:, 3 * k : 3 * k + 3] = p
+        return out
+
+
+def _rt(X: RigidTransform) -> tuple[np.ndarray, np.ndarray]:
+    return np.array(X.rotation().matrix()), np.array(X.translation())
+
+
+def _apply(X, p: np.ndarray) -> np.ndarray:
+    """``X · p`` for rows p (R p + t)."""
+    R, t = X
+    return p @ R.T + t
+
+
+def _rotate_about(axis: np.ndarray, angle: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Rows p rotated about the unit ``axis`` by ``angle`` (one per row; Rodrigues)."""
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return p * c + np.cross(axis, p) * s + np.outer(p @ axis, axis) * (1.0 - c)
+
+
+def _rotate_by_quaternion(wxyz: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Rows p rotated by the (not necessarily unit) quaternions (w, x, y, z) of the rows."""
+    w, x, y, z = wxyz.T
+    s = 2.0 / (w * w + x * x + y * y + z * z)
+    R = np.empty((wxyz.shape[0], 3, 3))
+    R[:, 0, 0] = 1.0 - s * (y * y + z * z)
+    R[:, 0, 1] = s * (x * y - w * z)
+    R[:, 0, 2] = s * (x * z + w * y)
+    R[:, 1, 0] = s * (x * y + w * z)
+    R[:, 1, 1] = 1.0 - s * (x * x + z * z)
+    R[:, 1, 2] = s * (y * z - w * x)
+    R[:, 2, 0] = s * (x * z - w * y)
+    R[:, 2, 1] = s * (y * z + w * x)
+    R[:, 2, 2] = 1.0 - s * (x * x + y * y)
+    return np.einsum("nij,nj->ni", R, p)
 
 
 def wire_morf(
