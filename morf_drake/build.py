@@ -231,10 +231,13 @@ def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
 
     measured = _add_sensor_noise(builder, sc, robot)
     phi_port = _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, controls)
-    # Own sinks (found by column name): NA's φ is a constant a study resets in
-    # the Context; φ, the filtered error and the supply are an interactive
-    # session's readout.
-    logs.add(["phi"], phi_port, own_sink=True)
+    # Own sinks (found by column name) only where something reads them: NA's φ
+    # is a constant a study resets in the Context (it finds the source through
+    # the sink); φ, the filtered error and the supply are an interactive
+    # session's readout. Every other column goes into the one shared sink
+    # (each sink is one more publish event per logged sample).
+    constant_phi = isinstance(phi_port.get_system(), ConstantVectorSource)
+    logs.add(["phi"], phi_port, own_sink=controls is not None or constant_phi)
     logs.add(["cpg_o0", "cpg_o1"], cpg_out)
 
     ptimes = _add_perturbations(builder, sc, robot, logs, controls)
@@ -347,7 +350,7 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, c
     logs.add(
         ["tracking_error_filtered"],
         systems["tracking_error"].latest_error_output_port,
-        own_sink=True,
+        own_sink=controls is not None,
     )
 
     if isinstance(adapt, DualLearner | DualIntegralLearner):
@@ -380,32 +383,84 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, c
 
 
 def add_robot_logs(sc: Scenario, robot, logs: Logs) -> None:
-    """Add the robot's logged columns (``sc.logging``: joints, torques, body, feet) to ``logs``."""
+    """Add the robot's logged columns (``sc.logging``: joints, torques, body, feet) to ``logs``.
+
+    A robot with a logged model-instance state (MORF: ``instance_state`` and
+    ``foot_positions_from_states``) logs that state once; its joint angles
+    and velocities, the floating body's pose and velocity and the feet are
+    computed from it after the run (:func:`add_computed_columns`; the same
+    numbers, copied out of the same state), so the log publishes read one
+    port of the plant instead of several selectors.
+    """
     names = list(robot.joint_names)
+    from_state = instance_state_columns(robot) if hasattr(robot, "instance_state") else {}
+    if from_state:
+        state = robot.instance_state
+        logs.add([f"{FEET_STATE_PREFIX}{i}" for i in range(state.size())], state)
+
+    def add(columns: list[str], port) -> None:
+        if all(c in from_state for c in columns):
+            logs.add_computed(columns)
+        else:
+            logs.add(columns, port)
+
     if sc.logging.joints:
-        logs.add([f"position_{j}" for j in names], robot.joint_positions)
-        logs.add([f"velocity_{j}" for j in names], robot.joint_velocities)
+        add([f"position_{j}" for j in names], robot.joint_positions)
+        add([f"velocity_{j}" for j in names], robot.joint_velocities)
     if sc.logging.torques:
         logs.add([f"torque_{j}" for j in names], robot.joint_torques)
     if not sc.logging.body:
         return
     if robot.body_pose is not None:
-        logs.add([f"body_{c}" for c in ("qw", "qx", "qy", "qz", "x", "y", "z")], robot.body_pose)
+        add([f"body_{c}" for c in ("qw", "qx", "qy", "qz", "x", "y", "z")], robot.body_pose)
     if robot.body_velocity is not None:
-        logs.add([f"body_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")], robot.body_velocity)
+        add([f"body_{c}" for c in ("wx", "wy", "wz", "vx", "vy", "vz")], robot.body_velocity)
     feet = robot.foot_positions
     if feet is None:
         return
     legs = feet.size() // 3
-    names = [f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"]
-    if hasattr(robot, "foot_positions_from_states"):
-        # Computed after the run from the logged state of the robot's instance
-        # (nothing evaluates the feet at the controller rate).
-        state = robot.instance_state
-        logs.add([f"{FEET_STATE_PREFIX}{i}" for i in range(state.size())], state)
-        logs.add_computed(names)
+    feet_names = [f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"]
+    if from_state and hasattr(robot, "foot_positions_from_states"):
+        # Computed after the run (nothing evaluates the feet at the controller rate).
+        logs.add_computed(feet_names)
     else:
-        logs.add(names, feet)
+        logs.add(feet_names, feet)
+
+
+def instance_state_columns(robot) -> dict[str, int]:
+    """{column: index in the robot's ``instance_state``} of the columns it holds.
+
+    ``position_<joint>``, ``velocity_<joint>`` for every joint (single-dof
+    joints), and ``body_qw`` … ``body_z``, ``body_wx`` … ``body_vz`` when the
+    base body floats (the order of the ``body_pose`` / ``body_velocity``
+    ports). Empty for a robot without an instance-state port.
+    """
+    port = getattr(robot, "instance_state", None)
+    if port is None:
+        return {}
+    plant, instance = robot.plant, robot.model_instance
+    nq = plant.num_positions()
+    q_local = plant.GetPositionsFromArray(instance, np.arange(nq, dtype=float))
+    v_local = plant.GetVelocitiesFromArray(
+        instance, np.arange(plant.num_velocities(), dtype=float)
+    )
+    q_of = {int(round(g)): i for i, g in enumerate(q_local)}
+    v_of = {int(round(g)): i + len(q_local) for i, g in enumerate(v_local)}
+    out: dict[str, int] = {}
+    for name in robot.joint_names:
+        joint = plant.GetJointByName(name, instance)
+        if joint.num_positions() != 1 or joint.num_velocities() != 1:
+            return {}
+        out[f"position_{name}"] = q_of[joint.position_start()]
+        out[f"velocity_{name}"] = v_of[joint.velocity_start()]
+    body = getattr(robot, "body", None)
+    if body is not None and body.is_floating_base_body():
+        q0, v0 = body.floating_positions_start(), body.floating_velocities_start_in_v()
+        for k, c in enumerate(("qw", "qx", "qy", "qz", "x", "y", "z")):
+            out[f"body_{c}"] = q_of[q0 + k]
+        for k, c in enumerate(("wx", "wy", "wz", "vx", "vy", "vz")):
+            out[f"body_{c}"] = v_of[v0 + k]
+    return out
 
 
 # Former private names (kept for code that imported them).
@@ -419,15 +474,23 @@ FEET_STATE_PREFIX = HIDDEN_COLUMN_PREFIX + "instance_state_"
 
 
 def add_computed_columns(built: BuiltScenario, table: dict) -> None:
-    """Fill the columns computed after the run (the feet) and drop the hidden ones."""
+    """Fill the columns computed after the run from the logged instance state
+    (joints, body, feet; see :func:`add_robot_logs`) and drop the hidden ones."""
     hidden = [k for k in table if k.startswith(FEET_STATE_PREFIX)]
     if hidden:
         states = np.column_stack([table[k] for k in hidden])
-        feet = built.robot.foot_positions_from_states(states)
-        legs = feet.shape[1] // 3
-        names = [f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"]
-        for i, name in enumerate(names):
-            table[name] = feet[:, i]
+        wanted = set(built.columns) if built.columns else None
+        for name, i in instance_state_columns(built.robot).items():
+            if wanted is None or name in wanted:
+                table[name] = states[:, i].copy()
+        if hasattr(built.robot, "foot_positions_from_states") and (
+            wanted is None or "foot0_x" in wanted
+        ):
+            feet = built.robot.foot_positions_from_states(states)
+            legs = feet.shape[1] // 3
+            names = [f"foot{leg}_{a}" for leg in range(legs) for a in "xyz"]
+            for i, name in enumerate(names):
+                table[name] = feet[:, i]
     for k in [k for k in table if k.startswith(HIDDEN_COLUMN_PREFIX)]:
         del table[k]
     if built.columns:
@@ -615,7 +678,7 @@ def _add_perturbations(builder, sc: Scenario, robot, logs: Logs, controls=None) 
         supply = _zoh_source(builder, times, values, "supply_voltage").get_output_port()
         times_out += [s.time for s in per.supply]
     builder.Connect(supply, robot.supply_voltage)
-    logs.add(["supply_voltage"], supply, own_sink=True)
+    logs.add(["supply_voltage"], supply, own_sink=controls is not None)
     if per.current:
         i_nom = robots_registry.nominal_current_limit(robot)
         times, values = piecewise_schedule(

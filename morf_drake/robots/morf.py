@@ -259,7 +259,6 @@ class MorfHandles(RobotHandles):
     contact_results: OutputPort
     link_masses: dict[str, float]
     options: MorfOptions
-    _foot_kinematics: Any = field(default=None, init=False, repr=False, compare=False)
 
     def set_initial_state(self, root_context) -> None:
         """The options' masses and start state (:func:`set_morf_state`)."""
@@ -278,11 +277,13 @@ class MorfHandles(RobotHandles):
         controller rate), all samples at once (:class:`FootKinematics`).
         ``states``: samples × the instance's state size (positions first).
         """
-        if self._foot_kinematics is None:
-            self._foot_kinematics = FootKinematics(
+        kinematics = self.__dict__.get("_foot_kinematics")  # built once, not a field
+        if kinematics is None:
+            kinematics = FootKinematics(
                 self.plant, self.model_instance, self.foot_bodies, self.foot_offsets
             )
-        return self._foot_kinematics.positions(states)
+            self._foot_kinematics = kinematics
+        return kinematics.positions(states)
 
     def block_target(self, name: str) -> tuple[RigidBody, np.ndarray, bool]:
         """``foot0`` … ``foot5`` (the foot-sphere centre), ``body`` or a link name."""

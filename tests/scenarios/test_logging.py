@@ -24,18 +24,67 @@ def _run(extra: str = ""):
 
 def test_one_shared_sink_and_the_table_in_the_columns_order():
     built, table = _run()
-    # Everything in one sink; phi, the filtered error and the supply also on
-    # their own (found by column name: a study's NA φ, an interactive readout).
-    assert len(built.logs) == 4
-    assert sorted(n[0] for n, _ in built.logs[1:]) == [
-        "phi",
-        "supply_voltage",
-        "tracking_error_filtered",
-    ]
-    assert len(built.logs[0][0]) > 100
+    # Everything in one sink; only NA's constant φ has its own (a study finds
+    # the constant through it). The robot's joints, body and feet come from
+    # its logged instance state, after the run.
+    assert len(built.logs) == 2
+    assert built.logs[1][0] == ["phi"]
+    assert len(built.logs[0][0]) > 80
     assert list(table)[: len(built.columns)] == built.columns
     assert not any(k.startswith("_") for k in table)
     assert {f"foot{leg}_{a}" for leg in range(6) for a in "xyz"} <= table.keys()
+    adaptive, _ = _run(", adaptation: !DualIntegralLearner {}")
+    assert len(adaptive.logs) == 1
+
+
+def test_joint_and_body_columns_from_the_instance_state_equal_their_ports():
+    """The columns copied out of the logged instance state are the ports' values."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+    from morf_drake.build import BuiltScenario, SharedLogs, add_computed_columns, add_robot_logs
+    from morf_drake.robots import registry
+    from morf_drake.run import logged_table
+
+    sc = scenario_from_yaml(WALK % "")
+    builder = DiagramBuilder()
+    robot = registry.add_robot(builder, sc.robot)
+    # Targets away from the start posture, so that the joints and the body move.
+    targets = robot.options.joint_positions0() + 0.3
+    src = builder.AddSystem(ConstantVectorSource(targets))
+    builder.Connect(src.get_output_port(), robot.joint_targets)
+    supply = builder.AddSystem(ConstantVectorSource([robot.nominal_voltage]))
+    builder.Connect(supply.get_output_port(), robot.supply_voltage)
+    logs = SharedLogs(builder, sc.logging.period)
+    add_robot_logs(sc, robot, logs)
+    ports = {
+        "position": robot.joint_positions,
+        "velocity": robot.joint_velocities,
+        "body_pose": robot.body_pose,
+        "body_velocity": robot.body_velocity,
+    }
+    sinks = {k: LogVectorOutput(p, builder, sc.logging.period) for k, p in ports.items()}
+    entries = logs.finish()
+    built = BuiltScenario(sc, builder.Build(), robot, {}, entries)
+    built.columns = ["time"] + [c for c in logs.columns if not c.startswith("_")]
+    # One sink: the instance state and the torques (no selector outputs).
+    n = robot.instance_state.size() + len(robot.joint_names)
+    assert len(entries) == 1 and len(entries[0][0]) == n
+    sim = Simulator(built.diagram)
+    robot.set_initial_state(sim.get_mutable_context())
+    sim.AdvanceTo(0.3)
+    table = logged_table(built, sim.get_context())
+    add_computed_columns(built, table)
+    want = {k: np.array(s.FindLog(sim.get_context()).data()) for k, s in sinks.items()}
+    for i, j in enumerate(robot.joint_names):
+        np.testing.assert_array_equal(table[f"position_{j}"], want["position"][i])
+        np.testing.assert_array_equal(table[f"velocity_{j}"], want["velocity"][i])
+    for i, c in enumerate(("qw", "qx", "qy", "qz", "x", "y", "z")):
+        np.testing.assert_array_equal(table[f"body_{c}"], want["body_pose"][i])
+    for i, c in enumerate(("wx", "wy", "wz", "vx", "vy", "vz")):
+        np.testing.assert_array_equal(table[f"body_{c}"], want["body_velocity"][i])
+    assert np.ptp(want["velocity"][1]) > 0.1 and np.ptp(want["body_pose"][6]) > 1e-4
 
 
 def test_feet_after_the_run_equal_the_foot_positions_port_on_the_logged_state():
