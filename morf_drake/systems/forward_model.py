@@ -24,6 +24,8 @@ class ForwardModel(Diagram):
         command ───►│ MatrixGain diag(G) ─► DiscreteTimeDelay d ├──► expected
                     └──────────────────────────────────────────┘
 
+    With G = 1 and d ≥ 1 the gain is left out (the delay line alone).
+
     Ports:
         command (input, ``size``): c(n), e.g. joint targets in rad.
         expected (output, ``size``): f(n) = G ⊙ c(n − d), in the sensor's unit,
@@ -71,19 +73,25 @@ class ForwardModel(Diagram):
         self.period = period
 
         builder = DiagramBuilder()
-        mg = builder.AddNamedSystem("gain", MatrixGain(np.diag(g)))
-        builder.ExportInput(mg.get_input_port(), "command")
-        if delay_steps == 0:
-            builder.ExportOutput(mg.get_output_port(), "expected")
-        else:
+        command = expected = None
+        if delay_steps == 0 or not np.all(g == 1.0):
+            # (With unit gain and a delay, the delay line alone: one system fewer.)
+            mg = builder.AddNamedSystem("gain", MatrixGain(np.diag(g)))
+            command, expected = mg.get_input_port(), mg.get_output_port()
+        if delay_steps > 0:
             # Drake's DiscreteTimeDelay(k) keeps k + 1 samples and outputs the
             # oldest from state: a command c(n) present at the update of step n
             # leaves it at step n + k + 1, hence k = d − 1.
             delay = builder.AddNamedSystem(
                 "delay", DiscreteTimeDelay(period, delay_steps - 1, size)
             )
-            builder.Connect(mg.get_output_port(), delay.get_input_port())
-            builder.ExportOutput(delay.get_output_port(), "expected")
+            if expected is None:
+                command = delay.get_input_port()
+            else:
+                builder.Connect(expected, delay.get_input_port())
+            expected = delay.get_output_port()
+        builder.ExportInput(command, "command")
+        builder.ExportOutput(expected, "expected")
         builder.BuildInto(self)
         self.command_input_port = self.GetInputPort("command")
         self.expected_output_port = self.GetOutputPort("expected")
