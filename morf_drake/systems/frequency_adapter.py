@@ -34,7 +34,6 @@ from morf_drake.systems.symbolic import (
     DiscreteLaw,
     parameter_source,
     read_parameters,
-    select,
     variables,
     write_parameters,
 )
@@ -101,14 +100,16 @@ class FrequencyAdapter(Diagram):
             (the CPG uses φ(n−1) at step n).
         learner_state (output, 3): (x_f, x_s, I); I stays 0 for the DL.
 
-    State (discrete, of the ``learner`` register, updated every ``period`` s,
+    State (discrete, of the ``learner`` law, updated every ``period`` s,
     default 1/60 s, offset 0): x_f, x_s, I — zero initially; the updates
     counted, for the delayed start.
 
     Built of Drake's C++ systems, nothing in Python while it runs: the
-    update is a :class:`~morf_drake.systems.symbolic.DiscreteLaw`
-    (``learner``), φ a stateless ``SymbolicVectorSystem`` (``phi``) reading
-    the learner's state and the parameters
+    update is a fused :class:`~morf_drake.systems.symbolic.DiscreteLaw`
+    (``learner``, a ``SymbolicVectorSystem`` holding the state; its outputs
+    are read at the controller rate only), φ a stateless
+    ``SymbolicVectorSystem`` (``phi``) reading the learner's state and the
+    parameters
     (so no path from ``tracking_error`` to ``phi``), the parameters a
     ``ConstantVectorSource`` (``parameters``). A test checks it against
     :func:`~morf_drake.systems.learners.dual_learner_step` within 1e-12.
@@ -153,6 +154,8 @@ class FrequencyAdapter(Diagram):
         eps = Variable("tracking_error")
         p = [Variable(n) for n in (*LEARNER_COEFFICIENTS, "bias", "phi0", "phi_min", "phi_max")]
         p.append(Variable("start_delay_steps"))
+        # Fused: the law holds (x_f, x_s, I, steps) itself and outputs
+        # (x_f, x_s, I), expressions of its state only (zero initially).
         self._learner = DiscreteLaw(
             builder,
             "learner",
@@ -161,12 +164,13 @@ class FrequencyAdapter(Diagram):
             [[eps], p],
             self._dynamics(state, eps, p, self._use_integral),
             self.period,
+            outputs=state[:3],
         )
         builder.Connect(self._params.get_output_port(), self._learner.input_port(1))
-        learner_out = self._learner.register.get_output_port()
+        learner_out = self._learner.output_port
         # φ from the learner's state and the parameters only (no path from the error).
-        phi_in = builder.AddNamedSystem("phi_inputs", Multiplexer([4, _N_PARAMS]))
-        x = variables("x", 4)
+        phi_in = builder.AddNamedSystem("phi_inputs", Multiplexer([3, _N_PARAMS]))
+        x = variables("x", 3)
         _, _, _, _, _, _, _, phi0_v, lo_v, hi_v, _ = q = variables("p", _N_PARAMS)
         phi_law = builder.AddNamedSystem(
             "phi",
@@ -179,9 +183,7 @@ class FrequencyAdapter(Diagram):
         builder.Connect(phi_in.get_output_port(), phi_law.get_input_port())
         builder.ExportInput(self._learner.input_port(0), "tracking_error")
         builder.ExportOutput(phi_law.get_output_port(), "phi")
-        builder.ExportOutput(
-            select(builder, learner_out, [0, 1, 2], "learner_state"), "learner_state"
-        )
+        builder.ExportOutput(learner_out, "learner_state")
         builder.BuildInto(self)
         self.tracking_error_input_port = self.GetInputPort("tracking_error")
         self.phi_output_port = self.GetOutputPort("phi")

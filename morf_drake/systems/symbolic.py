@@ -23,7 +23,14 @@ A 60 Hz mechanism ``x(n+1) = f(x(n), u(n), p)`` is built as
   plant step.) ``f`` is evaluated only by the register's update.
 * Parameters are the value of a ``ConstantVectorSource``
   (:func:`parameter_source`): a Context parameter with the construction
-  value as default, which the mechanisms' setters write.
+  value as default, which the mechanisms' setters write. (A
+  ``SymbolicVectorSystem``'s own parameters default to NaN and its state to
+  zero; hence the source, and the register for a non-zero initial state.)
+* A law whose outputs only other 60 Hz updates and the logs read can drop
+  the register (``DiscreteLaw(..., outputs=...)``, the *fused* form: the
+  ``SymbolicVectorSystem`` holds a zero initial state itself): two systems
+  fewer, and the framework's per-step cost (events, cache invalidation)
+  grows with the number of systems.
 """
 
 from __future__ import annotations
@@ -65,9 +72,20 @@ class DiscreteLaw:
     ``Multiplexer``, in order, after the state); ``dynamics``: expressions
     of the state and input variables, one per state variable.
 
-    Attributes: ``mux`` (input port ``k + 1`` takes group ``k``), ``law``
-    (the stateless ``SymbolicVectorSystem``), ``register`` (the state;
-    its output port is ``x``).
+    ``outputs`` (expressions of the state variables only) asks for the
+    *fused* form instead: one ``SymbolicVectorSystem`` holds the state,
+    computes the update and outputs ``outputs`` (no register; its default
+    state is zero, so ``initial`` must be zero). Its output depends on time
+    (Drake's default prerequisites), so use it only for a law whose outputs
+    are read at the controller rate (by other updates and the logs), not by
+    something evaluated at every plant step. Being expressions of the state
+    only, the outputs have no direct feedthrough from the inputs.
+
+    Attributes: ``mux`` (input port ``k + 1``, fused: ``k``, takes group
+    ``k``; None in the fused form with one input group), ``law`` (the
+    ``SymbolicVectorSystem``), ``register`` (the state's ``AffineSystem``;
+    None in the fused form), ``output_port`` (the state, or the fused
+    form's outputs).
     """
 
     def __init__(
@@ -79,9 +97,34 @@ class DiscreteLaw:
         inputs: Sequence[Sequence[Variable]],
         dynamics,
         period: float,
+        *,
+        outputs=None,
     ):
         state = list(state)
         flat = [v for group in inputs for v in group]
+        if outputs is not None:
+            if np.any(np.asarray(initial, dtype=float) != 0.0):
+                raise ValueError(f"DiscreteLaw {name}: the fused form starts from zero state")
+            self.law = builder.AddNamedSystem(
+                name,
+                SymbolicVectorSystem(
+                    state=state,
+                    input=flat,
+                    dynamics=list(dynamics),
+                    output=list(outputs),
+                    time_period=period,
+                ),
+            )
+            self.register = None
+            self.mux = None
+            if len(inputs) > 1:
+                self.mux = builder.AddNamedSystem(
+                    f"{name}_inputs", Multiplexer([len(g) for g in inputs])
+                )
+                builder.Connect(self.mux.get_output_port(), self.law.get_input_port())
+            self._first_input = 0
+            self.output_port = self.law.get_output_port()
+            return
         self.mux = builder.AddNamedSystem(
             f"{name}_inputs", Multiplexer([len(state), *(len(g) for g in inputs)])
         )
@@ -92,17 +135,24 @@ class DiscreteLaw:
         builder.Connect(self.register.get_output_port(), self.mux.get_input_port(0))
         builder.Connect(self.mux.get_output_port(), self.law.get_input_port())
         builder.Connect(self.law.get_output_port(), self.register.get_input_port())
+        self._first_input = 1
+        self.output_port = self.register.get_output_port()
 
     def input_port(self, group: int):
-        """The ``Multiplexer`` input of input group ``group``."""
-        return self.mux.get_input_port(group + 1)
+        """The input of input group ``group`` (a ``Multiplexer`` input, or the law's own)."""
+        if self.mux is None:
+            return self.law.get_input_port()
+        return self.mux.get_input_port(group + self._first_input)
+
+    def _holder(self):
+        return self.law if self.register is None else self.register
 
     def get_state(self, diagram, context) -> np.ndarray:
-        ctx = diagram.GetSubsystemContext(self.register, context)
+        ctx = diagram.GetSubsystemContext(self._holder(), context)
         return ctx.get_discrete_state_vector().CopyToVector()
 
     def set_state(self, diagram, context, x) -> None:
-        ctx = diagram.GetMutableSubsystemContext(self.register, context)
+        ctx = diagram.GetMutableSubsystemContext(self._holder(), context)
         ctx.get_mutable_discrete_state_vector().SetFromVector(np.asarray(x, dtype=float))
 
 
