@@ -26,9 +26,16 @@ repetition of every variant, then the next repetition; medians of ``--reps``):
   ratio to ``floor`` also contains the plant's cost of a different motion
   (a slower gait or a held body makes fewer contact changes).
 
-Printed: wall and CPU (process) seconds per variant and the ratios to the
-floor (controllers) and of the floor to the built-in PD plant. CPU time is
-less sensitive to other load on shared cores; both are written to the JSON.
+Printed: per variant the CPU (process) seconds of three phases and their
+total — ``setup`` (initial state, ``Initialize``), ``advance``
+(``AdvanceTo``, the simulation) and ``post`` (after the run: the table, the
+feet, the derived columns; the scenarios run through ``run.simulate``, so
+what a user's run does is timed; nothing for the floor, the built-in PD and
+the replays, which have no logs) — the ratios to the floor's of ``advance``
+alone and of the total (the targets' ratio), the ratio to the scenario's
+own replay, and of the floor to the built-in PD plant; then each target and
+whether it is met. CPU time is less sensitive to other load on shared
+cores; wall and CPU of every phase are written to the JSON.
 """
 
 from __future__ import annotations
