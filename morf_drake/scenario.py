@@ -1190,17 +1190,57 @@ def _override_doc(item: str, source: str, scenario: Scenario) -> tuple[str, dict
     return key, doc
 
 
+def _tagged_paths(raw, path: tuple = ()) -> list[tuple[tuple, str]]:
+    """Attribute paths of the mappings that carry a tag the user wrote, with the tag."""
+    out = []
+    if isinstance(raw, dict):
+        if "_tag" in raw:
+            out.append((path, raw["_tag"]))
+        for k, v in raw.items():
+            if k != "_tag":
+                out += _tagged_paths(v, (*path, k))
+    return out
+
+
+def _apply_override(item: str, label: str, scenario: Scenario) -> tuple[str, Scenario]:
+    """One ``dotted.key=value`` loaded on top of ``scenario``: (key, new scenario).
+
+    A tagged value (``controller.adaptation=!DualLearner {bias: 0.01}``)
+    replaces the whole sub-config: the fields it gives, the tag's defaults
+    for the rest, also when the tag is the current mechanism's. An untagged
+    mapping or a dotted key (``controller.adaptation.bias=0.01``) edits the
+    current one.
+    """
+    key, doc = _override_doc(item, label, scenario)
+    tagged = _tagged_paths(_parse_yaml(item.split("=", 1)[1], label)) if "=" in item else []
+    base = scenario
+    path = split_dotted_key(key, label)
+    if tagged and all(isinstance(p, str) for p in path):
+        prefix = tuple(path)
+        base = copy.deepcopy(scenario)
+        by_name = {f"!{t.__name__}": t for t in ADAPTATIONS}
+        for sub, tag in tagged:
+            names = (*prefix, *sub)
+            owner = base
+            for name in names[:-1]:
+                owner = getattr(owner, name, None)
+            if owner is not None and tag in by_name and hasattr(owner, names[-1]):
+                setattr(owner, names[-1], by_name[tag]())
+    return key, _typed(doc, label, defaults=base)
+
+
 def apply_overrides(scenario: Scenario, overrides: list[str], source: str = "--set") -> Scenario:
     """``dotted.key=value`` overrides loaded with ``yaml_load_typed`` on top of ``scenario``.
 
-    Values are YAML; a list replaces the whole list; a mapping under a tagged
-    union (``controller.adaptation.bias=0.05``) updates the current mechanism
-    unless it gives its own tag.
+    Values are YAML; a list replaces the whole list; a dotted key or an
+    untagged mapping under a tagged union (``controller.adaptation.bias=0.05``,
+    ``controller.adaptation={bias: 0.05}``) edits the current mechanism; a
+    tagged value (``controller.adaptation=!DualLearner {bias: 0.05}``)
+    replaces it whole: the fields given plus the tag's defaults, whether or
+    not the tag is the current mechanism's.
     """
     for item in overrides:
-        label = f"{source} {item}"
-        _key, doc = _override_doc(item, label, scenario)
-        scenario = _typed(doc, label, defaults=scenario)
+        _key, scenario = _apply_override(item, f"{source} {item}", scenario)
     return scenario
 
 
@@ -1235,8 +1275,7 @@ def load_scenario(
     applied: list[tuple[str, str]] = []
     for item in overrides or []:
         label = f"--set {item}"
-        key, doc = _override_doc(item, f"{source}: {label}", scenario)
-        scenario = _typed(doc, f"{source}: {label}", defaults=scenario)
+        key, scenario = _apply_override(item, f"{source}: {label}", scenario)
         applied.append((label, key))
     if duration is not None:
         scenario.duration = duration

@@ -21,8 +21,9 @@
 #   10-30 s of a 30 s run from phi0 = 0.3) is 0.33, and the DIL starts there
 #   too (its learner starts after 2.5 s, so it adapts before the drop);
 #   DIL_fm at 0.38, where the bundled scenario's DIL settles at 15.5 V;
-# * the base file's bias (0.03) would survive a switch of tag to the same
-#   type, so every learner's bias is written out;
+# * a tagged condition value replaces the base file's learner whole (its
+#   bias 0.03 and other fields do not survive), so every field that differs
+#   from the tag's defaults is written out;
 # * the physical robot's trials differ by its sensor noise; ours would be
 #   identical without noise, so the joint angles carry noise of one encoder
 #   count (XM430: 2 pi / 4096 = 0.0015 rad, variance 2.4e-6 rad^2), small

@@ -12,6 +12,7 @@ from morf_drake.scenario import (
     Scenario,
     ScenarioError,
     ScenarioWarning,
+    apply_overrides,
     dump_scenario,
     load_scenario,
     resolve_defaults,
@@ -119,6 +120,35 @@ def test_overrides_apply_nested_values_on_top_of_the_file(scenario_file):
     # A list replaces the whole list.
     s = load_scenario(scenario_file, ["perturbations.supply=[{time: 2, voltage: 11}]"])
     assert [(x.time, x.voltage) for x in s.perturbations.supply] == [(2.0, 11.0)]
+
+
+def test_a_tagged_value_replaces_the_mechanism_and_a_dotted_key_edits_it(tmp_path):
+    """Same tag as the file's: only the given fields plus the tag's defaults survive."""
+    path = _write(
+        tmp_path,
+        "robot: {name: sled_light}\n"
+        "controller:\n"
+        "  tracking_error: {joints: [BC]}\n"
+        "  adaptation: !DualIntegralLearner\n"
+        "    {parameter_set: paper1, bias: 0.05, start_delay_steps: 150, phi_max: 0.6}\n",
+    )
+    same = load_scenario(path, ["controller.adaptation=!DualIntegralLearner {bias: 0.1}"])
+    assert same.controller.adaptation == DualIntegralLearner(bias=0.1)
+    # Also when the tagged value sits inside a larger mapping.
+    nested = load_scenario(path, ["controller={adaptation: !DualIntegralLearner {}}"])
+    assert nested.controller.adaptation == DualIntegralLearner()
+    # A dotted key, or an untagged mapping, edits one field of the file's mechanism.
+    edited = DualIntegralLearner(
+        parameter_set="paper1", bias=0.1, start_delay_steps=150, phi_max=0.6
+    )
+    for item in ("controller.adaptation.bias=0.1", "controller.adaptation={bias: 0.1}"):
+        assert load_scenario(path, [item]).controller.adaptation == edited, item
+    # The same through apply_overrides (the study and learning layers' entry).
+    s = apply_overrides(load_scenario(path), ["controller.adaptation=!DualIntegralLearner {}"])
+    assert s.controller.adaptation == DualIntegralLearner()
+    s = apply_overrides(load_scenario(path), ["controller.adaptation.phi_max=0.5"])
+    assert s.controller.adaptation.start_delay_steps == 150
+    assert s.controller.adaptation.phi_max == 0.5
 
 
 def test_overrides_reach_into_list_items(scenario_file):
