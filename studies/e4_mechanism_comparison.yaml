@@ -82,22 +82,23 @@ report:
     - kind: summary
       by: condition
       group_by: [robot.name]
-      metrics: [amplitude_error, forward_model_error, cost_of_transport, final_phi, phi_mean]
-    - kind: published
+      metrics: [amplitude_error, forward_model_error, cost_of_transport, final_phi, phi_mean, distance, mean_speed]
+    - kind: comparison
       metric: amplitude_error
       group_by: [robot.name]
-      order: [NA, DL, AFDC, DIL]
-    - kind: published
-      metric: forward_model_error
-      group_by: [robot.name]
-      order: [NA, DL, AFDC, DIL]
-    - kind: published
+    - kind: comparison
       metric: cost_of_transport
       group_by: [robot.name]
-      order: [NA, DL, AFDC, DIL]
     - kind: comparison
       metric: final_phi
       group_by: [robot.name]
+  # Published vs ours: Paper I's ordering per robot against ours, computed from results.csv.
+  published:
+    - {quantity: "ordering of the amplitude error", published: "NA > DL > AFDC > DIL (Paper I Figs. 10–18)", metric: amplitude_error, stat: order, order: [NA, DL, AFDC, DIL], group_by: [robot.name]}
+    - {quantity: "ordering of the sample-wise BC error", published: "NA > DL > AFDC > DIL", metric: forward_model_error, stat: order, order: [NA, DL, AFDC, DIL], group_by: [robot.name]}
+    - {quantity: "ordering of the CoT", published: "NA > DL > AFDC > DIL (Paper I Figs. 10–18)", metric: cost_of_transport, stat: order, order: [NA, DL, AFDC, DIL], group_by: [robot.name]}
+    - {quantity: "DIL: final φ (rad/step)", published: "not printed (Figs. 10/13/16 plot φ)", metric: final_phi, where: [condition=DIL], stat: mean_sd, group_by: [robot.name]}
+    - {quantity: "DIL: mean speed", published: "walks (not reported as a number)", metric: mean_speed, where: [condition=DIL], stat: mean_sd, group_by: [robot.name]}
   figures:
     - {kind: timeseries, y: phi, where: [robot.name=sled_light], file: phi_light_sled, title: "light sled leg: phi (mean ± SD), power cut shaded"}
     - {kind: timeseries, y: phi, where: [robot.name=sled_heavy], file: phi_heavy_sled, title: "heavy sled leg: phi (mean ± SD), power cut shaded"}
@@ -109,9 +110,9 @@ report:
 
     Published (Paper I, Figs. 10–18; SPEC §4): tracking error and CoT ordered
     **NA > DL > AFDC > DIL** on all three robots, with low variance, the same
-    DIL parameters for all robots. The "published" tables above give our
-    orderings per robot, computed from this run's results, and say whether
-    they agree; Paper I prints no numbers we could set beside ours (its bar
+    DIL parameters for all robots. The ordering rows above give ours per
+    robot, computed from this run's results, and say whether they agree;
+    Paper I prints no numbers we could set beside ours (its bar
     charts have no readable scale in the thesis text). Why they differ is
     shown, with measurements, by `benchmarks/e4_noise_amplitude.py` (what the
     noise does to the amplitude extraction) and `benchmarks/e4_diagnosis.py`

@@ -62,37 +62,25 @@ report:
     - kind: summary
       by: condition
       metrics: [amplitude_error, forward_model_error, cost_of_transport, phi_mean, phi_ripple, final_phi, mean_speed]
-    - kind: published
-      metric: amplitude_error
-      order: [AFDC, DIL]
-      published:
-        - {condition: DIL, value: 0.008, source: "Paper II Fig. 10"}
-        - {condition: AFDC, value: 0.010, source: "Paper II Fig. 10"}
-    - kind: published
-      metric: cost_of_transport
-      order: [AFDC, DIL]
-      published:
-        - {condition: DIL, value: 2.75, source: "Paper II Fig. 10"}
-        - {condition: AFDC, value: 2.90, source: "Paper II Fig. 10"}
-    - kind: published
-      metric: final_phi
-      published:
-        - {condition: DIL, value: 0.25, source: "Paper II Sect. IV-B"}
-    - kind: published
-      metric: phi_mean
-      published:
-        - {condition: DIL, value: 0.25, source: "Paper II Sect. IV-B"}
+  # Published vs ours (Paper II Fig. 10 and Sect. IV-B), computed from results.csv.
+  published:
+    - {quantity: "amplitude error, DIL", published: "0.008 (Paper II Fig. 10)", value: 0.008, metric: amplitude_error, where: [condition=DIL], stat: mean_sd}
+    - {quantity: "amplitude error, AFDC", published: "0.010 (Paper II Fig. 10)", value: 0.010, metric: amplitude_error, where: [condition=AFDC], stat: mean_sd}
+    - {quantity: "ordering of the amplitude error", published: "AFDC > DIL", metric: amplitude_error, stat: order, order: [AFDC, DIL]}
+    - {quantity: "CoT, DIL", published: "2.75 (Paper II Fig. 10)", value: 2.75, metric: cost_of_transport, where: [condition=DIL], stat: mean_sd, note: "ours mechanical, Paper II's electrical"}
+    - {quantity: "CoT, AFDC", published: "2.90 (Paper II Fig. 10)", value: 2.90, metric: cost_of_transport, where: [condition=AFDC], stat: mean_sd}
+    - {quantity: "ordering of the CoT", published: "AFDC > DIL", metric: cost_of_transport, stat: order, order: [AFDC, DIL]}
+    - {quantity: "final φ, DIL (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: final_phi, where: [condition=DIL], stat: mean_sd, digits: 3}
+    - {quantity: "mean φ, DIL (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: phi_mean, where: [condition=DIL], stat: mean_sd, digits: 3}
   figures:
     - {kind: timeseries, y: phi, file: phi_against_time, title: "phi (mean ± SD over trials); supply drop shaded"}
     - {kind: timeseries, y: tracking_error_filtered, file: error_against_time, title: "the adapter's tracking error (each condition's own form)"}
     - {kind: bars, y: cost_of_transport, file: cot, title: "CoT (mechanical)"}
   notes: |
-    ## Published vs ours
-
-    Published (Paper II Fig. 10, five trials on the physical MORF): mean
+    **Where and why ours differs.** Published (Paper II Fig. 10, five trials on the physical MORF): mean
     tracking error 0.008 (DIL) against 0.010 (AFDC), CoT 2.75 against 2.90,
-    and the DIL walking at φ ≈ 0.25. The "published" tables above set our
-    numbers from this run beside them. Why our walking φ is higher, with the
+    and the DIL walking at φ ≈ 0.25. The rows above set our numbers from
+    this run beside them. Why our walking φ is higher, with the
     numbers behind it (`python benchmarks/na_error_curves.py --preset e5`:
     the error curve of walking MORF without adaptation, the servo's speed
     against the speed the gait asks for), is written up in `docs/studies.md`

@@ -99,12 +99,62 @@ def _selected(cols, where: list[str]) -> dict:
     return {k: v[keep] for k, v in ok.items()}
 
 
-def published_value(cols, row: PublishedRow) -> tuple[float, str, int]:
-    """Ours for one "published vs ours" row: (number, text, rows used)."""
-    sel = _selected(cols, row.where)
+def _groups(sel: dict, columns: list[str]) -> list[tuple[str, dict]]:
+    """(label, rows) per combination of ``columns``' values, in order of appearance."""
+    if not columns:
+        return [("", sel)]
+    for c in columns:
+        if c not in sel:
+            raise KeyError(f"no column {c!r} in the table")
+    n = len(next(iter(sel.values()))) if sel else 0
+    keys = [tuple(str(sel[c][i]) for c in columns) for i in range(n)]
+    out = []
+    for k in dict.fromkeys(keys):
+        mask = np.array([kk == k for kk in keys], dtype=bool)
+        out.append((", ".join(k), {c: v[mask] for c, v in sel.items()}))
+    return out
+
+
+def _descending(cmp: analysis.Comparison, alpha: float = 0.05) -> str:
+    """The ordering highest first, e.g. ``NA > DL ≈ DIL`` (≈: Welch's p ≥ ``alpha``)."""
+    if not cmp.ordering:
+        return ""
+    out = cmp.ordering[-1]
+    for a, _b, welch, _ in reversed(cmp.tests):
+        if not math.isfinite(welch.p_value):
+            out += " >? " + a  # no test (fewer than two trials or no spread): by the means
+        else:
+            out += (" > " if welch.p_value < alpha else " ≈ ") + a
+    return out
+
+
+def _order_value(sel: dict, row: PublishedRow) -> tuple[float, str, int, str]:
+    """Ours for a ``stat: order`` row: (1 same order / 0 not / nan, text, rows, verdict)."""
+    if row.by not in sel:
+        raise KeyError(f"no column {row.by!r} in the table")
+    (cmp, *_rest) = analysis.compare(sel, row.metric, row.by)
+    desc = _descending(cmp)
+    n = int(sum(st.n for st in cmp.stats))
+    ours = [name for name in reversed(cmp.ordering) if name in row.order]
+    missing = [name for name in row.order if name not in ours]
+    note = f"; missing: {', '.join(missing)}" if missing else ""
+    if len(ours) < 2:
+        return float("nan"), desc + note, n, "n/a (fewer than two of the published names)"
+    same = ours == [name for name in row.order if name in ours]
+    verdict = f"same order: **{'yes' if same else 'no'}**" + (
+        f" (of {', '.join(ours)})" if missing else ""
+    )
+    return float(same), desc + note, n, verdict
+
+
+def _row_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
+    """Ours for one "published vs ours" row over already selected rows."""
     if row.metric not in sel:
         raise KeyError(f"no column {row.metric!r} in the table")
     d = row.digits
+    if row.stat == "order":
+        v, text, n, _verdict = _order_value(sel, row)
+        return v, text, n
     if row.stat in ("set_point", "knee"):
         (curve, *rest) = analysis.curves(
             sel, row.x, [row.metric, row.error][: 1 + (row.stat == "set_point")]
@@ -143,56 +193,81 @@ def published_value(cols, row: PublishedRow) -> tuple[float, str, int]:
     return x, text, int(v.size)
 
 
+def published_value(cols, row: PublishedRow) -> tuple[float, str, int]:
+    """Ours for one "published vs ours" row: (number, text, rows used).
+
+    Over every selected row (``row.group_by`` is not applied here; see
+    :func:`published_rows`). For ``stat: order`` the number is 1 when our
+    ordering of the published names is the published one, 0 when not.
+    """
+    return _row_value(_selected(cols, row.where), row)
+
+
+def published_rows(cols, row: PublishedRow) -> list[tuple[str, dict]]:
+    """The selected rows of ``row`` split by ``row.group_by``: (group label, rows)."""
+    return _groups(_selected(cols, row.where), row.group_by)
+
+
 def _published_table(cols, rows: list[PublishedRow], units: dict) -> str:
     """ "Published vs ours": the paper's outcome beside ours, computed from this table."""
     lines = [
         "## Published vs ours",
         "",
-        "Ours is computed from this run's `results.csv` (ok rows meeting the row's filter).",
+        "Ours is computed from this run's `results.csv` (ok rows meeting the row's filter). "
+        "Orderings are highest first; between neighbours `>` means Welch's test over the "
+        "trials gives p < 0.05, `≈` p ≥ 0.05, `>?` untested (one trial or no spread).",
         "",
         "| quantity | published | ours | ours − published | rows | from |",
         "|---|---|---|---|---|---|",
     ]
     for r in rows:
         try:
-            v, text, n = published_value(cols, r)
-        except (KeyError, ValueError) as e:
-            v, text, n = float("nan"), f"n/a ({e})", 0
-        u = units.get(r.metric, "") if r.stat not in ("range_pct", "sd_pct", "count") else ""
-        if r.stat in ("set_point", "knee"):
-            u = units.get(r.x, "")  # a value of the axis, not of the metric
-        u = "" if u == "1" else u
-        if u and not text.startswith("n/a"):
-            text += f" {u}"
-        diff = ""
-        if math.isfinite(r.value) and math.isfinite(v):
-            diff = f"{v - r.value:+.2g}"
-            if r.value:
-                diff += f" ({100 * (v - r.value) / abs(r.value):+.0f} %)"
-        src = f"{r.stat} of `{r.metric}`" + (
-            f" where {', '.join(f'`{w}`' for w in r.where)}" if r.where else ""
-        )
-        if r.note:
-            text += f"; {r.note}"
-        lines.append(f"| {r.quantity} | {r.published} | {text} | {diff} | {n} | {src} |")
+            parts = published_rows(cols, r)
+        except KeyError as e:
+            parts = [("", {"_error": e})]
+        for label, sel in parts:
+            quantity = f"{r.quantity}, {label}" if label else r.quantity
+            lines.append(_published_line(sel, r, quantity, units))
     return "\n".join(lines)
+
+
+def _published_line(sel: dict, r: PublishedRow, quantity: str, units: dict) -> str:
+    """One table line: ours over the rows ``sel`` (or the error that kept them from us)."""
+    verdict = ""
+    try:
+        if "_error" in sel:
+            raise sel["_error"]
+        if r.stat == "order":
+            v, text, n, verdict = _order_value(sel, r)
+        else:
+            v, text, n = _row_value(sel, r)
+    except (KeyError, ValueError) as e:
+        v, text, n = float("nan"), f"n/a ({e})", 0
+    u = units.get(r.metric, "") if r.stat not in ("range_pct", "sd_pct", "count", "order") else ""
+    if r.stat in ("set_point", "knee"):
+        u = units.get(r.x, "")  # a value of the axis, not of the metric
+    u = "" if u == "1" else u
+    if u and not text.startswith("n/a"):
+        text += f" {u}"
+    diff = verdict
+    if r.stat != "order" and math.isfinite(r.value) and math.isfinite(v):
+        diff = f"{v - r.value:+.2g}"
+        if r.value:
+            diff += f" ({100 * (v - r.value) / abs(r.value):+.0f} %)"
+    what = f"order of the mean `{r.metric}` by `{r.by}`" if r.stat == "order" else None
+    src = (what or f"{r.stat} of `{r.metric}`") + (
+        f" where {', '.join(f'`{w}`' for w in r.where)}" if r.where else ""
+    )
+    if r.group_by:
+        src += f", per {', '.join(f'`{g}`' for g in r.group_by)}"
+    published = r.published or (" > ".join(r.order) if r.stat == "order" else "")
+    if r.note:
+        text += f"; {r.note}"
+    return f"| {quantity} | {published} | {text} | {diff} | {n} | {src} |"
 
 
 def _group_label(group: dict) -> str:
     return ", ".join(f"{v}" for v in group.values())
-
-
-def _descending(cmp: analysis.Comparison, alpha: float = 0.05) -> str:
-    """The ordering highest first, e.g. ``NA > DL ≈ DIL`` (≈: Welch's p ≥ ``alpha``)."""
-    if not cmp.ordering:
-        return ""
-    out = cmp.ordering[-1]
-    for a, _b, welch, _ in reversed(cmp.tests):
-        if not math.isfinite(welch.p_value):
-            out += " >? " + a  # no test (fewer than two trials or no spread): by the means
-        else:
-            out += (" > " if welch.p_value < alpha else " ≈ ") + a
-    return out
 
 
 def _summary_table(cols, spec: TableSpec, units: dict) -> str:
@@ -208,40 +283,6 @@ def _summary_table(cols, spec: TableSpec, units: dict) -> str:
                 s = comps[g].stats[k]
                 cells.append(f"{_fmt(s.mean)} ± {_fmt(s.sd)}")
             lines.append("| " + " | ".join([*cells, str(st.n)]) + " |")
-    return "\n".join(lines)
-
-
-def _published_kind_table(cols, spec: TableSpec, units: dict) -> str:
-    """``spec.metric`` per ``by`` value and group: published against ours (computed)."""
-    u = units.get(spec.metric, "")
-    lines = []
-    for cmp in analysis.compare(cols, spec.metric, spec.by, spec.group_by):
-        where = _group_label(cmp.group)
-        title = f"**{spec.metric}**" + (f" ({u})" if u else "") + (f", {where}" if where else "")
-        lines += [title, ""]
-        pub = {p.condition: p for p in spec.published if not p.group or p.group == where}
-        lines += ["| condition | published | ours (mean ± SD) | n | ours − published |"]
-        lines += ["|---|---|---|---|---|"]
-        for s in cmp.stats:
-            p = pub.get(s.name)
-            ptxt = f"{p.value:g}" + (f" ({p.source})" if p.source else "") if p else "—"
-            diff = (
-                f"{s.mean - p.value:+.3g} ({100 * (s.mean - p.value) / p.value:+.0f} %)"
-                if p and p.value
-                else "—"
-            )
-            lines.append(f"| {s.name} | {ptxt} | {_fmt(s.mean)} ± {_fmt(s.sd)} | {s.n} | {diff} |")
-        lines.append("")
-        if spec.order:
-            ours = [n for n in reversed(cmp.ordering) if n in spec.order]
-            desc = _descending(cmp)
-            agrees = ours == [n for n in spec.order if n in ours]
-            lines.append(
-                f"* published ordering: {' > '.join(spec.order)}; ours: {desc} "
-                f"(≈: Welch p ≥ 0.05; >?: by the means, untested); "
-                f"same order: **{'yes' if agrees else 'no'}**"
-            )
-            lines.append("")
     return "\n".join(lines)
 
 
@@ -413,8 +454,6 @@ def write_report(study: Study, out_dir: str | Path) -> Path:
                         lines += [c.markdown(units.get(spec.metric, "")), ""]
                 elif spec.kind == "summary":
                     lines += [_summary_table(cols, spec, units), ""]
-                elif spec.kind == "published":
-                    lines += [_published_kind_table(cols, spec, units), ""]
                 elif spec.kind == "knee":
                     lines += [_knee_table(cols, spec), ""]
                 else:

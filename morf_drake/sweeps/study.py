@@ -53,6 +53,10 @@ class StudyError(ValueError):
     """A study file or value a user can fix; the message names the key and the file."""
 
 
+class StudyWarning(UserWarning):
+    """A study file in a deprecated form that is still read; the message says what to write."""
+
+
 # --------------------------------------------------------------------------- schema
 
 
@@ -132,18 +136,6 @@ class FigureSpec:
 
 
 @dataclass
-class PublishedValue:
-    """A published value of a ``published`` table: ``condition`` (the ``by``
-    value), optional ``group`` (the ``group_by`` values joined by ", "; empty:
-    every group), ``value``, and ``source`` (e.g. "Paper II Fig. 10")."""
-
-    condition: str = ""
-    group: str = ""
-    value: float = 0.0
-    source: str = ""
-
-
-@dataclass
 class TableSpec:
     """A report table.
 
@@ -152,13 +144,11 @@ class TableSpec:
     ``x``, mean ± SD, per ``by``) or ``knee`` (per ``by``: the knee of
     ``metric`` — default ``sensor_amplitude`` — against ``x``, and, for each
     of ``biases``, where ``error`` first reaches it: the DIL's predicted
-    set point φ*(β)), ``summary`` (each of ``metrics``, mean ± SD, one row
-    per ``by`` value and ``group_by`` group) or ``published`` (``metric``
-    per ``by`` and group against the paper: ``order`` is the published
-    ordering, highest first, and ``published`` the published values; ours,
-    the ordering found and whether it agrees are computed from the results).
-    ``group_by``: columns (e.g. an axis key) that split a ``comparison``,
-    ``summary`` or ``published`` table into groups.
+    set point φ*(β)) or ``summary`` (each of ``metrics``, mean ± SD, one row
+    per ``by`` value and ``group_by`` group). ``group_by``: columns (e.g. an
+    axis key) that split a ``comparison`` or ``summary`` table into groups.
+    Published values and orderings are rows of ``report.published``
+    (:class:`PublishedRow`), not tables.
     """
 
     kind: str = "comparison"
@@ -169,8 +159,6 @@ class TableSpec:
     biases: list[float] = field(default_factory=list)
     group_by: list[str] = field(default_factory=list)
     metrics: list[str] = field(default_factory=list)
-    order: list[str] = field(default_factory=list)
-    published: list[PublishedValue] = field(default_factory=list)
 
 
 #: Statistics a "published vs ours" row computes over the rows it selects.
@@ -187,6 +175,7 @@ PUBLISHED_STATS = (
     "count",
     "set_point",
     "knee",
+    "order",
 )
 
 
@@ -205,8 +194,14 @@ class PublishedRow:
     "mean ± SD"; ``set_point`` and ``knee`` read the curve of ``metric``
     against axis ``x`` (mean over seeds): where ``error`` first reaches
     ``bias`` (the DIL's predicted φ*(β)), or the knee of ``metric``.
-    ``digits``: significant digits shown. ``note``: a short remark shown in
-    the row (e.g. the reason a number differs).
+    ``order``: the mean of ``metric`` per value of column ``by`` (default
+    ``condition``), ordered highest first, against the published ordering
+    ``order`` (highest first): ours is shown with Welch's test between
+    neighbours, and whether the two orders agree. ``group_by``: columns
+    (e.g. ``robot.name``) that split the row into one row per value found
+    among the selected rows (any stat). ``digits``: significant digits
+    shown. ``note``: a short remark shown in the row (e.g. the reason a
+    number differs).
     """
 
     quantity: str = ""
@@ -220,6 +215,9 @@ class PublishedRow:
     bias: float = float("nan")
     digits: int = 3
     note: str = ""
+    by: str = "condition"
+    order: list[str] = field(default_factory=list)
+    group_by: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -267,7 +265,7 @@ class Study(StudyFile):
 
 
 FIGURE_KINDS = ("curve", "bars", "timeseries")
-TABLE_KINDS = ("comparison", "curve", "knee", "summary", "published")
+TABLE_KINDS = ("comparison", "curve", "knee", "summary")
 
 
 # --------------------------------------------------------------------------- key checks
@@ -498,6 +496,105 @@ def _normalise(raw: dict) -> dict:
     return raw
 
 
+def _flow(data) -> str:
+    return yaml.safe_dump(
+        data, default_flow_style=True, sort_keys=False, allow_unicode=True, width=10**6
+    ).strip()
+
+
+def _published_rows_of(table: dict, key: str, source: str) -> list[dict]:
+    """The ``report.published`` rows that say what an old ``published`` table said."""
+    allowed = {"kind", "metric", "by", "group_by", "order", "published"}
+    for k in table:
+        if k not in allowed:
+            raise StudyError(
+                f"{source}: unknown key '{key}.{k}' (kind: published, deprecated); "
+                "write rows of report.published instead"
+            )
+    metric, by = table.get("metric", ""), table.get("by", "condition")
+    group_by = list(table.get("group_by") or [])
+    grouped = {"group_by": group_by} if group_by else {}
+    rows = []
+    if table.get("order"):
+        order = [str(x) for x in table["order"]]
+        rows.append(
+            {
+                "quantity": f"ordering of {metric} (highest first)",
+                "published": " > ".join(order),
+                "metric": metric,
+                "stat": "order",
+                "by": by,
+                "order": order,
+                **grouped,
+            }
+        )
+    for j, p in enumerate(table.get("published") or []):
+        if not isinstance(p, dict) or set(p) - {"condition", "group", "value", "source"}:
+            raise StudyError(
+                f"{source}: '{key}.published[{j}]' must be a mapping of condition, group, "
+                f"value, source; got {p!r}"
+            )
+        cond, group, value = p.get("condition", ""), p.get("group", ""), p.get("value", 0.0)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise StudyError(f"{source}: '{key}.published[{j}].value' must be a number")
+        where = [f"{by}={cond}"]
+        if group:
+            parts = [v.strip() for v in str(group).split(",")]
+            if len(parts) != len(group_by):
+                raise StudyError(
+                    f"{source}: '{key}.published[{j}].group' must give one value per "
+                    f"group_by column ({', '.join(group_by) or 'none'}), got {group!r}"
+                )
+            where += [f"{c}={v}" for c, v in zip(group_by, parts, strict=True)]
+        src = p.get("source", "")
+        rows.append(
+            {
+                "quantity": f"{metric}, {cond}" + (f" ({group})" if group else ""),
+                "published": f"{value:g}" + (f" ({src})" if src else ""),
+                "value": value,
+                "metric": metric,
+                "where": where,
+                "stat": "mean_sd",
+                **({} if group else grouped),
+            }
+        )
+    return rows
+
+
+def _migrate_published_tables(raw: dict, source: str) -> None:
+    """Old ``report.tables[i]`` of kind ``published`` → rows of ``report.published``.
+
+    Still read, with a :class:`StudyWarning` that gives the rows to write
+    instead. The old engine's resolved ``study.yaml`` wrote empty ``order`` and
+    ``published`` keys on every table; those are dropped.
+    """
+    report = raw.get("report")
+    if not isinstance(report, dict) or not isinstance(report.get("tables"), list):
+        return
+    keep, rows = [], []
+    for i, t in enumerate(report["tables"]):
+        if isinstance(t, dict) and t.get("kind") == "published":
+            key = f"report.tables[{i}]"
+            new = _published_rows_of(t, key, source)
+            rows += new
+            warnings.warn(
+                f"{source}: '{key}' (kind: published) is deprecated: published values and "
+                "orderings are rows of report.published; write instead, under "
+                f"report.published: {_flow(new)}",
+                StudyWarning,
+                stacklevel=4,
+            )
+            continue
+        if isinstance(t, dict):
+            for k in ("order", "published"):
+                if k in t and not t[k]:
+                    t.pop(k)
+        keep.append(t)
+    report["tables"] = keep
+    if rows:
+        report["published"] = list(report.get("published") or []) + rows
+
+
 def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
     """Check and read raw study data (see :func:`load_study`)."""
     if not isinstance(raw, dict):
@@ -506,6 +603,7 @@ def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
     base = raw.pop("base", None)
     try:
         _normalise(raw)
+        _migrate_published_tables(raw, source)
         _check(raw, StudyFile, "", source)
     except StudyError as e:
         msg = str(e).replace(
@@ -596,6 +694,13 @@ def validate_study(study: Study, source: str) -> Study:
         for item in r.where:
             if "=" not in item:
                 err(f"'{key}.where': expected column=value or column=a,b, got {item!r}")
+        if r.stat == "order" and len(r.order) < 2:
+            err(
+                f"'{key}.order' must list the published ordering "
+                "(two names or more, highest first)"
+            )
+        if r.order and r.stat != "order":
+            err(f"'{key}.order' needs stat order, got stat {r.stat!r}")
         if r.stat in ("set_point", "knee") and not r.x:
             err(f"'{key}.x' must name an axis key for stat {r.stat}")
         if r.stat == "set_point" and not math.isfinite(r.bias):

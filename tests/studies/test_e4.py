@@ -84,16 +84,30 @@ def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path, stud
     # The summary table has a row per robot × mechanism with n = 2.
     for name in by:
         assert re.search(rf"\| sled_light \| {name} \| .* \| 2 \|", report), name
-    # The "published" sections' orderings are computed from results.csv.
+    # The "published vs ours" orderings, per robot, are computed from results.csv.
     cols = read_results(tmp_path)
-    for metric in ("amplitude_error", "forward_model_error", "cost_of_transport"):
+    table = report[report.index("## Published vs ours") :]
+    for metric, label in (
+        ("amplitude_error", "amplitude error"),
+        ("forward_model_error", "sample-wise BC error"),
+        ("cost_of_transport", "CoT"),
+    ):
         (cmp,) = analysis.compare(cols, metric, "condition", ["robot.name"])
         ours = list(reversed(cmp.ordering))
         agrees = ours == ["NA", "DL", "AFDC", "DIL"]
-        section = report[report.index(f"**{metric}** (") :]
-        line = next(ln for ln in section.splitlines() if ln.startswith("* published ordering"))
-        assert line.startswith("* published ordering: NA > DL > AFDC > DIL; ours: " + ours[0])
-        assert line.endswith(f"same order: **{'yes' if agrees else 'no'}**"), line
+        line = next(
+            ln
+            for ln in table.splitlines()
+            if ln.startswith(f"| ordering of the {label}, sled_light |")
+        )
+        cells = [c.strip() for c in line.split("|")]
+        assert cells[2].startswith("NA > DL > AFDC > DIL"), line
+        assert cells[3].startswith(ours[0]) and cells[3].endswith(ours[-1]), line
+        assert cells[4] == f"same order: **{'yes' if agrees else 'no'}**", line
+        assert cells[5] == "8", line
+    # The DIL's φ and speed sit beside the orderings (a DIL that stops walking is no win).
+    assert "| DIL: final φ (rad/step), sled_light |" in table
+    assert "| DIL: mean speed, sled_light |" in table
 
 
 def test_e4_full_study_loads_every_robot_and_mechanism_with_the_paper1_protocol():

@@ -62,16 +62,27 @@ def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path,
 
     report = (tmp_path / "report.md").read_text()
     assert "## Published vs ours" in report
-    # Each "published" row holds the paper's value and our mean of results.csv.
-    for metric, published in (("amplitude_error", 0.008), ("cost_of_transport", 2.75)):
-        section = report[report.index(f"**{metric}** (") :]
-        row = next(ln for ln in section.splitlines() if ln.startswith("| DIL |"))
+    # Each "published vs ours" row holds the paper's value and our mean of results.csv.
+    table = report[report.index("## Published vs ours") :]
+    for metric, label, published in (
+        ("amplitude_error", "amplitude error", 0.008),
+        ("cost_of_transport", "CoT", 2.75),
+    ):
+        row = next(ln for ln in table.splitlines() if ln.startswith(f"| {label}, DIL |"))
         ours = np.mean([float(r[metric]) for r in by["DIL"]])
-        m = re.match(r"\| DIL \| ([0-9.]+) \(Paper II[^|]*\| ([-0-9.e]+) ± ", row)
+        m = re.match(rf"\| {label}, DIL \| ([0-9.]+) \(Paper II[^|]*\| ([-0-9.e]+) ± ", row)
         assert m, row
         assert float(m.group(1)) == published
-        assert float(m.group(2)) == float(f"{ours:.4g}")
-        assert "same order: **" in section.split("\n\n**")[0] or metric == "final_phi"
+        assert float(m.group(2)) == float(f"{ours:.3g}")
+        # The ordering row: ours from the means, and whether it is the published one.
+        order = next(
+            ln for ln in table.splitlines() if ln.startswith(f"| ordering of the {label} |")
+        )
+        afdc = np.mean([float(r[metric]) for r in by["AFDC"]])
+        agrees = afdc > ours
+        assert "| AFDC > DIL |" in order
+        assert order.split("|")[3].strip().startswith("AFDC" if agrees else "DIL"), order
+        assert f"same order: **{'yes' if agrees else 'no'}**" in order, order
 
 
 def test_e5_full_study_points_follow_the_paper2_protocol():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from morf_drake.sweeps.report import _published_table, published_value
-from morf_drake.sweeps.study import PublishedRow, StudyError, study_from_raw
+from morf_drake.sweeps.study import PublishedRow, StudyError, StudyWarning, study_from_raw
 
 
 def _table():
@@ -80,3 +80,113 @@ def test_bad_published_rows_are_refused_naming_the_key():
     bad = {"report": {"published": [{"quantity": "q", "metric": "m", "where": ["x"]}]}}
     with pytest.raises(StudyError, match=r"report.published\[0\].where': expected"):
         study_from_raw({**base, **bad}, "s.yaml")
+
+
+def _mechanisms():
+    """Two robots × three mechanisms × three trials of a metric with a known order."""
+    means = {("A", "NA"): 3.0, ("A", "DL"): 2.0, ("A", "DIL"): 1.0}
+    means |= {("B", "NA"): 2.0, ("B", "DL"): 2.0, ("B", "DIL"): 5.0}
+    cond, robot, err = [], [], []
+    for (r, c), m in means.items():
+        for k in range(3):
+            cond.append(c)
+            robot.append(r)
+            err.append(m + 0.01 * (k - 1))
+    n = len(err)
+    return {
+        "status": np.array(["ok"] * n, dtype=object),
+        "condition": np.array(cond, dtype=object),
+        "robot.name": np.array(robot, dtype=object),
+        "amplitude_error": np.array(err),
+    }
+
+
+def test_an_order_row_per_group_tests_neighbours_and_says_whether_it_agrees():
+    row = PublishedRow(
+        quantity="ordering",
+        metric="amplitude_error",
+        stat="order",
+        order=["NA", "DL", "DIL"],
+        group_by=["robot.name"],
+    )
+    md = _published_table(_mechanisms(), [row], {})
+    a = next(x for x in md.splitlines() if x.startswith("| ordering, A |"))
+    b = next(x for x in md.splitlines() if x.startswith("| ordering, B |"))
+    assert "| NA > DL > DIL |" in a and "same order: **yes**" in a and "| 9 |" in a
+    # B: DIL highest; NA and DL have equal means, so Welch's test cannot separate them.
+    assert "| DIL > " in b and " ≈ " in b and "same order: **no**" in b
+    # Without group_by the row pools both robots (18 rows).
+    row.group_by = []
+    v, _text, n = published_value(_mechanisms(), row)
+    assert n == 18 and v == 0.0  # pooled means: DIL 3.0 > NA 2.5 > DL 2.0
+    # Only one of the published names present: no verdict.
+    row.where = ["condition=DIL"]
+    line = _published_table(_mechanisms(), [row], {}).splitlines()[-1]
+    assert "missing: NA, DL" in line and "n/a (fewer than two" in line
+
+
+def test_values_split_by_group_and_bad_order_rows_are_refused():
+    row = PublishedRow(
+        quantity="DIL error",
+        published="0.5",
+        value=0.5,
+        metric="amplitude_error",
+        where=["condition=DIL"],
+        stat="mean_sd",
+        group_by=["robot.name"],
+    )
+    md = _published_table(_mechanisms(), [row], {"amplitude_error": "rad"})
+    assert "| DIL error, A | 0.5 | 1 ± 0.01 rad | +0.5 (+100 %) | 3 |" in md
+    assert "| DIL error, B | 0.5 | 5 ± 0.01 rad | +4.5 (+900 %) | 3 |" in md
+    base = {"base": {"duration": 1.0}}
+    bad = {"report": {"published": [{"quantity": "q", "metric": "m", "stat": "order"}]}}
+    with pytest.raises(StudyError, match=r"report.published\[0\].order' must list"):
+        study_from_raw({**base, **bad}, "s.yaml")
+    bad = {"report": {"published": [{"quantity": "q", "metric": "m", "order": ["A", "B"]}]}}
+    with pytest.raises(StudyError, match=r"report.published\[0\].order' needs stat order"):
+        study_from_raw({**base, **bad}, "s.yaml")
+
+
+def test_the_old_published_table_is_read_as_rows_with_a_deprecation_warning():
+    old = {
+        "kind": "published",
+        "metric": "amplitude_error",
+        "group_by": ["robot.name"],
+        "order": ["NA", "DL", "DIL"],
+        "published": [
+            {"condition": "DIL", "value": 0.5, "source": "Paper I"},
+            {"condition": "NA", "group": "B", "value": 2.0},
+        ],
+    }
+    raw = {
+        "base": {"duration": 1.0},
+        "report": {"tables": [{"kind": "comparison", "metric": "x"}, old]},
+    }
+    with pytest.warns(
+        StudyWarning,
+        match=r"'report.tables\[1\]' \(kind: published\) is deprecated.*"
+        r"report.published: \[\{quantity",
+    ):
+        study = study_from_raw(raw, "s.yaml")
+    assert [t.kind for t in study.report.tables] == ["comparison"]
+    order, dil, na = study.report.published
+    assert order.stat == "order" and order.order == ["NA", "DL", "DIL"]
+    assert order.group_by == ["robot.name"]
+    assert (dil.where, dil.value, dil.group_by) == (["condition=DIL"], 0.5, ["robot.name"])
+    assert dil.published == "0.5 (Paper I)"
+    assert (na.where, na.group_by) == (["condition=NA", "robot.name=B"], [])
+    md = _published_table(_mechanisms(), study.report.published, {})
+    assert "same order: **yes**" in md and "| amplitude_error, NA (B) | 2 | 2 ± 0.01 |" in md
+    # The old engine's resolved study.yaml carried empty order/published keys on every table.
+    raw = {
+        "base": {"duration": 1.0},
+        "report": {
+            "tables": [{"kind": "comparison", "metric": "x", "order": [], "published": []}]
+        },
+    }
+    assert study_from_raw(raw, "s.yaml").report.tables[0].metric == "x"
+    bad = {**old, "published": [{"condition": "NA", "group": "B, C", "value": 1.0}]}
+    with pytest.raises(
+        StudyError, match=r"report.tables\[0\].published\[0\].group' must give one value"
+    ):
+        study_from_raw({"base": {"duration": 1.0}, "report": {"tables": [bad]}}, "s.yaml")
