@@ -504,7 +504,10 @@ def _flow(data) -> str:
 
 def _published_rows_of(table: dict, key: str, source: str) -> list[dict]:
     """The ``report.published`` rows that say what an old ``published`` table said."""
+    # A resolved study.yaml of the old engine writes every table field (x, error,
+    # biases, metrics: unused by this kind).
     allowed = {"kind", "metric", "by", "group_by", "order", "published"}
+    allowed |= {"x", "error", "biases", "metrics"}
     for k in table:
         if k not in allowed:
             raise StudyError(

@@ -152,6 +152,8 @@ def test_the_old_published_table_is_read_as_rows_with_a_deprecation_warning():
         "kind": "published",
         "metric": "amplitude_error",
         "group_by": ["robot.name"],
+        # The old engine's resolved study.yaml also wrote the fields this kind ignores.
+        **{"x": "", "error": "amplitude_error", "biases": [], "metrics": []},
         "order": ["NA", "DL", "DIL"],
         "published": [
             {"condition": "DIL", "value": 0.5, "source": "Paper I"},
