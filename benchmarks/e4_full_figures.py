@@ -93,9 +93,25 @@ def orderings(cols) -> str:
         for cmp in analysis.compare(cols, metric, "condition", ["robot.name"]):
             desc = list(reversed(cmp.ordering))
             tests = []
+            n = {st.name: st.n for st in cmp.stats}
             for a, b, w, mw in reversed(cmp.tests):
+                if min(n[a], n[b]) < 2:
+                    continue  # one trial: see the one-sample test below
                 p = f"{w.p_value:.2g}" if math.isfinite(w.p_value) else "n/a"
                 tests.append(f"{b} vs {a}: Welch p {p}, Mann–Whitney p {mw.p_value:.2g}")
+            # NA never reads the (noisy) sensor, so its trials are one run repeated
+            # (tests/studies/test_e4.py checks it): test the others against its value.
+            na = next((st for st in cmp.stats if st.name == "NA"), None)
+            if na is not None and na.n >= 1 and (na.n == 1 or na.sd == 0):
+                for st in cmp.stats:
+                    if st.name == "NA" or st.n < 2:
+                        continue
+                    if st.sd == 0:
+                        tests.append(f"{st.name} vs NA: no spread")
+                        continue
+                    t = (st.mean - na.mean) / (st.sd / math.sqrt(st.n))
+                    p = analysis.t_sf_two_sided(abs(t), st.n - 1)
+                    tests.append(f"{st.name} vs NA's value: one-sample t p {p:.2g}")
             lines.append(
                 f"* {cmp.group['robot.name']}, {metric}: {' > '.join(desc)} "
                 f"({'; '.join(tests) or 'one mechanism'})"

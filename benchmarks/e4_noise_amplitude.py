@@ -1,6 +1,7 @@
 """E4: what joint-sensor noise does to the Papers I/II amplitude extraction (open loop).
 
     python benchmarks/e4_noise_amplitude.py [--amplitude 0.225] [--phi 0.30 0.45]
+    python benchmarks/e4_noise_amplitude.py --error-curve --phi 0.03 0.1 0.2 0.3 0.4 0.6
 
 Feeds a clean sinusoid of the sled leg's BC amplitude (light sled: 0.225 rad,
 half its 0.45 rad range) at a fixed CPG φ into the model's own
@@ -64,15 +65,51 @@ def extracted_amplitude(
     return float(np.mean(out[len(out) // 2 :]))
 
 
+def _error_curve(args, n: int, rng) -> None:
+    """The filtered amplitude error against φ under noise, and where it crosses β."""
+    print(
+        f"variance {args.variance:g} rad², filter a = 0.9 on both signals, bias {args.bias:g}; "
+        "joint = command (open loop), 60 Hz"
+    )
+    print(f"{'A_cmd':>6} {'phi':>5} {'cmd_f':>7} {'sensor_f':>9} {'error':>7}  vs β")
+    for amp in args.amplitudes:
+        prev = None
+        for phi in args.phi:
+            clean = amp * np.sin(phi * np.arange(n))
+            noisy = clean + rng.normal(0.0, math.sqrt(args.variance), n)
+            cmd, sensor = extracted_amplitude(clean, 0.9), extracted_amplitude(noisy, 0.9)
+            e = cmd - sensor
+            side = "above β: φ falls" if e > args.bias else "below β: φ rises"
+            cross = ""
+            if prev is not None and (prev[1] - args.bias) * (e - args.bias) < 0:
+                f = (prev[1] - args.bias) / (prev[1] - e)
+                cross = f"  (crosses β near φ {prev[0] + f * (phi - prev[0]):.3f})"
+            print(f"{amp:6.3f} {phi:5.2f} {cmd:7.4f} {sensor:9.4f} {e:7.4f}  {side}{cross}")
+            prev = (phi, e)
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--amplitude", type=float, default=0.225, help="rad (light sled BC: 0.225)")
     p.add_argument("--phi", type=float, nargs="+", default=[0.30, 0.45], help="rad/step")
     p.add_argument("--duration", type=float, default=60.0, help="s")
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument(
+        "--error-curve",
+        action="store_true",
+        help="print instead the amplitude error a DIL would read, with the a = 0.9 filter "
+        "on both signals, for a joint that follows its command exactly: filtered clean "
+        "command amplitude − filtered noisy sensor amplitude, per φ and amplitude",
+    )
+    p.add_argument("--amplitudes", type=float, nargs="+", default=[0.225, 0.25, 0.30])
+    p.add_argument("--variance", type=float, default=0.05, help="rad² (for --error-curve)")
+    p.add_argument("--bias", type=float, default=0.05, help="β (for --error-curve)")
     args = p.parse_args(argv)
     n = int(args.duration * RATE)
     rng = np.random.default_rng(args.seed)
+    if args.error_curve:
+        _error_curve(args, n, rng)
+        return
     cases = [("no noise", 0.0), ("σ = 0.05 rad (var 0.0025)", 0.0025), ("var 0.05 rad²", 0.05)]
     print(f"sinusoid amplitude {args.amplitude} rad, {args.duration:g} s at 60 Hz")
     print(f"{'phi':>5} {'Hz':>5} {'noise':<26} {'pre-LPF':>8} {'A extracted':>12} {'ratio':>7}")

@@ -31,12 +31,21 @@
 #   every joint angle the controller reads (the DIL's error and AFDC's
 #   perturbation), taken literally as 0.05 rad^2; the motion and the metrics
 #   below are computed from the true joint angles;
+# * "the signals are low-pass filtered prior to calculation of the
+#   amplitudes" (Paper I): the single-pole filter a = 0.9 of the reference
+#   code on both the command and the measured signal before the amplitudes
+#   (controller.tracking_error.signal_filter); the bias 0.05 is kept as
+#   published, so it is read against filtered amplitudes (about 3 times
+#   smaller at phi 0.3; docs/studies.md, E4, says what this does);
 # * AFDC: Nachstedt's MORF/AMOS set (the model's default) with the phase
 #   shift 0.2 pi; its phi range 0.03-0.6 as the learners'.
 # Metrics, over the whole run (record.window = 600 s): amplitude_error (the
 # Papers I/II tracking error from the true BC angle), forward_model_error
 # (mean |target(n - d) - angle(n)| of that BC joint, the sample-wise error),
-# cost_of_transport (SPEC 2.11), final_phi.
+# cost_of_transport (SPEC 2.11), final_phi, distance and mean_speed.
+#
+# The tables and phi figures in docs/studies.md (E4) come from the results with
+#   python benchmarks/e4_full_figures.py results/e4 --images docs/images
 description: "E4: NA, DL, AFDC (0.2 pi) and DIL on MORF and both sled legs; Paper I protocol (600 s, power cut 200-400 s, joint-sensor noise, paper1 set, bias 0.05); 10 trials"
 base:
   scenario: sled_light_none
