@@ -171,7 +171,7 @@ def phi_figures(cols, images: Path, step: int = 30) -> list[Path]:
         ax.set_ylim(0, 0.62)
         ax.set_title(f"E4, {r}: φ, mean ± SD over trials (thin: each trial)", fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, ncol=3, loc="upper center")
+        ax.legend(fontsize=7, ncol=2, loc="center right")
         fig.tight_layout()
         images.mkdir(parents=True, exist_ok=True)
         path = images / f"e4_phi_{r}.png"

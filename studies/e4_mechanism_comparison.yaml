@@ -106,8 +106,9 @@ report:
     - {quantity: "ordering of the amplitude error", published: "NA > DL > AFDC > DIL (Paper I Figs. 10–18)", metric: amplitude_error, stat: order, order: [NA, DL, AFDC, DIL], group_by: [robot.name]}
     - {quantity: "ordering of the sample-wise BC error", published: "NA > DL > AFDC > DIL", metric: forward_model_error, stat: order, order: [NA, DL, AFDC, DIL], group_by: [robot.name]}
     - {quantity: "ordering of the CoT", published: "NA > DL > AFDC > DIL (Paper I Figs. 10–18)", metric: cost_of_transport, stat: order, order: [NA, DL, AFDC, DIL], group_by: [robot.name]}
-    - {quantity: "DIL: final φ (rad/step)", published: "not printed (Figs. 10/13/16 plot φ)", metric: final_phi, where: [condition=DIL], stat: mean_sd, group_by: [robot.name]}
-    - {quantity: "DIL: mean speed", published: "walks (not reported as a number)", metric: mean_speed, where: [condition=DIL], stat: mean_sd, group_by: [robot.name]}
+    # An ordering won by a mechanism that stopped the gait is no win: φ and speed beside it.
+    - {quantity: "final φ (rad/step)", published: "not printed (Figs. 10/13/16 plot φ; the DL/DIL start at AFDC's φ and may raise it)", metric: final_phi, stat: mean_sd, group_by: [robot.name, condition]}
+    - {quantity: "mean speed", published: "not reported", metric: mean_speed, stat: mean_sd, group_by: [robot.name, condition]}
   figures:
     - {kind: timeseries, y: phi, where: [robot.name=sled_light], file: phi_light_sled, title: "light sled leg: phi (mean ± SD), power cut shaded"}
     - {kind: timeseries, y: phi, where: [robot.name=sled_heavy], file: phi_heavy_sled, title: "heavy sled leg: phi (mean ± SD), power cut shaded"}
@@ -115,15 +116,17 @@ report:
     - {kind: bars, y: forward_model_error, where: [robot.name=sled_light], file: error_light_sled, title: "light sled leg: BC tracking error"}
     - {kind: bars, y: cost_of_transport, where: [robot.name=sled_light], file: cot_light_sled, title: "light sled leg: CoT"}
   notes: |
-    ## Published vs ours
-
-    Published (Paper I, Figs. 10–18; SPEC §4): tracking error and CoT ordered
-    **NA > DL > AFDC > DIL** on all three robots, with low variance, the same
-    DIL parameters for all robots. The ordering rows above give ours per
-    robot, computed from this run's results, and say whether they agree;
-    Paper I prints no numbers we could set beside ours (its bar
-    charts have no readable scale in the thesis text). Why they differ is
-    shown, with measurements, by `benchmarks/e4_noise_amplitude.py` (what the
-    noise does to the amplitude extraction) and `benchmarks/e4_diagnosis.py`
-    (where each mechanism's φ sits on the robot's own error curve), and
-    written up in `docs/studies.md` (section E4).
+    **Where and why ours differs.** Published (Paper I, Figs. 10–18; SPEC
+    §4): tracking error and CoT ordered **NA > DL > AFDC > DIL** on all three
+    robots, with low variance, the same DIL parameters for all robots. The
+    ordering rows above give ours per robot, computed from this run's
+    results, with the final φ and the speed of every mechanism beside them:
+    a DIL that ends at its φ floor (0.03) has a small error and CoT because
+    the robot barely moves, which is not Paper I's result. With the noise
+    (variance 0.05 rad²) and the filter a = 0.9, the extracted sensor
+    amplitude is set by the noise, so the error the DIL reads falls with φ
+    and its set point is unstable: `python benchmarks/e4_noise_amplitude.py
+    --error-curve` prints that curve. The write-up, with the noise-free
+    measurements (bias sweep, AFDC's lock, noise levels:
+    `benchmarks/na_error_curves.py --preset e4`,
+    `benchmarks/e4_noise_levels.yaml`), is in `docs/studies.md` (section E4).

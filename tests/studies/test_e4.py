@@ -106,8 +106,9 @@ def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path, stud
         assert cells[4] == f"same order: **{'yes' if agrees else 'no'}**", line
         assert cells[5] == "8", line
     # The DIL's φ and speed sit beside the orderings (a DIL that stops walking is no win).
-    assert "| DIL: final φ (rad/step), sled_light |" in table
-    assert "| DIL: mean speed, sled_light |" in table
+    for name in by:
+        assert f"| final φ (rad/step), sled_light, {name} |" in table, name
+        assert f"| mean speed, sled_light, {name} |" in table, name
 
 
 def test_e4_full_study_loads_every_robot_and_mechanism_with_the_paper1_protocol():
