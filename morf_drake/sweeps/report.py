@@ -173,6 +173,7 @@ def _row_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
         return float("nan"), "n/a (no finite value)", 0
     mean = float(np.mean(v))
     sd = float(np.std(v, ddof=1)) if v.size > 1 else 0.0
+    sd = 0.0 if sd <= 1e-12 * abs(mean) else sd  # equal values: no rounding-error spread
     stats = {
         "mean": mean,
         "sd": sd,
