@@ -237,6 +237,11 @@ def reward_function(module: str):
     return reward
 
 
+for _module in MODULE_REWARD_WEIGHTS:
+    # A learning task names a module's reward by the module: reward: {name: obstacle}.
+    rewards.register_reward(_module, reward_function(_module))
+
+
 def weights_table() -> list[dict]:
     """One row per module: its name and weights (for reports)."""
     return [

@@ -78,6 +78,10 @@ class LearnOutcome:
 def initial_theta(task: LearningTask, encoding: Encoding) -> np.ndarray:
     """θ0 from the task's initial weights / policy (+ seeded random noise if asked)."""
     ini = task.initial
+    if task.module.name:
+        from morf_drake.learning.module_task import initial_module_theta
+
+        return initial_module_theta(task, encoding)
     if task.encoding == "cpg_only":
         theta = np.asarray(ini.cpg_only, dtype=float)
     elif ini.weights:
@@ -247,7 +251,47 @@ class _Progress:
 # --------------------------------------------------------------------------- run
 
 
-def _executor(stack: ExitStack, workers, dask_local: int, scheduler: str, rollouts: int):
+class _BasePlan:
+    """Roll-out tasks, their function and policies of a base-pattern task."""
+
+    function = staticmethod(run_rollout)
+
+    def __init__(self, task, encoding, scenario_yaml, settings):
+        self.task, self.encoding = task, encoding
+        self.scenario_yaml, self.settings = scenario_yaml, settings
+
+    def rollout_tasks(self, samples, iteration: int) -> list[dict]:
+        return [
+            rollout_task(
+                self.scenario_yaml,
+                self.encoding,
+                samples[k],
+                self.task.reward.name,
+                self.settings,
+                task_seed=self.task.seed,
+                iteration=iteration,
+                index=k,
+            )
+            for k in range(len(samples))
+        ]
+
+    def policy(self, theta, *, kind: str, iteration: int, reward) -> Policy:
+        return policy_of(
+            self.task, self.encoding, theta, kind=kind, iteration=iteration, reward=reward
+        )
+
+
+def _plan(task, encoding, scenario_yaml, settings):
+    if task.module.name:
+        from morf_drake.learning.module_task import ModulePlan
+
+        return ModulePlan(task, encoding, scenario_yaml, settings)
+    return _BasePlan(task, encoding, scenario_yaml, settings)
+
+
+def _executor(
+    stack: ExitStack, workers, dask_local: int, scheduler: str, rollouts: int, fn=run_rollout
+):
     """A function running a batch of roll-out tasks, and the executor's description."""
     from morf_drake.sweeps import executors
 
@@ -255,9 +299,7 @@ def _executor(stack: ExitStack, workers, dask_local: int, scheduler: str, rollou
         client = stack.enter_context(executors.dask_client(dask_local, scheduler))
 
         def run(tasks, on_result):
-            executors.run_dask(
-                tasks, on_result, fn=run_rollout, client=client, dask_local=dask_local
-            )
+            executors.run_dask(tasks, on_result, fn=fn, client=client, dask_local=dask_local)
 
         return run, {"executor": "dask", "workers": dask_local or scheduler}
     n = workers if workers is not None else executors.default_workers()
@@ -265,7 +307,7 @@ def _executor(stack: ExitStack, workers, dask_local: int, scheduler: str, rollou
         raise LearningRunError(f"--workers must be at least 1, got {n}")
     if n == 1:
         return (
-            lambda tasks, on_result: executors.run_serial(tasks, on_result, fn=run_rollout),
+            lambda tasks, on_result: executors.run_serial(tasks, on_result, fn=fn),
             {"executor": "serial", "workers": 1},
         )
     n = min(n, rollouts)
@@ -273,7 +315,7 @@ def _executor(stack: ExitStack, workers, dask_local: int, scheduler: str, rollou
     stack.callback(pool.shutdown, wait=True, cancel_futures=True)
 
     def run(tasks, on_result):
-        executors.run_processes(tasks, n, on_result, fn=run_rollout, pool=pool)
+        executors.run_processes(tasks, n, on_result, fn=fn, pool=pool)
 
     return run, {"executor": "processes", "workers": n}
 
@@ -326,6 +368,7 @@ def learn(
     table.truncate_to(opt.iteration)
     scenario_yaml = dump_scenario(rollout_scenario(task))
     settings = task.reward.settings()
+    plan = _plan(task, encoding, scenario_yaml, settings)
     total = task.pibb.iterations + 1
     bar = _Progress(total, progress)
     t0 = time.monotonic()
@@ -334,7 +377,7 @@ def learn(
     interrupted = False
     with ExitStack() as stack:
         run_batch, exec_info = _executor(
-            stack, workers, dask_local, scheduler, opt.settings.rollouts
+            stack, workers, dask_local, scheduler, opt.settings.rollouts, plan.function
         )
         try:
             while opt.iteration < total:
@@ -344,19 +387,7 @@ def learn(
                 it = opt.iteration
                 sigma = opt.sigma()
                 samples = opt.ask()
-                tasks = [
-                    rollout_task(
-                        scenario_yaml,
-                        encoding,
-                        samples[k],
-                        task.reward.name,
-                        settings,
-                        task_seed=task.seed,
-                        iteration=it,
-                        index=k,
-                    )
-                    for k in range(len(samples))
-                ]
+                tasks = plan.rollout_tasks(samples, it)
                 results: dict[int, dict] = {}
                 run_batch(tasks, lambda t, r, out=results: out.__setitem__(t["index"], r))
                 rows = [{"sigma": sigma, **results[k]} for k in range(len(samples))]
@@ -367,7 +398,7 @@ def learn(
                     ckpt_path,
                     {"task": task_text, "optimiser": opt.state_dict(), "wall_time": wall},
                 )
-                _write_policies(out_dir, task, encoding, opt)
+                _write_policies(out_dir, plan, opt)
                 ran += 1
                 bar.update(it, info, opt.best_reward, len(rows))
         except KeyboardInterrupt:
@@ -404,17 +435,10 @@ def learn(
     )
 
 
-def _write_policies(out_dir: Path, task, encoding, opt: Pibb) -> None:
-    best = policy_of(
-        task,
-        encoding,
-        opt.best_theta,
-        kind="best roll-out",
-        iteration=opt.best_iteration,
-        reward=opt.best_reward,
+def _write_policies(out_dir: Path, plan, opt: Pibb) -> None:
+    best = plan.policy(
+        opt.best_theta, kind="best roll-out", iteration=opt.best_iteration, reward=opt.best_reward
     )
     write_policy(out_dir / "policy.json", best)
-    final = policy_of(
-        task, encoding, opt.theta, kind="final mean", iteration=opt.iteration, reward=None
-    )
+    final = plan.policy(opt.theta, kind="final mean", iteration=opt.iteration, reward=None)
     write_policy(out_dir / "policy_final.json", final)

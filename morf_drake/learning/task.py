@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
+from morf_drake.learning import module_rewards  # noqa: F401 - registers the module rewards
 from morf_drake.learning.encodings import LEARNED_ENCODINGS, motor_encoding
 from morf_drake.learning.rewards import REWARDS, RewardSettings
 from morf_drake.scenario import (
@@ -118,6 +119,48 @@ class InitialConfig:
 
 
 @dataclass
+class ModuleEnvironmentConfig:
+    """The environment a module is learned in (``morf_drake.learning.environments``).
+
+    ``preset``: a name of ``ENVIRONMENTS`` ("" = the module's own: plate,
+    platform, target_right); ``height``: the plate's / platform's height (m;
+    None: the preset's); ``random_heights``: draw each roll-out's height
+    uniformly in ``height_range`` (m) from the roll-out's seed (E11).
+    """
+
+    preset: str = ""
+    height: float | None = None
+    random_heights: bool = False
+    height_range: list[float] = field(default_factory=lambda: [0.035, 0.075])
+
+
+@dataclass
+class ModuleConfig:
+    """Learn one sub-behaviour module on top of a fixed base policy (SPEC 2.7–2.10).
+
+    ``name``: the module (obstacle, tilt, direction; "" = learn the base
+    pattern); ``base_policy``: the fixed base (a policy file, the name of a
+    bundled policy, or ``reference:REL`` inside the reference folder);
+    ``environment``: where it is learned; ``warmup``: [low, high], each
+    roll-out's CPG warm-up drawn in it from the roll-out's seed (the
+    reference's 301–600; empty: ``rollout.warmup_steps``); ``roll_sign``,
+    ``heading_sign``: ±1, the sensor sign conventions (−1: the reference
+    implementation's, +1: SPEC 2.8 as written); ``terrain_height``: the
+    reward measures the body height (instability's std, ξ) above the plate's
+    top where the body origin is over the plate, instead of above the floor
+    (a plate crossed otherwise counts its 0.04 m step as instability).
+    """
+
+    name: str = ""
+    base_policy: str = ""
+    environment: ModuleEnvironmentConfig = field(default_factory=ModuleEnvironmentConfig)
+    warmup: list[int] = field(default_factory=list)
+    roll_sign: float = -1.0
+    heading_sign: float = -1.0
+    terrain_height: bool = False
+
+
+@dataclass
 class LearningTask:
     """One learning task (see the module docstring)."""
 
@@ -130,6 +173,7 @@ class LearningTask:
     pibb: PibbConfig = field(default_factory=PibbConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     initial: InitialConfig = field(default_factory=InitialConfig)
+    module: ModuleConfig = field(default_factory=ModuleConfig)
     #: Folder relative paths are resolved against (not serialised).
     base_dir: str = ""
     source: str = field(default="", compare=False)
@@ -178,7 +222,18 @@ def validate_task(task: LearningTask) -> LearningTask:
         _fail("reward.start", f"must be in [0, {r.duration:g}) (rollout.duration), got {start!r}")
     ini = task.initial
     rng("initial.random_sigma", ini.random_sigma, 0.0, 10.0)
-    if task.encoding == "cpg_only":
+    if task.module.name:
+        from morf_drake.learning.module_task import ModuleTaskError, validate_module
+
+        try:
+            validate_module(task)
+        except ModuleTaskError as e:
+            raise LearningTaskError(str(e)) from None
+        if ini.weights and (
+            len(ini.weights) != 3 or any(len(row) != task.kernels for row in ini.weights)
+        ):
+            _fail("initial.weights", f"must be 3 rows (BC, CF, FT) of {task.kernels} numbers")
+    elif task.encoding == "cpg_only":
         if len(ini.cpg_only) != 6:
             _fail(
                 "initial.cpg_only",
@@ -341,6 +396,14 @@ def dump_task(task: LearningTask) -> str:
         raw.pop(k, None)
     if task.initial.policy:
         raw["initial"]["policy"] = str(resolve_initial_policy(task))
+    if not task.module.name:
+        raw.pop("module", None)  # base tasks dump as before modules existed
+    else:
+        from morf_drake.learning.module_task import canonical_policy_name
+
+        raw["module"]["base_policy"] = canonical_policy_name(
+            task.module.base_policy, task.base_dir
+        )
     return yaml.safe_dump(raw, sort_keys=False, width=100)
 
 

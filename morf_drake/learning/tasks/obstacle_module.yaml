@@ -1,0 +1,30 @@
+description: >-
+  MORF obstacle reflex module (Paper IV eq. 7 reward) learned on top of the
+  bundled learned base gait (base_walking, seed 1): a 0.04 m plate across the
+  path 0.5 m ahead, the binary head distance sensor, module weights from 0,
+  sigma 0.02, 14 s roll-outs (the reference's module jobs), CPG warm-up
+  301-600 steps drawn per iteration.
+seed: 1
+encoding: indirect
+kernels: 20
+sigma2: 0.04
+rollout:
+  robot: morf
+  duration: 14.0
+  hold_time: 1.0
+  phi: 0.0471238898038469
+  set: [robot.time_step=0.008]
+pibb:
+  iterations: 30
+  rollouts: 8
+  h: 10.0
+  sigma: 0.02
+  decay: 0.995
+  first_boost: 2.0
+reward:
+  name: obstacle
+module:
+  name: obstacle
+  base_policy: base_walking_s1
+  environment: {preset: plate, height: 0.04}
+  warmup: [301, 600]
