@@ -418,6 +418,37 @@ def run_module_rollout(task: dict) -> dict:
     return out
 
 
+def replay_module_policy(task, policy_path, html_path) -> Path:
+    """A Meshcat HTML replay of one roll-out (iteration 0's conditions) of a module policy."""
+    from pydrake.geometry import MeshcatParams
+
+    from morf_drake.learning.module_diagram import build_module_scenario
+    from morf_drake.learning.module_eval import ModuleTrials
+    from morf_drake.learning.policy_files import read_policy
+    from morf_drake.learning.task import rollout_scenario
+    from morf_drake.viz.meshcat import start_meshcat
+
+    m = task.module.name
+    policy = read_policy(policy_path)
+    meshcat = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=True)
+    built = build_module_scenario(
+        rollout_scenario(task),
+        environments_of(task),
+        modules=[m],
+        base_weights=policy.base_weights,
+        module_weights={m: policy.modules[m]},
+        roll_sign=task.module.roll_sign,
+        heading_sign=task.module.heading_sign,
+        meshcat=meshcat,
+    )
+    warm, height = iteration_conditions(task, 0)
+    ModuleTrials.of_built(m, built).simulate(policy.modules[m], warmup=warm, height=height)
+    html_path = Path(html_path)
+    html_path.parent.mkdir(parents=True, exist_ok=True)
+    html_path.write_text(meshcat.StaticHtml(), encoding="utf-8")
+    return html_path
+
+
 __all__ = [
     "LEARNABLE_MODULES",
     "ModulePlan",
@@ -428,6 +459,7 @@ __all__ = [
     "initial_module_theta",
     "iteration_conditions",
     "module_worst_reward",
+    "replay_module_policy",
     "resolve_policy_name",
     "run_module_rollout",
     "validate_module",

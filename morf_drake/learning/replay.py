@@ -15,6 +15,10 @@ def replay_policy(task, policy_path, html_path) -> Path:
     from morf_drake.learning.task import rollout_scenario
     from morf_drake.viz.meshcat import start_meshcat
 
+    if task.module.name:  # a module task replays in its environment, with its module
+        from morf_drake.learning.module_task import replay_module_policy
+
+        return replay_module_policy(task, policy_path, html_path)
     policy = read_policy(policy_path)
     meshcat = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=True)
     built = build_scenario(rollout_scenario(task), meshcat=meshcat)

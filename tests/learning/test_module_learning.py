@@ -217,3 +217,32 @@ def test_reference_base_obstacle_task_loads():
     w = module_task.base_weights_of(task)
     ref = reference_dir() / "cpg_rbfn_framework" / "RL_job_base.json"
     np.testing.assert_array_equal(w, read_reference_job(ref).base_weights)
+
+
+def test_terrain_height_under_the_body_is_the_plate_top_over_the_plate():
+    from morf_drake.learning.environments import environment
+
+    plate = environment("plate")[0]  # x from 0.5 to 2.0, |y| <= 0.5
+
+    class Scene:
+        environment = plate
+
+    table = {
+        "body_x": np.array([0.0, 0.49, 0.51, 1.9, 2.1, 1.0]),
+        "body_y": np.array([0.0, 0.0, 0.0, 0.1, 0.0, 0.6]),
+    }
+    z = module_task.terrain_height_under_body(table, [Scene()], 0.04)
+    np.testing.assert_array_equal(z, [0.0, 0.0, 0.04, 0.04, 0.0, 0.0])
+    task = load_task("obstacle_module", ["module.terrain_height=false"])
+    assert not task.module.terrain_height and load_task("obstacle_module").module.terrain_height
+
+
+def test_replay_of_a_module_policy(short_run, tmp_path):
+    name, task, out, _ = short_run
+    if name != "tilt_module":
+        pytest.skip("one module replay is enough")
+    from morf_drake.learning.replay import replay_policy
+
+    short = load_task(name, ["rollout.duration=1.5"])
+    html = replay_policy(short, out / "policy.json", tmp_path / "r.html")
+    assert html.stat().st_size > 100_000

@@ -3,7 +3,8 @@ description: >-
   bundled learned base gait (base_walking, seed 1): a 0.04 m plate across the
   path 0.5 m ahead, the binary head distance sensor, module weights from 0,
   sigma 0.02, 14 s roll-outs (the reference's module jobs), CPG warm-up
-  301-600 steps drawn per iteration.
+  301-600 steps drawn per iteration; body height measured above the terrain
+  under the body.
 seed: 1
 encoding: indirect
 kernels: 20
@@ -28,3 +29,8 @@ module:
   base_policy: base_walking_s1
   environment: {preset: plate, height: 0.04}
   warmup: [301, 600]
+  # The body height in the reward's instability (std) and height error is
+  # measured above the plate where the body is over it: with heights above
+  # the floor, the 0.04 m climb itself costs more instability than the
+  # distance it gains earns, and PIBB learns to stall at the edge.
+  terrain_height: true
