@@ -20,12 +20,17 @@ It also plots the run's learning curve beside the per-iteration outcome
 
     python studies/e10_modules.py RUN [RUN ...] --out OUT [--trials 10]
         [--random-heights] [--height H] [--time-step S] [--policy policy.json]
+        [--workers N]
+
+Base-alone trials are run once for runs that share the base policy, the
+environment and the heights (e.g. two tilt modules on E11's platforms).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -36,11 +41,14 @@ from morf_drake.learning.module_eval import (
     roll_reduction,
     summarise,
     summary_line,
+    trial_outcome,
+    warmup_steps,
 )
 from morf_drake.learning.module_task import environment_preset
 from morf_drake.learning.policy_files import read_policy
 from morf_drake.learning.runner import read_learning_csv
 from morf_drake.learning.task import load_task, rollout_scenario
+from morf_drake.scenario import dump_scenario
 
 #: The learning.csv column that tracks each module's outcome, and its label.
 OUTCOME_COLUMN = {
@@ -78,7 +86,8 @@ def curve_figure(run: Path, module: str, out: Path) -> dict:
     return {"iteration": its.tolist(), "mean_reward": mean_r, "best": best_r, col: outcome}
 
 
-def evaluate_run(run: Path, args) -> dict:
+def _setup(run: Path, args) -> dict:
+    """What the trials of one run need (picklable): task, policy, scenario, environment."""
     task = load_task(run / "task.yaml")
     module = task.module.name
     if not module:
@@ -88,51 +97,154 @@ def evaluate_run(run: Path, args) -> dict:
     if args.time_step is not None:
         scenario.robot.time_step = args.time_step
     height = args.height if args.height is not None else task.module.environment.height
-    trials = ModuleTrials(
-        module,
-        policy.base_weights,
-        environment_name=environment_preset(task),
-        height=height,
-        roll_sign=task.module.roll_sign,
-        heading_sign=task.module.heading_sign,
-        encoding=policy.encoding,
-        scenario=scenario,
-    )
-    seeds = list(range(args.trials))
-    heights = (
-        [random_heights(s, 1)[0] for s in seeds] if args.random_heights else [None] * len(seeds)
-    )
-    w = policy.modules[module]
-    rows: dict[str, list[dict]] = {"base": [], "module": []}
-    for seed, h in zip(seeds, heights, strict=True):
-        for label, weights in (("base", np.zeros_like(w)), ("module", w)):
-            r = trials.run(weights, seed, h)
-            rows[label].append(r)
-            fields = {k: v for k, v in r.items() if k not in ("wall", "seed")}
-            print(
-                f"{run.name} seed {seed} {label:6s} wall {r['wall']:5.1f} s {fields}", flush=True
-            )
-    sums = {k: summarise(module, v) for k, v in rows.items()}
-    result = {
+    return {
         "run": str(run),
         "module": module,
-        "policy": args.policy,
-        "policy_iteration": policy.metadata.get("iteration"),
-        "base_policy": task.module.base_policy,
-        "time_step": scenario.robot.time_step,
-        "random_heights": bool(args.random_heights),
+        "base_weights": policy.base_weights.tolist(),
+        "module_weights": policy.modules[module].tolist(),
+        "environment": environment_preset(task),
         "height": height,
-        "summary": sums,
-        "trials": rows,
+        "signs": [task.module.roll_sign, task.module.heading_sign],
+        "encoding": policy.encoding,
+        "scenario": dump_scenario(scenario),
+        "time_step": scenario.robot.time_step,
+        "base_policy": task.module.base_policy,
+        "policy_iteration": policy.metadata.get("iteration"),
     }
-    for label, name in (("base", "base alone"), ("module", f"learned {module} module")):
-        print(f"SUMMARY {run.name}: " + summary_line(module, name, sums[label]))
-    if module == "tilt":
-        result["roll_reduction_percent"] = roll_reduction(sums["base"], sums["module"])
-        print(
-            f"SUMMARY {run.name}: mean |roll| lowered by {result['roll_reduction_percent']:.1f} %"
+
+
+_TRIALS: dict = {}
+
+
+def run_trial(job: dict) -> dict:
+    """One trial (a worker builds each run's Diagram once)."""
+    from morf_drake.scenario import scenario_from_yaml
+
+    st = job["setup"]
+    key = (st["module"], st["scenario"], st["environment"], st["height"], tuple(st["signs"]))
+    if key not in _TRIALS:
+        _TRIALS[key] = ModuleTrials(
+            st["module"],
+            np.asarray(st["base_weights"]),
+            environment_name=st["environment"],
+            height=st["height"],
+            roll_sign=st["signs"][0],
+            heading_sign=st["signs"][1],
+            encoding=st["encoding"],
+            scenario=scenario_from_yaml(st["scenario"]),
         )
-    return result
+    trials = _TRIALS[key]
+    w = np.asarray(st["module_weights"])
+    weights = np.zeros_like(w) if job["label"] == "base" else w
+    t0 = time.perf_counter()
+    table, status, _ = trials.simulate(
+        weights,
+        warmup=warmup_steps(job["seed"]),
+        seed=job["seed"],
+        height=job["trial_height"],
+        base_weights=np.asarray(st["base_weights"]),
+    )
+    row = {"seed": job["seed"], "status": status, "wall": time.perf_counter() - t0}
+    row["height"] = job["trial_height"]
+    row.update(trial_outcome(st["module"], table, trials.scenes))
+    return {"job": job["id"], "row": row}
+
+
+def evaluate_runs(runs: list[Path], args) -> list[dict]:
+    """All trials of all runs (base-alone trials shared by runs with the same base and terrain)."""
+    from morf_drake.sweeps import executors
+
+    setups = [_setup(run, args) for run in runs]
+    seeds = list(range(args.trials))
+    heights = (
+        [float(random_heights(s, 1)[0]) for s in seeds]
+        if args.random_heights
+        else [None] * len(seeds)
+    )
+    jobs, owner = [], {}
+    for i, st in enumerate(setups):
+        base_key = (
+            st["module"],
+            st["scenario"],
+            st["environment"],
+            st["height"],
+            json.dumps(st["base_weights"]),
+        )
+        for seed, h in zip(seeds, heights, strict=True):
+            for label in ("base", "module"):
+                key = (base_key, seed) if label == "base" else (i, seed)
+                if key in owner:
+                    owner[key]["users"].append((i, label))
+                    continue
+                job = {
+                    "id": len(jobs),
+                    "setup": st,
+                    "label": label,
+                    "seed": seed,
+                    "trial_height": h,
+                    "users": [(i, label)],
+                }
+                owner[key] = job
+                jobs.append(job)
+    rows = {(i, lab): {} for i in range(len(setups)) for lab in ("base", "module")}
+
+    def on_result(job, result):
+        r = result["row"]
+        for i, label in job["users"]:
+            rows[(i, label)][r["seed"]] = r
+            name = Path(setups[i]["run"]).name
+            fields = {k: v for k, v in r.items() if k not in ("wall", "seed")}
+            print(
+                f"{name} seed {r['seed']} {label:6s} wall {r['wall']:5.1f} s {fields}", flush=True
+            )
+
+    pickled = [{k: v for k, v in j.items() if k != "users"} for j in jobs]
+    by_id = {j["id"]: j for j in jobs}
+    if args.workers > 1:
+        pool = executors.process_pool(args.workers)
+        try:
+            executors.run_processes(
+                pickled,
+                args.workers,
+                lambda t, r: on_result(by_id[t["id"]], r),
+                fn=run_trial,
+                pool=pool,
+            )
+        finally:
+            pool.shutdown(wait=True)
+    else:
+        executors.run_serial(pickled, lambda t, r: on_result(by_id[t["id"]], r), fn=run_trial)
+    results = []
+    for i, st in enumerate(setups):
+        module, name = st["module"], Path(st["run"]).name
+        trial_rows = {lab: [rows[(i, lab)][s] for s in seeds] for lab in ("base", "module")}
+        sums = {k: summarise(module, v) for k, v in trial_rows.items()}
+        result = {
+            **{
+                k: st[k]
+                for k in (
+                    "run",
+                    "module",
+                    "base_policy",
+                    "policy_iteration",
+                    "time_step",
+                    "height",
+                )
+            },
+            "policy": args.policy,
+            "random_heights": bool(args.random_heights),
+            "summary": sums,
+            "trials": trial_rows,
+        }
+        for label, text in (("base", "base alone"), ("module", f"learned {module} module")):
+            print(f"SUMMARY {name}: " + summary_line(module, text, sums[label]))
+        if module == "tilt":
+            result["roll_reduction_percent"] = roll_reduction(sums["base"], sums["module"])
+            print(
+                f"SUMMARY {name}: mean |roll| lowered by {result['roll_reduction_percent']:.1f} %"
+            )
+        results.append(result)
+    return results
 
 
 def main() -> None:
@@ -144,13 +256,12 @@ def main() -> None:
     p.add_argument("--random-heights", action="store_true", help="E11 platform heights")
     p.add_argument("--height", type=float, default=None, help="plate/platform height (m)")
     p.add_argument("--time-step", type=float, default=None, help="plant step (default: the run's)")
+    p.add_argument("--workers", type=int, default=1, help="trials in this many processes")
     args = p.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    results = []
-    for run in args.runs:
-        r = evaluate_run(run, args)
+    results = evaluate_runs(args.runs, args)
+    for run, r in zip(args.runs, results, strict=True):
         r["curve"] = curve_figure(run, r["module"], args.out / f"{run.name}_curve.png")
-        results.append(r)
     (args.out / "summary.json").write_text(json.dumps(results, indent=1))
     print(f"wrote {args.out / 'summary.json'}")
 
