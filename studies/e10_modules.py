@@ -94,6 +94,7 @@ def _setup(run: Path, args) -> dict:
         raise SystemExit(f"{run}: not a module task (no module.name in task.yaml)")
     policy = read_policy(run / args.policy)
     scenario = rollout_scenario(task)
+    scenario.description = "module evaluation"  # runs differing only in their task share trials
     if args.time_step is not None:
         scenario.robot.time_step = args.time_step
     height = args.height if args.height is not None else task.module.environment.height
