@@ -8,6 +8,7 @@ base and the learned module, and the export to the reference format read
 back.
 """
 
+import dataclasses
 import json
 import re
 
@@ -33,19 +34,10 @@ OUTCOME = {
 
 
 def _sub_rewards(module):
+    """distance and every term the module's reward weighs (Paper IV eqs. 7-9)."""
     w = MODULE_REWARD_WEIGHTS[module]
-    names = [
-        n
-        for n in (
-            "instability",
-            "height_error",
-            "slippage",
-            "tilt_mean",
-            "tilt_variance",
-            "heading_error",
-        )
-        if getattr(w, n) != 0.0
-    ]
+    skip = ("distance", "instability_cap")
+    names = [f.name for f in dataclasses.fields(w) if f.name not in skip and getattr(w, f.name)]
     return ["distance", *names]
 
 
