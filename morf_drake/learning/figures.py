@@ -14,12 +14,78 @@ def per_iteration(columns: dict, name: str, how=np.mean) -> tuple[np.ndarray, np
     return its, np.array([how(columns[name][it == i]) for i in its])
 
 
-def curve_stats(runs: list[dict], name: str = "reward"):
-    """Iterations and mean ± SD over runs of the per-iteration mean of ``name``."""
-    curves = [per_iteration(r, name)[1] for r in runs]
+def stack_curves(curves) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Iterations, mean and sample SD (ddof 1) over repetitions, and their count.
+
+    ``curves``: one per-iteration curve per repetition; they are compared over
+    the iterations every repetition ran (the shortest). A single repetition has
+    SD NaN (no spread to show).
+    """
+    curves = [np.asarray(c, dtype=float) for c in curves]
+    if not curves:
+        raise ValueError("stack_curves: no curves")
     n = min(len(c) for c in curves)
     arr = np.array([c[:n] for c in curves])
-    return np.arange(n), arr.mean(axis=0), arr.std(axis=0)
+    sd = arr.std(axis=0, ddof=1) if len(curves) > 1 else np.full(n, np.nan)
+    return np.arange(n), arr.mean(axis=0), sd, len(curves)
+
+
+def curve_stats(runs: list[dict], name: str = "reward"):
+    """Iterations and mean ± SD (sample SD) over runs of the per-iteration mean of ``name``."""
+    its, mean, sd, _ = stack_curves([per_iteration(r, name)[1] for r in runs])
+    return its, mean, sd
+
+
+#: Axis labels of the study figure's panels.
+_STUDY_PANELS = {
+    "reward": "reward",
+    "distance": "distance (m)",
+    "speed": "speed (m/s)",
+    "cot": "CoT",
+}
+
+
+def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path:
+    """Every condition's mean ± SD over repetitions, one panel per quantity.
+
+    ``curves``: condition → quantity → one per-iteration curve per repetition
+    (as :func:`morf_drake.learning.study.study_curves` returns); panels for the
+    quantities of ``_STUDY_PANELS`` that every condition has. ``reference``:
+    (iterations, mean reward) curves drawn grey in the reward panel.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = [q for q in _STUDY_PANELS if all(q in per_q for per_q in curves.values())]
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(6.4, 2.2 * len(panels) + 0.6), sharex=True, squeeze=False
+    )
+    for ax, q in zip(axes[:, 0], panels, strict=True):
+        if q == "reward":
+            for k, (rit, rmean) in enumerate(reference or []):
+                ax.plot(rit, rmean, color="0.6", lw=0.7, label="original logs" if not k else None)
+        for k, (cond, per_q) in enumerate(curves.items()):
+            its, mean, sd, n = stack_curves(per_q[q])
+            ax.plot(
+                its, mean, color=f"C{k}", lw=1.2, label=f"{cond} ({n})" if q == panels[0] else None
+            )
+            if n > 1:
+                ax.fill_between(its, mean - sd, mean + sd, color=f"C{k}", alpha=0.2)
+        ax.set_ylabel(_STUDY_PANELS[q], fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, title="condition (runs); band ± SD", title_fontsize=7)
+    axes[0, 0].set_title(
+        (title + ": " if title else "") + "mean over seeds of the iteration's mean roll-out",
+        fontsize=9,
+    )
+    axes[-1, 0].set_xlabel("iteration")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> list[Path]:

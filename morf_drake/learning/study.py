@@ -12,18 +12,26 @@ A learning-study file (``studies/e8_encodings.yaml``)::
       - {name: cpg_only, set: [encoding=cpg_only, "initial.cpg_only=[0, 0, 0, 0, 2.06, -0.04]"]}
     evaluate_time_step: 0.004     # plant step of the evaluation roll-outs (s)
     reach_condition: ""           # E9: iterations each condition needs to reach
-                                  # this condition's final mean reward
+                                  # this condition's final reward
+    final_window: 10              # "final" = mean over the last 10 iterations
     reference_policy: "reference:cpg_rbfn_framework/RL_job_base.json"
                                   # evaluated beside the runs (same reward and step)
     reference_logs: true          # draw the original learning logs' curves
     published: "..."              # the published outcome, quoted in the report
 
 ``run_learning_study`` runs every (condition, seed) into
-``OUT/<condition>/seed_<s>`` (resuming a run that has a checkpoint), then
-evaluates each run's best policy (``policy.json``) in one roll-out at
-``evaluate_time_step`` and writes ``OUT/summary.csv`` (one row per run),
-``OUT/learning_curve.png`` / ``sub_rewards.png`` (mean ± SD over seeds per
-condition) and ``OUT/report.md``.
+``OUT/<condition>/seed_<s>`` (resuming a run that has a checkpoint; a finished
+run with the same resolved task runs no iteration), then evaluates each run's
+best policy (``policy.json``) in one roll-out at ``evaluate_time_step`` and
+writes (:func:`write_study_report`) ``OUT/summary.csv`` (one row per run),
+``OUT/curves.csv`` (per condition, quantity and iteration: the mean and sample
+SD over the seeds of the iteration's mean roll-out value),
+``OUT/learning_curves.png`` (every condition's mean ± SD curves),
+``OUT/<condition>/learning_curve.png`` / ``sub_rewards.png`` and
+``OUT/report.md``: the tables of final reward, distance, speed and CoT per
+condition (mean ± SD over seeds), the best policies' evaluation and, with
+``reach_condition``, the iterations and simulated minutes each condition needs
+to reach that condition's final reward.
 """
 
 import csv
@@ -55,6 +63,7 @@ class LearningStudy:
     reach_condition: str = ""
     reference_policy: str = ""
     reference_logs: bool = False
+    final_window: int = 10
     published: str = ""
     base_dir: str = ""
     source: str = field(default="", compare=False)
@@ -96,6 +105,10 @@ def load_learning_study(path) -> LearningStudy:
     if study.reach_condition and study.reach_condition not in names:
         raise LearningStudyError(
             f"{source}: reach_condition must be one of {names}, got {study.reach_condition!r}"
+        )
+    if not 1 <= study.final_window <= 10000:
+        raise LearningStudyError(
+            f"{source}: final_window must be in [1, 10000] iterations, got {study.final_window!r}"
         )
     if not 1e-5 <= study.evaluate_time_step <= 1 / 60:
         raise LearningStudyError(
@@ -142,13 +155,6 @@ def evaluate_policy(task, policy_path, time_step: float) -> dict:
     return out
 
 
-def _curve(csv_path):
-    from morf_drake.learning.figures import per_iteration
-    from morf_drake.learning.runner import read_learning_csv
-
-    return per_iteration(read_learning_csv(csv_path), "reward")
-
-
 def reference_log_curves() -> list[tuple[np.ndarray, np.ndarray]]:
     """(iterations, mean reward) of the original learning logs, when the reference is present."""
     from morf_drake.paths import reference_dir
@@ -162,6 +168,99 @@ def reference_log_curves() -> list[tuple[np.ndarray, np.ndarray]]:
     return curves
 
 
+def _nanmean(values) -> float:
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if v.size else float("nan")
+
+
+def run_summary(run_dir, final_window: int = 10) -> dict:
+    """The numbers of one learning run, from its ``learning.csv`` alone.
+
+    ``final_reward``: the mean over the last ``final_window`` iterations (or all,
+    when fewer ran) of the iteration's mean roll-out reward; ``final_speed``,
+    ``final_cot``, ``final_distance``: the mean over the roll-outs of those
+    iterations (finite values only: a standing roll-out has no CoT);
+    ``last_mean_reward``: the last iteration's mean reward; ``best_reward`` and
+    ``best_iteration``: the best roll-out (the one ``policy.json`` holds);
+    ``failed_rollouts``: roll-outs whose status is ``failed``.
+    """
+    from morf_drake.learning.figures import per_iteration
+    from morf_drake.learning.runner import LEARNING_CSV, read_learning_csv
+
+    table = read_learning_csv(Path(run_dir) / LEARNING_CSV)
+    if "reward" not in table:
+        raise LearningStudyError(f"{Path(run_dir) / LEARNING_CSV}: no roll-outs")
+    its, mean = per_iteration(table, "reward")
+    w = max(1, min(int(final_window), len(its)))
+    in_window = np.isin(table["iteration"].astype(int), its[-w:])
+    best = int(np.argmax(table["reward"]))
+    row = {
+        "iterations": len(its),
+        "final_window": w,
+        "final_reward": float(np.mean(mean[-w:])),
+        "last_mean_reward": float(mean[-1]),
+        "best_reward": float(table["reward"][best]),
+        "best_iteration": int(table["iteration"][best]),
+    }
+    for name in ("speed", "cot", "distance"):
+        if name in table:
+            row[f"final_{name}"] = _nanmean(table[name][in_window])
+    if "status" in table:
+        row["failed_rollouts"] = int(np.sum(table["status"] == "failed"))
+    return row
+
+
+def first_reach(curve, target: float) -> int | None:
+    """The first index at which ``curve`` is at least ``target`` (None: never)."""
+    hit = np.flatnonzero(np.asarray(curve, dtype=float) >= target)
+    return int(hit[0]) if hit.size else None
+
+
+def mean_sd(values) -> tuple[float, float, int]:
+    """Mean, sample SD (ddof 1; NaN for a single value) and count of the finite values."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return float("nan"), float("nan"), 0
+    return float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else float("nan"), int(v.size)
+
+
+def _fmt_mean_sd(values, digits: int = 3) -> str:
+    m, sd, n = mean_sd(values)
+    if n == 0:
+        return "n/a"
+    return f"{m:.{digits}f} ± {sd:.{digits}f}" if n > 1 else f"{m:.{digits}f}"
+
+
+def _code_version() -> str:
+    """The package version, and the git commit of its checkout when it is one."""
+    import subprocess
+
+    from morf_drake import __version__
+
+    root = Path(__file__).resolve().parents[2]
+    text = f"morf-drake {__version__}"
+    try:
+        commit = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return text
+    return f"{text}, commit {commit}{' (with uncommitted changes)' if dirty else ''}"
+
+
 def run_learning_study(
     path,
     out_dir,
@@ -171,14 +270,28 @@ def run_learning_study(
     scheduler: str = "",
     overrides=(),
     seeds=None,
+    conditions=None,
     progress: bool = True,
     evaluate: bool = True,
 ) -> Path:
+    """Run (or resume) every condition × seed of the study file ``path`` into ``out_dir``.
+
+    A run folder that holds a checkpoint is resumed (``learn`` refuses it when
+    its task differs: the folder of an earlier run is reused only with the
+    same resolved task); a finished one runs no iteration. ``conditions``:
+    only these condition names (default all). Returns ``out_dir``.
+    """
     from morf_drake.learning.runner import CHECKPOINT, learn
 
     study = load_learning_study(path)
     if seeds is not None:
         study.seeds = list(seeds)
+    if conditions is not None:
+        names = [c.name for c in study.conditions]
+        unknown = [c for c in conditions if c not in names]
+        if unknown or not conditions:
+            raise LearningStudyError(f"conditions: choose from {names}, got {list(conditions)!r}")
+        study.conditions = [c for c in study.conditions if c.name in conditions]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -200,9 +313,8 @@ def run_learning_study(
             row = {
                 "condition": cond.name,
                 "seed": seed,
-                "iterations": outcome.iterations_done,
-                "final_mean_reward": _curve(run_dir / "learning.csv")[1][-1],
-                "best_reward": outcome.best_reward,
+                **run_summary(run_dir, study.final_window),
+                "iterations_run_now": outcome.rollouts_run // task.pibb.rollouts,
                 "rollouts_per_iteration": task.pibb.rollouts,
                 "rollout_duration": task.rollout.duration,
             }
@@ -214,7 +326,7 @@ def run_learning_study(
     reference = None
     if evaluate and study.reference_policy:
         reference = _evaluate_reference(study, overrides)
-    _write_summary(study, out_dir, rows, reference)
+    write_study_report(study, out_dir, rows, reference)
     return out_dir
 
 
@@ -242,48 +354,154 @@ def _evaluate_reference(study: LearningStudy, overrides) -> dict | None:
     return ev
 
 
-def _write_summary(
-    study: LearningStudy, out_dir: Path, rows: list[dict], reference: dict | None = None
-) -> None:
-    from morf_drake.learning.figures import learning_figures
+#: Per-iteration quantities of learning.csv drawn and tabled over repetitions
+#: (mean over an iteration's roll-outs, then mean ± SD over the seeds).
+CURVE_QUANTITIES = ("reward", "distance", "speed", "cot")
 
+
+def study_curves(run_dirs: list[Path]) -> dict[str, list[np.ndarray]]:
+    """Per quantity (``CURVE_QUANTITIES`` and every ``w_`` sub-reward): one curve per run."""
+    from morf_drake.learning.figures import per_iteration
+    from morf_drake.learning.runner import LEARNING_CSV, read_learning_csv
+
+    tables = [read_learning_csv(Path(d) / LEARNING_CSV) for d in run_dirs]
+    names = [q for q in CURVE_QUANTITIES if all(q in t for t in tables)]
+    names += [c for c in tables[0] if c.startswith("w_") and all(c in t for t in tables)]
+    return {q: [per_iteration(t, q, _nanmean)[1] for t in tables] for q in names}
+
+
+def reach(
+    curves: dict[str, list[np.ndarray]], target: float, minutes_per_iteration: dict[str, float]
+) -> dict[str, dict]:
+    """Per condition: when its seed-mean reward curve (and each seed's) first reaches ``target``.
+
+    ``curves``: condition → one per-iteration mean-reward curve per seed (the
+    seed-mean is over the iterations every seed ran). Returns condition →
+    ``{"iteration", "minutes", "per_seed", "iterations_compared"}``, where
+    ``minutes`` is the simulated time of the roll-outs of iterations 0..iteration
+    (None when not reached).
+    """
+    from morf_drake.learning.figures import stack_curves
+
+    out = {}
+    for name, cs in curves.items():
+        _, mean, _, _ = stack_curves(cs)
+        it = first_reach(mean, target)
+        per_it = minutes_per_iteration[name]
+        out[name] = {
+            "iteration": it,
+            "minutes": None if it is None else (it + 1) * per_it,
+            "per_seed": [first_reach(c, target) for c in cs],
+            "iterations_compared": len(mean),
+            "minutes_compared": len(mean) * per_it,
+        }
+    return out
+
+
+def _write_curves_csv(path: Path, curves: dict[str, dict[str, list[np.ndarray]]]) -> None:
+    from morf_drake.learning.figures import stack_curves
+
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["condition", "quantity", "iteration", "runs", "mean", "sd"])
+        for cond, per_q in curves.items():
+            for q, cs in per_q.items():
+                its, mean, sd, n = stack_curves(cs)
+                for i, m, s in zip(its, mean, sd, strict=True):
+                    w.writerow([cond, q, int(i), n, repr(float(m)), repr(float(s))])
+
+
+def write_study_report(
+    study: LearningStudy, out_dir, rows: list[dict], reference: dict | None = None
+) -> None:
+    """``summary.csv``, ``curves.csv``, ``report.md`` and the figures from the runs' rows.
+
+    ``rows``: one dict per run (``condition``, ``seed``, the keys of
+    :func:`run_summary`, optionally ``eval_*``); the learning curves are read
+    from ``OUT/<condition>/seed_<s>/learning.csv``.
+    """
+    from morf_drake.learning.figures import learning_figures, study_figure
+
+    out_dir = Path(out_dir)
     cols = list(dict.fromkeys(k for r in rows for k in r))
     with (out_dir / "summary.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
         for r in rows:
             w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in r.items()})
+    conds = [c.name for c in study.conditions if any(r["condition"] == c.name for r in rows)]
+    by_cond = {c: [r for r in rows if r["condition"] == c] for c in conds}
+    run_dirs = {c: [out_dir / c / f"seed_{r['seed']}" for r in rs] for c, rs in by_cond.items()}
+    curves = {c: study_curves(d) for c, d in run_dirs.items()}
+    _write_curves_csv(out_dir / "curves.csv", curves)
+    logs = reference_log_curves() if study.reference_logs else []
+    study_figure(curves, out_dir / "learning_curves.png", title=study.id, reference=logs)
+    for c in conds:
+        learning_figures(
+            [d / "learning.csv" for d in run_dirs[c]],
+            _fig_dir(out_dir, c),
+            title=f"{study.id} {c}",
+            reference=logs or None,
+        )
+
+    def col(rs, key):
+        return [r.get(key, np.nan) for r in rs]
+
     lines = [f"# {study.id}: {study.description.strip()}", ""]
     if study.published:
         lines += [f"Published: {study.published.strip()}", ""]
-    lines += [
-        "| condition | seeds | final mean reward | best reward | eval reward | "
-        "distance after release (m) | speed (m/s) | CoT |",
-        "|---|---|---|---|---|---|---|---|",
+    reused = [
+        f"{r['condition']}/seed_{r['seed']}" for r in rows if r.get("iterations_run_now") == 0
     ]
-    reach = {}
-    curves = {}
-    for cond in study.conditions:
-        rs = [r for r in rows if r["condition"] == cond.name]
-        paths = [out_dir / cond.name / f"seed_{r['seed']}" / "learning.csv" for r in rs]
-        curves[cond.name] = [_curve(p)[1] for p in paths]
-
-        def ms(key, rs=rs):
-            v = np.array([r.get(key, np.nan) for r in rs], dtype=float)
-            v = v[np.isfinite(v)]
-            return f"{v.mean():.3f} ± {v.std():.3f}" if v.size else "n/a"
-
-        lines.append(
-            f"| {cond.name} | {len(rs)} | {ms('final_mean_reward')} | {ms('best_reward')} | "
-            f"{ms('eval_reward')} | {ms('eval_distance_after_release')} | {ms('eval_speed')} | "
-            f"{ms('eval_cot')} |"
-        )
-        learning_figures(
-            paths,
-            _fig_dir(out_dir, cond.name),
-            title=f"{study.id} {cond.name}",
-            reference=reference_log_curves() if study.reference_logs else None,
-        )
+    lines += [
+        f"Code: {_code_version()}. Seeds: "
+        + ", ".join(f"{c} {[r['seed'] for r in rs]}" for c, rs in by_cond.items())
+        + ". Mean ± SD (sample SD) over the runs of a condition; a single run has no SD."
+        + (
+            f" Runs finished before this command (none of their iterations ran now): "
+            f"{', '.join(reused)}."
+            if reused
+            else ""
+        ),
+        "",
+        "Learning (from `learning.csv`; final = mean over the last "
+        f"{study.final_window} iterations of the iteration's mean roll-out value):",
+        "",
+        "| condition | runs | iterations | final reward | last-iteration mean reward | "
+        "best roll-out | final distance (m) | final speed (m/s) | final CoT |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c, rs in by_cond.items():
+        its = sorted({int(r["iterations"]) for r in rs})
+        cells = [c, str(len(rs)), "/".join(map(str, its))]
+        cells += [
+            _fmt_mean_sd(col(rs, key), digits)
+            for key, digits in (
+                ("final_reward", 3),
+                ("last_mean_reward", 3),
+                ("best_reward", 3),
+                ("final_distance", 3),
+                ("final_speed", 4),
+                ("final_cot", 3),
+            )
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    if any("eval_reward" in r for r in rows):
+        lines += [
+            "",
+            f"Best policy (`policy.json`) evaluated in one roll-out at a plant step of "
+            f"{study.evaluate_time_step * 1e3:g} ms (distance after release: from the end of the "
+            "body hold to the end of the roll-out; speed and CoT over the reward window):",
+            "",
+            "| condition | runs | reward | distance after release (m) | speed (m/s) | CoT |",
+            "|---|---|---|---|---|---|",
+        ]
+        for c, rs in by_cond.items():
+            lines.append(
+                f"| {c} | {len(rs)} | {_fmt_mean_sd(col(rs, 'eval_reward'))} | "
+                f"{_fmt_mean_sd(col(rs, 'eval_distance_after_release'))} | "
+                f"{_fmt_mean_sd(col(rs, 'eval_speed'), 4)} | {_fmt_mean_sd(col(rs, 'eval_cot'))} |"
+            )
     if reference is not None:
         lines += [
             "",
@@ -292,50 +510,51 @@ def _write_summary(
             f"release {reference['distance_after_release']:.3f} m, speed "
             f"{reference['speed']:.4f} m/s, CoT {reference['cot']:.3f}.",
         ]
-    logs = reference_log_curves() if study.reference_logs else []
     if logs:
         n_log = min(len(c[1]) for c in logs)
         mean_log = np.mean([c[1][:n_log] for c in logs], axis=0)
-        above = np.flatnonzero(mean_log >= 0.9)
+        at_09 = first_reach(mean_log, 0.9)
         lines += [
             "",
             f"Original learning logs ({len(logs)} runs, CoppeliaSim/Vortex, their own reward "
             f"code): mean reward {mean_log[0]:.3f} at iteration 0, {mean_log[-1]:.3f} at "
-            f"iteration {n_log - 1}; the mean first passes 0.9 at iteration "
-            f"{int(above[0]) if above.size else 'never'}.",
+            f"iteration {n_log - 1}, {np.mean(mean_log[-study.final_window :]):.3f} over the "
+            f"last {study.final_window}; the mean first passes 0.9 at iteration "
+            f"{at_09 if at_09 is not None else 'never'}.",
         ]
-    if study.reach_condition:
-        n = min(len(c) for cs in curves.values() for c in cs)
-        target_curve = np.mean([c[:n] for c in curves[study.reach_condition]], axis=0)
-        target = float(target_curve[-1])
-        rs0 = [r for r in rows if r["condition"] == study.reach_condition][0]
-        per_it = rs0["rollouts_per_iteration"] * rs0["rollout_duration"] / 60.0
+    if study.reach_condition and study.reach_condition in by_cond:
+        rs0 = by_cond[study.reach_condition]
+        target, _, n_target = mean_sd(col(rs0, "final_reward"))
+        minutes = {
+            c: rs[0]["rollouts_per_iteration"] * rs[0]["rollout_duration"] / 60.0
+            for c, rs in by_cond.items()
+        }
+        result = reach({c: curves[c]["reward"] for c in conds}, target, minutes)
         lines += [
             "",
-            f"Iterations (and simulated minutes, {per_it:.2f} min per iteration) until the "
-            f"seed-mean of the iteration's mean reward first reaches the final mean reward of "
-            f"`{study.reach_condition}` ({target:.3f}):",
+            f"Iterations (and simulated minutes: {minutes[study.reach_condition]:.2f} min per "
+            f"iteration, iteration 0 included) until the seed-mean of the iteration's mean "
+            f"reward first reaches the final reward of `{study.reach_condition}` "
+            f"({target:.3f}: the mean over its {n_target} run(s) of the mean over the last "
+            f"{study.final_window} iterations); each seed's own first iteration last:",
             "",
-            "| condition | iterations | simulated minutes |",
-            "|---|---|---|",
+            "| condition | iterations | simulated minutes | per seed (iterations) |",
+            "|---|---|---|---|",
         ]
-        for name, cs in curves.items():
-            mean = np.mean([c[:n] for c in cs], axis=0)
-            hit = np.flatnonzero(mean >= target)
-            it = int(hit[0]) if hit.size else None
-            reach[name] = it
-            lines.append(
-                f"| {name} | {it if it is not None else 'not reached'} | {(it + 1) * per_it:.1f} |"
-                if it is not None
-                else f"| {name} | not reached | > {n * per_it:.1f} |"
-            )
+        for c, res in result.items():
+            per_seed = ", ".join("—" if i is None else str(i) for i in res["per_seed"])
+            if res["iteration"] is None:
+                lines.append(
+                    f"| {c} | not reached in {res['iterations_compared']} | "
+                    f"> {res['minutes_compared']:.1f} | {per_seed} |"
+                )
+            else:
+                lines.append(f"| {c} | {res['iteration']} | {res['minutes']:.1f} | {per_seed} |")
     lines += [
         "",
-        "Evaluation: one roll-out of each run's best policy (`policy.json`) at a plant step of "
-        f"{study.evaluate_time_step * 1e3:g} ms; distance after release is from the end of the "
-        "body hold to the end of the roll-out; speed and CoT over the reward window.",
-        "",
-        "Per-condition figures: `<condition>/learning_curve.png`, `<condition>/sub_rewards.png`.",
+        "Figures: `learning_curves.png` (every condition's mean ± SD over seeds of the reward, "
+        "distance, speed and CoT per iteration), `<condition>/learning_curve.png` and "
+        "`<condition>/sub_rewards.png`; the curves as numbers in `curves.csv`.",
     ]
     (out_dir / "report.md").write_text("\n".join(lines) + "\n")
 
@@ -352,6 +571,12 @@ __all__ = [
     "is_learning_study",
     "load_learning_study",
     "run_learning_study",
+    "run_summary",
+    "first_reach",
+    "mean_sd",
+    "reach",
+    "study_curves",
+    "write_study_report",
     "evaluate_policy",
     "reference_log_curves",
 ]

@@ -45,7 +45,17 @@ def test_e8_short_variant(tmp_path):
         assert r["eval_status"] == "ok"
         assert float(r["eval_reward"]) == float(r["eval_reward"])  # finite, not NaN
     report = (out / "report.md").read_text()
-    assert "| cpg_only | 1 |" in report and "Published:" in report
+    assert "| cpg_only | 1 | 2 |" in report and "Published:" in report
+    assert "final CoT" in report and "distance after release (m)" in report
+    with (out / "curves.csv").open(newline="") as f:
+        curves = list(csv.DictReader(f))
+    assert {r["condition"] for r in curves if r["quantity"] == "reward"} == {
+        "indirect",
+        "semi_indirect",
+        "direct",
+        "cpg_only",
+    }
+    assert (out / "learning_curves.png").is_file()
     if reference_dir() is not None:
         assert "Reference policy `RL_job_base.json` under the same reward" in report
         assert "Original learning logs (5 runs" in report

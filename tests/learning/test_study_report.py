@@ -1,0 +1,180 @@
+"""Learning-study tables, mean ± SD curves and the reach computation on synthetic learning.csv."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from morf_drake.learning.figures import stack_curves
+from morf_drake.learning.study import (
+    LearningCondition,
+    LearningStudy,
+    LearningStudyError,
+    first_reach,
+    load_learning_study,
+    mean_sd,
+    reach,
+    run_learning_study,
+    run_summary,
+    study_curves,
+    write_study_report,
+)
+
+COLUMNS = ["iteration", "index", "sigma", "reward", "distance", "w_distance", "speed"]
+COLUMNS += ["power", "cot", "status", "error", "wall_time"]
+
+
+def write_run(folder, rewards, *, speed=0.1, cot=0.7, failed=()):
+    """A learning.csv with ``rewards[i][k]`` for roll-out k of iteration i."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with (folder / "learning.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(COLUMNS)
+        for i, row in enumerate(rewards):
+            for k, r in enumerate(row):
+                c = "nan" if (i, k) == (0, 0) else repr(cot + 0.01 * i)
+                status = "failed" if (i, k) in failed else "ok"
+                w.writerow(
+                    [i, k, 0.02, repr(r), repr(r / 3), repr(r), speed, 1.0, c, status, "", 1.0]
+                )
+    return folder
+
+
+def test_run_summary_final_window_best_and_metrics(tmp_path):
+    rewards = [[0.0, 0.2], [0.4, 0.6], [0.8, 1.4], [1.0, 1.2]]
+    d = write_run(tmp_path / "run", rewards, failed={(1, 0)})
+    s = run_summary(d, final_window=2)
+    assert s["iterations"] == 4 and s["final_window"] == 2
+    assert s["final_reward"] == pytest.approx((1.1 + 1.1) / 2)
+    assert s["last_mean_reward"] == pytest.approx(1.1)
+    assert (s["best_reward"], s["best_iteration"]) == (1.4, 2)
+    assert s["final_cot"] == pytest.approx(np.mean([0.72, 0.72, 0.73, 0.73]))
+    assert s["final_speed"] == pytest.approx(0.1)
+    assert s["final_distance"] == pytest.approx(np.mean([0.8, 1.4, 1.0, 1.2]) / 3)
+    assert s["failed_rollouts"] == 1
+    # A window longer than the run uses every iteration; the NaN CoT is skipped.
+    s_all = run_summary(d, final_window=50)
+    assert s_all["final_window"] == 4
+    assert s_all["final_reward"] == pytest.approx(np.mean([0.1, 0.5, 1.1, 1.1]))
+    assert np.isfinite(s_all["final_cot"])
+
+
+def test_stack_curves_trims_to_shortest_and_uses_sample_sd():
+    its, mean, sd, n = stack_curves([[0.0, 1.0, 2.0], [2.0, 3.0]])
+    assert n == 2 and list(its) == [0, 1]
+    assert list(mean) == [1.0, 2.0]
+    assert sd == pytest.approx([np.sqrt(2.0), np.sqrt(2.0)])
+    _, _, sd1, n1 = stack_curves([[1.0, 2.0]])
+    assert n1 == 1 and np.all(np.isnan(sd1))
+    m, s, k = mean_sd([1.0, 0.8, float("nan")])
+    assert (m, k) == (pytest.approx(0.9), 2) and s == pytest.approx(np.std([1.0, 0.8], ddof=1))
+
+
+def test_reach_seed_mean_and_per_seed():
+    assert first_reach([0.1, 0.5, 0.4, 0.9], 0.45) == 1
+    assert first_reach([0.1, 0.2], 0.45) is None
+    curves = {
+        "prior": [np.array([0.5, 0.8, 1.0, 1.0]), np.array([0.3, 0.6, 0.7, 1.0])],
+        "scratch": [np.array([0.0, 0.2, 0.5, 0.8]), np.array([0.0, 0.1, 0.3, 0.6])],
+    }
+    res = reach(curves, 0.7, {"prior": 0.8, "scratch": 0.8})
+    # prior: seed-mean 0.4, 0.7, ... → iteration 1, i.e. 2 iterations × 0.8 min.
+    assert res["prior"]["iteration"] == 1
+    assert res["prior"]["minutes"] == pytest.approx(1.6)
+    assert res["prior"]["per_seed"] == [1, 2]
+    # scratch: seed-mean 0, 0.15, 0.4, 0.7 → iteration 3; seed 2 never.
+    assert res["scratch"]["iteration"] == 3 and res["scratch"]["per_seed"] == [3, None]
+    res_hi = reach(curves, 2.0, {"prior": 0.8, "scratch": 0.8})
+    assert res_hi["prior"]["iteration"] is None and res_hi["prior"]["minutes"] is None
+    assert res_hi["prior"]["minutes_compared"] == pytest.approx(3.2)
+
+
+def _study(**kw):
+    return LearningStudy(
+        id="T",
+        description="synthetic",
+        seeds=[1, 2],
+        conditions=[LearningCondition("scratch"), LearningCondition("prior")],
+        published="13 vs 133 minutes",
+        **kw,
+    )
+
+
+def _rows(out, study, rollouts=2, duration=6.0):
+    rows = []
+    for c in study.conditions:
+        for seed in study.seeds:
+            rows.append(
+                {
+                    "condition": c.name,
+                    "seed": seed,
+                    **run_summary(out / c.name / f"seed_{seed}", study.final_window),
+                    "iterations_run_now": 0,
+                    "rollouts_per_iteration": rollouts,
+                    "rollout_duration": duration,
+                }
+            )
+    return rows
+
+
+def test_write_study_report_tables_curves_and_reach(tmp_path):
+    out = tmp_path / "study"
+    # scratch: seed 1 ends at 1.0, seed 2 at 0.8 (final window 2: both flat at the end).
+    write_run(out / "scratch" / "seed_1", [[0.0, 0.0], [0.5, 0.5], [1.0, 1.0], [1.0, 1.0]])
+    write_run(out / "scratch" / "seed_2", [[0.0, 0.0], [0.2, 0.2], [0.8, 0.8], [0.8, 0.8]])
+    # prior: seed-mean 0.6, 0.95, 1.1, 1.2 → reaches the scratch final 0.9 at iteration 1.
+    write_run(out / "prior" / "seed_1", [[0.7, 0.7], [1.0, 1.0], [1.2, 1.2], [1.2, 1.2]])
+    write_run(out / "prior" / "seed_2", [[0.5, 0.5], [0.9, 0.9], [1.0, 1.0], [1.2, 1.2]])
+    study = _study(reach_condition="scratch", final_window=2)
+    rows = _rows(out, study)
+    write_study_report(study, out, rows)
+    report = (out / "report.md").read_text()
+    # Final reward per condition: scratch 0.9 ± SD(1.0, 0.8), prior mean(1.2, 1.1) ± SD.
+    sd = np.std([1.0, 0.8], ddof=1)
+    assert f"| scratch | 2 | 4 | 0.900 ± {sd:.3f} |" in report
+    assert f"| prior | 2 | 4 | 1.150 ± {np.std([1.2, 1.1], ddof=1):.3f} |" in report
+    assert "Published: 13 vs 133 minutes" in report
+    # Reach: 2 roll-outs × 6 s = 0.2 min per iteration.
+    assert "reaches the final reward of `scratch` (0.900" in report
+    assert "| prior | 1 | 0.4 | 1, 1 |" in report
+    assert "| scratch | 2 | 0.6 | 2, — |" in report
+    assert "Runs finished before this command" in report
+    with (out / "curves.csv").open(newline="") as f:
+        curves = list(csv.DictReader(f))
+    prior_reward = [r for r in curves if r["condition"] == "prior" and r["quantity"] == "reward"]
+    assert [float(r["mean"]) for r in prior_reward] == pytest.approx([0.6, 0.95, 1.1, 1.2])
+    assert float(prior_reward[0]["sd"]) == pytest.approx(np.std([0.7, 0.5], ddof=1))
+    assert {r["quantity"] for r in curves} >= {"reward", "speed", "cot", "w_distance"}
+    with (out / "summary.csv").open(newline="") as f:
+        summary = list(csv.DictReader(f))
+    assert [(r["condition"], r["seed"]) for r in summary] == [
+        ("scratch", "1"),
+        ("scratch", "2"),
+        ("prior", "1"),
+        ("prior", "2"),
+    ]
+    for name in ("learning_curves.png", "prior/learning_curve.png", "scratch/sub_rewards.png"):
+        assert (out / name).stat().st_size > 1000
+
+
+def test_report_single_run_has_no_sd_and_unreached_condition(tmp_path):
+    out = tmp_path / "study"
+    write_run(out / "scratch" / "seed_1", [[0.0, 0.0], [1.0, 1.0]])
+    write_run(out / "prior" / "seed_1", [[0.1, 0.1], [0.2, 0.2]])
+    study = _study(reach_condition="scratch", final_window=1)
+    study.seeds = [1]
+    write_study_report(study, out, _rows(out, study))
+    report = (out / "report.md").read_text()
+    assert "| scratch | 1 | 2 | 1.000 | 1.000 |" in report
+    assert "| prior | not reached in 2 | > 0.4 | — |" in report
+    assert set(study_curves([out / "prior" / "seed_1"])) >= {"reward", "w_distance"}
+
+
+def test_study_file_checks_final_window_and_conditions(tmp_path):
+    p = tmp_path / "s.yaml"
+    p.write_text("id: X\nconditions:\n  - {name: a}\nfinal_window: 0\n")
+    with pytest.raises(LearningStudyError, match="final_window must be in"):
+        load_learning_study(p)
+    p.write_text("id: X\nconditions:\n  - {name: a}\n")
+    with pytest.raises(LearningStudyError, match=r"conditions: choose from \['a'\]"):
+        run_learning_study(p, tmp_path / "out", conditions=["b"], progress=False)
