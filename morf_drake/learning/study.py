@@ -330,6 +330,60 @@ def run_learning_study(
     return out_dir
 
 
+def report_learning_study(
+    path, out_dir, *, overrides=(), evaluate: bool = True, progress: bool = True
+) -> Path:
+    """Evaluate and report the runs already in ``out_dir``; runs no learning iteration.
+
+    Every ``OUT/<condition>/seed_<s>/learning.csv`` of the study's conditions is
+    taken, whatever its seeds and however many iterations it holds (a partial
+    run is reported as such: its iteration count is in the tables and the
+    seed-mean curves stop at the shortest run). Each run is evaluated with its
+    own ``task.yaml``; ``task_matches_study`` in ``summary.csv`` says whether
+    that is the task the study file gives its condition and seed.
+    """
+    from morf_drake.learning.runner import LEARNING_CSV
+    from morf_drake.learning.task import dump_task, load_task
+
+    study = load_learning_study(path)
+    out_dir = Path(out_dir)
+    rows = []
+    for cond in study.conditions:
+        folders = sorted(
+            (int(d.name.split("_", 1)[1]), d)
+            for d in (out_dir / cond.name).glob("seed_*")
+            if d.name.split("_", 1)[1].isdigit() and (d / LEARNING_CSV).is_file()
+        )
+        for seed, run_dir in folders:
+            if progress:
+                print(f"{study.id or 'study'}: {cond.name}, seed {seed}: {run_dir}", flush=True)
+            task = load_task(run_dir / "task.yaml")
+            expected = condition_task(study, cond, seed, overrides)
+            row = {
+                "condition": cond.name,
+                "seed": seed,
+                **run_summary(run_dir, study.final_window),
+                "iterations_run_now": 0,
+                "rollouts_per_iteration": task.pibb.rollouts,
+                "rollout_duration": task.rollout.duration,
+                "task_matches_study": dump_task(task) == dump_task(expected),
+            }
+            if evaluate:
+                ev = evaluate_policy(task, run_dir / "policy.json", study.evaluate_time_step)
+                row.update({f"eval_{k}": v for k, v in ev.items() if k != "status"})
+                row["eval_status"] = ev["status"]
+            rows.append(row)
+    if not rows:
+        raise LearningStudyError(f"{out_dir}: no <condition>/seed_<s>/learning.csv of {study.id}")
+    seeds = sorted({r["seed"] for r in rows})
+    study.seeds = seeds
+    reference = None
+    if evaluate and study.reference_policy:
+        reference = _evaluate_reference(study, overrides)
+    write_study_report(study, out_dir, rows, reference)
+    return out_dir
+
+
 def _evaluate_reference(study: LearningStudy, overrides) -> dict | None:
     """The study's reference policy evaluated like the runs; None when its file is absent."""
     from morf_drake.learning.task import resolve_initial_policy
@@ -463,6 +517,16 @@ def write_study_report(
             if reused
             else ""
         ),
+    ]
+    differ = [
+        f"{r['condition']}/seed_{r['seed']}" for r in rows if r.get("task_matches_study") is False
+    ]
+    if differ:
+        lines.append(
+            "Runs whose task.yaml is not the task the study file gives them (compare "
+            f"task.yaml): {', '.join(differ)}."
+        )
+    lines += [
         "",
         "Learning (from `learning.csv`; final = mean over the last "
         f"{study.final_window} iterations of the iteration's mean roll-out value):",
@@ -571,6 +635,7 @@ __all__ = [
     "is_learning_study",
     "load_learning_study",
     "run_learning_study",
+    "report_learning_study",
     "run_summary",
     "first_reach",
     "mean_sd",
@@ -580,3 +645,30 @@ __all__ = [
     "evaluate_policy",
     "reference_log_curves",
 ]
+
+
+def main(argv=None) -> int:
+    """``python -m morf_drake.learning.study report STUDY --out DIR``: report existing runs."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m morf_drake.learning.study")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("report", help="evaluate and report the runs in --out (no learning)")
+    r.add_argument("study", help="a learning-study file")
+    r.add_argument("--out", required=True, help="the study's output folder")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    r.add_argument("--no-evaluate", action="store_true", help="skip the evaluation roll-outs")
+    args = p.parse_args(argv)
+    try:
+        out = report_learning_study(
+            args.study, args.out, overrides=args.set, evaluate=not args.no_evaluate
+        )
+    except (LearningStudyError, FileNotFoundError) as e:
+        print(f"error: {e}", flush=True)
+        return 2
+    print(f"wrote {out}/summary.csv, curves.csv, report.md and the figures")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -178,3 +178,41 @@ def test_study_file_checks_final_window_and_conditions(tmp_path):
     p.write_text("id: X\nconditions:\n  - {name: a}\n")
     with pytest.raises(LearningStudyError, match=r"conditions: choose from \['a'\]"):
         run_learning_study(p, tmp_path / "out", conditions=["b"], progress=False)
+
+
+def test_report_from_existing_folders_without_learning(tmp_path):
+    from morf_drake.learning.study import condition_task, report_learning_study
+    from morf_drake.learning.task import dump_task
+
+    p = tmp_path / "s.yaml"
+    p.write_text(
+        "id: R\ntask: base_walking\nseeds: [1]\nreach_condition: a\nfinal_window: 1\n"
+        "conditions:\n  - {name: a, set: [encoding=indirect]}\n"
+        "  - {name: b, set: [encoding=direct]}\n"
+    )
+    from morf_drake.learning.study import load_learning_study as load
+
+    study = load(p)
+    out = tmp_path / "out"
+    runs = {("a", 1): [[0.0, 0.0], [1.0, 1.0]], ("a", 2): [[0.0, 0.0], [0.6, 0.6]]}
+    runs[("b", 3)] = [[0.5, 0.5], [0.9, 0.9]]
+    for (c, seed), rewards in runs.items():
+        d = write_run(out / c / f"seed_{seed}", rewards)
+        cond = next(x for x in study.conditions if x.name == c)
+        extra = ["pibb.rollouts=4"] if c == "b" else []
+        (d / "task.yaml").write_text(dump_task(condition_task(study, cond, seed, extra)))
+    (out / "b" / "seed_x").mkdir()  # not a seed folder: ignored
+    report_learning_study(p, out, evaluate=False, progress=False)
+    with (out / "summary.csv").open(newline="") as f:
+        rows = {(r["condition"], r["seed"]): r for r in csv.DictReader(f)}
+    assert sorted(rows) == [("a", "1"), ("a", "2"), ("b", "3")]
+    assert rows[("a", "2")]["task_matches_study"] == "True"
+    assert rows[("b", "3")]["task_matches_study"] == "False"
+    assert rows[("b", "3")]["rollouts_per_iteration"] == "4"
+    report = (out / "report.md").read_text()
+    assert "Seeds: a [1, 2], b [3]" in report
+    assert "not the task the study file gives them (compare task.yaml): b/seed_3" in report
+    # Target: a's final 0.8; b reaches it at iteration 1 = 2 iterations × 4 × 6 s = 0.8 min.
+    assert "| b | 1 | 0.8 | 1 |" in report
+    with pytest.raises(LearningStudyError, match="no <condition>/seed_<s>/learning.csv"):
+        report_learning_study(p, tmp_path / "empty", evaluate=False, progress=False)
