@@ -550,6 +550,25 @@ def write_study_report(
             )
         ]
         lines.append("| " + " | ".join(cells) + " |")
+    lengths = {c: min(len(x) for x in curves[c]["reward"]) for c in conds}
+    n_common = min(lengths.values())
+    if len(set(lengths.values())) > 1:
+        w = min(study.final_window, n_common)
+        lines += [
+            "",
+            f"At equal learning time (the runs differ in length): the mean over iterations "
+            f"{n_common - w}..{n_common - 1} (the last {w} that every run has) of the "
+            "iteration's mean roll-out value:",
+            "",
+            "| condition | runs | reward | distance (m) | speed (m/s) | CoT |",
+            "|---|---|---|---|---|---|",
+        ]
+        for c in conds:
+            cells = [c, str(len(by_cond[c]))]
+            for q, digits in (("reward", 3), ("distance", 3), ("speed", 4), ("cot", 3)):
+                per_run = [_nanmean(x[n_common - w : n_common]) for x in curves[c].get(q, [])]
+                cells.append(_fmt_mean_sd(per_run, digits))
+            lines.append("| " + " | ".join(cells) + " |")
     if any("eval_reward" in r for r in rows):
         lines += [
             "",

@@ -216,3 +216,17 @@ def test_report_from_existing_folders_without_learning(tmp_path):
     assert "| b | 1 | 0.8 | 1 |" in report
     with pytest.raises(LearningStudyError, match="no <condition>/seed_<s>/learning.csv"):
         report_learning_study(p, tmp_path / "empty", evaluate=False, progress=False)
+
+
+def test_report_compares_runs_of_different_length_at_equal_iterations(tmp_path):
+    out = tmp_path / "study"
+    write_run(out / "scratch" / "seed_1", [[0.0, 0.0], [0.4, 0.4], [0.6, 0.6], [2.0, 2.0]])
+    write_run(out / "prior" / "seed_1", [[0.3, 0.3], [0.5, 0.5], [0.7, 0.7]])
+    study = _study(final_window=2)
+    study.seeds = [1]
+    write_study_report(study, out, _rows(out, study))
+    report = (out / "report.md").read_text()
+    assert "mean over iterations 1..2 (the last 2 that every run has)" in report
+    assert "| scratch | 1 | 0.500 |" in report and "| prior | 1 | 0.600 |" in report
+    # Its own final (last 2 of 4) stays in the learning table.
+    assert "| scratch | 1 | 4 | 1.300 |" in report
