@@ -174,13 +174,30 @@ def _nanmean(values) -> float:
     return float(v.mean()) if v.size else float("nan")
 
 
+def pooled_cot(power, speed, cot) -> float:
+    """The CoT of a set of roll-outs: their mean power over m·g times their mean speed.
+
+    Energy per distance, not the mean of their CoTs (which one near-standing
+    roll-out's tiny speed dominates). m·g is recovered from the roll-outs'
+    own CoT = P / (m g v) (the same robot in every row); NaN when no roll-out
+    has a CoT or the mean speed is not forward (≤ 1e-6 m/s, as ``gait_metrics``).
+    """
+    power, speed, cot = (np.asarray(x, dtype=float) for x in (power, speed, cot))
+    ok = np.isfinite(cot) & np.isfinite(power) & np.isfinite(speed) & (cot != 0)
+    v = _nanmean(speed)
+    if not ok.any() or not v > 1e-6:
+        return float("nan")
+    mg = float(np.median(power[ok] / (cot[ok] * speed[ok])))
+    return _nanmean(power) / (mg * v)
+
+
 def run_summary(run_dir, final_window: int = 10) -> dict:
     """The numbers of one learning run, from its ``learning.csv`` alone.
 
     ``final_reward``: the mean over the last ``final_window`` iterations (or all,
     when fewer ran) of the iteration's mean roll-out reward; ``final_speed``,
-    ``final_cot``, ``final_distance``: the mean over the roll-outs of those
-    iterations (finite values only: a standing roll-out has no CoT);
+    ``final_distance``: the mean over the roll-outs of those iterations;
+    ``final_cot``: their :func:`pooled_cot`;
     ``last_mean_reward``: the last iteration's mean reward; ``best_reward`` and
     ``best_iteration``: the best roll-out (the one ``policy.json`` holds);
     ``failed_rollouts``: roll-outs whose status is ``failed``.
@@ -203,9 +220,11 @@ def run_summary(run_dir, final_window: int = 10) -> dict:
         "best_reward": float(table["reward"][best]),
         "best_iteration": int(table["iteration"][best]),
     }
-    for name in ("speed", "cot", "distance"):
+    for name in ("speed", "distance"):
         if name in table:
             row[f"final_{name}"] = _nanmean(table[name][in_window])
+    if all(c in table for c in ("power", "speed", "cot")):
+        row["final_cot"] = pooled_cot(*(table[c][in_window] for c in ("power", "speed", "cot")))
     if "status" in table:
         row["failed_rollouts"] = int(np.sum(table["status"] == "failed"))
     return row
@@ -414,14 +433,31 @@ CURVE_QUANTITIES = ("reward", "distance", "speed", "cot")
 
 
 def study_curves(run_dirs: list[Path]) -> dict[str, list[np.ndarray]]:
-    """Per quantity (``CURVE_QUANTITIES`` and every ``w_`` sub-reward): one curve per run."""
+    """Per quantity (``CURVE_QUANTITIES`` and every ``w_`` sub-reward): one curve per run.
+
+    Each curve holds the iteration's mean roll-out value; for CoT the
+    iteration's :func:`pooled_cot`.
+    """
     from morf_drake.learning.figures import per_iteration
     from morf_drake.learning.runner import LEARNING_CSV, read_learning_csv
 
     tables = [read_learning_csv(Path(d) / LEARNING_CSV) for d in run_dirs]
     names = [q for q in CURVE_QUANTITIES if all(q in t for t in tables)]
     names += [c for c in tables[0] if c.startswith("w_") and all(c in t for t in tables)]
-    return {q: [per_iteration(t, q, _nanmean)[1] for t in tables] for q in names}
+    out = {q: [per_iteration(t, q, _nanmean)[1] for t in tables] for q in names}
+    if "cot" in out and all("power" in t for t in tables):
+        out["cot"] = [_pooled_cot_curve(t) for t in tables]
+    return out
+
+
+def _pooled_cot_curve(table) -> np.ndarray:
+    it = table["iteration"].astype(int)
+    return np.array(
+        [
+            pooled_cot(table["power"][it == i], table["speed"][it == i], table["cot"][it == i])
+            for i in np.unique(it)
+        ]
+    )
 
 
 def reach(
@@ -656,6 +692,7 @@ __all__ = [
     "run_learning_study",
     "report_learning_study",
     "run_summary",
+    "pooled_cot",
     "first_reach",
     "mean_sd",
     "reach",

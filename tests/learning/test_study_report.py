@@ -32,11 +32,12 @@ def write_run(folder, rewards, *, speed=0.1, cot=0.7, failed=()):
         w.writerow(COLUMNS)
         for i, row in enumerate(rewards):
             for k, r in enumerate(row):
-                c = "nan" if (i, k) == (0, 0) else repr(cot + 0.01 * i)
+                # m·g = 10 N: power = CoT · m g · speed (the first roll-out: no CoT).
+                c = float("nan") if (i, k) == (0, 0) else cot + 0.01 * i
+                power = 1.0 if c != c else c * 10.0 * speed
                 status = "failed" if (i, k) in failed else "ok"
-                w.writerow(
-                    [i, k, 0.02, repr(r), repr(r / 3), repr(r), speed, 1.0, c, status, "", 1.0]
-                )
+                row = [i, k, 0.02, repr(r), repr(r / 3), repr(r), speed, power, repr(c)]
+                w.writerow(row + [status, "", 1.0])
     return folder
 
 
@@ -57,6 +58,18 @@ def test_run_summary_final_window_best_and_metrics(tmp_path):
     assert s_all["final_window"] == 4
     assert s_all["final_reward"] == pytest.approx(np.mean([0.1, 0.5, 1.1, 1.1]))
     assert np.isfinite(s_all["final_cot"])
+
+
+def test_pooled_cot_is_energy_per_distance_not_a_mean_of_ratios():
+    from morf_drake.learning.study import pooled_cot
+
+    # m g = 10 N: a walking roll-out (CoT 1) and a near-standing one (CoT 50).
+    power, speed = np.array([1.0, 0.5]), np.array([0.1, 0.001])
+    cot = power / (10.0 * speed)
+    assert pooled_cot(power, speed, cot) == pytest.approx(0.75 / (10.0 * 0.0505))
+    assert np.mean(cot) > 20  # what a plain mean would report
+    assert np.isnan(pooled_cot(power, -speed, cot))  # no forward progress
+    assert np.isnan(pooled_cot(power, speed, [np.nan, np.nan]))
 
 
 def test_stack_curves_trims_to_shortest_and_uses_sample_sd():
