@@ -41,7 +41,7 @@ _STUDY_PANELS = {
     "reward": "reward",
     "distance": "distance (m)",
     "speed": "speed (m/s)",
-    "cot": "CoT",
+    "cot": "CoT (pooled, log)",
 }
 
 
@@ -74,6 +74,8 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
             if n > 1:
                 ax.fill_between(its, mean - sd, mean + sd, color=f"C{k}", alpha=0.2)
         ax.set_ylabel(_STUDY_PANELS[q], fontsize=8)
+        if q == "cot":  # near-standing gaits have CoTs orders of magnitude above walking ones
+            ax.set_yscale("log")
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7, title="condition (runs); band ± SD", title_fontsize=7)
     axes[0, 0].set_title(
