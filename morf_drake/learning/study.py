@@ -230,9 +230,21 @@ def run_summary(run_dir, final_window: int = 10) -> dict:
     return row
 
 
-def first_reach(curve, target: float) -> int | None:
-    """The first index at which ``curve`` is at least ``target`` (None: never)."""
-    hit = np.flatnonzero(np.asarray(curve, dtype=float) >= target)
+def first_reach(curve, target: float, window: int = 1) -> int | None:
+    """The first index i from which ``curve`` averages at least ``target`` (None: never).
+
+    ``window`` 1: the first value ≥ ``target``. A longer window asks the mean of
+    ``curve[i : i + window]`` to reach it (only full windows count), so neither
+    one noisy iteration nor a start above a falling curve counts as reaching a
+    level the learning holds (a ``1e-12`` tolerance lets a curve reach the mean
+    of its own last window).
+    """
+    c = np.asarray(curve, dtype=float)
+    w = max(1, int(window))
+    if len(c) < w:
+        return None
+    means = np.convolve(c, np.ones(w) / w, mode="valid") if w > 1 else c
+    hit = np.flatnonzero(means >= target - 1e-12 * max(1.0, abs(target)))
     return int(hit[0]) if hit.size else None
 
 
@@ -461,9 +473,14 @@ def _pooled_cot_curve(table) -> np.ndarray:
 
 
 def reach(
-    curves: dict[str, list[np.ndarray]], target: float, minutes_per_iteration: dict[str, float]
+    curves: dict[str, list[np.ndarray]],
+    target: float,
+    minutes_per_iteration: dict[str, float],
+    window: int = 1,
 ) -> dict[str, dict]:
     """Per condition: when its seed-mean reward curve (and each seed's) first reaches ``target``.
+
+    Reaching is :func:`first_reach` with ``window``.
 
     ``curves``: condition → one per-iteration mean-reward curve per seed (the
     seed-mean is over the iterations every seed ran). Returns condition →
@@ -476,12 +493,12 @@ def reach(
     out = {}
     for name, cs in curves.items():
         _, mean, _, _ = stack_curves(cs)
-        it = first_reach(mean, target)
+        it = first_reach(mean, target, window)
         per_it = minutes_per_iteration[name]
         out[name] = {
             "iteration": it,
             "minutes": None if it is None else (it + 1) * per_it,
-            "per_seed": [first_reach(c, target) for c in cs],
+            "per_seed": [first_reach(c, target, window) for c in cs],
             "iterations_compared": len(mean),
             "minutes_compared": len(mean) * per_it,
         }
@@ -648,14 +665,18 @@ def write_study_report(
             c: rs[0]["rollouts_per_iteration"] * rs[0]["rollout_duration"] / 60.0
             for c, rs in by_cond.items()
         }
-        result = reach({c: curves[c]["reward"] for c in conds}, target, minutes)
+        result = reach(
+            {c: curves[c]["reward"] for c in conds}, target, minutes, study.final_window
+        )
         lines += [
             "",
             f"Iterations (and simulated minutes: {minutes[study.reach_condition]:.2f} min per "
             f"iteration, iteration 0 included) until the seed-mean of the iteration's mean "
             f"reward first reaches the final reward of `{study.reach_condition}` "
             f"({target:.3f}: the mean over its {n_target} run(s) of the mean over the last "
-            f"{study.final_window} iterations); each seed's own first iteration last:",
+            f"{study.final_window} iterations); reaching: the mean over that iteration and "
+            f"the next {study.final_window - 1} is at least it (one noisy iteration, or a start "
+            "above a falling curve, does not count); each seed's own first iteration last:",
             "",
             "| condition | iterations | simulated minutes | per seed (iterations) |",
             "|---|---|---|---|",

@@ -243,3 +243,16 @@ def test_report_compares_runs_of_different_length_at_equal_iterations(tmp_path):
     assert "| scratch | 1 | 0.500 |" in report and "| prior | 1 | 0.600 |" in report
     # Its own final (last 2 of 4) stays in the learning table.
     assert "| scratch | 1 | 4 | 1.300 |" in report
+
+
+def test_first_reach_with_a_window_ignores_a_start_above_a_falling_curve():
+    # Iteration 0 (the unperturbed start) is above the final level, then the curve
+    # falls and climbs back: only the climb counts with a window.
+    curve = [-0.06, -0.8, -0.5, -0.4, -0.3, -0.25, -0.2, -0.22]
+    target = float(np.mean(curve[-3:]))
+    assert first_reach(curve, target) == 0
+    assert first_reach(curve, target, window=3) == 5  # its own last window
+    assert first_reach(curve, 0.0, window=3) is None
+    assert first_reach([1.0, 2.0], 0.0, window=3) is None  # no full window
+    res = reach({"a": [np.array(curve)]}, target, {"a": 0.8}, window=3)
+    assert res["a"]["iteration"] == 5 and res["a"]["minutes"] == pytest.approx(4.8)
