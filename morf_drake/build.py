@@ -214,9 +214,19 @@ def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
     systems: dict = {}
     logs = _SharedLogs(builder, sc.logging.period)
 
+    holds: list = []
     robot = robots_registry.add_robot(
-        builder, sc.robot, plant_config=robots_registry.scenario_plant_config(sc.robot)
+        builder,
+        sc.robot,
+        plant_config=robots_registry.scenario_plant_config(sc.robot),
+        add_scene=_base_hold_bushing(sc, controls, holds),
     )
+    # The base hold as the plant's own bushing when it is on the robot's base.
+    base_held = bool(holds) and robot.body_pose is not None
+    if base_held and holds[0].body.index() == robot.body.index():
+        systems["timed_holds"] = holds
+    else:
+        base_held = False
     names = list(robot.joint_names)
 
     cpg = _add_cpg(builder, sc, _feedback_command_phase(sc, robot), controls is not None)
@@ -237,7 +247,7 @@ def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
     logs.add(["phi"], phi_port, own_sink=True)
     logs.add(["cpg_o0", "cpg_o1"], cpg_out)
 
-    ptimes = _add_perturbations(builder, sc, robot, logs, controls)
+    ptimes = _add_perturbations(builder, sc, robot, logs, controls, base_held=base_held)
     _add_robot_logs(sc, robot, logs)
     from morf_drake.monitor import add_run_monitor
 
@@ -593,7 +603,36 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
     return error.GetOutputPort("error")
 
 
-def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs, controls=None) -> list[float]:
+def _base_hold_bushing(sc: Scenario, controls, holds: list):
+    """``add_scene`` for the plant: the base hold (controller.hold_time) as a C++ bushing.
+
+    Before Finalize it adds a :class:`~morf_drake.robots.perturbations.BushingHold`
+    on the robot's body named ``body`` to ``holds``; the run switches it
+    (``systems["timed_holds"]``). Not with ``controls`` (an interactive loop
+    has no segments) nor without a hold: then None.
+    """
+    if controls is not None or not sc.controller.hold_time > 0:
+        return None
+
+    def add(plant, scene_graph) -> None:
+        from pydrake.multibody.tree import ModelInstanceIndex
+
+        from morf_drake.robots.perturbations import BushingHold
+
+        found = [
+            plant.GetBodyByName("body", ModelInstanceIndex(i))
+            for i in range(plant.num_model_instances())
+            if plant.HasBodyNamed("body", ModelInstanceIndex(i))
+        ]
+        if len(found) == 1:
+            holds.append(BushingHold.for_base(plant, found[0], 0.0, sc.controller.hold_time))
+
+    return add
+
+
+def _add_perturbations(
+    builder, sc: Scenario, robot, logs: _Logs, controls=None, base_held: bool = False
+) -> list[float]:
     """Supply and current schedules, blocking windows; returns the event times.
 
     With ``controls`` the supply and the blocks come from it, not the schedules.
@@ -620,7 +659,7 @@ def _add_perturbations(builder, sc: Scenario, robot, logs: _Logs, controls=None)
     if controls is not None:
         windows = []  # the controls' switched holds block instead
     hold = sc.controller.hold_time
-    if hold > 0 and robot.body_pose is not None:
+    if hold > 0 and robot.body_pose is not None and not base_held:
         windows.append(("body", 0.0, hold, None))
     switched = controls.block_force_ports(builder, robot) if controls is not None else []
     if windows or switched:

@@ -306,6 +306,17 @@ def simulate(
     for t, base, modules in swaps:
         if t <= 0.0:
             apply_policy_weights(built, context, base, modules)
+    # Timed holds made of the plant's bushings (perturbations.BushingHold):
+    # released at the start, switched at their event times between segments.
+    events = sorted(
+        (e for hold in built.systems.get("timed_holds", []) for e in hold.events()),
+        key=lambda e: e[0],
+    )
+    for hold in built.systems.get("timed_holds", []):
+        hold.reset(context)
+    for t, apply in events:
+        if t <= 0.0:
+            apply(context)
     sim.Initialize()
     viz = built.systems.get("visualizer")
     if viz is not None:
@@ -320,6 +331,7 @@ def simulate(
     stops = sorted(
         {sc.duration * i / chunks for i in range(1, chunks + 1)}
         | {t for t, _, _ in swaps if 0.0 < t < sc.duration}
+        | {t for t, _ in events if 0.0 < t < sc.duration}
     )
     t0 = time.monotonic()
     try:
@@ -333,6 +345,9 @@ def simulate(
             for t, base, modules in swaps:
                 if t == stop:
                     apply_policy_weights(built, context, base, modules)
+            for t, apply in events:
+                if t == stop:
+                    apply(context)
             if show:
                 _progress_bar(stop / sc.duration, time.monotonic() - t0, stop)
     except RuntimeError as e:

@@ -4,6 +4,10 @@
   wrist, MORF's body) in place during a time window: a spring–damper to where
   the point was when the window opened, applied through the plant's
   ``applied_spatial_force`` input; optionally also holds the orientation.
+* :class:`BushingHold` — the same hold as a C++ force element of the plant
+  (Drake's ``LinearBushingRollPitchYaw`` between a world anchor frame and the
+  point), added before Finalize and switched on and off between simulation
+  segments: no Python at the plant rate, nothing evaluated outside the window.
 * :func:`connect_spatial_forces` — feed several such sources into the plant's
   one ``applied_spatial_force`` input (Drake's multiplexer).
 * :class:`JointSensorNoise` — additive Gaussian noise of a given variance on a
@@ -16,17 +20,18 @@ SPEC 4 (E4 sensor noise and power drop, E5 voltage 15.5 → 12.8 V, E6/E7 blocki
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis, Quaternion
 from pydrake.common.value import AbstractValue
-from pydrake.math import RotationMatrix
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import (
     ExternallyAppliedSpatialForce,
     ExternallyAppliedSpatialForceMultiplexer,
 )
+from pydrake.multibody.tree import FixedOffsetFrame, LinearBushingRollPitchYaw
 from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
@@ -243,6 +248,129 @@ class BodyHold(LeafSystem):
         force.p_BoBq_B = self._p_BQ
         force.F_Bq_W = SpatialForce(tau=tau, f=f)
         output.set_value([force])
+
+
+class BushingHold:
+    """A :class:`BodyHold` made of the plant's own C++ force element, switched by the run.
+
+    Adds to a plant **before Finalize** a frame ``A`` fixed to the world (the
+    anchor) and, between ``A`` and the point Q of ``body`` (``point_in_body``,
+    m, a frame ``C`` with the body's orientation), Drake's
+    ``LinearBushingRollPitchYaw`` with force stiffness/damping ``stiffness``,
+    ``damping`` on each axis and torque stiffness/damping
+    ``rotational_stiffness``, ``rotational_damping`` on each roll-pitch-yaw
+    angle. Its gains are Context parameters of the plant, zero (no force) in
+    the default Context. The run stops at the hold's event times
+    (:meth:`events`, as for policy swaps) and calls each event's function on
+    the root Context:
+
+    * just after the plant's step at ``capture_time`` (the first multiple of
+      ``update_period``, default the plant step h, at or after ``start``), at
+      ``capture_time + h/2``: the anchor frame's pose (a Context parameter)
+      becomes the point's pose X_WC, and the gains are set;
+    * at ``release_time`` (the first multiple at or after ``end``), before
+      the plant's step there: the gains go back to zero.
+
+    These are :class:`BodyHold`'s instants: its capture event runs after the
+    plant's step at the capture time (Drake handles the plant's unrestricted
+    update before the discrete ones), so the force acts at the steps from
+    ``capture_time + h`` to the last one before ``release_time``. :meth:`reset`
+    (gains zero) puts a reused Context back to the start of a run. The force
+    is computed in C++ by the plant, explicitly from the last state like
+    BodyHold's (same stability bound); outside the window it costs one
+    zero-gain force element per step. What differs from BodyHold: the torque
+    comes from the roll-pitch-yaw angles of the rotation since the capture
+    (not the axis-angle), and the force is expressed in the bushing's
+    half-angle frame and applied midway between anchor and point; both agree
+    to first order in the small rotation and displacement the hold allows.
+    On MORF's 1 s base hold at 8 ms the body at the release is within
+    ``tests/robots/test_bushing_hold.py``'s tolerance of BodyHold's.
+    """
+
+    def __init__(
+        self,
+        plant,
+        body,
+        start: float,
+        end: float,
+        point_in_body=(0.0, 0.0, 0.0),
+        stiffness: float = 1.0e4,
+        damping: float = 50.0,
+        rotational_stiffness: float = 0.0,
+        rotational_damping: float = 0.0,
+        update_period: float | None = None,
+        name: str = "",
+    ):
+        if plant.is_finalized():
+            raise ValueError("BushingHold: add it to the plant before Finalize")
+        start = check_nonnegative("start", start)
+        end = check_positive("end", end)
+        if end <= start:
+            raise ValueError(f"end must be > start ({start}), got {end!r}")
+        self.start, self.end = float(start), float(end)
+        self.body = body
+        self.gains = (
+            check_nonnegative("stiffness", stiffness),
+            check_nonnegative("damping", damping),
+            check_nonnegative("rotational_stiffness", rotational_stiffness),
+            check_nonnegative("rotational_damping", rotational_damping),
+        )
+        p_BQ = check_array("point_in_body", point_in_body, (3,))
+        period = plant.time_step() if update_period is None else update_period
+        period = check_positive("update_period", period)
+        self.capture_time = _first_multiple_at_or_after(period, start)
+        self.release_time = _first_multiple_at_or_after(period, end)
+        #: When the run captures the anchor: after the plant's step at capture_time.
+        self.anchor_time = self.capture_time + 0.5 * plant.time_step()
+        label = name or f"{body.name()}_hold_{len(plant.GetFrameIndices(body.model_instance()))}"
+        self.plant = plant
+        self.anchor = plant.AddFrame(
+            FixedOffsetFrame(f"{label}_anchor", plant.world_frame(), RigidTransform())
+        )
+        self.point = plant.AddFrame(FixedOffsetFrame(f"{label}_point", body, RigidTransform(p_BQ)))
+        zero = np.zeros(3)
+        self.bushing = plant.AddForceElement(
+            LinearBushingRollPitchYaw(self.anchor, self.point, zero, zero, zero, zero)
+        )
+
+    @classmethod
+    def for_base(cls, plant, body, start: float, end: float, **kwargs) -> BushingHold:
+        """A hold of ``body``'s origin with :data:`BASE_HOLD_GAINS` (the base hold)."""
+        return cls(plant, body, start, end, **{**BASE_HOLD_GAINS, **kwargs})
+
+    def _set_gains(self, plant_context, k: float, d: float, kr: float, kr_d: float) -> None:
+        b = self.bushing
+        b.SetForceStiffnessConstants(plant_context, np.full(3, k))
+        b.SetForceDampingConstants(plant_context, np.full(3, d))
+        b.SetTorqueStiffnessConstants(plant_context, np.full(3, kr))
+        b.SetTorqueDampingConstants(plant_context, np.full(3, kr_d))
+
+    def _plant_context(self, root_context):
+        return self.plant.GetMyMutableContextFromRoot(root_context)
+
+    def reset(self, root_context) -> None:
+        """Released (gains zero): the state of a Context at the start of a run."""
+        self._set_gains(self._plant_context(root_context), 0.0, 0.0, 0.0, 0.0)
+
+    def capture(self, root_context) -> None:
+        """Anchor at the point's present pose and switch the gains on."""
+        ctx = self._plant_context(root_context)
+        self.anchor.SetPoseInParentFrame(ctx, self.point.CalcPoseInWorld(ctx))
+        self._set_gains(ctx, *self.gains)
+
+    def release(self, root_context) -> None:
+        """Switch the gains off (the force stops)."""
+        self.reset(root_context)
+
+    def is_active(self, root_context) -> bool:
+        ctx = self.plant.GetMyContextFromRoot(root_context)
+        return bool(np.any(self.bushing.GetForceStiffnessConstants(ctx) > 0)) or bool(
+            np.any(self.bushing.GetTorqueStiffnessConstants(ctx) > 0)
+        )
+
+    def events(self) -> list[tuple[float, Callable]]:
+        """[(time, function of the root Context)]: capture, then release."""
+        return [(self.anchor_time, self.capture), (self.release_time, self.release)]
 
 
 #: Gains of the hand that holds a walking robot's base still at the start of a
