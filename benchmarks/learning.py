@@ -4,12 +4,19 @@ Prints, per worker count, the wall and CPU time of the run, its
 simulated-to-wall ratio (80.8 simulated minutes for the full run; target ≥ 40
 on the 2-core machine), and, for one fresh roll-out, the time spent building
 the Diagram against simulating it. ``--iterations N`` runs N + 1 iterations
-(the baseline and N) and extrapolates the wall time of the full run linearly
-(say so when quoting it); on a loaded machine use few iterations.
+(the baseline and N) and extrapolates the wall time of the full run from
+them: the run's start-up (worker processes, imports, policy files) up to the
+first iteration, the first iteration (each worker's Diagram build), 100
+iterations at the median time of the later ones (with the optimiser's step
+and the files written between two iterations) and the finish (figures, pool
+shut-down), each measured; the linear extrapolation of the whole measured
+run (which counts the start-up and finish 101/(N+1) times) is printed beside
+it. Say that a figure is extrapolated when quoting it; on a loaded machine
+use few iterations.
 
 ``--step-check`` first walks the reference base policy (when the reference
 folder is present, else the task's initial weights) for one roll-out at plant
-steps of 1, 2, 4, 8 and 16.7 ms and prints distance and reward against the
+steps of 1, 2, 4, 8, 8.33 and 16.7 ms and prints distance and reward against the
 1 ms run (the step used for learning must keep both within 5 %).
 
 Usage::
@@ -35,7 +42,7 @@ from morf_drake.learning.runner import learn
 from morf_drake.learning.task import load_task, rollout_scenario
 from morf_drake.scenario import dump_scenario
 
-STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 60)
+STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1 / 60)
 
 
 def _reference_theta(task) -> tuple[np.ndarray, str]:
@@ -104,34 +111,85 @@ def fresh_rollout(step: float) -> dict:
     }
 
 
+def _timed_batches(marks: list):
+    """Patch the runner's executor so that each iteration's batch records (start, end)."""
+    import morf_drake.learning.runner as runner
+
+    original = runner._executor
+
+    def executor(*args, **kwargs):
+        run_batch, info = original(*args, **kwargs)
+
+        def timed(tasks, on_result):
+            t0 = time.perf_counter()
+            run_batch(tasks, on_result)
+            marks.append((t0, time.perf_counter()))
+
+        return timed, info
+
+    return runner, original, executor
+
+
 def run(iterations: int, workers: int, step: float) -> dict:
     task = load_task(
         "base_walking",
         [f"pibb.iterations={iterations}", f"rollout.set=[robot.time_step={step!r}]"],
     )
-    with tempfile.TemporaryDirectory() as d:
-        w0, c0 = time.perf_counter(), time.process_time()
-        c_children0 = os.times().children_user + os.times().children_system
-        outcome = learn(task, Path(d) / "run", workers=workers, progress=False)
-        wall = time.perf_counter() - w0
-        cpu = time.process_time() - c0
-        cpu += os.times().children_user + os.times().children_system - c_children0
+    marks: list = []
+    runner, original, executor = _timed_batches(marks)
+    runner._executor = executor
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            w0, c0 = time.perf_counter(), time.process_time()
+            c_children0 = os.times().children_user + os.times().children_system
+            outcome = learn(task, Path(d) / "run", workers=workers, progress=False)
+            w1 = time.perf_counter()
+            wall = w1 - w0
+            cpu = time.process_time() - c0
+            cpu += os.times().children_user + os.times().children_system - c_children0
+    finally:
+        runner._executor = original
     n_it = iterations + 1
-    sim = n_it * task.pibb.rollouts * task.rollout.duration
-    full_sim = 101 * task.pibb.rollouts * task.rollout.duration
-    full_wall = wall * 101 / n_it
-    return {
+    per_rollout = task.rollout.duration
+    sim = n_it * task.pibb.rollouts * per_rollout
+    full_sim = 101 * task.pibb.rollouts * per_rollout
+    out = {
         "workers": workers,
+        "time_step": step,
         "iterations_run": n_it,
         "wall_s": wall,
         "cpu_s": cpu,
         "simulated_s": sim,
         "ratio": sim / wall,
-        "full_run_wall_s": full_wall,
+        "linear_full_run_wall_s": wall * 101 / n_it,
         "full_run_simulated_s": full_sim,
         "extrapolated": n_it != 101,
         "final_mean_reward": outcome.final_mean_reward,
     }
+    # Start-up (pool, imports, first build) and finish (figures, shut-down)
+    # happen once per run; iterations after the first repeat. The full run is
+    # start-up + first iteration + 100 steady iterations + finish.
+    batches = [e - s for s, e in marks]
+    gaps = [marks[i + 1][0] - marks[i][1] for i in range(len(marks) - 1)]
+    out.update(
+        start_up_s=marks[0][0] - w0,
+        first_iteration_s=batches[0],
+        iteration_s=batches,
+        between_iterations_s=gaps,
+        finish_s=w1 - marks[-1][1],
+    )
+    if len(batches) >= 2:
+        steady = float(np.median(batches[1:])) + float(np.median(gaps))
+        full = out["start_up_s"] + batches[0] + 100 * steady + out["finish_s"]
+        out.update(
+            steady_iteration_s=steady,
+            steady_ratio=task.pibb.rollouts * per_rollout / steady,
+            full_run_wall_s=full,
+            full_run_ratio=full_sim / full,
+        )
+    else:
+        out.update(full_run_wall_s=out["linear_full_run_wall_s"], full_run_ratio=sim / wall)
+    return out
 
 
 def main() -> None:
@@ -169,12 +227,20 @@ def main() -> None:
     for n in [int(x) for x in args.workers.split(",")]:
         r = run(args.iterations, n, args.step)
         out["runs"].append(r)
-        tag = " (extrapolated from the iterations run)" if r["extrapolated"] else ""
         print(
-            f"workers {n}: {r['iterations_run']} iterations in {r['wall_s']:.1f} s wall, "
-            f"{r['cpu_s']:.1f} s CPU; simulated/wall {r['ratio']:.1f}; full run "
-            f"(101 × 8 × 6 s = {r['full_run_simulated_s'] / 60:.1f} min simulated): "
-            f"{r['full_run_wall_s'] / 60:.1f} min wall{tag}",
+            f"workers {n}: {r['iterations_run']} iterations at {r['time_step'] * 1e3:.2f} ms in "
+            f"{r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU (simulated/wall of this run "
+            f"{r['ratio']:.1f}); start-up {r['start_up_s']:.1f} s, first iteration "
+            f"{r['first_iteration_s']:.2f} s, then {r.get('steady_iteration_s', np.nan):.2f} "
+            f"s per iteration, finish {r['finish_s']:.1f} s",
+            flush=True,
+        )
+        what = "extrapolated: start-up + 101 iterations + finish" if r["extrapolated"] else "run"
+        print(
+            f"  full run (101 × 8 × 6 s = {r['full_run_simulated_s'] / 60:.1f} min simulated): "
+            f"{r['full_run_wall_s'] / 60:.2f} min wall ({what}), simulated/wall "
+            f"{r['full_run_ratio']:.1f}; linear extrapolation of this run's wall time: "
+            f"{r['linear_full_run_wall_s'] / 60:.2f} min",
             flush=True,
         )
     out["load_average_end"] = os.getloadavg()

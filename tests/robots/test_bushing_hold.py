@@ -26,7 +26,8 @@ def _box_run(kind: str, end: float = 0.5, until: float = 0.8, start: float = 0.0
     plant.Finalize()
     if kind == "python":
         hold = BodyHold.connect(builder, plant, box, start, end, **BASE_HOLD_GAINS)
-        builder.Connect(hold.spatial_forces_output_port, plant.get_applied_spatial_force_input_port())
+        force_input = plant.get_applied_spatial_force_input_port()
+        builder.Connect(hold.spatial_forces_output_port, force_input)
     diagram = builder.Build()
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
