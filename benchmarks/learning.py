@@ -21,7 +21,7 @@ steps of 1, 2, 4, 8, 8.33 and 16.7 ms and prints distance and reward against the
 
 Usage::
 
-    python benchmarks/learning.py [--iterations 100] [--workers 1,2] [--step 0.008]
+    python benchmarks/learning.py [--iterations 100] [--workers 1,2] [--step 0.00833]
         [--step-check | --step-check-only] [--policy POLICY.json] [--out results/bench]
 """
 
@@ -43,6 +43,11 @@ from morf_drake.learning.task import load_task, rollout_scenario
 from morf_drake.scenario import dump_scenario
 
 STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1 / 60)
+#: Plant step of the timed runs: half the controller period, so that every
+#: controller step falls on a plant step (720 plant steps per 6 s roll-out
+#: against 750 at 8 ms, and no event times of the controller alone); the
+#: step check keeps distance and reward within 1.5 % of 1 ms (docs/performance.md).
+LEARNING_STEP = 1 / 120
 
 
 def _reference_theta(task) -> tuple[np.ndarray, str]:
@@ -198,7 +203,12 @@ def main() -> None:
         "--iterations", type=int, default=100, help="PIBB iterations after the baseline"
     )
     p.add_argument("--workers", default="1,2", help="comma-separated worker counts")
-    p.add_argument("--step", type=float, default=0.008, help="plant step for the runs (s)")
+    p.add_argument(
+        "--step",
+        type=float,
+        default=LEARNING_STEP,
+        help="plant step for the runs (s; default 1/120, two plant steps per controller step)",
+    )
     p.add_argument("--step-check", action="store_true", help="first compare plant steps")
     p.add_argument("--policy", default="", help="step-check this (indirect) policy file instead")
     p.add_argument("--step-check-only", action="store_true", help="only the step check")
@@ -219,7 +229,7 @@ def main() -> None:
     fr = fresh_rollout(args.step)
     out["fresh_rollout"] = fr
     print(
-        f"fresh roll-out at {args.step * 1e3:g} ms: build {fr['build_wall_s']:.2f} s wall "
+        f"fresh roll-out at {args.step * 1e3:.2f} ms: build {fr['build_wall_s']:.2f} s wall "
         f"({fr['build_cpu_s']:.2f} CPU), simulate 6 s: {fr['simulate_wall_s']:.2f} s wall "
         f"({fr['simulate_cpu_s']:.2f} CPU)"
     )
