@@ -53,6 +53,20 @@ def _first_multiple_at_or_after(period: float, t: float) -> float:
     return k * period
 
 
+#: BodyHold's and BushingHold's default gains: N/m, N·s/m, N·m/rad, N·m·s/rad.
+HOLD_DEFAULT_GAINS = dict(
+    stiffness=1.0e4, damping=50.0, rotational_stiffness=0.0, rotational_damping=0.0
+)
+
+
+def _checked_window(start: float, end: float) -> tuple[float, float]:
+    start = check_nonnegative("start", start)
+    end = check_positive("end", end)
+    if end <= start:
+        raise ValueError(f"end must be > start ({start}), got {end!r}")
+    return float(start), float(end)
+
+
 class BodyHold(LeafSystem):
     """Hold a point of one body in place from ``start`` to ``end`` (s) with a spring–damper.
 
@@ -120,10 +134,7 @@ class BodyHold(LeafSystem):
         update_period: float | None = None,
     ):
         super().__init__()
-        start = check_nonnegative("start", start)
-        end = check_positive("end", end)
-        if end <= start:
-            raise ValueError(f"end must be > start ({start}), got {end!r}")
+        start, end = _checked_window(start, end)
         self._k = self.DeclareNumericParameter(
             BasicVector(
                 [
@@ -259,10 +270,12 @@ class BushingHold:
     ``LinearBushingRollPitchYaw`` with force stiffness/damping ``stiffness``,
     ``damping`` on each axis and torque stiffness/damping
     ``rotational_stiffness``, ``rotational_damping`` on each roll-pitch-yaw
-    angle. Its gains are Context parameters of the plant, zero (no force) in
-    the default Context. The run stops at the hold's event times
-    (:meth:`events`, as for policy swaps) and calls each event's function on
-    the root Context:
+    angle (keyword gains, :class:`BodyHold`'s defaults
+    :data:`HOLD_DEFAULT_GAINS`; ``update_period`` and ``name``, a prefix of
+    its frames' names, as further keywords). Its gains are Context
+    parameters of the plant, zero (no force) in the default Context. The run
+    stops at the hold's event times (:meth:`events`, as for policy swaps) and
+    calls each event's function on the root Context:
 
     * just after the plant's step at ``capture_time`` (the first multiple of
       ``update_period``, default the plant step h, at or after ``start``), at
@@ -287,35 +300,23 @@ class BushingHold:
     ``tests/robots/test_bushing_hold.py``'s tolerance of BodyHold's.
     """
 
-    def __init__(
-        self,
-        plant,
-        body,
-        start: float,
-        end: float,
-        point_in_body=(0.0, 0.0, 0.0),
-        stiffness: float = 1.0e4,
-        damping: float = 50.0,
-        rotational_stiffness: float = 0.0,
-        rotational_damping: float = 0.0,
-        update_period: float | None = None,
-        name: str = "",
-    ):
+    def __init__(self, plant, body, start: float, end: float, point_in_body=(0, 0, 0), **options):
+        # options: the gains, update_period (s, default the plant step), name (frames' prefix).
+        update_period = options.pop("update_period", None)
+        name = str(options.pop("name", ""))
+        gains = options
         if plant.is_finalized():
             raise ValueError("BushingHold: add it to the plant before Finalize")
-        start = check_nonnegative("start", start)
-        end = check_positive("end", end)
-        if end <= start:
-            raise ValueError(f"end must be > start ({start}), got {end!r}")
-        self.start, self.end = float(start), float(end)
+        unknown = sorted(set(gains) - set(HOLD_DEFAULT_GAINS))
+        if unknown:
+            raise TypeError(
+                f"BushingHold: unknown gains {unknown}; it takes {list(HOLD_DEFAULT_GAINS)}"
+            )
+        self.start, self.end = _checked_window(start, end)
         self.body = body
-        self.gains = (
-            check_nonnegative("stiffness", stiffness),
-            check_nonnegative("damping", damping),
-            check_nonnegative("rotational_stiffness", rotational_stiffness),
-            check_nonnegative("rotational_damping", rotational_damping),
-        )
-        p_BQ = check_array("point_in_body", point_in_body, (3,))
+        gains = {**HOLD_DEFAULT_GAINS, **gains}
+        self.gains = tuple(check_nonnegative(k, float(gains[k])) for k in HOLD_DEFAULT_GAINS)
+        p_BQ = check_array("point_in_body", np.asarray(point_in_body, float), (3,))
         period = plant.time_step() if update_period is None else update_period
         period = check_positive("update_period", period)
         self.capture_time = _first_multiple_at_or_after(period, start)
