@@ -1,6 +1,6 @@
 """Choose MORF's plant time step: walk an open-loop gait at several steps and compare.
 
-For each plant step (1, 2, 4, 8, 16.7 ms) MORF walks for 10 s (body held by a
+For each plant step (1, 2, 4, 8, 8.33, 16.7 ms) MORF walks for 10 s (body held by a
 spring-damper during the first 1 s, metrics over the remaining 9 s) with the
 reference learned base gait (``RL_job_base.json`` through SO(2) → RbfLayer →
 MotorLayer, φ = 0.015π) when the reference folder is present, else with a
@@ -31,7 +31,7 @@ from morf_drake.robots.morf import MorfOptions, add_morf
 from morf_drake.robots.perturbations import connect_spatial_forces, hold_base
 from morf_drake.timing import CONTROL_PERIOD
 
-STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 60)
+STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1 / 60)
 G = 9.82
 HOLD = 1.0
 TOLERANCE = 0.05
@@ -135,7 +135,7 @@ def main() -> None:
         if ok and r["step"] > best:
             best = r["step"]
         print(
-            f"| {r['step'] * 1e3:.1f} | {r['speed']:.4f} | {r['bc_error']:.4f} | "
+            f"| {r['step'] * 1e3:.2f} | {r['speed']:.4f} | {r['bc_error']:.4f} | "
             f"{r['cot']:.3f} | {r['rtf']:.1f} | {'yes' if ok else 'no'} |"
         )
     print(f"largest step within {TOLERANCE:.0%} of the 1 ms run: {best * 1e3:.1f} ms")
