@@ -123,7 +123,7 @@ def test_stands_from_start_posture_for_10s():
 
 
 # The plant steps of benchmarks/time_step.py.
-BENCHMARK_STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 60)
+BENCHMARK_STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1 / 60)
 
 
 @pytest.mark.parametrize("time_step", sorted({*BENCHMARK_STEPS, DEFAULT_TIME_STEP}))
