@@ -229,10 +229,10 @@ def test_terrain_height_under_the_body_is_the_plate_top_over_the_plate():
     assert not task.module.terrain_height and load_task("obstacle_module").module.terrain_height
 
 
+@pytest.mark.parametrize("short_run", ["tilt_module"], indirect=True)
 def test_replay_of_a_module_policy(short_run, tmp_path):
+    """One module's replay (the replay path is the same for every module)."""
     name, task, out, _ = short_run
-    if name != "tilt_module":
-        pytest.skip("one module replay is enough")
     from morf_drake.learning.replay import replay_policy
 
     short = load_task(name, ["rollout.duration=1.5"])
