@@ -473,12 +473,6 @@ def instance_state_columns(robot) -> dict[str, int]:
     return out
 
 
-# Former private names (kept for code that imported them).
-_schedule = piecewise_schedule
-_Logs = Logs
-_SharedLogs = SharedLogs
-_add_robot_logs = add_robot_logs
-
 #: Hidden columns of the robot instance's state the foot positions are computed from.
 FEET_STATE_PREFIX = HIDDEN_COLUMN_PREFIX + "instance_state_"
 

@@ -176,7 +176,7 @@ def build_module_scenario(
     for scene in scenes:
         scene.wire(builder)
     systems: dict = {"scenes": scenes}
-    logs = build._Logs(builder, sc.logging.period)
+    logs = build.Logs(builder, sc.logging.period)
 
     cpg = builder.AddSystem(SO2Oscillator(phi=ctrl.phi0, alpha=ctrl.alpha))
     cpg.set_name("cpg")
@@ -287,7 +287,9 @@ def _add_enable_schedules(builder, sc: Scenario, motor, modules) -> None:
             continue
         outside = 0.0 if any(w.enabled for w in windows) else 1.0
         steps = [(w.start, float(w.enabled)) for w in windows]
-        times, values = build._schedule(outside, steps + [(w.end, outside) for w in windows])
+        times, values = build.piecewise_schedule(
+            outside, steps + [(w.end, outside) for w in windows]
+        )
         src = builder.AddSystem(piecewise_constant_source(times, values))
         src.set_name(f"enable_{m}")
         builder.Connect(src.get_output_port(), motor.get_enable_input_port(m))
@@ -295,7 +297,7 @@ def _add_enable_schedules(builder, sc: Scenario, motor, modules) -> None:
 
 def _add_robot_logs(builder, sc: Scenario, robot, logs) -> None:
     """``build_scenario``'s robot columns, and the feet's plant contacts."""
-    build._add_robot_logs(sc, robot, logs)
+    build.add_robot_logs(sc, robot, logs)
     legs = robot.foot_positions.size() // 3
     contacts = builder.AddSystem(module_sensors.FootContacts(robot.foot_bodies))
     contacts.set_name("foot_contacts")
