@@ -67,11 +67,9 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(case, tmp_path):
     assert named in lines[0] and "error" in lines[0]
     assert "Traceback" not in r.stderr and r.stdout == ""
     assert _tree(tmp_path) == before
-
-
-def test_duration_is_blamed_on_duration_not_set(tmp_path):
-    r = _cli("run", "quickstart", "--out", tmp_path / "o", "--duration", "-3")
-    assert "--set" not in r.stderr and "-3" in r.stderr
+    if case == "duration":
+        # A bad --duration is blamed on --duration, not on --set.
+        assert "--set" not in r.stderr and "-3" in r.stderr
 
 
 def test_ctrl_c_during_a_run_is_clean_and_leaves_no_output(tmp_path):
