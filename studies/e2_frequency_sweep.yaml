@@ -84,4 +84,4 @@ report:
     bias) rather than the knee column.
 
     Short variant (CI, a few seconds):
-    `morf-drake study studies/e2_frequency_sweep.yaml --out OUT --set "axes[0].values=0.1,0.3,0.5" --set base.duration=4`
+    `morf-drake study studies/e2_frequency_sweep.yaml --out OUT --set "axes[0].values=0.1,0.3,0.5" --set base.duration=3`

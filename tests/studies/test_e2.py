@@ -9,7 +9,7 @@ from morf_drake.sweeps.store import read_results
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e2_frequency_sweep.yaml"
 CONDITIONS = {"morf_15.5V", "morf_12.8V", "sled_light", "sled_heavy", "gummiarm"}
-#: The short variant: three φ points, 4 s runs (the last 2 s averaged).
+#: The short variant: three φ points, 3 s runs (the last 1.5 s averaged).
 PHIS = (0.1, 0.3, 0.5)
 
 
@@ -27,7 +27,7 @@ def e2_short(tmp_path_factory):
             "--set",
             "axes[0].values=" + ",".join(str(p) for p in PHIS),
             "--set",
-            "base.duration=4",
+            "base.duration=3",
             "--workers",
             "1",
             "--no-progress",
