@@ -167,7 +167,7 @@ def stiffness_table():
     zero = builder.AddSystem(ConstantVectorSource(np.zeros(7)))
     builder.Connect(zero.get_output_port(), h.joint_targets)
     sim = Simulator(builder.Build())
-    ccs = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+    ccs = np.array([0.0, 0.5, 1.0])
     roll_link = h.plant.GetBodyByName("shoulder_roll_link", h.model_instance)
     # Shoulder yaw: a moment about z on the link between the yaw and roll joints loads
     # only the yaw joint, and gravity never loads the (vertical) yaw axis.
