@@ -9,13 +9,22 @@ from morf_drake.paths import scenarios_dir
 from morf_drake.run import simulate
 from morf_drake.scenario import load_scenario
 
-DROP, RESTORE = 10.0, 30.0  # s, as in diagrams/morf_supply_drop_*.yaml
-END = RESTORE + 10.0  # within 10 s after the supply is restored
+DROP, BUNDLED_RESTORE = 10.0, 30.0  # s, as in diagrams/morf_supply_drop_*.yaml
+#: The supply is restored after 10 s at 12.8 V here (20 s in the files): φ has
+#: long settled by then (≈ 1.3 s after the drop), and the run is 12 s shorter.
+RESTORE = 20.0
+END = RESTORE + 8.0  # within 8 s after the supply is restored
 
 
 def _run(name):
-    sc = load_scenario(scenarios_dir() / f"{name}.yaml", [f"duration={END}"])
-    assert [s.time for s in sc.perturbations.supply] == [DROP, RESTORE]
+    path = scenarios_dir() / f"{name}.yaml"
+    bundled = load_scenario(path)
+    assert [s.time for s in bundled.perturbations.supply] == [DROP, BUNDLED_RESTORE]
+    sc = load_scenario(path, [f"duration={END}", f"perturbations.supply[1].time={RESTORE}"])
+    assert [(s.time, s.voltage) for s in sc.perturbations.supply] == [
+        (DROP, 12.8),
+        (RESTORE, 15.5),
+    ]
     built = build_scenario(sc)
     table = simulate(built)
     summary = summarize(
@@ -44,7 +53,7 @@ def test_phi_falls_during_the_drop_and_returns(dil):
     before = _mean(table, "phi", DROP - 2.0, DROP)
     during = _mean(table, "phi", RESTORE - 2.0, RESTORE)
     after = _mean(table, "phi", END - 0.5, END)
-    print(f"\nE5 DIL: phi before {before:.3f}, during drop {during:.3f}, 10 s after {after:.3f}")
+    print(f"\nE5 DIL: phi before {before:.3f}, during drop {during:.3f}, 8 s after {after:.3f}")
     assert during < 0.95 * before
     assert after == pytest.approx(before, rel=0.10)
 
@@ -59,7 +68,7 @@ def test_dil_tracks_better_than_fixed_frequency_and_reports_it(dil, open_loop):
     assert e_dil < e_na
     # The summary times the adaptation after each supply step: φ moves by
     # ≈ 15 % and settles within a few seconds (SPEC 2.4: "within about 5 s";
-    # here ≈ 1.4 s after the drop and ≈ 2.7 s after the restore).
+    # here ≈ 1.3 s after the drop and ≈ 2.5 s after the restore).
     assert [a["time"] for a in s_dil["adaptation"]] == [DROP, RESTORE]
     for a in s_dil["adaptation"]:
         assert a["time_to_adapt"]["unit"] == "s"
