@@ -42,7 +42,7 @@ from morf_drake.learning.runner import learn
 from morf_drake.learning.task import load_task, rollout_scenario
 from morf_drake.scenario import dump_scenario
 
-STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1 / 60)
+STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1e-2, 1 / 90, 1 / 60)
 #: Plant step of the timed runs: half the controller period, so that every
 #: controller step falls on a plant step (720 plant steps per 6 s roll-out
 #: against 750 at 8 ms, and no event times of the controller alone); the

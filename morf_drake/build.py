@@ -180,7 +180,7 @@ class SharedLogs(Logs):
         return self.entries
 
 
-def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScenario:
+def build_scenario(scenario: Scenario, meshcat=None, controls=None, *, keep=None) -> BuiltScenario:
     """Build the Diagram a scenario describes (does not simulate).
 
     ``controls`` (optional) replaces the scheduled supply voltage, module
@@ -190,6 +190,7 @@ def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScen
     ``supply_voltage_port(builder, initial)``, ``phi_port(builder, phi0)``,
     ``module_enable_port(builder, module, initial)`` (output ports) and
     ``block_force_ports(builder, robot)`` (a list of spatial-force outputs).
+    ``keep``: log only some columns (:func:`build_rollout_scenario`).
 
     Checks the scenario's values first (:func:`~morf_drake.scenario.validate_scenario`).
     Raises :class:`ScenarioError` for values that only the build can check (a
@@ -200,7 +201,7 @@ def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScen
     try:
         # A scenario made in Python has not been through load_scenario's checks.
         validate_scenario(scenario, warn=False)
-        return _build(scenario, meshcat, controls)
+        return _build(scenario, meshcat, controls, keep)
     except ValueError as e:
         # ScenarioError, or a builder's option check naming the option: name the file.
         where = scenario.source
@@ -209,10 +210,44 @@ def build_scenario(scenario: Scenario, meshcat=None, controls=None) -> BuiltScen
         raise ScenarioError(f"{where}: {e}", field=getattr(e, "field", None)) from None
 
 
-def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
+def build_rollout_scenario(scenario: Scenario, keep) -> BuiltScenario:
+    """A learning roll-out's Diagram: :func:`build_scenario`'s, logging only what ``keep`` wants.
+
+    ``keep(name) -> bool`` chooses the logged columns (an entry of several
+    columns is logged when any of them is wanted; the robot's hidden
+    instance state always is, and only the wanted columns are computed from
+    it after the run). Without frequency adaptation nothing reads the
+    tracking error, so its systems (selectors, forward model, error) are
+    left out, as are the logs of φ and the other unwanted columns. The
+    simulated motion is the same as the full Diagram's, bit for bit: only
+    systems that feed nothing back are missing.
+    """
+    return build_scenario(scenario, keep=keep)
+
+
+class _KeptLogs(SharedLogs):
+    """:class:`SharedLogs` that drops the entries none of whose columns ``keep`` wants."""
+
+    def __init__(self, builder, period: float, keep):
+        super().__init__(builder, period)
+        self.keep = keep
+
+    def add(self, names: list[str], port, own_sink: bool = False) -> None:
+        if any(n.startswith(HIDDEN_COLUMN_PREFIX) or self.keep(n) for n in names):
+            super().add(names, port, own_sink)
+
+    def add_computed(self, names: list[str]) -> None:
+        if any(self.keep(n) for n in names):
+            super().add_computed(names)
+
+
+def _build(sc: Scenario, meshcat, controls=None, keep=None) -> BuiltScenario:
     builder = DiagramBuilder()
     systems: dict = {}
-    logs = SharedLogs(builder, sc.logging.period)
+    if keep is None:
+        logs = SharedLogs(builder, sc.logging.period)
+    else:
+        logs = _KeptLogs(builder, sc.logging.period, keep)
 
     holds: list = []
     robot = robots_registry.add_robot(
@@ -240,7 +275,12 @@ def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
     logs.add([f"target_{j}" for j in names], targets)
 
     measured = _add_sensor_noise(builder, sc, robot)
-    phi_port = _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, controls)
+    if keep is not None and isinstance(sc.controller.adaptation, NoAdaptation):
+        phi_port = builder.AddSystem(ConstantVectorSource([sc.controller.phi0])).get_output_port()
+    else:
+        phi_port = _add_adaptation(
+            builder, sc, names, targets, measured, cpg, systems, logs, controls
+        )
     # Own sinks (found by column name) only where something reads them: NA's φ
     # is a constant a study resets in the Context (it finds the source through
     # the sink); φ, the filtered error and the supply are an interactive

@@ -5,12 +5,24 @@ made by :func:`rollout_task`; :func:`run_rollout` runs it and returns a
 result dict (reward, every sub-reward, speed, CoT, status, wall time).
 
 **Diagram reuse.** Each worker process builds the roll-out Diagram of a
-scenario text once (``morf_drake.build.build_scenario``) and keeps it; every
-roll-out creates a fresh default Context of it (so no state survives from
-the previous roll-out), writes θ's weights into the motor layer's Context
-parameters (:meth:`~morf_drake.systems.motor.MotorLayer.set_base_weights`)
-and simulates. Nothing of a roll-out depends on which worker ran it or what
-ran before, so a learning run gives the same numbers for any worker count.
+scenario text once and keeps it with one Simulator; before every roll-out
+the Simulator's Context is reset exactly (time, state and parameters from
+a pristine default Context of the Diagram, log sinks emptied), θ's weights
+are written into the motor layer's Context parameters
+(:meth:`~morf_drake.systems.motor.MotorLayer.set_base_weights`) and the
+roll-out simulates. Nothing of a roll-out depends on which worker ran it or
+what ran before, so a learning run gives the same numbers for any worker
+count.
+
+**Lean Diagram.** For a reward whose columns are known
+(:data:`REWARD_COLUMNS`: base walking reads the body pose, the feet, and,
+for the gait metrics, the joint velocities and torques) the roll-out
+Diagram logs only those and leaves out what nothing reads (the tracking
+error and its forward model without frequency adaptation, the logs of the
+targets, φ, the CPG and the supply;
+:func:`morf_drake.build.build_rollout_scenario`). The motion, and so every
+reward value, is bit-identical to the full scenario Diagram's; the task
+option ``rollout.lean: false`` builds the full one.
 """
 
 from __future__ import annotations
@@ -30,6 +42,49 @@ _encodings: dict = {}
 #: Builds and reuses in this process (tests, benchmarks).
 stats = {"builds": 0, "reuses": 0, "build_time": 0.0}
 
+#: Column prefixes each reward (with the gait metrics: speed, power, CoT) reads
+#: from a roll-out's table; a reward not named here gets the full Diagram.
+REWARD_COLUMNS: dict[str, tuple[str, ...]] = {
+    "base_walking": ("body_", "foot", "velocity_", "torque_"),
+}
+
+
+def lean_columns(reward: str):
+    """``keep(column) -> bool`` of the columns ``reward`` reads, or None (log everything)."""
+    prefixes = REWARD_COLUMNS.get(reward)
+    if prefixes is None:
+        return None
+    return lambda name: name.startswith(prefixes)
+
+
+@dataclasses.dataclass
+class RolloutDiagram:
+    """A worker's roll-out Diagram with one Simulator and a pristine default Context."""
+
+    built: object
+    simulator: object
+    pristine: object
+    sinks: list
+
+    @classmethod
+    def of(cls, built) -> RolloutDiagram:
+        from pydrake.systems.analysis import Simulator
+
+        return cls(
+            built,
+            Simulator(built.diagram),
+            built.diagram.CreateDefaultContext(),
+            [sink for _, sink in built.logs],
+        )
+
+    def reset(self):
+        """The Simulator's Context, reset to the pristine one (time 0, state, parameters, logs)."""
+        context = self.simulator.get_mutable_context()
+        context.SetTimeStateAndParametersFrom(self.pristine)
+        for sink in self.sinks:
+            sink.FindMutableLog(context).Clear()
+        return context
+
 
 def rollout_seed(task_seed: int, iteration: int, index: int) -> int:
     """The roll-out's scenario seed, from the task seed, the iteration and the index."""
@@ -46,7 +101,9 @@ def rollout_task(
     task_seed: int,
     iteration: int,
     index: int,
+    lean: bool = True,
 ) -> dict:
+    """A roll-out task (a picklable dict); ``lean``: the reward's lean Diagram (see above)."""
     return {
         "scenario": scenario_yaml,
         "encoding": dataclasses.asdict(encoding),
@@ -56,22 +113,31 @@ def rollout_task(
         "seed": rollout_seed(task_seed, iteration, index),
         "iteration": iteration,
         "index": index,
+        "lean": bool(lean),
     }
 
 
-def built_rollout(scenario_yaml: str):
-    """The BuiltScenario of ``scenario_yaml`` in this process (built on first use)."""
-    from morf_drake.build import build_scenario
+def built_rollout(scenario_yaml: str, reward: str | None = None) -> RolloutDiagram:
+    """The :class:`RolloutDiagram` of ``scenario_yaml`` in this process (built on first use).
+
+    ``reward``: the lean Diagram logging only that reward's columns
+    (:func:`lean_columns`); None: the full scenario Diagram.
+    """
+    from morf_drake.build import build_rollout_scenario, build_scenario
     from morf_drake.scenario import scenario_from_yaml
     from morf_drake.sweeps.worker import cached_build
 
+    keep = None if reward is None else lean_columns(reward)
+
     def build():
         t0 = time.perf_counter()
-        built = build_scenario(scenario_from_yaml(scenario_yaml))
+        sc = scenario_from_yaml(scenario_yaml)
+        built = build_scenario(sc) if keep is None else build_rollout_scenario(sc, keep)
         stats["build_time"] += time.perf_counter() - t0
-        return built
+        return RolloutDiagram.of(built)
 
-    return cached_build(_built, scenario_yaml, build, _CACHE_SIZE, stats)[0]
+    key = (scenario_yaml, None if keep is None else reward)
+    return cached_build(_built, key, build, _CACHE_SIZE, stats)[0]
 
 
 def _encoding(spec: dict) -> Encoding:
@@ -82,18 +148,27 @@ def _encoding(spec: dict) -> Encoding:
 
 
 def simulate_rollout(built, weights, seed: int = 0):
-    """Simulate one roll-out with base ``weights`` in a fresh Context; (table, status, message)."""
+    """Simulate one roll-out with base ``weights``; (table, status, message).
+
+    ``built``: a :class:`RolloutDiagram` (its Context reset and reused) or a
+    BuiltScenario (a fresh Context).
+    """
     from morf_drake.monitor import RunAborted
     from morf_drake.run import simulate
     from morf_drake.sweeps.worker import set_context_values
 
-    context = built.diagram.CreateDefaultContext()
+    if isinstance(built, RolloutDiagram):
+        rd, built = built, built.built
+        context, kwargs = rd.reset(), {"simulator": rd.simulator}
+    else:
+        context = built.diagram.CreateDefaultContext()
+        kwargs = {"context": context}
     scenario = dataclasses.replace(built.scenario, seed=seed)
     set_context_values(dataclasses.replace(built, scenario=scenario), scenario, context)
     motor = built.systems["motor"]
     motor.set_base_weights(motor.GetMyMutableContextFromRoot(context), weights)
     try:
-        return simulate(built, context=context), "ok", ""
+        return simulate(built, **kwargs), "ok", ""
     except RunAborted as e:
         return e.table, e.status.value, str(e)
 
@@ -112,11 +187,11 @@ def run_rollout(task: dict) -> dict:
     )
     out = {"iteration": task["iteration"], "index": task["index"]}
     try:
-        built = built_rollout(task["scenario"])
+        rd = built_rollout(task["scenario"], task["reward"] if task.get("lean", True) else None)
         weights = _encoding(task["encoding"]).weights(task["theta"])
-        table, status, message = simulate_rollout(built, weights, task["seed"])
+        table, status, message = simulate_rollout(rd, weights, task["seed"])
         values = get_reward(task["reward"])(table, settings)
-        values.update(gait_metrics(table, settings.start, built.robot.total_mass))
+        values.update(gait_metrics(table, settings.start, rd.built.robot.total_mass))
         if not np.isfinite(values["reward"]):
             raise FloatingPointError("the reward is not finite")
         out.update(values)

@@ -271,6 +271,7 @@ class _BasePlan:
                 task_seed=self.task.seed,
                 iteration=iteration,
                 index=k,
+                lean=self.task.rollout.lean,
             )
             for k in range(len(samples))
         ]

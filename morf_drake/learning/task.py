@@ -53,7 +53,9 @@ class RolloutConfig:
 
     ``robot``: robot name; ``middle_legs_lifted``: MORF-D; ``phi``: the CPG's
     φ (rad/step; reference 0.015π); ``warmup_steps``: CPG steps before t = 0
-    (the reference warmed up 301–600); ``set``: further scenario overrides.
+    (the reference warmed up 301–600); ``set``: further scenario overrides;
+    ``lean``: roll-out Diagrams log only what the reward reads (the same
+    rewards as the full scenario Diagram, faster; ``false``: log everything).
     """
 
     robot: str = "morf"
@@ -63,6 +65,7 @@ class RolloutConfig:
     warmup_steps: int = 300
     phi: float = 0.015 * math.pi
     set: list[str] = field(default_factory=list)
+    lean: bool = True
 
 
 @dataclass
