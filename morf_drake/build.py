@@ -254,7 +254,7 @@ def _build(sc: Scenario, meshcat, controls=None, keep=None) -> BuiltScenario:
         builder,
         sc.robot,
         plant_config=robots_registry.scenario_plant_config(sc.robot),
-        add_scene=_base_hold_bushing(sc, controls, holds),
+        add_scene=base_hold_bushing(sc, controls, holds),
     )
     # The base hold as the plant's own bushing when it is on the robot's base.
     base_held = bool(holds) and robot.body_pose is not None
@@ -707,7 +707,7 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
     return error.GetOutputPort("error")
 
 
-def _base_hold_bushing(sc: Scenario, controls, holds: list):
+def base_hold_bushing(sc: Scenario, controls, holds: list):
     """``add_scene`` for the plant: the base hold (controller.hold_time) as a C++ bushing.
 
     Before Finalize it adds a :class:`~morf_drake.robots.perturbations.BushingHold`

@@ -142,7 +142,8 @@ def build_module_scenario(
     the two; +1, +1 are SPEC 2.8's signs as written.
     ``systems`` of the result holds ``cpg``, ``rbf``, ``motor``, the sensor
     systems (``head_sensor``, ``orientation``, ``target_bearing``,
-    ``<module>_sensing``), ``scenes`` (list) and ``run_monitor``.
+    ``<module>_sensing``), ``scenes`` (list), ``run_monitor`` and, with a
+    base hold, ``timed_holds`` (the C++ bushing hold the run switches).
     """
     from morf_drake.monitor import add_run_monitor
     from morf_drake.systems.cpg_rbf import add_cpg_rbf
@@ -169,14 +170,24 @@ def build_module_scenario(
             raise ScenarioError(f"modules: {m!r} must be one of {list(REFERENCE_MODULES)}")
 
     builder = DiagramBuilder()
-    add_scene, scenes = add_scenes(envs)
+    add_environments, scenes = add_scenes(envs)
+    # The base hold (controller.hold_time) as the plant's own C++ bushing,
+    # switched by the run (as build_scenario's): no Python at the plant rate.
+    holds: list = []
+    add_hold = build.base_hold_bushing(sc, None, holds)
+
+    def add_scene(plant, scene_graph) -> None:
+        add_environments(plant, scene_graph)
+        if add_hold is not None:
+            add_hold(plant, scene_graph)
+
     robot = robots_registry.add_robot(builder, sc.robot, add_scene=add_scene)
     robot = SceneMorfHandles(**{f.name: getattr(robot, f.name) for f in fields(robot)})
     robot.scenes = scenes
     for scene in scenes:
         scene.wire(builder)
     systems: dict = {"scenes": scenes}
-    logs = build.Logs(builder, sc.logging.period)
+    logs = build.SharedLogs(builder, sc.logging.period)
 
     cpg = builder.AddSystem(SO2Oscillator(phi=ctrl.phi0, alpha=ctrl.alpha))
     cpg.set_name("cpg")
@@ -204,7 +215,9 @@ def build_module_scenario(
     _add_enable_schedules(builder, sc, motor, modules)
     _add_robot_logs(builder, sc, robot, logs)
     if ctrl.hold_time > 0:
-        robots_registry.add_blocks(builder, robot, [("body", 0.0, ctrl.hold_time, None)])
+        if len(holds) != 1:
+            raise ScenarioError("controller.hold_time: the plant has no single body named 'body'")
+        systems["timed_holds"] = holds
     systems["run_monitor"] = add_run_monitor(builder, robot, "morf", False)
     if meshcat is not None:
         from morf_drake.build import REPLAY_PERIOD
@@ -213,10 +226,11 @@ def build_module_scenario(
         systems["visualizer"] = add_meshcat_visualizer(
             builder, robot.scene_graph, meshcat, publish_period=REPLAY_PERIOD
         )
+    entries = logs.finish()
     diagram = builder.Build()
     label = "+".join(type(e).__name__ for e in envs) or "flat"
     diagram.set_name(f"module scenario: {label}, modules {', '.join(modules) or 'none'}")
-    return BuiltScenario(sc, diagram, robot, systems, logs.entries, [], meshcat)
+    return BuiltScenario(sc, diagram, robot, systems, entries, [], meshcat)
 
 
 def _target_scene(scenes):

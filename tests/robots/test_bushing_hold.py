@@ -99,7 +99,7 @@ def test_learning_rollout_hold_matches_body_hold(monkeypatch):
     new = build.build_scenario(sc)
     assert [type(h).__name__ for h in new.systems["timed_holds"]] == ["BushingHold"]
     assert not any(isinstance(s, BodyHold) for s in new.diagram.GetSystems())
-    monkeypatch.setattr(build, "_base_hold_bushing", lambda *a: None)
+    monkeypatch.setattr(build, "base_hold_bushing", lambda *a: None)
     old = build.build_scenario(sc)
     assert any(isinstance(s, BodyHold) for s in old.diagram.GetSystems())
     weights = np.asarray(task.initial.weights, float).reshape(3, -1)
