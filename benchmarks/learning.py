@@ -14,10 +14,12 @@ run (which counts the start-up and finish 101/(N+1) times) is printed beside
 it. Say that a figure is extrapolated when quoting it; on a loaded machine
 use few iterations.
 
-``--step-check`` first walks the reference base policy (when the reference
-folder is present, else the task's initial weights) for one roll-out at plant
-steps of 1, 2, 4, 8, 8.33 and 16.7 ms and prints distance and reward against the
-1 ms run (the step used for learning must keep both within 5 %).
+``--step-check`` first runs ``benchmarks/time_step.py``'s roll-out check:
+the reference base policy (when the reference folder is present, else the
+task's initial weights; ``--policy``: that policy instead) for one roll-out at
+each plant step of ``time_step.STEPS`` (1 to 16.7 ms), printing distance and
+reward against the 1 ms run (the step used for learning must keep both
+within 5 %).
 
 Usage::
 
@@ -36,13 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
-from morf_drake.learning.encodings import Encoding
-from morf_drake.learning.rollout import rollout_task, run_rollout
 from morf_drake.learning.runner import learn
 from morf_drake.learning.task import load_task, rollout_scenario
-from morf_drake.scenario import dump_scenario
 
-STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1e-2, 1 / 90, 1 / 60)
 #: Plant step of the timed runs: half the controller period, so that every
 #: controller step falls on a plant step (720 plant steps per 6 s roll-out
 #: against 750 at 8 ms, and no event times of the controller alone); the
@@ -50,63 +48,52 @@ STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1e-2, 1 / 90, 1 / 60)
 LEARNING_STEP = 1 / 120
 
 
-def _reference_theta(task) -> tuple[np.ndarray, str]:
-    from morf_drake.learning.policy_files import read_reference_job
-    from morf_drake.paths import reference_dir
+def _time_step_benchmark():
+    """benchmarks/time_step.py (the plant-step checks) as a module."""
+    import importlib.util
 
-    ref = reference_dir()
-    path = ref / "cpg_rbfn_framework" / "RL_job_base.json" if ref else None
-    if path is not None and path.is_file():
-        return read_reference_job(path).base_weights.ravel(), "reference base policy"
-    return np.asarray(task.initial.weights).ravel(), "initial weights (no reference folder)"
+    spec = importlib.util.spec_from_file_location(
+        "time_step_benchmark", Path(__file__).with_name("time_step.py")
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _reference_theta(task) -> tuple[np.ndarray, str]:
+    return _time_step_benchmark().reference_theta(task)
 
 
 def step_check(policy_theta=None) -> list[dict]:
-    rows = []
+    """benchmarks/time_step.py's roll-out check: distance and reward per plant step vs 1 ms."""
+    ts = _time_step_benchmark()
     base = load_task("base_walking")
-    theta, what = _reference_theta(base) if policy_theta is None else (policy_theta, "policy")
-    print(f"plant step check, {what}, one 6 s roll-out each (reward: base_walking)")
-    print(
-        f"{'step (ms)':>9} {'distance (m)':>12} {'reward':>8} {'d vs 1 ms':>10} {'R vs 1 ms':>10}"
-    )
-    for step in STEPS:
-        task = load_task("base_walking", [f"rollout.set=[robot.time_step={step!r}]"])
-        sc = dump_scenario(rollout_scenario(task))
-        r = run_rollout(
-            rollout_task(
-                sc,
-                Encoding("indirect"),
-                theta,
-                "base_walking",
-                task.reward.settings(),
-                task_seed=task.seed,
-                iteration=0,
-                index=0,
-            )
-        )
-        rows.append({"step": step, "distance": r["distance"], "reward": r["reward"]})
-        d0, r0 = rows[0]["distance"], rows[0]["reward"]
-        print(
-            f"{step * 1e3:9.1f} {r['distance']:12.4f} {r['reward']:8.4f} "
-            f"{100 * (r['distance'] / d0 - 1):+9.1f}% {100 * (r['reward'] / r0 - 1):+9.1f}%",
-            flush=True,
-        )
-    return rows
+    theta, what = ts.reference_theta(base) if policy_theta is None else (policy_theta, "policy")
+    return ts.rollout_step_check(theta, what)
 
 
 def fresh_rollout(step: float) -> dict:
-    """Build vs simulate time of one fresh roll-out (this process, Diagram not cached)."""
-    from morf_drake.build import build_scenario
-    from morf_drake.learning.rollout import simulate_rollout
+    """Build vs simulate time of one fresh roll-out (this process, Diagram not cached).
+
+    The roll-out's own path: the lean Diagram with its Simulator and pristine
+    Context (:class:`~morf_drake.learning.rollout.RolloutDiagram`), then one
+    roll-out with the reward.
+    """
+    from morf_drake.build import build_rollout_scenario
+    from morf_drake.learning.rewards import gait_metrics, get_reward
+    from morf_drake.learning.rollout import RolloutDiagram, lean_columns, simulate_rollout
 
     task = load_task("base_walking", [f"rollout.set=[robot.time_step={step!r}]"])
     sc = rollout_scenario(task)
     w0, c0 = time.perf_counter(), time.process_time()
-    built = build_scenario(sc)
+    rd = RolloutDiagram.of(build_rollout_scenario(sc, lean_columns("base_walking")))
     build_wall, build_cpu = time.perf_counter() - w0, time.process_time() - c0
     theta, _ = _reference_theta(task)
+    settings = task.reward.settings()
     w0, c0 = time.perf_counter(), time.process_time()
-    simulate_rollout(built, theta.reshape(3, -1))
+    table, _, _ = simulate_rollout(rd, theta.reshape(3, -1))
+    get_reward("base_walking")(table, settings)
+    gait_metrics(table, settings.start, rd.built.robot.total_mass)
     sim_wall, sim_cpu = time.perf_counter() - w0, time.process_time() - c0
     return {
         "build_wall_s": build_wall,
@@ -166,6 +153,7 @@ def run(iterations: int, workers: int, step: float) -> dict:
         "cpu_s": cpu,
         "simulated_s": sim,
         "ratio": sim / wall,
+        "cpu_per_simulated_s": cpu / sim,
         "linear_full_run_wall_s": wall * 101 / n_it,
         "full_run_simulated_s": full_sim,
         "extrapolated": n_it != 101,
@@ -229,9 +217,9 @@ def main() -> None:
     fr = fresh_rollout(args.step)
     out["fresh_rollout"] = fr
     print(
-        f"fresh roll-out at {args.step * 1e3:.2f} ms: build {fr['build_wall_s']:.2f} s wall "
-        f"({fr['build_cpu_s']:.2f} CPU), simulate 6 s: {fr['simulate_wall_s']:.2f} s wall "
-        f"({fr['simulate_cpu_s']:.2f} CPU)"
+        f"fresh (lean) roll-out at {args.step * 1e3:.2f} ms: build {fr['build_wall_s']:.2f} s "
+        f"wall ({fr['build_cpu_s']:.2f} CPU), simulate 6 s + reward: "
+        f"{fr['simulate_wall_s']:.2f} s wall ({fr['simulate_cpu_s']:.2f} CPU)"
     )
     out["runs"] = []
     for n in [int(x) for x in args.workers.split(",")]:
@@ -239,8 +227,9 @@ def main() -> None:
         out["runs"].append(r)
         print(
             f"workers {n}: {r['iterations_run']} iterations at {r['time_step'] * 1e3:.2f} ms in "
-            f"{r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU (simulated/wall of this run "
-            f"{r['ratio']:.1f}); start-up {r['start_up_s']:.1f} s, first iteration "
+            f"{r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU ({r['cpu_per_simulated_s']:.3f} "
+            f"CPU s per simulated s; simulated/wall of this run {r['ratio']:.1f}); "
+            f"start-up {r['start_up_s']:.1f} s, first iteration "
             f"{r['first_iteration_s']:.2f} s, then {r.get('steady_iteration_s', np.nan):.2f} "
             f"s per iteration, finish {r['finish_s']:.1f} s",
             flush=True,

@@ -1,6 +1,6 @@
 """Choose MORF's plant time step: walk an open-loop gait at several steps and compare.
 
-For each plant step (1, 2, 4, 8, 8.33, 16.7 ms) MORF walks for 10 s (body held by a
+For each plant step (1, 2, 4, 8, 8.33, 10, 11.1, 16.7 ms) MORF walks for 10 s (body held by a
 spring-damper during the first 1 s, metrics over the remaining 9 s) with the
 reference learned base gait (``RL_job_base.json`` through SO(2) → RbfLayer →
 MotorLayer, φ = 0.015π) when the reference folder is present, else with a
@@ -10,7 +10,16 @@ P = Σ|τ·ω| logged every plant step, g = 9.82), real-time factor, and whether
 speed, error and CoT stay within 5 % of the 1 ms run. The default step is the
 largest that does.
 
-Usage: ``python benchmarks/time_step.py [--duration 10] [--gait auto|tripod]``
+``--rollouts`` checks the steps on learning roll-outs instead (what a plant
+step for learning must pass): one 6 s base-walking roll-out per step with
+the learning protocol (CPG warm-up, body held 1 s, statistics after 1.3 s)
+for the reference base policy (when the reference folder is present, else
+the task's initial weights) and a learned policy (``--policy``, default the
+bundled ``base_walking_s1``); printed: distance and reward against the 1 ms
+roll-out and whether both stay within 5 %.
+
+Usage: ``python benchmarks/time_step.py [--duration 10] [--gait auto|tripod]
+[--rollouts [--policy POLICY.json]]``
 """
 
 from __future__ import annotations
@@ -31,7 +40,7 @@ from morf_drake.robots.morf import MorfOptions, add_morf
 from morf_drake.robots.perturbations import connect_spatial_forces, hold_base
 from morf_drake.timing import CONTROL_PERIOD
 
-STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1 / 60)
+STEPS = (1e-3, 2e-3, 4e-3, 8e-3, 1 / 120, 1e-2, 1 / 90, 1 / 60)
 G = 9.82
 HOLD = 1.0
 TOLERANCE = 0.05
@@ -116,11 +125,85 @@ def walk(time_step: float, duration: float, gait_name: str = "auto") -> dict:
     }
 
 
+def reference_theta(task) -> tuple[np.ndarray, str]:
+    """θ (indirect) of the reference base policy, else of ``task``'s initial weights."""
+    from morf_drake.learning.policy_files import read_reference_job
+
+    ref = reference_dir()
+    path = ref / "cpg_rbfn_framework" / "RL_job_base.json" if ref else None
+    if path is not None and path.is_file():
+        return read_reference_job(path).base_weights.ravel(), "reference base policy"
+    return np.asarray(task.initial.weights).ravel(), "initial weights (no reference folder)"
+
+
+def rollout_step_check(theta, what: str, steps=STEPS) -> list[dict]:
+    """One base-walking learning roll-out of ``theta`` per plant step; distance, reward vs 1 ms."""
+    from morf_drake.learning.encodings import Encoding
+    from morf_drake.learning.rollout import rollout_task, run_rollout
+    from morf_drake.learning.task import load_task, rollout_scenario
+    from morf_drake.scenario import dump_scenario
+
+    rows = []
+    print(f"plant step check, {what}, one 6 s roll-out each (reward: base_walking)")
+    print(
+        f"{'step (ms)':>9} {'distance (m)':>12} {'reward':>8} {'d vs 1 ms':>10} "
+        f"{'R vs 1 ms':>10} {'within 5 %':>10}"
+    )
+    for step in steps:
+        task = load_task("base_walking", [f"rollout.set=[robot.time_step={step!r}]"])
+        sc = dump_scenario(rollout_scenario(task))
+        r = run_rollout(
+            rollout_task(
+                sc,
+                Encoding("indirect"),
+                theta,
+                "base_walking",
+                task.reward.settings(),
+                task_seed=task.seed,
+                iteration=0,
+                index=0,
+            )
+        )
+        rows.append({"step": step, "distance": r["distance"], "reward": r["reward"]})
+        d0, r0 = rows[0]["distance"], rows[0]["reward"]
+        dd, dr = r["distance"] / d0 - 1, r["reward"] / r0 - 1
+        ok = abs(dd) <= TOLERANCE and abs(dr) <= TOLERANCE
+        rows[-1]["within"] = ok
+        print(
+            f"{step * 1e3:9.2f} {r['distance']:12.4f} {r['reward']:8.4f} "
+            f"{100 * dd:+9.1f}% {100 * dr:+9.1f}% {'yes' if ok else 'no':>10}",
+            flush=True,
+        )
+    return rows
+
+
+def _rollout_checks(policy: str) -> None:
+    from importlib import resources
+
+    from morf_drake.learning.policy_files import read_policy
+    from morf_drake.learning.task import load_task
+
+    theta, what = reference_theta(load_task("base_walking"))
+    path = policy or resources.files("morf_drake.learning.policies") / "base_walking_s1.json"
+    learned = read_policy(path).base_weights.ravel()
+    rows = rollout_step_check(theta, what) + rollout_step_check(learned, f"policy {path}")
+    both = [s for s in STEPS if all(r["within"] for r in rows if r["step"] == s)]
+    print(
+        f"steps within {TOLERANCE:.0%} of 1 ms on distance and reward for both policies: "
+        f"{', '.join(f'{s * 1e3:.2f}' for s in both)} ms"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=10.0)
     parser.add_argument("--gait", choices=("auto", "tripod"), default="auto")
+    parser.add_argument("--rollouts", action="store_true", help="check learning roll-outs")
+    parser.add_argument("--policy", default="", help="learned (indirect) policy for --rollouts")
     args = parser.parse_args()
+    if args.rollouts:
+        _rollout_checks(args.policy)
+        return
     rows = [walk(h, args.duration, args.gait) for h in STEPS]
     ref = rows[0]
     print(f"MORF, {rows[0]['gait']}, {args.duration:g} s (hold {HOLD:g} s)")
