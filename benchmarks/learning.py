@@ -23,7 +23,7 @@ within 5 %).
 
 Usage::
 
-    python benchmarks/learning.py [--iterations 100] [--workers 1,2] [--step 0.00833]
+    python benchmarks/learning.py [--iterations 100] [--workers 1,2] [--step 0.0111]
         [--step-check | --step-check-only] [--policy POLICY.json] [--out results/bench]
 """
 
@@ -41,11 +41,12 @@ import numpy as np
 from morf_drake.learning.runner import learn
 from morf_drake.learning.task import load_task, rollout_scenario
 
-#: Plant step of the timed runs: half the controller period, so that every
-#: controller step falls on a plant step (720 plant steps per 6 s roll-out
-#: against 750 at 8 ms, and no event times of the controller alone); the
-#: step check keeps distance and reward within 1.5 % of 1 ms (docs/performance.md).
-LEARNING_STEP = 1 / 120
+#: Plant step of the timed runs, the bundled task's: 1/90 s, the largest step
+#: ``benchmarks/time_step.py`` keeps within 5 % of 1 ms both open loop (speed,
+#: BC tracking error, CoT) and on learning roll-outs (distance and reward of
+#: the reference and a learned policy, ``--rollouts``); 540 plant steps per
+#: 6 s roll-out against 750 at 8 ms (docs/performance.md).
+LEARNING_STEP = 1 / 90
 
 
 def _time_step_benchmark():
@@ -195,7 +196,7 @@ def main() -> None:
         "--step",
         type=float,
         default=LEARNING_STEP,
-        help="plant step for the runs (s; default 1/120, two plant steps per controller step)",
+        help="plant step for the runs (s; default 1/90, the bundled task's)",
     )
     p.add_argument("--step-check", action="store_true", help="first compare plant steps")
     p.add_argument("--policy", default="", help="step-check this (indirect) policy file instead")
