@@ -18,6 +18,9 @@ from morf_drake.sweeps import analysis
 from morf_drake.sweeps.store import read_results
 from morf_drake.sweeps.study import FigureSpec, PublishedRow, Study, TableSpec
 
+#: Resolution of the report's PNG figures (6.4 in wide: 768 px).
+FIGURE_DPI = 120
+
 _DEFAULT_METRICS = (
     "mean_tracking_error",
     "final_phi",
@@ -288,14 +291,11 @@ def _summary_table(cols, spec: TableSpec, units: dict) -> str:
 
 
 def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) -> str:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from morf_drake.viz.plotting import new_figure, save, tight
 
     if spec.where:
         cols = _selected(cols, spec.where)
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig, (ax,) = new_figure((6.4, 4.0))
     name = spec.file or f"{spec.kind}_{spec.y}".replace(".", "_")
     u = units.get(spec.y, "")
     if spec.kind == "curve":
@@ -319,12 +319,11 @@ def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) ->
         _timeseries_axes(ax, cols, spec, out_dir, study)
     ax.set_title(spec.title or f"{spec.y}")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    tight(fig)
     folder = out_dir / "figures"
     folder.mkdir(exist_ok=True)
     for ext in ("png", "svg"):
-        fig.savefig(folder / f"{name}.{ext}", dpi=120)
-    plt.close(fig)
+        save(fig, folder / f"{name}.{ext}", FIGURE_DPI)
     return f"![{spec.title or spec.y}](figures/{name}.png) ([SVG](figures/{name}.svg))"
 
 
@@ -361,6 +360,8 @@ def _shade_events(ax, ok, study: Study) -> None:
 
 def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) -> None:
     """Column ``spec.y`` against time, mean ± SD over trials per condition; events shaded."""
+    from morf_drake.viz.plotting import decimate
+
     group = spec.group or "condition"
     ok = analysis.ok_rows(cols)
     names = np.asarray(ok[group]).astype(str)
@@ -379,6 +380,8 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
         t = traces[0][0]
         ys = np.array([np.interp(t, tt, yy) for tt, yy in traces])
         m, sd = ys.mean(axis=0), ys.std(axis=0, ddof=1) if len(ys) > 1 else np.zeros(len(t))
+        # Thinned (min/max of the mean kept) when longer than the axes is wide.
+        t, m, sd = decimate(t, m, sd)
         ax.plot(t, m, label=f"{name} (n={len(ys)})")
         ax.fill_between(t, m - sd, m + sd, alpha=0.25)
     _shade_events(ax, ok, study)

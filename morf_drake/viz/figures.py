@@ -6,19 +6,18 @@ import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from morf_drake.timing import hz_to_phi, phi_to_hz  # noqa: E402
+from morf_drake.timing import hz_to_phi, phi_to_hz
+from morf_drake.viz.plotting import decimate, new_figure, save, step_changes, tight
 
 #: Characters per line of the figure title (longer titles are wrapped).
 TITLE_WIDTH = 90
 #: Colour of the shaded block windows.
 BLOCK_COLOUR = "0.6"
+#: Resolution of the written PNG (8 in wide: 880 px).
+DPI = 110
 
 
 def overview_panels(table: Mapping[str, np.ndarray], *, walking: bool = True) -> list[str]:
@@ -62,14 +61,19 @@ _ERROR_LABELS = {
 }
 
 
+def _line(ax, t, y, **style) -> None:
+    """``ax.plot`` of ``y`` over ``t``, thinned (min/max kept) when longer than the axes."""
+    ax.plot(*decimate(t, np.asarray(y)), **style)
+
+
 def _draw_error(ax, t, table, error: str) -> None:
     raw_label, filtered_label, ylabel = _ERROR_LABELS[
         "amplitude" if error == "amplitude" else "forward_model"
     ]
     if "tracking_error" in table:
-        ax.plot(t, table["tracking_error"], color="0.7", lw=0.6, label=raw_label)
+        _line(ax, t, table["tracking_error"], color="0.7", lw=0.6, label=raw_label)
     if "tracking_error_filtered" in table:
-        ax.plot(t, table["tracking_error_filtered"], color="C3", label=filtered_label)
+        _line(ax, t, table["tracking_error_filtered"], color="C3", label=filtered_label)
     if error == "amplitude":
         ax.axhline(0.0, color="0.4", lw=0.6)
     ax.set_ylabel(ylabel)
@@ -90,8 +94,9 @@ def make_overview_figure(
     (labels the error panel for what it is). ``walking``: whether the robot
     moves over the ground (MORF on its stand and the GummiArm do not: no body
     position panel). ``blocks``: (body, start, end) windows in which a body is
-    held; they are shaded on every panel. The caller closes the figure
-    (``matplotlib.pyplot.close(fig)``).
+    held; they are shaded on every panel. The figure is not registered with
+    pyplot (nothing to close); lines longer than the axes is wide are thinned
+    keeping each pixel column's minimum and maximum.
     """
     if error not in ("forward_model", "amplitude"):
         raise ValueError(f"error must be 'forward_model' or 'amplitude', got {error!r}")
@@ -99,11 +104,10 @@ def make_overview_figure(
     panels = overview_panels(table, walking=walking)
     if not panels:
         raise ValueError("table has none of the columns the overview figure draws")
-    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), sharex=True)
-    axes = np.atleast_1d(axes)
+    fig, axes = new_figure((8, 2.2 * len(panels)), len(panels), sharex=True)
     for ax, panel in zip(axes, panels, strict=True):
         if panel == "phi":
-            ax.plot(t, table["phi"], color="C0")
+            _line(ax, t, table["phi"], color="C0")
             ax.set_ylabel("φ (rad/step)", color="C0")
             # Right axis: f ≈ φ · 60 / (2π) Hz (SPEC 1).
             sec = ax.secondary_yaxis("right", functions=(phi_to_hz, hz_to_phi))
@@ -111,13 +115,13 @@ def make_overview_figure(
         elif panel == "error":
             _draw_error(ax, t, table, error)
         elif panel == "current":
-            ax.step(t, table["current_limit"], where="post", color="C1")
+            ax.step(*step_changes(t, table["current_limit"]), where="post", color="C1")
             ax.set_ylabel("servo current\nlimit (A)")
         elif panel == "supply":
-            ax.plot(t, table["supply_voltage"], color="C2")
+            _line(ax, t, table["supply_voltage"], color="C2")
             ax.set_ylabel("supply (V)")
         elif panel == "body":
-            ax.plot(t, table["body_x"], color="C4")
+            _line(ax, t, table["body_x"], color="C4")
             ax.set_ylabel("body x (m)")
         for i, (body, start, end) in enumerate(blocks):
             ax.axvspan(
@@ -134,8 +138,7 @@ def make_overview_figure(
     axes[-1].set_xlabel("time (s)")
     if title:
         axes[0].set_title(textwrap.fill(title, TITLE_WIDTH), fontsize=10)
-    fig.tight_layout()
-    return fig
+    return tight(fig)
 
 
 def overview_figure(
@@ -148,8 +151,5 @@ def overview_figure(
     fig = make_overview_figure(table, title, **options)
     out = Path(filename)
     out.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        fig.savefig(out, dpi=110)
-    finally:
-        plt.close(fig)
+    save(fig, out, DPI)
     return out
