@@ -7,6 +7,7 @@ conditions, a comparison of the mean tracking error.
 
 from __future__ import annotations
 
+import functools
 import gzip
 import json
 import math
@@ -295,7 +296,7 @@ def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) ->
 
     if spec.where:
         cols = _selected(cols, spec.where)
-    fig, (ax,) = new_figure((6.4, 4.0))
+    fig, (ax,) = new_figure((6.4, 4.0), dpi=FIGURE_DPI)
     name = spec.file or f"{spec.kind}_{spec.y}".replace(".", "_")
     u = units.get(spec.y, "")
     if spec.kind == "curve":
@@ -323,7 +324,7 @@ def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) ->
     folder = out_dir / "figures"
     folder.mkdir(exist_ok=True)
     for ext in ("png", "svg"):
-        save(fig, folder / f"{name}.{ext}", FIGURE_DPI)
+        save(fig, folder / f"{name}.{ext}")
     return f"![{spec.title or spec.y}](figures/{name}.png) ([SVG](figures/{name}.svg))"
 
 
@@ -334,28 +335,40 @@ def _read_ts(path: Path) -> dict[str, np.ndarray]:
     return {h: data[:, i] for i, h in enumerate(header)}
 
 
-def _shade_events(ax, ok, study: Study) -> None:
-    """Shade the plotted points' held-body windows (red) and learner start delay (grey)."""
+@functools.lru_cache(maxsize=32)
+def _event_windows(base_yaml: str, overrides: tuple[str, ...]) -> tuple:
+    """``(start, end, colour, alpha)`` of a point's held-body windows and learner start delay.
+
+    Cached: a report's figures of the same points build each scenario once.
+    """
     import warnings
 
     from morf_drake.scenario import ScenarioWarning
-    from morf_drake.sweeps.study import study_points
     from morf_drake.sweeps.worker import make_scenario, mechanism
     from morf_drake.timing import CONTROL_PERIOD
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ScenarioWarning)
+        sc = make_scenario(base_yaml, list(overrides))
+    out = [(w.start, min(w.end, sc.duration), "tab:red", 0.2) for w in sc.perturbations.blocks]
+    if mechanism(sc) in ("dl", "dil"):
+        delay = sc.controller.adaptation.start_delay_steps * CONTROL_PERIOD
+        if delay > 0:
+            out.append((0.0, delay, "0.6", 0.3))
+    return tuple(out)
+
+
+def _shade_events(ax, ok, study: Study) -> None:
+    """Shade the plotted points' held-body windows (red) and learner start delay (grey)."""
+    from morf_drake.sweeps.study import study_points
 
     ids = set(np.asarray(ok["point_id"]).astype(str).tolist()) if "point_id" in ok else set()
     point = next((p for p in study_points(study) if p.point_id in ids), None)
     if point is None:
         return
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ScenarioWarning)
-        sc = make_scenario(study.condition_yaml(point.condition), point.overrides(study))
-    for w in sc.perturbations.blocks:
-        ax.axvspan(w.start, min(w.end, sc.duration), color="tab:red", alpha=0.2, zorder=0)
-    if mechanism(sc) in ("dl", "dil"):
-        delay = sc.controller.adaptation.start_delay_steps * CONTROL_PERIOD
-        if delay > 0:
-            ax.axvspan(0.0, delay, color="0.6", alpha=0.3, zorder=0)
+    windows = _event_windows(study.condition_yaml(point.condition), tuple(point.overrides(study)))
+    for start, end, colour, alpha in windows:
+        ax.axvspan(start, end, color=colour, alpha=alpha, zorder=0)
 
 
 def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) -> None:

@@ -104,7 +104,7 @@ def make_overview_figure(
     panels = overview_panels(table, walking=walking)
     if not panels:
         raise ValueError("table has none of the columns the overview figure draws")
-    fig, axes = new_figure((8, 2.2 * len(panels)), len(panels), sharex=True)
+    fig, axes = new_figure((8, 2.2 * len(panels)), len(panels), dpi=DPI, sharex=True)
     for ax, panel in zip(axes, panels, strict=True):
         if panel == "phi":
             _line(ax, t, table["phi"], color="C0")
@@ -151,5 +151,5 @@ def overview_figure(
     fig = make_overview_figure(table, title, **options)
     out = Path(filename)
     out.parent.mkdir(parents=True, exist_ok=True)
-    save(fig, out, DPI)
+    save(fig, out)
     return out

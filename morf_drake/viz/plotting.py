@@ -29,13 +29,18 @@ PNG_COMPRESS_LEVEL = 3
 MAX_LINE_POINTS = 4000
 
 
-def new_figure(figsize: tuple[float, float], nrows: int = 1, **subplot_kw) -> tuple[Figure, list]:
+def new_figure(
+    figsize: tuple[float, float], nrows: int = 1, *, dpi: float = 100.0, **subplot_kw
+) -> tuple[Figure, list]:
     """A Figure (Agg canvas, not registered with pyplot) and its ``nrows`` × 1 axes.
 
-    ``subplot_kw`` goes to :meth:`Figure.subplots` (e.g. ``sharex=True``).
-    Returns ``(figure, axes)`` with ``axes`` always a list.
+    ``dpi``: the resolution the figure will be saved at. Layout at the save
+    resolution lets the save reuse the text measurements of the layout pass
+    (matplotlib caches them per renderer). ``subplot_kw`` goes to
+    :meth:`Figure.subplots` (e.g. ``sharex=True``). Returns ``(figure, axes)``
+    with ``axes`` always a list.
     """
-    fig = Figure(figsize=figsize)
+    fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrows, 1, squeeze=False, **subplot_kw)[:, 0]
     return fig, list(axes)
@@ -48,14 +53,14 @@ def tight(fig: Figure) -> Figure:
     return fig
 
 
-def save(fig: Figure, path: str | Path, dpi: float) -> Path:
-    """Write ``fig`` to ``path`` (format from its suffix) at ``dpi``; returns the path.
+def save(fig: Figure, path: str | Path) -> Path:
+    """Write ``fig`` to ``path`` (format from its suffix) at the figure's dpi; returns the path.
 
     PNGs use :data:`PNG_COMPRESS_LEVEL`.
     """
     path = Path(path)
     kw = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if path.suffix == ".png" else {}
-    fig.savefig(path, dpi=dpi, **kw)
+    fig.savefig(path, dpi="figure", **kw)
     return path
 
 
