@@ -34,10 +34,26 @@ import re
 from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.symbolic import Variable
+from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import (
+    MatrixGain,
+    MultilayerPerceptron,
+    Multiplexer,
+    PassThrough,
+    PerceptronActivationType,
+    Saturation,
+    SymbolicVectorSystem,
+)
 
 from morf_drake.layout import morf_joint_limits
 from morf_drake.systems.premotor import DEFAULT_NUM_KERNELS
+from morf_drake.systems.symbolic import (
+    parameter_source,
+    read_parameters,
+    variables,
+    write_parameters,
+)
 from morf_drake.validation import check_array, check_choice, check_int
 
 ENCODINGS: tuple[str, ...] = ("indirect", "semi_indirect", "direct")
@@ -147,63 +163,18 @@ def _check_module_names(modules: Iterable[str]) -> tuple[str, ...]:
     return names
 
 
-class MotorLayer(LeafSystem):
-    """Motor neurons: kernels × (base + sensor-scaled module weights) → joint targets.
+class _MotorLayout:
+    """Layout shared by :class:`MotorLayer` and :class:`PythonMotorLayer`.
 
-    .. code-block:: text
-
-                            ┌────────────┐
-        kernels ───────────►│            ├────► raw_motor      (3L)
-        kernels_delayed ───►│ MotorLayer │
-        <module> ──────────►│            ├────► joint_targets  (3L)
-        enable_<module> ───►│            │
-                            └────────────┘
-
-    Ports:
-        kernels (input, H): P_h(n) from :class:`RbfLayer`.
-        kernels_delayed (input, H): kernels half a CPG period away, for the
-            legs in ``delayed_legs`` (RbfLayer's ``kernels_delayed``, or a
-            second RbfLayer behind a delay line). Unused when no leg is delayed.
-        <module> (input, L), one per module: S_k per leg (sensor or activation,
-            dimensionless). Unconnected means 0 (module off).
-        enable_<module> (input, 1), one per module: ≥ 0.5 enables the module,
-            < 0.5 forces S_k = 0 exactly. Unconnected means enabled.
-        raw_motor (output, 3L, rad): M_j before the sign flip and the limits,
-            leg-major (BC0, CF0, FT0, BC1, ...).
-        joint_targets (output, 3L, rad): raw_motor with the right-side BC
-            commands negated (so positive BC moves the foot backward on both
-            sides) and then clipped to the joint limits.
-
-    State: none (direct feedthrough from the kernels).
-
-    Parameters (Context):
-        base weights Wb0 and one weight set Wbk per module, in the encoding's
-        shape (see the module docstring); set them with
-        :meth:`set_base_weights` / :meth:`set_module_weights` or as one flat
-        vector with :meth:`set_parameter_vector`.
-
-    Joint limits: for L = 6 the MORF reference limits of
-    :func:`morf_drake.layout.morf_joint_limits` (limits of the joint angle,
-    applied after the flip); for other leg counts none unless given as a
-    (3L, 2) array of (low, high) in radians.
-
-    SPEC 2.7.
+    Validates the construction arguments and holds what both need: encoding,
+    shapes, the delayed legs, the weight set each leg reads, the joint limits
+    and the right-side BC flip; the parameter-vector helpers on top of the
+    classes' ``get/set_base_weights`` and ``get/set_module_weights``.
     """
 
-    def __init__(
-        self,
-        num_kernels: int = DEFAULT_NUM_KERNELS,
-        encoding: str = "indirect",
-        modules: Sequence[str] = (),
-        *,
-        num_legs: int = 6,
-        delayed_legs: Sequence[int] | None = None,
-        base_weights=None,
-        module_weights: Mapping[str, object] | None = None,
-        joint_limits=None,
-        flip_right_bc: bool = True,
-    ):
-        super().__init__()
+    def _init_layout(
+        self, num_kernels, encoding, modules, num_legs, delayed_legs, joint_limits, flip_right_bc
+    ) -> None:
         self.encoding = check_choice("encoding", encoding, ENCODINGS)
         self.num_kernels = check_int("num_kernels", num_kernels, low=2)
         self.num_legs = check_num_legs(num_legs)
@@ -211,7 +182,6 @@ class MotorLayer(LeafSystem):
         self.weight_shape = weight_shape(self.encoding, self.num_kernels, self.num_legs)
         self.num_weights = int(np.prod(self.weight_shape))
         n, m = self.num_legs, self.num_legs // 2
-
         if delayed_legs is None:
             delayed_legs = default_delayed_legs(n)
         delayed = np.zeros(n, dtype=bool)
@@ -220,14 +190,12 @@ class MotorLayer(LeafSystem):
         self.delayed_legs = tuple(int(i) for i in np.nonzero(delayed)[0])
         self._delayed = delayed
         self._leg_row = delayed.astype(np.intp) if delayed.any() else np.zeros(n, dtype=np.intp)
-
         if self.encoding == "indirect":
             self._set_of_leg = np.zeros(n, dtype=int)
         elif self.encoding == "semi_indirect":
             self._set_of_leg = np.arange(n) % m
         else:
             self._set_of_leg = np.arange(n)
-
         if joint_limits is None:
             joint_limits = morf_joint_limits() if n == 6 else [(-np.inf, np.inf)] * (3 * n)
         lim = np.asarray(joint_limits, dtype=float)
@@ -241,33 +209,20 @@ class MotorLayer(LeafSystem):
         if flip_right_bc:
             self._flip[[3 * leg for leg in range(m, n)]] = -1.0
 
+    def _initial_weights(self, base_weights, module_weights) -> tuple[np.ndarray, dict]:
+        """(base, {module: weights}) checked, zeros where not given."""
         base = np.zeros(self.weight_shape) if base_weights is None else base_weights
         base = self._check(base, "base_weights")
-        self._base_param = self.DeclareNumericParameter(BasicVector(base.ravel()))
         module_weights = dict(module_weights or {})
         for name in module_weights:
             self._check_module(name)
-        self._module_params = {}
+        out = {}
         for name in self.modules:
             w = module_weights.get(name)
-            w = np.zeros(self.weight_shape) if w is None else self._check(w, f"{name} weights")
-            self._module_params[name] = self.DeclareNumericParameter(BasicVector(w.ravel()))
-
-        h = self.num_kernels
-        self.kernels_input_port = self.DeclareVectorInputPort("kernels", h)
-        self.kernels_delayed_input_port = self.DeclareVectorInputPort("kernels_delayed", h)
-        self._sensor_ports = {}
-        self._enable_ports = {}
-        for name in self.modules:
-            self._sensor_ports[name] = self.DeclareVectorInputPort(name, n)
-            self._enable_ports[name] = self.DeclareVectorInputPort(f"enable_{name}", 1)
-        prereq = {self.all_input_ports_ticket(), self.all_parameters_ticket()}
-        self.raw_motor_output_port = self.DeclareVectorOutputPort(
-            "raw_motor", 3 * n, self.CalcRawMotor, prerequisites_of_calc=prereq
-        )
-        self.joint_targets_output_port = self.DeclareVectorOutputPort(
-            "joint_targets", 3 * n, self.CalcJointTargets, prerequisites_of_calc=prereq
-        )
+            out[name] = (
+                np.zeros(self.weight_shape) if w is None else self._check(w, f"{name} weights")
+            )
+        return base, out
 
     # -- validation helpers -------------------------------------------------
     def _check(self, w, name: str) -> np.ndarray:
@@ -296,26 +251,7 @@ class MotorLayer(LeafSystem):
         """Fix the ``enable_<name>`` input to 1 (on) or 0 (off)."""
         self.get_enable_input_port(name).FixValue(context, [1.0 if enabled else 0.0])
 
-    # -- parameters ---------------------------------------------------------
-    def get_base_weights(self, context) -> np.ndarray:
-        v = context.get_numeric_parameter(self._base_param).get_value()
-        return np.array(v).reshape(self.weight_shape)
-
-    def set_base_weights(self, context, weights) -> None:
-        w = self._check(weights, "base_weights")
-        context.get_mutable_numeric_parameter(self._base_param).SetFromVector(w.ravel())
-
-    def get_module_weights(self, context, name: str) -> np.ndarray:
-        param = self._module_params[self._check_module(name)]
-        return np.array(context.get_numeric_parameter(param).get_value()).reshape(
-            self.weight_shape
-        )
-
-    def set_module_weights(self, context, name: str, weights) -> None:
-        param = self._module_params[self._check_module(name)]
-        w = self._check(weights, f"{name} weights")
-        context.get_mutable_numeric_parameter(param).SetFromVector(w.ravel())
-
+    # -- parameter vector ---------------------------------------------------
     def _parts(self, parts: Sequence[str]) -> tuple[str, ...]:
         parts = (parts,) if isinstance(parts, str) else tuple(parts)
         for p in parts:
@@ -345,6 +281,343 @@ class MotorLayer(LeafSystem):
                 self.set_base_weights(context, chunk)
             else:
                 self.set_module_weights(context, p, chunk)
+
+
+class _ModuleGains(LeafSystem):
+    """S_k per leg for every module, 0 where a module is off (disabled or unconnected).
+
+    Ports: ``<module>`` (input, L) and ``enable_<module>`` (input, 1) per
+    module; ``gains`` (output, K·L): module k's gains at ``k·L … k·L + L − 1``.
+    The output depends on the inputs only.
+    """
+
+    def __init__(self, modules: Sequence[str], num_legs: int):
+        super().__init__()
+        self._n = num_legs
+        self._sensors = [self.DeclareVectorInputPort(m, num_legs) for m in modules]
+        self._enables = [self.DeclareVectorInputPort(f"enable_{m}", 1) for m in modules]
+        self._zero = np.zeros(num_legs)
+        self.DeclareVectorOutputPort(
+            "gains",
+            num_legs * len(modules),
+            self._calc,
+            prerequisites_of_calc={self.all_input_ports_ticket()},
+        )
+
+    def _calc(self, context, output) -> None:
+        n = self._n
+        for k, (sensor, enable) in enumerate(zip(self._sensors, self._enables, strict=True)):
+            on = sensor.HasValue(context) and not (
+                enable.HasValue(context) and enable.Eval(context)[0] < 0.5
+            )
+            output.get_mutable_value()[k * n : (k + 1) * n] = (
+                sensor.Eval(context) if on else self._zero
+            )
+
+
+class MotorLayer(_MotorLayout, Diagram):
+    """Motor neurons: kernels × (base + sensor-scaled module weights) → joint targets.
+
+    .. code-block:: text
+
+                            ┌────────────┐
+        kernels ───────────►│            ├────► raw_motor      (3L)
+        kernels_delayed ───►│ MotorLayer │
+        <module> ──────────►│            ├────► joint_targets  (3L)
+        enable_<module> ───►│            │
+                            └────────────┘
+
+    Ports:
+        kernels (input, H): P_h(n) from :class:`~morf_drake.systems.premotor.RbfLayer`.
+        kernels_delayed (input, H): kernels half a CPG period away, for the
+            legs in ``delayed_legs`` (RbfLayer's ``kernels_delayed``, or a
+            second RbfLayer behind a delay line). Unused when no leg is delayed.
+        <module> (input, L), one per module: S_k per leg (sensor or activation,
+            dimensionless). Unconnected means 0 (module off).
+        enable_<module> (input, 1), one per module: ≥ 0.5 enables the module,
+            < 0.5 forces S_k = 0 exactly. Unconnected means enabled.
+        raw_motor (output, 3L, rad): M_j before the sign flip and the limits,
+            leg-major (BC0, CF0, FT0, BC1, ...).
+        joint_targets (output, 3L, rad): raw_motor with the right-side BC
+            commands negated (so positive BC moves the foot backward on both
+            sides) and then clipped to the joint limits.
+
+    State: none (direct feedthrough from the kernels).
+
+    Parameters (Context):
+        base weights Wb0 and one weight set Wbk per module, in the encoding's
+        shape (see the module docstring); set them with
+        :meth:`set_base_weights` / :meth:`set_module_weights` or as one flat
+        vector with :meth:`set_parameter_vector`. They are stored, expanded
+        per leg and joint (and with the right-side BC rows negated), as the
+        weight matrix of a ``MultilayerPerceptron``; the setters and getters
+        translate.
+
+    Built of Drake's C++ systems (no Python while it runs, except the module
+    gains when modules exist):
+
+    .. code-block:: text
+
+        kernels ───────┐           ┌─► MatrixGain W0 ──┐ a
+                       ├─ Mux (x) ─┤                   ├─► motor ─┬─► Saturation ─► joint_targets
+        kernels_delayed┘           └─► Perceptron W ───┘ w   ▲    └─► MatrixGain ─► raw_motor
+                                                             │        (flip)
+        use_default_weights (f) ─────────────────────────────┤
+        <module>, enable_<module> ─► module_gains (g) ───────┘
+
+    ``x`` = (kernels, kernels_delayed); every weight set (the base, then each
+    module) is a block of 3L rows, expanded per leg and joint and with the
+    right-side BC rows negated. ``motor`` (a ``SymbolicVectorSystem``)
+    computes y = f·a + w per row and the base rows plus ``g_k,l · y_k`` per
+    module. ``W0`` holds the construction weights in a constant gain, ``W``
+    the perceptron's Context parameter (zero by default) and ``f`` a Context
+    parameter, 1 by default: a default Context runs ``W0``; the setters write
+    the whole matrix into ``W`` and set f = 0 (Drake's perceptron has no
+    settable default weights). The module gains g are S_k, or 0 where the
+    sensor input is unconnected or the module disabled (a gain of 0 adds
+    exactly 0: the base output is kept bit for bit). A test compares every
+    output with :class:`PythonMotorLayer`, the numpy formulation, within
+    1e-12.
+
+    Joint limits: for L = 6 the MORF reference limits of
+    :func:`morf_drake.layout.morf_joint_limits` (limits of the joint angle,
+    applied after the flip); for other leg counts none unless given as a
+    (3L, 2) array of (low, high) in radians.
+
+    SPEC 2.7.
+    """
+
+    def __init__(
+        self,
+        num_kernels: int = DEFAULT_NUM_KERNELS,
+        encoding: str = "indirect",
+        modules: Sequence[str] = (),
+        *,
+        num_legs: int = 6,
+        delayed_legs: Sequence[int] | None = None,
+        base_weights=None,
+        module_weights: Mapping[str, object] | None = None,
+        joint_limits=None,
+        flip_right_bc: bool = True,
+    ):
+        Diagram.__init__(self)
+        self._init_layout(
+            num_kernels, encoding, modules, num_legs, delayed_legs, joint_limits, flip_right_bc
+        )
+        base, module_w = self._initial_weights(base_weights, module_weights)
+        n, h, k = self.num_legs, self.num_kernels, len(self.modules)
+        rows = 3 * n
+        self._index_map()
+        self._default_w = self._expand([base, *(module_w[m] for m in self.modules)])
+        builder = DiagramBuilder()
+        if self.delayed_legs:
+            mux = builder.AddNamedSystem("kernels_both", Multiplexer([h, h]))
+            builder.ExportInput(mux.get_input_port(0), "kernels")
+            builder.ExportInput(mux.get_input_port(1), "kernels_delayed")
+        else:
+            # No leg reads the delayed kernels: x = kernels; the delayed input is
+            # accepted (connected or not) and read by nothing.
+            mux = builder.AddNamedSystem("kernels_in", PassThrough(h))
+            unused = builder.AddNamedSystem("kernels_delayed_unused", PassThrough(h))
+            builder.ExportInput(mux.get_input_port(), "kernels")
+            builder.ExportInput(unused.get_input_port(), "kernels_delayed")
+        # y = f · (W0 x) + W x: W0 the construction weights (a constant gain), W the
+        # perceptron's Context parameter (zero by default), f a Context parameter
+        # (1 by default; the setters write W and set f = 0).
+        fixed = builder.AddNamedSystem("default_weights", MatrixGain(self._default_w))
+        mlp = builder.AddNamedSystem(
+            "weights",
+            MultilayerPerceptron(
+                [self._x_size, rows * (1 + k)], [PerceptronActivationType.kIdentity]
+            ),
+        )
+        self._mlp = mlp
+        self._use_default = parameter_source(builder, [1.0], "use_default_weights")
+        for sys in (fixed, mlp):
+            builder.Connect(mux.get_output_port(), sys.get_input_port())
+        a = variables("a", rows * (1 + k))
+        w = variables("w", rows * (1 + k))
+        f = Variable("f")
+        g = variables("g", n * k)
+        y = [f * a[i] + w[i] for i in range(rows * (1 + k))]
+        out = []
+        for j in range(rows):
+            e = y[j]
+            for kk in range(k):
+                e = e + g[kk * n + j // 3] * y[(kk + 1) * rows + j]
+            out.append(e)
+        groups = [rows * (1 + k), rows * (1 + k), 1] + ([n * k] if k else [])
+        mix = builder.AddNamedSystem("motor_inputs", Multiplexer(groups))
+        law = builder.AddNamedSystem(
+            "motor", SymbolicVectorSystem(input=[*a, *w, f, *g], output=out)
+        )
+        builder.Connect(fixed.get_output_port(), mix.get_input_port(0))
+        builder.Connect(mlp.get_output_port(), mix.get_input_port(1))
+        builder.Connect(self._use_default.get_output_port(), mix.get_input_port(2))
+        builder.Connect(mix.get_output_port(), law.get_input_port())
+        if k:
+            gains = builder.AddNamedSystem("module_gains", _ModuleGains(self.modules, n))
+            builder.Connect(gains.get_output_port(), mix.get_input_port(3))
+            for name in self.modules:
+                builder.ExportInput(gains.GetInputPort(name), name)
+                builder.ExportInput(gains.GetInputPort(f"enable_{name}"), f"enable_{name}")
+        flipped = law.get_output_port()
+        limits = builder.AddNamedSystem("joint_limits", Saturation(self._lower, self._upper))
+        unflip = builder.AddNamedSystem("unflip", MatrixGain(np.diag(self._flip)))
+        builder.Connect(flipped, limits.get_input_port())
+        builder.Connect(flipped, unflip.get_input_port())
+        builder.ExportOutput(unflip.get_output_port(), "raw_motor")
+        builder.ExportOutput(limits.get_output_port(), "joint_targets")
+        builder.BuildInto(self)
+        self.kernels_input_port = self.GetInputPort("kernels")
+        self.kernels_delayed_input_port = self.GetInputPort("kernels_delayed")
+        self.raw_motor_output_port = self.GetOutputPort("raw_motor")
+        self.joint_targets_output_port = self.GetOutputPort("joint_targets")
+        self._sensor_ports = {m: self.GetInputPort(m) for m in self.modules}
+        self._enable_ports = {m: self.GetInputPort(f"enable_{m}") for m in self.modules}
+
+    # -- weights ↔ the perceptron's matrix ----------------------------------
+    def _index_map(self) -> None:
+        """Where each weight of one set sits in a 3L × 2H block (row, column)."""
+        n, h = self.num_legs, self.num_kernels
+        self._x_size = 2 * h if self.delayed_legs else h
+        rows, cols, src = [], [], []
+        for leg in range(n):
+            off = h if self._delayed[leg] else 0
+            for j in range(JOINTS_PER_LEG):
+                for kk in range(h):
+                    rows.append(3 * leg + j)
+                    cols.append(off + kk)
+                    if self.encoding == "indirect":
+                        src.append(j * h + kk)
+                    else:
+                        src.append((self._set_of_leg[leg] * JOINTS_PER_LEG + j) * h + kk)
+        self._rows, self._cols, self._src = (np.array(a, dtype=np.intp) for a in (rows, cols, src))
+        # The first slot of every weight (to read it back).
+        _, first = np.unique(self._src, return_index=True)
+        self._first = first
+
+    def _block(self, w: np.ndarray) -> np.ndarray:
+        block = np.zeros((3 * self.num_legs, self._x_size))
+        block[self._rows, self._cols] = self._flip[self._rows] * np.ravel(w)[self._src]
+        return block
+
+    def _expand(self, sets) -> np.ndarray:
+        return np.vstack([self._block(w) for w in sets])
+
+    def _matrix(self, context) -> np.ndarray:
+        """The weight matrix in use (all sets, expanded) in ``context``."""
+        if read_parameters(self, self._use_default, context)[0] != 0.0:
+            return self._default_w.copy()
+        return np.array(self._mlp.GetWeights(self.GetSubsystemContext(self._mlp, context), 0))
+
+    def _read(self, context, k: int) -> np.ndarray:
+        rows = 3 * self.num_legs
+        block = self._matrix(context)[k * rows : (k + 1) * rows]
+        f = self._first
+        r, c = self._rows[f], self._cols[f]
+        return (self._flip[r] * block[r, c]).reshape(self.weight_shape)
+
+    def _write(self, context, k: int, w: np.ndarray) -> None:
+        rows = 3 * self.num_legs
+        full = self._matrix(context)
+        full[k * rows : (k + 1) * rows] = self._block(w)
+        self._mlp.SetWeights(self.GetMutableSubsystemContext(self._mlp, context), 0, full)
+        write_parameters(self, self._use_default, context, [0.0])
+
+    # -- parameters ---------------------------------------------------------
+    def get_base_weights(self, context) -> np.ndarray:
+        return self._read(context, 0)
+
+    def set_base_weights(self, context, weights) -> None:
+        self._write(context, 0, self._check(weights, "base_weights"))
+
+    def get_module_weights(self, context, name: str) -> np.ndarray:
+        return self._read(context, 1 + self.modules.index(self._check_module(name)))
+
+    def set_module_weights(self, context, name: str, weights) -> None:
+        k = 1 + self.modules.index(self._check_module(name))
+        self._write(context, k, self._check(weights, f"{name} weights"))
+
+
+class PythonMotorLayer(_MotorLayout, LeafSystem):
+    """The motor layer as one Python ``LeafSystem`` (numpy, once per controller step).
+
+    Same construction arguments, ports, parameters and setters as
+    :class:`MotorLayer`, whose C++ Diagram is what the scenarios use; this is
+    the direct numpy formulation of SPEC 2.7, kept as the reference the C++
+    version is tested against (and usable where a single LeafSystem is
+    wanted).
+
+    Ports: as :class:`MotorLayer` (``kernels``, ``kernels_delayed``, ``<module>``,
+    ``enable_<module>``; ``raw_motor``, ``joint_targets``).
+
+    State: none (direct feedthrough from the kernels).
+
+    Parameters (Context): the base weights and one set per module (numeric
+    parameters in the encoding's shape, flattened).
+    """
+
+    def __init__(
+        self,
+        num_kernels: int = DEFAULT_NUM_KERNELS,
+        encoding: str = "indirect",
+        modules: Sequence[str] = (),
+        *,
+        num_legs: int = 6,
+        delayed_legs: Sequence[int] | None = None,
+        base_weights=None,
+        module_weights: Mapping[str, object] | None = None,
+        joint_limits=None,
+        flip_right_bc: bool = True,
+    ):
+        LeafSystem.__init__(self)
+        self._init_layout(
+            num_kernels, encoding, modules, num_legs, delayed_legs, joint_limits, flip_right_bc
+        )
+        n = self.num_legs
+        base, module_w = self._initial_weights(base_weights, module_weights)
+        self._base_param = self.DeclareNumericParameter(BasicVector(base.ravel()))
+        self._module_params = {
+            name: self.DeclareNumericParameter(BasicVector(module_w[name].ravel()))
+            for name in self.modules
+        }
+
+        h = self.num_kernels
+        self.kernels_input_port = self.DeclareVectorInputPort("kernels", h)
+        self.kernels_delayed_input_port = self.DeclareVectorInputPort("kernels_delayed", h)
+        self._sensor_ports = {}
+        self._enable_ports = {}
+        for name in self.modules:
+            self._sensor_ports[name] = self.DeclareVectorInputPort(name, n)
+            self._enable_ports[name] = self.DeclareVectorInputPort(f"enable_{name}", 1)
+        prereq = {self.all_input_ports_ticket(), self.all_parameters_ticket()}
+        self.raw_motor_output_port = self.DeclareVectorOutputPort(
+            "raw_motor", 3 * n, self.CalcRawMotor, prerequisites_of_calc=prereq
+        )
+        self.joint_targets_output_port = self.DeclareVectorOutputPort(
+            "joint_targets", 3 * n, self.CalcJointTargets, prerequisites_of_calc=prereq
+        )
+
+    # -- parameters ---------------------------------------------------------
+    def get_base_weights(self, context) -> np.ndarray:
+        v = context.get_numeric_parameter(self._base_param).get_value()
+        return np.array(v).reshape(self.weight_shape)
+
+    def set_base_weights(self, context, weights) -> None:
+        w = self._check(weights, "base_weights")
+        context.get_mutable_numeric_parameter(self._base_param).SetFromVector(w.ravel())
+
+    def get_module_weights(self, context, name: str) -> np.ndarray:
+        param = self._module_params[self._check_module(name)]
+        return np.array(context.get_numeric_parameter(param).get_value()).reshape(
+            self.weight_shape
+        )
+
+    def set_module_weights(self, context, name: str, weights) -> None:
+        param = self._module_params[self._check_module(name)]
+        w = self._check(weights, f"{name} weights")
+        context.get_mutable_numeric_parameter(param).SetFromVector(w.ravel())
 
     # -- outputs ------------------------------------------------------------
     def _module_gain(self, context, name: str) -> np.ndarray | None:

@@ -25,9 +25,17 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.symbolic import Variable, exp
+from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
 from morf_drake.systems.so2 import SO2_REFERENCE_INITIAL_STATE, so2_step
+from morf_drake.systems.symbolic import (
+    parameter_source,
+    read_parameters,
+    variables,
+    write_parameters,
+)
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_int, check_phi, check_positive
 
@@ -119,7 +127,26 @@ def rbf_activations(o, centres: np.ndarray, sigma2: float) -> np.ndarray:
     return np.exp(-(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) / sigma2)
 
 
-class RbfLayer(LeafSystem):
+class _RbfSpec:
+    """Construction checks shared by :class:`RbfLayer` and :class:`PythonRbfLayer`."""
+
+    def _init_spec(self, num_kernels, sigma2, centre_phi, centre_alpha, centres) -> float:
+        self.num_kernels = check_int("num_kernels", num_kernels, low=2)
+        sigma2 = check_positive("sigma2", sigma2)
+        if centres is None:
+            centres = compute_rbf_centres(self.num_kernels, centre_phi, centre_alpha)
+        else:
+            centres = check_array("centres", centres, (self.num_kernels, 2))
+        self._centres = np.array(centres, dtype=float)
+        return sigma2
+
+    @property
+    def centres(self) -> np.ndarray:
+        """Default centres μ (H, 2) this layer was built with (a copy)."""
+        return self._centres.copy()
+
+
+class RbfLayer(_RbfSpec, Diagram):
     """Radial-basis premotor layer: CPG state → H phase-tuned kernel activations.
 
     .. code-block:: text
@@ -147,6 +174,14 @@ class RbfLayer(LeafSystem):
         centres: μ (H × 2, stored row-major), default computed by
             :func:`compute_rbf_centres` at ``centre_phi`` (0.02π), α = 1.01.
 
+    Built of Drake's C++ systems (no Python while it runs): the parameters a
+    ``ConstantVectorSource`` (σ², then the centres row-major), a
+    ``Multiplexer`` joining them to the CPG state and two stateless
+    ``SymbolicVectorSystem``s, ``kernels`` (P(o)) and ``kernels_delayed``
+    (P(−o)). Their outputs depend on time (Drake's default prerequisites), so
+    a reader evaluated at every plant step re-evaluates them; a test compares
+    both outputs with :class:`PythonRbfLayer` within 1e-12.
+
     SPEC 2.6.
     """
 
@@ -159,14 +194,73 @@ class RbfLayer(LeafSystem):
         centre_alpha: float = DEFAULT_CENTRE_ALPHA,
         centres=None,
     ):
-        super().__init__()
-        self.num_kernels = check_int("num_kernels", num_kernels, low=2)
-        sigma2 = check_positive("sigma2", sigma2)
-        if centres is None:
-            centres = compute_rbf_centres(self.num_kernels, centre_phi, centre_alpha)
-        else:
-            centres = check_array("centres", centres, (self.num_kernels, 2))
-        self._centres = np.array(centres, dtype=float)
+        Diagram.__init__(self)
+        sigma2 = self._init_spec(num_kernels, sigma2, centre_phi, centre_alpha, centres)
+        h = self.num_kernels
+        o = variables("o", 2)
+        s2 = Variable("sigma2")
+        c = variables("c", 2 * h)
+        builder = DiagramBuilder()
+        self._params = parameter_source(builder, [sigma2, *self._centres.ravel()], "parameters")
+        mux = builder.AddNamedSystem("inputs", Multiplexer([2, 1 + 2 * h]))
+        builder.Connect(self._params.get_output_port(), mux.get_input_port(1))
+        builder.ExportInput(mux.get_input_port(0), "cpg")
+        for name, sign in (("kernels", 1.0), ("kernels_delayed", -1.0)):
+            out = []
+            for i in range(h):
+                d0 = c[2 * i] - sign * o[0]
+                d1 = c[2 * i + 1] - sign * o[1]
+                out.append(exp(-(d0 * d0 + d1 * d1) / s2))
+            law = builder.AddNamedSystem(
+                name, SymbolicVectorSystem(input=[*o, s2, *c], output=out)
+            )
+            builder.Connect(mux.get_output_port(), law.get_input_port())
+            builder.ExportOutput(law.get_output_port(), name)
+        builder.BuildInto(self)
+        self.cpg_input_port = self.GetInputPort("cpg")
+        self.kernels_output_port = self.GetOutputPort("kernels")
+        self.kernels_delayed_output_port = self.GetOutputPort("kernels_delayed")
+
+    # -- parameters ---------------------------------------------------------
+    def get_sigma2(self, context) -> float:
+        return float(read_parameters(self, self._params, context)[0])
+
+    def set_sigma2(self, context, sigma2: float) -> None:
+        p = read_parameters(self, self._params, context)
+        p[0] = check_positive("sigma2", sigma2)
+        write_parameters(self, self._params, context, p)
+
+    def get_centres(self, context) -> np.ndarray:
+        return read_parameters(self, self._params, context)[1:].reshape(self.num_kernels, 2)
+
+    def set_centres(self, context, centres) -> None:
+        c = check_array("centres", centres, (self.num_kernels, 2))
+        p = read_parameters(self, self._params, context)
+        p[1:] = c.ravel()
+        write_parameters(self, self._params, context, p)
+
+
+class PythonRbfLayer(_RbfSpec, LeafSystem):
+    """The RBF layer as one Python ``LeafSystem`` (numpy, two outputs per controller step).
+
+    Same construction arguments, ports, parameters and setters as
+    :class:`RbfLayer`, whose C++ Diagram the scenarios use; kept as the
+    reference the C++ version is tested against.
+
+    Ports, parameters: as :class:`RbfLayer`.
+    """
+
+    def __init__(
+        self,
+        num_kernels: int = DEFAULT_NUM_KERNELS,
+        sigma2: float = DEFAULT_SIGMA2,
+        *,
+        centre_phi: float = DEFAULT_CENTRE_PHI,
+        centre_alpha: float = DEFAULT_CENTRE_ALPHA,
+        centres=None,
+    ):
+        LeafSystem.__init__(self)
+        sigma2 = self._init_spec(num_kernels, sigma2, centre_phi, centre_alpha, centres)
         self._sigma2_param = self.DeclareNumericParameter(BasicVector([sigma2]))
         self._centres_param = self.DeclareNumericParameter(BasicVector(self._centres.ravel()))
         self.cpg_input_port = self.DeclareVectorInputPort("cpg", 2)
@@ -180,11 +274,6 @@ class RbfLayer(LeafSystem):
             self.CalcKernelsDelayed,
             prerequisites_of_calc=prereq,
         )
-
-    @property
-    def centres(self) -> np.ndarray:
-        """Default centres μ (H, 2) this layer was built with (a copy)."""
-        return self._centres.copy()
 
     # -- parameters ---------------------------------------------------------
     def get_sigma2(self, context) -> float:

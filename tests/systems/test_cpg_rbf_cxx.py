@@ -1,0 +1,132 @@
+"""The C++ RbfLayer/MotorLayer against the Python (numpy) layers on the same CPG input.
+
+Both pairs are driven by one SO(2) oscillator in one Diagram; every logged
+sample of every output must agree within 1e-12, for each encoding, with
+modules (sensor fixed, one module disabled, one unconnected), with the
+construction weights and after the setters wrote others into the Context.
+Random weights differ at every index, so a weight read from a wrong place
+fails the comparison.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from morf_drake.systems.motor import MotorLayer, PythonMotorLayer, weight_shape
+from morf_drake.systems.premotor import PythonRbfLayer, RbfLayer
+from morf_drake.systems.so2 import SO2Oscillator
+
+H = 20
+STEPS = 240
+MODULES = ("obstacle", "tilt", "wall")
+
+
+def _pair(b, cpg, rbf_cls, motor_cls, kwargs):
+    rbf = b.AddSystem(rbf_cls(H, 0.04))
+    motor = b.AddSystem(motor_cls(H, **kwargs))
+    b.Connect(cpg.cpg_output_port, rbf.cpg_input_port)
+    b.Connect(rbf.kernels_output_port, motor.kernels_input_port)
+    b.Connect(rbf.kernels_delayed_output_port, motor.kernels_delayed_input_port)
+    ports = [
+        rbf.kernels_output_port,
+        rbf.kernels_delayed_output_port,
+        motor.raw_motor_output_port,
+        motor.joint_targets_output_port,
+    ]
+    return rbf, motor, [LogVectorOutput(p, b, 1 / 60) for p in ports]
+
+
+def _run(encoding, delayed_legs, use_setters):
+    rng = np.random.default_rng(11)
+    shape = weight_shape(encoding, H, 6)
+    base = rng.normal(scale=0.6, size=shape)
+    modules = {m: rng.normal(scale=0.6, size=shape) for m in MODULES}
+    kwargs = dict(
+        encoding=encoding,
+        modules=MODULES,
+        delayed_legs=delayed_legs,
+        base_weights=np.zeros(shape) if use_setters else base,
+        module_weights=None if use_setters else modules,
+    )
+    b = DiagramBuilder()
+    cpg = b.AddSystem(SO2Oscillator(phi=0.05 * math.pi))
+    systems = [_pair(b, cpg, PythonRbfLayer, PythonMotorLayer, kwargs)]
+    systems.append(_pair(b, cpg, RbfLayer, MotorLayer, kwargs))
+    sim = Simulator(b.Build())
+    root = sim.get_mutable_context()
+    for rbf, motor, _ in systems:
+        ctx = motor.GetMyMutableContextFromRoot(root)
+        if use_setters:
+            motor.set_base_weights(ctx, base)
+            for m, w in modules.items():
+                motor.set_module_weights(ctx, m, w)
+            rbf.set_sigma2(rbf.GetMyMutableContextFromRoot(root), 0.05)
+        motor.set_sensor(ctx, "obstacle", [0.8, 0.0, 0.3, 0.5, 0.0, 1.0])
+        motor.set_sensor(ctx, "tilt", [0.2, 0.4, 0.6, 0.1, 0.9, 0.3])
+        motor.set_enabled(ctx, "tilt", False)  # "wall": sensor unconnected
+    sim.AdvanceTo(STEPS / 60)
+    return [[log.FindLog(root).data() for log in logs] for _, _, logs in systems]
+
+
+@pytest.mark.parametrize(
+    "encoding, delayed_legs, use_setters",
+    [
+        ("indirect", None, False),
+        ("indirect", None, True),
+        ("semi_indirect", None, True),
+        ("direct", (0, 4), True),
+        ("indirect", (), False),
+    ],
+)
+def test_cxx_layers_equal_the_python_layers(encoding, delayed_legs, use_setters):
+    py, cxx = _run(encoding, delayed_legs, use_setters)
+    for name, a, b in zip(("kernels", "kernels_delayed", "raw", "targets"), py, cxx, strict=True):
+        assert a.shape == b.shape == (a.shape[0], STEPS + 1), name
+        np.testing.assert_allclose(b, a, rtol=0.0, atol=1e-12, err_msg=name)
+    # The comparison is not vacuous: the joints move, and some are clipped.
+    assert np.ptp(py[3], axis=1).max() > 0.1
+
+
+def test_weight_getters_round_trip_and_defaults():
+    rng = np.random.default_rng(3)
+    for encoding in ("indirect", "semi_indirect", "direct"):
+        shape = weight_shape(encoding, H, 6)
+        base, mod = rng.normal(size=shape), rng.normal(size=shape)
+        m = MotorLayer(H, encoding, ("obstacle",), base_weights=base)
+        ctx = m.CreateDefaultContext()
+        np.testing.assert_array_equal(m.get_base_weights(ctx), base)
+        np.testing.assert_array_equal(m.get_module_weights(ctx, "obstacle"), np.zeros(shape))
+        m.set_module_weights(ctx, "obstacle", mod)
+        # Setting one set keeps the other's construction value.
+        np.testing.assert_array_equal(m.get_base_weights(ctx), base)
+        np.testing.assert_array_equal(m.get_module_weights(ctx, "obstacle"), mod)
+        theta = rng.normal(size=2 * base.size)
+        m.set_parameter_vector(ctx, theta, ("base", "obstacle"))
+        np.testing.assert_array_equal(m.get_parameter_vector(ctx, ("base", "obstacle")), theta)
+        # A fresh Context has the construction weights again.
+        np.testing.assert_array_equal(m.get_base_weights(m.CreateDefaultContext()), base)
+
+
+def test_static_outputs_and_module_switch_are_exact():
+    """Fixed kernels: disabling a module gives the base output bit for bit."""
+    rng = np.random.default_rng(5)
+    base, mod = rng.normal(size=(3, H)), rng.normal(size=(3, H))
+    m = MotorLayer(H, modules=("obstacle",), base_weights=base, module_weights={"obstacle": mod})
+    ref = MotorLayer(H, modules=("obstacle",), base_weights=base)
+    kernels, delayed = rng.uniform(size=H), rng.uniform(size=H)
+    out = []
+    for layer in (m, ref):
+        ctx = layer.CreateDefaultContext()
+        layer.kernels_input_port.FixValue(ctx, kernels)
+        layer.kernels_delayed_input_port.FixValue(ctx, delayed)
+        layer.set_sensor(ctx, "obstacle", np.full(6, 0.7))
+        on = np.array(layer.joint_targets_output_port.Eval(ctx))
+        layer.set_enabled(ctx, "obstacle", False)
+        out.append((on, np.array(layer.joint_targets_output_port.Eval(ctx))))
+    (on, off), (_, ref_off) = out
+    np.testing.assert_array_equal(off, ref_off)
+    assert np.abs(on - off).max() > 1e-3
