@@ -41,6 +41,7 @@ cores; wall and CPU of every phase are written to the JSON.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import statistics
 import time
 
@@ -155,8 +156,27 @@ def build_builtin_pd(time_step: float, times, q):
     return diagram, init
 
 
-def _build_bundled(name: str, time_step: float, duration: float):
-    """(scenario, BuiltScenario) of a bundled scenario, or (None, reason) when it cannot run."""
+@contextlib.contextmanager
+def cpg_rbf_layers(layers: str | None):
+    """Build with the CPG-RBF layers ``layers`` ("cxx"/"python"; None: the builder's choice)."""
+    from morf_drake.systems import cpg_rbf
+
+    if layers is None:
+        yield
+        return
+    chosen = cpg_rbf.layers_for_plant_step
+    cpg_rbf.layers_for_plant_step = lambda *args, **kwargs: layers
+    try:
+        yield
+    finally:
+        cpg_rbf.layers_for_plant_step = chosen
+
+
+def _build_bundled(name: str, time_step: float, duration: float, layers: str | None = None):
+    """(scenario, BuiltScenario) of a bundled scenario, or (None, reason) when it cannot run.
+
+    ``layers`` forces the CPG-RBF layers' implementation (see :func:`cpg_rbf_layers`).
+    """
     from morf_drake.build import ScenarioSkipped, build_scenario
     from morf_drake.paths import reference_dir, scenarios_dir
     from morf_drake.scenario import load_scenario
@@ -167,16 +187,17 @@ def _build_bundled(name: str, time_step: float, duration: float):
         scenarios_dir() / f"{name}.yaml", [f"duration={duration}", f"robot.time_step={time_step}"]
     )
     try:
-        return sc, build_scenario(sc)
+        with cpg_rbf_layers(layers):
+            return sc, build_scenario(sc)
     except ScenarioSkipped as exc:
         return None, str(exc)
 
 
-def build_controller(name: str, time_step: float, duration: float):
+def build_controller(name: str, time_step: float, duration: float, layers: str | None = None):
     """A ``run(timings)`` of a bundled scenario (``run.simulate``), or None with a reason."""
     from morf_drake.run import simulate
 
-    sc, built = _build_bundled(name, time_step, duration)
+    sc, built = _build_bundled(name, time_step, duration, layers)
     if sc is None:
         return None, built
     return (lambda timings: simulate(built, timings=timings)), ""
@@ -254,7 +275,14 @@ def time_run(run) -> dict:
     return timings
 
 
-def measure(steps, controllers, duration: float, reps: int) -> dict:
+#: Scenarios with the CPG-RBF network (``--layers`` adds rows built with other layers).
+CPG_RBF_SCENARIOS = ("morf_reference_policy",)
+
+
+def measure(steps, controllers, duration: float, reps: int, layers=()) -> dict:
+    """Interleaved timings; ``layers`` adds ``<scenario> [<layers> layers]`` rows for the
+    CPG-RBF scenarios, built with those layers ("cxx", "python") instead of the builder's
+    choice."""
     times, q = gait_targets(duration)
     results: dict = {"duration": duration, "reps": reps, "steps": {}}
     for h in steps:
@@ -264,6 +292,11 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
         }
         for name in controllers:
             builders[name] = lambda name=name, h=h: build_controller(name, h, duration)
+            if name in CPG_RBF_SCENARIOS:
+                for lay in layers:
+                    builders[f"{name} [{lay} layers]"] = lambda name=name, h=h, lay=lay: (
+                        build_controller(name, h, duration, lay)
+                    )
             recorded, why = record_controller(name, h, duration)
             if recorded is None:
                 continue
@@ -307,7 +340,7 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
                 r[f"wall_ratio_to_floor_{phase}"] = r[phase]["wall"] / floor[phase]["wall"]
             r["cpu_ratio_to_floor"] = r["cpu_ratio_to_floor_total"]
             r["wall_ratio_to_floor"] = r["wall_ratio_to_floor_total"]
-            replay = row.get(f"{name} replay")
+            replay = row.get(f"{name.split(' [')[0]} replay")
             if replay is not None:
                 r["cpu_ratio_to_replay"] = r["cpu"] / replay["cpu"]
                 r["wall_ratio_to_replay"] = r["wall"] / replay["wall"]
@@ -351,9 +384,15 @@ def print_table(results: dict) -> None:
         for name, why in step["skipped"].items():
             print(f"| {label} | {name} | skipped: {why} | | | | | | | |")
     print()
-    print("Targets: controller / floor (whole run, CPU) and floor / builtin_pd <= 1.15")
-    print("| plant step | controller | ratio total | target | met |")
-    print("|---|---|---|---|---|")
+    print(
+        "Targets: controller / floor (whole run, CPU) and floor / builtin_pd <= 1.15. "
+        "Both ratios are printed: to the common floor (the issue's definition: the "
+        "phi = 0.2 tripod replayed) and to the scenario's own replay (the same motion's "
+        "targets replayed; the plant's cost of a different motion is taken out). "
+        "'met' is judged on the ratio to the own replay; 'met (floor)' on the floor's."
+    )
+    print("| plant step | controller | / floor | / own replay | target | met | met (floor) |")
+    print("|---|---|---|---|---|---|---|")
     for label, step in results["steps"].items():
         target = next((v for h, v in TARGETS.items() if abs(h - step["time_step"]) < 1e-9), None)
         if target is None:
@@ -362,9 +401,15 @@ def print_table(results: dict) -> None:
             if name in ("floor", "builtin_pd") or name.endswith(" replay"):
                 continue
             ratio = r["cpu_ratio_to_floor_total"]
-            print(f"| {label} | {name} | {ratio:.3f} | {target:.2f} | {ratio <= target} |")
+            own = r.get("cpu_ratio_to_replay")
+            own_text = f"{own:.3f}" if own is not None else ""
+            met = "" if own is None else str(own <= target)
+            print(
+                f"| {label} | {name} | {ratio:.3f} | {own_text} | {target:.2f} | {met} "
+                f"| {ratio <= target} |"
+            )
         ratio = step["runs"]["floor"]["cpu_ratio_to_builtin_pd"]
-        print(f"| {label} | floor / builtin_pd | {ratio:.3f} | 1.15 | {ratio <= 1.15} |")
+        print(f"| {label} | floor / builtin_pd | {ratio:.3f} | | 1.15 | {ratio <= 1.15} | |")
 
 
 def main(argv=None) -> dict:
@@ -377,9 +422,16 @@ def main(argv=None) -> dict:
         "--steps", type=float, nargs="+", default=list(STEPS), help="plant steps (s)"
     )
     parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS))
+    parser.add_argument(
+        "--layers",
+        nargs="*",
+        default=[],
+        choices=["cxx", "python"],
+        help="also time the CPG-RBF scenarios with these layers (rows '<scenario> [cxx layers]')",
+    )
     parser.add_argument("--json", default=None, help="where to write the JSON results")
     args = parser.parse_args(argv)
-    results = measure(args.steps, args.controllers, args.duration, args.reps)
+    results = measure(args.steps, args.controllers, args.duration, args.reps, args.layers)
     print_table(results)
     write_json("plant_floor", results, args.json)
     return results

@@ -235,7 +235,9 @@ def _build(sc: Scenario, meshcat, controls=None) -> BuiltScenario:
     if sc.controller.pattern == "cpg":
         targets = _add_cpg_gait(builder, sc, robot, cpg_out)
     else:
-        targets = _add_rbf_pattern(builder, sc, cpg_out, len(names), systems, controls)
+        targets = _add_rbf_pattern(
+            builder, sc, cpg_out, len(names), systems, controls, robot.plant.time_step()
+        )
     builder.Connect(targets, robot.joint_targets)
     logs.add([f"target_{j}" for j in names], targets)
 
@@ -505,8 +507,14 @@ def add_computed_columns(built: BuiltScenario, table: dict) -> None:
         table.update(reordered)
 
 
-def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, controls=None):
-    """RBF premotor layer + motor layer with the scenario's policy (SPEC 2.6–2.7)."""
+def _add_rbf_pattern(
+    builder, sc: Scenario, cpg_out, n: int, systems: dict, controls=None, plant_step=None
+):
+    """RBF premotor layer + motor layer with the scenario's policy (SPEC 2.6–2.7).
+
+    The layers' implementation (C++ or Python) is the cheaper one for the plant
+    step (``cpg_rbf.layers_for_plant_step``).
+    """
     from morf_drake.systems.cpg_rbf import add_cpg_rbf
 
     pol = sc.controller.policy
@@ -549,6 +557,7 @@ def _add_rbf_pattern(builder, sc: Scenario, cpg_out, n: int, systems: dict, cont
         module_weights={k: v for k, v in module_weights.items() if k in modules},
         num_kernels=pol.kernels,
         sigma2=pol.sigma2,
+        plant_step=plant_step,
     )
     rbf.set_name("rbf")
     motor.set_name("motor")
