@@ -130,3 +130,35 @@ def test_static_outputs_and_module_switch_are_exact():
     (on, off), (_, ref_off) = out
     np.testing.assert_array_equal(off, ref_off)
     assert np.abs(on - off).max() > 1e-3
+
+
+def test_build_picks_the_layers_by_plant_step_and_both_give_the_same_run(monkeypatch):
+    """A cpg_rbf scenario at 16.7 ms runs the C++ layers, at 4 ms the Python ones;
+    forcing the other layers gives the same joint targets."""
+    from morf_drake.build import build_scenario
+    from morf_drake.run import simulate
+    from morf_drake.scenario import scenario_from_yaml
+    from morf_drake.systems import cpg_rbf
+
+    def scenario(step):
+        text = (
+            "duration: 0.3\nrobot: {name: morf, time_step: %r}\n"
+            "controller:\n  pattern: cpg_rbf\n  phi0: 0.1\n  adaptation: !NoAdaptation {}\n"
+        )
+        return scenario_from_yaml(text % step)
+
+    assert isinstance(build_scenario(scenario(1 / 60)).systems["motor"], MotorLayer)
+    assert isinstance(build_scenario(scenario(0.004)).systems["motor"], PythonMotorLayer)
+    auto = simulate(build_scenario(scenario(1 / 60)))
+    monkeypatch.setattr(cpg_rbf, "layers_for_plant_step", lambda *a, **k: "python")
+    built = build_scenario(scenario(1 / 60))
+    assert isinstance(built.systems["motor"], PythonMotorLayer)
+    forced = simulate(built)
+    cols = [c for c in auto if c.startswith("target_")]
+    assert len(cols) == 18
+    a = np.array([auto[c] for c in cols])
+    b = np.array([forced[c] for c in cols])
+    assert np.ptp(a, axis=1).max() > 0.05
+    np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12)
+    with pytest.raises(ValueError, match="implementation must be one of"):
+        cpg_rbf.add_cpg_rbf(None, None, np.zeros((3, H)), implementation="fortran")
