@@ -47,7 +47,7 @@ from pydrake.systems.primitives import (
 )
 
 from morf_drake.layout import morf_joint_limits
-from morf_drake.systems.premotor import DEFAULT_NUM_KERNELS
+from morf_drake.systems.premotor import DEFAULT_NUM_KERNELS, bind_arguments
 from morf_drake.systems.symbolic import (
     parameter_source,
     read_parameters,
@@ -558,23 +558,20 @@ class PythonMotorLayer(_MotorLayout, LeafSystem):
     parameters in the encoding's shape, flattened).
     """
 
-    def __init__(
-        self,
-        num_kernels: int = DEFAULT_NUM_KERNELS,
-        encoding: str = "indirect",
-        modules: Sequence[str] = (),
-        *,
-        num_legs: int = 6,
-        delayed_legs: Sequence[int] | None = None,
-        base_weights=None,
-        module_weights: Mapping[str, object] | None = None,
-        joint_limits=None,
-        flip_right_bc: bool = True,
-    ):
+    def __init__(self, *args, **kwargs):
+        """The arguments of :class:`MotorLayer`."""
+        a = bind_arguments(MotorLayer, self, args, kwargs)
         LeafSystem.__init__(self)
         self._init_layout(
-            num_kernels, encoding, modules, num_legs, delayed_legs, joint_limits, flip_right_bc
+            a["num_kernels"],
+            a["encoding"],
+            a["modules"],
+            a["num_legs"],
+            a["delayed_legs"],
+            a["joint_limits"],
+            a["flip_right_bc"],
         )
+        base_weights, module_weights = a["base_weights"], a["module_weights"]
         n = self.num_legs
         base, module_w = self._initial_weights(base_weights, module_weights)
         self._base_param = self.DeclareNumericParameter(BasicVector(base.ravel()))

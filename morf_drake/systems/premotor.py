@@ -22,6 +22,7 @@ a closed cycle; the reference implementation sampled one period every 5 steps
 
 from __future__ import annotations
 
+import inspect
 import math
 
 import numpy as np
@@ -44,6 +45,16 @@ DEFAULT_NUM_KERNELS: int = 20
 DEFAULT_SIGMA2: float = 0.04
 DEFAULT_CENTRE_PHI: float = 0.02 * math.pi
 DEFAULT_CENTRE_ALPHA: float = 1.01
+
+
+def bind_arguments(cls, self, args, kwargs) -> dict:
+    """``cls.__init__``'s arguments bound to ``args``/``kwargs``, defaults applied.
+
+    (The Python twins of the C++ layers take their C++ class's arguments.)
+    """
+    bound = inspect.signature(cls.__init__).bind(self, *args, **kwargs)
+    bound.apply_defaults()
+    return {k: v for k, v in bound.arguments.items() if k != "self"}
 
 
 def _upward_zero_crossings(y: np.ndarray) -> np.ndarray:
@@ -250,17 +261,13 @@ class PythonRbfLayer(_RbfSpec, LeafSystem):
     Ports, parameters: as :class:`RbfLayer`.
     """
 
-    def __init__(
-        self,
-        num_kernels: int = DEFAULT_NUM_KERNELS,
-        sigma2: float = DEFAULT_SIGMA2,
-        *,
-        centre_phi: float = DEFAULT_CENTRE_PHI,
-        centre_alpha: float = DEFAULT_CENTRE_ALPHA,
-        centres=None,
-    ):
+    def __init__(self, *args, **kwargs):
+        """The arguments of :class:`RbfLayer`."""
+        a = bind_arguments(RbfLayer, self, args, kwargs)
         LeafSystem.__init__(self)
-        sigma2 = self._init_spec(num_kernels, sigma2, centre_phi, centre_alpha, centres)
+        sigma2 = self._init_spec(
+            a["num_kernels"], a["sigma2"], a["centre_phi"], a["centre_alpha"], a["centres"]
+        )
         self._sigma2_param = self.DeclareNumericParameter(BasicVector([sigma2]))
         self._centres_param = self.DeclareNumericParameter(BasicVector(self._centres.ravel()))
         self.cpg_input_port = self.DeclareVectorInputPort("cpg", 2)
