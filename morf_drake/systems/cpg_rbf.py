@@ -31,9 +31,10 @@ def layers_for_plant_step(plant_step: float | None, period: float = CONTROL_PERI
     against about 50 µs for the Python one: the C++ layers are cheaper when
     every plant step is a controller step (``plant_step`` ≥ ``period``), the
     Python layers when the plant steps faster. ``None`` (unknown) gives
-    ``"cxx"``.
+    ``"python"``, the layers that never cost more than one evaluation per
+    controller step.
     """
-    if plant_step is None or plant_step >= period * (1.0 - 1e-9):
+    if plant_step is not None and plant_step >= period * (1.0 - 1e-9):
         return "cxx"
     return "python"
 

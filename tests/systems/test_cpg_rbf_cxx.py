@@ -162,3 +162,11 @@ def test_build_picks_the_layers_by_plant_step_and_both_give_the_same_run(monkeyp
     np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12)
     with pytest.raises(ValueError, match="implementation must be one of"):
         cpg_rbf.add_cpg_rbf(None, None, np.zeros((3, H)), implementation="fortran")
+
+
+def test_layers_for_plant_step():
+    from morf_drake.systems.cpg_rbf import layers_for_plant_step
+
+    assert layers_for_plant_step(1 / 60) == "cxx"
+    assert layers_for_plant_step(0.004) == layers_for_plant_step(1 / 90) == "python"
+    assert layers_for_plant_step(None) == "python"
