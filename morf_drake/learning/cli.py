@@ -2,7 +2,9 @@
 
 * ``learn TASK --out DIR [--workers N] [--dask-local N | --scheduler ADDRESS]
   [--set KEY=VALUE ...] [--resume] [--html FILE] [--no-progress]``: run a
-  learning task (a task file or a bundled task's name, e.g. ``base_walking``).
+  learning task (a task file or a bundled task's name, e.g. ``base_walking``),
+  or every condition × seed of a learning-study file (``--conditions NAME
+  [NAME ...]``: only these conditions; ``--seeds N``: seeds 1..N).
 * ``policy export POLICY --format reference --out FILE.json [--module NAME]``:
   write a project policy in the reference CPG-RBFN-framework JSON format.
 * ``policy show POLICY``: print a policy's encoding, shape and metadata.
@@ -47,6 +49,12 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
         help="override a task key (dotted, YAML value), e.g. pibb.iterations=5",
     )
     p.add_argument("--html", metavar="FILE", help="write a Meshcat replay of the best roll-out")
+    p.add_argument(
+        "--conditions",
+        nargs="+",
+        metavar="NAME",
+        help="learning studies: run only these conditions (default: every condition)",
+    )
 
 
 def _command_line(args) -> str:
@@ -62,11 +70,19 @@ def _command_line(args) -> str:
 
 def run_learn(args) -> int:
     from morf_drake.learning.runner import learn
-    from morf_drake.learning.study import is_learning_study, run_learning_study
+    from morf_drake.learning.study import (
+        is_learning_study,
+        load_learning_study,
+        run_learning_study,
+        select_conditions,
+    )
     from morf_drake.learning.task import load_task
     from morf_drake.run import check_output_file, check_output_folder
 
+    conditions = args.conditions
     if is_learning_study(args.task):
+        if conditions is not None:  # checked before anything is written
+            select_conditions(load_learning_study(args.task), conditions, "--conditions")
         check_output_folder(Path(args.out), "--out")
         if args.seeds is not None and args.seeds < 1:
             raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
@@ -79,10 +95,13 @@ def run_learn(args) -> int:
             scheduler=args.scheduler,
             overrides=args.set,
             seeds=seeds,
+            conditions=conditions,
             progress=not args.no_progress,
         )
         print(f"wrote {out}/summary.csv, report.md and the per-condition figures")
         return 0
+    if conditions is not None:
+        raise ValueError(f"--conditions applies to learning-study files only, not {args.task!r}")
     task = load_task(args.task, args.set)
     check_output_folder(Path(args.out), "--out")
     if args.html:

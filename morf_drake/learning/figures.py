@@ -53,11 +53,7 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
     quantities of ``_STUDY_PANELS`` that every condition has. ``reference``:
     (iterations, mean reward) curves drawn grey in the reward panel.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     panels = [q for q in _STUDY_PANELS if all(q in per_q for per_q in curves.values())]
     fig, axes = plt.subplots(
         len(panels), 1, figsize=(6.4, 2.2 * len(panels) + 0.6), sharex=True, squeeze=False
@@ -83,11 +79,7 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
         fontsize=9,
     )
     axes[-1, 0].set_xlabel("iteration")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> list[Path]:
@@ -97,17 +89,12 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
     ``reference``: optional list of (iterations, mean reward) curves drawn for
     comparison (e.g. the original learning logs).
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from morf_drake.learning.runner import read_learning_csv
 
+    plt = _pyplot()
     paths = [csv_paths] if isinstance(csv_paths, str | Path) else list(csv_paths)
     runs = [read_learning_csv(p) for p in paths]
     out_dir = Path(out_dir)
-    written = []
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     if len(runs) == 1:
         r = runs[0]
@@ -125,16 +112,8 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
         ax.plot(
             rit, rmean, color="0.5", lw=0.8, label="original learning logs" if k == 0 else None
         )
-    ax.set_xlabel("iteration")
-    ax.set_ylabel("reward")
     ax.set_title(title[:80] if title else "PIBB learning curve", fontsize=9)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    p = out_dir / "learning_curve.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    written.append(p)
+    written = [_save_curves(fig, ax, "reward", out_dir / "learning_curve.png")]
 
     subs = [c for c in runs[0] if c.startswith("w_")]
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
@@ -143,13 +122,36 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
         ax.plot(its, mean, label=c[2:])
         if len(runs) > 1:
             ax.fill_between(its, mean - sd, mean + sd, alpha=0.2)
+    ylabel = "weighted sub-reward (mean of the roll-outs)"
+    written.append(_save_curves(fig, ax, ylabel, out_dir / "sub_rewards.png"))
+    return written
+
+
+def _pyplot():
+    """``matplotlib.pyplot`` on the Agg backend (figures are files, no display)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path) -> Path:
+    """Lay ``fig`` out, write it to ``path`` (PNG, 120 dpi), close it; returns the path."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _save_curves(fig, ax, ylabel: str, path) -> Path:
+    """A per-iteration panel's labels, legend and grid, then :func:`_save`."""
     ax.set_xlabel("iteration")
-    ax.set_ylabel("weighted sub-reward (mean of the roll-outs)")
+    ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    p = out_dir / "sub_rewards.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    written.append(p)
-    return written
+    return _save(fig, path)

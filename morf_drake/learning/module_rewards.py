@@ -65,10 +65,10 @@ from morf_drake.learning.rewards import SLIP_SPEED
 from morf_drake.validation import check_choice
 
 #: MORF's body-origin height when the body rests on the ground (m): half the
-#: main body box (0.069 m, SPEC 3.1).
-BODY_REST_HEIGHT = 0.0345
-#: Statistics skip the samples before this time (s), SPEC 2.10.
-STATS_START = 1.3
+#: main body box (0.069 m, SPEC 3.1); the base-walking reward's.
+BODY_REST_HEIGHT = rewards.MORF_BODY_REST_HEIGHT
+#: Statistics skip the samples before this time (s), SPEC 2.10; the base-walking reward's.
+STATS_START = rewards.RewardSettings.start
 #: Left–right leg pairs (front, middle, hind) of MORF's leg order.
 BILATERAL_PAIRS = ((0, 3), (1, 4), (2, 5))
 

@@ -426,7 +426,7 @@ def replay_module_policy(task, policy_path, html_path) -> Path:
     from morf_drake.learning.module_eval import ModuleTrials
     from morf_drake.learning.policy_files import read_policy
     from morf_drake.learning.task import rollout_scenario
-    from morf_drake.viz.meshcat import start_meshcat
+    from morf_drake.viz.meshcat import start_meshcat, write_html_replay
 
     m = task.module.name
     policy = read_policy(policy_path)
@@ -443,10 +443,7 @@ def replay_module_policy(task, policy_path, html_path) -> Path:
     )
     warm, height = iteration_conditions(task, 0)
     ModuleTrials.of_built(m, built).simulate(policy.modules[m], warmup=warm, height=height)
-    html_path = Path(html_path)
-    html_path.parent.mkdir(parents=True, exist_ok=True)
-    html_path.write_text(meshcat.StaticHtml(), encoding="utf-8")
-    return html_path
+    return write_html_replay(meshcat, html_path)
 
 
 __all__ = [

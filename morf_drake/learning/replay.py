@@ -13,7 +13,7 @@ def replay_policy(task, policy_path, html_path) -> Path:
     from morf_drake.learning.policy_files import read_policy
     from morf_drake.learning.rollout import simulate_rollout
     from morf_drake.learning.task import rollout_scenario
-    from morf_drake.viz.meshcat import start_meshcat
+    from morf_drake.viz.meshcat import start_meshcat, write_html_replay
 
     if task.module.name:  # a module task replays in its environment, with its module
         from morf_drake.learning.module_task import replay_module_policy
@@ -23,7 +23,4 @@ def replay_policy(task, policy_path, html_path) -> Path:
     meshcat = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=True)
     built = build_scenario(rollout_scenario(task), meshcat=meshcat)
     simulate_rollout(built, policy.base_weights, task.seed)
-    html_path = Path(html_path)
-    html_path.parent.mkdir(parents=True, exist_ok=True)
-    html_path.write_text(meshcat.StaticHtml(), encoding="utf-8")
-    return html_path
+    return write_html_replay(meshcat, html_path)

@@ -118,6 +118,23 @@ def load_learning_study(path) -> LearningStudy:
     return study
 
 
+def select_conditions(study: LearningStudy, names, label: str = "conditions") -> LearningStudy:
+    """Keep only the conditions called ``names`` (in the study's order); returns ``study``.
+
+    An empty ``names`` or a name the study does not have is a
+    :class:`LearningStudyError` naming ``label`` (e.g. the option ``--conditions``)
+    and the study's condition names.
+    """
+    allowed = [c.name for c in study.conditions]
+    names = list(names)
+    unknown = [n for n in names if n not in allowed]
+    if unknown or not names:
+        what = f" (unknown: {', '.join(map(repr, unknown))})" if unknown else ""
+        raise LearningStudyError(f"{label}: choose from {allowed}, got {names!r}{what}")
+    study.conditions = [c for c in study.conditions if c.name in names]
+    return study
+
+
 def condition_task(study: LearningStudy, condition: LearningCondition, seed: int, extra=()):
     from morf_drake.learning.task import load_task
 
@@ -312,11 +329,7 @@ def run_learning_study(
     if seeds is not None:
         study.seeds = list(seeds)
     if conditions is not None:
-        names = [c.name for c in study.conditions]
-        unknown = [c for c in conditions if c not in names]
-        if unknown or not conditions:
-            raise LearningStudyError(f"conditions: choose from {names}, got {list(conditions)!r}")
-        study.conditions = [c for c in study.conditions if c.name in conditions]
+        select_conditions(study, conditions)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -356,7 +369,13 @@ def run_learning_study(
 
 
 def report_learning_study(
-    path, out_dir, *, overrides=(), evaluate: bool = True, progress: bool = True
+    path,
+    out_dir,
+    *,
+    overrides=(),
+    conditions=None,
+    evaluate: bool = True,
+    progress: bool = True,
 ) -> Path:
     """Evaluate and report the runs already in ``out_dir``; runs no learning iteration.
 
@@ -366,11 +385,14 @@ def report_learning_study(
     seed-mean curves stop at the shortest run). Each run is evaluated with its
     own ``task.yaml``; ``task_matches_study`` in ``summary.csv`` says whether
     that is the task the study file gives its condition and seed.
+    ``conditions``: only these condition names (default all).
     """
     from morf_drake.learning.runner import LEARNING_CSV
     from morf_drake.learning.task import dump_task, load_task
 
     study = load_learning_study(path)
+    if conditions is not None:
+        select_conditions(study, conditions)
     out_dir = Path(out_dir)
     rows = []
     for cond in study.conditions:
@@ -707,6 +729,7 @@ __all__ = [
     "run_learning_study",
     "report_learning_study",
     "run_summary",
+    "select_conditions",
     "pooled_cot",
     "first_reach",
     "mean_sd",
@@ -719,8 +742,13 @@ __all__ = [
 
 
 def main(argv=None) -> int:
-    """``python -m morf_drake.learning.study report STUDY --out DIR``: report existing runs."""
+    """``python -m morf_drake.learning.study report STUDY --out DIR [--conditions NAME ...]``.
+
+    Reports the runs already in ``DIR`` (no learning); exit status 2 on a bad
+    study file or option (one line on stderr).
+    """
     import argparse
+    import sys
 
     p = argparse.ArgumentParser(prog="python -m morf_drake.learning.study")
     sub = p.add_subparsers(dest="command", required=True)
@@ -729,13 +757,25 @@ def main(argv=None) -> int:
     r.add_argument("--out", required=True, help="the study's output folder")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--no-evaluate", action="store_true", help="skip the evaluation roll-outs")
+    r.add_argument(
+        "--conditions",
+        nargs="+",
+        metavar="NAME",
+        help="report only these conditions (default: every condition of the study)",
+    )
     args = p.parse_args(argv)
     try:
+        if args.conditions is not None:
+            select_conditions(load_learning_study(args.study), args.conditions, "--conditions")
         out = report_learning_study(
-            args.study, args.out, overrides=args.set, evaluate=not args.no_evaluate
+            args.study,
+            args.out,
+            overrides=args.set,
+            conditions=args.conditions,
+            evaluate=not args.no_evaluate,
         )
     except (LearningStudyError, FileNotFoundError) as e:
-        print(f"error: {e}", flush=True)
+        print(f"{p.prog}: error: {e}", file=sys.stderr, flush=True)
         return 2
     print(f"wrote {out}/summary.csv, curves.csv, report.md and the figures")
     return 0

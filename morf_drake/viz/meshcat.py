@@ -173,11 +173,20 @@ def record_html_replay(
     too (play it from the Meshcat controls).
     """
     duration = check_positive("duration", duration)
-    path = Path(path)
     visualizer.StartRecording()
     simulator.AdvanceTo(simulator.get_context().get_time() + duration)
     visualizer.StopRecording()
     visualizer.PublishRecording()
+    return write_html_replay(meshcat, path)
+
+
+def write_html_replay(meshcat: Meshcat, path: str | Path) -> Path:
+    """Write ``meshcat``'s scene and published recording as a standalone HTML file.
+
+    ``Meshcat.StaticHtml()`` into ``path`` (UTF-8; its folder is created).
+    Returns the path written.
+    """
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(meshcat.StaticHtml(), encoding="utf-8")
     return path
@@ -189,4 +198,5 @@ __all__ = [
     "frame_camera",
     "record_html_replay",
     "start_meshcat",
+    "write_html_replay",
 ]
