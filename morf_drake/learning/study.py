@@ -247,6 +247,56 @@ def run_summary(run_dir, final_window: int = 10) -> dict:
     return row
 
 
+def run_timing(run_dir) -> dict:
+    """The learning and timing figures of one run folder (``learning.csv``, ``task.yaml``).
+
+    ``iterations`` (iterations in ``learning.csv``) of ``planned`` (the task's,
+    the baseline included), ``rollouts``, ``rollout_duration`` (s),
+    ``simulated_min`` (roll-outs × duration), ``rollout_wall_min`` (the sum of
+    the roll-outs' own wall times: each worker's Diagram build, its first
+    roll-out, included), ``ratio`` (simulated over that sum: the simulation
+    speed of one worker process) and, when the run's ``checkpoint.json`` holds
+    it, ``elapsed_min`` (the run's wall time, resumes summed) and
+    ``elapsed_ratio``; ``workers`` from ``provenance.json`` when present
+    (a finished run). ``module`` is the task's ("" for the base pattern).
+    """
+    import json
+
+    import yaml
+
+    from morf_drake.learning.figures import per_iteration
+    from morf_drake.learning.runner import CHECKPOINT, LEARNING_CSV, read_learning_csv
+
+    run_dir = Path(run_dir)
+    table = read_learning_csv(run_dir / LEARNING_CSV)
+    if "wall_time" not in table or not len(table["wall_time"]):
+        raise LearningStudyError(f"{run_dir / LEARNING_CSV}: no roll-outs with a wall_time")
+    task = yaml.safe_load((run_dir / "task.yaml").read_text())
+    pibb = task.get("pibb", {})
+    duration = float(task["rollout"]["duration"])
+    n = len(table["wall_time"])
+    wall = float(np.sum(table["wall_time"]))
+    out = {
+        "run": run_dir.name,
+        "module": (task.get("module") or {}).get("name", ""),
+        "iterations": len(per_iteration(table, "wall_time")[0]),
+        "planned": int(pibb.get("iterations", 0)) + (1 if pibb.get("baseline", True) else 0),
+        "rollouts": n,
+        "rollout_duration": duration,
+        "simulated_min": n * duration / 60.0,
+        "rollout_wall_min": wall / 60.0,
+        "ratio": n * duration / wall if wall > 0 else float("nan"),
+    }
+    if (run_dir / CHECKPOINT).is_file():
+        elapsed = json.loads((run_dir / CHECKPOINT).read_text()).get("wall_time")
+        if elapsed:
+            out["elapsed_min"] = float(elapsed) / 60.0
+            out["elapsed_ratio"] = n * duration / float(elapsed)
+    if (run_dir / "provenance.json").is_file():
+        out["workers"] = json.loads((run_dir / "provenance.json").read_text()).get("workers")
+    return out
+
+
 def first_reach(curve, target: float, window: int = 1) -> int | None:
     """The first index i from which ``curve`` averages at least ``target`` (None: never).
 
@@ -729,6 +779,7 @@ __all__ = [
     "run_learning_study",
     "report_learning_study",
     "run_summary",
+    "run_timing",
     "select_conditions",
     "pooled_cot",
     "first_reach",
