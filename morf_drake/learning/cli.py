@@ -49,11 +49,10 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
         help="override a task key (dotted, YAML value), e.g. pibb.iterations=5",
     )
     p.add_argument("--html", metavar="FILE", help="write a Meshcat replay of the best roll-out")
-    p.add_argument(
-        "--conditions",
-        nargs="+",
-        metavar="NAME",
-        help="learning studies: run only these conditions (default: every condition)",
+    from morf_drake.learning.study import add_conditions_option
+
+    add_conditions_option(
+        p, "learning studies: run only these conditions (default: every condition)"
     )
 
 

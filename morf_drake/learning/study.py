@@ -135,6 +135,11 @@ def select_conditions(study: LearningStudy, names, label: str = "conditions") ->
     return study
 
 
+def add_conditions_option(parser, help_text: str) -> None:
+    """``--conditions NAME [NAME ...]`` on ``parser`` (check it with :func:`select_conditions`)."""
+    parser.add_argument("--conditions", nargs="+", metavar="NAME", help=help_text)
+
+
 def condition_task(study: LearningStudy, condition: LearningCondition, seed: int, extra=()):
     from morf_drake.learning.task import load_task
 
@@ -808,12 +813,7 @@ def main(argv=None) -> int:
     r.add_argument("--out", required=True, help="the study's output folder")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--no-evaluate", action="store_true", help="skip the evaluation roll-outs")
-    r.add_argument(
-        "--conditions",
-        nargs="+",
-        metavar="NAME",
-        help="report only these conditions (default: every condition of the study)",
-    )
+    add_conditions_option(r, "report only these conditions (default: every condition)")
     args = p.parse_args(argv)
     try:
         if args.conditions is not None:
