@@ -118,6 +118,28 @@ def load_learning_study(path) -> LearningStudy:
     return study
 
 
+def select_conditions(study: LearningStudy, names, label: str = "conditions") -> LearningStudy:
+    """Keep only the conditions called ``names`` (in the study's order); returns ``study``.
+
+    An empty ``names`` or a name the study does not have is a
+    :class:`LearningStudyError` naming ``label`` (e.g. the option ``--conditions``)
+    and the study's condition names.
+    """
+    allowed = [c.name for c in study.conditions]
+    names = list(names)
+    unknown = [n for n in names if n not in allowed]
+    if unknown or not names:
+        what = f" (unknown: {', '.join(map(repr, unknown))})" if unknown else ""
+        raise LearningStudyError(f"{label}: choose from {allowed}, got {names!r}{what}")
+    study.conditions = [c for c in study.conditions if c.name in names]
+    return study
+
+
+def add_conditions_option(parser, help_text: str) -> None:
+    """``--conditions NAME [NAME ...]`` on ``parser`` (check it with :func:`select_conditions`)."""
+    parser.add_argument("--conditions", nargs="+", metavar="NAME", help=help_text)
+
+
 def condition_task(study: LearningStudy, condition: LearningCondition, seed: int, extra=()):
     from morf_drake.learning.task import load_task
 
@@ -230,6 +252,56 @@ def run_summary(run_dir, final_window: int = 10) -> dict:
     return row
 
 
+def run_timing(run_dir) -> dict:
+    """The learning and timing figures of one run folder (``learning.csv``, ``task.yaml``).
+
+    ``iterations`` (iterations in ``learning.csv``) of ``planned`` (the task's,
+    the baseline included), ``rollouts``, ``rollout_duration`` (s),
+    ``simulated_min`` (roll-outs × duration), ``rollout_wall_min`` (the sum of
+    the roll-outs' own wall times: each worker's Diagram build, its first
+    roll-out, included), ``ratio`` (simulated over that sum: the simulation
+    speed of one worker process) and, when the run's ``checkpoint.json`` holds
+    it, ``elapsed_min`` (the run's wall time, resumes summed) and
+    ``elapsed_ratio``; ``workers`` from ``provenance.json`` when present
+    (a finished run). ``module`` is the task's ("" for the base pattern).
+    """
+    import json
+
+    import yaml
+
+    from morf_drake.learning.figures import per_iteration
+    from morf_drake.learning.runner import CHECKPOINT, LEARNING_CSV, read_learning_csv
+
+    run_dir = Path(run_dir)
+    table = read_learning_csv(run_dir / LEARNING_CSV)
+    if "wall_time" not in table or not len(table["wall_time"]):
+        raise LearningStudyError(f"{run_dir / LEARNING_CSV}: no roll-outs with a wall_time")
+    task = yaml.safe_load((run_dir / "task.yaml").read_text())
+    pibb = task.get("pibb", {})
+    duration = float(task["rollout"]["duration"])
+    n = len(table["wall_time"])
+    wall = float(np.sum(table["wall_time"]))
+    out = {
+        "run": run_dir.name,
+        "module": (task.get("module") or {}).get("name", ""),
+        "iterations": len(per_iteration(table, "wall_time")[0]),
+        "planned": int(pibb.get("iterations", 0)) + (1 if pibb.get("baseline", True) else 0),
+        "rollouts": n,
+        "rollout_duration": duration,
+        "simulated_min": n * duration / 60.0,
+        "rollout_wall_min": wall / 60.0,
+        "ratio": n * duration / wall if wall > 0 else float("nan"),
+    }
+    if (run_dir / CHECKPOINT).is_file():
+        elapsed = json.loads((run_dir / CHECKPOINT).read_text()).get("wall_time")
+        if elapsed:
+            out["elapsed_min"] = float(elapsed) / 60.0
+            out["elapsed_ratio"] = n * duration / float(elapsed)
+    if (run_dir / "provenance.json").is_file():
+        out["workers"] = json.loads((run_dir / "provenance.json").read_text()).get("workers")
+    return out
+
+
 def first_reach(curve, target: float, window: int = 1) -> int | None:
     """The first index i from which ``curve`` averages at least ``target`` (None: never).
 
@@ -312,11 +384,7 @@ def run_learning_study(
     if seeds is not None:
         study.seeds = list(seeds)
     if conditions is not None:
-        names = [c.name for c in study.conditions]
-        unknown = [c for c in conditions if c not in names]
-        if unknown or not conditions:
-            raise LearningStudyError(f"conditions: choose from {names}, got {list(conditions)!r}")
-        study.conditions = [c for c in study.conditions if c.name in conditions]
+        select_conditions(study, conditions)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -356,7 +424,13 @@ def run_learning_study(
 
 
 def report_learning_study(
-    path, out_dir, *, overrides=(), evaluate: bool = True, progress: bool = True
+    path,
+    out_dir,
+    *,
+    overrides=(),
+    conditions=None,
+    evaluate: bool = True,
+    progress: bool = True,
 ) -> Path:
     """Evaluate and report the runs already in ``out_dir``; runs no learning iteration.
 
@@ -366,11 +440,14 @@ def report_learning_study(
     seed-mean curves stop at the shortest run). Each run is evaluated with its
     own ``task.yaml``; ``task_matches_study`` in ``summary.csv`` says whether
     that is the task the study file gives its condition and seed.
+    ``conditions``: only these condition names (default all).
     """
     from morf_drake.learning.runner import LEARNING_CSV
     from morf_drake.learning.task import dump_task, load_task
 
     study = load_learning_study(path)
+    if conditions is not None:
+        select_conditions(study, conditions)
     out_dir = Path(out_dir)
     rows = []
     for cond in study.conditions:
@@ -707,6 +784,8 @@ __all__ = [
     "run_learning_study",
     "report_learning_study",
     "run_summary",
+    "run_timing",
+    "select_conditions",
     "pooled_cot",
     "first_reach",
     "mean_sd",
@@ -719,8 +798,13 @@ __all__ = [
 
 
 def main(argv=None) -> int:
-    """``python -m morf_drake.learning.study report STUDY --out DIR``: report existing runs."""
+    """``python -m morf_drake.learning.study report STUDY --out DIR [--conditions NAME ...]``.
+
+    Reports the runs already in ``DIR`` (no learning); exit status 2 on a bad
+    study file or option (one line on stderr).
+    """
     import argparse
+    import sys
 
     p = argparse.ArgumentParser(prog="python -m morf_drake.learning.study")
     sub = p.add_subparsers(dest="command", required=True)
@@ -729,13 +813,20 @@ def main(argv=None) -> int:
     r.add_argument("--out", required=True, help="the study's output folder")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--no-evaluate", action="store_true", help="skip the evaluation roll-outs")
+    add_conditions_option(r, "report only these conditions (default: every condition)")
     args = p.parse_args(argv)
     try:
+        if args.conditions is not None:
+            select_conditions(load_learning_study(args.study), args.conditions, "--conditions")
         out = report_learning_study(
-            args.study, args.out, overrides=args.set, evaluate=not args.no_evaluate
+            args.study,
+            args.out,
+            overrides=args.set,
+            conditions=args.conditions,
+            evaluate=not args.no_evaluate,
         )
     except (LearningStudyError, FileNotFoundError) as e:
-        print(f"error: {e}", flush=True)
+        print(f"{p.prog}: error: {e}", file=sys.stderr, flush=True)
         return 2
     print(f"wrote {out}/summary.csv, curves.csv, report.md and the figures")
     return 0
