@@ -390,6 +390,7 @@ def test_sigint_ends_the_cli_session_and_writes_the_outputs(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "morf_drake.cli", "run", "morf_open_loop", "--out", str(out)]
         + ["--interactive", "--no-progress"],
+        stdin=subprocess.DEVNULL,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
@@ -397,8 +398,8 @@ def test_sigint_ends_the_cli_session_and_writes_the_outputs(tmp_path):
         # A shell may start background jobs with SIGINT ignored; Ctrl-C needs it.
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
+    lines = []
     try:
-        lines = []
         for line in proc.stdout:
             lines.append(line)
             if "Ctrl-C ends it" in line:
@@ -406,6 +407,11 @@ def test_sigint_ends_the_cli_session_and_writes_the_outputs(tmp_path):
         time.sleep(0.3)
         proc.send_signal(signal.SIGINT)
         rest, _ = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        rest, _ = proc.communicate()
+        output = "".join(lines) + rest
+        pytest.fail(f"the session did not end within 60 s of SIGINT; its output:\n{output}")
     finally:
         proc.kill()
     text = "".join(lines) + rest
