@@ -123,7 +123,7 @@ def built_rollout(scenario_yaml: str, reward: str | None = None) -> RolloutDiagr
     ``reward``: the lean Diagram logging only that reward's columns
     (:func:`lean_columns`); None: the full scenario Diagram.
     """
-    from morf_drake.build import build_rollout_scenario, build_scenario
+    from morf_drake.build import build_scenario
     from morf_drake.scenario import scenario_from_yaml
     from morf_drake.sweeps.worker import cached_build
 
@@ -132,7 +132,7 @@ def built_rollout(scenario_yaml: str, reward: str | None = None) -> RolloutDiagr
     def build():
         t0 = time.perf_counter()
         sc = scenario_from_yaml(scenario_yaml)
-        built = build_scenario(sc) if keep is None else build_rollout_scenario(sc, keep)
+        built = build_scenario(sc, keep=keep)  # keep None: the full Diagram
         stats["build_time"] += time.perf_counter() - t0
         return RolloutDiagram.of(built)
 
