@@ -8,8 +8,8 @@
 # Short variant (CI): two phi0, short runs:
 #   morf-drake study studies/e3_dil_convergence.yaml --out /tmp/e3 \
 #     --set axes[0].values=0.05,0.5 --set base.duration=12 \
-#     --set 'conditions[1].set=[duration=6, "controller.adaptation=!NoAdaptation {}"]' \
-#     --set 'conditions[2].set=[duration=6, "controller.adaptation=!NoAdaptation {}"]' \
+#     --set 'conditions[1].set=[duration=4, "controller.adaptation=!NoAdaptation {}"]' \
+#     --set 'conditions[2].set=[duration=4, "controller.adaptation=!NoAdaptation {}"]' \
 #     --set record.window=4
 description: "E3: DIL (Paper II set) on MORF on the stand from 16 phi0 (the six 0.05, 0.14, 0.23, 0.32, 0.41, 0.50 among them), beside NA phi sweeps at the same supply (MORF's nominal 14.8 V) and at E2's 15.5 V"
 base:

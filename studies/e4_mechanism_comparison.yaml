@@ -4,13 +4,13 @@
 #
 #   morf-drake study studies/e4_mechanism_comparison.yaml --out results/e4 --workers 2
 #
-# Short variant (CI, tests/studies/test_e4.py): the light sled, two trials, 6 s, cut at 2-4 s:
+# Short variant (CI, tests/studies/test_e4.py): the light sled, two trials, 4 s, cut at 1.5-3 s:
 #   morf-drake study studies/e4_mechanism_comparison.yaml --out /tmp/e4 --workers 1 \
-#     --set seeds=2 --set base.duration=6 \
+#     --set seeds=2 --set base.duration=4 \
 #     --set 'axes[0].values=[sled_light]' --set 'axes[1].values=[1.0]' --set 'axes[2].values=[0.08]' \
 #     --set 'axes[3].values=[12.0]' --set 'axes[4].values=[[BC]]' --set 'axes[5].values=[0.28]' \
-#     --set 'axes[6].values=[[{time: 2, reduction: 1.5}, {time: 4, reduction: 0}]]' \
-#     --set record.window=6
+#     --set 'axes[6].values=[[{time: 1.5, reduction: 1.5}, {time: 3, reduction: 0}]]' \
+#     --set record.window=4
 #
 # The protocol as Paper I states it (Sect. III; thesis text), and where we had
 # to choose:

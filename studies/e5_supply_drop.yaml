@@ -4,12 +4,12 @@
 #   morf-drake study studies/e5_supply_drop.yaml --out results/e5 --workers 2
 #
 # Short variant (CI, tests/studies/test_e5.py): two trials of the two Paper II
-# conditions, 7 s with the drop at 2.5-5.5 s:
+# conditions, 5 s with the drop at 2.5-4 s:
 #   morf-drake study studies/e5_supply_drop.yaml --out /tmp/e5 --workers 1 \
-#     --set seeds=2 --set base.duration=7 \
-#     --set 'base.set=[perturbations.sensor_noise_variance=2.4e-6, "controller.tracking_error={joints: [BC0], form: amplitude}", "perturbations.supply=[{time: 2.5, voltage: 12.8}, {time: 5.5, voltage: 15.5}]"]' \
+#     --set seeds=2 --set base.duration=5 \
+#     --set 'base.set=[perturbations.sensor_noise_variance=2.4e-6, "controller.tracking_error={joints: [BC0], form: amplitude}", "perturbations.supply=[{time: 2.5, voltage: 12.8}, {time: 4.0, voltage: 15.5}]"]' \
 #     --set 'conditions=[{name: DIL, set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33]}, {name: AFDC, set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}", controller.phi0=0.33]}]' \
-#     --set record.window=7
+#     --set record.window=5
 #
 # The protocol as Paper II states it, and where we had to choose:
 # * the DIL with the Paper II set (SPEC 2.4) and its bias 0.008, on the

@@ -146,7 +146,9 @@ def _knee(phis, amps):
 
 
 def test_frequency_response_knee_on_stand_lower_at_low_voltage():
-    phis = [0.05, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]
+    # Five φ: the knees (about 0.31 at 15.5 V and 0.23 at 12.8 V) fall in
+    # different intervals, with a φ above each knee + 0.1.
+    phis = [0.05, 0.2, 0.3, 0.4, 0.5]
     knees = {}
     for volts in (15.5, 12.8):
         res = [bc_amplitude_and_error(phi, volts) for phi in phis]

@@ -1,10 +1,13 @@
 """A new user's mistakes at the command line: one line, exit 2, nothing written; Ctrl-C and Ctrl-D.
 
-Each bad input runs through ``python -m morf_drake.cli`` in a subprocess (the
-real exit status and stderr, including anything Python itself would print).
-With stderr redirected and the progress option on, a run that got as far as
-simulating would say so on stderr ("simulating ..."), so "exactly one line"
-also shows that the error came before any simulation.
+Each bad input runs through the command line's ``main`` in the test's process,
+with file-descriptor capture (everything written to stdout/stderr, by any
+handler); one of them also runs through ``python -m morf_drake.cli`` in a
+subprocess (the process's real exit status and stderr, including anything
+Python itself would print). The Ctrl-C/Ctrl-D cases use real processes (a
+signal, a terminal). With stderr redirected and the progress option on, a run
+that got as far as simulating would say so on stderr ("simulating ..."), so
+"exactly one line" also shows that the error came before any simulation.
 """
 
 import io
@@ -54,22 +57,44 @@ def _bad_inputs(tmp: Path):
     }
 
 
-@pytest.mark.parametrize(
-    "case", ["set_yaml", "out_is_a_file", "html_unwritable", "diagram_depth", "duration"]
-)
-def test_bad_input_is_one_line_exit_2_and_writes_nothing(case, tmp_path):
-    args, named = _bad_inputs(tmp_path)[case]
-    before = _tree(tmp_path)
-    r = _cli(*args)
+def _main(args, capfd) -> subprocess.CompletedProcess:
+    """``main(args)`` in this process, as a finished process: exit status, stdout, stderr."""
+    capfd.readouterr()
+    try:
+        rc = main([str(a) for a in args])
+    except SystemExit as e:  # argparse's own errors
+        rc = e.code
+    out, err = capfd.readouterr()
+    return subprocess.CompletedProcess(args, rc, out, err)
+
+
+def _check_one_line_exit_2(r, case, named):
     assert r.returncode == EXIT_USAGE, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr
     assert named in lines[0] and "error" in lines[0]
     assert "Traceback" not in r.stderr and r.stdout == ""
-    assert _tree(tmp_path) == before
     if case == "duration":
         # A bad --duration is blamed on --duration, not on --set.
         assert "--set" not in r.stderr and "-3" in r.stderr
+
+
+@pytest.mark.parametrize(
+    "case", ["set_yaml", "out_is_a_file", "html_unwritable", "diagram_depth", "duration"]
+)
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(case, tmp_path, capfd):
+    args, named = _bad_inputs(tmp_path)[case]
+    before = _tree(tmp_path)
+    _check_one_line_exit_2(_main(args, capfd), case, named)
+    assert _tree(tmp_path) == before
+
+
+def test_bad_input_through_the_python_process(tmp_path):
+    """The process's exit status and its whole stderr, for one bad input."""
+    args, named = _bad_inputs(tmp_path)["html_unwritable"]
+    before = _tree(tmp_path)
+    _check_one_line_exit_2(_cli(*args), "html_unwritable", named)
+    assert _tree(tmp_path) == before
 
 
 def test_ctrl_c_during_a_run_is_clean_and_leaves_no_output(tmp_path):

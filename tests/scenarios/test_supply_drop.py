@@ -10,9 +10,9 @@ from morf_drake.run import simulate
 from morf_drake.scenario import load_scenario
 
 DROP, BUNDLED_RESTORE = 10.0, 30.0  # s, as in diagrams/morf_supply_drop_*.yaml
-#: The supply is restored after 10 s at 12.8 V here (20 s in the files): φ has
-#: long settled by then (≈ 1.3 s after the drop), and the run is 12 s shorter.
-RESTORE = 20.0
+#: The supply is restored after 5 s at 12.8 V here (20 s in the files): φ has
+#: long settled by then (≈ 1.3 s after the drop), and the run is 22 s shorter.
+RESTORE = 15.0
 END = RESTORE + 8.0  # within 8 s after the supply is restored
 
 

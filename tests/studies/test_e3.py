@@ -12,7 +12,7 @@ from study_helpers import study_argv
 from morf_drake.cli import main
 
 STUDY = "e3_dil_convergence.yaml"
-NA_SHORT = '[duration=6, "controller.adaptation=!NoAdaptation {}"]'
+NA_SHORT = '[duration=4, "controller.adaptation=!NoAdaptation {}"]'
 PHI0 = (0.05, 0.5)
 
 

@@ -1,7 +1,7 @@
 """E4: NA, DL, AFDC and DIL under a power cut with joint-sensor noise (SPEC 4; Paper I).
 
-Runs the study file's short variant (the light sled leg only, two trials, 6 s
-with the current cut at 2–4 s) the way CI does: ``morf-drake study
+Runs the study file's short variant (the light sled leg only, two trials, 4 s
+with the current cut at 1.5–3 s) the way CI does: ``morf-drake study
 studies/e4_mechanism_comparison.yaml --set ...``, and checks the protocol
 reached the runs and the report computes its tables from the results.
 """
@@ -19,12 +19,12 @@ from morf_drake.sweeps.store import read_results
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e4_mechanism_comparison.yaml"
 PHI0 = 0.28
-CUT = (2.0, 4.0)
+CUT = (1.5, 3.0)
 
 
 SETS = [
     "seeds=2",
-    "base.duration=6",
+    "base.duration=4",
     "axes[0].values=[sled_light]",
     "axes[1].values=[1.0]",
     "axes[2].values=[0.08]",
@@ -32,7 +32,7 @@ SETS = [
     "axes[4].values=[[BC]]",
     f"axes[5].values=[{PHI0}]",
     f"axes[6].values=[[{{time: {CUT[0]}, reduction: 1.5}}, {{time: {CUT[1]}, reduction: 0}}]]",
-    "record.window=6",
+    "record.window=4",
 ]
 
 

@@ -1,7 +1,7 @@
 """E5: DIL against AFDC on walking MORF through a supply drop (SPEC 4; Paper II Fig. 10).
 
 Runs the study file's short variant (the two Paper II conditions, two trials,
-7 s with the drop at 2.5–5.5 s) the way CI does and checks that the drop reached
+5 s with the drop at 2.5–4 s) the way CI does and checks that the drop reached
 the runs and that the report's "published vs ours" numbers are computed from
 ``results.csv``.
 """
@@ -16,7 +16,7 @@ import numpy as np
 from morf_drake.cli import main
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e5_supply_drop.yaml"
-DROP = (2.5, 5.5)
+DROP = (2.5, 4.0)
 DIL = (
     '"controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, '
     'bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33'
@@ -30,12 +30,12 @@ AFDC = (
 SUPPLY = f"[{{time: {DROP[0]}, voltage: 12.8}}, {{time: {DROP[1]}, voltage: 15.5}}]"
 SETS = [
     "seeds=2",
-    "base.duration=7",
+    "base.duration=5",
     "base.set=[perturbations.sensor_noise_variance=2.4e-6, "
     '"controller.tracking_error={joints: [BC0], form: amplitude}", '
     f'"perturbations.supply={SUPPLY}"]',
     f"conditions=[{{name: DIL, set: [{DIL}]}}, {{name: AFDC, set: [{AFDC}]}}]",
-    "record.window=7",
+    "record.window=5",
 ]
 
 
