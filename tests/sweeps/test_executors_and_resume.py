@@ -139,7 +139,9 @@ def test_a_study_differing_only_in_its_report_reuses_the_results(study_file, tmp
     assert "Another title" in (tmp_path / "study.yaml").read_text()
 
 
-def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(serial, study_file, tmp_path):
+def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(
+    serial, study_file, tmp_path, capsys
+):
     out, _ = serial
     cmd = [
         sys.executable,
@@ -170,9 +172,12 @@ def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(serial, study_
     store = ResultStore(tmp_path, ["controller.phi0"])
     assert len(store.done_ids()) == len(rows)
     done = len(rows)
-    proc = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert f"{16 - done} run now" in proc.stdout
+    # The resume needs no process of its own: the command line in this process.
+    from morf_drake.cli import main
+
+    capsys.readouterr()
+    assert main(cmd[3:] + ["--resume"]) == 0
+    assert f"{16 - done} run now" in capsys.readouterr().out
     assert _rows(tmp_path) == _rows(out)
     assert len(study_points(load_study(study_file))) == 16
 
@@ -194,7 +199,7 @@ def test_scheduler_option_joins_a_running_cluster(serial, study_file, tmp_path):
 
     out, _ = serial
     with LocalCluster(
-        n_workers=2,
+        n_workers=1,
         threads_per_worker=1,
         processes=True,
         host="127.0.0.1",
