@@ -12,15 +12,16 @@ STUDIES = Path(__file__).resolve().parents[2] / "studies"
 SHORT = [
     "pibb.iterations=1",
     "pibb.rollouts=2",
-    "rollout.duration=1.6",
     "rollout.hold_time=0.5",
     "reward.start=0.8",
 ]
 
 
-def _run_short(name, tmp_path):
+def _run_short(name, tmp_path, duration):
+    """``duration``: of each roll-out (s); E9's prior needs 1.6 s to walk clearly (> 1 cm)."""
+    overrides = [*SHORT, f"rollout.duration={duration}"]
     return run_learning_study(
-        STUDIES / name, tmp_path, workers=1, overrides=SHORT, seeds=[1], progress=False
+        STUDIES / name, tmp_path, workers=1, overrides=overrides, seeds=[1], progress=False
     )
 
 
@@ -37,7 +38,7 @@ def test_e8_short_variant(tmp_path):
         "direct",
         "cpg_only",
     ]
-    out = _run_short("e8_encodings.yaml", tmp_path)
+    out = _run_short("e8_encodings.yaml", tmp_path, 1.2)
     rows = _summary(out)
     assert [r["condition"] for r in rows] == ["indirect", "semi_indirect", "direct", "cpg_only"]
     for r in rows:
@@ -68,7 +69,7 @@ def test_e9_short_variant(tmp_path):
     ref = reference_dir()
     if ref is None or not (ref / "cpg_rbfn_framework" / "RL_job_base.json").is_file():
         pytest.skip("reference material absent: E9's prior is the reference base policy")
-    out = _run_short("e9_morf_d_prior.yaml", tmp_path)
+    out = _run_short("e9_morf_d_prior.yaml", tmp_path, 1.6)
     rows = _summary(out)
     assert [r["condition"] for r in rows] == ["scratch", "prior"]
     report = (out / "report.md").read_text()
