@@ -27,6 +27,16 @@ def _module_fixtures(item) -> bool:
     return False
 
 
+#: Test files whose single tests take several seconds each (whole studies,
+#: example scripts, builds in a subprocess): handed out right after the groups.
+LONG_SINGLE_TESTS = (
+    "tests/studies/",
+    "tests/examples/",
+    "tests/test_packaging.py",
+    "tests/docs/test_docs_build.py",
+)
+
+
 def pytest_collection_modifyitems(config, items):
     """Keep each module's module-scoped fixtures on one pytest-xdist worker.
 
@@ -34,14 +44,17 @@ def pytest_collection_modifyitems(config, items):
     tests is computed once per worker that runs one of them: with
     ``--dist loadgroup`` (pyproject's addopts) the tests of such a module form
     one group (``xdist_group``), so the fixture runs once. The groups are
-    handed out first, before the single tests, so that the short single tests
-    fill the end of the run rather than one long group.
+    handed out first, then the long single tests (:data:`LONG_SINGLE_TESTS`),
+    then the rest, so that short single tests fill the end of the run and
+    the workers finish close together.
     """
-    grouped, single = [], []
+    grouped, long_single, single = [], [], []
     for item in items:
         if _module_fixtures(item):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
             grouped.append(item)
+        elif item.nodeid.startswith(LONG_SINGLE_TESTS):
+            long_single.append(item)
         else:
             single.append(item)
-    items[:] = grouped + single
+    items[:] = grouped + long_single + single

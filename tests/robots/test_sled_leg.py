@@ -124,7 +124,9 @@ def test_foot_lift_phase_sets_walking_direction():
 
 
 KNEE_RATIO = 0.9  # the knee: BC amplitude falls below 90 % of the commanded amplitude
-PHI_GRID = np.round(np.arange(0.10, 0.5001, 0.025), 4)
+#: Every 0.05 rad/step: the knees (light ≈ 0.36, heavy ≈ 0.31) fall in different
+#: intervals, with three or more φ below each and one or more 0.1 above it.
+PHI_GRID = np.round(np.arange(0.10, 0.5001, 0.05), 4)
 
 
 def frequency_response(variant: str) -> dict[str, np.ndarray]:
