@@ -15,7 +15,7 @@ momentum cost … is NaN") is turned into the same exception with status
 
 Checks, once per ``check_period`` of simulated time (default the controller
 period, 1/60 s; the scenario Diagrams check every
-:data:`SCENARIO_CHECK_PERIOD`, 0.1 s; a Simulator monitor is called after every step and returns
+:data:`SCENARIO_CHECK_PERIOD`, 0.5 s; a Simulator monitor is called after every step and returns
 at once in between, which costs a Python call per plant step). A Drake
 solver failure between two checks still ends the run as ``diverged``; the
 logged table is cut at the last healthy check. Cost:
@@ -401,11 +401,15 @@ class RunMonitorSystem(LeafSystem):
         return EventStatus.ReachedTermination(self, f"{m.status.value}: {m.message}")
 
 
-#: Check period of the scenario Diagrams' monitor (s): 10 Hz, off the controller rate.
-#: A fall or a departure from the terrain takes longer than 0.1 s to matter,
-#: a blow-up between checks ends the run through the solver (``diverged``)
-#: or at the next check; each check is a Python call (≈ 20 µs).
-SCENARIO_CHECK_PERIOD = 0.1
+#: Check period of the scenario Diagrams' monitor (s): 2 Hz, off the controller rate.
+#: A fallen robot stays fallen and a robot off the terrain stays off it, so a
+#: check every 0.5 s ends such a run at most 0.5 s of simulated time late
+#: (the table is cut at the last healthy check); a blow-up between checks
+#: ends the run through the solver (``diverged``) or at the next check. Each
+#: check is a Python call between two contact solves, ≈ 85–200 µs there (cold
+#: caches; ≈ 6 µs in a hot loop): at 10 Hz that was ≈ 0.1 of a controller's
+#: ratio to its replay at a 16.7 ms plant step, at 2 Hz a fifth of it.
+SCENARIO_CHECK_PERIOD = 0.5
 
 
 def add_run_monitor(
