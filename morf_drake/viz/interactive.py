@@ -37,7 +37,9 @@ before every step with the session (tests click buttons through it).
 from __future__ import annotations
 
 import math
+import signal
 import sys
+import threading
 import time
 from collections import deque
 from collections.abc import Callable
@@ -82,6 +84,48 @@ CHART_SECONDS = 10.0
 def _eval_port(port, root_context) -> np.ndarray:
     """An output or input port's value, from the Diagram's root Context."""
     return np.asarray(port.Eval(port.get_system().GetMyContextFromRoot(root_context)))
+
+
+# --------------------------------------------------------------------------- Ctrl-C
+
+
+class _CtrlC:
+    """While entered, the first SIGINT sets :attr:`requested` instead of raising.
+
+    A context manager for the session loop: a KeyboardInterrupt raised by
+    Python's default SIGINT handler surfaces wherever the main thread next
+    runs Python code, which during ``Simulator.AdvanceTo`` is a system's
+    callback deep inside Drake's C++; this handler only records the request,
+    and the loop ends at its next tick. A second SIGINT while a request is
+    pending raises KeyboardInterrupt (for a step that does not return). The
+    previous handler comes back on exit. Outside the main thread (where
+    Python cannot set handlers) or when SIGINT is ignored, nothing changes.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+        self._previous = None
+        self._installed = False
+
+    def _handle(self, signum, frame) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __enter__(self) -> _CtrlC:
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.getsignal(signal.SIGINT)
+            if previous is not signal.SIG_IGN:
+                # None: a handler not set from Python; the default stands in for it.
+                self._previous = signal.SIG_DFL if previous is None else previous
+                signal.signal(signal.SIGINT, self._handle)
+                self._installed = True
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._installed:
+            signal.signal(signal.SIGINT, self._previous)
+            self._installed = False
 
 
 # --------------------------------------------------------------------------- session
@@ -142,6 +186,7 @@ class InteractiveSession:
         self._next_readout = 0.0
         self._extent = None
         self._walks = False
+        self._ctrl_c: _CtrlC | None = None
 
     # -- set-up ---------------------------------------------------------------
     def build(self):
@@ -182,17 +227,26 @@ class InteractiveSession:
         self._say(f"running at {self.meshcat.web_url()}; Stop (in the page) or Ctrl-C ends it")
 
     def loop(self, simulator, monitor) -> None:
-        """Step until Stop, Ctrl-C, ``until`` or a stopped run (fallen, diverged)."""
-        self.attach(simulator, monitor)
-        try:
-            while self.tick():
-                pass
-        except KeyboardInterrupt:
-            self._say("interrupted: ending the session and writing the outputs")
-        finally:
-            # The controls act no more; the page keeps the scene and the recording.
-            self.meshcat.DeleteAddedControls()
-            self.meshcat.Delete(SESSION_PATH)
+        """Step until Stop, Ctrl-C, ``until`` or a stopped run (fallen, diverged).
+
+        From before the start line until the loop ends, a Ctrl-C (SIGINT)
+        only sets a flag (:class:`_CtrlC`) that the next tick reads: the
+        session ends between two steps instead of with a KeyboardInterrupt
+        raised in the middle of a step, inside the Python callbacks that
+        Drake's C++ calls. A second Ctrl-C before that tick raises
+        KeyboardInterrupt as usual; it ends the session too.
+        """
+        with _CtrlC() as self._ctrl_c:
+            try:
+                self.attach(simulator, monitor)
+                while self.tick():
+                    pass
+            except KeyboardInterrupt:
+                self._say("interrupted: ending the session and writing the outputs")
+            finally:
+                # The controls act no more; the page keeps the scene and the recording.
+                self.meshcat.DeleteAddedControls()
+                self.meshcat.Delete(SESSION_PATH)
 
     # -- one step -------------------------------------------------------------
     @property
@@ -209,6 +263,9 @@ class InteractiveSession:
         """One controller period of simulation (or a pause of as long); False when the run ends."""
         if self.options.on_tick is not None:
             self.options.on_tick(self)
+        if self._ctrl_c is not None and self._ctrl_c.requested:
+            self._say("interrupted: ending the session and writing the outputs")
+            return False
         if self.stop_requested():
             self._say("stop")
             return False

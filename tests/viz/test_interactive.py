@@ -379,44 +379,129 @@ def test_gummiarm_offers_its_forearm_and_the_cli_flag_runs(tmp_path):
     assert ia.blockable_bodies("gummiarm") == ["forearm"]
 
 
+#: Runs the CLI with Python's own SIGINT handler (KeyboardInterrupt), also when
+#: the test runs where SIGINT is ignored (a shell's background job passes
+#: SIG_IGN on through exec, and Python then installs no handler). Done in the
+#: child's first lines rather than in a ``preexec_fn``, which forks a
+#: multi-threaded pytest process (Meshcat servers) and runs Python in the fork.
+_CLI_WITH_CTRL_C = (
+    "import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "runpy.run_module('morf_drake.cli', run_name='__main__', alter_sys=True)"
+)
+
+
+class _Child:
+    """A CLI subprocess whose merged stdout/stderr a thread collects line by line."""
+
+    def __init__(self, args, **popen):
+        import subprocess
+        import sys
+        import threading
+
+        self.lines: list[str] = []
+        self._cond = threading.Condition()
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", _CLI_WITH_CTRL_C, *args],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            # Unbuffered, and Python's tracebacks of every thread on SIGABRT
+            # (sent when the child outlives its time, before it is killed).
+            env={**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONFAULTHANDLER": "1"},
+            **popen,
+        )
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        for line in self.proc.stdout:
+            with self._cond:
+                self.lines.append(line)
+                self._cond.notify_all()
+        with self._cond:
+            self.lines.append(None)  # end of output
+            self._cond.notify_all()
+
+    def text(self) -> str:
+        with self._cond:
+            return "".join(x for x in self.lines if x is not None)
+
+    def wait_for_line(self, needle: str, timeout: float) -> bool:
+        """True once a line containing ``needle`` was printed; False at EOF or timeout."""
+        end = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                if any(x is not None and needle in x for x in self.lines):
+                    return True
+                if self.lines and self.lines[-1] is None:
+                    return False
+                left = end - time.monotonic()
+                if left <= 0:
+                    return False
+                self._cond.wait(left)
+
+    def wait(self, timeout: float) -> int | None:
+        """The exit status, once the child has exited and its output is read; None on timeout."""
+        import subprocess
+
+        try:
+            rc = self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            return None
+        self._reader.join(timeout=10)
+        return rc
+
+    def dump_and_kill(self) -> str:
+        """The output so far, with the child's Python stacks (faulthandler on SIGABRT)."""
+        import signal
+        import subprocess
+
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGABRT)
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                pass
+        self.proc.kill()
+        self.proc.wait()
+        self._reader.join(timeout=10)
+        return self.text()
+
+
 def test_sigint_ends_the_cli_session_and_writes_the_outputs(tmp_path):
-    """A real Ctrl-C (SIGINT) to ``morf-drake run --interactive`` in a subprocess."""
-    import os
+    """A real Ctrl-C (SIGINT) to ``morf-drake run --interactive`` in a subprocess.
+
+    SIGINT is sent once the session has printed its start line and stepped
+    for a moment; the session must end within a minute, exit 0 and write
+    the outputs. A child that outlives a time limit is dumped (its Python
+    stacks) and killed, and the test fails with its output.
+    """
     import signal
-    import subprocess
-    import sys
 
     out = tmp_path / "out"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "morf_drake.cli", "run", "morf_open_loop", "--out", str(out)]
-        + ["--interactive", "--no-progress"],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        env={**os.environ, "PYTHONUNBUFFERED": "1"},
-        # A shell may start background jobs with SIGINT ignored; Ctrl-C needs it.
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
-    lines = []
+    child = _Child(["run", "morf_open_loop", "--out", str(out), "--interactive", "--no-progress"])
     try:
-        for line in proc.stdout:
-            lines.append(line)
-            if "Ctrl-C ends it" in line:
-                break
-        time.sleep(0.3)
-        proc.send_signal(signal.SIGINT)
-        rest, _ = proc.communicate(timeout=60)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        rest, _ = proc.communicate()
-        output = "".join(lines) + rest
-        pytest.fail(f"the session did not end within 60 s of SIGINT; its output:\n{output}")
+        # Start-up (imports, building the Diagram) takes seconds; minutes on a loaded machine.
+        if not child.wait_for_line("Ctrl-C ends it", timeout=180):
+            pytest.fail(
+                f"the session printed no start line within 180 s:\n{child.dump_and_kill()}"
+            )
+        time.sleep(0.3)  # inside the stepping loop (the start line comes just before it)
+        child.proc.send_signal(signal.SIGINT)
+        rc = child.wait(timeout=60)
+        if rc is None:
+            pytest.fail(
+                f"the session did not end within 60 s of SIGINT; its output and stacks:\n"
+                f"{child.dump_and_kill()}"
+            )
     finally:
-        proc.kill()
-    text = "".join(lines) + rest
-    assert proc.returncode == 0, text
-    assert "interrupted: ending the session" in text
+        if child.proc.poll() is None:
+            child.dump_and_kill()
+    text = child.text()
+    assert rc == 0, text
+    assert "interrupted: ending the session" in text, text
+    assert "Traceback" not in text, text
     for name in ("summary.json", "timeseries.csv", "scenario.yaml", "overview.png"):
         assert (out / name).is_file(), (name, text)
 
