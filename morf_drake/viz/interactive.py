@@ -30,6 +30,11 @@ plant step (blocks): within one controller period. The adapter's bias is a
 Context parameter (``FrequencyAdapter.set_bias``), written by the session
 between its steps of one controller period.
 
+Ctrl-C (SIGINT) at any moment from the start line on ends the session at
+its next controller tick and writes the outputs, as Stop does: while the
+session runs, SIGINT only sets a flag (a second one raises KeyboardInterrupt,
+which ends it too).
+
 The session is scriptable: :class:`InteractiveOptions` ``on_tick`` is called
 before every step with the session (tests click buttons through it).
 """

@@ -272,6 +272,47 @@ def test_ctrl_c_ends_the_session_cleanly_with_outputs(tmp_path):
     assert (tmp_path / "summary.json").is_file() and (tmp_path / "timeseries.csv").is_file()
 
 
+def test_sigint_while_paused_ends_the_session_and_the_handler_is_restored(tmp_path):
+    """A real SIGINT to this process: during the session it ends the loop, without
+    a KeyboardInterrupt, also while paused; afterwards Ctrl-C raises as before."""
+    import signal
+    import threading
+
+    before = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or before is signal.SIG_IGN:
+        pytest.skip("Ctrl-C cannot reach this test (not the main thread, or SIGINT ignored)")
+    seen = {}
+
+    def on_tick(s):
+        if s.time() >= 0.1 and "paused" not in seen:
+            click(s.meshcat, ia.PAUSE)
+            seen["paused"] = s.time()
+        elif s.paused and "signal" not in seen:
+            seen["signal"] = s.time()
+            signal.raise_signal(signal.SIGINT)  # handled at once: only a flag is set
+            seen["after"] = 0
+        elif "after" in seen:
+            seen["after"] += 1
+            assert seen["after"] < 10, "Ctrl-C did not end the paused session"
+
+    result = run_scenario(
+        load_scenario("morf_open_loop"),
+        tmp_path,
+        progress=False,
+        # until: a bound for a session that Ctrl-C fails to end
+        interactive=ia.InteractiveOptions(
+            realtime_rate=0.0, until=1.0, on_tick=on_tick, quiet=True
+        ),
+    )
+    assert seen.get("after") == 0 and seen["signal"] == seen["paused"]
+    # The session stood paused when Ctrl-C came: it ended there.
+    assert result.table["time"][-1] == pytest.approx(seen["paused"], abs=CONTROL_PERIOD)
+    assert (tmp_path / "summary.json").is_file() and (tmp_path / "overview.png").is_file()
+    assert signal.getsignal(signal.SIGINT) is before
+    with pytest.raises(KeyboardInterrupt):
+        signal.raise_signal(signal.SIGINT)
+
+
 def test_pause_holds_simulated_time(meshcat):
     session, built = _session(meshcat, "morf_open_loop")
 
