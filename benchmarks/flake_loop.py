@@ -20,7 +20,8 @@ Usage::
         "tests/viz/test_interactive.py::test_sigint_ends_the_cli_session_and_writes_the_outputs"
     python benchmarks/flake_loop.py -n 5 --pytest-args="-n 2" tests/viz
 
-Exit status 0 when every repetition passed, 1 otherwise.
+Exit status 0 when every repetition passed, 1 otherwise. (Not one of
+``morf-drake bench``'s speed benchmarks: it needs the test nodes to run.)
 """
 
 from __future__ import annotations
@@ -122,7 +123,7 @@ def run_once(nodes, pytest_args, timeout, log_dir: Path, k: int):
     return status, wall, _junit_outcomes(junit), log
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(arguments: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("nodes", nargs="+", help="pytest node ids or files")
     p.add_argument("-n", "--runs", type=int, default=20, help="repetitions (default 20)")
@@ -132,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json", type=Path, help="write the per-run results here")
     p.add_argument("--logs", type=Path, help="keep each run's log and JUnit XML in this folder")
     p.add_argument("--stop-on-fail", action="store_true", help="stop at the first failing run")
-    args = p.parse_args(argv)
+    args = p.parse_args(arguments)
     if args.runs < 1:
         p.error(f"--runs must be >= 1, got {args.runs}")
     if args.timeout <= 0:
