@@ -141,6 +141,10 @@ def main(arguments: list[str] | None = None) -> int:
     if args.load < 0:
         p.error(f"--load must be >= 0, got {args.load}")
     pytest_args = shlex.split(args.pytest_args)
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        # A shell's background job: give the runs Ctrl-C as in a terminal
+        # (SIG_IGN would pass on through exec; a caught signal resets to default).
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
     import multiprocessing
 

@@ -278,9 +278,22 @@ def test_sigint_while_paused_ends_the_session_and_the_handler_is_restored(tmp_pa
     import signal
     import threading
 
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers can only be set in the main thread")
+    inherited = signal.getsignal(signal.SIGINT)
+    if inherited is signal.SIG_IGN:
+        # Started as a shell's background job: Ctrl-C as in a terminal, for this test.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _sigint_while_paused(tmp_path)
+    finally:
+        signal.signal(signal.SIGINT, inherited)
+
+
+def _sigint_while_paused(tmp_path):
+    import signal
+
     before = signal.getsignal(signal.SIGINT)
-    if threading.current_thread() is not threading.main_thread() or before is signal.SIG_IGN:
-        pytest.skip("Ctrl-C cannot reach this test (not the main thread, or SIGINT ignored)")
     seen = {}
 
     def on_tick(s):
