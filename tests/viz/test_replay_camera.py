@@ -5,13 +5,15 @@ writes it, with the camera the run chose, and again with the robot deleted;
 the pixels that differ between their screenshots are the robot's.
 """
 
+import warnings
+
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
 from morf_drake.paths import scenarios_dir
 from morf_drake.run import run_scenario
-from morf_drake.scenario import load_scenario
+from morf_drake.scenario import ScenarioWarning, load_scenario
 from morf_drake.viz.browser import find_chromium, screenshot_html
 
 WIDTH, HEIGHT = 640, 480
@@ -22,7 +24,10 @@ def robot_pixels(tmp_path_factory):
     if find_chromium() is None:
         pytest.skip("no Chromium installed (apt-get install chromium-headless-shell)")
     folder = tmp_path_factory.mktemp("camera")
-    scenario = load_scenario(scenarios_dir() / "quickstart.yaml", ["duration=3.0"])
+    with warnings.catch_warnings():
+        # The quickstart's supply steps (10 s, 20 s) come after this 3 s run: expected.
+        warnings.simplefilter("ignore", ScenarioWarning)
+        scenario = load_scenario(scenarios_dir() / "quickstart.yaml", ["duration=3.0"])
     result = run_scenario(
         scenario, folder / "run", html=folder / "replay.html", meshcat=True, progress=False
     )
