@@ -396,16 +396,15 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, c
     pick_target = builder.AddSystem(MatrixGain(sel))
     builder.Connect(measured, pick_actual.get_input_port())
     builder.Connect(targets, pick_target.get_input_port())
+    te = ctrl.tracking_error
+    learner = isinstance(adapt, DualLearner | DualIntegralLearner)
+    if learner and te.form == "forward_model" and te.signal_filter is None:
+        # Paper V's error and the DL/DIL in one law (five systems instead of twelve).
+        return _add_fused_adaptation(builder, sc, pick_target, pick_actual, systems, logs, controls)
     error_port = _add_tracking_error(builder, sc, pick_target, pick_actual, sel.shape[0], systems)
-    # What the error's latest update consumed and produced (read from its state).
-    logs.add(["tracking_error"], systems["tracking_error"].raw_error_output_port)
-    logs.add(
-        ["tracking_error_filtered"],
-        systems["tracking_error"].latest_error_output_port,
-        own_sink=controls is not None,
-    )
+    _log_tracking_error(logs, systems["tracking_error"], controls)
 
-    if isinstance(adapt, DualLearner | DualIntegralLearner):
+    if learner:
         from morf_drake.systems.frequency_adapter import FrequencyAdapter
 
         adapter = builder.AddSystem(
@@ -677,6 +676,53 @@ def forward_model_delay_steps(sc: Scenario) -> int:
     """Forward-model delay d in controller steps: the scenario's, else the robot's identified d."""
     d = sc.controller.tracking_error.forward_model_delay
     return d if d is not None else robots_registry.forward_model_delay(sc.robot)
+
+
+def _log_tracking_error(logs: Logs, error, controls) -> None:
+    """The error's logged columns: what its latest update consumed and produced (from state)."""
+    logs.add(["tracking_error"], error.raw_error_output_port)
+    logs.add(
+        ["tracking_error_filtered"], error.latest_error_output_port, own_sink=controls is not None
+    )
+
+
+def _add_fused_adaptation(builder, sc: Scenario, pick_target, pick_actual, systems, logs, controls):
+    """Forward model, then Paper V's error and the DL/DIL as one
+    :class:`~morf_drake.systems.frequency_adapter.TrackingErrorAdapter`; returns the φ port.
+
+    The same numbers as the ``TrackingError`` → ``FrequencyAdapter`` pair in
+    five C++ systems instead of twelve; ``systems["tracking_error"]`` and
+    ``systems["adapter"]`` are both this system (it has both's setters).
+    """
+    from morf_drake.systems.forward_model import ForwardModel
+    from morf_drake.systems.frequency_adapter import TrackingErrorAdapter
+
+    ctrl, adapt, te = sc.controller, sc.controller.adaptation, sc.controller.tracking_error
+    k = pick_target.get_output_port().size()
+    fm = builder.AddSystem(ForwardModel(te.forward_model_gain, forward_model_delay_steps(sc), size=k))
+    fm.set_name("forward_model")
+    fused = builder.AddSystem(
+        TrackingErrorAdapter(
+            adapt.parameter_set,
+            kind="dil" if isinstance(adapt, DualIntegralLearner) else "dl",
+            phi0=ctrl.phi0,
+            phi_min=adapt.phi_min,
+            phi_max=adapt.phi_max,
+            bias=adapt.bias,  # None: the parameter set's own
+            start_delay_steps=adapt.start_delay_steps,
+            size=k,
+            a=te.filter,
+        )
+    )
+    fused.set_name("frequency_adapter")
+    builder.Connect(pick_target.get_output_port(), fm.GetInputPort("command"))
+    builder.Connect(fm.GetOutputPort("expected"), fused.expected_input_port)
+    builder.Connect(pick_actual.get_output_port(), fused.actual_input_port)
+    systems["forward_model"] = fm
+    systems["tracking_error"] = systems["adapter"] = fused
+    _log_tracking_error(logs, fused, controls)
+    builder.Connect(fused.phi_output_port, systems["cpg"].GetInputPort("phi"))
+    return fused.phi_output_port
 
 
 def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int, systems: dict):

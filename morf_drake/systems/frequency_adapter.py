@@ -23,12 +23,18 @@ from pydrake.symbolic import (
 from pydrake.symbolic import max as sym_max
 from pydrake.symbolic import min as sym_min
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
+from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
 from morf_drake.systems.learners import (
     LEARNER_COEFFICIENTS,
     LearnerParameters,
     check_bias,
+)
+from morf_drake.systems.signal import (
+    ERROR_FILTER_COEFFICIENT,
+    _check_channels,
+    check_filter_coefficient,
+    lpf_step,
 )
 from morf_drake.systems.symbolic import (
     DiscreteLaw,
@@ -62,6 +68,16 @@ def _check_phi_bounds(phi0: float, phi_min: float, phi_max: float) -> tuple[floa
     phi0 = check_phi("phi0", phi0)
     check_range("phi0", phi0, phi_min, phi_max)
     return phi0, phi_min, phi_max
+
+
+def _opaque(expression):
+    """``expression`` as one node: Drake's sums do not merge its terms into theirs.
+
+    A sum containing it adds its value as it would add a variable's, so a law
+    built with an expression in place of a variable rounds as the one with the
+    variable did (``max(x, −∞) = x``).
+    """
+    return sym_max(expression, -math.inf)
 
 
 class FrequencyAdapter(Diagram):
@@ -196,7 +212,12 @@ class FrequencyAdapter(Diagram):
         a_f, a_s, b_f, b_s, c_f, c_s, beta, phi0, lo, hi, delay = p
         e = eps - beta
         if use_integral:
-            i1 = integral + e
+            if isinstance(eps, Variable):
+                i1 = integral + e  # flattened: (I + ε) − β
+            else:
+                # ε is an expression (TrackingErrorAdapter): the same (I + ε) − β,
+                # added in that order, as with ε a variable.
+                i1 = _opaque(integral + eps) - beta
             fast = a_f * xf + b_f * e + c_f * i1
             slow = a_s * xs + b_s * e + c_s * i1
             phi = phi0 - (fast + slow)
@@ -277,3 +298,160 @@ class FrequencyAdapter(Diagram):
     def reset(self, context) -> None:
         """Learner state and step count to zero (so φ = φ0)."""
         self._learner.set_state(self, context, np.zeros(4))
+
+
+class TrackingErrorAdapter(FrequencyAdapter):
+    """Paper V's tracking error and the frequency adapter as one law (SPEC 2.3–2.4).
+
+    .. code-block:: text
+
+                      ┌──────────────────────┐
+        expected ────►│                      ├────► phi
+                      │ TrackingErrorAdapter ├────► learner_state (x_f, x_s, I)
+        actual ──────►│                      ├────► raw_error
+                      │                      ├────► latest_error
+                      └──────────────────────┘
+
+    The same numbers as a :class:`~morf_drake.systems.signal.TrackingError`
+    whose ``error`` port drives a :class:`FrequencyAdapter`, computed in one
+    update: at each controller step n,
+    ``raw(n) = mean_{j∈J} |f_j(n) − s_j(n)|``,
+    ``ε(n) = a · ε(n−1) + (1 − a) · raw(n)``, one DL/DIL step on
+    ``e(n) = ε(n) − β`` (anti-windup, delayed start), and
+    ``φ(n) = clamp(φ0 − x_f(n) − x_s(n), φ_min, φ_max)``. Built of five of
+    Drake's C++ systems (the two mechanisms apart take twelve; every leaf
+    system costs the framework work at every plant step): a parameter
+    ``ConstantVectorSource``, a :class:`~morf_drake.systems.symbolic.DiscreteLaw`
+    (input ``Multiplexer``, stateless ``SymbolicVectorSystem``, ``AffineSystem``
+    register) and a ``Demultiplexer`` for the ports.
+
+    Ports:
+        expected (input, ``size``): f(n), the forward model's output (rad).
+        actual (input, ``size``): s(n), the measured joint angles (rad).
+        phi (output, 1): φ(n) (rad per controller step), from state (no
+            feedthrough: a CPG → plant → error → adapter loop is well posed).
+        learner_state (output, 3): (x_f, x_s, I), from state.
+        raw_error (output, 1): raw(n) consumed at the latest update (rad), from state.
+        latest_error (output, 1): ε(n) after the latest update (rad), from state:
+            the error the learner stepped on.
+
+    There is no ``error`` port (the feedthrough ε of ``TrackingError``): the
+    adapter consumes it inside the update.
+
+    State (discrete, of the register, updated every ``period`` s, default
+    1/60 s, offset 0): x_f, x_s, I, the update count, ε, raw (all zero
+    initially) and φ (φ0 initially; the φ setters keep it consistent).
+
+    Parameters (Context; validated setters): those of :class:`FrequencyAdapter`
+    and the error filter's ``a`` in [0, 1) (``get_a``/``set_a``, default
+    0.996).
+
+    Args: those of :class:`FrequencyAdapter`, and ``size``, ``a``,
+    ``channels`` (the indices J averaged; default all) of ``TrackingError``.
+    """
+
+    def __init__(
+        self,
+        parameters: str | LearnerParameters = "paper5",
+        *,
+        kind: str = "dil",
+        phi0: float = 0.015 * math.pi,
+        phi_min: float = DEFAULT_PHI_MIN,
+        phi_max: float = DEFAULT_PHI_MAX,
+        bias: float | None = None,
+        start_delay_steps: int = 0,
+        size: int = 1,
+        a: float | None = None,
+        channels=None,
+        period: float = CONTROL_PERIOD,
+    ):
+        Diagram.__init__(self)
+        params = LearnerParameters.resolve(parameters)
+        self.kind = check_choice("kind", kind, ("dl", "dil"))
+        self._use_integral = self.kind == "dil"
+        phi0, phi_min, phi_max = _check_phi_bounds(phi0, phi_min, phi_max)
+        bias = params.bias if bias is None else check_bias(bias)
+        start_delay_steps = check_int("start_delay_steps", start_delay_steps, low=0)
+        self.period = check_positive("period", period)
+        self.size = check_int("size", size, low=1)
+        a = check_filter_coefficient("a", ERROR_FILTER_COEFFICIENT if a is None else a)
+        self.channels = _check_channels(channels, self.size)
+
+        builder = DiagramBuilder()
+        values = [*params.coefficients(), bias, phi0, phi_min, phi_max, float(start_delay_steps)]
+        self._params = parameter_source(builder, [*values, a], "parameters")
+        learner = [Variable(n) for n in ("x_f", "x_s", "I", "steps")]
+        eps, raw, phi = Variable("eps"), Variable("raw"), Variable("phi")
+        f, s = variables("f", self.size), variables("s", self.size)
+        p = [Variable(n) for n in (*LEARNER_COEFFICIENTS, "bias", "phi0", "phi_min", "phi_max")]
+        p += [Variable("start_delay_steps"), Variable("a")]
+        # The tracking error as TrackingError computes it, then the learner on ε(n).
+        terms = [abs(f[j] - s[j]) for j in self.channels]
+        total = terms[0]
+        for t in terms[1:]:
+            total = total + t
+        raw_new = total / float(len(terms))
+        eps_new = _opaque(lpf_step(eps, raw_new, p[11]))
+        xf, xs, integral, steps = self._dynamics(learner, eps_new, p[:11], self._use_integral)
+        # φ as FrequencyAdapter's φ law adds it: (−x_f − x_s) + φ0.
+        phi_new = sym_min(sym_max(_opaque(-xf - xs) + p[7], p[8]), p[9])
+        self._law = DiscreteLaw(
+            builder,
+            "law",
+            [*learner, eps, raw, phi],
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, phi0],
+            [f, s, p],
+            [xf, xs, integral, steps, eps_new, raw_new, phi_new],
+            self.period,
+        )
+        builder.Connect(self._params.get_output_port(), self._law.input_port(2))
+        split = builder.AddNamedSystem("outputs", Demultiplexer([3, 1, 1, 1, 1]))
+        builder.Connect(self._law.output_port, split.get_input_port())
+        builder.ExportInput(self._law.input_port(0), "expected")
+        builder.ExportInput(self._law.input_port(1), "actual")
+        builder.ExportOutput(split.get_output_port(4), "phi")
+        builder.ExportOutput(split.get_output_port(0), "learner_state")
+        builder.ExportOutput(split.get_output_port(3), "raw_error")
+        builder.ExportOutput(split.get_output_port(2), "latest_error")
+        builder.BuildInto(self)
+        self.expected_input_port = self.GetInputPort("expected")
+        self.actual_input_port = self.GetInputPort("actual")
+        self.phi_output_port = self.GetOutputPort("phi")
+        self.learner_state_output_port = self.GetOutputPort("learner_state")
+        self.raw_error_output_port = self.GetOutputPort("raw_error")
+        self.latest_error_output_port = self.GetOutputPort("latest_error")
+
+    def get_a(self, context) -> float:
+        """The error filter's coefficient a."""
+        return float(self._get(context)[_N_PARAMS])
+
+    def set_a(self, context, a: float) -> None:
+        self._set(context, _N_PARAMS, check_filter_coefficient("a", a))
+
+    def _sync_phi(self, context) -> None:
+        """φ in the state from the learner's state and the φ parameters (as the law computes it)."""
+        x = self._law.get_state(self, context)
+        phi0, lo, hi = self.get_phi0(context), *self.get_phi_bounds(context)
+        x[6] = min(max(phi0 - (x[0] + x[1]), lo), hi)
+        self._law.set_state(self, context, x)
+
+    def set_phi0(self, context, phi0: float) -> None:
+        """Set φ0 (φ follows at once: φ = φ0 − x, and φ0 while the learner is zero)."""
+        super().set_phi0(context, phi0)
+        self._sync_phi(context)
+
+    def set_phi_bounds(self, context, phi_min: float, phi_max: float) -> None:
+        super().set_phi_bounds(context, phi_min, phi_max)
+        self._sync_phi(context)
+
+    def reset(self, context) -> None:
+        """Learner state and step count to zero (so φ = φ0); the error filter is kept."""
+        x = self._law.get_state(self, context)
+        x[:4] = 0.0
+        self._law.set_state(self, context, x)
+        self._sync_phi(context)
+
+    def get_error_state(self, context) -> tuple[float, float]:
+        """(ε, raw) of the latest update."""
+        x = self._law.get_state(self, context)
+        return float(x[4]), float(x[5])
