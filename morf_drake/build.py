@@ -400,7 +400,9 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, c
     learner = isinstance(adapt, DualLearner | DualIntegralLearner)
     if learner and te.form == "forward_model" and te.signal_filter is None:
         # Paper V's error and the DL/DIL in one law (five systems instead of twelve).
-        return _add_fused_adaptation(builder, sc, pick_target, pick_actual, systems, logs, controls)
+        return _add_fused_adaptation(
+            builder, sc, pick_target, pick_actual, systems, logs, controls
+        )
     error_port = _add_tracking_error(builder, sc, pick_target, pick_actual, sel.shape[0], systems)
     _log_tracking_error(logs, systems["tracking_error"], controls)
 
@@ -686,7 +688,9 @@ def _log_tracking_error(logs: Logs, error, controls) -> None:
     )
 
 
-def _add_fused_adaptation(builder, sc: Scenario, pick_target, pick_actual, systems, logs, controls):
+def _add_fused_adaptation(
+    builder, sc: Scenario, pick_target, pick_actual, systems, logs, controls
+):
     """Forward model, then Paper V's error and the DL/DIL as one
     :class:`~morf_drake.systems.frequency_adapter.TrackingErrorAdapter`; returns the φ port.
 
@@ -699,7 +703,9 @@ def _add_fused_adaptation(builder, sc: Scenario, pick_target, pick_actual, syste
 
     ctrl, adapt, te = sc.controller, sc.controller.adaptation, sc.controller.tracking_error
     k = pick_target.get_output_port().size()
-    fm = builder.AddSystem(ForwardModel(te.forward_model_gain, forward_model_delay_steps(sc), size=k))
+    fm = builder.AddSystem(
+        ForwardModel(te.forward_model_gain, forward_model_delay_steps(sc), size=k)
+    )
     fm.set_name("forward_model")
     fused = builder.AddSystem(
         TrackingErrorAdapter(

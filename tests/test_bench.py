@@ -40,3 +40,20 @@ def test_plant_floor_measures_floor_builtin_pd_and_a_controller(tmp_path, capsys
     for variant in ("floor", "builtin_pd", "quickstart", "quickstart replay"):
         assert f"| {variant} |" in text
     assert out.is_file()
+
+
+def test_controller_overhead_times_a_scenario_against_its_replay(tmp_path, capsys):
+    out = tmp_path / "controller_overhead.json"
+    args = ["--duration", "0.1", "--reps", "1", "--steps", "0.016666666666666666"]
+    args += ["--controllers", "quickstart", "--json", str(out)]
+    _load("controller_overhead").main(args)
+    data = json.loads(out.read_text())
+    row = data["steps"]["16.7 ms"]
+    assert set(row) == {
+        "quickstart A",
+        "quickstart B",
+        "quickstart replay A",
+        "quickstart replay B",
+    }
+    assert row["quickstart A"]["ratio_to_replay"] > 0 and row["quickstart replay B"]["min"] > 0
+    assert "| 16.7 ms | quickstart A |" in capsys.readouterr().out

@@ -429,7 +429,7 @@ class TrackingErrorAdapter(FrequencyAdapter):
         self._set(context, _N_PARAMS, check_filter_coefficient("a", a))
 
     def _sync_phi(self, context) -> None:
-        """φ in the state from the learner's state and the φ parameters (as the law computes it)."""
+        """Set φ in the state from the learner state and the φ parameters, as the law does."""
         x = self._law.get_state(self, context)
         phi0, lo, hi = self.get_phi0(context), *self.get_phi_bounds(context)
         x[6] = min(max(phi0 - (x[0] + x[1]), lo), hi)
