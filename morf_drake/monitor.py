@@ -58,6 +58,7 @@ import numpy as np
 from pydrake.geometry import Box, HalfSpace, Role
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_positive
 
@@ -350,6 +351,7 @@ class RunMonitor:
         return None
 
 
+@no_witness_lookup
 class RunMonitorSystem(LeafSystem):
     """The :class:`RunMonitor` checks as a periodic publish event inside a Diagram.
 

@@ -57,6 +57,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from morf_drake.layout import MORF_JOINT_NAMES, MORF_START_POSTURE, NUM_LEGS
 from morf_drake.paths import models_dir
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.robots.handles import (
     RobotHandles,
     add_joint_selectors,
@@ -386,6 +387,7 @@ def add_morf_model(
     )
 
 
+@no_witness_lookup
 class FootPositions(LeafSystem):
     """World positions of the six foot-sphere centres, from the plant's body poses.
 

@@ -52,6 +52,7 @@ from pydrake.systems.primitives import (
     SymbolicVectorSystem,
 )
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.robots.handles import add_joint_selectors, select_rows
 from morf_drake.validation import check_nonnegative, check_positive
 
@@ -307,6 +308,7 @@ def _stall_torque_expression(spec: ServoSpec, voltage):
     return if_then_else(voltage <= xs[0], below, expr)
 
 
+@no_witness_lookup
 class _ConnectedSelector(LeafSystem):
     """Port selectors for PortSwitches: the input when it has a value, else the default.
 

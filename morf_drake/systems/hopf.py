@@ -14,6 +14,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import (
@@ -75,6 +76,7 @@ def hopf_afo_step(
     return np.array([x, y, w])
 
 
+@no_witness_lookup
 class HopfAfo(LeafSystem):
     """Righetti's adaptive-frequency Hopf oscillator as a discrete Drake system.
 

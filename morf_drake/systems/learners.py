@@ -25,6 +25,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, Gain
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import (
     check_array,
@@ -173,6 +174,7 @@ def dual_learner_step(
     return fast, slow, integral
 
 
+@no_witness_lookup
 class _DualLearnerBase(LeafSystem):
     _use_integral = False
 

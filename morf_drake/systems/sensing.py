@@ -30,6 +30,7 @@ from collections.abc import Sequence
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.systems.motor import check_num_legs
 from morf_drake.systems.signal import check_filter_coefficient, lpf_step
 from morf_drake.timing import CONTROL_PERIOD
@@ -52,6 +53,7 @@ def bearing_to_target(position_xy, target_xy) -> float:
     return math.atan2(t[1] - p[1], t[0] - p[0])
 
 
+@no_witness_lookup
 class _PerLegSensing(LeafSystem):
     """Common part: filter state, periodic update, per-leg output from state."""
 

@@ -25,6 +25,7 @@ from pydrake.systems.framework import (
 )
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.systems.symbolic import (
     DiscreteLaw,
     parameter_source,
@@ -66,6 +67,7 @@ def _check_channels(channels: Sequence[int] | None, size: int) -> np.ndarray:
     return np.array(idx, dtype=int)
 
 
+@no_witness_lookup
 class LowPassFilter(LeafSystem):
     """Vector single-pole IIR low-pass, ``y(n) = a · y(n−1) + (1 − a) · x(n)``.
 
@@ -168,6 +170,7 @@ def parabolic_peak(before, at, after):
     return np.where(np.abs(curvature) > 1e-15, at - (before - after) ** 2 / (8.0 * safe), at)
 
 
+@no_witness_lookup
 class AmplitudeExtractor(LeafSystem):
     """Post-processing unit of Papers I/II: oscillation amplitude of each channel.
 
