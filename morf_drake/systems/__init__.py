@@ -10,7 +10,7 @@ module in this package imports a robot.
 from morf_drake.systems.afdc import AFDC_FORMS, AfdcOscillator, AfdcParameters
 from morf_drake.systems.cpg_rbf import add_cpg_rbf
 from morf_drake.systems.forward_model import ForwardModel
-from morf_drake.systems.frequency_adapter import FrequencyAdapter
+from morf_drake.systems.frequency_adapter import FrequencyAdapter, TrackingErrorAdapter
 from morf_drake.systems.hopf import HopfAfo
 from morf_drake.systems.learners import (
     LEARNER_PARAMETER_SETS,
@@ -62,6 +62,7 @@ __all__ = [
     "SetpointDemo",
     "SO2Oscillator",
     "TrackingError",
+    "TrackingErrorAdapter",
     "add_cpg_rbf",
     "compute_rbf_centres",
 ]
