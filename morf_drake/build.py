@@ -409,17 +409,7 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, c
     if learner:
         from morf_drake.systems.frequency_adapter import FrequencyAdapter
 
-        adapter = builder.AddSystem(
-            FrequencyAdapter(
-                adapt.parameter_set,
-                kind="dil" if isinstance(adapt, DualIntegralLearner) else "dl",
-                phi0=ctrl.phi0,
-                phi_min=adapt.phi_min,
-                phi_max=adapt.phi_max,
-                bias=adapt.bias,  # None: the parameter set's own
-                start_delay_steps=adapt.start_delay_steps,
-            )
-        )
+        adapter = builder.AddSystem(FrequencyAdapter(**_adapter_arguments(sc)))
         adapter.set_name("frequency_adapter")
         systems["adapter"] = adapter
         builder.Connect(error_port, adapter.GetInputPort("tracking_error"))
@@ -680,6 +670,20 @@ def forward_model_delay_steps(sc: Scenario) -> int:
     return d if d is not None else robots_registry.forward_model_delay(sc.robot)
 
 
+def _adapter_arguments(sc: Scenario) -> dict:
+    """The frequency adapter's constructor arguments from a DL/DIL scenario."""
+    ctrl, adapt = sc.controller, sc.controller.adaptation
+    return dict(
+        parameters=adapt.parameter_set,
+        kind="dil" if isinstance(adapt, DualIntegralLearner) else "dl",
+        phi0=ctrl.phi0,
+        phi_min=adapt.phi_min,
+        phi_max=adapt.phi_max,
+        bias=adapt.bias,  # None: the parameter set's own
+        start_delay_steps=adapt.start_delay_steps,
+    )
+
+
 def _log_tracking_error(logs: Logs, error, controls) -> None:
     """The error's logged columns: what its latest update consumed and produced (from state)."""
     logs.add(["tracking_error"], error.raw_error_output_port)
@@ -701,25 +705,13 @@ def _add_fused_adaptation(
     from morf_drake.systems.forward_model import ForwardModel
     from morf_drake.systems.frequency_adapter import TrackingErrorAdapter
 
-    ctrl, adapt, te = sc.controller, sc.controller.adaptation, sc.controller.tracking_error
+    te = sc.controller.tracking_error
     k = pick_target.get_output_port().size()
     fm = builder.AddSystem(
         ForwardModel(te.forward_model_gain, forward_model_delay_steps(sc), size=k)
     )
     fm.set_name("forward_model")
-    fused = builder.AddSystem(
-        TrackingErrorAdapter(
-            adapt.parameter_set,
-            kind="dil" if isinstance(adapt, DualIntegralLearner) else "dl",
-            phi0=ctrl.phi0,
-            phi_min=adapt.phi_min,
-            phi_max=adapt.phi_max,
-            bias=adapt.bias,  # None: the parameter set's own
-            start_delay_steps=adapt.start_delay_steps,
-            size=k,
-            a=te.filter,
-        )
-    )
+    fused = builder.AddSystem(TrackingErrorAdapter(**_adapter_arguments(sc), size=k, a=te.filter))
     fused.set_name("frequency_adapter")
     builder.Connect(pick_target.get_output_port(), fm.GetInputPort("command"))
     builder.Connect(fm.GetOutputPort("expected"), fused.expected_input_port)

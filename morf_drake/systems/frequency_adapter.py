@@ -35,6 +35,7 @@ from morf_drake.systems.signal import (
     _check_channels,
     check_filter_coefficient,
     lpf_step,
+    mean_abs_difference,
 )
 from morf_drake.systems.symbolic import (
     DiscreteLaw,
@@ -155,16 +156,10 @@ class FrequencyAdapter(Diagram):
         period: float = CONTROL_PERIOD,
     ):
         super().__init__()
-        params = LearnerParameters.resolve(parameters)
-        self.kind = check_choice("kind", kind, ("dl", "dil"))
-        self._use_integral = self.kind == "dil"
-        phi0, phi_min, phi_max = _check_phi_bounds(phi0, phi_min, phi_max)
-        bias = params.bias if bias is None else check_bias(bias)
-        start_delay_steps = check_int("start_delay_steps", start_delay_steps, low=0)
-        self.period = check_positive("period", period)
-
+        values = self._configure(
+            parameters, kind, phi0, phi_min, phi_max, bias, start_delay_steps, period
+        )
         builder = DiagramBuilder()
-        values = [*params.coefficients(), bias, phi0, phi_min, phi_max, float(start_delay_steps)]
         self._params = parameter_source(builder, values, "parameters")
         state = [Variable(n) for n in ("x_f", "x_s", "I", "steps")]
         eps = Variable("tracking_error")
@@ -204,6 +199,19 @@ class FrequencyAdapter(Diagram):
         self.tracking_error_input_port = self.GetInputPort("tracking_error")
         self.phi_output_port = self.GetOutputPort("phi")
         self.learner_state_output_port = self.GetOutputPort("learner_state")
+
+    def _configure(
+        self, parameters, kind, phi0, phi_min, phi_max, bias, start_delay_steps, period
+    ) -> list[float]:
+        """Check the constructor's arguments, keep ``kind``/``period``; the parameter vector."""
+        params = LearnerParameters.resolve(parameters)
+        self.kind = check_choice("kind", kind, ("dl", "dil"))
+        self._use_integral = self.kind == "dil"
+        phi0, phi_min, phi_max = _check_phi_bounds(phi0, phi_min, phi_max)
+        bias = params.bias if bias is None else check_bias(bias)
+        start_delay_steps = check_int("start_delay_steps", start_delay_steps, low=0)
+        self.period = check_positive("period", period)
+        return [*params.coefficients(), bias, phi0, phi_min, phi_max, float(start_delay_steps)]
 
     @staticmethod
     def _dynamics(state, eps, p, use_integral: bool) -> list:
@@ -366,19 +374,14 @@ class TrackingErrorAdapter(FrequencyAdapter):
         period: float = CONTROL_PERIOD,
     ):
         Diagram.__init__(self)
-        params = LearnerParameters.resolve(parameters)
-        self.kind = check_choice("kind", kind, ("dl", "dil"))
-        self._use_integral = self.kind == "dil"
-        phi0, phi_min, phi_max = _check_phi_bounds(phi0, phi_min, phi_max)
-        bias = params.bias if bias is None else check_bias(bias)
-        start_delay_steps = check_int("start_delay_steps", start_delay_steps, low=0)
-        self.period = check_positive("period", period)
+        values = self._configure(
+            parameters, kind, phi0, phi_min, phi_max, bias, start_delay_steps, period
+        )
         self.size = check_int("size", size, low=1)
         a = check_filter_coefficient("a", ERROR_FILTER_COEFFICIENT if a is None else a)
         self.channels = _check_channels(channels, self.size)
 
         builder = DiagramBuilder()
-        values = [*params.coefficients(), bias, phi0, phi_min, phi_max, float(start_delay_steps)]
         self._params = parameter_source(builder, [*values, a], "parameters")
         learner = [Variable(n) for n in ("x_f", "x_s", "I", "steps")]
         eps, raw, phi = Variable("eps"), Variable("raw"), Variable("phi")
@@ -386,11 +389,7 @@ class TrackingErrorAdapter(FrequencyAdapter):
         p = [Variable(n) for n in (*LEARNER_COEFFICIENTS, "bias", "phi0", "phi_min", "phi_max")]
         p += [Variable("start_delay_steps"), Variable("a")]
         # The tracking error as TrackingError computes it, then the learner on ε(n).
-        terms = [abs(f[j] - s[j]) for j in self.channels]
-        total = terms[0]
-        for t in terms[1:]:
-            total = total + t
-        raw_new = total / float(len(terms))
+        raw_new = mean_abs_difference(f, s, self.channels)
         eps_new = _opaque(lpf_step(eps, raw_new, p[11]))
         xf, xs, integral, steps = self._dynamics(learner, eps_new, p[:11], self._use_integral)
         # φ as FrequencyAdapter's φ law adds it: (−x_f − x_s) + φ0.

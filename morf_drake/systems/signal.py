@@ -51,6 +51,15 @@ def lpf_step(y, x, a: float):
     return a * y + (1.0 - a) * x
 
 
+def mean_abs_difference(f, s, channels):
+    """``mean_{j∈channels} |f_j − s_j|`` as a symbolic expression, summed in channel order."""
+    terms = [abs(f[j] - s[j]) for j in channels]
+    total = terms[0]
+    for t in terms[1:]:
+        total = total + t
+    return total / float(len(terms))
+
+
 def check_filter_coefficient(name: str, a: float) -> float:
     """A single-pole coefficient ``a`` in [0, 1) (a = 0 passes the signal through)."""
     return check_range(name, a, 0.0, 1.0, high_open=True)
@@ -371,11 +380,7 @@ class TrackingError(Diagram):
         self.channels = _check_channels(channels, size)
         f, sv = variables("f", size), variables("s", size)
         eps, raw_state, a_var = Variable("eps"), Variable("raw"), Variable("a")
-        terms = [abs(f[j] - sv[j]) for j in self.channels]
-        total = terms[0]
-        for t in terms[1:]:
-            total = total + t
-        raw = total / float(len(terms))
+        raw = mean_abs_difference(f, sv, self.channels)
         filtered = lpf_step(eps, raw, a_var)
         builder = DiagramBuilder()
         self._params = parameter_source(builder, [a], "parameters")
