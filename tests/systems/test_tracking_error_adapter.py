@@ -10,7 +10,7 @@ from system_helpers import drive
 from morf_drake.systems.frequency_adapter import FrequencyAdapter, TrackingErrorAdapter
 from morf_drake.systems.signal import TrackingError
 
-TOL = 1e-12
+TOL = 0.0  # the same arithmetic in the same order: equal bit for bit
 
 
 def _pair(kind, size, a, channels, **kw):
@@ -82,3 +82,24 @@ def test_setters_reach_the_fused_law_and_phi_follows_phi0_at_once():
     np.testing.assert_array_equal(fused.learner_state_output_port.Eval(ctx), 0.0)
     with pytest.raises(ValueError, match="a"):
         fused.set_a(ctx, 1.0)
+
+
+def test_scenarios_with_the_forward_model_error_and_a_learner_use_the_fused_law():
+    from morf_drake.build import build_scenario
+    from morf_drake.paths import scenarios_dir
+    from morf_drake.scenario import load_scenario
+
+    sc = load_scenario(scenarios_dir() / "quickstart.yaml", ["duration=1"])
+    built = build_scenario(sc)
+    fused = built.systems["adapter"]
+    assert isinstance(fused, TrackingErrorAdapter) and built.systems["tracking_error"] is fused
+    assert fused.kind == "dil" and fused.get_phi(fused.CreateDefaultContext()) == 0.45
+    assert {"tracking_error", "tracking_error_filtered", "phi"} <= set(built.columns)
+    # A separately filtered signal keeps the pair (the fused law has no signal filter).
+    filtered = load_scenario(
+        scenarios_dir() / "quickstart.yaml",
+        ["duration=1", "controller.tracking_error.signal_filter=0.9"],
+    )
+    pair = build_scenario(filtered).systems
+    assert isinstance(pair["adapter"], FrequencyAdapter)
+    assert isinstance(pair["tracking_error"], TrackingError)
