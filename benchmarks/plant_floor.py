@@ -1,14 +1,17 @@
 """MORF's plant floor and each bundled MORF controller as a ratio of it, per plant step.
 
-    morf-drake bench plant_floor [--duration 10] [--reps 3] [--steps 0.001 0.004 ...]
+    morf-drake bench plant_floor [--duration 10] [--reps 30] [--steps 0.004 0.0166...]
+        [--controllers NAME ...] [--layers python cxx] [--isolate] [--instructions]
 
-For each plant step (1, 4, 8, 16.7 ms) the script times, interleaved (one
-repetition of every variant, then the next repetition; medians of ``--reps``):
+Variants, per plant step (default 4 ms and 16.7 ms, the steps with targets):
 
 * ``floor``: MORF walking (``add_morf``: the plant and the servo model) with
   its CPG tripod gait precomputed in numpy at 60 Hz and replayed through a
   zero-order-hold ``TrajectorySource`` (C++), supply from a constant source;
   nothing else in the Diagram;
+* ``floor (again)``: the same Diagram built a second time and measured as a
+  variant of its own: its ratio to ``floor`` (the A/A ratio) is 1 but for the
+  measurement's error, so it shows the resolution of every other ratio;
 * ``builtin_pd``: the same model, same step, with Drake's built-in joint PD
   (``PdControllerGains`` with the servo's K_p at the nominal supply, effort
   limit as ``configure_servo_joints`` sets it) instead of the servo model,
@@ -16,34 +19,55 @@ repetition of every variant, then the next repetition; medians of ``--reps``):
 * each bundled MORF scenario (``quickstart``, ``morf_reference_policy`` when
   the reference material is present, ``morf_supply_drop_afdc``,
   ``morf_supply_drop_dl``) built by ``build_scenario`` with ``robot.time_step``
-  set, simulated for the same duration (build excluded);
+  set and run through ``run.simulate`` (what a user's run does);
+  ``--layers`` adds the CPG-RBF scenario built with each named implementation;
 * ``<scenario> replay``: that scenario's own plant floor: the joint targets,
   supply and current-limit schedules it produced (recorded once at 60 Hz) replayed
   through ``TrajectorySource`` into the same robot with the same body holds,
-  no controller and no logs. The plant then moves as in the scenario (the
-  body position after 3 s of quickstart agrees within 0.1 mm), so
-  ``scenario / replay`` is the controller's and the logging's own cost; the
-  ratio to ``floor`` also contains the plant's cost of a different motion
-  (a slower gait or a held body makes fewer contact changes).
+  no controller and no logs. ``scenario / replay`` is the controller's and the
+  logging's own cost; the ratio to ``floor`` also contains the plant's cost of
+  a different motion.
 
-Printed: per variant the CPU (process) seconds of three phases and their
-total — ``setup`` (initial state, ``Initialize``), ``advance``
-(``AdvanceTo``, the simulation) and ``post`` (after the run: the table, the
-feet, the derived columns; the scenarios run through ``run.simulate``, so
-what a user's run does is timed; nothing for the floor, the built-in PD and
-the replays, which have no logs) — the ratios to the floor's of ``advance``
-alone and of the total (the targets' ratio), the ratio to the scenario's
-own replay, and of the floor to the built-in PD plant; then each target and
-whether it is met. CPU time is less sensitive to other load on shared
-cores; wall and CPU of every phase are written to the JSON.
+How it measures (CPU time of the process, ``time.process_time``): every
+variant is built once (build excluded) and run once untimed; then ``--reps``
+rounds each run every variant once, in an order shuffled per round, each
+run in a fresh Simulator and Context. A sample is the CPU seconds of three
+phases: ``setup`` (initial state, ``Initialize``), ``advance``
+(``AdvanceTo``), ``post`` (after the run: table, feet, derived columns;
+nothing for the variants without logs), and their ``total``. On this kind
+of machine the noise only slows a run (slow episodes of seconds), so a
+variant's estimate is the **minimum** of its samples, and a ratio is the
+ratio of minima. Its range is printed beside it: from the lowest to the
+highest of the 5 % and 95 % quantiles of the ratio over bootstrap resamples
+of whole rounds (rounds drawn with replacement, the same rounds for both
+variants) and the ratios of the even and of the odd rounds alone (also
+printed, "halves"). A ratio is *resolved* against a target when its whole
+range lies on one side of it. ``--isolate`` runs each variant in a
+process of its own (same interleaving, driven from this one).
+
+``--instructions`` also counts the instructions inside ``Simulator.AdvanceTo``
+of one run of each variant (``--instructions-duration``, default 3 s
+simulated) under ``valgrind --tool=callgrind --collect-atstart=no
+"--toggle-collect=*Simulator*AdvanceTo*"``, one subprocess per variant, and
+prints the instruction ratios beside the CPU ones (load-independent, but
+blind to instructions per cycle: Python and the framework run at a far
+lower rate than SAP's linear algebra).
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
+import functools
+import json
+import shutil
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -278,138 +302,511 @@ def time_run(run) -> dict:
 #: Scenarios with the CPG-RBF network (``--layers`` adds rows built with other layers).
 CPG_RBF_SCENARIOS = ("morf_reference_policy",)
 
+#: Plant steps measured by default: the steps with targets.
+DEFAULT_STEPS = (4e-3, 1 / 60)
+#: Rounds by default (about 12 min for the default steps, every controller and
+#: ``--layers python cxx`` on the quiet reference machine).
+DEFAULT_REPS = 30
+#: Bootstrap resamples of the rounds for each ratio's range.
+BOOTSTRAP = 400
+#: The ratio's range: this low and high quantile of the bootstrap.
+RANGE_QUANTILES = (0.05, 0.95)
 
-def measure(steps, controllers, duration: float, reps: int, layers=()) -> dict:
-    """Interleaved timings; ``layers`` adds ``<scenario> [<layers> layers]`` rows for the
-    CPG-RBF scenarios, built with those layers ("cxx", "python") instead of the builder's
-    choice."""
-    times, q = gait_targets(duration)
-    results: dict = {"duration": duration, "reps": reps, "steps": {}}
+#: The A/A variant: the floor built a second time.
+AGAIN = "floor (again)"
+
+
+@dataclasses.dataclass(frozen=True)
+class Variant:
+    """One timed variant: ``kind`` floor | builtin_pd | scenario | replay."""
+
+    label: str
+    kind: str
+    step: float
+    scenario: str | None = None
+    layers: str | None = None
+
+    def to_json(self) -> str:
+        return json.dumps(dataclasses.asdict(self))
+
+    @classmethod
+    def from_json(cls, text: str) -> Variant:
+        return cls(**json.loads(text))
+
+
+def variants(step: float, controllers, layers=()) -> list[Variant]:
+    """The variants at ``step`` in table order (replays only for controllers that run)."""
+    out = [
+        Variant("floor", "floor", step),
+        Variant(AGAIN, "floor", step),
+        Variant("builtin_pd", "builtin_pd", step),
+    ]
+    for name in controllers:
+        out.append(Variant(name, "scenario", step, name))
+        if name in CPG_RBF_SCENARIOS:
+            for lay in layers:
+                out.append(Variant(f"{name} [{lay} layers]", "scenario", step, name, lay))
+        out.append(Variant(f"{name} replay", "replay", step, name))
+    return out
+
+
+@functools.lru_cache(maxsize=4)
+def _gait(duration: float):
+    return gait_targets(duration)
+
+
+def make_run(v: Variant, duration: float, table: dict | None = None):
+    """(``run(timings)``, "") of a variant, built now; (None, reason) when it cannot run.
+
+    A replay needs ``table``, its scenario's logged table (:func:`record_controller`).
+    """
+    if v.kind in ("floor", "builtin_pd"):
+        times, q = _gait(duration)
+        build = build_floor if v.kind == "floor" else build_builtin_pd
+        return plant_run(*build(v.step, times, q), duration), ""
+    if v.kind == "scenario":
+        return build_controller(v.scenario, v.step, duration, v.layers)
+    if v.kind == "replay":
+        if table is None:
+            return None, f"{v.scenario} did not run"
+        sc = _scenario(v.scenario, v.step, duration)
+        diagram, init, _ = build_replay(sc, table)
+        return plant_run(diagram, init, duration), ""
+    raise ValueError(f"variant kind must be floor, builtin_pd, scenario or replay, not {v.kind}")
+
+
+def _scenario(name: str, time_step: float, duration: float):
+    from morf_drake.paths import scenarios_dir
+    from morf_drake.scenario import load_scenario
+
+    return load_scenario(
+        scenarios_dir() / f"{name}.yaml", [f"duration={duration}", f"robot.time_step={time_step}"]
+    )
+
+
+class InProcess:
+    """A variant built and run in this process."""
+
+    def __init__(self, v: Variant, duration: float, table: dict | None):
+        self.run, self.why = make_run(v, duration, table)
+
+    def warm(self) -> dict | None:
+        """One untimed run; a scenario's logged table (None for the plant-only variants)."""
+        return self.run({})
+
+    def sample(self) -> dict:
+        return time_run(self.run)
+
+    def close(self) -> None:
+        self.run = None
+
+
+class Worker:
+    """A variant built and run in a subprocess of its own (``--isolate``).
+
+    The subprocess (this script with ``--worker``) builds the variant, runs it
+    once untimed, then runs it on each request and returns its timings.
+    """
+
+    def __init__(self, v: Variant, duration: float, table: dict | None, folder: Path):
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", v.to_json()]
+        cmd += ["--duration", repr(duration)]
+        if table is not None:
+            path = folder / f"table_{abs(hash(v))}.npz"
+            np.savez(path, **table)
+            cmd += ["--table", str(path)]
+        self.proc = subprocess.Popen(
+            cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1
+        )
+        self.run, self.why = None, ""
+        self.variant, self.duration = v, duration
+        reply = json.loads(self.proc.stdout.readline() or '{"error": "worker died"}')
+        if "error" in reply:
+            self.why = reply["error"]
+            self.close()
+        else:
+            self.run = True
+
+    def warm(self) -> dict | None:
+        """The worker ran the variant once; a scenario's table recorded here."""
+        if self.variant.kind != "scenario" or self.variant.layers is not None:
+            return None
+        recorded, _ = record_controller(self.variant.scenario, self.variant.step, self.duration)
+        return None if recorded is None else recorded[1]
+
+    def sample(self) -> dict:
+        self.proc.stdin.write("run\n")
+        self.proc.stdin.flush()
+        return {k: tuple(x) for k, x in json.loads(self.proc.stdout.readline()).items()}
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.stdin.close()
+            self.proc.wait(timeout=60)
+
+
+def worker_main(variant: str, duration: float, table_path: str | None) -> None:
+    """The ``--worker`` loop: protocol lines on the original stdout, prints to stderr."""
+    import os
+
+    proto = os.fdopen(os.dup(1), "w", buffering=1)
+    os.dup2(2, 1)
+    table = None
+    if table_path:
+        with np.load(table_path) as data:
+            table = {k: data[k] for k in data.files}
+    try:
+        run, why = make_run(Variant.from_json(variant), duration, table)
+        if run is None:
+            proto.write(json.dumps({"error": why}) + "\n")
+            return
+        time_run(run)  # untimed first run
+    except Exception as exc:  # reported to the driving process, which skips the variant
+        proto.write(json.dumps({"error": f"{type(exc).__name__}: {exc}"}) + "\n")
+        return
+    proto.write(json.dumps({"ready": True}) + "\n")
+    for line in sys.stdin:
+        if line.strip() != "run":
+            break
+        proto.write(json.dumps(time_run(run)) + "\n")
+
+
+def _ratio_spread(num: np.ndarray, den: np.ndarray, rng) -> dict:
+    """Ratio of minima of paired samples (one per round), its bootstrap range and halves."""
+    ratio = float(num.min() / den.min())
+    n = len(num)
+    if n < 2:
+        return {"ratio": ratio, "low": ratio, "high": ratio, "even": ratio, "odd": ratio}
+    idx = rng.integers(0, n, size=(BOOTSTRAP, n))
+    boot = num[idx].min(axis=1) / den[idx].min(axis=1)
+    even = float(num[0::2].min() / den[0::2].min())
+    odd = float(num[1::2].min() / den[1::2].min())
+    low, high = np.quantile(boot, RANGE_QUANTILES)
+    return {
+        "ratio": ratio,
+        "low": float(min(low, even, odd, ratio)),
+        "high": float(max(high, even, odd, ratio)),
+        "bootstrap": [float(low), float(high)],
+        "even": even,
+        "odd": odd,
+    }
+
+
+def measure(
+    steps,
+    controllers,
+    duration: float,
+    reps: int,
+    layers=(),
+    isolate: bool = False,
+    seed: int = 0,
+    progress=None,
+) -> dict:
+    """Interleaved timings of every variant at every step (see the module doc).
+
+    ``layers`` adds ``<scenario> [<layers> layers]`` rows for the CPG-RBF
+    scenarios; ``isolate`` runs each variant in a subprocess of its own.
+    """
+    rng = np.random.default_rng(seed)
+    results: dict = {
+        "duration": duration,
+        "reps": reps,
+        "estimator": "min",
+        "isolate": isolate,
+        "range_quantiles": list(RANGE_QUANTILES),
+        "steps": {},
+    }
     for h in steps:
-        builders = {
-            "floor": lambda h=h: (plant_run(*build_floor(h, times, q), duration), ""),
-            "builtin_pd": lambda h=h: (plant_run(*build_builtin_pd(h, times, q), duration), ""),
-        }
-        for name in controllers:
-            builders[name] = lambda name=name, h=h: build_controller(name, h, duration)
-            if name in CPG_RBF_SCENARIOS:
-                for lay in layers:
-                    builders[f"{name} [{lay} layers]"] = lambda name=name, h=h, lay=lay: (
-                        build_controller(name, h, duration, lay)
-                    )
-            recorded, why = record_controller(name, h, duration)
-            if recorded is None:
-                continue
-            sc, table = recorded
-
-            def make_replay(sc=sc, table=table):
-                diagram, init, _ = build_replay(sc, table)
-                return plant_run(diagram, init, duration), ""
-
-            builders[f"{name} replay"] = make_replay
-        samples: dict[str, list] = {k: [] for k in builders}
+        w0 = time.perf_counter()
+        tables: dict[str, dict | None] = {}
         skipped: dict[str, str] = {}
-        for _ in range(reps):
-            for name, make in builders.items():
-                if name in skipped:
+        runners: dict[str, InProcess | Worker] = {}
+        with tempfile.TemporaryDirectory() as folder:
+            for v in variants(h, controllers, layers):
+                if v.kind == "replay":
+                    if v.scenario not in tables:
+                        skipped[v.label] = f"{v.scenario} did not run"
+                        continue
+                    table = tables[v.scenario]
+                else:
+                    table = None
+                if isolate:
+                    runner = Worker(v, duration, table, Path(folder))
+                else:
+                    runner = InProcess(v, duration, table)
+                if runner.run is None:
+                    skipped[v.label] = runner.why
                     continue
-                run, why = make()  # build excluded from the timings
-                if run is None:
-                    skipped[name] = why
-                    continue
-                samples[name].append(time_run(run))
-        row = {}
-        for name, s in samples.items():
-            if not s:
-                continue
-            r: dict = {}
-            for phase in (*PHASES, "total"):
-                r[phase] = {
-                    "wall": statistics.median(x[phase][0] for x in s),
-                    "cpu": statistics.median(x[phase][1] for x in s),
-                    "cpu_samples": [x[phase][1] for x in s],
-                }
-            # Kept under the previous keys: the whole run.
-            r["wall"], r["cpu"] = r["total"]["wall"], r["total"]["cpu"]
-            row[name] = r
-        floor = row["floor"]
-        for name, r in row.items():
-            r["real_time_factor"] = duration / r["advance"]["wall"]
-            for phase in ("advance", "total"):
-                r[f"cpu_ratio_to_floor_{phase}"] = r[phase]["cpu"] / floor[phase]["cpu"]
-                r[f"wall_ratio_to_floor_{phase}"] = r[phase]["wall"] / floor[phase]["wall"]
-            r["cpu_ratio_to_floor"] = r["cpu_ratio_to_floor_total"]
-            r["wall_ratio_to_floor"] = r["wall_ratio_to_floor_total"]
-            replay = row.get(f"{name.split(' [')[0]} replay")
-            if replay is not None:
-                r["cpu_ratio_to_replay"] = r["cpu"] / replay["cpu"]
-                r["wall_ratio_to_replay"] = r["wall"] / replay["wall"]
-        pd = row["builtin_pd"]
-        floor["cpu_ratio_to_builtin_pd"] = floor["cpu"] / pd["cpu"]
-        floor["wall_ratio_to_builtin_pd"] = floor["wall"] / pd["wall"]
-        results["steps"][f"{h * 1e3:.1f} ms"] = {"time_step": h, "runs": row, "skipped": skipped}
+                # The untimed first run; a scenario's (builder's layers) gives its replay's
+                # table (a worker records its scenario here once more).
+                table = runner.warm()
+                if v.kind == "scenario" and v.layers is None and table is not None:
+                    tables[v.scenario] = table
+                runners[v.label] = runner
+            built_s = time.perf_counter() - w0
+            samples: dict[str, list] = {k: [] for k in runners}
+            for r in range(reps):
+                for label in rng.permutation(list(runners)):
+                    samples[label].append(runners[label].sample())
+                if progress:
+                    progress(h, r + 1, reps)
+            for runner in runners.values():
+                runner.close()
+        results["steps"][f"{h * 1e3:.1f} ms"] = _summarise(h, samples, skipped, duration, rng)
+        results["steps"][f"{h * 1e3:.1f} ms"]["wall_s"] = {
+            "build": built_s,
+            "all": time.perf_counter() - w0,
+        }
     return results
+
+
+def _summarise(h, samples, skipped, duration, rng) -> dict:
+    row: dict = {}
+    for name, s in samples.items():
+        r: dict = {}
+        for phase in (*PHASES, "total"):
+            cpu = [x[phase][1] for x in s]
+            r[phase] = {
+                "wall": min(x[phase][0] for x in s),
+                "cpu": min(cpu),
+                "cpu_median": statistics.median(cpu),
+                "cpu_samples": cpu,
+            }
+        # Kept under the previous keys: the whole run.
+        r["wall"], r["cpu"] = r["total"]["wall"], r["total"]["cpu"]
+        row[name] = r
+
+    def spread(a: str, b: str, phase: str = "total") -> dict:
+        return _ratio_spread(
+            np.array(row[a][phase]["cpu_samples"]), np.array(row[b][phase]["cpu_samples"]), rng
+        )
+
+    floor = row["floor"]
+    for name, r in row.items():
+        r["real_time_factor"] = duration / r["advance"]["wall"]
+        for phase in ("advance", "total"):
+            s = spread(name, "floor", phase)
+            r[f"cpu_ratio_to_floor_{phase}"] = s["ratio"]
+            r[f"cpu_ratio_to_floor_{phase}_spread"] = s
+            r[f"wall_ratio_to_floor_{phase}"] = r[phase]["wall"] / floor[phase]["wall"]
+        r["cpu_ratio_to_floor"] = r["cpu_ratio_to_floor_total"]
+        r["wall_ratio_to_floor"] = r["wall_ratio_to_floor_total"]
+        replay = f"{name.split(' [')[0]} replay"
+        if replay in row and replay != name:
+            s = spread(name, replay)
+            r["cpu_ratio_to_replay"] = s["ratio"]
+            r["cpu_ratio_to_replay_spread"] = s
+            r["wall_ratio_to_replay"] = r["wall"] / row[replay]["wall"]
+    if "builtin_pd" in row:
+        s = spread("floor", "builtin_pd")
+        floor["cpu_ratio_to_builtin_pd"] = s["ratio"]
+        floor["cpu_ratio_to_builtin_pd_spread"] = s
+        floor["wall_ratio_to_builtin_pd"] = floor["wall"] / row["builtin_pd"]["wall"]
+    return {"time_step": h, "runs": row, "skipped": skipped}
+
+
+# --- instruction counts ------------------------------------------------------------------
+
+
+def callgrind_command(out_file: str | Path) -> list[str]:
+    """valgrind's command line that counts the instructions inside ``Simulator::AdvanceTo``."""
+    return [
+        "valgrind",
+        "--tool=callgrind",
+        "--collect-atstart=no",
+        "--toggle-collect=*Simulator*AdvanceTo*",
+        f"--callgrind-out-file={out_file}",
+    ]
+
+
+def callgrind_total(path: str | Path) -> int:
+    """The instruction count (``Ir``) a callgrind output file records in all."""
+    for line in Path(path).read_text(encoding="utf-8", errors="replace").splitlines():
+        if line.startswith(("summary:", "totals:")):
+            return int(line.split()[1])
+    raise ValueError(f"{path}: no 'summary:' or 'totals:' line (is it a callgrind output?)")
+
+
+def count_instructions(steps, controllers, duration: float, layers=(), progress=None) -> dict:
+    """{step label: {variant: instructions inside AdvanceTo}} of one run of each variant."""
+    out: dict = {}
+    for h in steps:
+        counts: dict[str, int] = {}
+        tables: dict[str, dict] = {}
+        with tempfile.TemporaryDirectory() as folder:
+            for v in variants(h, controllers, layers):
+                cmd = [sys.executable, str(Path(__file__).resolve()), "--callgrind-worker"]
+                cmd += [v.to_json(), "--duration", repr(duration)]
+                if v.kind == "replay":
+                    if v.scenario not in tables:
+                        continue
+                    path = Path(folder) / f"{v.scenario}.npz"
+                    np.savez(path, **tables[v.scenario])
+                    cmd += ["--table", str(path)]
+                elif v.kind == "scenario" and v.layers is None:
+                    recorded, _ = record_controller(v.scenario, h, duration)
+                    if recorded is None:
+                        continue
+                    tables[v.scenario] = recorded[1]
+                cg = Path(folder) / "callgrind.out"
+                w0 = time.perf_counter()
+                done = subprocess.run(
+                    callgrind_command(cg) + cmd, capture_output=True, text=True, check=False
+                )
+                if done.returncode != 0 or not cg.exists():
+                    tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+                    raise RuntimeError(f"callgrind run of {v.label} failed: {tail}")
+                counts[v.label] = callgrind_total(cg)
+                cg.unlink()
+                if progress:
+                    progress(h, v.label, time.perf_counter() - w0)
+        out[f"{h * 1e3:.1f} ms"] = counts
+    return out
+
+
+def callgrind_worker_main(variant: str, duration: float, table_path: str | None) -> None:
+    """One untimed run of a variant (under callgrind: only AdvanceTo is counted)."""
+    table = None
+    if table_path:
+        with np.load(table_path) as data:
+            table = {k: data[k] for k in data.files}
+    run, why = make_run(Variant.from_json(variant), duration, table)
+    if run is None:
+        raise SystemExit(f"cannot run: {why}")
+    time_run(run)
+
+
+def _instruction_ratios(results: dict, counts: dict, duration: float) -> None:
+    results["instructions"] = {"duration": duration, "counts": counts}
+    for label, step in results["steps"].items():
+        c = counts.get(label, {})
+        for name, r in step["runs"].items():
+            if name in c and "floor" in c:
+                r["instructions"] = c[name]
+                r["instruction_ratio_to_floor"] = c[name] / c["floor"]
+            replay = f"{name.split(' [')[0]} replay"
+            if name in c and replay in c and replay != name:
+                r["instruction_ratio_to_replay"] = c[name] / c[replay]
+        if "floor" in c and "builtin_pd" in c:
+            step["runs"]["floor"]["instruction_ratio_to_builtin_pd"] = c["floor"] / c["builtin_pd"]
+
+
+# --- tables ------------------------------------------------------------------------------
 
 
 #: The targets (issue: each bundled controller / floor, whole run, CPU time).
 TARGETS = {4e-3: 1.10, 1 / 60: 1.25}
+#: The servo target: floor / builtin_pd.
+SERVO_TARGET = 1.15
+
+
+def _fmt(s: dict | None) -> str:
+    """``ratio [low–high]`` of a spread (bootstrap range)."""
+    if s is None:
+        return ""
+    return f"{s['ratio']:.3f} [{s['low']:.3f}–{s['high']:.3f}]"
+
+
+def _halves(s: dict | None) -> str:
+    return "" if s is None else f"{s['even']:.3f} / {s['odd']:.3f}"
+
+
+def _met(s: dict | None, target: float) -> str:
+    """True/False, with "(unresolved)" when the ratio's range straddles the target."""
+    if s is None:
+        return ""
+    met = str(s["ratio"] <= target)
+    return met if s["high"] <= target or s["low"] > target else f"{met} (unresolved)"
+
+
+def _instr(r: dict, key: str) -> str:
+    return f"{r[key]:.3f}" if key in r else ""
 
 
 def print_table(results: dict) -> None:
+    lo, hi = (f"{100 * q:.0f} %" for q in results.get("range_quantiles", RANGE_QUANTILES))
     print(
-        f"{results['duration']:.0f} s simulated, medians of {results['reps']} interleaved "
-        "repetitions, process CPU seconds (build excluded). setup: initial state + "
-        "Initialize; advance: AdvanceTo; post: table, feet and derived columns after the run "
-        "(run.simulate; none for floor, builtin_pd and the replays). Ratios are CPU time / "
-        "floor's: 'advance' compares the simulations alone, 'total' the whole runs "
-        "(the targets' ratio)."
+        f"{results['duration']:g} s simulated; process CPU seconds, the minimum of "
+        f"{results['reps']} interleaved rounds (order shuffled per round; build excluded"
+        f"{'; each variant in its own process' if results.get('isolate') else ''}). "
+        "setup: initial state + Initialize; advance: AdvanceTo; post: table, feet and "
+        "derived columns after the run (run.simulate; none for the floors, builtin_pd and "
+        "the replays). Ratios: CPU minimum / floor's; in brackets the ratio's range: "
+        f"its {lo} and {hi} quantiles over bootstrap resamples of the rounds and the "
+        "halves; 'halves': the ratio of the even and of the odd rounds alone. "
+        f"'{AGAIN} / floor' is the same Diagram "
+        "measured as a second variant: the resolution."
     )
-    print(
-        "| plant step | variant | setup | advance | post | total | wall total "
-        "| ratio advance | **ratio total** | / own replay (total) |"
-    )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    instr = "instructions" in results
+    head = "| plant step | variant | setup | advance | post | total | median total "
+    head += "| ratio advance | **ratio total** [range] | halves | / own replay [range] |"
+    sep = "|---|---|---|---|---|---|---|---|---|---|---|"
+    if instr:
+        head += " instr. / floor | instr. / own replay |"
+        sep += "---|---|"
+    print(head)
+    print(sep)
     for label, step in results["steps"].items():
         for name, r in step["runs"].items():
-            own = f"{r['cpu_ratio_to_replay']:.3f}" if "cpu_ratio_to_replay" in r else ""
-            print(
+            line = (
                 f"| {label} | {name} | {r['setup']['cpu']:.3f} | {r['advance']['cpu']:.3f} | "
-                f"{r['post']['cpu']:.3f} | {r['total']['cpu']:.3f} | {r['total']['wall']:.3f} | "
-                f"{r['cpu_ratio_to_floor_advance']:.3f} | **{r['cpu_ratio_to_floor_total']:.3f}** "
-                f"| {own} |"
+                f"{r['post']['cpu']:.3f} | {r['total']['cpu']:.3f} | "
+                f"{r['total']['cpu_median']:.3f} | {r['cpu_ratio_to_floor_advance']:.3f} | "
+                f"**{_fmt(r['cpu_ratio_to_floor_total_spread'])}** | "
+                f"{_halves(r['cpu_ratio_to_floor_total_spread'])} | "
+                f"{_fmt(r.get('cpu_ratio_to_replay_spread'))} |"
             )
+            if instr:
+                line += f" {_instr(r, 'instruction_ratio_to_floor')} |"
+                line += f" {_instr(r, 'instruction_ratio_to_replay')} |"
+            print(line)
         fl = step["runs"]["floor"]
-        pd_ratio = fl["cpu_ratio_to_builtin_pd"]
-        print(f"| {label} | floor / builtin_pd | | | | | | | **{pd_ratio:.3f}** | |")
+        if "cpu_ratio_to_builtin_pd_spread" in fl:
+            s = fl["cpu_ratio_to_builtin_pd_spread"]
+            line = f"| {label} | floor / builtin_pd | | | | | | | **{_fmt(s)}** | {_halves(s)} | |"
+            if instr:
+                line += f" {_instr(fl, 'instruction_ratio_to_builtin_pd')} | |"
+            print(line)
         for name, why in step["skipped"].items():
-            print(f"| {label} | {name} | skipped: {why} | | | | | | | |")
+            print(f"| {label} | {name} | skipped: {why} | | | | | | | | |")
     print()
     print(
-        "Targets: controller / floor (whole run, CPU) and floor / builtin_pd <= 1.15. "
+        f"Targets: controller / floor (whole run, CPU) and floor / builtin_pd <= {SERVO_TARGET}. "
         "Both ratios are printed: to the common floor (the issue's definition: the "
         "phi = 0.2 tripod replayed) and to the scenario's own replay (the same motion's "
         "targets replayed; the plant's cost of a different motion is taken out). "
-        "'met' is judged on the ratio to the own replay; 'met (floor)' on the floor's."
+        "'met' is judged on the ratio to the own replay; 'met (floor)' on the floor's; "
+        "'(unresolved)' when the ratio's range straddles the target. A/A: "
+        f"'{AGAIN} / floor', which should be 1."
     )
-    print("| plant step | controller | / floor | / own replay | target | met | met (floor) |")
+    print(
+        "| plant step | controller | / floor [range] | / own replay [range] | target "
+        "| met | met (floor) |"
+    )
     print("|---|---|---|---|---|---|---|")
     for label, step in results["steps"].items():
+        runs = step["runs"]
+        if AGAIN in runs:
+            s = runs[AGAIN]["cpu_ratio_to_floor_total_spread"]
+            print(f"| {label} | A/A: {AGAIN} / floor | {_fmt(s)} | | 1 | | |")
         target = next((v for h, v in TARGETS.items() if abs(h - step["time_step"]) < 1e-9), None)
         if target is None:
             continue
-        for name, r in step["runs"].items():
-            if name in ("floor", "builtin_pd") or name.endswith(" replay"):
+        for name, r in runs.items():
+            if name in ("floor", AGAIN, "builtin_pd") or name.endswith(" replay"):
                 continue
-            ratio = r["cpu_ratio_to_floor_total"]
-            own = r.get("cpu_ratio_to_replay")
-            own_text = f"{own:.3f}" if own is not None else ""
-            met = "" if own is None else str(own <= target)
+            s_floor = r["cpu_ratio_to_floor_total_spread"]
+            s_own = r.get("cpu_ratio_to_replay_spread")
             print(
-                f"| {label} | {name} | {ratio:.3f} | {own_text} | {target:.2f} | {met} "
-                f"| {ratio <= target} |"
+                f"| {label} | {name} | {_fmt(s_floor)} | {_fmt(s_own)} | {target:.2f} | "
+                f"{_met(s_own, target)} | {_met(s_floor, target)} |"
             )
-        ratio = step["runs"]["floor"]["cpu_ratio_to_builtin_pd"]
-        print(f"| {label} | floor / builtin_pd | {ratio:.3f} | | 1.15 | {ratio <= 1.15} | |")
+        s = runs["floor"].get("cpu_ratio_to_builtin_pd_spread")
+        if s is not None:
+            print(
+                f"| {label} | floor / builtin_pd | {_fmt(s)} | | {SERVO_TARGET:.2f} | "
+                f"{_met(s, SERVO_TARGET)} | |"
+            )
 
 
 def main(argv=None) -> dict:
@@ -417,9 +814,11 @@ def main(argv=None) -> dict:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds per run")
-    parser.add_argument("--reps", type=int, default=3, help="interleaved repetitions (median)")
     parser.add_argument(
-        "--steps", type=float, nargs="+", default=list(STEPS), help="plant steps (s)"
+        "--reps", type=int, default=DEFAULT_REPS, help="interleaved rounds (estimate: minimum)"
+    )
+    parser.add_argument(
+        "--steps", type=float, nargs="+", default=list(DEFAULT_STEPS), help="plant steps (s)"
     )
     parser.add_argument("--controllers", nargs="*", default=list(CONTROLLERS))
     parser.add_argument(
@@ -429,10 +828,72 @@ def main(argv=None) -> dict:
         choices=["cxx", "python"],
         help="also time the CPG-RBF scenarios with these layers (rows '<scenario> [cxx layers]')",
     )
+    parser.add_argument(
+        "--isolate", action="store_true", help="run each variant in a subprocess of its own"
+    )
+    parser.add_argument(
+        "--instructions",
+        action="store_true",
+        help="also count instructions inside AdvanceTo (valgrind callgrind, one run per variant)",
+    )
+    parser.add_argument(
+        "--instructions-duration",
+        type=float,
+        default=3.0,
+        help="simulated seconds of the callgrind runs",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the round order")
     parser.add_argument("--json", default=None, help="where to write the JSON results")
+    parser.add_argument("--worker", help=argparse.SUPPRESS)
+    parser.add_argument("--callgrind-worker", help=argparse.SUPPRESS)
+    parser.add_argument("--table", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    results = measure(args.steps, args.controllers, args.duration, args.reps, args.layers)
+    if args.worker:
+        worker_main(args.worker, args.duration, args.table)
+        return {}
+    if args.callgrind_worker:
+        callgrind_worker_main(args.callgrind_worker, args.duration, args.table)
+        return {}
+    for name, value, low in (
+        ("--duration", args.duration, "> 0"),
+        ("--instructions-duration", args.instructions_duration, "> 0"),
+    ):
+        if not value > 0:
+            parser.error(f"{name} must be {low}, got {value}")
+    if args.reps < 1:
+        parser.error(f"--reps must be >= 1, got {args.reps}")
+    if any(not h > 0 for h in args.steps):
+        parser.error(f"--steps must be > 0, got {args.steps}")
+    if args.instructions and shutil.which("valgrind") is None:
+        parser.error("--instructions needs valgrind on the PATH")
+    w0 = time.perf_counter()
+
+    def progress(h, done, total):
+        if sys.stderr.isatty():
+            print(f"\r{h * 1e3:.1f} ms: round {done}/{total}", end="", file=sys.stderr)
+            if done == total:
+                print(file=sys.stderr)
+
+    results = measure(
+        args.steps,
+        args.controllers,
+        args.duration,
+        args.reps,
+        args.layers,
+        isolate=args.isolate,
+        seed=args.seed,
+        progress=progress,
+    )
+    if args.instructions:
+        w1 = time.perf_counter()
+        counts = count_instructions(
+            args.steps, args.controllers, args.instructions_duration, args.layers
+        )
+        _instruction_ratios(results, counts, args.instructions_duration)
+        results["instructions"]["wall_s"] = time.perf_counter() - w1
+    results["wall_s"] = time.perf_counter() - w0
     print_table(results)
+    print(f"wall time {results['wall_s']:.0f} s")
     write_json("plant_floor", results, args.json)
     return results
 
