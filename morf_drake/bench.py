@@ -61,7 +61,12 @@ def configure_bench(p) -> None:
         "names", nargs="*", help=f"benchmarks to run (default: {', '.join(SPEED_BENCHMARKS)})"
     )
     p.add_argument("--duration", type=float, help="simulated seconds per run")
-    p.add_argument("--reps", type=int, help="interleaved repetitions (median)")
+    p.add_argument(
+        "--reps",
+        type=int,
+        help="interleaved repetitions (plant_floor: rounds, estimate their minimum; "
+        "scenario_speed: median)",
+    )
     p.add_argument("--out", default=str(DEFAULT_OUT), help="folder of the JSON results")
 
 

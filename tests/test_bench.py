@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from morf_drake.bench import _load, available
 from morf_drake.cli import main
 
@@ -40,3 +42,99 @@ def test_plant_floor_measures_floor_builtin_pd_and_a_controller(tmp_path, capsys
     for variant in ("floor", "builtin_pd", "quickstart", "quickstart replay"):
         assert f"| {variant} |" in text
     assert out.is_file()
+
+
+def test_plant_floor_prints_the_a_a_row_and_each_ratio_with_its_range(tmp_path, capsys):
+    """Rounds are interleaved; every variant gets one sample per round; minima and ranges."""
+    out = tmp_path / "plant_floor.json"
+    args = ["--duration", "0.1", "--reps", "3", "--steps", "0.016666666666666666"]
+    args += ["--controllers", "--json", str(out)]
+    _load("plant_floor").main(args)
+    text = capsys.readouterr().out
+    assert "| 16.7 ms | A/A: floor (again) / floor |" in text
+    data = json.loads(out.read_text())
+    assert data["estimator"] == "min" and data["reps"] == 3
+    runs = data["steps"]["16.7 ms"]["runs"]
+    assert set(runs) == {"floor", "floor (again)", "builtin_pd"}
+    for r in runs.values():
+        samples = r["total"]["cpu_samples"]
+        assert len(samples) == 3 and r["total"]["cpu"] == min(samples)
+    aa = runs["floor (again)"]["cpu_ratio_to_floor_total_spread"]
+    assert aa["low"] <= aa["ratio"] <= aa["high"]
+    assert aa["ratio"] == runs["floor (again)"]["total"]["cpu"] / runs["floor"]["total"]["cpu"]
+
+
+def test_ratio_spread_is_the_ratio_of_minima_with_halves_and_bootstrap():
+    import numpy as np
+
+    pf = _load("plant_floor")
+    num = np.array([2.0, 1.2, 1.5, 1.1, 3.0, 1.3])
+    den = np.array([1.0, 1.1, 1.0, 2.0, 1.0, 1.0])
+    s = pf._ratio_spread(num, den, np.random.default_rng(0))
+    assert s["ratio"] == 1.1
+    assert s["even"] == 1.5 / 1.0 and s["odd"] == 1.1 / 1.0
+    assert s["low"] <= 1.1 <= s["high"] and s["high"] >= 1.5
+    assert s["low"] <= s["bootstrap"][0] <= s["bootstrap"][1] <= s["high"]
+
+
+def test_a_target_straddled_by_the_range_is_unresolved():
+    pf = _load("plant_floor")
+    assert pf._met({"ratio": 1.05, "low": 1.02, "high": 1.08}, 1.10) == "True"
+    assert pf._met({"ratio": 1.05, "low": 1.02, "high": 1.12}, 1.10) == "True (unresolved)"
+    assert pf._met({"ratio": 1.15, "low": 1.12, "high": 1.18}, 1.10) == "False"
+
+
+def test_plant_floor_variants_pair_each_controller_with_its_replay():
+    pf = _load("plant_floor")
+    labels = [v.label for v in pf.variants(0.004, ["morf_reference_policy"], ["cxx"])]
+    assert labels == [
+        "floor",
+        "floor (again)",
+        "builtin_pd",
+        "morf_reference_policy",
+        "morf_reference_policy [cxx layers]",
+        "morf_reference_policy replay",
+    ]
+    v = pf.variants(0.004, ["quickstart"])[3]
+    assert pf.Variant.from_json(v.to_json()) == v
+
+
+def test_isolated_worker_runs_its_variant_in_another_process(tmp_path):
+    pf = _load("plant_floor")
+    worker = pf.Worker(pf.Variant("floor", "floor", 1 / 60), 0.05, None, tmp_path)
+    try:
+        assert worker.run is not None, worker.why
+        first, second = worker.sample(), worker.sample()
+        for s in (first, second):
+            assert set(s) == {"setup", "advance", "post", "total"}
+            assert s["advance"][1] > 0
+    finally:
+        worker.close()
+    assert worker.proc.returncode == 0
+
+
+def test_callgrind_total_reads_the_summary_line(tmp_path):
+    pf = _load("plant_floor")
+    cg = tmp_path / "callgrind.out"
+    cg.write_text("# callgrind format\nevents: Ir\nfn=x\n0 5\nsummary: 123456\ntotals: 123456\n")
+    assert pf.callgrind_total(cg) == 123456
+    cg.write_text("events: Ir\n")
+    with pytest.raises(ValueError, match="summary"):
+        pf.callgrind_total(cg)
+    cmd = pf.callgrind_command(tmp_path / "out")
+    assert "--toggle-collect=*Simulator*AdvanceTo*" in cmd and "--collect-atstart=no" in cmd
+
+
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        (["--reps", "0"], "--reps"),
+        (["--duration", "-1"], "--duration"),
+        (["--steps", "0"], "--steps"),
+    ],
+)
+def test_plant_floor_rejects_bad_options(args, field, capsys):
+    with pytest.raises(SystemExit) as exc:
+        _load("plant_floor").main(args)
+    assert exc.value.code == 2
+    assert field in capsys.readouterr().err
