@@ -57,6 +57,7 @@ lower rate than SAP's linear algebra).
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import contextlib
 import dataclasses
 import functools
@@ -224,7 +225,36 @@ def build_controller(name: str, time_step: float, duration: float, layers: str |
     sc, built = _build_bundled(name, time_step, duration, layers)
     if sc is None:
         return None, built
-    return (lambda timings: simulate(built, timings=timings)), ""
+
+    def run(timings: dict):
+        w0, c0 = time.perf_counter(), time.process_time()
+        sim = LapSimulator(Simulator(built.diagram))
+        made = (time.perf_counter() - w0, time.process_time() - c0)
+        table = simulate(built, timings=timings, simulator=sim)
+        if "setup" in timings:  # the Simulator's construction is part of the setup
+            timings["setup"] = tuple(a + b for a, b in zip(timings["setup"], made, strict=True))
+        timings["segments"] = sim.laps
+        return table
+
+    return run, ""
+
+
+class LapSimulator:
+    """A Simulator that records the CPU seconds of each ``AdvanceTo`` call in ``laps``."""
+
+    def __init__(self, simulator: Simulator):
+        self._simulator = simulator
+        self.laps: list[float] = []
+
+    def AdvanceTo(self, t: float):  # noqa: N802 (Drake's name)
+        c0 = time.process_time()
+        try:
+            return self._simulator.AdvanceTo(t)
+        finally:
+            self.laps.append(time.process_time() - c0)
+
+    def __getattr__(self, name: str):
+        return getattr(self._simulator, name)
 
 
 def record_controller(name: str, time_step: float, duration: float):
@@ -272,15 +302,21 @@ def build_replay(sc, table):
 def plant_run(diagram, init, duration: float):
     """A ``run(timings)`` of a Diagram without logs: initialise, ``Initialize``, ``AdvanceTo``."""
 
+    # The stops of run.simulate's loop (one AdvanceTo per simulated second).
+    chunks = max(1, min(100, int(duration)))
+    stops = [duration * i / chunks for i in range(1, chunks + 1)]
+
     def run(timings: dict) -> None:
         w0, c0 = time.perf_counter(), time.process_time()
-        sim = Simulator(diagram)
+        sim = LapSimulator(Simulator(diagram))
         init(sim.get_mutable_context())
         sim.Initialize()
         w1, c1 = time.perf_counter(), time.process_time()
-        sim.AdvanceTo(duration)
+        for stop in stops:
+            sim.AdvanceTo(stop)
         w2, c2 = time.perf_counter(), time.process_time()
         timings.update(setup=(w1 - w0, c1 - c0), advance=(w2 - w1, c2 - c1), post=(0.0, 0.0))
+        timings["segments"] = sim.laps
 
     return run
 
@@ -292,11 +328,23 @@ PHASES = ("setup", "advance", "post")
 
 
 def time_run(run) -> dict:
-    """{phase: (wall s, CPU s)} of one ``run(timings)``, plus ``total``."""
+    """{phase: (wall s, CPU s)} of one ``run(timings)``, plus ``total``.
+
+    ``segments``: the CPU seconds of each ``AdvanceTo`` call (one per simulated
+    second), whose sum is the ``advance`` phase's but for the loop around them.
+    """
     timings: dict = {}
     run(timings)
     timings["total"] = tuple(sum(timings[p][i] for p in PHASES) for i in (0, 1))
     return timings
+
+
+def pieces(sample: dict) -> list[float]:
+    """CPU seconds of a sample in pieces that add up to its total: setup, each
+    ``AdvanceTo`` segment, the rest of the advance phase, post."""
+    segments = list(sample.get("segments", ()))
+    rest = sample["advance"][1] - sum(segments)
+    return [sample["setup"][1], *segments, rest, sample["post"][1]]
 
 
 #: Scenarios with the CPG-RBF network (``--layers`` adds rows built with other layers).
@@ -307,6 +355,8 @@ DEFAULT_STEPS = (4e-3, 1 / 60)
 #: Rounds by default (about 12 min for the default steps, every controller and
 #: ``--layers python cxx`` on the quiet reference machine).
 DEFAULT_REPS = 30
+#: The estimator used unless ``--estimator`` names another (see :data:`ESTIMATORS`).
+DEFAULT_ESTIMATOR = "min"
 #: Bootstrap resamples of the rounds for each ratio's range.
 BOOTSTRAP = 400
 #: The ratio's range: this low and high quantile of the bootstrap.
@@ -471,16 +521,35 @@ def worker_main(variant: str, duration: float, table_path: str | None) -> None:
         proto.write(json.dumps(time_run(run)) + "\n")
 
 
-def _ratio_spread(num: np.ndarray, den: np.ndarray, rng) -> dict:
-    """Ratio of minima of paired samples (one per round), its bootstrap range and halves."""
-    ratio = float(num.min() / den.min())
+#: Estimators of a variant's noise-free CPU time from its samples (rows: rounds,
+#: columns: :func:`pieces`): the minimum of the whole runs, or the sum of each
+#: piece's minimum over the rounds (each second of simulation needs one fast sample).
+ESTIMATORS = {
+    "min": lambda p: float(p.sum(axis=-1).min(axis=-1)),
+    "segments": lambda p: float(p.min(axis=-2).sum(axis=-1)),
+}
+
+
+ESTIMATOR_TEXT = {
+    "min": "the minimum",
+    "segments": "the sum of each piece's minimum (setup, each simulated second, post)",
+}
+
+
+def _ratio_spread(num: np.ndarray, den: np.ndarray, rng, estimator: str = "min") -> dict:
+    """Ratio of the estimates of paired samples (rows: rounds, columns: pieces; 1-D:
+    one piece), its bootstrap range and halves."""
+    num, den = (np.asarray(x, float).reshape(len(x), -1) for x in (num, den))
+    est = ESTIMATORS[estimator]
+    ratio = est(num) / est(den)
     n = len(num)
     if n < 2:
         return {"ratio": ratio, "low": ratio, "high": ratio, "even": ratio, "odd": ratio}
     idx = rng.integers(0, n, size=(BOOTSTRAP, n))
-    boot = num[idx].min(axis=1) / den[idx].min(axis=1)
-    even = float(num[0::2].min() / den[0::2].min())
-    odd = float(num[1::2].min() / den[1::2].min())
+    fn = ESTIMATORS[estimator]
+    boot = np.array([fn(num[i]) / fn(den[i]) for i in idx])
+    even = est(num[0::2]) / est(den[0::2])
+    odd = est(num[1::2]) / est(den[1::2])
     low, high = np.quantile(boot, RANGE_QUANTILES)
     return {
         "ratio": ratio,
@@ -501,6 +570,7 @@ def measure(
     isolate: bool = False,
     seed: int = 0,
     progress=None,
+    estimator: str = "min",
 ) -> dict:
     """Interleaved timings of every variant at every step (see the module doc).
 
@@ -511,7 +581,7 @@ def measure(
     results: dict = {
         "duration": duration,
         "reps": reps,
-        "estimator": "min",
+        "estimator": estimator,
         "isolate": isolate,
         "range_quantiles": list(RANGE_QUANTILES),
         "steps": {},
@@ -552,15 +622,16 @@ def measure(
                     progress(h, r + 1, reps)
             for runner in runners.values():
                 runner.close()
-        results["steps"][f"{h * 1e3:.1f} ms"] = _summarise(h, samples, skipped, duration, rng)
-        results["steps"][f"{h * 1e3:.1f} ms"]["wall_s"] = {
+        label = f"{h * 1e3:.1f} ms"
+        results["steps"][label] = _summarise(h, samples, skipped, duration, rng, estimator)
+        results["steps"][label]["wall_s"] = {
             "build": built_s,
             "all": time.perf_counter() - w0,
         }
     return results
 
 
-def _summarise(h, samples, skipped, duration, rng) -> dict:
+def _summarise(h, samples, skipped, duration, rng, estimator: str = "min") -> dict:
     row: dict = {}
     for name, s in samples.items():
         r: dict = {}
@@ -572,11 +643,21 @@ def _summarise(h, samples, skipped, duration, rng) -> dict:
                 "cpu_median": statistics.median(cpu),
                 "cpu_samples": cpu,
             }
+        split = [pieces(x) for x in s]
+        if len({len(x) for x in split}) == 1:
+            r["pieces"] = np.array(split)
+        else:  # not the same segments in every round: whole runs only
+            r["pieces"] = np.array([[x["total"][1]] for x in s])
+        r["total"]["cpu_min"] = r["total"]["cpu"]
+        r["total"]["cpu_segments"] = ESTIMATORS["segments"](r["pieces"])
+        r["total"]["cpu"] = ESTIMATORS[estimator](r["pieces"])
         # Kept under the previous keys: the whole run.
         r["wall"], r["cpu"] = r["total"]["wall"], r["total"]["cpu"]
         row[name] = r
 
-    def spread(a: str, b: str, phase: str = "total") -> dict:
+    def spread(a: str, b: str, phase: str = "total", how: str = estimator) -> dict:
+        if phase == "total":
+            return _ratio_spread(row[a]["pieces"], row[b]["pieces"], rng, how)
         return _ratio_spread(
             np.array(row[a][phase]["cpu_samples"]), np.array(row[b][phase]["cpu_samples"]), rng
         )
@@ -602,6 +683,10 @@ def _summarise(h, samples, skipped, duration, rng) -> dict:
         floor["cpu_ratio_to_builtin_pd"] = s["ratio"]
         floor["cpu_ratio_to_builtin_pd_spread"] = s
         floor["wall_ratio_to_builtin_pd"] = floor["wall"] / row["builtin_pd"]["wall"]
+    if AGAIN in row:  # the A/A ratio by every estimator
+        row[AGAIN]["a_a"] = {how: spread(AGAIN, "floor", how=how) for how in ESTIMATORS}
+    for r in row.values():
+        r["pieces"] = r["pieces"].tolist()
     return {"time_step": h, "runs": row, "skipped": skipped}
 
 
@@ -627,45 +712,66 @@ def callgrind_total(path: str | Path) -> int:
     raise ValueError(f"{path}: no 'summary:' or 'totals:' line (is it a callgrind output?)")
 
 
-def count_instructions(steps, controllers, duration: float, layers=(), progress=None) -> dict:
-    """{step label: {variant: instructions inside AdvanceTo}} of one run of each variant."""
+def count_instructions(steps, controllers, duration: float, layers=(), jobs: int = 2) -> dict:
+    """{step label: {variant: instructions inside AdvanceTo}} of one run of each variant.
+
+    Each variant runs in a subprocess under callgrind (``jobs`` at once; the counts do
+    not depend on the load). With ``callgrind_control`` on the PATH, valgrind starts
+    with instrumentation off (``--instr-atstart=no``) and the subprocess switches it
+    on after the build, which makes a run about 5 times faster (the counts inside
+    ``AdvanceTo`` are the same within 0.05 %).
+    """
+    control = shutil.which("callgrind_control") is not None
     out: dict = {}
-    for h in steps:
-        counts: dict[str, int] = {}
-        tables: dict[str, dict] = {}
-        with tempfile.TemporaryDirectory() as folder:
-            for v in variants(h, controllers, layers):
+    with tempfile.TemporaryDirectory() as folder:
+        commands: list[tuple[str, str, list[str], Path]] = []
+        for h in steps:
+            label = f"{h * 1e3:.1f} ms"
+            out[label] = {}
+            for i, v in enumerate(variants(h, controllers, layers)):
                 cmd = [sys.executable, str(Path(__file__).resolve()), "--callgrind-worker"]
                 cmd += [v.to_json(), "--duration", repr(duration)]
+                table = Path(folder) / f"{label} {v.scenario}.npz"
                 if v.kind == "replay":
-                    if v.scenario not in tables:
+                    if not table.exists():
                         continue
-                    path = Path(folder) / f"{v.scenario}.npz"
-                    np.savez(path, **tables[v.scenario])
-                    cmd += ["--table", str(path)]
+                    cmd += ["--table", str(table)]
                 elif v.kind == "scenario" and v.layers is None:
                     recorded, _ = record_controller(v.scenario, h, duration)
                     if recorded is None:
                         continue
-                    tables[v.scenario] = recorded[1]
-                cg = Path(folder) / "callgrind.out"
-                w0 = time.perf_counter()
-                done = subprocess.run(
-                    callgrind_command(cg) + cmd, capture_output=True, text=True, check=False
-                )
-                if done.returncode != 0 or not cg.exists():
-                    tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
-                    raise RuntimeError(f"callgrind run of {v.label} failed: {tail}")
-                counts[v.label] = callgrind_total(cg)
-                cg.unlink()
-                if progress:
-                    progress(h, v.label, time.perf_counter() - w0)
-        out[f"{h * 1e3:.1f} ms"] = counts
+                    np.savez(table, **recorded[1])
+                cg = Path(folder) / f"callgrind {label} {i}.out"
+                valgrind = callgrind_command(cg)
+                if control:
+                    valgrind.insert(2, "--instr-atstart=no")
+                    cmd.append("--instrument-on")
+                commands.append((label, v.label, valgrind + cmd, cg))
+
+        def count(item):
+            label, name, cmd, cg = item
+            done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+            if done.returncode != 0 or not cg.exists():
+                tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+                raise RuntimeError(f"callgrind run of {name} ({label}) failed: {tail}")
+            return label, name, callgrind_total(cg)
+
+        with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            for label, name, n in pool.map(count, commands):
+                out[label][name] = n
     return out
 
 
-def callgrind_worker_main(variant: str, duration: float, table_path: str | None) -> None:
-    """One untimed run of a variant (under callgrind: only AdvanceTo is counted)."""
+def callgrind_worker_main(
+    variant: str, duration: float, table_path: str | None, instrument_on: bool = False
+) -> None:
+    """One run of a variant (under callgrind: only AdvanceTo is counted).
+
+    ``instrument_on``: switch callgrind's instrumentation on after the build
+    (valgrind started with ``--instr-atstart=no``).
+    """
+    import os
+
     table = None
     if table_path:
         with np.load(table_path) as data:
@@ -673,6 +779,10 @@ def callgrind_worker_main(variant: str, duration: float, table_path: str | None)
     run, why = make_run(Variant.from_json(variant), duration, table)
     if run is None:
         raise SystemExit(f"cannot run: {why}")
+    if instrument_on:
+        subprocess.run(
+            ["callgrind_control", "-i", "on", str(os.getpid())], check=True, capture_output=True
+        )
     time_run(run)
 
 
@@ -726,7 +836,8 @@ def _instr(r: dict, key: str) -> str:
 def print_table(results: dict) -> None:
     lo, hi = (f"{100 * q:.0f} %" for q in results.get("range_quantiles", RANGE_QUANTILES))
     print(
-        f"{results['duration']:g} s simulated; process CPU seconds, the minimum of "
+        f"{results['duration']:g} s simulated; process CPU seconds, "
+        f"{ESTIMATOR_TEXT[results.get('estimator', 'min')]} of "
         f"{results['reps']} interleaved rounds (order shuffled per round; build excluded"
         f"{'; each variant in its own process' if results.get('isolate') else ''}). "
         "setup: initial state + Initialize; advance: AdvanceTo; post: table, feet and "
@@ -787,8 +898,10 @@ def print_table(results: dict) -> None:
     for label, step in results["steps"].items():
         runs = step["runs"]
         if AGAIN in runs:
-            s = runs[AGAIN]["cpu_ratio_to_floor_total_spread"]
-            print(f"| {label} | A/A: {AGAIN} / floor | {_fmt(s)} | | 1 | | |")
+            for how, s in runs[AGAIN]["a_a"].items():
+                print(
+                    f"| {label} | A/A: {AGAIN} / floor (estimator {how}) | {_fmt(s)} | | 1 | | |"
+                )
         target = next((v for h, v in TARGETS.items() if abs(h - step["time_step"]) < 1e-9), None)
         if target is None:
             continue
@@ -842,17 +955,26 @@ def main(argv=None) -> dict:
         default=3.0,
         help="simulated seconds of the callgrind runs",
     )
+    parser.add_argument("--instructions-jobs", type=int, default=2, help="callgrind runs at once")
+    parser.add_argument(
+        "--estimator",
+        choices=list(ESTIMATORS),
+        default=DEFAULT_ESTIMATOR,
+        help="a variant's estimate: the minimum of its whole runs, or the sum of each "
+        "simulated second's minimum (segments)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the round order")
     parser.add_argument("--json", default=None, help="where to write the JSON results")
     parser.add_argument("--worker", help=argparse.SUPPRESS)
     parser.add_argument("--callgrind-worker", help=argparse.SUPPRESS)
     parser.add_argument("--table", help=argparse.SUPPRESS)
+    parser.add_argument("--instrument-on", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.worker:
         worker_main(args.worker, args.duration, args.table)
         return {}
     if args.callgrind_worker:
-        callgrind_worker_main(args.callgrind_worker, args.duration, args.table)
+        callgrind_worker_main(args.callgrind_worker, args.duration, args.table, args.instrument_on)
         return {}
     for name, value, low in (
         ("--duration", args.duration, "> 0"),
@@ -860,6 +982,8 @@ def main(argv=None) -> dict:
     ):
         if not value > 0:
             parser.error(f"{name} must be {low}, got {value}")
+    if args.instructions_jobs < 1:
+        parser.error(f"--instructions-jobs must be >= 1, got {args.instructions_jobs}")
     if args.reps < 1:
         parser.error(f"--reps must be >= 1, got {args.reps}")
     if any(not h > 0 for h in args.steps):
@@ -883,11 +1007,16 @@ def main(argv=None) -> dict:
         isolate=args.isolate,
         seed=args.seed,
         progress=progress,
+        estimator=args.estimator,
     )
     if args.instructions:
         w1 = time.perf_counter()
         counts = count_instructions(
-            args.steps, args.controllers, args.instructions_duration, args.layers
+            args.steps,
+            args.controllers,
+            args.instructions_duration,
+            args.layers,
+            jobs=args.instructions_jobs,
         )
         _instruction_ratios(results, counts, args.instructions_duration)
         results["instructions"]["wall_s"] = time.perf_counter() - w1

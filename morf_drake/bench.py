@@ -51,6 +51,8 @@ def _load(name: str):
     path = benchmarks_dir() / f"{name}.py"
     spec = importlib.util.spec_from_file_location(f"morf_drake_bench_{name}", path)
     module = importlib.util.module_from_spec(spec)
+    # Registered before it runs, as an import would (dataclasses look their module up).
+    sys.modules[spec.name] = module
     spec.loader.exec_module(module)
     return module
 

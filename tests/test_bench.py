@@ -51,7 +51,8 @@ def test_plant_floor_prints_the_a_a_row_and_each_ratio_with_its_range(tmp_path, 
     args += ["--controllers", "--json", str(out)]
     _load("plant_floor").main(args)
     text = capsys.readouterr().out
-    assert "| 16.7 ms | A/A: floor (again) / floor |" in text
+    for how in ("min", "segments"):
+        assert f"| 16.7 ms | A/A: floor (again) / floor (estimator {how}) |" in text
     data = json.loads(out.read_text())
     assert data["estimator"] == "min" and data["reps"] == 3
     runs = data["steps"]["16.7 ms"]["runs"]
@@ -59,9 +60,29 @@ def test_plant_floor_prints_the_a_a_row_and_each_ratio_with_its_range(tmp_path, 
     for r in runs.values():
         samples = r["total"]["cpu_samples"]
         assert len(samples) == 3 and r["total"]["cpu"] == min(samples)
+        # pieces: setup, one AdvanceTo per simulated second (here one), rest, post
+        assert len(r["pieces"]) == 3 and all(len(p) == 4 for p in r["pieces"])
+        assert [sum(p) for p in r["pieces"]] == pytest.approx(samples)
+        assert r["total"]["cpu_segments"] <= r["total"]["cpu"]
     aa = runs["floor (again)"]["cpu_ratio_to_floor_total_spread"]
     assert aa["low"] <= aa["ratio"] <= aa["high"]
     assert aa["ratio"] == runs["floor (again)"]["total"]["cpu"] / runs["floor"]["total"]["cpu"]
+    assert runs["floor (again)"]["a_a"]["min"]["ratio"] == aa["ratio"]
+
+
+def test_plant_floor_segments_estimator_sums_each_pieces_minimum(tmp_path):
+    out = tmp_path / "plant_floor.json"
+    args = ["--duration", "2", "--reps", "2", "--steps", "0.016666666666666666"]
+    args += ["--controllers", "--estimator", "segments", "--json", str(out)]
+    _load("plant_floor").main(args)
+    data = json.loads(out.read_text())
+    assert data["estimator"] == "segments"
+    for r in data["steps"]["16.7 ms"]["runs"].values():
+        pieces = r["pieces"]  # setup, 2 s in two AdvanceTo calls, rest, post
+        assert len(pieces) == 2 and all(len(p) == 5 for p in pieces)
+        assert r["total"]["cpu"] == pytest.approx(
+            sum(min(col) for col in zip(*pieces, strict=True))
+        )
 
 
 def test_ratio_spread_is_the_ratio_of_minima_with_halves_and_bootstrap():
@@ -106,8 +127,8 @@ def test_isolated_worker_runs_its_variant_in_another_process(tmp_path):
         assert worker.run is not None, worker.why
         first, second = worker.sample(), worker.sample()
         for s in (first, second):
-            assert set(s) == {"setup", "advance", "post", "total"}
-            assert s["advance"][1] > 0
+            assert set(s) == {"setup", "advance", "post", "total", "segments"}
+            assert s["advance"][1] > 0 and sum(s["segments"]) <= s["advance"][1]
     finally:
         worker.close()
     assert worker.proc.returncode == 0
