@@ -33,25 +33,35 @@ variant is built once (build excluded) and run once untimed; then ``--reps``
 rounds each run every variant once, in an order shuffled per round, each
 run in a fresh Simulator and Context. A sample is the CPU seconds of three
 phases: ``setup`` (initial state, ``Initialize``), ``advance``
-(``AdvanceTo``), ``post`` (after the run: table, feet, derived columns;
+(``AdvanceTo``, called once per simulated second as ``run.simulate`` does,
+each call timed), ``post`` (after the run: table, feet, derived columns;
 nothing for the variants without logs), and their ``total``. On this kind
 of machine the noise only slows a run (slow episodes of seconds), so a
-variant's estimate is the **minimum** of its samples, and a ratio is the
-ratio of minima. Its range is printed beside it: from the lowest to the
+variant's estimate is a minimum over the rounds: by default
+(``--estimator segments``) the sum over the pieces of a run (setup, each
+one-second ``AdvanceTo``, the rest of the loop, post) of each piece's
+minimum, so that each simulated second needs only one fast sample;
+``--estimator min`` takes the minimum of the whole runs. A ratio is the
+ratio of two estimates. Its range is printed beside it: from the lowest to the
 highest of the 5 % and 95 % quantiles of the ratio over bootstrap resamples
 of whole rounds (rounds drawn with replacement, the same rounds for both
 variants) and the ratios of the even and of the odd rounds alone (also
 printed, "halves"). A ratio is *resolved* against a target when its whole
 range lies on one side of it. ``--isolate`` runs each variant in a
-process of its own (same interleaving, driven from this one).
+process of its own (same interleaving, driven from this one); ``--rebuild``
+builds every variant again before each of its runs (not timed).
+
+The A/A row is printed for both estimators.
 
 ``--instructions`` also counts the instructions inside ``Simulator.AdvanceTo``
 of one run of each variant (``--instructions-duration``, default 3 s
 simulated) under ``valgrind --tool=callgrind --collect-atstart=no
-"--toggle-collect=*Simulator*AdvanceTo*"``, one subprocess per variant, and
-prints the instruction ratios beside the CPU ones (load-independent, but
-blind to instructions per cycle: Python and the framework run at a far
-lower rate than SAP's linear algebra).
+"--toggle-collect=*Simulator*AdvanceTo*"``, one subprocess per variant
+(``--instructions-jobs`` at once, default 2), and prints the instruction
+ratios beside the CPU ones (load-independent, but blind to instructions per
+cycle: Python and the framework run at a far lower rate than SAP's linear
+algebra). Only ``AdvanceTo`` is counted, not the setup or the work after the
+run.
 """
 
 from __future__ import annotations
@@ -356,7 +366,7 @@ DEFAULT_STEPS = (4e-3, 1 / 60)
 #: ``--layers python cxx`` on the quiet reference machine).
 DEFAULT_REPS = 30
 #: The estimator used unless ``--estimator`` names another (see :data:`ESTIMATORS`).
-DEFAULT_ESTIMATOR = "min"
+DEFAULT_ESTIMATOR = "segments"
 #: Bootstrap resamples of the rounds for each ratio's range.
 BOOTSTRAP = 400
 #: The ratio's range: this low and high quantile of the bootstrap.
@@ -435,16 +445,20 @@ def _scenario(name: str, time_step: float, duration: float):
 
 
 class InProcess:
-    """A variant built and run in this process."""
+    """A variant built and run in this process (``rebuild``: built again before each run,
+    the build not timed)."""
 
-    def __init__(self, v: Variant, duration: float, table: dict | None):
+    def __init__(self, v: Variant, duration: float, table: dict | None, rebuild: bool = False):
         self.run, self.why = make_run(v, duration, table)
+        self._remake = (lambda: make_run(v, duration, table)[0]) if rebuild else None
 
     def warm(self) -> dict | None:
         """One untimed run; a scenario's logged table (None for the plant-only variants)."""
         return self.run({})
 
     def sample(self) -> dict:
+        if self._remake is not None:
+            self.run = self._remake()
         return time_run(self.run)
 
     def close(self) -> None:
@@ -569,6 +583,7 @@ def measure(
     layers=(),
     isolate: bool = False,
     seed: int = 0,
+    rebuild: bool = False,
     progress=None,
     estimator: str = "min",
 ) -> dict:
@@ -583,6 +598,7 @@ def measure(
         "reps": reps,
         "estimator": estimator,
         "isolate": isolate,
+        "rebuild": rebuild,
         "range_quantiles": list(RANGE_QUANTILES),
         "steps": {},
     }
@@ -603,7 +619,7 @@ def measure(
                 if isolate:
                     runner = Worker(v, duration, table, Path(folder))
                 else:
-                    runner = InProcess(v, duration, table)
+                    runner = InProcess(v, duration, table, rebuild)
                 if runner.run is None:
                     skipped[v.label] = runner.why
                     continue
@@ -928,7 +944,7 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds per run")
     parser.add_argument(
-        "--reps", type=int, default=DEFAULT_REPS, help="interleaved rounds (estimate: minimum)"
+        "--reps", type=int, default=DEFAULT_REPS, help="interleaved rounds (see --estimator)"
     )
     parser.add_argument(
         "--steps", type=float, nargs="+", default=list(DEFAULT_STEPS), help="plant steps (s)"
@@ -943,6 +959,11 @@ def main(argv=None) -> dict:
     )
     parser.add_argument(
         "--isolate", action="store_true", help="run each variant in a subprocess of its own"
+    )
+    parser.add_argument(
+        "--rebuild",
+        action="store_true",
+        help="build every variant again before each timed run (in this process)",
     )
     parser.add_argument(
         "--instructions",
@@ -982,6 +1003,8 @@ def main(argv=None) -> dict:
     ):
         if not value > 0:
             parser.error(f"{name} must be {low}, got {value}")
+    if args.rebuild and args.isolate:
+        parser.error("--rebuild runs in this process: give --rebuild or --isolate, not both")
     if args.instructions_jobs < 1:
         parser.error(f"--instructions-jobs must be >= 1, got {args.instructions_jobs}")
     if args.reps < 1:
@@ -1008,6 +1031,7 @@ def main(argv=None) -> dict:
         seed=args.seed,
         progress=progress,
         estimator=args.estimator,
+        rebuild=args.rebuild,
     )
     if args.instructions:
         w1 = time.perf_counter()

@@ -66,7 +66,7 @@ def configure_bench(p) -> None:
     p.add_argument(
         "--reps",
         type=int,
-        help="interleaved repetitions (plant_floor: rounds, estimate their minimum; "
+        help="interleaved repetitions (plant_floor: rounds, estimate a minimum; "
         "scenario_speed: median)",
     )
     p.add_argument("--out", default=str(DEFAULT_OUT), help="folder of the JSON results")

@@ -48,7 +48,7 @@ def test_plant_floor_prints_the_a_a_row_and_each_ratio_with_its_range(tmp_path, 
     """Rounds are interleaved; every variant gets one sample per round; minima and ranges."""
     out = tmp_path / "plant_floor.json"
     args = ["--duration", "0.1", "--reps", "3", "--steps", "0.016666666666666666"]
-    args += ["--controllers", "--json", str(out)]
+    args += ["--controllers", "--estimator", "min", "--json", str(out)]
     _load("plant_floor").main(args)
     text = capsys.readouterr().out
     for how in ("min", "segments"):
@@ -83,6 +83,19 @@ def test_plant_floor_segments_estimator_sums_each_pieces_minimum(tmp_path):
         assert r["total"]["cpu"] == pytest.approx(
             sum(min(col) for col in zip(*pieces, strict=True))
         )
+
+
+def test_plant_floor_rebuild_times_a_fresh_build_each_round(tmp_path, monkeypatch):
+    pf = _load("plant_floor")
+    built = []
+    make_run = pf.make_run
+    monkeypatch.setattr(pf, "make_run", lambda v, *a: built.append(v.label) or make_run(v, *a))
+    out = tmp_path / "plant_floor.json"
+    args = ["--duration", "0.05", "--reps", "2", "--steps", "0.016666666666666666"]
+    pf.main([*args, "--controllers", "--rebuild", "--json", str(out)])
+    # three variants, each built once before the rounds and once per round
+    assert sorted(built) == sorted(["floor", "floor (again)", "builtin_pd"] * 3)
+    assert json.loads(out.read_text())["rebuild"] is True
 
 
 def test_ratio_spread_is_the_ratio_of_minima_with_halves_and_bootstrap():
@@ -152,6 +165,7 @@ def test_callgrind_total_reads_the_summary_line(tmp_path):
         (["--reps", "0"], "--reps"),
         (["--duration", "-1"], "--duration"),
         (["--steps", "0"], "--steps"),
+        (["--rebuild", "--isolate"], "--rebuild"),
     ],
 )
 def test_plant_floor_rejects_bad_options(args, field, capsys):
