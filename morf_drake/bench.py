@@ -51,6 +51,8 @@ def _load(name: str):
     path = benchmarks_dir() / f"{name}.py"
     spec = importlib.util.spec_from_file_location(f"morf_drake_bench_{name}", path)
     module = importlib.util.module_from_spec(spec)
+    # Registered before it runs, as an import would (dataclasses look their module up).
+    sys.modules[spec.name] = module
     spec.loader.exec_module(module)
     return module
 
@@ -61,7 +63,12 @@ def configure_bench(p) -> None:
         "names", nargs="*", help=f"benchmarks to run (default: {', '.join(SPEED_BENCHMARKS)})"
     )
     p.add_argument("--duration", type=float, help="simulated seconds per run")
-    p.add_argument("--reps", type=int, help="interleaved repetitions (median)")
+    p.add_argument(
+        "--reps",
+        type=int,
+        help="interleaved repetitions (plant_floor: rounds, estimate a minimum; "
+        "scenario_speed: median)",
+    )
     p.add_argument("--out", default=str(DEFAULT_OUT), help="folder of the JSON results")
 
 
