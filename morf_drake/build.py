@@ -552,8 +552,9 @@ def _add_rbf_pattern(
 ):
     """RBF premotor layer + motor layer with the scenario's policy (SPEC 2.6–2.7).
 
-    The layers' implementation (C++ or Python) is the cheaper one for the plant
-    step (``cpg_rbf.layers_for_plant_step``).
+    The implementation is the cheapest available for the plant step
+    (``cpg_rbf.layers_for_plant_step``): the fused network (once per
+    controller step, rbf and motor are the one system) with an SO(2) CPG.
     """
     from morf_drake.systems.cpg_rbf import add_cpg_rbf
 
@@ -599,6 +600,7 @@ def _add_rbf_pattern(
         sigma2=pol.sigma2,
         plant_step=plant_step,
     )
+    # The fused network is both (rbf is motor): it keeps the name "motor".
     rbf.set_name("rbf")
     motor.set_name("motor")
     if motor.num_legs * 3 != n:

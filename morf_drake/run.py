@@ -39,6 +39,7 @@ from morf_drake.monitor import RunAborted, RunMonitor, RunStatus, is_solver_fail
 from morf_drake.robots import registry as robots_registry
 from morf_drake.rotations import normalized_wxyz, roll_pitch_yaw
 from morf_drake.scenario import Scenario, dump_scenario
+from morf_drake.systems.cpg_rbf import refresh_networks
 from morf_drake.timing import phi_to_hz
 
 #: Horizontal foot speed above which a foot in contact counts as slipping (m/s, SPEC 2.10).
@@ -324,6 +325,9 @@ def simulate(
     for t, apply in events:
         if t <= 0.0:
             apply(context)
+    # A fused CPG-RBF network registers its outputs: recompute them for the
+    # Context's initial CPG state and sensors (a warm-up sets the CPG state).
+    refresh_networks(built.systems.values(), context)
     sim.Initialize()
     clock.lap("setup")
     viz = built.systems.get("visualizer")

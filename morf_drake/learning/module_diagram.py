@@ -201,6 +201,7 @@ def build_module_scenario(
         num_kernels=ctrl.policy.kernels,
         sigma2=ctrl.policy.sigma2,
     )
+    # The fused network is both (rbf is motor): it keeps the name "motor".
     rbf.set_name("rbf")
     motor.set_name("motor")
     systems.update(cpg=cpg, rbf=rbf, motor=motor)

@@ -315,7 +315,146 @@ class _ModuleGains(LeafSystem):
             )
 
 
-class MotorLayer(_MotorLayout, Diagram):
+class _PerceptronMotor:
+    """The motor neurons as Drake's C++ systems, and their weights in the Context.
+
+    Shared by :class:`MotorLayer` and the fused network
+    (:class:`~morf_drake.systems.cpg_rbf.CpgRbfNetwork`): needs the
+    :class:`_MotorLayout` attributes. :meth:`_add_motor_core` adds, for a
+    kernel vector ``x``, the construction weights ``W0`` (a constant
+    ``MatrixGain``), the perceptron ``W`` (its Context parameter, zero by
+    default), the flag ``f`` (``use_default_weights``, a Context parameter, 1
+    by default), the module gains and the ``motor`` law ``y = f·W0 x + W x``
+    with the modules added; it returns the law's output (the motor output
+    with the right-side BC rows negated, before the limits). The getters and
+    setters translate between the weight sets and the expanded matrix;
+    every setter calls :meth:`_weights_changed` (a hook).
+    """
+
+    def _index_map(self, *, full: bool) -> None:
+        """Where each weight of one set sits in a 3L × |x| block (row, column).
+
+        ``full``: x is always (kernels, kernels_delayed) (2H columns); else x is
+        the kernels alone (H) when no leg is delayed.
+        """
+        n, h = self.num_legs, self.num_kernels
+        self._x_size = 2 * h if (full or self.delayed_legs) else h
+        rows, cols, src = [], [], []
+        for leg in range(n):
+            off = h if self._delayed[leg] else 0
+            for j in range(JOINTS_PER_LEG):
+                for kk in range(h):
+                    rows.append(3 * leg + j)
+                    cols.append(off + kk)
+                    if self.encoding == "indirect":
+                        src.append(j * h + kk)
+                    else:
+                        src.append((self._set_of_leg[leg] * JOINTS_PER_LEG + j) * h + kk)
+        self._rows, self._cols, self._src = (np.array(a, dtype=np.intp) for a in (rows, cols, src))
+        # The first slot of every weight (to read it back).
+        _, first = np.unique(self._src, return_index=True)
+        self._first = first
+
+    def _block(self, w: np.ndarray) -> np.ndarray:
+        block = np.zeros((3 * self.num_legs, self._x_size))
+        block[self._rows, self._cols] = self._flip[self._rows] * np.ravel(w)[self._src]
+        return block
+
+    def _expand(self, sets) -> np.ndarray:
+        return np.vstack([self._block(w) for w in sets])
+
+    def _add_motor_core(self, builder, x_port, base, module_w):
+        """Add the motor neurons fed by ``x_port``; return the (flipped) motor output port.
+
+        Exports the module inputs ``<module>``/``enable_<module>``.
+        """
+        n, k = self.num_legs, len(self.modules)
+        rows = 3 * n
+        self._default_w = self._expand([base, *(module_w[m] for m in self.modules)])
+        # y = f · (W0 x) + W x: W0 the construction weights (a constant gain), W the
+        # perceptron's Context parameter (zero by default), f a Context parameter
+        # (1 by default; the setters write W and set f = 0).
+        fixed = builder.AddNamedSystem("default_weights", MatrixGain(self._default_w))
+        mlp = builder.AddNamedSystem(
+            "weights",
+            MultilayerPerceptron(
+                [self._x_size, rows * (1 + k)], [PerceptronActivationType.kIdentity]
+            ),
+        )
+        self._mlp = mlp
+        self._use_default = parameter_source(builder, [1.0], "use_default_weights")
+        for sys in (fixed, mlp):
+            builder.Connect(x_port, sys.get_input_port())
+        a = variables("a", rows * (1 + k))
+        w = variables("w", rows * (1 + k))
+        f = Variable("f")
+        g = variables("g", n * k)
+        y = [f * a[i] + w[i] for i in range(rows * (1 + k))]
+        out = []
+        for j in range(rows):
+            e = y[j]
+            for kk in range(k):
+                e = e + g[kk * n + j // 3] * y[(kk + 1) * rows + j]
+            out.append(e)
+        groups = [rows * (1 + k), rows * (1 + k), 1] + ([n * k] if k else [])
+        mix = builder.AddNamedSystem("motor_inputs", Multiplexer(groups))
+        law = builder.AddNamedSystem(
+            "motor", SymbolicVectorSystem(input=[*a, *w, f, *g], output=out)
+        )
+        builder.Connect(fixed.get_output_port(), mix.get_input_port(0))
+        builder.Connect(mlp.get_output_port(), mix.get_input_port(1))
+        builder.Connect(self._use_default.get_output_port(), mix.get_input_port(2))
+        builder.Connect(mix.get_output_port(), law.get_input_port())
+        self._gains = None
+        if k:
+            gains = builder.AddNamedSystem("module_gains", _ModuleGains(self.modules, n))
+            builder.Connect(gains.get_output_port(), mix.get_input_port(3))
+            for name in self.modules:
+                builder.ExportInput(gains.GetInputPort(name), name)
+                builder.ExportInput(gains.GetInputPort(f"enable_{name}"), f"enable_{name}")
+            self._gains = gains
+        return law.get_output_port()
+
+    def _weights_changed(self, context) -> None:
+        """Called after every weight setter (``context``: this system's)."""
+
+    def _matrix(self, context) -> np.ndarray:
+        """The weight matrix in use (all sets, expanded) in ``context``."""
+        if read_parameters(self, self._use_default, context)[0] != 0.0:
+            return self._default_w.copy()
+        return np.array(self._mlp.GetWeights(self.GetSubsystemContext(self._mlp, context), 0))
+
+    def _read(self, context, k: int) -> np.ndarray:
+        rows = 3 * self.num_legs
+        block = self._matrix(context)[k * rows : (k + 1) * rows]
+        f = self._first
+        r, c = self._rows[f], self._cols[f]
+        return (self._flip[r] * block[r, c]).reshape(self.weight_shape)
+
+    def _write(self, context, k: int, w: np.ndarray) -> None:
+        rows = 3 * self.num_legs
+        full = self._matrix(context)
+        full[k * rows : (k + 1) * rows] = self._block(w)
+        self._mlp.SetWeights(self.GetMutableSubsystemContext(self._mlp, context), 0, full)
+        write_parameters(self, self._use_default, context, [0.0])
+        self._weights_changed(context)
+
+    # -- parameters ---------------------------------------------------------
+    def get_base_weights(self, context) -> np.ndarray:
+        return self._read(context, 0)
+
+    def set_base_weights(self, context, weights) -> None:
+        self._write(context, 0, self._check(weights, "base_weights"))
+
+    def get_module_weights(self, context, name: str) -> np.ndarray:
+        return self._read(context, 1 + self.modules.index(self._check_module(name)))
+
+    def set_module_weights(self, context, name: str, weights) -> None:
+        k = 1 + self.modules.index(self._check_module(name))
+        self._write(context, k, self._check(weights, f"{name} weights"))
+
+
+class MotorLayer(_PerceptronMotor, _MotorLayout, Diagram):
     """Motor neurons: kernels × (base + sensor-scaled module weights) → joint targets.
 
     .. code-block:: text
@@ -405,10 +544,8 @@ class MotorLayer(_MotorLayout, Diagram):
             num_kernels, encoding, modules, num_legs, delayed_legs, joint_limits, flip_right_bc
         )
         base, module_w = self._initial_weights(base_weights, module_weights)
-        n, h, k = self.num_legs, self.num_kernels, len(self.modules)
-        rows = 3 * n
-        self._index_map()
-        self._default_w = self._expand([base, *(module_w[m] for m in self.modules)])
+        h = self.num_kernels
+        self._index_map(full=False)
         builder = DiagramBuilder()
         if self.delayed_legs:
             mux = builder.AddNamedSystem("kernels_both", Multiplexer([h, h]))
@@ -421,47 +558,7 @@ class MotorLayer(_MotorLayout, Diagram):
             unused = builder.AddNamedSystem("kernels_delayed_unused", PassThrough(h))
             builder.ExportInput(mux.get_input_port(), "kernels")
             builder.ExportInput(unused.get_input_port(), "kernels_delayed")
-        # y = f · (W0 x) + W x: W0 the construction weights (a constant gain), W the
-        # perceptron's Context parameter (zero by default), f a Context parameter
-        # (1 by default; the setters write W and set f = 0).
-        fixed = builder.AddNamedSystem("default_weights", MatrixGain(self._default_w))
-        mlp = builder.AddNamedSystem(
-            "weights",
-            MultilayerPerceptron(
-                [self._x_size, rows * (1 + k)], [PerceptronActivationType.kIdentity]
-            ),
-        )
-        self._mlp = mlp
-        self._use_default = parameter_source(builder, [1.0], "use_default_weights")
-        for sys in (fixed, mlp):
-            builder.Connect(mux.get_output_port(), sys.get_input_port())
-        a = variables("a", rows * (1 + k))
-        w = variables("w", rows * (1 + k))
-        f = Variable("f")
-        g = variables("g", n * k)
-        y = [f * a[i] + w[i] for i in range(rows * (1 + k))]
-        out = []
-        for j in range(rows):
-            e = y[j]
-            for kk in range(k):
-                e = e + g[kk * n + j // 3] * y[(kk + 1) * rows + j]
-            out.append(e)
-        groups = [rows * (1 + k), rows * (1 + k), 1] + ([n * k] if k else [])
-        mix = builder.AddNamedSystem("motor_inputs", Multiplexer(groups))
-        law = builder.AddNamedSystem(
-            "motor", SymbolicVectorSystem(input=[*a, *w, f, *g], output=out)
-        )
-        builder.Connect(fixed.get_output_port(), mix.get_input_port(0))
-        builder.Connect(mlp.get_output_port(), mix.get_input_port(1))
-        builder.Connect(self._use_default.get_output_port(), mix.get_input_port(2))
-        builder.Connect(mix.get_output_port(), law.get_input_port())
-        if k:
-            gains = builder.AddNamedSystem("module_gains", _ModuleGains(self.modules, n))
-            builder.Connect(gains.get_output_port(), mix.get_input_port(3))
-            for name in self.modules:
-                builder.ExportInput(gains.GetInputPort(name), name)
-                builder.ExportInput(gains.GetInputPort(f"enable_{name}"), f"enable_{name}")
-        flipped = law.get_output_port()
+        flipped = self._add_motor_core(builder, mux.get_output_port(), base, module_w)
         limits = builder.AddNamedSystem("joint_limits", Saturation(self._lower, self._upper))
         unflip = builder.AddNamedSystem("unflip", MatrixGain(np.diag(self._flip)))
         builder.Connect(flipped, limits.get_input_port())
@@ -475,69 +572,6 @@ class MotorLayer(_MotorLayout, Diagram):
         self.joint_targets_output_port = self.GetOutputPort("joint_targets")
         self._sensor_ports = {m: self.GetInputPort(m) for m in self.modules}
         self._enable_ports = {m: self.GetInputPort(f"enable_{m}") for m in self.modules}
-
-    # -- weights ↔ the perceptron's matrix ----------------------------------
-    def _index_map(self) -> None:
-        """Where each weight of one set sits in a 3L × 2H block (row, column)."""
-        n, h = self.num_legs, self.num_kernels
-        self._x_size = 2 * h if self.delayed_legs else h
-        rows, cols, src = [], [], []
-        for leg in range(n):
-            off = h if self._delayed[leg] else 0
-            for j in range(JOINTS_PER_LEG):
-                for kk in range(h):
-                    rows.append(3 * leg + j)
-                    cols.append(off + kk)
-                    if self.encoding == "indirect":
-                        src.append(j * h + kk)
-                    else:
-                        src.append((self._set_of_leg[leg] * JOINTS_PER_LEG + j) * h + kk)
-        self._rows, self._cols, self._src = (np.array(a, dtype=np.intp) for a in (rows, cols, src))
-        # The first slot of every weight (to read it back).
-        _, first = np.unique(self._src, return_index=True)
-        self._first = first
-
-    def _block(self, w: np.ndarray) -> np.ndarray:
-        block = np.zeros((3 * self.num_legs, self._x_size))
-        block[self._rows, self._cols] = self._flip[self._rows] * np.ravel(w)[self._src]
-        return block
-
-    def _expand(self, sets) -> np.ndarray:
-        return np.vstack([self._block(w) for w in sets])
-
-    def _matrix(self, context) -> np.ndarray:
-        """The weight matrix in use (all sets, expanded) in ``context``."""
-        if read_parameters(self, self._use_default, context)[0] != 0.0:
-            return self._default_w.copy()
-        return np.array(self._mlp.GetWeights(self.GetSubsystemContext(self._mlp, context), 0))
-
-    def _read(self, context, k: int) -> np.ndarray:
-        rows = 3 * self.num_legs
-        block = self._matrix(context)[k * rows : (k + 1) * rows]
-        f = self._first
-        r, c = self._rows[f], self._cols[f]
-        return (self._flip[r] * block[r, c]).reshape(self.weight_shape)
-
-    def _write(self, context, k: int, w: np.ndarray) -> None:
-        rows = 3 * self.num_legs
-        full = self._matrix(context)
-        full[k * rows : (k + 1) * rows] = self._block(w)
-        self._mlp.SetWeights(self.GetMutableSubsystemContext(self._mlp, context), 0, full)
-        write_parameters(self, self._use_default, context, [0.0])
-
-    # -- parameters ---------------------------------------------------------
-    def get_base_weights(self, context) -> np.ndarray:
-        return self._read(context, 0)
-
-    def set_base_weights(self, context, weights) -> None:
-        self._write(context, 0, self._check(weights, "base_weights"))
-
-    def get_module_weights(self, context, name: str) -> np.ndarray:
-        return self._read(context, 1 + self.modules.index(self._check_module(name)))
-
-    def set_module_weights(self, context, name: str, weights) -> None:
-        k = 1 + self.modules.index(self._check_module(name))
-        self._write(context, k, self._check(weights, f"{name} weights"))
 
 
 class PythonMotorLayer(_MotorLayout, LeafSystem):

@@ -138,6 +138,19 @@ def rbf_activations(o, centres: np.ndarray, sigma2: float) -> np.ndarray:
     return np.exp(-(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) / sigma2)
 
 
+def kernel_expressions(o, sigma2, centres, sign: float = 1.0) -> list:
+    """P_h(sign·o) as expressions of ``o`` (2), ``sigma2`` and ``centres`` (2H, row-major).
+
+    The law of :func:`rbf_activations` (``sign`` −1: the kernels half a period away).
+    """
+    out = []
+    for i in range(len(centres) // 2):
+        d0 = centres[2 * i] - sign * o[0]
+        d1 = centres[2 * i + 1] - sign * o[1]
+        out.append(exp(-(d0 * d0 + d1 * d1) / sigma2))
+    return out
+
+
 class _RbfSpec:
     """Construction checks shared by :class:`RbfLayer` and :class:`PythonRbfLayer`."""
 
@@ -157,7 +170,37 @@ class _RbfSpec:
         return self._centres.copy()
 
 
-class RbfLayer(_RbfSpec, Diagram):
+class _RbfParameterSource:
+    """σ² and the centres as one ``ConstantVectorSource`` ``_params`` (σ², then μ row-major).
+
+    Shared by :class:`RbfLayer` and the fused network; every setter calls
+    :meth:`_kernels_changed` (a hook).
+    """
+
+    def _kernels_changed(self, context) -> None:
+        """Called after every setter (``context``: this system's)."""
+
+    def get_sigma2(self, context) -> float:
+        return float(read_parameters(self, self._params, context)[0])
+
+    def set_sigma2(self, context, sigma2: float) -> None:
+        p = read_parameters(self, self._params, context)
+        p[0] = check_positive("sigma2", sigma2)
+        write_parameters(self, self._params, context, p)
+        self._kernels_changed(context)
+
+    def get_centres(self, context) -> np.ndarray:
+        return read_parameters(self, self._params, context)[1:].reshape(self.num_kernels, 2)
+
+    def set_centres(self, context, centres) -> None:
+        c = check_array("centres", centres, (self.num_kernels, 2))
+        p = read_parameters(self, self._params, context)
+        p[1:] = c.ravel()
+        write_parameters(self, self._params, context, p)
+        self._kernels_changed(context)
+
+
+class RbfLayer(_RbfParameterSource, _RbfSpec, Diagram):
     """Radial-basis premotor layer: CPG state → H phase-tuned kernel activations.
 
     .. code-block:: text
@@ -217,13 +260,11 @@ class RbfLayer(_RbfSpec, Diagram):
         builder.Connect(self._params.get_output_port(), mux.get_input_port(1))
         builder.ExportInput(mux.get_input_port(0), "cpg")
         for name, sign in (("kernels", 1.0), ("kernels_delayed", -1.0)):
-            out = []
-            for i in range(h):
-                d0 = c[2 * i] - sign * o[0]
-                d1 = c[2 * i + 1] - sign * o[1]
-                out.append(exp(-(d0 * d0 + d1 * d1) / s2))
             law = builder.AddNamedSystem(
-                name, SymbolicVectorSystem(input=[*o, s2, *c], output=out)
+                name,
+                SymbolicVectorSystem(
+                    input=[*o, s2, *c], output=kernel_expressions(o, s2, c, sign)
+                ),
             )
             builder.Connect(mux.get_output_port(), law.get_input_port())
             builder.ExportOutput(law.get_output_port(), name)
@@ -231,24 +272,6 @@ class RbfLayer(_RbfSpec, Diagram):
         self.cpg_input_port = self.GetInputPort("cpg")
         self.kernels_output_port = self.GetOutputPort("kernels")
         self.kernels_delayed_output_port = self.GetOutputPort("kernels_delayed")
-
-    # -- parameters ---------------------------------------------------------
-    def get_sigma2(self, context) -> float:
-        return float(read_parameters(self, self._params, context)[0])
-
-    def set_sigma2(self, context, sigma2: float) -> None:
-        p = read_parameters(self, self._params, context)
-        p[0] = check_positive("sigma2", sigma2)
-        write_parameters(self, self._params, context, p)
-
-    def get_centres(self, context) -> np.ndarray:
-        return read_parameters(self, self._params, context)[1:].reshape(self.num_kernels, 2)
-
-    def set_centres(self, context, centres) -> None:
-        c = check_array("centres", centres, (self.num_kernels, 2))
-        p = read_parameters(self, self._params, context)
-        p[1:] = c.ravel()
-        write_parameters(self, self._params, context, p)
 
 
 class PythonRbfLayer(_RbfSpec, LeafSystem):

@@ -44,7 +44,8 @@ class SO2Oscillator(Diagram):
     .. code-block:: text
 
                    ┌───────────────┐
-        phi* ─────►│ SO2Oscillator ├────► cpg  (o0, o1)
+        phi* ─────►│ SO2Oscillator ├────► cpg       (o0, o1)
+                   │               ├────► cpg_next  (o0, o1)(n + 1)
                    └───────────────┘
 
     Built of Drake's C++ systems (nothing in Python while it runs): a
@@ -57,6 +58,10 @@ class SO2Oscillator(Diagram):
             it then replaces the ``phi`` parameter. Used as given (the
             frequency adapters clamp it to (0, π)).
         cpg (output, 2): (o0, o1), dimensionless, read from state.
+        cpg_next (output, 2): the update law's output, o(n + 1) = tanh(W o(n)),
+            the state the next tick will hold (depends on time: read it only
+            from an update at the same tick, as the fused CPG-RBF network
+            does, :class:`~morf_drake.systems.cpg_rbf.CpgRbfNetwork`).
 
     State:
         discrete (2): (o0, o1), updated every ``period`` seconds (default 1/60 s).
@@ -99,9 +104,11 @@ class SO2Oscillator(Diagram):
             builder.ExportInput(self._law.input_port(0), "phi")
         builder.Connect(self._params.get_output_port(), self._law.input_port(int(phi_input)))
         builder.ExportOutput(self._law.register.get_output_port(), "cpg")
+        builder.ExportOutput(self._law.law.get_output_port(), "cpg_next")
         builder.BuildInto(self)
         self.phi_input_port = self.GetInputPort("phi") if phi_input else None
         self.cpg_output_port = self.GetOutputPort("cpg")
+        self.cpg_next_output_port = self.GetOutputPort("cpg_next")
         self.period = period
 
     # -- parameters ---------------------------------------------------------

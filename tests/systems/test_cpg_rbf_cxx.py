@@ -132,9 +132,9 @@ def test_static_outputs_and_module_switch_are_exact():
     assert np.abs(on - off).max() > 1e-3
 
 
-def test_build_picks_the_layers_by_plant_step_and_both_give_the_same_run(monkeypatch):
-    """A cpg_rbf scenario at 16.7 ms runs the C++ layers, at 4 ms the Python ones;
-    forcing the other layers gives the same joint targets."""
+def test_build_picks_the_fused_network_and_every_implementation_gives_the_same_run(monkeypatch):
+    """A cpg_rbf scenario runs the fused network at 4 ms and 16.7 ms; forcing the C++ or
+    the Python layers gives the same joint targets."""
     from morf_drake.build import build_scenario
     from morf_drake.run import simulate
     from morf_drake.scenario import scenario_from_yaml
@@ -147,19 +147,21 @@ def test_build_picks_the_layers_by_plant_step_and_both_give_the_same_run(monkeyp
         )
         return scenario_from_yaml(text % step)
 
-    assert isinstance(build_scenario(scenario(1 / 60)).systems["motor"], MotorLayer)
-    assert isinstance(build_scenario(scenario(0.004)).systems["motor"], PythonMotorLayer)
+    for step in (1 / 60, 0.004):
+        assert isinstance(build_scenario(scenario(step)).systems["motor"], cpg_rbf.CpgRbfNetwork)
     auto = simulate(build_scenario(scenario(1 / 60)))
-    monkeypatch.setattr(cpg_rbf, "layers_for_plant_step", lambda *a, **k: "python")
-    built = build_scenario(scenario(1 / 60))
-    assert isinstance(built.systems["motor"], PythonMotorLayer)
-    forced = simulate(built)
     cols = [c for c in auto if c.startswith("target_")]
     assert len(cols) == 18
     a = np.array([auto[c] for c in cols])
-    b = np.array([forced[c] for c in cols])
     assert np.ptp(a, axis=1).max() > 0.05
-    np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12)
+    for layers, cls in (("python", PythonMotorLayer), ("cxx", MotorLayer)):
+        with monkeypatch.context() as m:
+            m.setattr(cpg_rbf, "layers_for_plant_step", lambda *a, layers=layers, **k: layers)
+            built = build_scenario(scenario(1 / 60))
+        assert isinstance(built.systems["motor"], cls)
+        forced = simulate(built)
+        b = np.array([forced[c] for c in cols])
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12)
     with pytest.raises(ValueError, match="implementation must be one of"):
         cpg_rbf.add_cpg_rbf(None, None, np.zeros((3, H)), implementation="fortran")
 
@@ -167,6 +169,8 @@ def test_build_picks_the_layers_by_plant_step_and_both_give_the_same_run(monkeyp
 def test_layers_for_plant_step():
     from morf_drake.systems.cpg_rbf import layers_for_plant_step
 
-    assert layers_for_plant_step(1 / 60) == "cxx"
-    assert layers_for_plant_step(0.004) == layers_for_plant_step(1 / 90) == "python"
-    assert layers_for_plant_step(None) == "python"
+    assert layers_for_plant_step(0.004) == layers_for_plant_step(None) == "fused"
+    assert layers_for_plant_step(1 / 60, fused=False) == "cxx"
+    assert layers_for_plant_step(0.004, fused=False) == "python"
+    assert layers_for_plant_step(1 / 90, fused=False) == "python"
+    assert layers_for_plant_step(None, fused=False) == "python"
