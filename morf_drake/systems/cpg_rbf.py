@@ -21,7 +21,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 from pydrake.symbolic import Variable
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
     MatrixGain,
     Multiplexer,
@@ -46,7 +46,6 @@ from morf_drake.systems.premotor import (
     _RbfParameterSource,
     _RbfSpec,
     kernel_expressions,
-    rbf_activations,
 )
 from morf_drake.systems.symbolic import parameter_source, register, select, variables
 from morf_drake.timing import CONTROL_PERIOD
@@ -88,6 +87,46 @@ def cpg_next_port(builder, cpg_output_port):
     return None
 
 
+class _ModuleMix(LeafSystem):
+    """The motor output with the modules: y_0 + Σ_k S_k · y_k per leg (numpy).
+
+    Ports: ``registered`` (input: the network's register, the sets' motor
+    outputs y_0 … y_K from index ``offset``), ``<module>`` (input, L) and
+    ``enable_<module>`` (input, 1) per module, as
+    :class:`~morf_drake.systems.motor.MotorLayer`'s (unconnected: S_k = 0;
+    enable < 0.5: S_k = 0); ``motor`` (output, 3L, the right-side BC rows
+    negated). The output depends on the inputs only: it follows the register
+    (once per tick) and the module inputs, as the layers do; a module that is
+    off or reads 0 leaves the base output bit for bit.
+    """
+
+    def __init__(self, modules: Sequence[str], num_legs: int, offset: int):
+        super().__init__()
+        self._n, self._offset, self._rows = num_legs, offset, 3 * num_legs
+        k = len(modules)
+        self._registered = self.DeclareVectorInputPort("registered", offset + self._rows * (1 + k))
+        self._sensors = [self.DeclareVectorInputPort(m, num_legs) for m in modules]
+        self._enables = [self.DeclareVectorInputPort(f"enable_{m}", 1) for m in modules]
+        self.DeclareVectorOutputPort(
+            "motor", self._rows, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()}
+        )
+
+    def _calc(self, context, output) -> None:
+        y = self._registered.Eval(context)
+        rows, start = self._rows, self._offset
+        motor = np.array(y[start : start + rows])
+        for k, (sensor, enable) in enumerate(zip(self._sensors, self._enables, strict=True)):
+            if not sensor.HasValue(context):
+                continue
+            if enable.HasValue(context) and enable.Eval(context)[0] < 0.5:
+                continue
+            s = np.asarray(sensor.Eval(context))
+            if s.any():
+                lo = start + (k + 1) * rows
+                motor += np.repeat(s, 3) * y[lo : lo + rows]
+        output.SetFromVector(motor)
+
+
 class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayout, Diagram):
     """The CPG-RBF network fused into the CPG's tick: RBF layer and motor layer, registered.
 
@@ -118,30 +157,38 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
             :meth:`refresh` (in Python), which recompute the register for the
             state the Context holds.
         <module> (input, L), enable_<module> (input, 1): as
-            :class:`~morf_drake.systems.motor.MotorLayer`'s; sampled at the
-            tick (the current layers see the same value at a tick; between
-            ticks they follow the sensor, this network holds the tick's value).
+            :class:`~morf_drake.systems.motor.MotorLayer`'s. Not sampled by
+            the tick: the register holds every weight set's own motor output
+            and a small Python system mixes them with the module inputs
+            after it (once per change of either), so the network reads its
+            sensors when the layers do. (Sampled at the tick they would lag
+            the layers by one tick: the sensor pre-processing is itself a
+            60 Hz register updated at the same tick, whose new value the
+            layers read after the tick.)
         kernels, kernels_delayed (output, H): as
             :class:`~morf_drake.systems.premotor.RbfLayer`'s.
         raw_motor, joint_targets (output, 3L, rad): as
             :class:`~morf_drake.systems.motor.MotorLayer`'s.
 
-    State: discrete (2H + 6L), updated every ``period`` seconds (the CPG's
-        period, offset 0): P(o), P(−o), the motor output with the right-side
-        BC rows negated (before the limits), the joint targets. Default: the
-        network at ``initial_cpg`` with the construction parameters and the
-        module gains 0.
+    State: discrete, updated every ``period`` seconds (the CPG's period,
+        offset 0): P(o), P(−o) (2H), then without modules the motor output
+        with the right-side BC rows negated and the joint targets (2·3L),
+        with K modules the (1 + K) sets' own motor outputs ((1 + K)·3L).
+        Default: the network at ``initial_cpg`` with the construction
+        parameters.
 
     Parameters (Context): σ², the centres (as RbfLayer) and the weights (as
         MotorLayer), with the same getters and setters. A setter recomputes
-        the register (in numpy, from the ``cpg`` input and the module gains
+        the register (by the network's own systems, from the ``cpg`` input
         in the Context), so targets follow new weights at once, as the
         layers' do. After setting the CPG's state in a Context (a warm-up),
         call :meth:`refresh` (``run.simulate`` does, before ``Initialize``).
 
     Built of Drake's C++ systems (no Python while it runs, except the module
-    gains when modules exist): a ``SymbolicVectorSystem`` for both kernel
-    sets, the perceptron motor core of MotorLayer, a ``Saturation``, a
+    mix when modules exist): a ``SymbolicVectorSystem`` for both kernel
+    sets, the perceptron motor core of MotorLayer (construction weights and
+    perceptron both evaluated, joined by the ``use_default_weights`` flag:
+    Drake's perceptron has no settable default weights), a ``Saturation``, a
     ``Multiplexer`` into a register (``AffineSystem``) and ``MatrixGain``
     selectors for the outputs.
 
@@ -195,36 +242,51 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
             ),
         )
         builder.Connect(mux.get_output_port(), kernels.get_input_port())
-        motor = self._add_motor_core(builder, kernels.get_output_port(), base, module_w)
-        limits = builder.AddNamedSystem("joint_limits", Saturation(self._lower, self._upper))
-        builder.Connect(motor, limits.get_input_port())
-        # The register, updated at the CPG's tick.
-        joined = builder.AddNamedSystem("registered", Multiplexer([2 * h, rows, rows]))
+        k = len(self.modules)
+        motor = self._add_motor_core(builder, kernels.get_output_port(), base, module_w, mix=False)
+        # The register, updated at the CPG's tick: the kernels and the motor output
+        # (no modules: with the targets; modules: every set's own motor output,
+        # mixed with the module inputs after the register).
+        if k:
+            joined = builder.AddNamedSystem("registered", Multiplexer([2 * h, rows * (1 + k)]))
+        else:
+            limits = builder.AddNamedSystem("joint_limits", Saturation(self._lower, self._upper))
+            builder.Connect(motor, limits.get_input_port())
+            joined = builder.AddNamedSystem("registered", Multiplexer([2 * h, rows, rows]))
+            builder.Connect(limits.get_output_port(), joined.get_input_port(2))
         builder.Connect(kernels.get_output_port(), joined.get_input_port(0))
         builder.Connect(motor, joined.get_input_port(1))
-        builder.Connect(limits.get_output_port(), joined.get_input_port(2))
-        self._register = builder.AddNamedSystem(
-            "network",
-            register(
-                period,
-                self._evaluate(self._kernels(o0, sigma2, self._centres), self._default_w, None),
-            ),
-        )
+        self._joined = joined
+        size = joined.get_output_port().size()
+        # The default state is set below, from the network itself at initial_cpg.
+        self._register = builder.AddNamedSystem("network", register(period, np.zeros(size)))
         builder.Connect(joined.get_output_port(), self._register.get_input_port())
         state = self._register.get_output_port()
         builder.ExportOutput(select(builder, state, range(h), "kernels_out"), "kernels")
         builder.ExportOutput(
             select(builder, state, range(h, 2 * h), "kernels_delayed_out"), "kernels_delayed"
         )
-        sel = np.zeros((rows, state.size()))
-        sel[np.arange(rows), 2 * h + np.arange(rows)] = self._flip
-        raw = builder.AddNamedSystem("raw_motor_out", MatrixGain(sel))
-        builder.Connect(state, raw.get_input_port())
+        raw = builder.AddNamedSystem("raw_motor_out", MatrixGain(np.diag(self._flip)))
         builder.ExportOutput(raw.get_output_port(), "raw_motor")
-        builder.ExportOutput(
-            select(builder, state, range(2 * h + rows, 2 * h + 2 * rows), "joint_targets_out"),
-            "joint_targets",
-        )
+        if k:
+            mixed = builder.AddNamedSystem("module_mix", _ModuleMix(self.modules, n, 2 * h))
+            builder.Connect(state, mixed.GetInputPort("registered"))
+            for name in self.modules:
+                builder.ExportInput(mixed.GetInputPort(name), name)
+                builder.ExportInput(mixed.GetInputPort(f"enable_{name}"), f"enable_{name}")
+            limits = builder.AddNamedSystem("joint_limits", Saturation(self._lower, self._upper))
+            builder.Connect(mixed.get_output_port(), limits.get_input_port())
+            builder.Connect(mixed.get_output_port(), raw.get_input_port())
+            builder.ExportOutput(limits.get_output_port(), "joint_targets")
+        else:
+            builder.Connect(
+                select(builder, state, range(2 * h, 2 * h + rows), "motor_out"),
+                raw.get_input_port(),
+            )
+            builder.ExportOutput(
+                select(builder, state, range(2 * h + rows, 2 * h + 2 * rows), "targets_out"),
+                "joint_targets",
+            )
         # The CPG's state, read by the setters only.
         current = builder.AddNamedSystem("cpg_state", PassThrough(2))
         builder.ExportInput(current.get_input_port(), "cpg")
@@ -238,43 +300,31 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
         self.joint_targets_output_port = self.GetOutputPort("joint_targets")
         self._sensor_ports = {m: self.GetInputPort(m) for m in self.modules}
         self._enable_ports = {m: self.GetInputPort(f"enable_{m}") for m in self.modules}
+        self._initial_cpg = o0
+        self._register.configure_default_state(self._network_at(self.CreateDefaultContext(), o0))
 
-    def _kernels(self, o, sigma2, centres) -> np.ndarray:
-        o = np.asarray(o, dtype=float)
-        return np.concatenate(
-            [rbf_activations(o, centres, sigma2), rbf_activations(-o, centres, sigma2)]
-        )
+    def _network_at(self, context, o) -> np.ndarray:
+        """The register's next content for CPG state ``o``, by the network's own C++ systems.
 
-    def _evaluate(self, x, matrix, gains) -> np.ndarray:
-        """The register's content for kernels ``x`` (2H; numpy; ``gains`` None: all 0)."""
-        y = matrix @ x
-        rows, n = 3 * self.num_legs, self.num_legs
-        motor = y[:rows].copy()
-        if gains is not None:
-            for k in range(len(self.modules)):
-                g = np.repeat(gains[k * n : (k + 1) * n], 3)
-                motor += g * y[(k + 1) * rows : (k + 2) * rows]
-        return np.concatenate([x, motor, np.clip(motor, self._lower, self._upper)])
+        Evaluated in a scratch copy of ``context`` (this system's), so the
+        value is bit for bit the one a tick computes.
+        """
+        scratch = self.CreateDefaultContext()
+        scratch.SetTimeStateAndParametersFrom(context)
+        self.cpg_next_input_port.FixValue(scratch, np.asarray(o, dtype=float))
+        joined = self.GetSubsystemContext(self._joined, scratch)
+        return np.array(self._joined.get_output_port().Eval(joined))
 
     def refresh(self, context) -> None:
         """Recompute the register for the Context's CPG state, parameters and module inputs.
 
-        ``context``: this system's. Without a value at ``cpg`` the registered
-        kernels are kept (only the motor side is recomputed).
+        ``context``: this system's. Without a value at ``cpg`` (the network on
+        its own) the CPG state is ``initial_cpg``.
         """
+        o = self.cpg_input_port.Eval(context) if self.cpg_input_port.HasValue(context) else None
+        x = self._network_at(context, self._initial_cpg if o is None else o)
         reg = self.GetMutableSubsystemContext(self._register, context)
-        state = reg.get_mutable_discrete_state_vector()
-        if self.cpg_input_port.HasValue(context):
-            o = self.cpg_input_port.Eval(context)
-            x = self._kernels(o, self.get_sigma2(context), self.get_centres(context))
-        else:
-            x = state.CopyToVector()[: 2 * self.num_kernels]
-        gains = None
-        if self._gains is not None:
-            gains = np.asarray(
-                self._gains.get_output_port().Eval(self.GetSubsystemContext(self._gains, context))
-            )
-        state.SetFromVector(self._evaluate(x, self._matrix(context), gains))
+        reg.get_mutable_discrete_state_vector().SetFromVector(x)
 
     def _kernels_changed(self, context) -> None:
         self.refresh(context)

@@ -363,10 +363,12 @@ class _PerceptronMotor:
     def _expand(self, sets) -> np.ndarray:
         return np.vstack([self._block(w) for w in sets])
 
-    def _add_motor_core(self, builder, x_port, base, module_w):
+    def _add_motor_core(self, builder, x_port, base, module_w, *, mix: bool = True):
         """Add the motor neurons fed by ``x_port``; return the (flipped) motor output port.
 
-        Exports the module inputs ``<module>``/``enable_<module>``.
+        Exports the module inputs ``<module>``/``enable_<module>``. ``mix``
+        False: no module gains; the output is every set's own motor output
+        (the base's, then each module's: (1 + K)·3L rows).
         """
         n, k = self.num_legs, len(self.modules)
         rows = 3 * n
@@ -390,29 +392,32 @@ class _PerceptronMotor:
         f = Variable("f")
         g = variables("g", n * k)
         y = [f * a[i] + w[i] for i in range(rows * (1 + k))]
+        sets = rows * (1 + k)
+        if not mix:
+            k, g = 0, []
         out = []
         for j in range(rows):
             e = y[j]
             for kk in range(k):
                 e = e + g[kk * n + j // 3] * y[(kk + 1) * rows + j]
             out.append(e)
-        groups = [rows * (1 + k), rows * (1 + k), 1] + ([n * k] if k else [])
-        mix = builder.AddNamedSystem("motor_inputs", Multiplexer(groups))
+        if not mix:
+            out += y[rows:]
+        groups = [sets, sets, 1] + ([n * k] if k else [])
+        inputs = builder.AddNamedSystem("motor_inputs", Multiplexer(groups))
         law = builder.AddNamedSystem(
             "motor", SymbolicVectorSystem(input=[*a, *w, f, *g], output=out)
         )
-        builder.Connect(fixed.get_output_port(), mix.get_input_port(0))
-        builder.Connect(mlp.get_output_port(), mix.get_input_port(1))
-        builder.Connect(self._use_default.get_output_port(), mix.get_input_port(2))
-        builder.Connect(mix.get_output_port(), law.get_input_port())
-        self._gains = None
+        builder.Connect(fixed.get_output_port(), inputs.get_input_port(0))
+        builder.Connect(mlp.get_output_port(), inputs.get_input_port(1))
+        builder.Connect(self._use_default.get_output_port(), inputs.get_input_port(2))
+        builder.Connect(inputs.get_output_port(), law.get_input_port())
         if k:
             gains = builder.AddNamedSystem("module_gains", _ModuleGains(self.modules, n))
-            builder.Connect(gains.get_output_port(), mix.get_input_port(3))
+            builder.Connect(gains.get_output_port(), inputs.get_input_port(3))
             for name in self.modules:
                 builder.ExportInput(gains.GetInputPort(name), name)
                 builder.ExportInput(gains.GetInputPort(f"enable_{name}"), f"enable_{name}")
-            self._gains = gains
         return law.get_output_port()
 
     def _weights_changed(self, context) -> None:

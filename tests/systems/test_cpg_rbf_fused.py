@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from morf_drake.systems import cpg_rbf
 from morf_drake.systems.cpg_rbf import CpgRbfNetwork, add_cpg_rbf
@@ -186,37 +186,59 @@ def test_setters_and_a_warm_up_move_the_register_at_once():
 
 def test_without_refresh_a_warm_up_shows_only_at_time_zero():
     """The register is the network of the Context's CPG state only once refreshed or ticked."""
-    weights = np.random.default_rng(6).normal(size=(3, H))
+    weights = np.random.default_rng(6).normal(scale=0.3, size=(3, H))
     cpg, diagram, pairs = _so2_pair(weights)
     sim = Simulator(diagram)
     root = sim.get_mutable_context()
     cpg.set_state(cpg.GetMyMutableContextFromRoot(root), [-0.1, 0.17])
     sim.AdvanceTo(0.5)
     (_, _, py), (_, _, fused) = pairs
-    a, b = py[3].FindLog(root).data(), fused[3].FindLog(root).data()
-    assert np.abs(a[:, 0] - b[:, 0]).max() > 1e-3  # the default state's targets at t = 0
-    np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=0.0, atol=1e-12)
+    for k in (2, 3):  # raw motor output, joint targets
+        a, b = py[k].FindLog(root).data(), fused[k].FindLog(root).data()
+        assert np.abs(a[:, 0] - b[:, 0]).max() > 1e-3  # the default state's at t = 0
+        np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=0.0, atol=1e-12)
 
 
-def test_module_inputs_are_sampled_at_the_tick():
-    """Fixed module inputs (one disabled, one unconnected): equal to the layers throughout."""
+def test_module_inputs_from_a_60hz_register_are_read_when_the_layers_read_them():
+    """A module fed by a 60 Hz register updated at the same tick (as the sensor
+    pre-processing is), one module fixed and disabled, one unconnected: every
+    output equals the layers' at every sample (a network sampling its module
+    inputs at the tick would read them one tick late)."""
     rng = np.random.default_rng(8)
     modules = ("obstacle", "tilt", "wall")
     mw = {m: rng.normal(scale=0.5, size=(3, H)) for m in modules}
-    cpg, diagram, pairs = _so2_pair(rng.normal(scale=0.5, size=(3, H)), modules, module_weights=mw)
-    sim = Simulator(diagram)
+    base = rng.normal(scale=0.5, size=(3, H))
+    b = DiagramBuilder()
+    cpg = b.AddSystem(SO2Oscillator(phi=0.07 * math.pi))
+    sensor_cpg = b.AddSystem(SO2Oscillator(phi=0.31 * math.pi))
+    spread = b.AddSystem(MatrixGain(rng.uniform(1.0, 4.0, size=(6, 2))))
+    b.Connect(sensor_cpg.cpg_output_port, spread.get_input_port())
+    logs = []
+    for impl in ("python", "fused"):
+        rbf, motor = add_cpg_rbf(
+            b,
+            cpg.cpg_output_port,
+            base,
+            modules=modules,
+            module_weights=mw,
+            implementation=impl,
+        )
+        b.Connect(spread.get_output_port(), motor.GetInputPort("obstacle"))
+        ports = (motor.raw_motor_output_port, motor.joint_targets_output_port)
+        logs.append((motor, [LogVectorOutput(p, b, 1 / 60) for p in ports]))
+    sensed = LogVectorOutput(spread.get_output_port(), b, 1 / 60)
+    sim = Simulator(b.Build())
     root = sim.get_mutable_context()
-    for _, motor, _ in pairs:
+    for motor, _ in logs:
         ctx = motor.GetMyMutableContextFromRoot(root)
-        motor.set_sensor(ctx, "obstacle", [0.8, 0.0, 0.3, 0.5, 0.0, 1.0])
         motor.set_sensor(ctx, "tilt", [0.2, 0.4, 0.6, 0.1, 0.9, 0.3])
         motor.set_enabled(ctx, "tilt", False)
-    cpg_rbf.refresh_networks([pairs[1][1]], root)
     sim.AdvanceTo(1.0)
-    (_, _, py), (_, _, fused) = pairs
-    for a, b in zip(py, fused, strict=True):
+    assert np.ptp(sensed.FindLog(root).data(), axis=1).min() > 0.5
+    (_, py), (_, fused) = logs
+    for a, f in zip(py, fused, strict=True):
         np.testing.assert_allclose(
-            b.FindLog(root).data(), a.FindLog(root).data(), rtol=0.0, atol=1e-12
+            f.FindLog(root).data(), a.FindLog(root).data(), rtol=0.0, atol=1e-12
         )
 
 
