@@ -326,7 +326,7 @@ def simulate(
         if t <= 0.0:
             apply(context)
     # A fused CPG-RBF network registers its outputs: recompute them for the
-    # Context's initial CPG state and sensors (a warm-up sets the CPG state).
+    # Context's initial CPG state (a warm-up sets it) and parameters.
     refresh_networks(built.systems.values(), context)
     sim.Initialize()
     clock.lap("setup")
