@@ -91,12 +91,16 @@ def test_cxx_layers_equal_the_python_layers(encoding, delayed_legs, use_setters)
     assert np.ptp(py[3], axis=1).max() > 0.1
 
 
-def test_weight_getters_round_trip_and_defaults():
+@pytest.mark.parametrize("layer", ["MotorLayer", "CpgRbfNetwork"])
+def test_weight_getters_round_trip_and_defaults(layer):
+    from morf_drake.systems.cpg_rbf import CpgRbfNetwork
+
     rng = np.random.default_rng(3)
     for encoding in ("indirect", "semi_indirect", "direct"):
         shape = weight_shape(encoding, H, 6)
         base, mod = rng.normal(size=shape), rng.normal(size=shape)
-        m = MotorLayer(H, encoding, ("obstacle",), base_weights=base)
+        kwargs = dict(encoding=encoding, modules=("obstacle",), base_weights=base)
+        m = (MotorLayer if layer == "MotorLayer" else CpgRbfNetwork)(H, **kwargs)
         ctx = m.CreateDefaultContext()
         np.testing.assert_array_equal(m.get_base_weights(ctx), base)
         np.testing.assert_array_equal(m.get_module_weights(ctx, "obstacle"), np.zeros(shape))

@@ -242,23 +242,6 @@ def test_module_inputs_from_a_60hz_register_are_read_when_the_layers_read_them()
         )
 
 
-def test_fused_weight_getters_round_trip_and_fresh_contexts_have_the_construction_weights():
-    rng = np.random.default_rng(3)
-    for encoding in ("indirect", "semi_indirect", "direct"):
-        shape = weight_shape(encoding, H, 6)
-        base, mod = rng.normal(size=shape), rng.normal(size=shape)
-        net = CpgRbfNetwork(H, encoding=encoding, modules=("obstacle",), base_weights=base)
-        ctx = net.CreateDefaultContext()
-        np.testing.assert_array_equal(net.get_base_weights(ctx), base)
-        net.set_module_weights(ctx, "obstacle", mod)
-        np.testing.assert_array_equal(net.get_base_weights(ctx), base)
-        np.testing.assert_array_equal(net.get_module_weights(ctx, "obstacle"), mod)
-        theta = rng.normal(size=2 * base.size)
-        net.set_parameter_vector(ctx, theta, ("base", "obstacle"))
-        np.testing.assert_array_equal(net.get_parameter_vector(ctx, ("base", "obstacle")), theta)
-        np.testing.assert_array_equal(net.get_base_weights(net.CreateDefaultContext()), base)
-
-
 def test_fused_needs_a_cpg_with_a_next_state():
     b = DiagramBuilder()
     from pydrake.systems.primitives import ConstantVectorSource
