@@ -47,7 +47,7 @@ from morf_drake.systems.premotor import (
     _RbfSpec,
     kernel_expressions,
 )
-from morf_drake.systems.symbolic import parameter_source, register, select, variables
+from morf_drake.systems.symbolic import parameter_source, register, variables
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_choice, check_positive
 
@@ -170,12 +170,12 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
         raw_motor, joint_targets (output, 3L, rad): as
             :class:`~morf_drake.systems.motor.MotorLayer`'s.
 
-    State: discrete, updated every ``period`` seconds (the CPG's period,
-        offset 0): P(o), P(−o) (2H), then without modules the motor output
-        with the right-side BC rows negated and the joint targets (2·3L),
-        with K modules the (1 + K) sets' own motor outputs ((1 + K)·3L).
-        Default: the network at ``initial_cpg`` with the construction
-        parameters.
+    State: discrete registers (``AffineSystem``), updated every ``period``
+        seconds (the CPG's period, offset 0), each read by one output: P(o)
+        (H), P(−o) (H) and, without modules, the raw motor output (3L) and
+        the joint targets (3L); with K modules the (1 + K) sets' own motor
+        outputs ((1 + K)·3L, right-side BC rows negated). Default: the
+        network at ``initial_cpg`` with the construction parameters.
 
     Parameters (Context): σ², the centres (as RbfLayer) and the weights (as
         MotorLayer), with the same getters and setters. A setter recomputes
@@ -189,8 +189,8 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
     sets, the perceptron motor core of MotorLayer (construction weights and
     perceptron both evaluated, joined by the ``use_default_weights`` flag:
     Drake's perceptron has no settable default weights), a ``Saturation``, a
-    ``Multiplexer`` into a register (``AffineSystem``) and ``MatrixGain``
-    selectors for the outputs.
+    and small registers (``AffineSystem``, whose input gains select or flip
+    entries; its products are dense, so one large register would cost more).
 
     SPEC 2.6–2.7.
     """
@@ -244,47 +244,45 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
         builder.Connect(mux.get_output_port(), kernels.get_input_port())
         k = len(self.modules)
         motor = self._add_motor_core(builder, kernels.get_output_port(), base, module_w, mix=False)
-        # The register, updated at the CPG's tick: the kernels and the motor output
-        # (no modules: with the targets; modules: every set's own motor output,
-        # mixed with the module inputs after the register).
-        if k:
-            joined = builder.AddNamedSystem("registered", Multiplexer([2 * h, rows * (1 + k)]))
-        else:
-            limits = builder.AddNamedSystem("joint_limits", Saturation(self._lower, self._upper))
-            builder.Connect(motor, limits.get_input_port())
-            joined = builder.AddNamedSystem("registered", Multiplexer([2 * h, rows, rows]))
-            builder.Connect(limits.get_output_port(), joined.get_input_port(2))
-        builder.Connect(kernels.get_output_port(), joined.get_input_port(0))
-        builder.Connect(motor, joined.get_input_port(1))
-        self._joined = joined
-        size = joined.get_output_port().size()
-        # The default state is set below, from the network itself at initial_cpg.
-        self._register = builder.AddNamedSystem("network", register(period, np.zeros(size)))
-        builder.Connect(joined.get_output_port(), self._register.get_input_port())
-        state = self._register.get_output_port()
-        builder.ExportOutput(select(builder, state, range(h), "kernels_out"), "kernels")
+        # The registers, updated at the CPG's tick (small ones: an AffineSystem's
+        # products are dense), each an output: P(o), P(−o) and, without modules,
+        # the raw motor output and the targets; with modules every set's own
+        # motor output, mixed with the module inputs after the register.
+        pick = np.eye(2 * h)
+        self._registers = []  # (register, input port feeding it, B)
+
+        def add_register(name, port, gain):
+            reg = builder.AddNamedSystem(name, register(period, np.zeros(gain.shape[0]), gain))
+            builder.Connect(port, reg.get_input_port())
+            self._registers.append((reg, gain))
+            return reg.get_output_port()
+
         builder.ExportOutput(
-            select(builder, state, range(h, 2 * h), "kernels_delayed_out"), "kernels_delayed"
+            add_register("kernels_now", kernels.get_output_port(), pick[:h]), "kernels"
         )
-        raw = builder.AddNamedSystem("raw_motor_out", MatrixGain(np.diag(self._flip)))
-        builder.ExportOutput(raw.get_output_port(), "raw_motor")
+        builder.ExportOutput(
+            add_register("kernels_delayed_now", kernels.get_output_port(), pick[h:]),
+            "kernels_delayed",
+        )
+        limits = builder.AddNamedSystem("joint_limits", Saturation(self._lower, self._upper))
         if k:
-            mixed = builder.AddNamedSystem("module_mix", _ModuleMix(self.modules, n, 2 * h))
-            builder.Connect(state, mixed.GetInputPort("registered"))
+            sets = add_register("motor_sets_now", motor, np.eye(rows * (1 + k)))
+            mixed = builder.AddNamedSystem("module_mix", _ModuleMix(self.modules, n, 0))
+            builder.Connect(sets, mixed.GetInputPort("registered"))
             for name in self.modules:
                 builder.ExportInput(mixed.GetInputPort(name), name)
                 builder.ExportInput(mixed.GetInputPort(f"enable_{name}"), f"enable_{name}")
-            limits = builder.AddNamedSystem("joint_limits", Saturation(self._lower, self._upper))
+            raw = builder.AddNamedSystem("raw_motor_out", MatrixGain(np.diag(self._flip)))
             builder.Connect(mixed.get_output_port(), limits.get_input_port())
             builder.Connect(mixed.get_output_port(), raw.get_input_port())
+            builder.ExportOutput(raw.get_output_port(), "raw_motor")
             builder.ExportOutput(limits.get_output_port(), "joint_targets")
         else:
-            builder.Connect(
-                select(builder, state, range(2 * h, 2 * h + rows), "motor_out"),
-                raw.get_input_port(),
-            )
+            builder.Connect(motor, limits.get_input_port())
+            unflip = np.diag(self._flip)
+            builder.ExportOutput(add_register("raw_motor_now", motor, unflip), "raw_motor")
             builder.ExportOutput(
-                select(builder, state, range(2 * h + rows, 2 * h + 2 * rows), "targets_out"),
+                add_register("joint_targets_now", limits.get_output_port(), np.eye(rows)),
                 "joint_targets",
             )
         # The CPG's state, read by the setters only.
@@ -301,41 +299,44 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
         self._sensor_ports = {m: self.GetInputPort(m) for m in self.modules}
         self._enable_ports = {m: self.GetInputPort(f"enable_{m}") for m in self.modules}
         self._initial_cpg = o0
-        self._register.configure_default_state(self._network_at(self.CreateDefaultContext(), o0))
+        for (reg, _), x in zip(
+            self._registers, self._network_at(self.CreateDefaultContext(), o0), strict=True
+        ):
+            reg.configure_default_state(x)
 
-    def _network_at(self, context, o) -> np.ndarray:
-        """The register's next content for CPG state ``o``, by the network's own C++ systems.
+    def _network_at(self, context, o) -> list[np.ndarray]:
+        """The registers' next values for CPG state ``o``, by the network's own C++ systems.
 
-        Evaluated in a scratch copy of ``context`` (this system's), so the
-        value is bit for bit the one a tick computes.
+        Evaluated in a scratch copy of ``context`` (this system's); the
+        registers' gains select and flip entries (exact), so the values are
+        bit for bit the ones a tick computes.
         """
         scratch = self.CreateDefaultContext()
         scratch.SetTimeStateAndParametersFrom(context)
         self.cpg_next_input_port.FixValue(scratch, np.asarray(o, dtype=float))
-        joined = self.GetSubsystemContext(self._joined, scratch)
-        return np.array(self._joined.get_output_port().Eval(joined))
+        out = []
+        for reg, gain in self._registers:
+            u = reg.get_input_port().Eval(self.GetSubsystemContext(reg, scratch))
+            out.append(gain @ u)
+        return out
 
     def refresh(self, context) -> None:
-        """Recompute the register for the Context's CPG state, parameters and module inputs.
+        """Recompute the registers for the Context's CPG state and parameters.
 
         ``context``: this system's. Without a value at ``cpg`` (the network on
         its own) the CPG state is ``initial_cpg``.
         """
         o = self.cpg_input_port.Eval(context) if self.cpg_input_port.HasValue(context) else None
-        x = self._network_at(context, self._initial_cpg if o is None else o)
-        reg = self.GetMutableSubsystemContext(self._register, context)
-        reg.get_mutable_discrete_state_vector().SetFromVector(x)
+        values = self._network_at(context, self._initial_cpg if o is None else o)
+        for (reg, _), x in zip(self._registers, values, strict=True):
+            ctx = self.GetMutableSubsystemContext(reg, context)
+            ctx.get_mutable_discrete_state_vector().SetFromVector(x)
 
     def _kernels_changed(self, context) -> None:
         self.refresh(context)
 
     def _weights_changed(self, context) -> None:
         self.refresh(context)
-
-    def get_registered(self, context) -> np.ndarray:
-        """The register's content (P(o), P(−o), flipped motor output, targets)."""
-        reg = self.GetSubsystemContext(self._register, context)
-        return reg.get_discrete_state_vector().CopyToVector()
 
 
 def add_cpg_rbf(

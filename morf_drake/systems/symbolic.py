@@ -53,12 +53,18 @@ def variables(name: str, n: int) -> list[Variable]:
     return [Variable(f"{name}{i}") for i in range(n)]
 
 
-def register(period: float, initial: Sequence[float]) -> AffineSystem:
-    """A discrete ``AffineSystem`` holding a vector: ``x(n+1) = u(n)``, output ``x``."""
+def register(period: float, initial: Sequence[float], gain=None) -> AffineSystem:
+    """A discrete ``AffineSystem`` holding a vector: ``x(n+1) = B u(n)``, output ``x``.
+
+    ``gain``: B (n × m; default the identity), e.g. a selection of the input's
+    entries. (The products are dense: keep registers small.)
+    """
     x0 = np.asarray(initial, dtype=float)
     n = x0.size
+    b = np.eye(n) if gain is None else np.asarray(gain, dtype=float)
+    m = b.shape[1]
     reg = AffineSystem(
-        np.zeros((n, n)), np.eye(n), np.zeros(n), np.eye(n), np.zeros((n, n)), np.zeros(n), period
+        np.zeros((n, n)), b, np.zeros(n), np.eye(n), np.zeros((n, m)), np.zeros(n), period
     )
     reg.configure_default_state(x0)
     return reg
