@@ -188,7 +188,7 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
     mix when modules exist): a ``SymbolicVectorSystem`` for both kernel
     sets, the perceptron motor core of MotorLayer (construction weights and
     perceptron both evaluated, joined by the ``use_default_weights`` flag:
-    Drake's perceptron has no settable default weights), a ``Saturation``, a
+    Drake's perceptron has no settable default weights), a ``Saturation``
     and small registers (``AffineSystem``, whose input gains select or flip
     entries; its products are dense, so one large register would cost more).
 
