@@ -1,7 +1,7 @@
 """MORF's plant floor and each bundled MORF controller as a ratio of it, per plant step.
 
     morf-drake bench plant_floor [--duration 10] [--reps 30] [--steps 0.004 0.0166...]
-        [--controllers NAME ...] [--layers python cxx] [--isolate] [--instructions]
+        [--controllers NAME ...] [--layers fused python cxx] [--isolate] [--instructions]
 
 Variants, per plant step (default 4 ms and 16.7 ms, the steps with targets):
 
@@ -193,7 +193,7 @@ def build_builtin_pd(time_step: float, times, q):
 
 @contextlib.contextmanager
 def cpg_rbf_layers(layers: str | None):
-    """Build with the CPG-RBF layers ``layers`` ("cxx"/"python"; None: the builder's choice)."""
+    """Build with the CPG-RBF layers ``layers`` ("fused"/"cxx"/"python"; None: the builder's choice)."""
     from morf_drake.systems import cpg_rbf
 
     if layers is None:
@@ -954,7 +954,7 @@ def main(argv=None) -> dict:
         "--layers",
         nargs="*",
         default=[],
-        choices=["cxx", "python"],
+        choices=["fused", "cxx", "python"],
         help="also time the CPG-RBF scenarios with these layers (rows '<scenario> [cxx layers]')",
     )
     parser.add_argument(
