@@ -1,13 +1,17 @@
 """Every script in examples/ runs with MORF_DRAKE_QUICK=1 from a fresh folder, writing its outputs.
 
-Each example runs in a subprocess whose working directory is a new temporary
-folder (not the checkout), as a user who copied the script would run it.
+Each example runs from a new temporary folder (not the checkout), as a user
+who copied the script would run it. One (:data:`IN_A_PROCESS`) runs as a real
+``python script.py`` process; the others run in the test's own process
+(``runpy.run_path`` as ``__main__``), which saves each a Python start and the
+pydrake and project imports (about a second of CPU) and checks the same files.
 Example 3 (the hand-wired MORF + SO(2) + DIL Diagram) is also held to its
 promise: no scenario file, under 80 lines, and the quickstart's φ
 trajectory with the same settings within 1 %.
 """
 
 import os
+import runpy
 import subprocess
 import sys
 from pathlib import Path
@@ -30,6 +34,10 @@ EXPECTED = {
 }
 
 
+#: The example run as a real process (the cheapest one).
+IN_A_PROCESS = "01_so2_frequency"
+
+
 def _run(script: Path, cwd: Path) -> subprocess.CompletedProcess:
     env = {**os.environ, "MORF_DRAKE_QUICK": "1", "MPLBACKEND": "Agg"}
     return subprocess.run(
@@ -50,9 +58,12 @@ def test_the_examples_are_there():
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=[s.stem for s in SCRIPTS])
-def test_example_runs_quickly_and_writes_its_outputs(script, tmp_path):
-    proc = _run(script, tmp_path)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+def test_example_runs_quickly_and_writes_its_outputs(script, tmp_path, monkeypatch):
+    if script.stem == IN_A_PROCESS:
+        proc = _run(script, tmp_path)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+    else:
+        _run_here(script, tmp_path, monkeypatch)
     out = tmp_path / "results" / "examples" / script.stem
     written = sorted(p.name for p in out.iterdir()) if out.is_dir() else []
     for name in EXPECTED.get(script.stem, []):
@@ -69,6 +80,23 @@ def test_example_runs_quickly_and_writes_its_outputs(script, tmp_path):
         _check_hand_wired_matches_quickstart(script, out / "phi.csv")
     if script.stem == "06_learn_base_gait":
         _check_learned_policy(out)
+
+
+def _run_here(script: Path, cwd: Path, monkeypatch) -> None:
+    """Run ``script`` as ``__main__`` in this process, from ``cwd``, as :func:`_run` would."""
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    monkeypatch.setenv("MORF_DRAKE_QUICK", "1")
+    monkeypatch.chdir(cwd)
+    monkeypatch.setattr("sys.argv", [str(script)])
+    backend = matplotlib.get_backend()
+    matplotlib.use("Agg")
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    finally:
+        plt.close("all")
+        matplotlib.use(backend)
 
 
 def _check_learned_policy(out: Path) -> None:
