@@ -1,6 +1,18 @@
-import pytest
+import os
+import sys
 
-from morf_drake.paths import reference_dir
+# Write bytecode caches during the test session even when the environment
+# says not to (PYTHONDONTWRITEBYTECODE=1): without them every child Python
+# process the tests start (example scripts, CLI runs, sweep and learning
+# workers, xdist workers) recompiles the project's sources, and pytest
+# rewrites the test modules' asserts again in each worker. Set before the
+# project is imported below; children inherit the changed environment.
+sys.dont_write_bytecode = False
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+
+import pytest  # noqa: E402
+
+from morf_drake.paths import reference_dir  # noqa: E402
 
 
 @pytest.fixture(scope="session")
