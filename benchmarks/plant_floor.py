@@ -193,7 +193,7 @@ def build_builtin_pd(time_step: float, times, q):
 
 @contextlib.contextmanager
 def cpg_rbf_layers(layers: str | None):
-    """Build with the CPG-RBF layers ``layers`` ("fused"/"cxx"/"python"; None: the builder's choice)."""
+    """Build with the CPG-RBF ``layers`` ("fused"/"cxx"/"python"; None: the builder's choice)."""
     from morf_drake.systems import cpg_rbf
 
     if layers is None:
