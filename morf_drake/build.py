@@ -704,21 +704,15 @@ def _add_fused_adaptation(
     five C++ systems instead of twelve; ``systems["tracking_error"]`` and
     ``systems["adapter"]`` are both this system (it has both's setters).
     """
-    from morf_drake.systems.forward_model import ForwardModel
     from morf_drake.systems.frequency_adapter import TrackingErrorAdapter
 
     te = sc.controller.tracking_error
     k = pick_target.get_output_port().size()
-    fm = builder.AddSystem(
-        ForwardModel(te.forward_model_gain, forward_model_delay_steps(sc), size=k)
-    )
-    fm.set_name("forward_model")
+    expected = _add_forward_model(builder, sc, pick_target, forward_model_delay_steps(sc), systems)
     fused = builder.AddSystem(TrackingErrorAdapter(**_adapter_arguments(sc), size=k, a=te.filter))
     fused.set_name("frequency_adapter")
-    builder.Connect(pick_target.get_output_port(), fm.GetInputPort("command"))
-    builder.Connect(fm.GetOutputPort("expected"), fused.expected_input_port)
+    builder.Connect(expected, fused.expected_input_port)
     builder.Connect(pick_actual.get_output_port(), fused.actual_input_port)
-    systems["forward_model"] = fm
     systems["tracking_error"] = systems["adapter"] = fused
     _log_tracking_error(logs, fused, controls)
     builder.Connect(fused.phi_output_port, systems["cpg"].GetInputPort("phi"))
@@ -732,7 +726,6 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
     and ε = LPF(mean |expected − actual|). ``amplitude`` (Papers I/II): the
     forward model is a plain gain and ε = A_expected − A_actual.
     """
-    from morf_drake.systems.forward_model import ForwardModel
     from morf_drake.systems.signal import AmplitudeTrackingError, LowPassFilter, TrackingError
 
     te = sc.controller.tracking_error
@@ -740,12 +733,10 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
         delay, error = forward_model_delay_steps(sc), TrackingError(k, te.filter)
     else:
         delay, error = 0, AmplitudeTrackingError(k)
-    fm = builder.AddSystem(ForwardModel(te.forward_model_gain, delay, size=k))
-    fm.set_name("forward_model")
+    expected = _add_forward_model(builder, sc, pick_target, delay, systems)
     error = builder.AddSystem(error)
     error.set_name("tracking_error")
-    builder.Connect(pick_target.get_output_port(), fm.GetInputPort("command"))
-    expected, actual = fm.GetOutputPort("expected"), pick_actual.get_output_port()
+    actual = pick_actual.get_output_port()
     if te.signal_filter is not None:
         # The same single-pole filter on both signals before the error (SPEC 2.3).
         filtered = []
@@ -758,8 +749,22 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
         expected, actual = filtered
     builder.Connect(expected, error.GetInputPort("expected"))
     builder.Connect(actual, error.GetInputPort("actual"))
-    systems["forward_model"], systems["tracking_error"] = fm, error
+    systems["tracking_error"] = error
     return error.GetOutputPort("error")
+
+
+def _add_forward_model(builder, sc: Scenario, pick_target, delay: int, systems: dict):
+    """The forward model (gain, ``delay`` controller steps) on the picked targets; its output."""
+    from morf_drake.systems.forward_model import ForwardModel
+
+    k = pick_target.get_output_port().size()
+    fm = builder.AddSystem(
+        ForwardModel(sc.controller.tracking_error.forward_model_gain, delay, size=k)
+    )
+    fm.set_name("forward_model")
+    builder.Connect(pick_target.get_output_port(), fm.GetInputPort("command"))
+    systems["forward_model"] = fm
+    return fm.GetOutputPort("expected")
 
 
 def base_hold_bushing(sc: Scenario, controls, holds: list):
