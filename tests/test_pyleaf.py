@@ -56,3 +56,27 @@ def test_a_class_with_its_own_witness_functions_keeps_them():
 def test_only_leaf_systems_are_decorated():
     with pytest.raises(TypeError, match="LeafSystem"):
         no_witness_lookup(int)
+
+
+def test_every_python_leaf_system_of_the_package_skips_the_lookup():
+    """Each LeafSystem subclass the package defines carries the decorator (or its own
+    witness functions), so none repeats the failed lookup at every plant step."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import morf_drake
+
+    found = []
+    for info in pkgutil.walk_packages(morf_drake.__path__, "morf_drake."):
+        module = importlib.import_module(info.name)
+        for _, cls in inspect.getmembers(module, inspect.isclass):
+            if cls.__module__ == info.name and issubclass(cls, LeafSystem):
+                found.append(cls)
+    assert len(found) >= 20
+    missing = [
+        cls.__qualname__
+        for cls in found
+        if not any("DoGetWitnessFunctions" in vars(b) for b in cls.__mro__ if b is not LeafSystem)
+    ]
+    assert missing == []

@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.robots.servo import (
     AX_12,
     MX_64,
@@ -106,6 +107,7 @@ def joint_stiffness(
 # --------------------------------------------------------------------------- systems
 
 
+@no_witness_lookup
 class AntagonistCommand(LeafSystem):
     """Joint targets and co-contraction → motor targets (SPEC 3.3 equilibrium mapping).
 
@@ -178,6 +180,7 @@ class AntagonistCommand(LeafSystem):
         output.SetFromVector(out)
 
 
+@no_witness_lookup
 class TendonDrive(LeafSystem):
     """Quadratic elastic tendon pairs between motor rotors and links (model in the module doc).
 
@@ -274,6 +277,7 @@ class TendonDrive(LeafSystem):
         output.SetFromVector(out)
 
 
+@no_witness_lookup
 class SupplyVoltage(LeafSystem):
     """One supply for several servo groups: the input when connected, else the nominal voltage.
 

@@ -33,6 +33,8 @@ from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
 from pydrake.systems.framework import DiagramBuilder, InputPort, LeafSystem, OutputPort
 from pydrake.systems.primitives import Selector, SelectorParams
 
+from morf_drake.pyleaf import no_witness_lookup
+
 if TYPE_CHECKING:  # servo.py imports this module
     from morf_drake.robots.servo import ServoSpec
 
@@ -200,6 +202,7 @@ def add_joint_selectors(builder, plant, joints, name: str):
     )
 
 
+@no_witness_lookup
 class BaseBodyState(LeafSystem):
     """Pose and spatial velocity of one body as plain vectors (for the robot handles).
 

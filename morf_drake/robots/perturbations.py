@@ -36,6 +36,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_int, check_nonnegative, check_positive
 
@@ -67,6 +68,7 @@ def _checked_window(start: float, end: float) -> tuple[float, float]:
     return float(start), float(end)
 
 
+@no_witness_lookup
 class BodyHold(LeafSystem):
     """Hold a point of one body in place from ``start`` to ``end`` (s) with a spring–damper.
 
@@ -401,6 +403,7 @@ def connect_spatial_forces(builder, plant, ports: Sequence) -> None:
     builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())
 
 
+@no_witness_lookup
 class JointSensorNoise(LeafSystem):
     """Add zero-mean Gaussian noise of variance σ² to a vector signal, resampled every period.
 

@@ -30,6 +30,7 @@ from pydrake.systems.primitives import (
     SymbolicVectorSystem,
 )
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.systems.motor import (
     MotorLayer,
     PythonMotorLayer,
@@ -87,6 +88,7 @@ def cpg_next_port(builder, cpg_output_port):
     return None
 
 
+@no_witness_lookup
 class _ModuleMix(LeafSystem):
     """The motor output with the modules: y_0 + Σ_k S_k · y_k per leg (numpy).
 

@@ -30,6 +30,7 @@ from pydrake.geometry import GeometryId, QueryObject
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.rotations import roll_pitch_yaw
 from morf_drake.systems.sensing import OBSTACLE_CUTOFF_DISTANCE, bearing_to_target, wrap_angle
 from morf_drake.validation import check_array, check_int, check_positive, check_range
@@ -50,6 +51,7 @@ HEAD_SENSOR_TILT: float = math.radians(30.0)
 HEAD_SENSOR_RANGE: float = 0.15
 
 
+@no_witness_lookup
 class HeadDistanceSensor(LeafSystem):
     """Binary optic distance sensor on a body: a ray cast through SceneGraph's signed distances.
 
@@ -183,6 +185,7 @@ class HeadDistanceSensor(LeafSystem):
         output.SetAtIndex(0, 1.0 if d < self.get_cutoff(context) else 0.0)
 
 
+@no_witness_lookup
 class BodyOrientation(LeafSystem):
     """IMU orientation of the base: roll, pitch, yaw from its pose (``morf_drake.rotations``).
 
@@ -228,6 +231,7 @@ class BodyOrientation(LeafSystem):
         output.SetFromVector(roll_pitch_yaw(q))
 
 
+@no_witness_lookup
 class TargetBearing(LeafSystem):
     """Bearing from the base to a target, and the heading error yaw − bearing.
 
@@ -292,6 +296,7 @@ class TargetBearing(LeafSystem):
         output.SetAtIndex(0, wrap_angle(self._yaw(context) - bearing))
 
 
+@no_witness_lookup
 class FootContacts(LeafSystem):
     """Which feet touch anything, from the plant's contact results (for slippage on terrain).
 

@@ -47,6 +47,7 @@ from pydrake.systems.primitives import (
 )
 
 from morf_drake.layout import morf_joint_limits
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.systems.premotor import DEFAULT_NUM_KERNELS, bind_arguments
 from morf_drake.systems.symbolic import (
     parameter_source,
@@ -283,6 +284,7 @@ class _MotorLayout:
                 self.set_module_weights(context, p, chunk)
 
 
+@no_witness_lookup
 class _ModuleGains(LeafSystem):
     """S_k per leg for every module, 0 where a module is off (disabled or unconnected).
 
@@ -579,6 +581,7 @@ class MotorLayer(_PerceptronMotor, _MotorLayout, Diagram):
         self._enable_ports = {m: self.GetInputPort(f"enable_{m}") for m in self.modules}
 
 
+@no_witness_lookup
 class PythonMotorLayer(_MotorLayout, LeafSystem):
     """The motor layer as one Python ``LeafSystem`` (numpy, once per controller step).
 

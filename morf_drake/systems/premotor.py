@@ -30,6 +30,7 @@ from pydrake.symbolic import Variable, exp
 from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.systems.so2 import SO2_REFERENCE_INITIAL_STATE, so2_step
 from morf_drake.systems.symbolic import (
     parameter_source,
@@ -274,6 +275,7 @@ class RbfLayer(_RbfParameterSource, _RbfSpec, Diagram):
         self.kernels_delayed_output_port = self.GetOutputPort("kernels_delayed")
 
 
+@no_witness_lookup
 class PythonRbfLayer(_RbfSpec, LeafSystem):
     """The RBF layer as one Python ``LeafSystem`` (numpy, two outputs per controller step).
 
@@ -344,6 +346,7 @@ class PythonRbfLayer(_RbfSpec, LeafSystem):
         output.SetFromVector(self._activations(context, -1.0))
 
 
+@no_witness_lookup
 class HalfPeriodDelay(LeafSystem):
     """Delay line for the CPG state by half its period, estimated online from o0's maxima.
 

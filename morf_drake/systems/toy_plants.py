@@ -18,6 +18,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain, VectorLogSink
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.systems.forward_model import ForwardModel
 from morf_drake.systems.frequency_adapter import FrequencyAdapter
 from morf_drake.systems.learners import LearnerParameters
@@ -27,6 +28,7 @@ from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_int, check_positive, check_range
 
 
+@no_witness_lookup
 class RateLimitedJoint(LeafSystem):
     """A position-controlled joint whose speed is limited to v (toy servo).
 

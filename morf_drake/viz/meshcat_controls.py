@@ -17,6 +17,7 @@ from __future__ import annotations
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_positive
 
@@ -49,6 +50,7 @@ def blockable_bodies(robot_name: str) -> list[str]:
 # --------------------------------------------------------------------------- sources
 
 
+@no_witness_lookup
 class MeshcatSliderSource(LeafSystem):
     """Output a Meshcat slider's value, sampled every controller period.
 
@@ -94,6 +96,7 @@ class MeshcatSliderSource(LeafSystem):
         )
 
 
+@no_witness_lookup
 class MeshcatToggleSource(LeafSystem):
     """Output 1 or 0, flipped by each click of a Meshcat button, sampled every controller period.
 
