@@ -136,21 +136,32 @@ CLI_CASES: dict[str, tuple[list[str], list[str]]] = {
 #: The module scenario, run through the Python API in a child process; it
 #: writes table.csv and summary.json into the folder given as argv[1].
 MODULE_CASE = r"""
-import json, sys
+import importlib, json, sys
 from pathlib import Path
 import numpy as np
 out = Path(sys.argv[1]); out.mkdir(parents=True, exist_ok=True)
-from morf_drake.metrics import summarize
-try:  # the package's layout after the one-way-house change
-    from morf_drake.module_case import built_module_case
-    built, simulate = built_module_case()
+
+def first(name, *modules):  # the same function where the package keeps it now, or kept before
+    for m in modules:
+        try:
+            return getattr(importlib.import_module(m), name)
+        except (ImportError, AttributeError):
+            pass
+    raise ImportError(name)
+
+summarize = first("summarize", "morf_drake.metrics")
+simulate = first("simulate", "morf_drake.simulation", "morf_drake.run")
+environment = first("environment", "morf_drake.robots.scenes", "morf_drake.learning.environments")
+policy = first("resolve_policy_name", "morf_drake.policy.names", "morf_drake.learning.module_task")
+base = str(policy("base_walking_s1"))
+try:  # one builder: the scenes and modules are sections of the scenario
+    module_case = first("module_case_scenario", "morf_drake.scenario")
+    build = first("build_scenario", "morf_drake.build")
+    built = build(module_case(4.0, base, environment("plate", height=0.04), ["obstacle"]))
 except ImportError:
-    from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
-    from morf_drake.learning.module_task import resolve_policy_name
-    from morf_drake.learning.environments import environment
-    from morf_drake.run import simulate
-    sc = module_scenario(4.0, policy_file=str(resolve_policy_name("base_walking_s1")))
-    built = build_module_scenario(sc, environment("plate", height=0.04), ["obstacle"])
+    scenario = first("module_scenario", "morf_drake.learning.module_diagram")
+    build = first("build_module_scenario", "morf_drake.learning.module_diagram")
+    built = build(scenario(4.0, policy_file=base), environment("plate", height=0.04), ["obstacle"])
 table = simulate(built)
 names = sorted(table)
 with (out / "table.csv").open("w") as f:
@@ -223,9 +234,10 @@ def run_case(name: str, scratch: Path) -> dict[str, str]:
     return {f"{name}/{f}": digest(out / f) for f in files}
 
 
-def run_all(names: list[str], workers: int) -> dict[str, str]:
+def run_all(names: list[str], workers: int, keep: str = "") -> dict[str, str]:
     with tempfile.TemporaryDirectory() as d:
-        scratch = Path(d)
+        scratch = Path(keep) if keep else Path(d)
+        scratch.mkdir(parents=True, exist_ok=True)
         with ThreadPoolExecutor(workers) as pool:
             parts = list(pool.map(lambda n: run_case(n, scratch), names))
     result: dict[str, str] = {}
@@ -241,8 +253,9 @@ def main(argv=None) -> int:
     g.add_argument("--compare", metavar="FILE", help="compare with the checksums in FILE")
     p.add_argument("--cases", nargs="+", default=[*CLI_CASES, "module"], help="cases to run")
     p.add_argument("--workers", type=int, default=2, help="cases run at once (default 2)")
+    p.add_argument("--keep", metavar="DIR", default="", help="keep the outputs in DIR")
     args = p.parse_args(argv)
-    got = run_all(args.cases, args.workers)
+    got = run_all(args.cases, args.workers, args.keep)
     if args.record:
         Path(args.record).write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
         for k, v in sorted(got.items()):

@@ -20,7 +20,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, MatrixGain
 
-from morf_drake.analysis import measure_amplitude
+from morf_drake.measures import measure_amplitude
 from morf_drake.robots.sled_leg import SledLegOptions, add_sled_leg
 from morf_drake.systems.so2 import SO2Oscillator
 from morf_drake.timing import hz_to_phi

@@ -12,7 +12,7 @@ Prints, per robot and mechanism, mean ± SD over the trials of the amplitude
 error, the sample-wise BC error, CoT, final φ, mean φ, distance and mean
 speed, how many trials ended at the φ floor (0.03) or ceiling (0.6), and per
 robot the ordering of each error and the CoT with Welch's and Mann–Whitney's
-p between neighbours (``morf_drake.sweeps.analysis.compare``). Writes
+p between neighbours (``morf_drake.study.statistics.compare``). Writes
 ``e4_phi_<robot>.png`` into ``--images``: φ against time per mechanism,
 mean ± SD band and every trial as a thin line, the power cut shaded.
 """
@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from morf_drake.sweeps import analysis
-from morf_drake.sweeps.store import read_results
+from morf_drake.study import statistics as analysis
+from morf_drake.study.store import read_results
 
 METRICS = (
     ("amplitude_error", "amplitude error (rad)", ".4f"),

@@ -38,8 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-from morf_drake.learning.runner import learn
 from morf_drake.learning.task import load_task, rollout_scenario
+from morf_drake.learning.train import learn
 
 #: Plant step of the timed runs, the bundled task's: 1/90 s, the largest step
 #: ``benchmarks/time_step.py`` keeps within 5 % of 1 ms both open loop (speed,
@@ -106,7 +106,7 @@ def fresh_rollout(step: float) -> dict:
 
 def _timed_batches(marks: list):
     """Patch the runner's executor so that each iteration's batch records (start, end)."""
-    import morf_drake.learning.runner as runner
+    import morf_drake.learning.train as runner
 
     original = runner._executor
 
@@ -207,7 +207,7 @@ def main() -> None:
     if args.step_check or args.step_check_only:
         theta = None
         if args.policy:
-            from morf_drake.learning.policy_files import read_policy
+            from morf_drake.policy.files import read_policy
 
             theta = read_policy(args.policy).base_weights.ravel()
         out["step_check"] = step_check(theta)

@@ -22,7 +22,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from morf_drake.learning.study import LearningStudyError, run_timing
+from morf_drake.study.learning import LearningStudyError, run_timing
 
 HEADER = (
     "| run | module | iterations (planned) | roll-outs | roll-out (s) | simulated (min) | "

@@ -82,13 +82,13 @@ def _fourier(t, y, f):
 
 def run_point(args) -> dict:
     label, base, overrides, phi, duration = args
-    from morf_drake.analysis import measure_frequency, upward_crossings
     from morf_drake.build import build_scenario, forward_model_delay_steps
+    from morf_drake.measures import measure_frequency, upward_crossings
     from morf_drake.metrics import summarize
     from morf_drake.robots.servo import SERVO_SPECS
     from morf_drake.run import simulate
     from morf_drake.scenario import load_scenario
-    from morf_drake.sweeps.worker import _cycle_amplitude
+    from morf_drake.study.worker import _cycle_amplitude
 
     sc = load_scenario(base, [*overrides, f"controller.phi0={phi}", f"duration={duration}"])
     built = build_scenario(sc)

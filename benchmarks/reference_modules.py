@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 
-from morf_drake.learning.environments import random_heights
 from morf_drake.learning.module_eval import (
     MODULE_SETUP,
     evaluate,
@@ -36,8 +35,9 @@ from morf_drake.learning.module_eval import (
     summarise,
     summary_line,
 )
-from morf_drake.learning.policy_files import read_reference_job
 from morf_drake.paths import reference_dir
+from morf_drake.policy.files import read_reference_job
+from morf_drake.robots.scenes import random_heights
 
 
 def reference_weights(module: str):

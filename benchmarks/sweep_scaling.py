@@ -15,7 +15,7 @@
    loaded machine: N MORF points (3 s each) one after the other in one
    local worker process, in one Dask worker with Dask's default settings,
    and in one with the study's settings
-   (``morf_drake.sweeps.executors.QUIET_WORKER_CONFIG``); per point (the
+   (``morf_drake.executors.QUIET_WORKER_CONFIG``); per point (the
    first, which imports and builds, apart) the CPU seconds of the whole
    worker process, all its threads (``time.process_time``), and the wall
    time; plus each executor's start-up and shut-down wall time.
@@ -39,8 +39,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from morf_drake.sweeps.engine import run_study
-from morf_drake.sweeps.study import study_from_raw
+from morf_drake.study.engine import run_study
+from morf_drake.study.spec import study_from_raw
 
 
 def _study(scenario: str, n: int, duration: float, lo: float, hi: float):
@@ -90,8 +90,8 @@ def _timed(study, folder: Path, **kw) -> float:
 
 BIG_CHILD = """
 import resource, sys, time
-from morf_drake.sweeps.engine import run_study
-from morf_drake.sweeps.study import study_from_raw
+from morf_drake.study.engine import run_study
+from morf_drake.study.spec import study_from_raw
 n, out = int(sys.argv[1]), sys.argv[2]
 raw = {"base": {"scenario": "sled_light_none", "duration": 0.1},
        "axes": [{"key": "controller.phi0", "values": f"linspace(0.05, 0.5, {n})"}]}
@@ -104,7 +104,7 @@ print(f"{o.ok} {o.failed} {time.perf_counter() - t0:.1f} "
 
 def _cpu_timed_task(task: dict) -> tuple[float, float]:
     """Run one point; (CPU s of this whole process, wall s)."""
-    from morf_drake.sweeps.worker import run_task
+    from morf_drake.study.worker import run_task
 
     c0, w0 = time.process_time(), time.perf_counter()
     run_task(task)
@@ -118,9 +118,9 @@ def _cpu_probe(n: int, rounds: int) -> None:
     import dask
     from distributed import Client, LocalCluster
 
-    from morf_drake.sweeps.engine import point_task
-    from morf_drake.sweeps.executors import QUIET_WORKER_CONFIG
-    from morf_drake.sweeps.study import study_points
+    from morf_drake.executors import QUIET_WORKER_CONFIG
+    from morf_drake.study.engine import point_task
+    from morf_drake.study.spec import study_points
 
     study = _study("morf_open_loop", n, 3.0, 0.1, 0.4)
     tasks = [point_task(study, p) for p in study_points(study)]

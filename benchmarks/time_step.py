@@ -47,7 +47,7 @@ TOLERANCE = 0.05
 
 
 def _reference_gait(builder):
-    from morf_drake.learning.policy_files import read_reference_job
+    from morf_drake.policy.files import read_reference_job
     from morf_drake.systems.cpg_rbf import add_cpg_rbf
     from morf_drake.systems.so2 import SO2Oscillator
 
@@ -127,7 +127,7 @@ def walk(time_step: float, duration: float, gait_name: str = "auto") -> dict:
 
 def reference_theta(task) -> tuple[np.ndarray, str]:
     """θ (indirect) of the reference base policy, else of ``task``'s initial weights."""
-    from morf_drake.learning.policy_files import read_reference_job
+    from morf_drake.policy.files import read_reference_job
 
     ref = reference_dir()
     path = ref / "cpg_rbfn_framework" / "RL_job_base.json" if ref else None
@@ -180,8 +180,8 @@ def rollout_step_check(theta, what: str, steps=STEPS) -> list[dict]:
 def _rollout_checks(policy: str) -> None:
     from importlib import resources
 
-    from morf_drake.learning.policy_files import read_policy
     from morf_drake.learning.task import load_task
+    from morf_drake.policy.files import read_policy
 
     theta, what = reference_theta(load_task("base_walking"))
     path = policy or resources.files("morf_drake.learning.policies") / "base_walking_s1.json"

@@ -15,7 +15,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from morf_drake.analysis import measure_frequency
+from morf_drake.measures import measure_frequency
 from morf_drake.systems import SO2Oscillator
 from morf_drake.timing import phi_to_hz
 

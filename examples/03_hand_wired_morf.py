@@ -16,8 +16,8 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
-from morf_drake.gaits import cpg_gait
 from morf_drake.robots import MorfOptions, add_morf
+from morf_drake.robots.gaits import cpg_gait
 from morf_drake.robots.perturbations import piecewise_constant_source
 from morf_drake.runner import Runner
 from morf_drake.systems import ForwardModel, FrequencyAdapter, SO2Oscillator, TrackingError

@@ -17,7 +17,7 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
-from morf_drake.learning.designed_gait import designed_base_weights
+from morf_drake.policy.designed_gait import designed_base_weights
 from morf_drake.robots import add_morf
 from morf_drake.robots.perturbations import piecewise_constant_source
 from morf_drake.runner import Runner

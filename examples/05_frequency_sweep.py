@@ -16,8 +16,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from morf_drake.sweeps.engine import run_study
-from morf_drake.sweeps.study import study_from_raw
+from morf_drake.study.engine import run_study
+from morf_drake.study.spec import study_from_raw
 from morf_drake.timing import phi_to_hz
 
 QUICK = os.environ.get("MORF_DRAKE_QUICK") == "1"

@@ -186,7 +186,7 @@ def build_scenario(scenario: Scenario, meshcat=None, controls=None, *, keep=None
     ``controls`` (optional) replaces the scheduled supply voltage, module
     enables and blocking windows, and the fixed φ of a run without
     adaptation, by sources it adds itself (e.g. Meshcat sliders and buttons,
-    :class:`morf_drake.viz.meshcat_controls.MeshcatControls`). It provides
+    :class:`morf_drake.interactive.controls.MeshcatControls`). It provides
     ``supply_voltage_port(builder, initial)``, ``phi_port(builder, phi0)``,
     ``module_enable_port(builder, module, initial)`` (output ports) and
     ``block_force_ports(builder, robot)`` (a list of spatial-force outputs).
@@ -368,7 +368,7 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0, phi_input: bool = 
 
 def _add_cpg_gait(builder, sc: Scenario, robot, cpg_out):
     """The robot's CPG gait ``q_d = D·o + y0`` (an AffineSystem), clipped to the joint limits."""
-    from morf_drake.gaits import cpg_gait
+    from morf_drake.robots.gaits import cpg_gait
 
     # Clipped to the joints' limits, as the motor layer does for CPG-RBF patterns.
     return cpg_gait(robot).add_to(builder, cpg_out, robot)
@@ -562,7 +562,7 @@ def _add_rbf_pattern(
         base, module_weights, encoding = _read_policy_file(path, pol.kernels)
         modules = sorted(set(modules) | set(module_weights))
     else:
-        from morf_drake.learning.designed_gait import designed_base_weights
+        from morf_drake.policy.designed_gait import designed_base_weights
 
         # The robot's own CPG gait, as RBF weights (MORF's numbers).
         base = designed_base_weights(
@@ -620,7 +620,7 @@ def _add_rbf_pattern(
 
 def _read_policy_file(path, kernels: int) -> tuple[np.ndarray, dict, str]:
     """(base weights, module weights, encoding) of a project or reference policy file."""
-    from morf_drake.learning.policy_files import read_policy, read_reference_job
+    from morf_drake.policy.files import read_policy, read_reference_job
 
     try:
         policy = read_policy(path)

@@ -23,7 +23,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from morf_drake.analysis import settling_time
+from morf_drake.measures import settling_time
 
 #: Gravity used for the cost of transport, as in the papers (SPEC 2.11).
 G_PAPERS = 9.82

@@ -535,7 +535,7 @@ def run_scenario(
 ) -> RunResult:
     """Build, simulate and write the outputs of one scenario (see ``morf-drake run``).
 
-    ``interactive``: True or an :class:`~morf_drake.viz.interactive.InteractiveOptions`
+    ``interactive``: True or an :class:`~morf_drake.interactive.session.InteractiveOptions`
     runs an interactive Meshcat session (implies ``meshcat``) instead of a
     fixed-duration run; the outputs then describe the session.
     """
@@ -611,7 +611,7 @@ def _interactive_session(scenario, mc, out_dir: Path, interactive):
     """The interactive session ``run_scenario`` was asked for, or None."""
     if not interactive:
         return None
-    from morf_drake.viz.interactive import InteractiveOptions, InteractiveSession
+    from morf_drake.interactive.session import InteractiveOptions, InteractiveSession
 
     options = interactive if isinstance(interactive, InteractiveOptions) else InteractiveOptions()
     if options.replay_dir is None:

@@ -52,7 +52,7 @@ robot.plant:
   doc: "Drake's MultibodyPlantConfig of the robot's plant (null: the robot's own; fields left out take Drake's defaults); robot.time_step, when set, takes precedence over its time_step, which must be in [1e-5, 1/60] s"
 controller.pattern:
   unit: ""
-  doc: 'cpg: the robot''s CPG gait (morf_drake.gaits); cpg_rbf: RBF premotor + motor layer'
+  doc: 'cpg: the robot''s CPG gait (morf_drake.robots.gaits); cpg_rbf: RBF premotor + motor layer'
   choices: PATTERNS
 controller.phi0:
   unit: rad/step

@@ -35,7 +35,6 @@ from pathlib import Path
 
 import numpy as np
 
-from morf_drake.learning.environments import random_heights
 from morf_drake.learning.module_eval import (
     ModuleTrials,
     roll_reduction,
@@ -45,9 +44,10 @@ from morf_drake.learning.module_eval import (
     warmup_steps,
 )
 from morf_drake.learning.module_task import environment_preset
-from morf_drake.learning.policy_files import read_policy
-from morf_drake.learning.runner import read_learning_csv
 from morf_drake.learning.task import load_task, rollout_scenario
+from morf_drake.learning.train import read_learning_csv
+from morf_drake.policy.files import read_policy
+from morf_drake.robots.scenes import random_heights
 from morf_drake.scenario import dump_scenario
 
 #: The learning.csv column that tracks each module's outcome, and its label.
@@ -153,7 +153,7 @@ def run_trial(job: dict) -> dict:
 
 def evaluate_runs(runs: list[Path], args) -> list[dict]:
     """All trials of all runs (base-alone trials shared by runs with the same base and terrain)."""
-    from morf_drake.sweeps import executors
+    from morf_drake import executors
 
     setups = [_setup(run, args) for run in runs]
     seeds = list(range(args.trials))

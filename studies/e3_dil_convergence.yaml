@@ -59,7 +59,7 @@ report:
     **Converged φ beside φ\*(β).** The DIL settles where the NA curve's
     amplitude error reaches the bias: compare the table's "mean φ of the last
     30 s" with "predicted set point φ*(β = 0.008)" read off the NA sweep at
-    the same supply (`morf_drake.sweeps.analysis.predicted_set_point`). The
+    the same supply (`morf_drake.study.statistics.predicted_set_point`). The
     knee table's `DIL` row is not a curve (φ0 is only the DIL's start) and is
     to be ignored.
 

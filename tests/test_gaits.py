@@ -5,7 +5,6 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from morf_drake.gaits import CPG_AMPLITUDE, GAIT_ROBOTS, cpg_gait
 from morf_drake.layout import MORF_START_POSTURE
 from morf_drake.robots import (
     MorfOptions,
@@ -15,6 +14,7 @@ from morf_drake.robots import (
     add_sled_leg,
     registry,
 )
+from morf_drake.robots.gaits import CPG_AMPLITUDE, GAIT_ROBOTS, cpg_gait
 from morf_drake.runner import Runner
 from morf_drake.scenario import RobotConfig
 from morf_drake.systems import SO2Oscillator

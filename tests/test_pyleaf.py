@@ -69,6 +69,8 @@ def test_every_python_leaf_system_of_the_package_skips_the_lookup():
 
     found = []
     for info in pkgutil.walk_packages(morf_drake.__path__, "morf_drake."):
+        if info.name.endswith(".__main__"):  # runs the command line when imported
+            continue
         module = importlib.import_module(info.name)
         for _, cls in inspect.getmembers(module, inspect.isclass):
             if cls.__module__ == info.name and issubclass(cls, LeafSystem):

@@ -5,8 +5,8 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from morf_drake.analysis import measure_frequency
 from morf_drake.build import build_scenario
+from morf_drake.measures import measure_frequency
 from morf_drake.run import simulate
 from morf_drake.runner import Runner
 from morf_drake.scenario import load_scenario

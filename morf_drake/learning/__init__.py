@@ -17,7 +17,7 @@ the calling script: keep a script's top-level code under
 are imported on first use (they pull in the scenario and simulation code).
 """
 
-from morf_drake.learning.policy_files import (
+from morf_drake.policy.files import (
     Policy,
     ReferenceJob,
     policy_from_reference,
@@ -28,9 +28,9 @@ from morf_drake.learning.policy_files import (
 
 #: Names imported lazily: name -> module.
 _LAZY = {
-    "learn": "morf_drake.learning.runner",
-    "LearnOutcome": "morf_drake.learning.runner",
-    "read_learning_csv": "morf_drake.learning.runner",
+    "learn": "morf_drake.learning.train",
+    "LearnOutcome": "morf_drake.learning.train",
+    "read_learning_csv": "morf_drake.learning.train",
     "load_task": "morf_drake.learning.task",
     "LearningTask": "morf_drake.learning.task",
     "Pibb": "morf_drake.learning.pibb",

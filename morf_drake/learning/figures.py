@@ -49,7 +49,7 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
     """Every condition's mean ± SD over repetitions, one panel per quantity.
 
     ``curves``: condition → quantity → one per-iteration curve per repetition
-    (as :func:`morf_drake.learning.study.study_curves` returns); panels for the
+    (as :func:`morf_drake.study.learning.study_curves` returns); panels for the
     quantities of ``_STUDY_PANELS`` that every condition has. ``reference``:
     (iterations, mean reward) curves drawn grey in the reward panel.
     """
@@ -89,7 +89,7 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
     ``reference``: optional list of (iterations, mean reward) curves drawn for
     comparison (e.g. the original learning logs).
     """
-    from morf_drake.learning.runner import read_learning_csv
+    from morf_drake.learning.train import read_learning_csv
 
     plt = _pyplot()
     paths = [csv_paths] if isinstance(csv_paths, str | Path) else list(csv_paths)

@@ -40,9 +40,9 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from morf_drake import build
 from morf_drake.build import BuiltScenario
-from morf_drake.learning.environments import ENVIRONMENTS, add_scenes, environment
 from morf_drake.robots import registry as robots_registry
 from morf_drake.robots.morf import MorfHandles
+from morf_drake.robots.scenes import ENVIRONMENTS, add_scenes, environment
 from morf_drake.scenario import NoAdaptation, Scenario, ScenarioError, resolve_policy_path
 from morf_drake.systems import module_sensors, sensing
 from morf_drake.systems.motor import REFERENCE_MODULES
@@ -91,7 +91,7 @@ def _environments(envs) -> tuple:
 
 def _policy_weights(sc: Scenario):
     """(base weights, {module: weights}) from ``controller.policy.file`` (or None, {})."""
-    from morf_drake.learning.policy_files import read_policy, read_reference_job
+    from morf_drake.policy.files import read_policy, read_reference_job
 
     pol = sc.controller.policy
     if not pol.file:
@@ -129,7 +129,7 @@ def build_module_scenario(
     """MORF with the environments, the module sensors and their motor-layer modules.
 
     ``environments``: a preset name of
-    :data:`~morf_drake.learning.environments.ENVIRONMENTS`, one environment
+    :data:`~morf_drake.robots.scenes.ENVIRONMENTS`, one environment
     or a sequence. ``modules``: motor-layer modules to add (default: those
     the environments train, and those with weights). ``base_weights``: the
     base pattern (default: the scenario's policy file); ``module_weights``:

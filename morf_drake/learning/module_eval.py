@@ -30,13 +30,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from morf_drake.learning.environments import environment
 from morf_drake.learning.module_diagram import (
     REFERENCE_HEADING_SIGN,
     REFERENCE_ROLL_SIGN,
     build_module_scenario,
     module_scenario,
 )
+from morf_drake.robots.scenes import environment
 
 #: Statistics skip the samples before this time (s), SPEC 2.10.
 STATS_START = 1.3

@@ -43,9 +43,9 @@ from pathlib import Path
 import numpy as np
 
 from morf_drake.learning.encodings import Encoding
-from morf_drake.learning.environments import ENVIRONMENTS, MAX_OBSTACLE_HEIGHT, environment
 from morf_drake.learning.module_rewards import MODULE_REWARD_WEIGHTS
 from morf_drake.learning.rewards import RewardSettings, gait_metrics, get_reward
+from morf_drake.robots.scenes import ENVIRONMENTS, MAX_OBSTACLE_HEIGHT, environment
 
 #: Modules a task can learn (those with a sensor and an environment).
 LEARNABLE_MODULES: tuple[str, ...] = ("obstacle", "tilt", "direction")
@@ -101,7 +101,7 @@ def canonical_policy_name(text: str, base_dir: str = "") -> str:
 
 def read_base_weights(path: Path, num_kernels: int) -> tuple[np.ndarray, str]:
     """(base weights, motor encoding) of a project policy or a reference job file."""
-    from morf_drake.learning.policy_files import read_policy, read_reference_job
+    from morf_drake.policy.files import read_policy, read_reference_job
 
     try:
         pol = read_policy(path)
@@ -289,8 +289,8 @@ class ModulePlan:
         ]
 
     def policy(self, theta, *, kind: str, iteration: int, reward):
-        from morf_drake.learning.policy_files import Policy
-        from morf_drake.learning.runner import policy_of
+        from morf_drake.learning.train import policy_of
+        from morf_drake.policy.files import Policy
 
         pol = policy_of(
             self.task, self.encoding, theta, kind=kind, iteration=iteration, reward=reward
@@ -316,7 +316,7 @@ def built_module_rollout(task: dict):
     """The module roll-out Diagram of ``task`` in this process (built on first use)."""
     from morf_drake.learning.module_diagram import build_module_scenario
     from morf_drake.scenario import scenario_from_yaml
-    from morf_drake.sweeps.worker import cached_build
+    from morf_drake.study.worker import cached_build
 
     key = (task["scenario"], task["module"], task["preset"], task["height"], tuple(task["signs"]))
 
@@ -424,8 +424,8 @@ def replay_module_policy(task, policy_path, html_path) -> Path:
 
     from morf_drake.learning.module_diagram import build_module_scenario
     from morf_drake.learning.module_eval import ModuleTrials
-    from morf_drake.learning.policy_files import read_policy
     from morf_drake.learning.task import rollout_scenario
+    from morf_drake.policy.files import read_policy
     from morf_drake.viz.meshcat import start_meshcat, write_html_replay
 
     m = task.module.name

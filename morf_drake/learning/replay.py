@@ -10,9 +10,9 @@ def replay_policy(task, policy_path, html_path) -> Path:
     from pydrake.geometry import MeshcatParams
 
     from morf_drake.build import build_scenario
-    from morf_drake.learning.policy_files import read_policy
     from morf_drake.learning.rollout import simulate_rollout
     from morf_drake.learning.task import rollout_scenario
+    from morf_drake.policy.files import read_policy
     from morf_drake.viz.meshcat import start_meshcat, write_html_replay
 
     if task.module.name:  # a module task replays in its environment, with its module

@@ -125,7 +125,7 @@ def built_rollout(scenario_yaml: str, reward: str | None = None) -> RolloutDiagr
     """
     from morf_drake.build import build_scenario
     from morf_drake.scenario import scenario_from_yaml
-    from morf_drake.sweeps.worker import cached_build
+    from morf_drake.study.worker import cached_build
 
     keep = None if reward is None else lean_columns(reward)
 
@@ -155,7 +155,7 @@ def simulate_rollout(built, weights, seed: int = 0):
     """
     from morf_drake.monitor import RunAborted
     from morf_drake.run import simulate
-    from morf_drake.sweeps.worker import set_context_values
+    from morf_drake.study.worker import set_context_values
 
     if isinstance(built, RolloutDiagram):
         rd, built = built, built.built

@@ -123,7 +123,7 @@ class InitialConfig:
 
 @dataclass
 class ModuleEnvironmentConfig:
-    """The environment a module is learned in (``morf_drake.learning.environments``).
+    """The environment a module is learned in (``morf_drake.robots.scenes``).
 
     ``preset``: a name of ``ENVIRONMENTS`` ("" = the module's own: plate,
     platform, target_right); ``height``: the plate's / platform's height (m;

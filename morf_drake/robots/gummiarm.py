@@ -86,10 +86,8 @@ from morf_drake.robots.gummiarm_drive import (  # noqa: F401  (re-exported)
 from morf_drake.robots.handles import (
     RobotHandles,
     add_base_body_state,
-    add_joint_selectors,
-    add_selector,
-    select_rows,
 )
+from morf_drake.robots.selectors import add_joint_selectors, add_selector, select_rows
 from morf_drake.robots.servo import (
     ServoSpec,
     add_servos,

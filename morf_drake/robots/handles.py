@@ -1,4 +1,4 @@
-"""What every robot builder returns (typed handles) and the selector and body-state helpers.
+"""What every robot builder returns (typed handles) and the body-state helper.
 
 Builders add a robot in two steps around ``plant.Finalize()``: a model step
 (``add_morf_model``, ``add_sled_leg_model``, ``add_gummiarm_model``) that adds
@@ -10,18 +10,14 @@ servos and sensor ports and returns the robot's handles. The handles are a
 systems inside the user's ``DiagramBuilder``, ready for ``builder.Connect`` or
 ``builder.ExportInput/ExportOutput``.
 
-Helpers used by every builder: :func:`add_selector` (Drake's C++ ``Selector``:
-one-hot picks of vector elements from one or more ports),
-:func:`add_state_selector` and :func:`add_joint_selectors` (picks of the
-plant's state) and :func:`add_base_body_state` (pose and velocity of a body
-that is not a floating base).
+:func:`add_base_body_state` gives the pose and velocity of a body that is not
+a floating base; the selector helpers every builder uses are in
+:mod:`morf_drake.robots.selectors`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -30,13 +26,10 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
-from pydrake.systems.framework import DiagramBuilder, InputPort, LeafSystem, OutputPort
-from pydrake.systems.primitives import Selector, SelectorParams
+from pydrake.systems.framework import InputPort, LeafSystem, OutputPort
 
 from morf_drake.pyleaf import no_witness_lookup
-
-if TYPE_CHECKING:  # servo.py imports this module
-    from morf_drake.robots.servo import ServoSpec
+from morf_drake.robots.servo import ServoSpec
 
 
 @dataclass(kw_only=True)
@@ -135,71 +128,6 @@ class RobotHandles:
             if getattr(self, name) is not None:
                 out[name] = getattr(self, name)
         return out
-
-
-def add_selector(
-    builder: DiagramBuilder,
-    sources: Sequence[OutputPort | int],
-    picks: Sequence[tuple[int, int]],
-    name: str,
-) -> Selector:
-    """A C++ ``Selector`` named ``name`` whose one output picks ``picks`` from ``sources``.
-
-    ``sources``: per input, an OutputPort (connected here; its size is the
-    input's) or an int size (the input is left for the caller to connect).
-    ``picks``: (input index, element index) per output element, in order.
-    Inputs are named ``u0``, ``u1``, …; the output ``y0``.
-    """
-    P = SelectorParams
-    sizes = [s if isinstance(s, int) else s.size() for s in sources]
-    for k, (i, j) in enumerate(picks):
-        if not (0 <= i < len(sizes) and 0 <= j < sizes[i]):
-            raise ValueError(f"picks[{k}] = {(i, j)} is outside the inputs of sizes {sizes}")
-    params = P(
-        inputs=[P.InputPortParams(name=f"u{i}", size=n) for i, n in enumerate(sizes)],
-        outputs=[
-            P.OutputPortParams(
-                name="y0",
-                selections=[
-                    P.OutputSelection(input_port_index=int(i), input_offset=int(j))
-                    for i, j in picks
-                ],
-            )
-        ],
-    )
-    selector = builder.AddSystem(Selector(params))
-    selector.set_name(name)
-    for i, src in enumerate(sources):
-        if not isinstance(src, int):
-            builder.Connect(src, selector.get_input_port(i))
-    return selector
-
-
-def select_rows(builder: DiagramBuilder, source: OutputPort, rows: Sequence[int], name: str):
-    """Output port (``len(rows)``) of a :func:`add_selector` picking ``rows`` of ``source``."""
-    return add_selector(builder, [source], [(0, int(r)) for r in rows], name).get_output_port(0)
-
-
-def add_state_selector(builder, plant, rows: Sequence[int], name: str):
-    """Output port (``len(rows)``) picking ``rows`` of the plant's state (q, then v)."""
-    return select_rows(builder, plant.get_state_output_port(), rows, name)
-
-
-def add_joint_selectors(builder, plant, joints, name: str):
-    """Output ports (q, v) of the 1-DoF ``joints``, in their order, from the plant's state.
-
-    Two :func:`add_state_selector` Selectors, ``{name}_joint_positions`` and
-    ``{name}_joint_velocities``.
-    """
-    nq = plant.num_positions()
-    return (
-        add_state_selector(
-            builder, plant, [j.position_start() for j in joints], f"{name}_joint_positions"
-        ),
-        add_state_selector(
-            builder, plant, [nq + j.velocity_start() for j in joints], f"{name}_joint_velocities"
-        ),
-    )
 
 
 @no_witness_lookup

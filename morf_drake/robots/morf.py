@@ -60,10 +60,8 @@ from morf_drake.paths import models_dir
 from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.robots.handles import (
     RobotHandles,
-    add_joint_selectors,
-    add_selector,
-    add_state_selector,
 )
+from morf_drake.robots.selectors import add_joint_selectors, add_selector, add_state_selector
 from morf_drake.robots.servo import XM430_W350, ServoSpec, add_servos, configure_servo_joints
 from morf_drake.robots.terrain import (
     TERRAINS,

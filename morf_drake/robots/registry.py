@@ -26,8 +26,9 @@ from typing import Any
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 
-from morf_drake import gaits
-from morf_drake.gaits import (  # noqa: F401  (the gait numbers live in gaits; re-exported)
+from morf_drake.layout import NUM_LEGS
+from morf_drake.robots import gaits
+from morf_drake.robots.gaits import (  # noqa: F401  (the gait numbers live in gaits; re-exported)
     CPG_AMPLITUDE,
     GUMMIARM_SAW_AMPLITUDE,
     MORF_BC_AMPLITUDE,
@@ -37,7 +38,6 @@ from morf_drake.gaits import (  # noqa: F401  (the gait numbers live in gaits; r
     SLED_CF_STANCE,
     SLED_FT_STANCE,
 )
-from morf_drake.layout import NUM_LEGS
 from morf_drake.robots.handles import RobotHandles
 from morf_drake.robots.terrain import ContactMaterial, add_terrain
 
@@ -187,7 +187,7 @@ def nominal_current_limit(handles: RobotHandles) -> float:
 def cpg_gait(cfg, handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
     """(D, y0) of the robot's default CPG gait, ``q_d = D · (o0, o1) + y0`` (rad).
 
-    See :func:`morf_drake.gaits.cpg_gait` (by robot name or handles) for the
+    See :func:`morf_drake.robots.gaits.cpg_gait` (by robot name or handles) for the
     conventions; this is its forward gait for the robot ``cfg`` names.
     """
     gait = gaits.cpg_gait(handles if handles is not None else cfg.name)

@@ -53,7 +53,7 @@ from pydrake.systems.primitives import (
 )
 
 from morf_drake.pyleaf import no_witness_lookup
-from morf_drake.robots.handles import add_joint_selectors, select_rows
+from morf_drake.robots.selectors import add_joint_selectors, select_rows
 from morf_drake.validation import check_nonnegative, check_positive
 
 RPM = 2.0 * math.pi / 60.0

@@ -78,8 +78,8 @@ from morf_drake.robots.handles import (  # noqa: F401  (BaseBodyState re-exporte
     BaseBodyState,
     RobotHandles,
     add_base_body_state,
-    add_joint_selectors,
 )
+from morf_drake.robots.selectors import add_joint_selectors
 from morf_drake.robots.servo import MX_106, ServoSpec, add_servos, configure_servo_joints
 from morf_drake.robots.terrain import ContactMaterial, add_flat_ground, assign_contact_material
 from morf_drake.validation import check_choice, check_nonnegative, check_positive, check_range

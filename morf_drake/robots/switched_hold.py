@@ -5,7 +5,7 @@ to an end time fixed when the Diagram is built. :class:`SwitchedBodyHold` is
 the same spring–damper hand, but it grips while its ``hold`` input is ≥ 0.5
 and lets go when the input drops, so the moment of blocking can come from
 anything in the Diagram: a Meshcat button in an interactive session
-(``morf_drake.viz.interactive``), a sensor, a schedule.
+(``morf_drake.interactive.session``), a sensor, a schedule.
 """
 
 from __future__ import annotations

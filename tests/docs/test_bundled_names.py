@@ -4,7 +4,7 @@ import pytest
 
 from morf_drake.paths import scenarios_dir, studies_dir
 from morf_drake.scenario import load_scenario, scenario_description
-from morf_drake.sweeps.study import StudyError, load_study, resolve_scenario_file
+from morf_drake.study.spec import StudyError, load_study, resolve_scenario_file
 
 
 def test_bundled_names_load_outside_the_checkout(tmp_path, monkeypatch):

@@ -108,9 +108,9 @@ def _extra_systems():
     """Public systems that live outside the two packages' ``__all__`` (sensors, controls)."""
     from pydrake.geometry import SceneGraph
 
+    from morf_drake.interactive.controls import MeshcatSliderSource, MeshcatToggleSource
     from morf_drake.robots.switched_hold import SwitchedBodyHold
     from morf_drake.systems import module_sensors as ms
-    from morf_drake.viz.meshcat_controls import MeshcatSliderSource, MeshcatToggleSource
 
     def head(cls):
         return cls(SceneGraph.world_frame_id())

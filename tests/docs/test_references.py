@@ -114,7 +114,7 @@ def test_stated_range_is_the_enforced_range(key):
 
 
 def test_cli_reference_lists_every_option_of_every_subcommand():
-    from morf_drake.cli import make_parser
+    from morf_drake.cli.main import make_parser
 
     text = docs_gen.cli_reference()
     subs = docs_gen._subparsers(make_parser())

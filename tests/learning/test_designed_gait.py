@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from morf_drake.learning.designed_gait import CPG_AMPLITUDE, designed_base_weights
+from morf_drake.policy.designed_gait import CPG_AMPLITUDE, designed_base_weights
 from morf_drake.systems.premotor import (
     RbfLayer,
     compute_rbf_centres,

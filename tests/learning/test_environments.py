@@ -7,8 +7,9 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
-from morf_drake.learning.designed_gait import designed_base_weights
-from morf_drake.learning.environments import (
+from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
+from morf_drake.policy.designed_gait import designed_base_weights
+from morf_drake.robots.scenes import (
     E11_HEIGHT_RANGE,
     PlateObstacle,
     RightPlatform,
@@ -16,7 +17,6 @@ from morf_drake.learning.environments import (
     environment,
     random_heights,
 )
-from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
 from morf_drake.run import simulate
 from morf_drake.scenario import ModuleWindow, ScenarioError
 from morf_drake.systems.module_sensors import HEAD_SENSOR_TILT, MORF_HEAD_SENSOR_MOUNT

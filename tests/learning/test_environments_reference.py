@@ -8,9 +8,9 @@ Skipped when the reference material is absent. Full figures over ten trials:
 import numpy as np
 import pytest
 
-from morf_drake.learning.environments import TargetMarker
 from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
-from morf_drake.learning.policy_files import read_reference_job
+from morf_drake.policy.files import read_reference_job
+from morf_drake.robots.scenes import TargetMarker
 from morf_drake.run import simulate
 
 

@@ -6,11 +6,11 @@ import json
 import numpy as np
 import pytest
 
+from morf_drake import executors
 from morf_drake.learning import rollout
-from morf_drake.learning.policy_files import read_policy
-from morf_drake.learning.runner import LearningRunError, learn, read_learning_csv
 from morf_drake.learning.task import load_task
-from morf_drake.sweeps import executors
+from morf_drake.learning.train import LearningRunError, learn, read_learning_csv
+from morf_drake.policy.files import read_policy
 
 #: A short variant of base_walking: 3 iterations (baseline + 2) of 2 roll-outs of 1.6 s.
 SHORT = [
@@ -126,7 +126,7 @@ def test_a_scenario_runs_the_learned_policy_file(serial_run, tmp_path):
     out, _, _, _ = serial_run
     policy = read_policy(out / "policy.json")
     # Stored as semi-indirect too, to check that the file's own encoding is used.
-    from morf_drake.learning.policy_files import Policy, write_policy
+    from morf_drake.policy.files import Policy, write_policy
 
     semi = write_policy(
         tmp_path / "semi.json",

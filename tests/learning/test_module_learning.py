@@ -18,10 +18,10 @@ import pytest
 from morf_drake.learning import module_task
 from morf_drake.learning.module_eval import MODULE_SETUP, trial_outcome, warmup_steps
 from morf_drake.learning.module_rewards import MODULE_REWARD_WEIGHTS
-from morf_drake.learning.policy_files import read_policy, read_reference_job
-from morf_drake.learning.runner import learn, read_learning_csv
 from morf_drake.learning.task import LearningTaskError, dump_task, load_task, task_from_yaml
+from morf_drake.learning.train import learn, read_learning_csv
 from morf_drake.paths import reference_dir
+from morf_drake.policy.files import read_policy, read_reference_job
 
 SHORT = ["pibb.iterations=1", "pibb.rollouts=2"]
 BASE = module_task.resolve_policy_name("base_walking_s1")
@@ -212,7 +212,7 @@ def test_reference_base_obstacle_task_loads():
 
 
 def test_terrain_height_under_the_body_is_the_plate_top_over_the_plate():
-    from morf_drake.learning.environments import environment
+    from morf_drake.robots.scenes import environment
 
     plate = environment("plate")[0]  # x from 0.5 to 2.0, |y| <= 0.5
 

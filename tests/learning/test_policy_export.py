@@ -5,14 +5,14 @@ import json
 import numpy as np
 import pytest
 
-from morf_drake.learning.cli import run_policy  # noqa: F401 (the CLI entry exists)
-from morf_drake.learning.policy_files import (
+from morf_drake.cli.learn import run_policy  # noqa: F401 (the CLI entry exists)
+from morf_drake.paths import reference_dir
+from morf_drake.policy.files import (
     Policy,
     export_reference_job,
     read_reference_job,
     write_policy,
 )
-from morf_drake.paths import reference_dir
 from morf_drake.systems.motor import MotorLayer
 
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from morf_drake.learning.policy_files import (
+from morf_drake.policy.files import (
     Policy,
     policy_from_reference,
     read_policy,

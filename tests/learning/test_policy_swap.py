@@ -13,7 +13,7 @@ import pytest
 from morf_drake.build import build_scenario
 from morf_drake.layout import MORF_START_POSTURE
 from morf_drake.learning import Policy, read_policy, write_policy
-from morf_drake.learning.designed_gait import designed_base_weights
+from morf_drake.policy.designed_gait import designed_base_weights
 from morf_drake.robots import registry
 from morf_drake.run import simulate
 from morf_drake.runner import Runner

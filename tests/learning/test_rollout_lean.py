@@ -9,9 +9,9 @@ import pytest
 from morf_drake.build import build_scenario
 from morf_drake.learning import rollout
 from morf_drake.learning.encodings import Encoding
-from morf_drake.learning.policy_files import read_policy
 from morf_drake.learning.rewards import REWARDS
 from morf_drake.learning.task import load_task, rollout_scenario
+from morf_drake.policy.files import read_policy
 from morf_drake.scenario import dump_scenario
 
 #: 2.5 s roll-outs at 8 ms: the body held for 0.5 s, statistics after 0.8 s.

@@ -5,7 +5,7 @@ import csv
 from test_study_report import write_run
 
 from morf_drake.cli import main as morf_drake_main
-from morf_drake.learning.study import main as study_main
+from morf_drake.study.learning import main as study_main
 
 STUDY = """\
 id: C
@@ -69,8 +69,8 @@ def test_learn_conditions_needs_a_study_file(tmp_path, capsys):
 
 
 def test_report_of_the_named_conditions_only(tmp_path, capsys):
-    from morf_drake.learning.study import condition_task, load_learning_study
     from morf_drake.learning.task import dump_task
+    from morf_drake.study.learning import condition_task, load_learning_study
 
     study, out = _study(tmp_path), tmp_path / "out"
     for cond in load_learning_study(study).conditions:

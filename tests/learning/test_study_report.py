@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from morf_drake.learning.figures import stack_curves
-from morf_drake.learning.study import (
+from morf_drake.study.learning import (
     LearningCondition,
     LearningStudy,
     LearningStudyError,
@@ -61,7 +61,7 @@ def test_run_summary_final_window_best_and_metrics(tmp_path):
 
 
 def test_pooled_cot_is_energy_per_distance_not_a_mean_of_ratios():
-    from morf_drake.learning.study import pooled_cot
+    from morf_drake.study.learning import pooled_cot
 
     # m g = 10 N: a walking roll-out (CoT 1) and a near-standing one (CoT 50).
     power, speed = np.array([1.0, 0.5]), np.array([0.1, 0.001])
@@ -194,8 +194,8 @@ def test_study_file_checks_final_window_and_conditions(tmp_path):
 
 
 def test_report_from_existing_folders_without_learning(tmp_path):
-    from morf_drake.learning.study import condition_task, report_learning_study
     from morf_drake.learning.task import dump_task
+    from morf_drake.study.learning import condition_task, report_learning_study
 
     p = tmp_path / "s.yaml"
     p.write_text(
@@ -203,7 +203,7 @@ def test_report_from_existing_folders_without_learning(tmp_path):
         "conditions:\n  - {name: a, set: [encoding=indirect]}\n"
         "  - {name: b, set: [encoding=direct]}\n"
     )
-    from morf_drake.learning.study import load_learning_study as load
+    from morf_drake.study.learning import load_learning_study as load
 
     study = load(p)
     out = tmp_path / "out"

@@ -77,7 +77,7 @@ def bc_amplitude_and_error(phi, volts, amplitude=0.38, duration=4.0, settle=1.5)
 
 
 def reference_base_weights(reference) -> np.ndarray:
-    from morf_drake.learning.policy_files import read_reference_job
+    from morf_drake.policy.files import read_reference_job
 
     return read_reference_job(reference / "cpg_rbfn_framework" / "RL_job_base.json").base_weights
 

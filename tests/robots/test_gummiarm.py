@@ -14,7 +14,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain
 
-from morf_drake.analysis import measure_amplitude, measure_frequency
+from morf_drake.measures import measure_amplitude, measure_frequency
 from morf_drake.paths import models_dir
 from morf_drake.robots.gummiarm import (
     ANTAGONISTIC_JOINTS,

@@ -5,7 +5,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from morf_drake.robots.handles import add_selector, select_rows
+from morf_drake.robots.selectors import add_selector, select_rows
 
 
 def test_selector_picks_elements_from_several_ports_in_order():

@@ -16,7 +16,7 @@ from pydrake.systems.primitives import (
     MatrixGain,
 )
 
-from morf_drake.analysis import measure_amplitude, measure_frequency
+from morf_drake.measures import measure_amplitude, measure_frequency
 from morf_drake.paths import models_dir
 from morf_drake.robots.servo import MX_106
 from morf_drake.robots.sled_leg import (

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from morf_drake.cli import EXIT_SKIPPED, bundled_scenarios, main, make_parser
+from morf_drake.cli.main import EXIT_SKIPPED, bundled_scenarios, main, make_parser
 from morf_drake.paths import reference_dir, scenarios_dir
 
 SCENARIOS = sorted(p.name for p in scenarios_dir().glob("*.yaml"))

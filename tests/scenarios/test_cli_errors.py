@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from morf_drake.cli import EXIT_INTERRUPTED, EXIT_USAGE, main
+from morf_drake.cli.main import EXIT_INTERRUPTED, EXIT_USAGE, main
 
 
 def _cli(*args, cwd=None, timeout=120):

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from morf_drake.cli import EXIT_SKIPPED, main, version_text
+from morf_drake.cli.main import EXIT_SKIPPED, main, version_text
 from morf_drake.paths import scenarios_dir
 from morf_drake.run import run_scenario, simulate
 from morf_drake.scenario import load_scenario

@@ -12,7 +12,7 @@ from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
 from morf_drake import build, run
-from morf_drake.cli import EXIT_RUN_ABORTED, main
+from morf_drake.cli.main import EXIT_RUN_ABORTED, main
 from morf_drake.monitor import (
     FallLimits,
     RunAborted,

@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from morf_drake.sweeps import analysis
-from morf_drake.sweeps.store import read_results
+from morf_drake.study import statistics as analysis
+from morf_drake.study.store import read_results
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e2_frequency_sweep.yaml"
 CONDITIONS = {"morf_15.5V", "morf_12.8V", "sled_light", "sled_heavy", "gummiarm"}

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from morf_drake.cli import main
-from morf_drake.sweeps import analysis
-from morf_drake.sweeps.store import read_results
+from morf_drake.study import statistics as analysis
+from morf_drake.study.store import read_results
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e4_mechanism_comparison.yaml"
 PHI0 = 0.28
@@ -113,8 +113,8 @@ def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path, stud
 
 def test_e4_full_study_loads_every_robot_and_mechanism_with_the_paper1_protocol():
     """Every point of the full study (3 robots × 4 mechanisms, trial 0) is a valid scenario."""
-    from morf_drake.sweeps.study import load_study, study_points
-    from morf_drake.sweeps.worker import make_scenario, mechanism
+    from morf_drake.study.spec import load_study, study_points
+    from morf_drake.study.worker import make_scenario, mechanism
 
     study = load_study(STUDY)
     assert study.seeds == 10

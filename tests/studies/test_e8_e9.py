@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from morf_drake.learning.study import load_learning_study, run_learning_study
 from morf_drake.paths import reference_dir
+from morf_drake.study.learning import load_learning_study, run_learning_study
 
 STUDIES = Path(__file__).resolve().parents[2] / "studies"
 SHORT = [
@@ -76,7 +76,7 @@ def test_e9_short_variant(tmp_path):
     assert "until the seed-mean of the iteration's mean reward first reaches" in report
     assert "| prior |" in report and "| scratch |" in report
     # Iteration 0 (σ = 0): the healthy prior walks on MORF-D, scratch stands.
-    from morf_drake.learning.runner import read_learning_csv
+    from morf_drake.learning.train import read_learning_csv
 
     d = {
         c: read_learning_csv(out / c / "seed_1" / "learning.csv")["distance"][0]

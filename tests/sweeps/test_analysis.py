@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from morf_drake.sweeps import analysis as an
+from morf_drake.study import statistics as an
 
 
 def _table(x_values, curve, seeds=4, noise=0.01, group=None, rng_seed=0):

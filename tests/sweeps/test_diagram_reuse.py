@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from morf_drake.sweeps import worker
-from morf_drake.sweeps.study import resolve_scenario_file
+from morf_drake.study import worker
+from morf_drake.study.spec import resolve_scenario_file
 
 
 def _scenario(name, overrides):

@@ -10,10 +10,10 @@ import time
 
 import pytest
 
-from morf_drake.sweeps import executors
-from morf_drake.sweeps.engine import run_study
-from morf_drake.sweeps.store import ResultStore
-from morf_drake.sweeps.study import load_study, study_points
+from morf_drake import executors
+from morf_drake.study.engine import run_study
+from morf_drake.study.spec import load_study, study_points
+from morf_drake.study.store import ResultStore
 
 #: 4 φ × 2 conditions = 8 points, 2 seeds each; sensor noise makes the seeds matter.
 STUDY = """
@@ -211,7 +211,7 @@ def test_scheduler_option_joins_a_running_cluster(serial, study_file, tmp_path):
         rc = main([*argv, "--scheduler", address])
         with Client(address) as client:
             # The cluster's own workers ran the points (and kept their Diagrams).
-            stats = client.run(lambda: __import__("morf_drake.sweeps.worker").sweeps.worker.stats)
+            stats = client.run(lambda: __import__("morf_drake.study.worker").study.worker.stats)
         # The cluster outlives the study that joined it.
         assert cluster.status.name == "running"
     assert rc == 0

@@ -6,9 +6,9 @@ import json
 import pytest
 
 from morf_drake.cli import main
-from morf_drake.sweeps.cli import EXIT_FAILED_POINTS
-from morf_drake.sweeps.store import read_results
-from morf_drake.sweeps.study import load_study
+from morf_drake.cli.study import EXIT_FAILED_POINTS
+from morf_drake.study.spec import load_study
+from morf_drake.study.store import read_results
 
 
 def _sweep(out, scenario, *args) -> int:

@@ -4,8 +4,8 @@ import textwrap
 import warnings
 
 from morf_drake.scenario import ScenarioWarning
-from morf_drake.sweeps.engine import run_study
-from morf_drake.sweeps.study import load_study
+from morf_drake.study.engine import run_study
+from morf_drake.study.spec import load_study
 
 # sled_light_dil's current steps are at 60 s and 120 s; the base shortens every
 # point to 0.3 s and the condition moves the steps inside it.

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from morf_drake.sweeps.report import _published_table, published_value
-from morf_drake.sweeps.study import PublishedRow, StudyError, StudyWarning, study_from_raw
+from morf_drake.study.report import _published_table, published_value
+from morf_drake.study.spec import PublishedRow, StudyError, StudyWarning, study_from_raw
 
 
 def _table():

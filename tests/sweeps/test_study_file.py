@@ -4,7 +4,7 @@ import textwrap
 
 import pytest
 
-from morf_drake.sweeps.study import (
+from morf_drake.study.spec import (
     StudyError,
     load_study,
     parse_values,

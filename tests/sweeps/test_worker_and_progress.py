@@ -6,9 +6,9 @@ import io
 import numpy as np
 
 from morf_drake.scenario import dump_scenario
-from morf_drake.sweeps import worker
-from morf_drake.sweeps.engine import Progress
-from morf_drake.sweeps.study import resolve_scenario_file
+from morf_drake.study import worker
+from morf_drake.study.engine import Progress
+from morf_drake.study.spec import resolve_scenario_file
 
 
 def _task(overrides, **kw):

@@ -9,7 +9,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LinearSystem, LogVectorOutput, MatrixGain, Sine
 from system_helpers import update
 
-from morf_drake.analysis import measure_frequency, phase_lag
+from morf_drake.measures import measure_frequency, phase_lag
 from morf_drake.simulation import collect_logs, run_and_collect
 from morf_drake.systems.afdc import AFDC_FORMS, AfdcOscillator
 from morf_drake.timing import CONTROL_PERIOD, phi_to_hz

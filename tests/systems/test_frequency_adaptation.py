@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from morf_drake.analysis import settling_time
+from morf_drake.measures import settling_time
 from morf_drake.systems.frequency_adapter import FrequencyAdapter
 from morf_drake.systems.learners import LearnerParameters
 from morf_drake.systems.toy_plants import (

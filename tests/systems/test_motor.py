@@ -8,9 +8,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from morf_drake.analysis import phase_lag, upward_crossings
 from morf_drake.layout import morf_joint_limits
-from morf_drake.learning.policy_files import read_reference_job
+from morf_drake.measures import phase_lag, upward_crossings
+from morf_drake.policy.files import read_reference_job
 from morf_drake.systems.motor import (
     MotorLayer,
     default_delayed_legs,

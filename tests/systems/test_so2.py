@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from morf_drake.analysis import measure_amplitude, measure_frequency, phase_lag, upward_crossings
+from morf_drake.measures import measure_amplitude, measure_frequency, phase_lag, upward_crossings
 from morf_drake.simulation import run_and_collect
 from morf_drake.systems.so2 import SO2Oscillator
 from morf_drake.timing import CONTROL_PERIOD, phi_to_hz

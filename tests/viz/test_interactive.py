@@ -21,10 +21,10 @@ import numpy as np
 import pytest
 from pydrake.geometry import MeshcatParams
 
+from morf_drake.interactive import session as ia
 from morf_drake.run import run_scenario, simulate
 from morf_drake.scenario import ScenarioWarning, load_scenario, validate_scenario
 from morf_drake.timing import CONTROL_PERIOD
-from morf_drake.viz import interactive as ia
 from morf_drake.viz.meshcat import start_meshcat
 
 

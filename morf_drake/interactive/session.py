@@ -19,7 +19,7 @@ target real-time rate 1.0 until the user stops it. The Meshcat page gets:
 
 How the inputs reach the Diagram: supply, φ, blocks and module enables come
 from small source systems (``MeshcatSliderSource``, ``MeshcatToggleSource``
-in :mod:`morf_drake.viz.meshcat_controls`) that sample their Meshcat control
+in :mod:`morf_drake.interactive.controls`) that sample their Meshcat control
 in a periodic discrete update every controller period (1/60 s) and output it
 from state; ``morf_drake.build.build_scenario(..., controls=MeshcatControls(...))``
 connects them where the schedules' sources would be (supply input, SO(2)
@@ -55,10 +55,7 @@ import numpy as np
 from pydrake.geometry import Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 
-from morf_drake.monitor import RunStatus
-from morf_drake.timing import CONTROL_PERIOD, phi_to_hz
-from morf_drake.validation import check_nonnegative, check_positive
-from morf_drake.viz.meshcat_controls import (
+from morf_drake.interactive.controls import (
     PHI,
     SUPPLY,
     MeshcatControls,
@@ -68,6 +65,9 @@ from morf_drake.viz.meshcat_controls import (
     blockable_bodies,
     module_label,
 )
+from morf_drake.monitor import RunStatus
+from morf_drake.timing import CONTROL_PERIOD, phi_to_hz
+from morf_drake.validation import check_nonnegative, check_positive
 
 # Session control labels (the names Meshcat shows; tests and scripts use them too).
 BIAS = "Adapter bias (rad)"

@@ -270,8 +270,8 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     time is the first time after which φ stays in the window's band
     [min, max] widened by 5 % of the window's mean φ on each side.
     """
-    from morf_drake.analysis import measure_frequency, upward_crossings
     from morf_drake.build import forward_model_delay_steps
+    from morf_drake.measures import measure_frequency, upward_crossings
     from morf_drake.timing import CONTROL_PERIOD
 
     t = np.asarray(table["time"], dtype=float)

@@ -31,7 +31,7 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
         help="task file, a bundled task's name (e.g. base_walking), or a learning-study "
         "file (top-level conditions: every condition × seed, evaluated, with a report)",
     )
-    from morf_drake.sweeps.cli import _add_executor_options
+    from morf_drake.cli.study import _add_executor_options
 
     # --out, --workers, --dask-local/--scheduler, --seeds N (learning studies:
     # seeds 1..N), --resume, --no-progress: as for studies.
@@ -49,7 +49,7 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
         help="override a task key (dotted, YAML value), e.g. pibb.iterations=5",
     )
     p.add_argument("--html", metavar="FILE", help="write a Meshcat replay of the best roll-out")
-    from morf_drake.learning.study import add_conditions_option
+    from morf_drake.study.learning import add_conditions_option
 
     add_conditions_option(
         p, "learning studies: run only these conditions (default: every condition)"
@@ -68,15 +68,15 @@ def _command_line(args) -> str:
 
 
 def run_learn(args) -> int:
-    from morf_drake.learning.runner import learn
-    from morf_drake.learning.study import (
+    from morf_drake.learning.task import load_task
+    from morf_drake.learning.train import learn
+    from morf_drake.run import check_output_file, check_output_folder
+    from morf_drake.study.learning import (
         is_learning_study,
         load_learning_study,
         run_learning_study,
         select_conditions,
     )
-    from morf_drake.learning.task import load_task
-    from morf_drake.run import check_output_file, check_output_folder
 
     conditions = args.conditions
     if is_learning_study(args.task):
@@ -149,7 +149,7 @@ def configure_policy(p: argparse.ArgumentParser) -> None:
 
 
 def run_policy(args) -> int:
-    from morf_drake.learning.policy_files import export_reference_job, read_policy
+    from morf_drake.policy.files import export_reference_job, read_policy
 
     if args.policy_command == "show":
         pol = read_policy(args.policy)

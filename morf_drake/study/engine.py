@@ -8,10 +8,9 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+from morf_drake import executors
 from morf_drake.scenario import ScenarioWarning
-from morf_drake.sweeps import executors
-from morf_drake.sweeps.store import ResultStore, record_provenance, write_timeseries
-from morf_drake.sweeps.study import (
+from morf_drake.study.spec import (
     Point,
     Study,
     StudyError,
@@ -19,6 +18,8 @@ from morf_drake.sweeps.study import (
     dump_study,
     study_points,
 )
+from morf_drake.study.store import ResultStore, record_provenance, write_timeseries
+from morf_drake.study.worker import run_task
 
 
 @dataclass
@@ -191,12 +192,19 @@ def run_study(
     try:
         if kind == "dask":
             executors.run_dask(
-                tasks(), on_result, bar.start, dask_local=dask_local, scheduler=scheduler
+                tasks(),
+                on_result,
+                bar.start,
+                dask_local=dask_local,
+                scheduler=scheduler,
+                fn=run_task,
             )
         elif kind == "processes":
-            executors.run_processes(tasks(), max(1, min(n, len(missing))), on_result, bar.start)
+            executors.run_processes(
+                tasks(), max(1, min(n, len(missing))), on_result, bar.start, fn=run_task
+            )
         else:
-            executors.run_serial(tasks(), on_result, bar.start)
+            executors.run_serial(tasks(), on_result, bar.start, fn=run_task)
     finally:
         bar.close()
         store.finalize()
@@ -222,7 +230,7 @@ def run_study(
         time.monotonic() - t0,
     )
     if report:
-        from morf_drake.sweeps.report import write_report
+        from morf_drake.study.report import write_report
 
         write_report(study, out_dir)
     return outcome

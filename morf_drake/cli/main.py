@@ -9,11 +9,11 @@ Subcommands (one entry each in :data:`SUBCOMMANDS`):
 * ``run SCENARIO.yaml --out DIR [--set k=v ...] [--duration S] [--html FILE]
   [--meshcat] [--interactive] [--no-progress]``: run one scenario file;
   ``--interactive`` runs it in real time with Meshcat sliders and buttons
-  (``morf_drake.viz.interactive``) until Stop or Ctrl-C.
+  (``morf_drake.interactive.session``) until Stop or Ctrl-C.
 * ``diagram SCENARIO.yaml --svg FILE``: draw the built Diagram's system graph.
 * ``list``: the bundled scenarios with a one-line description each.
 * ``learn TASK --out DIR ...`` and ``policy export|show ...``: PIBB learning
-  of CPG-RBF weights and policy files (:mod:`morf_drake.learning.cli`).
+  of CPG-RBF weights and policy files (:mod:`morf_drake.cli.learn`).
 
 Errors a user can act on (an unknown key, a value out of range, a missing
 file, an option with a bad value, an output path that cannot be written)
@@ -43,10 +43,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from morf_drake.bench import configure_bench, run_bench
-from morf_drake.learning import cli as learning_cli
+from morf_drake.cli import learn as learning_cli
+from morf_drake.cli import study as sweeps_cli
 from morf_drake.paths import scenarios_dir
 from morf_drake.scenario import ScenarioError, ScenarioWarning, scenario_description
-from morf_drake.sweeps import cli as sweeps_cli
 
 QUICKSTART_SCENARIO = "quickstart.yaml"
 #: Exit status of a user error (bad option, file, key or value).
@@ -161,7 +161,7 @@ def _interactive_options(args):
     """``--interactive``: a real-time session until Stop/Ctrl-C, or ``--duration`` if given."""
     if not getattr(args, "interactive", False):
         return False
-    from morf_drake.viz.interactive import InteractiveOptions
+    from morf_drake.interactive.session import InteractiveOptions
 
     return InteractiveOptions(until=args.duration)
 

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from morf_drake.sweeps import analysis
-from morf_drake.sweeps.store import read_results
-from morf_drake.sweeps.study import FigureSpec, PublishedRow, Study, TableSpec
+from morf_drake.study import statistics as analysis
+from morf_drake.study.spec import FigureSpec, PublishedRow, Study, TableSpec
+from morf_drake.study.store import read_results
 
 #: Resolution of the report's PNG figures (6.4 in wide: 768 px).
 FIGURE_DPI = 120
@@ -344,7 +344,7 @@ def _event_windows(base_yaml: str, overrides: tuple[str, ...]) -> tuple:
     import warnings
 
     from morf_drake.scenario import ScenarioWarning
-    from morf_drake.sweeps.worker import make_scenario, mechanism
+    from morf_drake.study.worker import make_scenario, mechanism
     from morf_drake.timing import CONTROL_PERIOD
 
     with warnings.catch_warnings():
@@ -360,7 +360,7 @@ def _event_windows(base_yaml: str, overrides: tuple[str, ...]) -> tuple:
 
 def _shade_events(ax, ok, study: Study) -> None:
     """Shade the plotted points' held-body windows (red) and learner start delay (grey)."""
-    from morf_drake.sweeps.study import study_points
+    from morf_drake.study.spec import study_points
 
     ids = set(np.asarray(ok["point_id"]).astype(str).tolist()) if "point_id" in ok else set()
     point = next((p for p in study_points(study) if p.point_id in ids), None)

@@ -157,10 +157,10 @@ def condition_task(study: LearningStudy, condition: LearningCondition, seed: int
 def evaluate_policy(task, policy_path, time_step: float) -> dict:
     """One roll-out of ``policy_path`` at ``time_step``: reward, distances, speed, CoT."""
     from morf_drake.build import build_scenario
-    from morf_drake.learning.policy_files import read_policy
     from morf_drake.learning.rewards import gait_metrics, get_reward
     from morf_drake.learning.rollout import simulate_rollout
     from morf_drake.learning.task import apply_task_overrides, rollout_scenario
+    from morf_drake.policy.files import read_policy
 
     sets = [*task.rollout.set, f"robot.time_step={time_step!r}"]
     t = apply_task_overrides(task, [f"rollout.set={sets!r}"])
@@ -225,7 +225,7 @@ def run_summary(run_dir, final_window: int = 10) -> dict:
     ``failed_rollouts``: roll-outs whose status is ``failed``.
     """
     from morf_drake.learning.figures import per_iteration
-    from morf_drake.learning.runner import LEARNING_CSV, read_learning_csv
+    from morf_drake.learning.train import LEARNING_CSV, read_learning_csv
 
     table = read_learning_csv(Path(run_dir) / LEARNING_CSV)
     if "reward" not in table:
@@ -270,7 +270,7 @@ def run_timing(run_dir) -> dict:
     import yaml
 
     from morf_drake.learning.figures import per_iteration
-    from morf_drake.learning.runner import CHECKPOINT, LEARNING_CSV, read_learning_csv
+    from morf_drake.learning.train import CHECKPOINT, LEARNING_CSV, read_learning_csv
 
     run_dir = Path(run_dir)
     table = read_learning_csv(run_dir / LEARNING_CSV)
@@ -378,7 +378,7 @@ def run_learning_study(
     same resolved task); a finished one runs no iteration. ``conditions``:
     only these condition names (default all). Returns ``out_dir``.
     """
-    from morf_drake.learning.runner import CHECKPOINT, learn
+    from morf_drake.learning.train import CHECKPOINT, learn
 
     study = load_learning_study(path)
     if seeds is not None:
@@ -442,8 +442,8 @@ def report_learning_study(
     that is the task the study file gives its condition and seed.
     ``conditions``: only these condition names (default all).
     """
-    from morf_drake.learning.runner import LEARNING_CSV
     from morf_drake.learning.task import dump_task, load_task
+    from morf_drake.learning.train import LEARNING_CSV
 
     study = load_learning_study(path)
     if conditions is not None:
@@ -497,7 +497,7 @@ def _evaluate_reference(study: LearningStudy, overrides) -> dict | None:
         return None
     import tempfile
 
-    from morf_drake.learning.policy_files import policy_from_reference, write_policy
+    from morf_drake.policy.files import policy_from_reference, write_policy
 
     with tempfile.TemporaryDirectory() as d:
         pol = write_policy(Path(d) / "reference.json", policy_from_reference(path))
@@ -522,7 +522,7 @@ def study_curves(run_dirs: list[Path]) -> dict[str, list[np.ndarray]]:
     iteration's :func:`pooled_cot`.
     """
     from morf_drake.learning.figures import per_iteration
-    from morf_drake.learning.runner import LEARNING_CSV, read_learning_csv
+    from morf_drake.learning.train import LEARNING_CSV, read_learning_csv
 
     tables = [read_learning_csv(Path(d) / LEARNING_CSV) for d in run_dirs]
     names = [q for q in CURVE_QUANTITIES if all(q in t for t in tables)]
@@ -798,7 +798,7 @@ __all__ = [
 
 
 def main(argv=None) -> int:
-    """``python -m morf_drake.learning.study report STUDY --out DIR [--conditions NAME ...]``.
+    """``python -m morf_drake.study.learning report STUDY --out DIR [--conditions NAME ...]``.
 
     Reports the runs already in ``DIR`` (no learning); exit status 2 on a bad
     study file or option (one line on stderr).
@@ -806,7 +806,7 @@ def main(argv=None) -> int:
     import argparse
     import sys
 
-    p = argparse.ArgumentParser(prog="python -m morf_drake.learning.study")
+    p = argparse.ArgumentParser(prog="python -m morf_drake.study.learning")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("report", help="evaluate and report the runs in --out (no learning)")
     r.add_argument("study", help="a learning-study file")

@@ -3,7 +3,7 @@
 A hand-built Diagram needs the map a scenario's ``pattern: cpg`` uses
 (``morf_drake.build`` takes it from here too)::
 
-    from morf_drake.gaits import cpg_gait
+    from morf_drake.robots.gaits import cpg_gait
 
     gait = cpg_gait("morf")                  # or cpg_gait(handles) after add_morf
     targets = gait.add_to(builder, cpg.GetOutputPort("cpg"), handles)

@@ -95,7 +95,7 @@ class RecordConfig:
 
     ``metrics``: summary metrics to keep (empty: all of them).
     ``derived``: per-point quantities from the time series (see
-    :data:`morf_drake.sweeps.worker.DERIVED`); empty: all.
+    :data:`morf_drake.study.worker.DERIVED`); empty: all.
     ``joint``: the joint the derived amplitudes are taken from (empty: the
     first fed-back joint). ``window``: seconds at the end of the run the
     derived quantities average over (0: the last half).
@@ -444,7 +444,7 @@ def resolve_scenario_text(
     """Load a scenario (a file or bundled ``name``, or YAML ``text``) with ``overrides``
     through the scenario layer; return its resolved dump."""
     from morf_drake.scenario import ScenarioWarning, dump_scenario
-    from morf_drake.sweeps.worker import load_point_scenario, scenario_file
+    from morf_drake.study.worker import load_point_scenario, scenario_file
 
     if not name and not text:
         text = "{}\n"  # the schema's defaults, with the inline keys

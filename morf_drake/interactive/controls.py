@@ -9,7 +9,7 @@
   controls=...)`` connects instead of a scenario's schedules: a supply
   slider, a φ slider (runs without adaptation), a toggle per CPG-RBF module
   and a :class:`~morf_drake.robots.switched_hold.SwitchedBodyHold` with its
-  toggle per blockable body. ``morf_drake.viz.interactive`` runs the session.
+  toggle per blockable body. ``morf_drake.interactive.session`` runs the session.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Analysis of study tables: frequency–tracking-error curves, the knee, φ*(β), comparisons.
 
 Every function takes "a table": a mapping from column name to a 1-D array
-(``morf_drake.sweeps.store.read_results``) or a pandas DataFrame. Only
+(``morf_drake.study.store.read_results``) or a pandas DataFrame. Only
 numpy and the standard library are used. Rows whose ``status`` is not
 ``ok`` are left out.
 

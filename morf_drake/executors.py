@@ -1,7 +1,7 @@
 """Executors: serial, local worker processes, Dask distributed.
 
-Each takes an iterable of tasks (plain dicts, see
-:func:`morf_drake.sweeps.worker.run_task`) and calls ``on_result(task,
+Each takes an iterable of tasks (plain dicts) and a function of one task
+(a study's point runner, a learning roll-out) and calls ``on_result(task,
 result)`` in the parent as each finishes. At most ``2 × workers`` tasks are
 in flight, so the parent holds a bounded number of tasks and results
 whatever the study's size.
@@ -21,8 +21,8 @@ whatever the study's size.
 Results do not depend on the executor: a point's scenario, seed and Diagram
 Context are set from the task alone.
 
-Every executor runs ``fn`` (default :func:`~morf_drake.sweeps.worker.run_task`;
-any picklable top-level function of one task dict). A caller that runs many
+Every executor runs ``fn`` (any picklable top-level function of one task
+dict); this module knows nothing of what a task is. A caller that runs many
 batches one after another (PIBB iterations) opens the pool once with
 :func:`process_pool` or :func:`dask_client` and passes it in, so that the
 worker processes, and the Diagrams they cache, live across batches.
@@ -34,8 +34,6 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
-
-from morf_drake.sweeps.worker import run_task
 
 
 class ExecutorError(ValueError):
@@ -54,7 +52,7 @@ def run_serial(
     on_result: Callable,
     on_start: Callable | None = None,
     *,
-    fn: Callable = run_task,
+    fn: Callable,
 ):
     for task in tasks:
         if on_start:
@@ -98,7 +96,7 @@ def run_processes(
     on_result: Callable,
     on_start: Callable | None = None,
     *,
-    fn: Callable = run_task,
+    fn: Callable,
     pool=None,
 ):
     """Run ``tasks`` in ``workers`` processes; in ``pool`` (left open) when given."""
@@ -188,7 +186,7 @@ def run_dask(
     *,
     dask_local: int = 0,
     scheduler: str = "",
-    fn: Callable = run_task,
+    fn: Callable,
     client=None,
 ):
     """Run ``tasks`` on Dask; on ``client`` (left open) when given."""

@@ -60,7 +60,7 @@ def _command_line(args) -> str:
 
 
 def _run(study, args) -> int:
-    from morf_drake.sweeps.engine import run_study
+    from morf_drake.study.engine import run_study
 
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
@@ -98,7 +98,7 @@ def _run(study, args) -> int:
 
 
 def _cmd_study(args) -> int:
-    from morf_drake.sweeps.study import load_study
+    from morf_drake.study.spec import load_study
 
     overrides = list(args.set or [])
     if args.seeds is not None:
@@ -108,7 +108,7 @@ def _cmd_study(args) -> int:
 
 def sweep_study_raw(scenario: str, axes: list[str], seeds: int, duration, sets: list[str]):
     """The study a ``sweep`` command line describes (raw study data)."""
-    from morf_drake.sweeps.study import StudyError
+    from morf_drake.study.spec import StudyError
 
     raw_axes = []
     for item in axes:
@@ -123,7 +123,7 @@ def sweep_study_raw(scenario: str, axes: list[str], seeds: int, duration, sets: 
 
 
 def _cmd_sweep(args) -> int:
-    from morf_drake.sweeps.study import study_from_raw
+    from morf_drake.study.spec import study_from_raw
 
     raw = sweep_study_raw(
         args.scenario, args.axis, args.seeds or 1, args.duration, list(args.set or [])

@@ -16,7 +16,7 @@
 * ``provenance.json`` (executor, workers, wall and simulated time).
 
 Roll-outs run on the study engine's executors
-(:mod:`morf_drake.sweeps.executors`): serially, in local worker processes
+(:mod:`morf_drake.executors`): serially, in local worker processes
 (one pool for the whole run, so each worker builds its Diagram once), or on
 Dask. The exploration noise is drawn in this process; each roll-out's
 scenario seed derives from the task seed, the iteration and the index
@@ -40,7 +40,6 @@ import numpy as np
 
 from morf_drake.learning.encodings import Encoding
 from morf_drake.learning.pibb import Pibb, PibbSettings
-from morf_drake.learning.policy_files import Policy, read_policy, read_reference_job, write_policy
 from morf_drake.learning.rollout import rollout_task, run_rollout
 from morf_drake.learning.task import (
     LearningTask,
@@ -48,6 +47,7 @@ from morf_drake.learning.task import (
     resolve_initial_policy,
     rollout_scenario,
 )
+from morf_drake.policy.files import Policy, read_policy, read_reference_job, write_policy
 
 CHECKPOINT = "checkpoint.json"
 LEARNING_CSV = "learning.csv"
@@ -294,7 +294,7 @@ def _executor(
     stack: ExitStack, workers, dask_local: int, scheduler: str, rollouts: int, fn=run_rollout
 ):
     """A function running a batch of roll-out tasks, and the executor's description."""
-    from morf_drake.sweeps import executors
+    from morf_drake import executors
 
     if dask_local or scheduler:
         client = stack.enter_context(executors.dask_client(dask_local, scheduler))
