@@ -154,10 +154,16 @@ simulate = first("simulate", "morf_drake.simulation", "morf_drake.run")
 environment = first("environment", "morf_drake.robots.scenes", "morf_drake.learning.environments")
 policy = first("resolve_policy_name", "morf_drake.policy.names", "morf_drake.learning.module_task")
 base = str(policy("base_walking_s1"))
-try:  # one builder: the scenes and modules are sections of the scenario
-    module_case = first("module_case_scenario", "morf_drake.scenario")
+try:  # one builder: the scenes and the module sensing are sections of build_scenario
+    scenario = first("module_scenario", "morf_drake.build_modules")
+    sensing = first("ModuleSensing", "morf_drake.build_modules")
     build = first("build_scenario", "morf_drake.build")
-    built = build(module_case(4.0, base, environment("plate", height=0.04), ["obstacle"]))
+    built = build(
+        scenario(4.0, policy_file=base),
+        scenes=environment("plate", height=0.04),
+        sensing=sensing(),
+        modules=["obstacle"],
+    )
 except ImportError:
     scenario = first("module_scenario", "morf_drake.learning.module_diagram")
     build = first("build_module_scenario", "morf_drake.learning.module_diagram")

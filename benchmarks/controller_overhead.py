@@ -44,10 +44,10 @@ def scenario_run(name: str, step: float, duration: float):
         sim = Simulator(built.diagram)
         context = sim.get_mutable_context()
         run_module._set_initial_conditions(built, context)
-        monitor = built.systems.get("run_monitor")
+        monitor = built.run_monitor
         if monitor is not None:
             monitor.reset()
-        for hold in built.systems.get("timed_holds", []):
+        for hold in built.timed_holds:
             hold.reset(context)
         sim.Initialize()
         c0 = time.process_time()

@@ -24,7 +24,8 @@ import time
 
 from pydrake.math import RigidTransform
 
-from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
+from morf_drake.build import build_scenario
+from morf_drake.build_modules import ModuleSensing, module_scenario
 from morf_drake.policy.designed_gait import designed_base_weights
 from morf_drake.run import simulate
 from morf_drake.systems.module_sensors import MORF_HEAD_SENSOR_MOUNT
@@ -39,12 +40,16 @@ POSES = {
 
 
 def _cast_costs(repeats: int) -> None:
-    built = build_module_scenario(
-        module_scenario(1.0), "plate", ("obstacle",), base_weights=designed_base_weights()
+    built = build_scenario(
+        module_scenario(1.0),
+        scenes="plate",
+        sensing=ModuleSensing(),
+        modules=("obstacle",),
+        base_weights=designed_base_weights(),
     )
     ctx = built.diagram.CreateDefaultContext()
     built.robot.set_initial_state(ctx)
-    plant, body, head = built.robot.plant, built.robot.body, built.systems["head_sensor"]
+    plant, body, head = built.robot.plant, built.robot.body, built.sensors.head_sensor
     pc = plant.GetMyMutableContextFromRoot(ctx)
     hc = head.GetMyContextFromRoot(ctx)
     sg = built.robot.scene_graph
@@ -78,10 +83,14 @@ def _cast_costs(repeats: int) -> None:
 
 def _rollout_cost(duration: float) -> None:
     """Time spent in the head sensor's ray casts during a walking roll-out towards the plate."""
-    built = build_module_scenario(
-        module_scenario(duration), "plate", ("obstacle",), base_weights=designed_base_weights()
+    built = build_scenario(
+        module_scenario(duration),
+        scenes="plate",
+        sensing=ModuleSensing(),
+        modules=("obstacle",),
+        base_weights=designed_base_weights(),
     )
-    head = built.systems["head_sensor"]
+    head = built.sensors.head_sensor
     spent = {"calls": 0, "cpu": 0.0}
     trace = head.trace
 

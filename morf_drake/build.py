@@ -20,18 +20,46 @@ one result.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from typing import NamedTuple
 
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.geometry import Meshcat, MeshcatVisualizer
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
+    Multiplexer,
+    VectorLogSink,
 )
 
-from morf_drake.layout import MORF_START_POSTURE
+from morf_drake.build_modules import (
+    ModuleSensing,
+    ModuleSensors,
+    add_foot_contacts,
+    add_module_sensing,
+    check_module_scenario,
+    check_modules,
+    check_scene_robot,
+    module_rollout_columns,
+    scene_modules,
+)
+from morf_drake.layout import MORF_START_POSTURE, TRIPOD_DELAYED_LEGS
+from morf_drake.monitor import RunMonitorSystem, add_run_monitor
+from morf_drake.policy.designed_gait import designed_base_weights
+from morf_drake.policy.files import read_policy, read_reference_job
 from morf_drake.robots import registry as robots_registry
+from morf_drake.robots.gaits import cpg_gait
+from morf_drake.robots.handles import RobotHandles
+from morf_drake.robots.perturbations import (
+    BushingHold,
+    JointSensorNoise,
+    piecewise_constant_source,
+)
+from morf_drake.robots.scenes import Scene, SceneMorfHandles, add_scenes, as_environments
 from morf_drake.scenario import (
     SO2_ADAPTATIONS,
     Afdc,
@@ -44,33 +72,111 @@ from morf_drake.scenario import (
     resolve_policy_path,
     validate_scenario,
 )
+from morf_drake.systems.afdc import AfdcOscillator, command_phase
+from morf_drake.systems.cpg_rbf import add_cpg_rbf
+from morf_drake.systems.forward_model import ForwardModel
+from morf_drake.systems.frequency_adapter import FrequencyAdapter, TrackingErrorAdapter
+from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
+from morf_drake.systems.motor import weight_shape
+from morf_drake.systems.signal import AmplitudeTrackingError, LowPassFilter, TrackingError
+from morf_drake.systems.so2 import SO2Oscillator
+from morf_drake.viz.meshcat import add_meshcat_visualizer
 
 #: Frame period of Meshcat recordings (s): 30 frames per second of simulated time.
 REPLAY_PERIOD = 1.0 / 30.0
+
+#: Logged columns that only serve to compute others after the run (not in the table).
+HIDDEN_COLUMN_PREFIX = "_"
+
+#: Joint types that let a robot's base move over the ground.
+MOVING_JOINT_TYPES = ("quaternion_floating", "rpy_floating", "prismatic", "planar")
 
 
 class ScenarioSkipped(RuntimeError):
     """The scenario cannot run here for a stated reason (e.g. an absent policy file)."""
 
 
-@dataclass
-class BuiltScenario:
+class PolicySwap(NamedTuple):
+    """A policy that replaces the motor layer's weights at ``time`` (a policy swap)."""
+
+    time: float
+    base_weights: np.ndarray
+    module_weights: dict
+
+
+@dataclass(kw_only=True)
+class ScenarioSystems:
+    """The systems of a built scenario a run, a study or a session reads or sets.
+
+    Each is None (or empty) where the scenario has none. ``cpg``: the
+    oscillator (SO(2), AFDC or Hopf); ``rbf``, ``motor``: the CPG-RBF
+    pattern's RBF and motor layers (the one fused network when both are the
+    same system); ``tracking_error``, ``adapter``: the frequency adaptation's
+    error and DL/DIL (the one ``TrackingErrorAdapter`` when fused);
+    ``forward_model``; ``signal_filters``: {"expected", "actual"} low-pass
+    filters before the error; ``policy_swaps``; ``timed_holds``: the base
+    hold as the plant's own bushing (switched by the run); ``run_monitor``;
+    ``visualizer`` (with Meshcat); ``scenes`` (plates, platforms, targets)
+    and ``sensors`` (the module sensing, :class:`~morf_drake.build_modules.ModuleSensors`).
+    """
+
+    cpg: System | None = None
+    rbf: System | None = None
+    motor: System | None = None
+    tracking_error: System | None = None
+    adapter: System | None = None
+    forward_model: ForwardModel | None = None
+    signal_filters: dict[str, LowPassFilter] = field(default_factory=dict)
+    policy_swaps: list[PolicySwap] = field(default_factory=list)
+    timed_holds: list[BushingHold] = field(default_factory=list)
+    run_monitor: RunMonitorSystem | None = None
+    visualizer: MeshcatVisualizer | None = None
+    scenes: list[Scene] = field(default_factory=list)
+    sensors: ModuleSensors | None = None
+
+
+@dataclass(kw_only=True)
+class BuiltScenario(ScenarioSystems):
     """A built Diagram and what is needed to simulate and read it."""
 
     scenario: Scenario
-    diagram: object
-    robot: object
-    systems: dict
-    logs: list = field(default_factory=list)  # (column names, VectorLogSink)
-    perturbation_times: list = field(default_factory=list)
-    meshcat: object = None
+    diagram: Diagram
+    robot: RobotHandles
+    #: (column names, VectorLogSink) of every sink.
+    logs: list[tuple[list[str], VectorLogSink]] = field(default_factory=list)
+    perturbation_times: list[float] = field(default_factory=list)
+    meshcat: Meshcat | None = None
     #: Column order of the run's table (logged columns first, then those
     #: computed after the run from hidden logged columns, e.g. the feet).
-    columns: list = field(default_factory=list)
+    columns: list[str] = field(default_factory=list)
+    #: Whether the robot's base can move over the ground (a floating or
+    #: sliding base): False for MORF on its stand and for the GummiArm, where
+    #: distance, speed and the cost of transport mean nothing.
+    walks: bool = False
+
+    def logged_table(self, context) -> dict[str, np.ndarray]:
+        """The run's logs in ``context`` so far: ``time`` and one column per logged signal."""
+        table: dict[str, np.ndarray] = {}
+        for names, sink in self.logs:
+            log = sink.FindLog(context)
+            if "time" not in table:
+                table["time"] = np.array(log.sample_times())
+            data = np.array(log.data())
+            for i, name in enumerate(names):
+                table[name] = data[i, : len(table["time"])]
+        return table
 
 
-#: Logged columns that only serve to compute others after the run (not in the table).
-HIDDEN_COLUMN_PREFIX = "_"
+def robot_walks(robot: RobotHandles) -> bool:
+    """Whether the robot's base can move over the ground (see :attr:`BuiltScenario.walks`)."""
+    plant = getattr(robot, "plant", None)
+    instance = getattr(robot, "model_instance", None)
+    if plant is None or instance is None:
+        return robot.body_pose is not None
+    for index in plant.GetJointIndices(instance):
+        if plant.get_joint(index).type_name() in MOVING_JOINT_TYPES:
+            return True
+    return False
 
 
 # --------------------------------------------------------------------------- helpers
@@ -78,8 +184,6 @@ HIDDEN_COLUMN_PREFIX = "_"
 
 def _zoh_source(builder, times, values, name):
     """Piecewise-constant source: ``values[i]`` from ``times[i]`` on, added to ``builder``."""
-    from morf_drake.robots.perturbations import piecewise_constant_source
-
     src = builder.AddSystem(piecewise_constant_source(times, values))
     src.set_name(name)
     return src
@@ -130,6 +234,10 @@ class Logs:
         """Columns computed after the run (their place in the table's order)."""
         self._names.append(list(names))
 
+    def wants(self, name: str) -> bool:
+        """Whether column ``name`` would be logged (all are, here)."""
+        return True
+
     def finish(self) -> list:
         return self.entries
 
@@ -161,8 +269,6 @@ class SharedLogs(Logs):
         self._names.append(list(names))
 
     def finish(self) -> list:
-        from pydrake.systems.primitives import Multiplexer
-
         shared = [(n, p) for n, p, own in self._ports if not own]
         if shared:
             mux = self.builder.AddSystem(Multiplexer([p.size() for _, p in shared]))
@@ -180,7 +286,59 @@ class SharedLogs(Logs):
         return self.entries
 
 
-def build_scenario(scenario: Scenario, meshcat=None, controls=None, *, keep=None) -> BuiltScenario:
+class KeptLogs(SharedLogs):
+    """:class:`SharedLogs` that drops the entries none of whose columns ``keep`` wants."""
+
+    def __init__(self, builder, period: float, keep: Callable[[str], bool]):
+        super().__init__(builder, period)
+        self.keep = keep
+
+    def wants(self, name: str) -> bool:
+        return name.startswith(HIDDEN_COLUMN_PREFIX) or bool(self.keep(name))
+
+    def add(self, names: list[str], port, own_sink: bool = False) -> None:
+        if any(self.wants(n) for n in names):
+            super().add(names, port, own_sink)
+
+    def add_computed(self, names: list[str]) -> None:
+        if any(self.keep(n) for n in names):
+            super().add_computed(names)
+
+
+@dataclass(frozen=True)
+class PatternWeights:
+    """The CPG-RBF pattern's weights and modules when given in Python, not by the policy file.
+
+    ``modules``: the motor layer's modules (None: those of the
+    ``perturbations.modules`` windows, the module weights, the policy swaps
+    and, with module sensing, the scenes); ``base_weights`` (None: the policy
+    file's, else the robot's designed gait); ``module_weights``: {module:
+    weights} (None: the policy file's; a module without weights gets zeros).
+    """
+
+    modules: Sequence[str] | None = None
+    base_weights: np.ndarray | None = None
+    module_weights: Mapping[str, np.ndarray] | None = None
+
+    @property
+    def given(self) -> bool:
+        return not (
+            self.modules is None and self.base_weights is None and self.module_weights is None
+        )
+
+
+def build_scenario(
+    scenario: Scenario,
+    meshcat: Meshcat | None = None,
+    controls=None,
+    *,
+    keep: Callable[[str], bool] | None = None,
+    scenes=(),
+    sensing: ModuleSensing | None = None,
+    modules: Sequence[str] | None = None,
+    base_weights=None,
+    module_weights: Mapping[str, object] | None = None,
+) -> BuiltScenario:
     """Build the Diagram a scenario describes (does not simulate).
 
     ``controls`` (optional) replaces the scheduled supply voltage, module
@@ -192,16 +350,32 @@ def build_scenario(scenario: Scenario, meshcat=None, controls=None, *, keep=None
     ``block_force_ports(builder, robot)`` (a list of spatial-force outputs).
     ``keep``: log only some columns (:func:`build_rollout_scenario`).
 
+    Optional sections (for MORF walking):
+
+    * ``scenes``: environments added to the robot's plant
+      (:mod:`morf_drake.robots.scenes`: a preset name of
+      :data:`~morf_drake.robots.scenes.ENVIRONMENTS`, one environment or a
+      sequence); the result's ``scenes`` hold what they added (a height is
+      a Context parameter) and the robot's start state applies them.
+    * ``sensing``: a :class:`~morf_drake.build_modules.ModuleSensing` wires
+      each motor-layer module's sensor and pre-processing into its input
+      (``cpg_rbf`` at a fixed φ); the result's ``sensors`` hold them.
+      Without ``keep`` it logs :func:`~morf_drake.build_modules.module_rollout_columns`.
+    * ``modules``, ``base_weights``, ``module_weights``: the CPG-RBF
+      pattern's modules and weights given here instead of by the policy
+      file (:class:`PatternWeights`).
+
     Checks the scenario's values first (:func:`~morf_drake.scenario.validate_scenario`).
     Raises :class:`ScenarioError` for values that only the build can check (a
     joint or body name unknown to the robot, a policy of the wrong size) and
     :class:`ScenarioSkipped` when the policy file is absent and the scenario
     says ``skip_if_missing``.
     """
+    weights = PatternWeights(modules, base_weights, module_weights)
     try:
         # A scenario made in Python has not been through load_scenario's checks.
         validate_scenario(scenario, warn=False)
-        return _build(scenario, meshcat, controls, keep)
+        return _build(scenario, meshcat, controls, keep, as_environments(scenes), sensing, weights)
     except ValueError as e:
         # ScenarioError, or a builder's option check naming the option: name the file.
         where = scenario.source
@@ -218,60 +392,92 @@ def build_rollout_scenario(scenario: Scenario, keep) -> BuiltScenario:
     instance state always is, and only the wanted columns are computed from
     it after the run). Without frequency adaptation nothing reads the
     tracking error, so its systems (selectors, forward model, error) are
-    left out, as are the logs of φ and the other unwanted columns. The
-    simulated motion is the same as the full Diagram's, bit for bit: only
-    systems that feed nothing back are missing.
+    left out, as are the logs of φ and the other unwanted columns, and the
+    supply source when nothing schedules the supply. The simulated motion
+    is the same as the full Diagram's, bit for bit: only systems that feed
+    nothing back, or feed the value the robot has without them, are missing.
     """
     return build_scenario(scenario, keep=keep)
 
 
-class _KeptLogs(SharedLogs):
-    """:class:`SharedLogs` that drops the entries none of whose columns ``keep`` wants."""
+def _scene_hook(add_environments, add_hold):
+    """One ``add_scene`` for the plant: the scenes' environments, then the base hold."""
+    if add_environments is None:
+        return add_hold
 
-    def __init__(self, builder, period: float, keep):
-        super().__init__(builder, period)
-        self.keep = keep
+    def add(plant, scene_graph) -> None:
+        add_environments(plant, scene_graph)
+        if add_hold is not None:
+            add_hold(plant, scene_graph)
 
-    def add(self, names: list[str], port, own_sink: bool = False) -> None:
-        if any(n.startswith(HIDDEN_COLUMN_PREFIX) or self.keep(n) for n in names):
-            super().add(names, port, own_sink)
-
-    def add_computed(self, names: list[str]) -> None:
-        if any(self.keep(n) for n in names):
-            super().add_computed(names)
+    return add
 
 
-def _build(sc: Scenario, meshcat, controls=None, keep=None) -> BuiltScenario:
+def _build(
+    sc: Scenario,
+    meshcat,
+    controls,
+    keep,
+    environments: tuple,
+    sensing: ModuleSensing | None,
+    weights: PatternWeights,
+) -> BuiltScenario:
+    if sensing is not None:
+        check_module_scenario(sc)
+        if keep is None:
+            keep = module_rollout_columns
+    elif environments:
+        check_scene_robot(sc)
+    if weights.given and sc.controller.pattern != "cpg_rbf":
+        raise ScenarioError(
+            "controller.pattern must be cpg_rbf for given modules, base or module weights"
+        )
     builder = DiagramBuilder()
-    systems: dict = {}
+    parts = ScenarioSystems()
     if keep is None:
         logs = SharedLogs(builder, sc.logging.period)
     else:
-        logs = _KeptLogs(builder, sc.logging.period, keep)
+        logs = KeptLogs(builder, sc.logging.period, keep)
 
     holds: list = []
+    add_environments, scenes = add_scenes(environments) if environments else (None, [])
     robot = robots_registry.add_robot(
         builder,
         sc.robot,
         plant_config=robots_registry.scenario_plant_config(sc.robot),
-        add_scene=base_hold_bushing(sc, controls, holds),
+        add_scene=_scene_hook(add_environments, base_hold_bushing(sc, controls, holds)),
     )
+    if environments:
+        robot = SceneMorfHandles.of(robot, scenes)
+        for scene in scenes:
+            scene.wire(builder)
+        parts.scenes = scenes
     # The base hold as the plant's own bushing when it is on the robot's base.
     base_held = bool(holds) and robot.body_pose is not None
     if base_held and holds[0].body.index() == robot.body.index():
-        systems["timed_holds"] = holds
+        parts.timed_holds = holds
     else:
         base_held = False
     names = list(robot.joint_names)
 
     cpg = _add_cpg(builder, sc, _feedback_command_phase(sc, robot), controls is not None)
-    systems["cpg"] = cpg
+    parts.cpg = cpg
     cpg_out = cpg.GetOutputPort("cpg")
     if sc.controller.pattern == "cpg":
         targets = _add_cpg_gait(builder, sc, robot, cpg_out)
     else:
+        sensed = scene_modules(environments) if sensing is not None else set()
         targets = _add_rbf_pattern(
-            builder, sc, cpg_out, len(names), systems, controls, robot.plant.time_step()
+            builder,
+            sc,
+            cpg_out,
+            len(names),
+            parts,
+            controls,
+            robot.plant.time_step(),
+            weights,
+            sensed,
+            sensing is not None,
         )
     builder.Connect(targets, robot.joint_targets)
     logs.add([f"target_{j}" for j in names], targets)
@@ -280,9 +486,7 @@ def _build(sc: Scenario, meshcat, controls=None, keep=None) -> BuiltScenario:
     if keep is not None and isinstance(sc.controller.adaptation, NoAdaptation):
         phi_port = builder.AddSystem(ConstantVectorSource([sc.controller.phi0])).get_output_port()
     else:
-        phi_port = _add_adaptation(
-            builder, sc, names, targets, measured, cpg, systems, logs, controls
-        )
+        phi_port = _add_adaptation(builder, sc, names, targets, measured, parts, logs, controls)
     # Own sinks (found by column name) only where something reads them: NA's φ
     # is a constant a study resets in the Context (it finds the source through
     # the sink); φ, the filtered error and the supply are an interactive
@@ -291,26 +495,36 @@ def _build(sc: Scenario, meshcat, controls=None, keep=None) -> BuiltScenario:
     constant_phi = isinstance(phi_port.get_system(), ConstantVectorSource)
     logs.add(["phi"], phi_port, own_sink=controls is not None or constant_phi)
     logs.add(["cpg_o0", "cpg_o1"], cpg_out)
+    if sensing is not None:
+        parts.sensors = add_module_sensing(
+            builder, sensing, robot, parts.motor, list(parts.motor.modules), scenes, logs
+        )
 
     ptimes = _add_perturbations(builder, sc, robot, logs, controls, base_held=base_held)
     add_robot_logs(sc, robot, logs)
-    from morf_drake.monitor import add_run_monitor
-
-    systems["run_monitor"] = add_run_monitor(builder, robot, sc.robot.name, sc.robot.on_stand)
+    if sensing is not None:
+        parts.sensors.foot_contacts = add_foot_contacts(builder, robot, logs)
+    parts.run_monitor = add_run_monitor(builder, robot, sc.robot.name, sc.robot.on_stand)
 
     if meshcat is not None:
-        from morf_drake.viz.meshcat import add_meshcat_visualizer
-
-        systems["visualizer"] = add_meshcat_visualizer(
+        parts.visualizer = add_meshcat_visualizer(
             builder, robot.scene_graph, meshcat, publish_period=REPLAY_PERIOD
         )
 
     entries = logs.finish()
     diagram = builder.Build()
     diagram.set_name(f"scenario: {sc.description or sc.robot.name}")
-    built = BuiltScenario(sc, diagram, robot, systems, entries, ptimes, meshcat)
-    built.columns = ["time"] + [c for c in logs.columns if not c.startswith(HIDDEN_COLUMN_PREFIX)]
-    return built
+    return BuiltScenario(
+        scenario=sc,
+        diagram=diagram,
+        robot=robot,
+        logs=entries,
+        perturbation_times=ptimes,
+        meshcat=meshcat,
+        columns=["time"] + [c for c in logs.columns if not c.startswith(HIDDEN_COLUMN_PREFIX)],
+        walks=robot_walks(robot),
+        **{f.name: getattr(parts, f.name) for f in fields(ScenarioSystems)},
+    )
 
 
 def _feedback_command_phase(sc: Scenario, robot) -> float:
@@ -319,9 +533,6 @@ def _feedback_command_phase(sc: Scenario, robot) -> float:
     From the gait map for ``pattern: cpg``; for CPG-RBF patterns relative to leg 0's
     same joint: the delayed tripod legs get the pattern half a period later (π).
     """
-    from morf_drake.layout import TRIPOD_DELAYED_LEGS
-    from morf_drake.systems.afdc import command_phase
-
     names, joint = list(robot.joint_names), sc.controller.tracking_error.joints[0]
     if joint not in names:
         return 0.0  # _add_adaptation reports the unknown joint
@@ -338,16 +549,12 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0, phi_input: bool = 
     """
     ctrl, adapt = sc.controller, sc.controller.adaptation
     if isinstance(adapt, SO2_ADAPTATIONS):
-        from morf_drake.systems.so2 import SO2Oscillator
-
         cpg = SO2Oscillator(
             phi=ctrl.phi0,
             alpha=ctrl.alpha,
             phi_input=phi_input or not isinstance(adapt, NoAdaptation),
         )
     elif isinstance(adapt, Afdc):
-        from morf_drake.systems.afdc import AfdcOscillator
-
         cpg = AfdcOscillator(
             phi0=ctrl.phi0,
             phase_shift=adapt.phase_shift,
@@ -356,8 +563,6 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0, phi_input: bool = 
             phi_max=adapt.phi_max,
         )
     else:
-        from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
-
         cpg = HopfAfoSystem(
             phi0=ctrl.phi0, input_phase=input_phase, phi_min=adapt.phi_min, phi_max=adapt.phi_max
         )
@@ -368,8 +573,6 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0, phi_input: bool = 
 
 def _add_cpg_gait(builder, sc: Scenario, robot, cpg_out):
     """The robot's CPG gait ``q_d = D·o + y0`` (an AffineSystem), clipped to the joint limits."""
-    from morf_drake.robots.gaits import cpg_gait
-
     # Clipped to the joints' limits, as the motor layer does for CPG-RBF patterns.
     return cpg_gait(robot).add_to(builder, cpg_out, robot)
 
@@ -379,15 +582,15 @@ def _add_sensor_noise(builder, sc: Scenario, robot):
     variance = sc.perturbations.sensor_noise_variance
     if variance <= 0:
         return robot.joint_positions
-    from morf_drake.robots.perturbations import JointSensorNoise
-
     noise = builder.AddSystem(JointSensorNoise(len(robot.joint_names), variance, seed=sc.seed))
     noise.set_name("sensor_noise")
     builder.Connect(robot.joint_positions, noise.signal_input_port)
     return noise.noisy_output_port
 
 
-def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, controls=None):
+def _add_adaptation(
+    builder, sc, names, targets, measured, parts: ScenarioSystems, logs, controls=None
+):
     """Feedback joints → tracking error → frequency adaptation; returns the φ port."""
     ctrl = sc.controller
     adapt = ctrl.adaptation
@@ -400,18 +603,15 @@ def _add_adaptation(builder, sc, names, targets, measured, cpg, systems, logs, c
     learner = isinstance(adapt, DualLearner | DualIntegralLearner)
     if learner and te.form == "forward_model" and te.signal_filter is None:
         # Paper V's error and the DL/DIL in one law (five systems instead of twelve).
-        return _add_fused_adaptation(
-            builder, sc, pick_target, pick_actual, systems, logs, controls
-        )
-    error_port = _add_tracking_error(builder, sc, pick_target, pick_actual, sel.shape[0], systems)
-    _log_tracking_error(logs, systems["tracking_error"], controls)
+        return _add_fused_adaptation(builder, sc, pick_target, pick_actual, parts, logs, controls)
+    error_port = _add_tracking_error(builder, sc, pick_target, pick_actual, sel.shape[0], parts)
+    _log_tracking_error(logs, parts.tracking_error, controls)
+    cpg = parts.cpg
 
     if learner:
-        from morf_drake.systems.frequency_adapter import FrequencyAdapter
-
         adapter = builder.AddSystem(FrequencyAdapter(**_adapter_arguments(sc)))
         adapter.set_name("frequency_adapter")
-        systems["adapter"] = adapter
+        parts.adapter = adapter
         builder.Connect(error_port, adapter.GetInputPort("tracking_error"))
         builder.Connect(adapter.GetOutputPort("phi"), cpg.GetInputPort("phi"))
         return adapter.GetOutputPort("phi")
@@ -539,19 +739,32 @@ def add_computed_columns(built: BuiltScenario, table: dict) -> None:
 
 
 def _add_rbf_pattern(
-    builder, sc: Scenario, cpg_out, n: int, systems: dict, controls=None, plant_step=None
+    builder,
+    sc: Scenario,
+    cpg_out,
+    n: int,
+    parts: ScenarioSystems,
+    controls,
+    plant_step,
+    given: PatternWeights,
+    sensed: set[str],
+    check: bool,
 ):
     """RBF premotor layer + motor layer with the scenario's policy (SPEC 2.6–2.7).
 
     The implementation is the cheapest available for the plant step
     (``cpg_rbf.layers_for_plant_step``): the fused network (once per
     controller step, rbf and motor are the one system) with an SO(2) CPG.
+    ``given``: modules and weights given in Python (they take precedence over
+    the policy file's; with base weights the scenario's encoding holds);
+    ``sensed``: modules the scenes train (added to the default modules);
+    ``check``: check the module names (module sensing wires each).
     """
-    from morf_drake.systems.cpg_rbf import add_cpg_rbf
-
     pol = sc.controller.policy
     encoding = pol.encoding
-    modules = sorted({m.module for m in sc.perturbations.modules})
+    windows = {m.module for m in sc.perturbations.modules}
+    file_modules: dict = {}
+    base = None
     if pol.file:
         path = resolve_policy_path(sc)
         if not path.is_file():
@@ -559,11 +772,12 @@ def _add_rbf_pattern(
                 raise ScenarioSkipped(f"policy file not found: {path} (skip_if_missing is set)")
             raise ScenarioError(f"controller.policy.file: policy file not found: {path}")
         # A project policy file states its own encoding.
-        base, module_weights, encoding = _read_policy_file(path, pol.kernels)
-        modules = sorted(set(modules) | set(module_weights))
-    else:
-        from morf_drake.policy.designed_gait import designed_base_weights
-
+        file_base, file_modules, file_encoding = read_policy_weights(path, pol.kernels)
+        if given.base_weights is None:
+            base, encoding = file_base, file_encoding
+    if given.base_weights is not None:
+        base = given.base_weights
+    elif base is None:
         # The robot's own CPG gait, as RBF weights (MORF's numbers).
         base = designed_base_weights(
             pol.kernels,
@@ -574,12 +788,18 @@ def _add_rbf_pattern(
             ft_offset=robots_registry.MORF_FT_OFFSET,
         )
         # The same pattern for every leg pair / leg in the other encodings.
-        from morf_drake.systems.motor import weight_shape
-
         base = np.broadcast_to(base, weight_shape(encoding, pol.kernels)).copy()
-        module_weights = {}
+    module_weights = dict(file_modules if given.module_weights is None else given.module_weights)
     swaps = _policy_swaps(sc, encoding, np.shape(base))
-    modules = sorted(set(modules).union(*(m for _, _, m in swaps)))
+    swapped = set().union(*(m for _, _, m in swaps))
+    if given.modules is not None:
+        check_modules(given.modules)
+        modules = list(given.modules)
+        modules += sorted(swapped - set(modules))
+    else:
+        modules = sorted(windows | set(module_weights) | sensed | swapped)
+    if check:
+        check_modules(modules)
     rbf, motor = add_cpg_rbf(
         builder,
         cpg_out,
@@ -598,30 +818,31 @@ def _add_rbf_pattern(
         raise ScenarioError(
             f"controller.pattern: cpg_rbf drives {motor.num_legs * 3} joints, the robot has {n}"
         )
-    systems["rbf"], systems["motor"] = rbf, motor
-    if swaps:
-        systems["policy_swaps"] = swaps
+    parts.rbf, parts.motor = rbf, motor
+    parts.policy_swaps = swaps
     for m in modules:
-        windows = [w for w in sc.perturbations.modules if w.module == m]
+        windows_m = [w for w in sc.perturbations.modules if w.module == m]
         # A module with an "enabled" window is off outside its windows; one
-        # with only "disabled" windows is on outside them.
-        outside = 0.0 if any(w.enabled for w in windows) else 1.0
+        # with only "disabled" windows is on outside them. A module with no
+        # window is on: its enable input stays unconnected (the motor layer
+        # reads that as enabled) unless the controls switch it.
+        outside = 0.0 if any(w.enabled for w in windows_m) else 1.0
         steps = []
-        for w in windows:
+        for w in windows_m:
             steps += [(w.start, float(w.enabled)), (w.end, outside)]
         times, values = piecewise_schedule(outside, steps)
         if controls is not None:
             enable = controls.module_enable_port(builder, m, values[0])
-        else:
+        elif windows_m:
             enable = _zoh_source(builder, times, values, f"enable_{m}").get_output_port()
+        else:
+            continue
         builder.Connect(enable, motor.GetInputPort(f"enable_{m}"))
     return motor.GetOutputPort("joint_targets")
 
 
-def _read_policy_file(path, kernels: int) -> tuple[np.ndarray, dict, str]:
+def read_policy_weights(path, kernels: int) -> tuple[np.ndarray, dict, str]:
     """(base weights, module weights, encoding) of a project or reference policy file."""
-    from morf_drake.policy.files import read_policy, read_reference_job
-
     try:
         policy = read_policy(path)
         return policy.base_weights, dict(policy.modules), policy.encoding
@@ -630,7 +851,7 @@ def _read_policy_file(path, kernels: int) -> tuple[np.ndarray, dict, str]:
         return job.base_weights, {}, job.encoding
 
 
-def _policy_swaps(sc: Scenario, encoding: str, shape) -> list:
+def _policy_swaps(sc: Scenario, encoding: str, shape) -> list[PolicySwap]:
     """[(time, base weights, module weights)] of ``perturbations.policy_swaps``, checked."""
     out = []
     for i, sw in enumerate(sc.perturbations.policy_swaps):
@@ -639,7 +860,7 @@ def _policy_swaps(sc: Scenario, encoding: str, shape) -> list:
         if not path.is_file():
             raise ScenarioError(f"{key}: policy file not found: {path}")
         try:
-            base, modules, enc = _read_policy_file(path, sc.controller.policy.kernels)
+            base, modules, enc = read_policy_weights(path, sc.controller.policy.kernels)
         except (ValueError, KeyError) as e:
             raise ScenarioError(f"{key}: {path} is not a policy file: {e}") from None
         if enc != encoding or np.shape(base) != tuple(shape):
@@ -647,7 +868,7 @@ def _policy_swaps(sc: Scenario, encoding: str, shape) -> list:
                 f"{key}: {path} has encoding {enc} with weights {np.shape(base)}; "
                 f"the run's motor layer has {encoding} with {tuple(shape)}"
             )
-        out.append((float(sw.time), np.asarray(base, dtype=float), modules))
+        out.append(PolicySwap(float(sw.time), np.asarray(base, dtype=float), modules))
     return out
 
 
@@ -658,7 +879,7 @@ def apply_policy_weights(built: BuiltScenario, context, base, modules: dict) -> 
     weights from ``modules``, or zeros when they have none (so the motor
     output is the one a run with this policy from the start gives).
     """
-    motor = built.systems["motor"]
+    motor = built.motor
     mctx = motor.GetMyMutableContextFromRoot(context)
     motor.set_base_weights(mctx, base)
     for name in motor.modules:
@@ -695,45 +916,43 @@ def _log_tracking_error(logs: Logs, error, controls) -> None:
 
 
 def _add_fused_adaptation(
-    builder, sc: Scenario, pick_target, pick_actual, systems, logs, controls
+    builder, sc: Scenario, pick_target, pick_actual, parts: ScenarioSystems, logs, controls
 ):
     """Forward model, then Paper V's error and the DL/DIL as one
     :class:`~morf_drake.systems.frequency_adapter.TrackingErrorAdapter`; returns the φ port.
 
     The same numbers as the ``TrackingError`` → ``FrequencyAdapter`` pair in
-    five C++ systems instead of twelve; ``systems["tracking_error"]`` and
-    ``systems["adapter"]`` are both this system (it has both's setters).
+    five C++ systems instead of twelve; the built scenario's ``tracking_error``
+    and ``adapter`` are both this system (it has both's setters).
     """
-    from morf_drake.systems.frequency_adapter import TrackingErrorAdapter
-
     te = sc.controller.tracking_error
     k = pick_target.get_output_port().size()
-    expected = _add_forward_model(builder, sc, pick_target, forward_model_delay_steps(sc), systems)
+    expected = _add_forward_model(builder, sc, pick_target, forward_model_delay_steps(sc), parts)
     fused = builder.AddSystem(TrackingErrorAdapter(**_adapter_arguments(sc), size=k, a=te.filter))
     fused.set_name("frequency_adapter")
     builder.Connect(expected, fused.expected_input_port)
     builder.Connect(pick_actual.get_output_port(), fused.actual_input_port)
-    systems["tracking_error"] = systems["adapter"] = fused
+    parts.tracking_error = parts.adapter = fused
     _log_tracking_error(logs, fused, controls)
-    builder.Connect(fused.phi_output_port, systems["cpg"].GetInputPort("phi"))
+    builder.Connect(fused.phi_output_port, parts.cpg.GetInputPort("phi"))
     return fused.phi_output_port
 
 
-def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int, systems: dict):
+def _add_tracking_error(
+    builder, sc: Scenario, pick_target, pick_actual, k: int, parts: ScenarioSystems
+):
     """The tracking error ε fed to the frequency adapter (SPEC 2.2–2.3).
 
     ``forward_model`` (Paper V): the forward model delays the command by d steps
     and ε = LPF(mean |expected − actual|). ``amplitude`` (Papers I/II): the
     forward model is a plain gain and ε = A_expected − A_actual.
     """
-    from morf_drake.systems.signal import AmplitudeTrackingError, LowPassFilter, TrackingError
-
     te = sc.controller.tracking_error
     if te.form == "forward_model":
         delay, error = forward_model_delay_steps(sc), TrackingError(k, te.filter)
     else:
         delay, error = 0, AmplitudeTrackingError(k)
-    expected = _add_forward_model(builder, sc, pick_target, delay, systems)
+    expected = _add_forward_model(builder, sc, pick_target, delay, parts)
     error = builder.AddSystem(error)
     error.set_name("tracking_error")
     actual = pick_actual.get_output_port()
@@ -744,26 +963,24 @@ def _add_tracking_error(builder, sc: Scenario, pick_target, pick_actual, k: int,
             lpf = LowPassFilter(te.signal_filter, k)
             lpf = builder.AddNamedSystem(f"{side}_signal_filter", lpf)
             builder.Connect(port, lpf.get_input_port(0))
-            systems[f"{side}_signal_filter"] = lpf
+            parts.signal_filters[side] = lpf
             filtered.append(lpf.get_output_port(0))
         expected, actual = filtered
     builder.Connect(expected, error.GetInputPort("expected"))
     builder.Connect(actual, error.GetInputPort("actual"))
-    systems["tracking_error"] = error
+    parts.tracking_error = error
     return error.GetOutputPort("error")
 
 
-def _add_forward_model(builder, sc: Scenario, pick_target, delay: int, systems: dict):
+def _add_forward_model(builder, sc: Scenario, pick_target, delay: int, parts: ScenarioSystems):
     """The forward model (gain, ``delay`` controller steps) on the picked targets; its output."""
-    from morf_drake.systems.forward_model import ForwardModel
-
     k = pick_target.get_output_port().size()
     fm = builder.AddSystem(
         ForwardModel(sc.controller.tracking_error.forward_model_gain, delay, size=k)
     )
     fm.set_name("forward_model")
     builder.Connect(pick_target.get_output_port(), fm.GetInputPort("command"))
-    systems["forward_model"] = fm
+    parts.forward_model = fm
     return fm.GetOutputPort("expected")
 
 
@@ -772,17 +989,13 @@ def base_hold_bushing(sc: Scenario, controls, holds: list):
 
     Before Finalize it adds a :class:`~morf_drake.robots.perturbations.BushingHold`
     on the robot's body named ``body`` to ``holds``; the run switches it
-    (``systems["timed_holds"]``). Not with ``controls`` (an interactive loop
+    (the built scenario's ``timed_holds``). Not with ``controls`` (an interactive loop
     has no segments) nor without a hold: then None.
     """
     if controls is not None or not sc.controller.hold_time > 0:
         return None
 
     def add(plant, scene_graph) -> None:
-        from pydrake.multibody.tree import ModelInstanceIndex
-
-        from morf_drake.robots.perturbations import BushingHold
-
         found = [
             plant.GetBodyByName("body", ModelInstanceIndex(i))
             for i in range(plant.num_model_instances())
@@ -807,11 +1020,16 @@ def _add_perturbations(
     times, values = piecewise_schedule(v_nom, [(s.time, s.voltage) for s in per.supply])
     if controls is not None:
         supply = controls.supply_voltage_port(builder, values[0])
-    else:
+    elif per.supply or logs.wants("supply_voltage"):
         supply = _zoh_source(builder, times, values, "supply_voltage").get_output_port()
         times_out += [s.time for s in per.supply]
-    builder.Connect(supply, robot.supply_voltage)
-    logs.add(["supply_voltage"], supply, own_sink=controls is not None)
+    else:
+        # Nothing schedules nor logs the supply: the servos' input stays
+        # unconnected, which gives them the same nominal voltage.
+        supply = None
+    if supply is not None:
+        builder.Connect(supply, robot.supply_voltage)
+        logs.add(["supply_voltage"], supply, own_sink=controls is not None)
     if per.current:
         i_nom = robots_registry.nominal_current_limit(robot)
         times, values = piecewise_schedule(

@@ -61,9 +61,6 @@ WALKING_METRICS = (
     "cost_of_transport",
 )
 
-#: Joint types that let a robot's base move over the ground.
-_MOVING_JOINT_TYPES = ("quaternion_floating", "rpy_floating", "prismatic", "planar")
-
 
 class OutputPathError(ValueError):
     """An output path that cannot be written (names the option or argument)."""
@@ -203,22 +200,6 @@ def _commit(stage: _Staging) -> None:
 # --------------------------------------------------------------------------- simulation
 
 
-def robot_walks(built: BuiltScenario) -> bool:
-    """Whether the robot's base can move over the ground (a floating or sliding base).
-
-    False for MORF on its stand (the body is welded) and for the GummiArm
-    (a fixed base); distance, speed and the cost of transport mean nothing there.
-    """
-    plant = getattr(built.robot, "plant", None)
-    instance = getattr(built.robot, "model_instance", None)
-    if plant is None or instance is None:
-        return built.robot.body_pose is not None
-    for index in plant.GetJointIndices(instance):
-        if plant.get_joint(index).type_name() in _MOVING_JOINT_TYPES:
-            return True
-    return False
-
-
 def _robot_extent(built: BuiltScenario, context) -> tuple[np.ndarray, float, np.ndarray]:
     """Centre (m, world), radius (m) and a camera direction for the robot in ``context``.
 
@@ -253,7 +234,7 @@ def _set_initial_conditions(built: BuiltScenario, context) -> None:
         # roll-out); build_scenario allows warm-up with the SO(2) CPG only.
         from morf_drake.systems.so2 import so2_step
 
-        cpg = built.systems["cpg"]
+        cpg = built.cpg
         cctx = cpg.GetMyMutableContextFromRoot(context)
         o = np.array(cpg.cpg_output_port.Eval(cctx))
         for _ in range(warm):
@@ -298,7 +279,7 @@ def simulate(
         sim = Simulator(built.diagram) if context is None else Simulator(built.diagram, context)
     context = sim.get_mutable_context()
     _set_initial_conditions(built, context)
-    system = built.systems.get("run_monitor")
+    system = built.run_monitor
     if system is not None:
         system.reset()
         monitor = system.monitor
@@ -309,7 +290,7 @@ def simulate(
     # the simulation stops at each swap time and the motor layer's weight
     # parameters are replaced in the Context; the weights the run started
     # with are restored when it ends (a Runner reuses the Context).
-    swaps = built.systems.get("policy_swaps", []) if run_loop is None else []
+    swaps = built.policy_swaps if run_loop is None else []
     start_weights = _motor_weights(built, context) if swaps else None
     for t, base, modules in swaps:
         if t <= 0.0:
@@ -317,20 +298,20 @@ def simulate(
     # Timed holds made of the plant's bushings (perturbations.BushingHold):
     # released at the start, switched at their event times between segments.
     events = sorted(
-        (e for hold in built.systems.get("timed_holds", []) for e in hold.events()),
+        (e for hold in built.timed_holds for e in hold.events()),
         key=lambda e: e[0],
     )
-    for hold in built.systems.get("timed_holds", []):
+    for hold in built.timed_holds:
         hold.reset(context)
     for t, apply in events:
         if t <= 0.0:
             apply(context)
     # A fused CPG-RBF network registers its outputs: recompute them for the
     # Context's initial CPG state (a warm-up sets it) and parameters.
-    refresh_networks(built.systems.values(), context)
+    refresh_networks((built.rbf, built.motor), context)
     sim.Initialize()
     clock.lap("setup")
-    viz = built.systems.get("visualizer")
+    viz = built.visualizer
     if viz is not None:
         framed = _robot_extent(built, context)
         viz.StartRecording()
@@ -374,7 +355,7 @@ def simulate(
     clock.lap("advance")
     if show:
         sys.stderr.write("\n")
-    table = logged_table(built, context)
+    table = built.logged_table(context)
     aborted = None
     if monitor.status is not RunStatus.OK:
         keep = table["time"] <= monitor.last_ok_time
@@ -412,23 +393,10 @@ class _PhaseClock:
 
 def _motor_weights(built: BuiltScenario, context) -> tuple[np.ndarray, dict]:
     """(base weights, {module: weights}) of the motor layer in ``context``."""
-    motor = built.systems["motor"]
+    motor = built.motor
     mctx = motor.GetMyContextFromRoot(context)
     modules = {m: motor.get_module_weights(mctx, m) for m in motor.modules}
     return motor.get_base_weights(mctx), modules
-
-
-def logged_table(built: BuiltScenario, context) -> dict[str, np.ndarray]:
-    """The run's logs in ``context`` so far: ``time`` and one column per logged signal."""
-    table: dict[str, np.ndarray] = {}
-    for names, sink in built.logs:
-        log = sink.FindLog(context)
-        if "time" not in table:
-            table["time"] = np.array(log.sample_times())
-        data = np.array(log.data())
-        for i, name in enumerate(names):
-            table[name] = data[i, : len(table["time"])]
-    return table
 
 
 def _frame_replay(built: BuiltScenario, viz, table: dict, centre, radius, direction) -> None:
@@ -436,7 +404,7 @@ def _frame_replay(built: BuiltScenario, viz, table: dict, centre, radius, direct
     from morf_drake.viz.meshcat import follow_in_recording, frame_camera
 
     frame_camera(viz.meshcat, centre, radius, direction)
-    if robot_walks(built) and {"body_x", "body_y"} <= table.keys():
+    if built.walks and {"body_x", "body_y"} <= table.keys():
         xy = np.column_stack([table["body_x"], table["body_y"]])
         follow_in_recording(viz.get_mutable_recording(), table["time"], xy, xy[0])
 
@@ -568,7 +536,7 @@ def run_scenario(
         # The outputs describe what happened: the session's changes as schedules.
         scenario = built.scenario = session.recorded_scenario(float(table["time"][-1]))
         built.perturbation_times = sorted({t for t, _, _ in session.events})
-    walks = robot_walks(built)
+    walks = built.walks
     summary = {}
     # Metrics average over the samples from the end of the hold phase on: a run
     # (or a session stopped) before it has none, and no metrics.
@@ -624,6 +592,6 @@ def overview_options(built: BuiltScenario) -> dict:
     sc = built.scenario
     return {
         "error": sc.controller.tracking_error.form,
-        "walking": robot_walks(built),
+        "walking": built.walks,
         "blocks": [(b.body, b.start, b.end) for b in sc.perturbations.blocks],
     }

@@ -7,7 +7,7 @@ roll-out changes the Context instead of rebuilding the Diagram::
 
     runner = Runner(build_scenario(load_scenario("quickstart")))   # or Runner(diagram, logs)
     for bias in (0.01, 0.02, 0.03):
-        adapter = runner.built.systems["adapter"]
+        adapter = runner.built.adapter
         adapter.set_bias(runner.context_of(adapter), bias)
         table = runner.run(duration=10.0)     # from t = 0, the new bias, same Diagram
 

@@ -24,7 +24,7 @@ def test_logged_body_quaternion_is_unit_norm_while_the_plant_state_drifts():
     from pydrake.systems.analysis import Simulator
 
     from morf_drake.build import add_computed_columns, build_scenario
-    from morf_drake.run import _derive_columns, logged_table
+    from morf_drake.run import _derive_columns
     from morf_drake.scenario import scenario_from_yaml
 
     sc = scenario_from_yaml(
@@ -33,7 +33,7 @@ def test_logged_body_quaternion_is_unit_norm_while_the_plant_state_drifts():
     built = build_scenario(sc)
     sim = Simulator(built.diagram)
     sim.AdvanceTo(sc.duration)
-    table = logged_table(built, sim.get_context())
+    table = built.logged_table(sim.get_context())
     add_computed_columns(built, table)  # the body pose, copied out of the logged state
     raw = np.column_stack([table[f"body_q{c}"] for c in "wxyz"])
     drift = np.abs(np.linalg.norm(raw, axis=1) - 1.0).max()

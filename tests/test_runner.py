@@ -22,7 +22,7 @@ def test_context_parameter_change_matches_a_rebuilt_scenario():
     again = runner.run()
     for key in ("phi", "position_BC0", "body_x"):
         np.testing.assert_array_equal(first[key], again[key])
-    adapter = runner.built.systems["adapter"]
+    adapter = runner.built.adapter
     adapter.set_bias(runner.context_of(adapter), 0.08)
     changed = runner.run()
     rebuilt = simulate(

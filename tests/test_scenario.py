@@ -174,7 +174,7 @@ def test_negative_bias_is_honoured():
         "bias: -0.05}}"
     )
     built = build_scenario(s)
-    adapter = built.systems["adapter"]
+    adapter = built.adapter
     ctx = adapter.CreateDefaultContext()
     assert adapter.get_bias(ctx) == -0.05
 
@@ -511,7 +511,7 @@ def test_afdc_and_hopf_phi_bounds_reach_the_oscillator():
         s = scenario_from_yaml(
             f"controller: {{phi0: 0.3, adaptation: !{tag} {{phi_min: 0.1, phi_max: 1.0}}}}"
         )
-        cpg = build_scenario(s).systems["cpg"]
+        cpg = build_scenario(s).cpg
         ctx = cpg.CreateDefaultContext()
         assert cpg.get_parameter(ctx, "phi_min") == 0.1, tag
         assert cpg.get_parameter(ctx, "phi_max") == 1.0, tag

@@ -200,7 +200,7 @@ class InteractiveSession:
 
         self.built = build_scenario(self.scenario, meshcat=self.meshcat, controls=self.controls)
         mc = self.meshcat
-        adapter = self.built.systems.get("adapter")
+        adapter = self.built.adapter
         if adapter is not None:
             bias = adapter.get_bias(adapter.CreateDefaultContext())
             self._bias = bias
@@ -216,11 +216,11 @@ class InteractiveSession:
 
     def attach(self, simulator, monitor) -> None:
         """Take over an initialized Simulator (:meth:`loop` does this first)."""
-        from morf_drake.run import _robot_extent, robot_walks
+        from morf_drake.run import _robot_extent
         from morf_drake.viz.meshcat import frame_camera
 
         self.simulator, self.monitor = simulator, monitor
-        self._walks = robot_walks(self.built)
+        self._walks = self.built.walks
         simulator.set_target_realtime_rate(self.options.realtime_rate)
         simulator.ResetStatistics()
         context = simulator.get_context()
@@ -299,7 +299,7 @@ class InteractiveSession:
         if self._bias is not None:
             bias = self.meshcat.GetSliderValue(BIAS)
             if bias != self._bias:
-                adapter = self.built.systems["adapter"]
+                adapter = self.built.adapter
                 adapter.set_bias(adapter.GetMyMutableContextFromRoot(context), bias)
                 self._bias = bias
                 self._event(context.get_time(), BIAS, bias)
@@ -416,15 +416,15 @@ class InteractiveSession:
         live page the replay so far becomes available in the animation
         controls (not played automatically).
         """
-        from morf_drake.run import _frame_replay, logged_table
+        from morf_drake.run import _frame_replay
 
         t = self.time()
         if path is None:
             folder = self.options.replay_dir or Path(".")
             path = Path(folder) / f"replay-t{t:08.2f}s.html"
         path = Path(path)
-        viz = self.built.systems["visualizer"]
-        table = logged_table(self.built, self.context)
+        viz = self.built.visualizer
+        table = self.built.logged_table(self.context)
         if len(table["time"]) >= 2:
             _frame_replay(self.built, viz, table, *self._extent)
         recording = viz.get_mutable_recording()

@@ -30,13 +30,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from morf_drake.learning.module_diagram import (
+from morf_drake.build import BuiltScenario, build_scenario
+from morf_drake.build_modules import (
     REFERENCE_HEADING_SIGN,
     REFERENCE_ROLL_SIGN,
-    build_module_scenario,
+    ModuleSensing,
     module_scenario,
 )
+from morf_drake.monitor import RunAborted
 from morf_drake.robots.scenes import environment
+from morf_drake.run import simulate
 
 #: Statistics skip the samples before this time (s), SPEC 2.10.
 STATS_START = 1.3
@@ -102,8 +105,8 @@ class ModuleTrials:
     ``height``: the plate's / platform's height (m) at build (None: the
     preset's); ``duration`` (s, default the module's); ``time_step``: the
     plant step (s; None: the robot's default); ``roll_sign``,
-    ``heading_sign``: as :func:`build_module_scenario` (default the
-    reference's conventions); ``scenario``: a scenario to use instead of
+    ``heading_sign``: as :class:`~morf_drake.build_modules.ModuleSensing`
+    (default the reference's conventions); ``scenario``: a scenario to use instead of
     :func:`module_scenario` (its robot, controller and logging).
     """
 
@@ -136,25 +139,24 @@ class ModuleTrials:
             envs = environment(envs, height=height)
         zeros = np.zeros_like(np.asarray(base_weights, dtype=float))
         self._attach(
-            build_module_scenario(
+            build_scenario(
                 scenario,
-                envs,
+                scenes=envs,
+                sensing=ModuleSensing(roll_sign=roll_sign, heading_sign=heading_sign),
                 modules=[module],
                 base_weights=base_weights,
                 module_weights={module: zeros},
-                roll_sign=roll_sign,
-                heading_sign=heading_sign,
             )
         )
 
-    def _attach(self, built) -> None:
+    def _attach(self, built: BuiltScenario) -> None:
         self.built, self.scenario = built, built.scenario
-        self.scenes = built.systems["scenes"]
-        self.motor = built.systems["motor"]
+        self.scenes = built.scenes
+        self.motor = built.motor
 
     @classmethod
-    def of_built(cls, module: str, built) -> ModuleTrials:
-        """Trials on a built module Diagram (``build_module_scenario`` with ``module``)."""
+    def of_built(cls, module: str, built: BuiltScenario) -> ModuleTrials:
+        """Trials on a built module Diagram (scenes and module sensing with ``module``)."""
         if module not in MODULE_SETUP:
             raise ValueError(f"module must be one of {list(MODULE_SETUP)}, got {module!r}")
         trials = cls.__new__(cls)
@@ -181,9 +183,6 @@ class ModuleTrials:
         ``warmup``: CPG warm-up steps; ``height`` (m): set in the Context
         (None: as built); ``base_weights``: set in the Context (None: as built).
         """
-        from morf_drake.monitor import RunAborted
-        from morf_drake.run import simulate
-
         ctrl = dataclasses.replace(self.scenario.controller, warmup_steps=int(warmup))
         sc = dataclasses.replace(self.scenario, controller=ctrl, seed=int(seed))
         built = dataclasses.replace(self.built, scenario=sc)

@@ -12,7 +12,7 @@ base pattern stays the ``module.base_policy``'s::
       warmup: [301, 600]                   # CPG warm-up drawn per iteration
     reward: {name: obstacle}               # Paper IV eq. 7 (module_rewards)
 
-Roll-outs run in :func:`morf_drake.learning.module_diagram.build_module_scenario`
+Roll-outs run in :func:`morf_drake.build.build_scenario` with module sensing
 Diagrams (the environment, the module's sensor and pre-processing, the
 motor layer with the module), built once per worker; each roll-out sets the
 base and module weights (and the height) in a fresh Context. Every roll-out
@@ -314,7 +314,8 @@ class ModulePlan:
 
 def built_module_rollout(task: dict):
     """The module roll-out Diagram of ``task`` in this process (built on first use)."""
-    from morf_drake.learning.module_diagram import build_module_scenario
+    from morf_drake.build import build_scenario
+    from morf_drake.build_modules import ModuleSensing
     from morf_drake.scenario import scenario_from_yaml
     from morf_drake.study.worker import cached_build
 
@@ -325,14 +326,13 @@ def built_module_rollout(task: dict):
         h = task["height"]
         envs = environment(task["preset"]) if h is None else environment(task["preset"], height=h)
         base = np.asarray(task["base_weights"], dtype=float)
-        built = build_module_scenario(
+        built = build_scenario(
             scenario_from_yaml(task["scenario"]),
-            envs,
+            scenes=envs,
+            sensing=ModuleSensing(roll_sign=task["signs"][0], heading_sign=task["signs"][1]),
             modules=[task["module"]],
             base_weights=base,
             module_weights={task["module"]: np.zeros_like(base)},
-            roll_sign=task["signs"][0],
-            heading_sign=task["signs"][1],
         )
         stats["build_time"] += time.perf_counter() - t0
         return built
@@ -422,7 +422,8 @@ def replay_module_policy(task, policy_path, html_path) -> Path:
     """A Meshcat HTML replay of one roll-out (iteration 0's conditions) of a module policy."""
     from pydrake.geometry import MeshcatParams
 
-    from morf_drake.learning.module_diagram import build_module_scenario
+    from morf_drake.build import build_scenario
+    from morf_drake.build_modules import ModuleSensing
     from morf_drake.learning.module_eval import ModuleTrials
     from morf_drake.learning.task import rollout_scenario
     from morf_drake.policy.files import read_policy
@@ -431,15 +432,14 @@ def replay_module_policy(task, policy_path, html_path) -> Path:
     m = task.module.name
     policy = read_policy(policy_path)
     meshcat = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=True)
-    built = build_module_scenario(
+    built = build_scenario(
         rollout_scenario(task),
-        environments_of(task),
+        meshcat,
+        scenes=environments_of(task),
+        sensing=ModuleSensing(task.module.roll_sign, task.module.heading_sign),
         modules=[m],
         base_weights=policy.base_weights,
         module_weights={m: policy.modules[m]},
-        roll_sign=task.module.roll_sign,
-        heading_sign=task.module.heading_sign,
-        meshcat=meshcat,
     )
     warm, height = iteration_conditions(task, 0)
     ModuleTrials.of_built(m, built).simulate(policy.modules[m], warmup=warm, height=height)

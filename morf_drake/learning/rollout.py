@@ -165,7 +165,7 @@ def simulate_rollout(built, weights, seed: int = 0):
         kwargs = {"context": context}
     scenario = dataclasses.replace(built.scenario, seed=seed)
     set_context_values(dataclasses.replace(built, scenario=scenario), scenario, context)
-    motor = built.systems["motor"]
+    motor = built.motor
     motor.set_base_weights(motor.GetMyMutableContextFromRoot(context), weights)
     try:
         return simulate(built, **kwargs), "ok", ""

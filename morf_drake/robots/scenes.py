@@ -26,23 +26,27 @@ Heights of the plate and the platform are Context parameters
 every height (``scene.set_height(context, h)``). Named presets are in
 :data:`ENVIRONMENTS` (:func:`environment` builds one with overrides).
 
-The Diagram that puts an environment, the module sensors
+The Diagram that puts environments, the module sensors
 (:mod:`morf_drake.systems.module_sensors`), their pre-processing
 (:mod:`morf_drake.systems.sensing`) and the motor layer's modules together is
-:func:`morf_drake.learning.module_diagram.build_module_scenario`.
+:func:`morf_drake.build.build_scenario` with ``scenes=`` and ``sensing=``
+(:mod:`morf_drake.build_modules`); its robot handles are a
+:class:`SceneMorfHandles` (the start state applies the scenes' adjustments).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.systems.primitives import ConstantVectorSource
 
+from morf_drake.robots.morf import MorfHandles
+from morf_drake.robots.perturbations import piecewise_constant_source
 from morf_drake.robots.terrain import AdjustableBox, add_adjustable_box, add_marker
 from morf_drake.validation import check_int, check_positive, check_range
 
@@ -152,8 +156,6 @@ class TargetScene(Scene):
     target_visible: object = None
 
     def wire(self, builder) -> None:
-        from morf_drake.robots.perturbations import piecewise_constant_source
-
         src = builder.AddSystem(ConstantVectorSource(self.position))
         src.set_name("target_position")
         self.target_position = src.get_output_port()
@@ -310,6 +312,15 @@ def environment(name: str, **overrides) -> tuple:
     return envs
 
 
+def as_environments(environments) -> tuple:
+    """A tuple of environments from a preset name (:data:`ENVIRONMENTS`), one or a sequence."""
+    if isinstance(environments, str):
+        return environment(environments)
+    if callable(environments):
+        return (environments,)
+    return tuple(environments)
+
+
 def add_scenes(environments):
     """An ``add_scene(plant, scene_graph)`` for ``add_robot`` and the list its scenes go into."""
     scenes: list = []
@@ -321,6 +332,23 @@ def add_scenes(environments):
     return add_scene, scenes
 
 
+@dataclass(kw_only=True)
+class SceneMorfHandles(MorfHandles):
+    """MORF's handles whose start state also applies the scenes' adjustments (a platform)."""
+
+    scenes: list = field(default_factory=list)
+
+    @classmethod
+    def of(cls, robot: MorfHandles, scenes: list) -> SceneMorfHandles:
+        """``robot``'s handles with ``scenes``."""
+        return cls(**{f.name: getattr(robot, f.name) for f in fields(robot)}, scenes=scenes)
+
+    def set_initial_state(self, root_context) -> None:
+        super().set_initial_state(root_context)
+        for scene in self.scenes:
+            scene.set_robot_state(self, root_context)
+
+
 __all__ = [
     "E11_HEIGHT_RANGE",
     "ENVIRONMENTS",
@@ -329,9 +357,11 @@ __all__ = [
     "PlatformScene",
     "RightPlatform",
     "Scene",
+    "SceneMorfHandles",
     "TargetMarker",
     "TargetScene",
     "add_scenes",
+    "as_environments",
     "environment",
     "random_heights",
 ]

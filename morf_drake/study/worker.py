@@ -169,7 +169,7 @@ def set_context_values(built, scenario, context) -> None:
         nctx = noise.GetMyMutableContextFromRoot(context)
         noise.set_variance(nctx, scenario.perturbations.sensor_noise_variance)
         noise.set_seed(nctx, scenario.seed)
-    cpg = built.systems["cpg"]
+    cpg = built.cpg
     cctx = cpg.GetMyMutableContextFromRoot(context)
     if mech in ("none", "dl", "dil"):
         cpg.set_phi(cctx, ctrl.phi0)
@@ -181,7 +181,7 @@ def set_context_values(built, scenario, context) -> None:
                 const.GetMyMutableContextFromRoot(context)
             ).SetFromVector([ctrl.phi0])
     if mech in ("dl", "dil"):
-        ad = built.systems["adapter"]
+        ad = built.adapter
         actx = ad.GetMyMutableContextFromRoot(context)
         ad.set_bias(actx, learner_bias(scenario))
         # Widen the bounds to hold both φ0s, set φ0, then the point's bounds

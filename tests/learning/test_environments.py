@@ -7,7 +7,8 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
-from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
+from morf_drake.build import build_scenario
+from morf_drake.build_modules import ModuleSensing, module_scenario
 from morf_drake.policy.designed_gait import designed_base_weights
 from morf_drake.robots.scenes import (
     E11_HEIGHT_RANGE,
@@ -22,6 +23,13 @@ from morf_drake.scenario import ModuleWindow, ScenarioError
 from morf_drake.systems.module_sensors import HEAD_SENSOR_TILT, MORF_HEAD_SENSOR_MOUNT
 from morf_drake.systems.sensing import OBSTACLE_CUTOFF_DISTANCE
 
+
+def _module_build(sc, scenes, modules=None, *, roll_sign=-1.0, heading_sign=-1.0, **weights):
+    """``build_scenario`` with ``scenes`` and module sensing (the module roll-out's Diagram)."""
+    sensing = ModuleSensing(roll_sign=roll_sign, heading_sign=heading_sign)
+    return build_scenario(sc, scenes=scenes, sensing=sensing, modules=modules, **weights)
+
+
 RNG = np.random.default_rng(7)
 #: A base pattern and module weights that are not the reference's (no ../shared
 #: needed): the project's designed tripod gait, random module weights.
@@ -32,9 +40,7 @@ MODULE = 0.3 * RNG.standard_normal((3, 20))
 def _built(env, modules=("obstacle",), duration=2.0, **kwargs):
     sc = module_scenario(duration)
     weights = {m: MODULE for m in modules}
-    return build_module_scenario(
-        sc, env, modules, base_weights=BASE, module_weights=weights, **kwargs
-    )
+    return _module_build(sc, env, modules, base_weights=BASE, module_weights=weights, **kwargs)
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +62,7 @@ def _place_body(built, ctx, x, z, roll=0.0):
 
 
 def _head(built, ctx):
-    head = built.systems["head_sensor"]
+    head = built.sensors.head_sensor
     hc = head.GetMyContextFromRoot(ctx)
     return float(head.distance_output_port.Eval(hc)[0]), float(
         head.detection_output_port.Eval(hc)[0]
@@ -90,7 +96,7 @@ def test_head_sensor_sees_ground_beyond_cutoff_and_fires_in_front_of_the_plate(p
 def test_head_sensor_cutoff_just_inside_and_just_outside(plate, margin, fires):
     """The plate's height is set in the Context so its top is 1 mm inside / outside 0.115 m."""
     built, ctx = plate
-    scene = built.systems["scenes"][0]
+    scene = built.scenes[0]
     z = 0.12  # body held over the plate (a static query, no simulation)
     _place_body(built, ctx, 1.0, z)
     mount_z = z + MORF_HEAD_SENSOR_MOUNT[2]
@@ -106,7 +112,7 @@ def test_head_sensor_cutoff_just_inside_and_just_outside(plate, margin, fires):
 
 def test_head_sensor_cutoff_is_a_context_parameter(plate):
     built, ctx = plate
-    head = built.systems["head_sensor"]
+    head = built.sensors.head_sensor
     built.robot.set_initial_state(ctx)
     hc = head.GetMyMutableContextFromRoot(ctx)
     d, _ = _head(built, ctx)
@@ -130,9 +136,7 @@ def test_head_sensor_ignores_the_robot_and_visual_markers():
 
 def test_platform_start_pose_and_imu_roll_sign():
     sc = module_scenario(2.0)
-    built = build_module_scenario(
-        sc, "platform", base_weights=BASE, module_weights={"tilt": 0 * MODULE}
-    )
+    built = _module_build(sc, "platform", base_weights=BASE, module_weights={"tilt": 0 * MODULE})
     ctx = built.diagram.CreateDefaultContext()
     built.robot.set_initial_state(ctx)
     robot = built.robot
@@ -141,7 +145,7 @@ def test_platform_start_pose_and_imu_roll_sign():
     # Left feet on the ground, right feet on the 0.04 m platform.
     assert feet[:3, 2].min() == pytest.approx(r, abs=1e-9)
     np.testing.assert_allclose(feet[3:, 2], 0.04 + r, atol=1.5e-3)
-    orientation = built.systems["orientation"]
+    orientation = built.sensors.orientation
     roll = _eval(orientation.roll_output_port, ctx)[0]
     span = feet[:3, 1].mean() - feet[3:, 1].mean()
     assert roll == pytest.approx(-math.asin(0.04 / span), abs=1e-3)  # right side up: roll < 0
@@ -155,13 +159,13 @@ def test_platform_start_pose_and_imu_roll_sign():
 
 def test_platform_height_per_context_matches_e11_draws():
     built = _built("platform", modules=("tilt",))
-    scene = built.systems["scenes"][0]
+    scene = built.scenes[0]
     heights = random_heights(seed=3, count=4)
     assert np.all((heights >= E11_HEIGHT_RANGE[0]) & (heights <= E11_HEIGHT_RANGE[1]))
     np.testing.assert_array_equal(heights, random_heights(seed=3, count=4))
     assert not np.array_equal(heights, random_heights(seed=4, count=4))
     ctx = built.diagram.CreateDefaultContext()
-    orientation = built.systems["orientation"]
+    orientation = built.sensors.orientation
     rolls = []
     for h in heights:
         scene.set_height(ctx, h)
@@ -177,7 +181,7 @@ def test_heading_error_positive_with_the_target_to_the_right():
     built = _built("target_right", modules=("direction",))
     ctx = built.diagram.CreateDefaultContext()
     built.robot.set_initial_state(ctx)
-    bearing = built.systems["target_bearing"]
+    bearing = built.sensors.target_bearing
     bc = bearing.GetMyContextFromRoot(ctx)
     assert bearing.heading_error_output_port.Eval(bc)[0] == 0.0  # not there yet
     ctx.SetTime(2.0)  # it appears at 2 s, 45° to the right
@@ -213,8 +217,8 @@ def test_disabling_the_module_online_returns_the_motor_output_to_the_base_exactl
     near = PlateObstacle(x_start=0.3)
     sc = module_scenario(1.5)
     sc.perturbations.modules = [ModuleWindow(module="obstacle", start=0.5, end=1.2, enabled=False)]
-    on = build_module_scenario(sc, near, base_weights=BASE, module_weights={"obstacle": MODULE})
-    base = build_module_scenario(
+    on = _module_build(sc, near, base_weights=BASE, module_weights={"obstacle": MODULE})
+    base = _module_build(
         module_scenario(1.5), near, base_weights=BASE, module_weights={"obstacle": 0 * MODULE}
     )
     a, b = simulate(on), simulate(base)
@@ -233,8 +237,8 @@ def test_disabling_the_module_online_returns_the_motor_output_to_the_base_exactl
 def test_disabled_module_static_output_equals_zero_module_weights(plate):
     built, ctx = plate
     ctx = ctx.Clone()
-    motor = built.systems["motor"]
-    pre = built.systems["obstacle_sensing"]
+    motor = built.motor
+    pre = built.sensors.preprocessing["obstacle"]
     pre.set_filter_state(pre.GetMyMutableContextFromRoot(ctx), [1.0, 1.0, 1.0])
     mc = motor.GetMyMutableContextFromRoot(ctx)
     port = motor.GetOutputPort("joint_targets")
@@ -252,7 +256,7 @@ def test_simulator_reuses_the_built_diagram_across_heights():
     built = _built("plate")
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
-    scene = built.systems["scenes"][0]
+    scene = built.scenes[0]
     readings = []
     for h in (0.05, 0.09):
         scene.set_height(ctx, h)
@@ -267,11 +271,11 @@ def test_height_set_in_the_context_runs_like_a_diagram_built_at_that_height():
     0.04 m build gives the roll-out of a 0.06 m build, bit for bit."""
     weights = {"tilt": 0 * MODULE}
     sc = module_scenario(1.5)
-    reused = build_module_scenario(sc, "platform", base_weights=BASE, module_weights=weights)
+    reused = _module_build(sc, "platform", base_weights=BASE, module_weights=weights)
     ctx = reused.diagram.CreateDefaultContext()
-    reused.systems["scenes"][0].set_height(ctx, 0.06)
+    reused.scenes[0].set_height(ctx, 0.06)
     a = simulate(reused, context=ctx)
-    fresh = build_module_scenario(
+    fresh = _module_build(
         sc, RightPlatform(height=0.06), base_weights=BASE, module_weights=weights
     )
     b = simulate(fresh)
@@ -284,15 +288,15 @@ def test_one_diagram_serves_successive_rollouts_with_weights_set_in_the_context(
     """A roll-out worker's loop: a fresh Context of the one Diagram, module weights set in
     it, simulate (a fresh Context, since the log sinks keep their samples in it)."""
     near = PlateObstacle(x_start=0.3)
-    built = build_module_scenario(module_scenario(1.5), near, ("obstacle",), base_weights=BASE)
-    motor, diagram = built.systems["motor"], built.diagram
+    built = _module_build(module_scenario(1.5), near, ("obstacle",), base_weights=BASE)
+    motor, diagram = built.motor, built.diagram
     runs = []
     for w in (MODULE, 0.5 * MODULE, MODULE):
         ctx = diagram.CreateDefaultContext()
         motor.set_module_weights(motor.GetMyMutableContextFromRoot(ctx), "obstacle", w)
         runs.append(simulate(built, context=ctx))
     fresh = simulate(
-        build_module_scenario(
+        _module_build(
             module_scenario(1.5), near, base_weights=BASE, module_weights={"obstacle": MODULE}
         )
     )

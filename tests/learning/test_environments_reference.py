@@ -8,10 +8,17 @@ Skipped when the reference material is absent. Full figures over ten trials:
 import numpy as np
 import pytest
 
-from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
+from morf_drake.build import build_scenario
+from morf_drake.build_modules import ModuleSensing, module_scenario
 from morf_drake.policy.files import read_reference_job
 from morf_drake.robots.scenes import TargetMarker
 from morf_drake.run import simulate
+
+
+def _module_build(sc, scenes, modules=None, *, roll_sign=-1.0, heading_sign=-1.0, **weights):
+    """``build_scenario`` with ``scenes`` and module sensing (the module roll-out's Diagram)."""
+    sensing = ModuleSensing(roll_sign=roll_sign, heading_sign=heading_sign)
+    return build_scenario(sc, scenes=scenes, sensing=sensing, modules=modules, **weights)
 
 
 def _weights(reference, job):
@@ -23,7 +30,7 @@ def _weights(reference, job):
 def _run(env, module, base, w, duration, warmup=300, **kwargs):
     sc = module_scenario(duration)
     sc.controller.warmup_steps = warmup
-    built = build_module_scenario(sc, env, base_weights=base, module_weights={module: w}, **kwargs)
+    built = _module_build(sc, env, base_weights=base, module_weights={module: w}, **kwargs)
     return simulate(built), built
 
 
@@ -65,5 +72,5 @@ def test_reference_obstacle_module_climbs_the_plate_where_the_base_stalls(refere
     for label, weights in (("base", 0 * w), ("obstacle", w)):
         table, built = _run("plate", "obstacle", base, weights, 11.0, warmup=442)
         assert table["head_detection"].max() == 1.0  # the plate was seen
-        ends[label] = built.systems["scenes"][0].crossed(table)
+        ends[label] = built.scenes[0].crossed(table)
     assert ends == {"base": False, "obstacle": True}

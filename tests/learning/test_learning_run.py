@@ -138,7 +138,7 @@ def test_a_scenario_runs_the_learned_policy_file(serial_run, tmp_path):
             [f"controller.policy.file={path}", "controller.policy.skip_if_missing=false"],
         )
         built = build_scenario(sc)
-        motor = built.systems["motor"]
+        motor = built.motor
         ctx = motor.GetMyContextFromRoot(built.diagram.CreateDefaultContext())
         w = motor.get_base_weights(ctx)
         assert w.shape == shape

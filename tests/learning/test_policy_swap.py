@@ -84,7 +84,7 @@ def test_a_reused_runner_starts_again_from_the_first_policy(policies, runs):
     first, second = runner.run(), runner.run()
     np.testing.assert_array_equal(_targets(first), _targets(swapped))
     np.testing.assert_array_equal(_targets(second), _targets(swapped))
-    motor = runner.built.systems["motor"]
+    motor = runner.built.motor
     weights = motor.get_base_weights(runner.context_of(motor))
     np.testing.assert_array_equal(weights, read_policy(pa).base_weights)
 

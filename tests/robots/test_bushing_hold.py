@@ -97,7 +97,7 @@ def test_learning_rollout_hold_matches_body_hold(monkeypatch):
     task = load_task("base_walking", ["rollout.set=[robot.time_step=0.008,duration=1.5]"])
     sc = rollout_scenario(task)
     new = build.build_scenario(sc)
-    assert [type(h).__name__ for h in new.systems["timed_holds"]] == ["BushingHold"]
+    assert [type(h).__name__ for h in new.timed_holds] == ["BushingHold"]
     assert not any(isinstance(s, BodyHold) for s in new.diagram.GetSystems())
     monkeypatch.setattr(build, "base_hold_bushing", lambda *a: None)
     old = build.build_scenario(sc)

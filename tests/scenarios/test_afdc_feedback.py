@@ -30,7 +30,7 @@ def test_builder_gives_the_fed_back_joints_command_phase_and_phi_range(mechanism
         STAND.format(duration=1.0, pattern="cpg", mechanism=mechanism, joint=joint)
     )
     built = build_scenario(sc)
-    cpg = built.systems["cpg"]
+    cpg = built.cpg
     ctx = cpg.CreateDefaultContext()
     if psi is None:  # a CF joint is driven by o1 alone: a quarter period from o0
         assert abs(cpg.get_parameter(ctx, "input_phase")) == pytest.approx(math.pi / 2)
@@ -45,7 +45,7 @@ def test_rbf_pattern_delayed_tripod_legs_get_half_a_period():
         sc = scenario_from_yaml(
             STAND.format(duration=1.0, pattern="cpg_rbf", mechanism="Afdc", joint=joint)
         )
-        cpg = build_scenario(sc).systems["cpg"]
+        cpg = build_scenario(sc).cpg
         assert cpg.get_parameter(cpg.CreateDefaultContext(), "input_phase") == pytest.approx(psi)
 
 

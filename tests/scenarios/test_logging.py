@@ -45,7 +45,6 @@ def test_joint_and_body_columns_from_the_instance_state_equal_their_ports():
 
     from morf_drake.build import BuiltScenario, SharedLogs, add_computed_columns, add_robot_logs
     from morf_drake.robots import registry
-    from morf_drake.run import logged_table
 
     sc = scenario_from_yaml(WALK % "")
     builder = DiagramBuilder()
@@ -66,7 +65,7 @@ def test_joint_and_body_columns_from_the_instance_state_equal_their_ports():
     }
     sinks = {k: LogVectorOutput(p, builder, sc.logging.period) for k, p in ports.items()}
     entries = logs.finish()
-    built = BuiltScenario(sc, builder.Build(), robot, {}, entries)
+    built = BuiltScenario(scenario=sc, diagram=builder.Build(), robot=robot, logs=entries)
     built.columns = ["time"] + [c for c in logs.columns if not c.startswith("_")]
     # One sink: the instance state and the torques (no selector outputs).
     n = robot.instance_state.size() + len(robot.joint_names)
@@ -74,7 +73,7 @@ def test_joint_and_body_columns_from_the_instance_state_equal_their_ports():
     sim = Simulator(built.diagram)
     robot.set_initial_state(sim.get_mutable_context())
     sim.AdvanceTo(0.3)
-    table = logged_table(built, sim.get_context())
+    table = built.logged_table(sim.get_context())
     add_computed_columns(built, table)
     want = {k: np.array(s.FindLog(sim.get_context()).data()) for k, s in sinks.items()}
     for i, j in enumerate(robot.joint_names):

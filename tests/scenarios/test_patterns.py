@@ -60,7 +60,7 @@ def test_warmup_needs_the_so2_cpg():
 
 
 def _enable_at(built, module, times):
-    motor = built.systems["motor"]
+    motor = built.motor
     context = built.diagram.CreateDefaultContext()
     out = []
     for t in times:

@@ -113,7 +113,7 @@ def test_non_finite_controller_state_ends_diverged(monkeypatch):
 
     def inject_nan(built, context):
         original(built, context)
-        cpg = built.systems["cpg"]
+        cpg = built.cpg
         state = cpg.GetSubsystemByName("so2")  # the register holding (o0, o1)
         state.GetMyMutableContextFromRoot(context).get_mutable_discrete_state(0).SetFromVector(
             [math.nan, math.nan]

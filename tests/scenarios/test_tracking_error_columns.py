@@ -26,7 +26,7 @@ def _raw_from_filtered(filtered, a):
 @pytest.mark.parametrize("variance", [0.01, 0.0])
 def test_raw_column_is_what_the_forward_model_error_filter_consumed(variance):
     built, table = _run(f"perturbations.sensor_noise_variance={variance}")
-    te = built.systems["tracking_error"]
+    te = built.tracking_error
     a = te.get_a(te.CreateDefaultContext())
     raw = table["tracking_error"]
     np.testing.assert_allclose(
@@ -47,7 +47,7 @@ def test_amplitude_mode_raw_column_is_the_raw_amplitude_difference():
     built, table = _run(
         "perturbations.sensor_noise_variance=0.01", "controller.tracking_error.form=amplitude"
     )
-    extractor = built.systems["tracking_error"].expected_amplitude
+    extractor = built.tracking_error.expected_amplitude
     a = extractor.get_a(extractor.CreateDefaultContext())
     raw = table["tracking_error"]
     np.testing.assert_allclose(
@@ -63,7 +63,7 @@ def test_signal_filter_filters_both_signals_before_the_error():
     built, filtered = _run(
         "perturbations.sensor_noise_variance=0.01", "controller.tracking_error.signal_filter=0.9"
     )
-    assert {"expected_signal_filter", "actual_signal_filter"} <= set(built.systems)
+    assert set(built.signal_filters) == {"expected", "actual"}
     _, unfiltered = _run("perturbations.sensor_noise_variance=0.01")
     # The sensor noise (σ = 0.1 rad) is averaged down by the filter: E|δ + noise|
     # falls from ≥ 0.08 rad towards the noise-free error.

@@ -152,7 +152,7 @@ def test_build_picks_the_fused_network_and_every_implementation_gives_the_same_r
         return scenario_from_yaml(text % step)
 
     for step in (1 / 60, 0.004):
-        assert isinstance(build_scenario(scenario(step)).systems["motor"], cpg_rbf.CpgRbfNetwork)
+        assert isinstance(build_scenario(scenario(step)).motor, cpg_rbf.CpgRbfNetwork)
     auto = simulate(build_scenario(scenario(1 / 60)))
     cols = [c for c in auto if c.startswith("target_")]
     assert len(cols) == 18
@@ -162,7 +162,7 @@ def test_build_picks_the_fused_network_and_every_implementation_gives_the_same_r
         with monkeypatch.context() as m:
             m.setattr(cpg_rbf, "layers_for_plant_step", lambda *a, layers=layers, **k: layers)
             built = build_scenario(scenario(1 / 60))
-        assert isinstance(built.systems["motor"], cls)
+        assert isinstance(built.motor, cls)
         forced = simulate(built)
         b = np.array([forced[c] for c in cols])
         np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12)

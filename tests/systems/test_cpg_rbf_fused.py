@@ -17,6 +17,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
+from morf_drake import build
 from morf_drake.systems import cpg_rbf
 from morf_drake.systems.cpg_rbf import CpgRbfNetwork, add_cpg_rbf
 from morf_drake.systems.motor import weight_shape
@@ -69,8 +70,8 @@ def test_fused_targets_equal_the_python_layers_on_the_reference_policy(
     step, python_runs, monkeypatch
 ):
     built, fused = _reference_run(step, None, monkeypatch)
-    assert isinstance(built.systems["motor"], CpgRbfNetwork)
-    assert built.systems["rbf"] is built.systems["motor"]
+    assert isinstance(built.motor, CpgRbfNetwork)
+    assert built.rbf is built.motor
     py = _targets(python_runs[step])
     # Every logged sample (60 Hz) of the whole run, the held first second included.
     assert py.shape[1] == round(1.3 * 60) + 1
@@ -131,7 +132,7 @@ def test_network_evaluations_per_tick_counted_on_a_4ms_walk(
             kwargs["implementation"] = "cxx"
             return real_add(builder, probed(lambda b, p: p, builder, port), *args, **kwargs)
 
-        monkeypatch.setattr(cpg_rbf, "add_cpg_rbf", add)
+        monkeypatch.setattr(build, "add_cpg_rbf", add)
         built, table = _reference_run(0.004, None, monkeypatch, duration)
     (probe,) = probes
     ticks = math.ceil(duration * 60 - 1e-9)  # t = 0, 1/60, ... before the end

@@ -91,8 +91,8 @@ def test_scenarios_with_the_forward_model_error_and_a_learner_use_the_fused_law(
 
     sc = load_scenario(scenarios_dir() / "quickstart.yaml", ["duration=1"])
     built = build_scenario(sc)
-    fused = built.systems["adapter"]
-    assert isinstance(fused, TrackingErrorAdapter) and built.systems["tracking_error"] is fused
+    fused = built.adapter
+    assert isinstance(fused, TrackingErrorAdapter) and built.tracking_error is fused
     assert fused.kind == "dil" and fused.get_phi(fused.CreateDefaultContext()) == 0.45
     assert {"tracking_error", "tracking_error_filtered", "phi"} <= set(built.columns)
     # A separately filtered signal keeps the pair (the fused law has no signal filter).
@@ -100,6 +100,6 @@ def test_scenarios_with_the_forward_model_error_and_a_learner_use_the_fused_law(
         scenarios_dir() / "quickstart.yaml",
         ["duration=1", "controller.tracking_error.signal_filter=0.9"],
     )
-    pair = build_scenario(filtered).systems
-    assert isinstance(pair["adapter"], FrequencyAdapter)
-    assert isinstance(pair["tracking_error"], TrackingError)
+    pair = build_scenario(filtered)
+    assert isinstance(pair.adapter, FrequencyAdapter)
+    assert isinstance(pair.tracking_error, TrackingError)

@@ -345,7 +345,7 @@ def test_pause_holds_simulated_time(meshcat):
 
 def test_phi_slider_drives_the_open_loop_cpg(meshcat):
     session, built = _session(meshcat, "morf_open_loop")
-    cpg = built.systems["cpg"]
+    cpg = built.cpg
 
     def script(s):
         _ticks(s, 0.1)
@@ -365,7 +365,7 @@ def test_phi_slider_drives_the_open_loop_cpg(meshcat):
 
 def test_bias_slider_sets_the_adapters_bias(meshcat):
     session, built = _session(meshcat)
-    adapter = built.systems["adapter"]
+    adapter = built.adapter
 
     def script(s):
         _ticks(s, 0.1)
@@ -388,7 +388,7 @@ def test_module_button_switches_the_motor_layer_module(meshcat):
             "perturbations.modules=[{module: tilt, start: 1.0, end: 2.0, enabled: false}]",
         ],
     )
-    enable = built.systems["motor"].GetInputPort("enable_tilt")
+    enable = built.motor.GetInputPort("enable_tilt")
 
     def script(s):
         _ticks(s, 0.1)
