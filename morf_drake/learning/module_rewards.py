@@ -178,8 +178,8 @@ def module_reward(
     """The reward of ``module`` (a name of :data:`MODULE_REWARD_WEIGHTS`, or weights).
 
     ``table``: a roll-out's logged table (``morf_drake.run.simulate`` of a
-    :func:`~morf_drake.learning.module_diagram.build_module_scenario`
-    Diagram). Returns ``distance`` and the sub-rewards with a non-zero
+    :func:`~morf_drake.build.build_scenario` Diagram with scenes and module
+    sensing). Returns ``distance`` and the sub-rewards with a non-zero
     weight (raw), their contributions ``w_<name>`` (``w_distance`` added,
     the others subtracted) and ``reward``; ``instability_raw`` is γ before
     the cap.
