@@ -286,7 +286,7 @@ class SharedLogs(Logs):
         return self.entries
 
 
-class KeptLogs(SharedLogs):
+class _KeptLogs(SharedLogs):
     """:class:`SharedLogs` that drops the entries none of whose columns ``keep`` wants."""
 
     def __init__(self, builder, period: float, keep: Callable[[str], bool]):
@@ -322,6 +322,7 @@ class PatternWeights:
 
     @property
     def given(self) -> bool:
+        """Whether any of them is given."""
         return not (
             self.modules is None and self.base_weights is None and self.module_weights is None
         )
@@ -437,7 +438,7 @@ def _build(
     if keep is None:
         logs = SharedLogs(builder, sc.logging.period)
     else:
-        logs = KeptLogs(builder, sc.logging.period, keep)
+        logs = _KeptLogs(builder, sc.logging.period, keep)
 
     holds: list = []
     add_environments, scenes = add_scenes(environments) if environments else (None, [])
@@ -475,9 +476,9 @@ def _build(
             parts,
             controls,
             robot.plant.time_step(),
-            weights,
-            sensed,
-            sensing is not None,
+            given=weights,
+            sensed=sensed,
+            check=sensing is not None,
         )
     builder.Connect(targets, robot.joint_targets)
     logs.add([f"target_{j}" for j in names], targets)
@@ -746,6 +747,7 @@ def _add_rbf_pattern(
     parts: ScenarioSystems,
     controls,
     plant_step,
+    *,
     given: PatternWeights,
     sensed: set[str],
     check: bool,
@@ -772,7 +774,7 @@ def _add_rbf_pattern(
                 raise ScenarioSkipped(f"policy file not found: {path} (skip_if_missing is set)")
             raise ScenarioError(f"controller.policy.file: policy file not found: {path}")
         # A project policy file states its own encoding.
-        file_base, file_modules, file_encoding = read_policy_weights(path, pol.kernels)
+        file_base, file_modules, file_encoding = _read_policy_file(path, pol.kernels)
         if given.base_weights is None:
             base, encoding = file_base, file_encoding
     if given.base_weights is not None:
@@ -841,7 +843,7 @@ def _add_rbf_pattern(
     return motor.GetOutputPort("joint_targets")
 
 
-def read_policy_weights(path, kernels: int) -> tuple[np.ndarray, dict, str]:
+def _read_policy_file(path, kernels: int) -> tuple[np.ndarray, dict, str]:
     """(base weights, module weights, encoding) of a project or reference policy file."""
     try:
         policy = read_policy(path)
@@ -860,7 +862,7 @@ def _policy_swaps(sc: Scenario, encoding: str, shape) -> list[PolicySwap]:
         if not path.is_file():
             raise ScenarioError(f"{key}: policy file not found: {path}")
         try:
-            base, modules, enc = read_policy_weights(path, sc.controller.policy.kernels)
+            base, modules, enc = _read_policy_file(path, sc.controller.policy.kernels)
         except (ValueError, KeyError) as e:
             raise ScenarioError(f"{key}: {path} is not a policy file: {e}") from None
         if enc != encoding or np.shape(base) != tuple(shape):
