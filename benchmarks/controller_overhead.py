@@ -36,14 +36,14 @@ def _plant_floor():
 
 def scenario_run(name: str, step: float, duration: float):
     """A ``run() -> CPU s of AdvanceTo`` of a bundled scenario (initial state as ``simulate``)."""
-    from morf_drake import run as run_module
+    from morf_drake import simulation
 
     _, built = _plant_floor()._build_bundled(name, step, duration)
 
     def run() -> float:
         sim = Simulator(built.diagram)
         context = sim.get_mutable_context()
-        run_module._set_initial_conditions(built, context)
+        simulation.set_initial_conditions(built, context)
         monitor = built.systems.get("run_monitor")
         if monitor is not None:
             monitor.reset()

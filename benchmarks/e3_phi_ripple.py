@@ -44,8 +44,8 @@ def _extractor(peak: str, a: float | None = None):
 def run(phi0: float, duration: float, variant: str, open_loop: bool = False) -> dict:
     from morf_drake.build import build_scenario
     from morf_drake.paths import scenarios_dir
-    from morf_drake.run import simulate
     from morf_drake.scenario import load_scenario
+    from morf_drake.simulation import simulate
     from morf_drake.systems import signal
     from morf_drake.systems.learners import LEARNER_PARAMETER_SETS
 

@@ -77,17 +77,18 @@ def fresh_rollout(step: float) -> dict:
     """Build vs simulate time of one fresh roll-out (this process, Diagram not cached).
 
     The roll-out's own path: the lean Diagram with its Simulator and pristine
-    Context (:class:`~morf_drake.learning.rollout.RolloutDiagram`), then one
+    Context (:class:`~morf_drake.runner.Runner`), then one
     roll-out with the reward.
     """
     from morf_drake.build import build_rollout_scenario
     from morf_drake.learning.rewards import gait_metrics, get_reward
-    from morf_drake.learning.rollout import RolloutDiagram, lean_columns, simulate_rollout
+    from morf_drake.learning.rollout import lean_columns, simulate_rollout
+    from morf_drake.runner import Runner
 
     task = load_task("base_walking", [f"rollout.set=[robot.time_step={step!r}]"])
     sc = rollout_scenario(task)
     w0, c0 = time.perf_counter(), time.process_time()
-    rd = RolloutDiagram.of(build_rollout_scenario(sc, lean_columns("base_walking")))
+    rd = Runner(build_rollout_scenario(sc, lean_columns("base_walking")))
     build_wall, build_cpu = time.perf_counter() - w0, time.process_time() - c0
     theta, _ = _reference_theta(task)
     settings = task.reward.settings()

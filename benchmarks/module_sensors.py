@@ -26,7 +26,7 @@ from pydrake.math import RigidTransform
 
 from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
 from morf_drake.policy.designed_gait import designed_base_weights
-from morf_drake.run import simulate
+from morf_drake.simulation import simulate
 from morf_drake.systems.module_sensors import MORF_HEAD_SENSOR_MOUNT
 from morf_drake.timing import CONTROL_PERIOD
 

@@ -21,8 +21,8 @@ from morf_drake import monitor as monitor_module
 from morf_drake.build import build_scenario
 from morf_drake.monitor import RunMonitor
 from morf_drake.paths import scenarios_dir
-from morf_drake.run import _set_initial_conditions
 from morf_drake.scenario import load_scenario
+from morf_drake.simulation import set_initial_conditions
 
 
 def _build(sc, with_system: bool):
@@ -38,7 +38,7 @@ def _build(sc, with_system: bool):
 
 def _run(built, install: bool) -> float:
     sim = Simulator(built.diagram)
-    _set_initial_conditions(built, sim.get_mutable_context())
+    set_initial_conditions(built, sim.get_mutable_context())
     sc = built.scenario
     if install:
         RunMonitor.for_robot(built.robot, sc.robot.name, sc.robot.on_stand).install(sim)

@@ -86,8 +86,8 @@ def run_point(args) -> dict:
     from morf_drake.measures import measure_frequency, upward_crossings
     from morf_drake.metrics import summarize
     from morf_drake.robots.servo import SERVO_SPECS
-    from morf_drake.run import simulate
     from morf_drake.scenario import load_scenario
+    from morf_drake.simulation import simulate
     from morf_drake.study.worker import _cycle_amplitude
 
     sc = load_scenario(base, [*overrides, f"controller.phi0={phi}", f"duration={duration}"])

@@ -230,7 +230,7 @@ def _build_bundled(name: str, time_step: float, duration: float, layers: str | N
 
 def build_controller(name: str, time_step: float, duration: float, layers: str | None = None):
     """A ``run(timings)`` of a bundled scenario (``run.simulate``), or None with a reason."""
-    from morf_drake.run import simulate
+    from morf_drake.simulation import simulate
 
     sc, built = _build_bundled(name, time_step, duration, layers)
     if sc is None:
@@ -269,7 +269,7 @@ class LapSimulator:
 
 def record_controller(name: str, time_step: float, duration: float):
     """Run a bundled scenario once; return (scenario, logged table) or (None, reason)."""
-    from morf_drake.run import simulate
+    from morf_drake.simulation import simulate
 
     sc, built = _build_bundled(name, time_step, duration)
     if sc is None:

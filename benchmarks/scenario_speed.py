@@ -18,8 +18,8 @@ import time
 
 from morf_drake.build import build_scenario
 from morf_drake.paths import scenarios_dir
-from morf_drake.run import simulate
 from morf_drake.scenario import load_scenario
+from morf_drake.simulation import simulate
 
 DEFAULT = (
     "quickstart",

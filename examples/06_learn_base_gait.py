@@ -17,8 +17,8 @@ import matplotlib.pyplot as plt
 from morf_drake.build import build_scenario
 from morf_drake.learning import learn, load_task, read_learning_csv, read_policy, write_policy
 from morf_drake.learning.figures import per_iteration
-from morf_drake.run import simulate
 from morf_drake.scenario import load_scenario
+from morf_drake.simulation import simulate
 
 QUICK = os.environ.get("MORF_DRAKE_QUICK") == "1"
 OUT = Path("results/examples/06_learn_base_gait")

@@ -1,9 +1,10 @@
-"""Simulate a built scenario, derive the table's columns and write the run's outputs.
+"""The application that runs a scenario and writes its outputs (``morf-drake run``).
 
-``run_scenario`` is what ``morf-drake run`` does: build (``morf_drake.build``),
-simulate, summarise (``morf_drake.metrics``) and write ``summary.json``,
-``timeseries.csv``, ``scenario.yaml``, ``overview.png`` and, when asked, a
-Meshcat HTML replay.
+``run_scenario`` builds (``morf_drake.build``), simulates
+(:func:`morf_drake.simulation.simulate`), summarises (``morf_drake.metrics``)
+and writes ``summary.json``, ``timeseries.csv``, ``scenario.yaml``,
+``overview.png`` and, when asked, a Meshcat HTML replay
+(:func:`write_run_outputs`, which the interactive session uses too).
 
 Outputs are written only once the simulation has finished, into a hidden
 staging folder beside the output folder, and then moved into place: a run
@@ -18,32 +19,21 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import sys
 import tempfile
-import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.geometry import MeshcatParams
 
-from morf_drake.build import (
-    BuiltScenario,
-    add_computed_columns,
-    apply_policy_weights,
-    build_scenario,
-)
-from morf_drake.monitor import RunAborted, RunMonitor, RunStatus, is_solver_failure
-from morf_drake.robots import registry as robots_registry
-from morf_drake.rotations import normalized_wxyz, roll_pitch_yaw
+from morf_drake.build import BuiltScenario, build_scenario
+from morf_drake.metrics import summarize
+from morf_drake.monitor import RunAborted, RunStatus
 from morf_drake.scenario import Scenario, dump_scenario
-from morf_drake.systems.cpg_rbf import refresh_networks
-from morf_drake.timing import phi_to_hz
-
-#: Horizontal foot speed above which a foot in contact counts as slipping (m/s, SPEC 2.10).
-SLIP_SPEED = 0.025
+from morf_drake.simulation import robot_walks, simulate
+from morf_drake.viz.meshcat import start_meshcat
 
 #: The files a run writes into its output folder. A re-run into the same
 #: folder replaces all of them: those it does not write are removed.
@@ -60,9 +50,6 @@ WALKING_METRICS = (
     "mean_body_height",
     "cost_of_transport",
 )
-
-#: Joint types that let a robot's base move over the ground.
-_MOVING_JOINT_TYPES = ("quaternion_floating", "rpy_floating", "prismatic", "planar")
 
 
 class OutputPathError(ValueError):
@@ -200,282 +187,7 @@ def _commit(stage: _Staging) -> None:
         _move(stage.html_staged, stage.html)
 
 
-# --------------------------------------------------------------------------- simulation
-
-
-def robot_walks(built: BuiltScenario) -> bool:
-    """Whether the robot's base can move over the ground (a floating or sliding base).
-
-    False for MORF on its stand (the body is welded) and for the GummiArm
-    (a fixed base); distance, speed and the cost of transport mean nothing there.
-    """
-    plant = getattr(built.robot, "plant", None)
-    instance = getattr(built.robot, "model_instance", None)
-    if plant is None or instance is None:
-        return built.robot.body_pose is not None
-    for index in plant.GetJointIndices(instance):
-        if plant.get_joint(index).type_name() in _MOVING_JOINT_TYPES:
-            return True
-    return False
-
-
-def _robot_extent(built: BuiltScenario, context) -> tuple[np.ndarray, float, np.ndarray]:
-    """Centre (m, world), radius (m) and a camera direction for the robot in ``context``.
-
-    From the robot's body origins. The camera looks from the side the robot's
-    links reach out to (a sled leg's leg, not its sled); −y when symmetric.
-    """
-    from morf_drake.viz.meshcat import CAMERA_DIRECTION
-
-    plant = built.robot.plant
-    pc = plant.GetMyContextFromRoot(context)
-    pts = np.array(
-        [
-            plant.EvalBodyPoseInWorld(pc, plant.get_body(i)).translation()
-            for i in plant.GetBodyIndices(built.robot.model_instance)
-        ]
-    )
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    # Body origins sit inside the links: add a margin for the geometry around them.
-    radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.1) + 0.06
-    direction = np.array(CAMERA_DIRECTION, dtype=float)
-    if pts[:, 1].mean() - pts[0, 1] > 0.02:
-        direction[1] = -direction[1]
-    return (lo + hi) / 2, radius, direction
-
-
-def _set_initial_conditions(built: BuiltScenario, context) -> None:
-    sc = built.scenario
-    robots_registry.set_initial_state(sc.robot, built.robot, context)
-    warm = sc.controller.warmup_steps
-    if warm:
-        # Run the SO(2) map ahead (the reference warmed the CPG up before a
-        # roll-out); build_scenario allows warm-up with the SO(2) CPG only.
-        from morf_drake.systems.so2 import so2_step
-
-        cpg = built.systems["cpg"]
-        cctx = cpg.GetMyMutableContextFromRoot(context)
-        o = np.array(cpg.cpg_output_port.Eval(cctx))
-        for _ in range(warm):
-            o = so2_step(o, sc.controller.phi0, sc.controller.alpha)
-        cpg.set_state(cctx, o)
-
-
-def simulate(
-    built: BuiltScenario,
-    progress: bool = False,
-    context=None,
-    run_loop=None,
-    simulator=None,
-    timings: dict | None = None,
-) -> dict[str, np.ndarray]:
-    """Run the built scenario for its duration; return the logged table.
-
-    ``run_loop(simulator, monitor)``, if given, advances the initialized
-    Simulator instead of the fixed-duration loop (an interactive session runs
-    until its user stops it); the table, the replay and the status checks
-    are the same.
-
-    Raises :class:`~morf_drake.monitor.RunAborted` (status ``fallen``,
-    ``left_terrain`` or ``diverged``, a message, the time, and the table
-    logged up to the last healthy step) when the robot falls, leaves the
-    terrain or the state blows up, including when Drake's solver fails.
-
-    ``timings`` (a dict, optional) receives the (wall s, CPU s) of each
-    phase: ``setup`` (initial conditions and ``Initialize``), ``advance``
-    (the ``AdvanceTo`` loop) and ``post`` (the table, the columns computed
-    from it, the replay's framing).
-    """
-    clock = _PhaseClock(timings)
-    sc = built.scenario
-    # context: a Context of built.diagram to run in (a study sets parameters
-    # in it to reuse the Diagram for another point); by default a new one.
-    # simulator: a Simulator of built.diagram to run in, its Context at t = 0
-    # (morf_drake.runner.Runner keeps one across runs).
-    if simulator is not None:
-        sim = simulator
-    else:
-        sim = Simulator(built.diagram) if context is None else Simulator(built.diagram, context)
-    context = sim.get_mutable_context()
-    _set_initial_conditions(built, context)
-    system = built.systems.get("run_monitor")
-    if system is not None:
-        system.reset()
-        monitor = system.monitor
-    else:
-        monitor = RunMonitor.for_robot(built.robot, sc.robot.name, sc.robot.on_stand)
-        monitor.install(sim)
-    # Policy swaps (perturbations.policy_swaps; not in an interactive loop):
-    # the simulation stops at each swap time and the motor layer's weight
-    # parameters are replaced in the Context; the weights the run started
-    # with are restored when it ends (a Runner reuses the Context).
-    swaps = built.systems.get("policy_swaps", []) if run_loop is None else []
-    start_weights = _motor_weights(built, context) if swaps else None
-    for t, base, modules in swaps:
-        if t <= 0.0:
-            apply_policy_weights(built, context, base, modules)
-    # Timed holds made of the plant's bushings (perturbations.BushingHold):
-    # released at the start, switched at their event times between segments.
-    events = sorted(
-        (e for hold in built.systems.get("timed_holds", []) for e in hold.events()),
-        key=lambda e: e[0],
-    )
-    for hold in built.systems.get("timed_holds", []):
-        hold.reset(context)
-    for t, apply in events:
-        if t <= 0.0:
-            apply(context)
-    # A fused CPG-RBF network registers its outputs: recompute them for the
-    # Context's initial CPG state (a warm-up sets it) and parameters.
-    refresh_networks(built.systems.values(), context)
-    sim.Initialize()
-    clock.lap("setup")
-    viz = built.systems.get("visualizer")
-    if viz is not None:
-        framed = _robot_extent(built, context)
-        viz.StartRecording()
-    # Frames only on a terminal: a redirected log gets one line instead.
-    on_terminal = sys.stderr.isatty()
-    show = progress and on_terminal and sc.duration >= 3.0
-    if progress and not on_terminal:
-        print(f"morf-drake: simulating {sc.duration:g} s", file=sys.stderr, flush=True)
-    chunks = max(1, min(100, int(sc.duration)))
-    stops = sorted(
-        {sc.duration * i / chunks for i in range(1, chunks + 1)}
-        | {t for t, _, _ in swaps if 0.0 < t < sc.duration}
-        | {t for t, _ in events if 0.0 < t < sc.duration}
-    )
-    t0 = time.monotonic()
-    try:
-        if run_loop is not None:
-            run_loop(sim, monitor)
-            stops = []
-        for stop in stops:
-            sim.AdvanceTo(stop)
-            if monitor.status is not RunStatus.OK:
-                break
-            for t, base, modules in swaps:
-                if t == stop:
-                    apply_policy_weights(built, context, base, modules)
-            for t, apply in events:
-                if t == stop:
-                    apply(context)
-            if show:
-                _progress_bar(stop / sc.duration, time.monotonic() - t0, stop)
-    except RuntimeError as e:
-        if not is_solver_failure(e):
-            raise
-        monitor.status, monitor.time = RunStatus.DIVERGED, context.get_time()
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        monitor.message = f"Drake's solver failed: {first[:300]}"
-    finally:
-        if start_weights is not None:
-            apply_policy_weights(built, context, *start_weights)
-    clock.lap("advance")
-    if show:
-        sys.stderr.write("\n")
-    table = logged_table(built, context)
-    aborted = None
-    if monitor.status is not RunStatus.OK:
-        keep = table["time"] <= monitor.last_ok_time
-        table = {k: v[keep] for k, v in table.items()}
-        aborted = RunAborted(monitor.status, monitor.message, monitor.time, monitor.last_ok_time)
-    add_computed_columns(built, table)
-    if len(table["time"]) >= 2:
-        _derive_columns(table, built)
-    if viz is not None:
-        viz.StopRecording()
-        if len(table["time"]) >= 2:
-            _frame_replay(built, viz, table, *framed)
-        viz.PublishRecording()
-    clock.lap("post")
-    if aborted is not None:
-        aborted.table = table
-        raise aborted
-    return table
-
-
-class _PhaseClock:
-    """(wall s, CPU s) since the previous lap, written into ``timings[name]`` (if a dict)."""
-
-    def __init__(self, timings: dict | None):
-        self.timings = timings
-        self._last = (time.perf_counter(), time.process_time())
-
-    def lap(self, name: str) -> None:
-        if self.timings is None:
-            return
-        now = (time.perf_counter(), time.process_time())
-        self.timings[name] = (now[0] - self._last[0], now[1] - self._last[1])
-        self._last = now
-
-
-def _motor_weights(built: BuiltScenario, context) -> tuple[np.ndarray, dict]:
-    """(base weights, {module: weights}) of the motor layer in ``context``."""
-    motor = built.systems["motor"]
-    mctx = motor.GetMyContextFromRoot(context)
-    modules = {m: motor.get_module_weights(mctx, m) for m in motor.modules}
-    return motor.get_base_weights(mctx), modules
-
-
-def logged_table(built: BuiltScenario, context) -> dict[str, np.ndarray]:
-    """The run's logs in ``context`` so far: ``time`` and one column per logged signal."""
-    table: dict[str, np.ndarray] = {}
-    for names, sink in built.logs:
-        log = sink.FindLog(context)
-        if "time" not in table:
-            table["time"] = np.array(log.sample_times())
-        data = np.array(log.data())
-        for i, name in enumerate(names):
-            table[name] = data[i, : len(table["time"])]
-    return table
-
-
-def _frame_replay(built: BuiltScenario, viz, table: dict, centre, radius, direction) -> None:
-    """Aim the replay's camera at the robot and, for a robot that walks, follow its body."""
-    from morf_drake.viz.meshcat import follow_in_recording, frame_camera
-
-    frame_camera(viz.meshcat, centre, radius, direction)
-    if robot_walks(built) and {"body_x", "body_y"} <= table.keys():
-        xy = np.column_stack([table["body_x"], table["body_y"]])
-        follow_in_recording(viz.get_mutable_recording(), table["time"], xy, xy[0])
-
-
-def _progress_bar(frac: float, wall: float, t_sim: float) -> None:
-    width = 30
-    done = int(round(frac * width))
-    sys.stderr.write(
-        f"\r[{'#' * done}{'.' * (width - done)}] {frac * 100:5.1f}%  "
-        f"t = {t_sim:7.2f} s  wall {wall:6.1f} s"
-    )
-    sys.stderr.flush()
-
-
-def _derive_columns(table: dict, built: BuiltScenario) -> None:
-    """Frequency in Hz, foot contact and slip, body Euler angles."""
-    if "phi" in table:
-        table["frequency_hz"] = phi_to_hz(table["phi"])
-    radius = robots_registry.foot_radius(built.robot)
-    leg = 0
-    while f"foot{leg}_z" in table and radius is not None:
-        # A foot is in contact when its sphere centre is within 1 mm of touching
-        # the ground; it slips when it then moves faster than 0.025 m/s
-        # horizontally (SPEC 2.10).
-        contact = table[f"foot{leg}_z"] < radius + 1e-3
-        t = table["time"]
-        vx = np.gradient(table[f"foot{leg}_x"], t)
-        vy = np.gradient(table[f"foot{leg}_y"], t)
-        table[f"foot_contact_{leg}"] = contact.astype(float)
-        table[f"foot_slip_{leg}"] = (contact & (np.hypot(vx, vy) > SLIP_SPEED)).astype(float)
-        leg += 1
-    if "body_qw" in table:
-        # The plant's quaternion drifts off unit norm (morf_drake.rotations):
-        # log it normalised, and derive the angles from the unit quaternion.
-        cols = [f"body_q{c}" for c in "wxyz"]
-        q = normalized_wxyz(np.column_stack([table[c] for c in cols]))
-        for k, c in enumerate(cols):
-            table[c] = q[:, k]
-        table["body_roll"], table["body_pitch"], table["body_yaw"] = roll_pitch_yaw(q).T
+# --------------------------------------------------------------------------- outputs
 
 
 @dataclass
@@ -531,43 +243,39 @@ def run_scenario(
     html: Path | None = None,
     meshcat: bool = False,
     progress: bool = True,
-    interactive=False,
 ) -> RunResult:
     """Build, simulate and write the outputs of one scenario (see ``morf-drake run``).
 
-    ``interactive``: True or an :class:`~morf_drake.interactive.session.InteractiveOptions`
-    runs an interactive Meshcat session (implies ``meshcat``) instead of a
-    fixed-duration run; the outputs then describe the session.
+    ``html``: also write a Meshcat HTML replay there; ``meshcat``: keep a live
+    Meshcat server (:attr:`RunResult.meshcat`) showing the recorded run. An
+    interactive session is :func:`morf_drake.interactive.app.run_interactive`.
     """
-    from morf_drake.metrics import summarize
-    from morf_drake.viz.figures import overview_figure
-
     out_dir = Path(out_dir)
     html = Path(html) if html is not None else None
     check_output_paths(out_dir, html)
-    mc = None
-    meshcat = meshcat or bool(interactive)
-    if html is not None or meshcat:
-        from pydrake.geometry import MeshcatParams
-
-        from morf_drake.viz.meshcat import start_meshcat
-
-        # Drake logs "Meshcat listening for connections at URL" only for a
-        # server meant to be visited, not for one that only writes the HTML.
-        mc = start_meshcat(MeshcatParams(host="localhost", port=0), quiet=not meshcat)
-    session = _interactive_session(scenario, mc, out_dir, interactive)
-    built = session.build() if session else build_scenario(scenario, meshcat=mc)
+    mc = output_meshcat(html, meshcat)
+    built = build_scenario(scenario, meshcat=mc)
     aborted = None
     try:
-        loop = session.loop if session else None
-        table = simulate(built, progress=progress and not session, run_loop=loop)
+        table = simulate(built, progress=progress)
     except RunAborted as e:
         # Outputs cover the run up to its last healthy check; the summary says so.
         aborted, table = e, e.table
-    if session:
-        # The outputs describe what happened: the session's changes as schedules.
-        scenario = built.scenario = session.recorded_scenario(float(table["time"][-1]))
-        built.perturbation_times = sorted({t for t, _, _ in session.events})
+    return write_run_outputs(built, table, out_dir, html, mc, aborted, serve=meshcat)
+
+
+def output_meshcat(html: Path | None, meshcat: bool):
+    """The Meshcat server a run records into (an HTML replay, a live viewer), or None."""
+    if html is None and not meshcat:
+        return None
+    # Drake logs "Meshcat listening for connections at URL" only for a
+    # server meant to be visited, not for one that only writes the HTML.
+    return start_meshcat(MeshcatParams(host="localhost", port=0), quiet=not meshcat)
+
+
+def run_summary(built: BuiltScenario, table: dict, aborted: RunAborted | None = None) -> dict:
+    """``summary.json`` of a run: the scenario, the status and the metrics with units."""
+    scenario = built.scenario
     walks = robot_walks(built)
     summary = {}
     # Metrics average over the samples from the end of the hold phase on: a run
@@ -582,7 +290,7 @@ def run_scenario(
         )
     if not walks:
         summary = {k: v for k, v in summary.items() if k not in WALKING_METRICS}
-    summary = {
+    return {
         "scenario": scenario.description,
         "robot": scenario.robot.name,
         "seed": scenario.seed,
@@ -591,6 +299,33 @@ def run_scenario(
         "status_message": str(aborted) if aborted else "",
         **summary,
     }
+
+
+def write_run_outputs(
+    built: BuiltScenario,
+    table: dict,
+    out_dir: Path,
+    html: Path | None = None,
+    meshcat=None,
+    aborted: RunAborted | None = None,
+    extra: Callable[[Path], None] | None = None,
+    *,
+    serve: bool = True,
+) -> RunResult:
+    """Write a simulated run's outputs into ``out_dir`` (staged, then moved into place).
+
+    ``built.scenario`` is the scenario written (and summarised); ``html``:
+    the replay of ``meshcat``'s recording is written there; ``aborted``: why
+    the run ended early; ``extra(folder)``, if given, writes more files into
+    the staged output folder; ``serve``: the result keeps ``meshcat`` (a
+    live viewer) rather than None (a server that only wrote the replay).
+    """
+    from morf_drake.viz.figures import overview_figure  # matplotlib
+
+    out_dir = Path(out_dir)
+    html = Path(html) if html is not None else None
+    scenario = built.scenario
+    summary = run_summary(built, table, aborted)
     options = overview_options(built)
     with _staged_outputs(out_dir, html) as stage:
         staged = stage.folder / "out"
@@ -599,24 +334,11 @@ def run_scenario(
         dump_scenario(scenario, staged / "scenario.yaml")
         overview_figure(table, staged / "overview.png", title=scenario.description, **options)
         if html is not None:
-            stage.html_staged.write_text(mc.StaticHtml(), encoding="utf-8")
-        if session:
-            session.write_events(staged / "interactive_events.csv")
-    return RunResult(
-        out_dir, summary, table, html, mc if meshcat else None, stage.removed, options, aborted
-    )
-
-
-def _interactive_session(scenario, mc, out_dir: Path, interactive):
-    """The interactive session ``run_scenario`` was asked for, or None."""
-    if not interactive:
-        return None
-    from morf_drake.interactive.session import InteractiveOptions, InteractiveSession
-
-    options = interactive if isinstance(interactive, InteractiveOptions) else InteractiveOptions()
-    if options.replay_dir is None:
-        options = replace(options, replay_dir=out_dir)
-    return InteractiveSession(scenario, mc, options)
+            stage.html_staged.write_text(meshcat.StaticHtml(), encoding="utf-8")
+        if extra is not None:
+            extra(staged)
+    live = meshcat if serve else None
+    return RunResult(out_dir, summary, table, html, live, stage.removed, options, aborted)
 
 
 def overview_options(built: BuiltScenario) -> dict:

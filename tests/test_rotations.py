@@ -24,8 +24,8 @@ def test_logged_body_quaternion_is_unit_norm_while_the_plant_state_drifts():
     from pydrake.systems.analysis import Simulator
 
     from morf_drake.build import add_computed_columns, build_scenario
-    from morf_drake.run import _derive_columns, logged_table
     from morf_drake.scenario import scenario_from_yaml
+    from morf_drake.simulation import derive_columns, logged_table
 
     sc = scenario_from_yaml(
         "duration: 3.0\nrobot: {name: morf}\ncontroller: {pattern: cpg, phi0: 0.4}\n"
@@ -38,7 +38,7 @@ def test_logged_body_quaternion_is_unit_norm_while_the_plant_state_drifts():
     raw = np.column_stack([table[f"body_q{c}"] for c in "wxyz"])
     drift = np.abs(np.linalg.norm(raw, axis=1) - 1.0).max()
     assert drift > 1e-5  # the discrete plant does not renormalise its quaternion
-    _derive_columns(table, built)
+    derive_columns(table, built)
     q = np.column_stack([table[f"body_q{c}"] for c in "wxyz"])
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-12)
     assert table["body_yaw"][-1] == pytest.approx(roll_pitch_yaw(raw[-1])[2])

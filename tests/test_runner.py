@@ -7,9 +7,9 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from morf_drake.build import build_scenario
 from morf_drake.measures import measure_frequency
-from morf_drake.run import simulate
-from morf_drake.runner import Runner
+from morf_drake.runner import Runner, RunnerCache
 from morf_drake.scenario import load_scenario
+from morf_drake.simulation import simulate
 from morf_drake.systems import SO2Oscillator
 from morf_drake.timing import phi_to_hz
 
@@ -61,3 +61,25 @@ def test_hand_built_diagram_keeps_parameters_and_resets_state():
         runner.run()
     with pytest.raises(TypeError, match="Diagram or a BuiltScenario"):
         Runner(log)
+
+
+def test_restore_gives_the_pristine_context_and_the_cache_keeps_the_newest_runners():
+    cache = RunnerCache(1)
+    scenario = load_scenario("quickstart", [*SETTINGS[1:], "duration=1"])
+    runner, reused = cache.get("a", lambda: build_scenario(scenario))
+    assert not reused and cache.get("a", lambda: None) == (runner, True)
+    first = runner.simulate()
+    adapter = runner.built.systems["adapter"]
+    default = adapter.get_bias(runner.context_of(adapter))
+    adapter.set_bias(runner.context_of(adapter), 0.08)
+    context = runner.restore()
+    assert context is runner.context and adapter.get_bias(runner.context_of(adapter)) == default
+    again = runner.simulate()
+    for key in first:
+        np.testing.assert_array_equal(first[key], again[key], err_msg=key)
+    other, reused = cache.get("b", lambda: Runner(runner.diagram))
+    assert not reused and other is not runner and other.built is None
+    assert "a" not in cache and "b" in cache and len(cache) == 1
+    assert cache.stats == {"builds": 2, "reuses": 1}
+    with pytest.raises(TypeError, match="run\\(duration\\)"):
+        other.simulate()

@@ -131,6 +131,7 @@ def _wait_for_viewer(meshcat) -> None:
 
 
 def _cmd_run(args) -> int:
+    from morf_drake.interactive.app import run_interactive
     from morf_drake.run import check_output_paths, run_scenario
     from morf_drake.scenario import load_scenario
 
@@ -140,14 +141,17 @@ def _cmd_run(args) -> int:
     # The scenario loader checks the --set syntax and values and names the
     # option that set a bad field (--set ... or --duration).
     scenario = load_scenario(args.scenario, list(args.set or []), duration=args.duration)
-    result = run_scenario(
-        scenario,
-        out_dir=out,
-        html=html,
-        meshcat=args.meshcat,
-        progress=not args.no_progress,
-        interactive=_interactive_options(args),
-    )
+    options = _interactive_options(args)
+    if options is not None:
+        result = run_interactive(scenario, out_dir=out, html=html, options=options)
+    else:
+        result = run_scenario(
+            scenario,
+            out_dir=out,
+            html=html,
+            meshcat=args.meshcat,
+            progress=not args.no_progress,
+        )
     print(result.report())
     if result.aborted is not None:
         print(f"morf-drake: run ended early: {result.aborted}", file=sys.stderr)
@@ -160,7 +164,7 @@ def _cmd_run(args) -> int:
 def _interactive_options(args):
     """``--interactive``: a real-time session until Stop/Ctrl-C, or ``--duration`` if given."""
     if not getattr(args, "interactive", False):
-        return False
+        return None
     from morf_drake.interactive.session import InteractiveOptions
 
     return InteractiveOptions(until=args.duration)

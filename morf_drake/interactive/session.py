@@ -55,6 +55,7 @@ import numpy as np
 from pydrake.geometry import Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 
+from morf_drake.build import build_scenario
 from morf_drake.interactive.controls import (
     PHI,
     SUPPLY,
@@ -66,8 +67,11 @@ from morf_drake.interactive.controls import (
     module_label,
 )
 from morf_drake.monitor import RunStatus
+from morf_drake.scenario import BlockWindow, ModuleWindow, SupplyStep
+from morf_drake.simulation import body_track, logged_table, robot_walks
 from morf_drake.timing import CONTROL_PERIOD, phi_to_hz
 from morf_drake.validation import check_nonnegative, check_positive
+from morf_drake.viz.meshcat import frame_camera, frame_replay, robot_extent
 
 # Session control labels (the names Meshcat shows; tests and scripts use them too).
 BIAS = "Adapter bias (rad)"
@@ -169,8 +173,9 @@ class InteractiveSession:
     """One interactive run of a scenario in Meshcat (see the module docstring).
 
     Use :meth:`build`, then pass :meth:`loop` to
-    :func:`morf_drake.run.simulate` as ``run_loop`` (``run_scenario(...,
-    interactive=...)`` does both). :attr:`events` lists every control change
+    :func:`morf_drake.simulation.simulate` as ``run_loop``
+    (:func:`morf_drake.interactive.app.run_interactive` does both and writes
+    the outputs). :attr:`events` lists every control change
     as (simulated time s, control label, new value).
     """
 
@@ -196,8 +201,6 @@ class InteractiveSession:
     # -- set-up ---------------------------------------------------------------
     def build(self):
         """Build the scenario with the Meshcat controls; add the session's own controls."""
-        from morf_drake.build import build_scenario
-
         self.built = build_scenario(self.scenario, meshcat=self.meshcat, controls=self.controls)
         mc = self.meshcat
         adapter = self.built.systems.get("adapter")
@@ -216,15 +219,13 @@ class InteractiveSession:
 
     def attach(self, simulator, monitor) -> None:
         """Take over an initialized Simulator (:meth:`loop` does this first)."""
-        from morf_drake.run import _robot_extent, robot_walks
-        from morf_drake.viz.meshcat import frame_camera
-
         self.simulator, self.monitor = simulator, monitor
         self._walks = robot_walks(self.built)
         simulator.set_target_realtime_rate(self.options.realtime_rate)
         simulator.ResetStatistics()
         context = simulator.get_context()
-        self._extent = _robot_extent(self.built, context)
+        robot = self.built.robot
+        self._extent = robot_extent(robot.plant, robot.model_instance, context)
         frame_camera(self.meshcat, *self._extent)
         self._last = self._control_values(context)
         self._next_readout = context.get_time()
@@ -416,8 +417,6 @@ class InteractiveSession:
         live page the replay so far becomes available in the animation
         controls (not played automatically).
         """
-        from morf_drake.run import _frame_replay, logged_table
-
         t = self.time()
         if path is None:
             folder = self.options.replay_dir or Path(".")
@@ -426,7 +425,7 @@ class InteractiveSession:
         viz = self.built.systems["visualizer"]
         table = logged_table(self.built, self.context)
         if len(table["time"]) >= 2:
-            _frame_replay(self.built, viz, table, *self._extent)
+            frame_replay(viz, table["time"], body_track(self.built, table), *self._extent)
         recording = viz.get_mutable_recording()
         # The chart and markers show the session's present, not the replay's: leave
         # them out (the next readout draws them again).
@@ -451,8 +450,6 @@ class InteractiveSession:
         than the session's). φ and bias changes have no scenario field: the
         description says when there were any, and :attr:`events` lists them.
         """
-        from morf_drake.scenario import BlockWindow, ModuleWindow, SupplyStep
-
         sc = self.scenario
         per = replace(sc.perturbations)
         per.supply = [SupplyStep(t, v) for t, n, v in self.events if n == SUPPLY]

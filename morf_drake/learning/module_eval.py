@@ -182,7 +182,7 @@ class ModuleTrials:
         (None: as built); ``base_weights``: set in the Context (None: as built).
         """
         from morf_drake.monitor import RunAborted
-        from morf_drake.run import simulate
+        from morf_drake.simulation import simulate
 
         ctrl = dataclasses.replace(self.scenario.controller, warmup_steps=int(warmup))
         sc = dataclasses.replace(self.scenario, controller=ctrl, seed=int(seed))

@@ -37,7 +37,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
@@ -46,13 +45,14 @@ from morf_drake.learning.encodings import Encoding
 from morf_drake.learning.module_rewards import MODULE_REWARD_WEIGHTS
 from morf_drake.learning.rewards import RewardSettings, gait_metrics, get_reward
 from morf_drake.robots.scenes import ENVIRONMENTS, MAX_OBSTACLE_HEIGHT, environment
+from morf_drake.runner import RunnerCache
 
 #: Modules a task can learn (those with a sensor and an environment).
 LEARNABLE_MODULES: tuple[str, ...] = ("obstacle", "tilt", "direction")
 _CACHE_SIZE = 2
-_built: OrderedDict = OrderedDict()
 #: Builds and reuses in this process (tests).
 stats = {"builds": 0, "reuses": 0, "build_time": 0.0}
+_runners = RunnerCache(_CACHE_SIZE, stats)
 
 
 class ModuleTaskError(ValueError):
@@ -316,7 +316,6 @@ def built_module_rollout(task: dict):
     """The module roll-out Diagram of ``task`` in this process (built on first use)."""
     from morf_drake.learning.module_diagram import build_module_scenario
     from morf_drake.scenario import scenario_from_yaml
-    from morf_drake.study.worker import cached_build
 
     key = (task["scenario"], task["module"], task["preset"], task["height"], tuple(task["signs"]))
 
@@ -337,7 +336,7 @@ def built_module_rollout(task: dict):
         stats["build_time"] += time.perf_counter() - t0
         return built
 
-    return cached_build(_built, key, build, _CACHE_SIZE, stats)[0]
+    return _runners.get(key, build)[0].built
 
 
 def module_worst_reward(module: str, settings: RewardSettings) -> float:

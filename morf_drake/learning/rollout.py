@@ -5,9 +5,12 @@ made by :func:`rollout_task`; :func:`run_rollout` runs it and returns a
 result dict (reward, every sub-reward, speed, CoT, status, wall time).
 
 **Diagram reuse.** Each worker process builds the roll-out Diagram of a
-scenario text once and keeps it with one Simulator; before every roll-out
-the Simulator's Context is reset exactly (time, state and parameters from
-a pristine default Context of the Diagram, log sinks emptied), θ's weights
+scenario text once and keeps it in a :class:`~morf_drake.runner.Runner`
+(one Simulator; :data:`runners`); before every roll-out the Runner's
+Context is restored exactly (:meth:`~morf_drake.runner.Runner.restore`:
+time, state and parameters from a pristine default Context of the Diagram,
+log sinks emptied), the scenario's Context values are written
+(:func:`~morf_drake.context_values.set_context_values`), θ's weights
 are written into the motor layer's Context parameters
 (:meth:`~morf_drake.systems.motor.MotorLayer.set_base_weights`) and the
 roll-out simulates. Nothing of a roll-out depends on which worker ran it or
@@ -29,18 +32,23 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections import OrderedDict
 
 import numpy as np
 
+from morf_drake.build import build_scenario
+from morf_drake.context_values import set_context_values
 from morf_drake.learning.encodings import Encoding
 from morf_drake.learning.rewards import RewardSettings, gait_metrics, get_reward
+from morf_drake.monitor import RunAborted
+from morf_drake.runner import Runner, RunnerCache
+from morf_drake.scenario import scenario_from_yaml
+from morf_drake.simulation import simulate
 
-_CACHE_SIZE = 2
-_built: OrderedDict = OrderedDict()
 _encodings: dict = {}
 #: Builds and reuses in this process (tests, benchmarks).
 stats = {"builds": 0, "reuses": 0, "build_time": 0.0}
+#: This process's roll-out Runners, by scenario text and lean reward.
+runners = RunnerCache(2, stats)
 
 #: Column prefixes each reward (with the gait metrics: speed, power, CoT) reads
 #: from a roll-out's table; a reward not named here gets the full Diagram.
@@ -55,35 +63,6 @@ def lean_columns(reward: str):
     if prefixes is None:
         return None
     return lambda name: name.startswith(prefixes)
-
-
-@dataclasses.dataclass
-class RolloutDiagram:
-    """A worker's roll-out Diagram with one Simulator and a pristine default Context."""
-
-    built: object
-    simulator: object
-    pristine: object
-    sinks: list
-
-    @classmethod
-    def of(cls, built) -> RolloutDiagram:
-        from pydrake.systems.analysis import Simulator
-
-        return cls(
-            built,
-            Simulator(built.diagram),
-            built.diagram.CreateDefaultContext(),
-            [sink for _, sink in built.logs],
-        )
-
-    def reset(self):
-        """The Simulator's Context, reset to the pristine one (time 0, state, parameters, logs)."""
-        context = self.simulator.get_mutable_context()
-        context.SetTimeStateAndParametersFrom(self.pristine)
-        for sink in self.sinks:
-            sink.FindMutableLog(context).Clear()
-        return context
 
 
 def rollout_seed(task_seed: int, iteration: int, index: int) -> int:
@@ -117,16 +96,13 @@ def rollout_task(
     }
 
 
-def built_rollout(scenario_yaml: str, reward: str | None = None) -> RolloutDiagram:
-    """The :class:`RolloutDiagram` of ``scenario_yaml`` in this process (built on first use).
+def built_rollout(scenario_yaml: str, reward: str | None = None) -> Runner:
+    """The :class:`~morf_drake.runner.Runner` of ``scenario_yaml`` in this process.
 
-    ``reward``: the lean Diagram logging only that reward's columns
-    (:func:`lean_columns`); None: the full scenario Diagram.
+    Built on first use and kept (:data:`runners`). ``reward``: the lean
+    Diagram logging only that reward's columns (:func:`lean_columns`); None:
+    the full scenario Diagram.
     """
-    from morf_drake.build import build_scenario
-    from morf_drake.scenario import scenario_from_yaml
-    from morf_drake.study.worker import cached_build
-
     keep = None if reward is None else lean_columns(reward)
 
     def build():
@@ -134,10 +110,10 @@ def built_rollout(scenario_yaml: str, reward: str | None = None) -> RolloutDiagr
         sc = scenario_from_yaml(scenario_yaml)
         built = build_scenario(sc, keep=keep)  # keep None: the full Diagram
         stats["build_time"] += time.perf_counter() - t0
-        return RolloutDiagram.of(built)
+        return built
 
     key = (scenario_yaml, None if keep is None else reward)
-    return cached_build(_built, key, build, _CACHE_SIZE, stats)[0]
+    return runners.get(key, build)[0]
 
 
 def _encoding(spec: dict) -> Encoding:
@@ -150,25 +126,21 @@ def _encoding(spec: dict) -> Encoding:
 def simulate_rollout(built, weights, seed: int = 0):
     """Simulate one roll-out with base ``weights``; (table, status, message).
 
-    ``built``: a :class:`RolloutDiagram` (its Context reset and reused) or a
-    BuiltScenario (a fresh Context).
+    ``built``: a :class:`~morf_drake.runner.Runner` (its Context restored and
+    reused) or a BuiltScenario (a fresh Context).
     """
-    from morf_drake.monitor import RunAborted
-    from morf_drake.run import simulate
-    from morf_drake.study.worker import set_context_values
-
-    if isinstance(built, RolloutDiagram):
-        rd, built = built, built.built
-        context, kwargs = rd.reset(), {"simulator": rd.simulator}
+    if isinstance(built, Runner):
+        runner, built = built, built.built
+        context = runner.restore()
     else:
-        context = built.diagram.CreateDefaultContext()
-        kwargs = {"context": context}
+        runner, context = None, built.diagram.CreateDefaultContext()
     scenario = dataclasses.replace(built.scenario, seed=seed)
     set_context_values(dataclasses.replace(built, scenario=scenario), scenario, context)
     motor = built.systems["motor"]
     motor.set_base_weights(motor.GetMyMutableContextFromRoot(context), weights)
     try:
-        return simulate(built, **kwargs), "ok", ""
+        table = runner.simulate() if runner is not None else simulate(built, context=context)
+        return table, "ok", ""
     except RunAborted as e:
         return e.table, e.status.value, str(e)
 

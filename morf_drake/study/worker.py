@@ -5,30 +5,18 @@ row (dict of column → value) and, when asked, the trial's time series as
 gzip-compressed CSV bytes. Every exception, validation refusal or
 non-finite signal becomes a ``failed`` row with its message; nothing escapes.
 
-**Diagram reuse.** Each worker process keeps the last few built Diagrams,
-keyed by the scenario with the Context-settable keys blanked out
-(:data:`CONTEXT_KEYS`). A point whose key matches reuses that Diagram with a
-fresh Context in which *every* Context-settable value is set from the point
-(so a result never depends on which point built the Diagram); any other
-difference rebuilds. Context-settable keys, by ``controller.adaptation.mechanism``:
-
-* all: ``duration``, ``description``; ``seed`` (the sensor-noise seed, a
-  Context parameter; without noise the seed changes nothing);
-  ``perturbations.sensor_noise_variance`` while it stays above 0 (0 removes
-  the noise system: a different structure);
-* ``none``: ``controller.phi0`` (SO(2) parameter and the logged constant),
-  ``controller.alpha``;
-* ``dl``, ``dil``: ``controller.phi0``, ``controller.alpha``,
-  ``controller.adaptation.bias``, ``.phi_min``, ``.phi_max``, ``.start_delay_steps``;
-* ``afdc``: ``controller.phi0`` (initial φ state), ``controller.adaptation.phase_shift``.
-
-Everything else (robot, supply and current schedules, blocks, pattern,
-policy, parameter sets, error form, delays, logging) is structure.
+**Diagram reuse.** Each worker process keeps the last few Runners
+(:data:`runners`, a :class:`~morf_drake.runner.RunnerCache`), keyed by the
+scenario with its Context-settable values blanked out
+(:func:`morf_drake.context_values.structure_key`). A point whose key
+matches reuses that Diagram and its Simulator, from the pristine Context
+with *every* Context-settable value set from the point
+(:func:`~morf_drake.context_values.set_context_values`: a result never
+depends on which point built the Diagram); any other difference rebuilds.
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import gzip
 import hashlib
@@ -39,10 +27,14 @@ import tempfile
 import time
 import traceback
 import warnings
-from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
+
+from morf_drake.build import build_scenario
+from morf_drake.context_values import mechanism, set_context_values, structure_key
+from morf_drake.runner import RunnerCache
+from morf_drake.simulation import simulate
 
 #: Derived per-point quantities and their units (see :func:`derived_quantities`).
 DERIVED = {
@@ -56,60 +48,6 @@ DERIVED = {
     "cpg_frequency": "Hz",
 }
 
-_ALWAYS = ("duration", "description", "seed", "perturbations.sensor_noise_variance")
-_SO2 = ("controller.phi0", "controller.alpha")
-_LEARNER = (
-    "controller.adaptation.bias",
-    "controller.adaptation.phi_min",
-    "controller.adaptation.phi_max",
-    "controller.adaptation.start_delay_steps",
-)
-#: Keys set in the Context instead of rebuilding, per mechanism (module docstring).
-CONTEXT_KEYS = {
-    "none": _ALWAYS + _SO2,
-    "dl": _ALWAYS + _SO2 + _LEARNER,
-    "dil": _ALWAYS + _SO2 + _LEARNER,
-    "afdc": _ALWAYS + ("controller.phi0", "controller.adaptation.phase_shift"),
-    "hopf": _ALWAYS,
-}
-
-_CACHE_SIZE = 4
-_cache: OrderedDict = OrderedDict()
-#: Builds and reuses in this process (for tests and benchmarks).
-stats = {"builds": 0, "reuses": 0}
-
-
-#: Mechanism names by the adaptation settings' type (tagged-union schemas).
-_MECHANISM_OF_TYPE = {
-    "NoAdaptation": "none",
-    "DualLearner": "dl",
-    "DualIntegralLearner": "dil",
-    "Afdc": "afdc",
-    "HopfAfo": "hopf",
-}
-
-
-def mechanism(scenario) -> str:
-    """The mechanism: ``none``, ``dl``, ``dil``, ``afdc`` or ``hopf``."""
-    adapt = scenario.controller.adaptation
-    name = getattr(adapt, "mechanism", None)
-    if isinstance(name, str):
-        return name
-    return _MECHANISM_OF_TYPE.get(type(adapt).__name__, type(adapt).__name__)
-
-
-def learner_bias(scenario) -> float:
-    """β the learner uses: the scenario's, else its parameter set's."""
-    from morf_drake.systems.learners import LearnerParameters
-
-    adapt = scenario.controller.adaptation
-    bias = adapt.bias
-    # A schema with a ``mechanism`` field marks "the set's own" with −1; one
-    # with a tagged union uses None (and honours negative values).
-    if bias is None or (hasattr(adapt, "mechanism") and bias < 0):
-        return LearnerParameters.resolve(adapt.parameter_set).bias
-    return float(bias)
-
 
 def tracking_settings(scenario) -> tuple[list[str], float]:
     """(fed-back joints, forward-model gain) wherever the schema keeps them."""
@@ -120,128 +58,26 @@ def tracking_settings(scenario) -> tuple[list[str], float]:
     return list(ctrl.adaptation.feedback_joints), float(ctrl.adaptation.forward_model_gain)
 
 
-def _set_path(obj, dotted: str, value) -> None:
-    *head, last = dotted.split(".")
-    for part in head:
-        obj = getattr(obj, part, None)
-        if obj is None:
-            return
-    if hasattr(obj, last):
-        setattr(obj, last, value)
+# --------------------------------------------------------------------------- Diagram reuse
 
-
-def structure_key(scenario) -> str:
-    """The scenario with its Context-settable values blanked (a deterministic text)."""
-    s = copy.deepcopy(scenario)
-    noisy = scenario.perturbations.sensor_noise_variance > 0
-    for key in CONTEXT_KEYS.get(mechanism(scenario), _ALWAYS):
-        _set_path(s, key, "<context>")
-    return f"noise={noisy} {s!r}"
-
-
-def _system(diagram, name: str):
-    for s in diagram.GetSystems():
-        if s.get_name() == name:
-            return s
-    return None
-
-
-def _logged_constant(built, column: str):
-    """The ConstantVectorSource feeding the log of ``column`` (NA's φ), if any."""
-    from pydrake.systems.primitives import ConstantVectorSource
-
-    sinks = [sink for names, sink in built.logs if names == [column]]
-    if not sinks:
-        return None
-    for (dst, _), (src, _) in built.diagram.connection_map().items():
-        if dst is sinks[0] and isinstance(src, ConstantVectorSource):
-            return src
-    return None
-
-
-def set_context_values(built, scenario, context) -> None:
-    """Write every Context-settable value of ``scenario`` into ``context``."""
-    d = built.diagram
-    ctrl, adapt = scenario.controller, scenario.controller.adaptation
-    mech = mechanism(scenario)
-    noise = _system(d, "sensor_noise")
-    if noise is not None:
-        nctx = noise.GetMyMutableContextFromRoot(context)
-        noise.set_variance(nctx, scenario.perturbations.sensor_noise_variance)
-        noise.set_seed(nctx, scenario.seed)
-    cpg = built.systems["cpg"]
-    cctx = cpg.GetMyMutableContextFromRoot(context)
-    if mech in ("none", "dl", "dil"):
-        cpg.set_phi(cctx, ctrl.phi0)
-        cpg.set_alpha(cctx, ctrl.alpha)
-    if mech == "none":
-        const = _logged_constant(built, "phi")
-        if const is not None:
-            const.get_mutable_source_value(
-                const.GetMyMutableContextFromRoot(context)
-            ).SetFromVector([ctrl.phi0])
-    if mech in ("dl", "dil"):
-        ad = built.systems["adapter"]
-        actx = ad.GetMyMutableContextFromRoot(context)
-        ad.set_bias(actx, learner_bias(scenario))
-        # Widen the bounds to hold both φ0s, set φ0, then the point's bounds
-        # (which check φ0 against them as a fresh build would).
-        lo, hi = ad.get_phi_bounds(actx)
-        old = ad.get_phi0(actx)
-        ad.set_phi_bounds(
-            actx, min(lo, adapt.phi_min, ctrl.phi0, old), max(hi, adapt.phi_max, ctrl.phi0, old)
-        )
-        ad.set_phi0(actx, ctrl.phi0)
-        ad.set_phi_bounds(actx, adapt.phi_min, adapt.phi_max)
-        ad.set_start_delay_steps(actx, adapt.start_delay_steps)
-    if mech == "afdc":
-        cpg.set_phase_shift(cctx, adapt.phase_shift)
-        cpg.set_phi(cctx, ctrl.phi0)
-
-
-def cached_build(cache: OrderedDict, key, build, size: int, counts: dict):
-    """``(cache[key], True)``, or ``(build(), False)`` stored under ``key``.
-
-    A least-recently-used cache of at most ``size`` built Diagrams per
-    process; ``counts["builds"]`` / ``counts["reuses"]`` count the outcomes.
-    """
-    built = cache.get(key)
-    if built is not None:
-        cache.move_to_end(key)
-        counts["reuses"] += 1
-        return built, True
-    counts["builds"] += 1
-    built = cache[key] = build()
-    while len(cache) > size:
-        cache.popitem(last=False)
-    return built, False
-
-
-def _built_for(scenario, reuse: bool):
-    """A BuiltScenario for ``scenario`` (cached Diagram when the structure matches)."""
-    from morf_drake.build import build_scenario
-
-    if not reuse:
-        stats["builds"] += 1
-        return build_scenario(scenario), False
-    built, reused = cached_build(
-        _cache, structure_key(scenario), lambda: build_scenario(scenario), _CACHE_SIZE, stats
-    )
-    if not reused:
-        return built, False
-    return dataclasses.replace(built, scenario=scenario), True
+#: This process's Runners of recent study points, by structure (module docstring).
+runners = RunnerCache(4)
+#: Builds and reuses in this process (for tests and benchmarks).
+stats = runners.stats
 
 
 def simulate_point(scenario, reuse: bool = True) -> tuple[dict, object]:
-    """Simulate ``scenario`` (reusing a cached Diagram when possible); (table, built)."""
-    from morf_drake.run import simulate
-
-    built, reused = _built_for(scenario, reuse)
-    if not reused:
+    """Simulate ``scenario`` (reusing a kept Diagram when possible); (table, built)."""
+    if not reuse:
+        stats["builds"] += 1
+        built = build_scenario(scenario)
         return simulate(built), built
-    context = built.diagram.CreateDefaultContext()
-    set_context_values(built, scenario, context)
-    return simulate(built, context=context), built
+    runner, reused = runners.get(structure_key(scenario), lambda: build_scenario(scenario))
+    context = runner.restore()
+    if not reused:
+        return runner.simulate(), runner.built
+    set_context_values(runner.built, scenario, context)
+    return runner.simulate(scenario), dataclasses.replace(runner.built, scenario=scenario)
 
 
 # --------------------------------------------------------------------------- derived

@@ -127,6 +127,51 @@ def follow_in_recording(
     return len(frames)
 
 
+def robot_extent(plant, model_instance, context) -> tuple[np.ndarray, float, np.ndarray]:
+    """Centre (m, world), radius (m) and a camera direction for a robot, to frame it.
+
+    From the origins of the bodies of ``model_instance`` in ``plant``, posed
+    as in ``context`` (the Diagram's root Context, or the plant's). The camera
+    looks from the side the robot's links reach out to (a sled leg's leg, not
+    its sled); −y when symmetric. Pass the result to :func:`frame_camera` or
+    :func:`frame_replay`.
+    """
+    pc = plant.GetMyContextFromRoot(context)
+    pts = np.array(
+        [
+            plant.EvalBodyPoseInWorld(pc, plant.get_body(i)).translation()
+            for i in plant.GetBodyIndices(model_instance)
+        ]
+    )
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    # Body origins sit inside the links: add a margin for the geometry around them.
+    radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.1) + 0.06
+    direction = np.array(CAMERA_DIRECTION, dtype=float)
+    if pts[:, 1].mean() - pts[0, 1] > 0.02:
+        direction[1] = -direction[1]
+    return (lo + hi) / 2, radius, direction
+
+
+def frame_replay(
+    visualizer: MeshcatVisualizer,
+    times: Sequence[float],
+    track: np.ndarray | None,
+    centre: Sequence[float],
+    radius: float,
+    direction: Sequence[float] = CAMERA_DIRECTION,
+) -> None:
+    """Aim a recorded replay's camera at a robot and, for one that walks, follow its body.
+
+    ``centre``, ``radius``, ``direction``: where the robot was when framed
+    (:func:`robot_extent`); ``track`` (k×2, m): the body's horizontal path at
+    ``times`` (s), followed from its first point (:func:`follow_in_recording`),
+    or None for a robot that does not move over the ground.
+    """
+    frame_camera(visualizer.meshcat, centre, radius, direction)
+    if track is not None:
+        follow_in_recording(visualizer.get_mutable_recording(), times, track, track[0])
+
+
 def add_meshcat_visualizer(
     builder,
     scene_graph,
@@ -196,7 +241,9 @@ __all__ = [
     "add_meshcat_visualizer",
     "follow_in_recording",
     "frame_camera",
+    "frame_replay",
     "record_html_replay",
+    "robot_extent",
     "start_meshcat",
     "write_html_replay",
 ]

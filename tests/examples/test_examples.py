@@ -117,8 +117,8 @@ def _check_learned_policy(out: Path) -> None:
 
 def _check_hand_wired_matches_quickstart(script: Path, phi_csv: Path) -> None:
     from morf_drake.build import build_scenario
-    from morf_drake.run import simulate
     from morf_drake.scenario import load_scenario
+    from morf_drake.simulation import simulate
 
     text = script.read_text()
     assert len(text.splitlines()) < 80

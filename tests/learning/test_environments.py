@@ -17,8 +17,8 @@ from morf_drake.robots.scenes import (
     environment,
     random_heights,
 )
-from morf_drake.run import simulate
 from morf_drake.scenario import ModuleWindow, ScenarioError
+from morf_drake.simulation import simulate
 from morf_drake.systems.module_sensors import HEAD_SENSOR_TILT, MORF_HEAD_SENSOR_MOUNT
 from morf_drake.systems.sensing import OBSTACLE_CUTOFF_DISTANCE
 

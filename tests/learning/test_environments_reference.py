@@ -11,7 +11,7 @@ import pytest
 from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
 from morf_drake.policy.files import read_reference_job
 from morf_drake.robots.scenes import TargetMarker
-from morf_drake.run import simulate
+from morf_drake.simulation import simulate
 
 
 def _weights(reference, job):

@@ -15,9 +15,9 @@ from morf_drake.layout import MORF_START_POSTURE
 from morf_drake.learning import Policy, read_policy, write_policy
 from morf_drake.policy.designed_gait import designed_base_weights
 from morf_drake.robots import registry
-from morf_drake.run import simulate
 from morf_drake.runner import Runner
 from morf_drake.scenario import ScenarioError, dump_scenario, load_scenario, scenario_from_yaml
+from morf_drake.simulation import simulate
 
 SWAP = 1.0  # s, a controller tick (60 Hz)
 

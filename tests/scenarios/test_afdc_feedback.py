@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from morf_drake.build import build_scenario
-from morf_drake.run import simulate
 from morf_drake.scenario import scenario_from_yaml
+from morf_drake.simulation import simulate
 
 STAND = """
 duration: {duration}

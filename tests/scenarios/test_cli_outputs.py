@@ -12,8 +12,9 @@ import pytest
 
 from morf_drake.cli.main import EXIT_SKIPPED, main, version_text
 from morf_drake.paths import scenarios_dir
-from morf_drake.run import run_scenario, simulate
+from morf_drake.run import run_scenario
 from morf_drake.scenario import load_scenario
+from morf_drake.simulation import simulate
 from morf_drake.viz.figures import make_overview_figure
 
 

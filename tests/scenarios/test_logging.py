@@ -9,8 +9,8 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform
 
 from morf_drake.build import build_scenario
-from morf_drake.run import simulate
 from morf_drake.scenario import scenario_from_yaml
+from morf_drake.simulation import simulate
 
 WALK = "duration: 0.5\nrobot: {name: morf}\ncontroller: {pattern: cpg, phi0: 0.3%s}\n"
 
@@ -45,7 +45,7 @@ def test_joint_and_body_columns_from_the_instance_state_equal_their_ports():
 
     from morf_drake.build import BuiltScenario, SharedLogs, add_computed_columns, add_robot_logs
     from morf_drake.robots import registry
-    from morf_drake.run import logged_table
+    from morf_drake.simulation import logged_table
 
     sc = scenario_from_yaml(WALK % "")
     builder = DiagramBuilder()

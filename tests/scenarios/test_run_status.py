@@ -11,7 +11,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, AddMultibodyPlantSceneGra
 from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
-from morf_drake import build, run
+from morf_drake import build, simulation
 from morf_drake.cli.main import EXIT_RUN_ABORTED, main
 from morf_drake.monitor import (
     FallLimits,
@@ -68,7 +68,7 @@ def short_ground(monkeypatch):
 def test_walking_off_a_short_ground_ends_left_terrain(short_ground):
     built = build.build_scenario(scenario_from_yaml(WALK.format(duration=8.0)))
     with pytest.raises(RunAborted) as info:
-        run.simulate(built)
+        simulation.simulate(built)
     e = info.value
     assert e.status is RunStatus.LEFT_TERRAIN
     assert "outside the terrain" in e.message and "x [-0.50, 0.50]" in e.message
@@ -101,7 +101,7 @@ def test_no_ground_ends_fallen(monkeypatch):
     _patch_ground(monkeypatch, None)
     built = build.build_scenario(scenario_from_yaml(WALK.format(duration=3.0)))
     with pytest.raises(RunAborted) as info:
-        run.simulate(built)
+        simulation.simulate(built)
     e = info.value
     assert e.status is RunStatus.FALLEN
     assert "below the terrain surface z = 0.000" in e.message
@@ -109,7 +109,7 @@ def test_no_ground_ends_fallen(monkeypatch):
 
 
 def test_non_finite_controller_state_ends_diverged(monkeypatch):
-    original = run._set_initial_conditions
+    original = simulation.set_initial_conditions
 
     def inject_nan(built, context):
         original(built, context)
@@ -119,10 +119,10 @@ def test_non_finite_controller_state_ends_diverged(monkeypatch):
             [math.nan, math.nan]
         )
 
-    monkeypatch.setattr(run, "_set_initial_conditions", inject_nan)
+    monkeypatch.setattr(simulation, "set_initial_conditions", inject_nan)
     built = build.build_scenario(scenario_from_yaml(WALK.format(duration=1.0)))
     with pytest.raises(RunAborted) as info:
-        run.simulate(built)
+        simulation.simulate(built)
     assert info.value.status is RunStatus.DIVERGED
     assert "NaN" in info.value.message
 

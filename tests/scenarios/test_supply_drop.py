@@ -6,8 +6,8 @@ import pytest
 from morf_drake.build import build_scenario
 from morf_drake.metrics import summarize
 from morf_drake.paths import scenarios_dir
-from morf_drake.run import simulate
 from morf_drake.scenario import load_scenario
+from morf_drake.simulation import simulate
 
 DROP, BUNDLED_RESTORE = 10.0, 30.0  # s, as in diagrams/morf_supply_drop_*.yaml
 #: The supply is restored after 5 s at 12.8 V here (20 s in the files): φ has

@@ -86,8 +86,9 @@ def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path,
 
 
 def test_e5_full_study_points_follow_the_paper2_protocol():
+    from morf_drake.context_values import learner_bias, mechanism
     from morf_drake.study.spec import load_study, study_points
-    from morf_drake.study.worker import learner_bias, make_scenario, mechanism
+    from morf_drake.study.worker import make_scenario
 
     study = load_study(STUDY)
     assert study.seeds == 5

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from morf_drake.context_values import structure_key
 from morf_drake.study import worker
 from morf_drake.study.spec import resolve_scenario_file
 
@@ -53,7 +54,7 @@ def _same(a, b):
 )
 def test_reused_diagram_gives_the_rebuilt_result_bit_for_bit(name, first, second):
     common = ["duration=0.6", "perturbations.current=[]"]
-    worker._cache.clear()
+    worker.runners.clear()
     a = _scenario(name, common + first)
     b = _scenario(name, common + second)
     worker.simulate_point(a)
@@ -69,10 +70,10 @@ def test_reused_diagram_gives_the_rebuilt_result_bit_for_bit(name, first, second
 
 
 def test_structure_changes_rebuild():
-    worker._cache.clear()
+    worker.runners.clear()
     common = ["duration=0.2"]
     keys = {
-        worker.structure_key(_scenario("sled_light_dil", common + ov))
+        structure_key(_scenario("sled_light_dil", common + ov))
         for ov in (["controller.phi0=0.2"], ["controller.phi0=0.3"], ["seed=9"])
     }
     assert len(keys) == 1
@@ -82,4 +83,4 @@ def test_structure_changes_rebuild():
         ["perturbations.sensor_noise_variance=0.05"],
         ["robot.name=sled_heavy"],
     ):
-        assert worker.structure_key(_scenario("sled_light_dil", common + ov)) not in keys, ov
+        assert structure_key(_scenario("sled_light_dil", common + ov)) not in keys, ov

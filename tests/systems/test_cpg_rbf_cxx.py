@@ -140,8 +140,8 @@ def test_build_picks_the_fused_network_and_every_implementation_gives_the_same_r
     """A cpg_rbf scenario runs the fused network at 4 ms and 16.7 ms; forcing the C++ or
     the Python layers gives the same joint targets."""
     from morf_drake.build import build_scenario
-    from morf_drake.run import simulate
     from morf_drake.scenario import scenario_from_yaml
+    from morf_drake.simulation import simulate
     from morf_drake.systems import cpg_rbf
 
     def scenario(step):

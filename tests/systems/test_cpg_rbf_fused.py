@@ -30,8 +30,8 @@ def _reference_run(step: float, layers: str | None, monkeypatch, duration: float
     """The logged table of morf_reference_policy (``layers`` forced, None: the builder's)."""
     from morf_drake.build import build_scenario
     from morf_drake.paths import scenarios_dir
-    from morf_drake.run import simulate
     from morf_drake.scenario import load_scenario
+    from morf_drake.simulation import simulate
 
     sc = load_scenario(
         scenarios_dir() / "morf_reference_policy.yaml",

@@ -22,8 +22,9 @@ import pytest
 from pydrake.geometry import MeshcatParams
 
 from morf_drake.interactive import session as ia
-from morf_drake.run import run_scenario, simulate
+from morf_drake.interactive.app import run_interactive
 from morf_drake.scenario import ScenarioWarning, load_scenario, validate_scenario
+from morf_drake.simulation import simulate
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.viz.meshcat import start_meshcat
 
@@ -234,11 +235,10 @@ def test_stop_button_ends_a_real_time_run_and_writes_the_outputs(tmp_path):
             click(s.meshcat, ia.STOP)
 
     wall = time.monotonic()
-    result = run_scenario(
+    result = run_interactive(
         sc,
         out,
-        progress=False,
-        interactive=ia.InteractiveOptions(realtime_rate=1.0, on_tick=on_tick, quiet=True),
+        options=ia.InteractiveOptions(realtime_rate=1.0, on_tick=on_tick, quiet=True),
     )
     wall = time.monotonic() - wall
     t_end = result.table["time"][-1]
@@ -262,11 +262,10 @@ def test_ctrl_c_ends_the_session_cleanly_with_outputs(tmp_path):
         if s.time() >= 0.2:
             raise KeyboardInterrupt
 
-    result = run_scenario(
+    result = run_interactive(
         load_scenario("morf_open_loop"),
         tmp_path,
-        progress=False,
-        interactive=ia.InteractiveOptions(realtime_rate=0.0, on_tick=on_tick, quiet=True),
+        options=ia.InteractiveOptions(realtime_rate=0.0, on_tick=on_tick, quiet=True),
     )
     assert result.table["time"][-1] == pytest.approx(0.2, abs=CONTROL_PERIOD)
     assert (tmp_path / "summary.json").is_file() and (tmp_path / "timeseries.csv").is_file()
@@ -308,14 +307,11 @@ def _sigint_while_paused(tmp_path):
             seen["after"] += 1
             assert seen["after"] < 10, "Ctrl-C did not end the paused session"
 
-    result = run_scenario(
+    result = run_interactive(
         load_scenario("morf_open_loop"),
         tmp_path,
-        progress=False,
         # until: a bound for a session that Ctrl-C fails to end
-        interactive=ia.InteractiveOptions(
-            realtime_rate=0.0, until=1.0, on_tick=on_tick, quiet=True
-        ),
+        options=ia.InteractiveOptions(realtime_rate=0.0, until=1.0, on_tick=on_tick, quiet=True),
     )
     assert seen.get("after") == 0 and seen["signal"] == seen["paused"]
     # The session stood paused when Ctrl-C came: it ended there.
@@ -612,11 +608,10 @@ def test_slider_and_toggle_sources_in_a_hand_built_diagram(meshcat):
 
 def test_a_session_stopped_during_the_hold_phase_writes_outputs_without_metrics(tmp_path):
     sc = load_scenario("quickstart", ["controller.hold_time=1.0"])
-    result = run_scenario(
+    result = run_interactive(
         sc,
         tmp_path,
-        progress=False,
-        interactive=ia.InteractiveOptions(realtime_rate=0.0, until=0.2, quiet=True),
+        options=ia.InteractiveOptions(realtime_rate=0.0, until=0.2, quiet=True),
     )
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["status"] == "ok" and "mean_tracking_error" not in summary
