@@ -10,7 +10,7 @@
                            with delay, or      ▼
                            amplitudes)        logs → metrics
 
-Simulating a built scenario and writing its outputs is ``morf_drake.run``.
+Simulating a built scenario is ``morf_drake.simulation``; writing its outputs, ``morf_drake.run``.
 
 Every stochastic part takes its seed from ``scenario.seed`` (the sensor-noise
 system draws sample k from a generator seeded by (seed, k)), so one seed gives

@@ -8,7 +8,7 @@ When the robot has fallen, left the terrain or the state is no longer finite
 either records a :class:`RunStatus` and a message naming the time and the
 quantity, and returns ``EventStatus.ReachedTermination`` so that
 ``AdvanceTo`` stops at once.
-``morf_drake.run.simulate`` then raises :class:`RunAborted` (catch it to record
+``morf_drake.simulation.simulate`` then raises :class:`RunAborted` (catch it to record
 a failed point); a solver failure inside Drake (e.g. SAP's "Hessian of the
 momentum cost … is NaN") is turned into the same exception with status
 ``diverged``.
@@ -76,7 +76,7 @@ class RunAborted(RuntimeError):
     """A run ended early: ``status`` (a :class:`RunStatus`), ``message``, ``time`` (s).
 
     ``table`` is the logged table up to ``last_ok_time`` (the last step the
-    monitor found healthy), or None; ``morf_drake.run.simulate`` fills it.
+    monitor found healthy), or None; ``morf_drake.simulation.simulate`` fills it.
     """
 
     def __init__(
@@ -369,7 +369,7 @@ class RunMonitorSystem(LeafSystem):
 
     State: none (the outcome is kept in :attr:`monitor`: ``status``,
     ``message``, ``time``, ``last_ok_time``; :meth:`reset` it before reusing
-    the Diagram for another run, as ``morf_drake.run.simulate`` does). The
+    the Diagram for another run, as ``morf_drake.simulation.simulate`` does). The
     outcome lives in this object, not in a Context: run one Simulator at a
     time per built Diagram (one Diagram per worker thread or process).
     """

@@ -17,7 +17,10 @@ from __future__ import annotations
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from morf_drake.layout import NUM_LEGS
 from morf_drake.pyleaf import no_witness_lookup
+from morf_drake.robots.switched_hold import SwitchedBodyHold
+from morf_drake.scenario import BlockWindow, robot_facts
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_positive
 
@@ -39,8 +42,6 @@ def module_label(module: str) -> str:
 def blockable_bodies(robot_name: str) -> list[str]:
     """The bodies a session offers to block: MORF's feet, a sled leg's foot, the arm."""
     if robot_name == "morf":
-        from morf_drake.layout import NUM_LEGS
-
         return [f"foot{leg}" for leg in range(NUM_LEGS)]
     if robot_name.startswith("sled"):
         return ["foot"]
@@ -155,8 +156,6 @@ class MeshcatControls:
 
     def supply_voltage_port(self, builder, initial: float):
         """A supply slider (V, the servos' range, 0.1 V steps) starting at ``initial``."""
-        from morf_drake.scenario import robot_facts
-
         low, high = robot_facts(self.scenario.robot.name).supply_range
         self.supply = builder.AddSystem(
             MeshcatSliderSource(self.meshcat, SUPPLY, low, high, 0.1, initial, self.period)
@@ -188,9 +187,6 @@ class MeshcatControls:
         The stiffness is the scenario's for that body (its ``perturbations.blocks``),
         else the scenario default (``BlockWindow().stiffness``, N/m).
         """
-        from morf_drake.robots.switched_hold import SwitchedBodyHold
-        from morf_drake.scenario import BlockWindow
-
         stiffness = {b.body: b.stiffness for b in self.scenario.perturbations.blocks}
         ports = []
         for body in blockable_bodies(self.scenario.robot.name):

@@ -10,7 +10,7 @@
         DirectionalSensing ◄─ yaw, TargetBearing ◄── body pose, target
 
 :func:`build_module_scenario` returns a :class:`~morf_drake.build.BuiltScenario`,
-so :func:`morf_drake.run.simulate` runs it (and a learning roll-out reuses it:
+so :func:`morf_drake.simulation.simulate` runs it (and a learning roll-out reuses it:
 set weights with ``motor.set_module_weights`` in the Context, heights with
 ``scene.set_height``, then simulate again). It reads from the scenario the
 robot (MORF), ``controller.phi0``, ``alpha``, ``warmup_steps``,

@@ -177,7 +177,7 @@ def module_reward(
 ) -> dict[str, float]:
     """The reward of ``module`` (a name of :data:`MODULE_REWARD_WEIGHTS`, or weights).
 
-    ``table``: a roll-out's logged table (``morf_drake.run.simulate`` of a
+    ``table``: a roll-out's logged table (``morf_drake.simulation.simulate`` of a
     :func:`~morf_drake.learning.module_diagram.build_module_scenario`
     Diagram). Returns ``distance`` and the sub-rewards with a non-zero
     weight (raw), their contributions ``w_<name>`` (``w_distance`` added,

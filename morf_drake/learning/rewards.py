@@ -1,7 +1,7 @@
 """Roll-out rewards (SPEC 2.10): functions of a roll-out's logged signals.
 
 A reward is a callable ``reward(table, settings) -> dict`` where ``table`` is
-the roll-out's logged table (``morf_drake.run.simulate``: a ``time`` column
+the roll-out's logged table (``morf_drake.simulation.simulate``: a ``time`` column
 and named columns, see :data:`SIGNALS`) and ``settings`` a
 :class:`RewardSettings`. It returns the sub-rewards (raw, unweighted, by
 name), their weighted contributions (``w_<name>``) and the total under the

@@ -184,7 +184,7 @@ class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayou
         the register (by the network's own systems, from the ``cpg`` input
         in the Context), so targets follow new weights at once, as the
         layers' do. After setting the CPG's state in a Context (a warm-up),
-        call :meth:`refresh` (``run.simulate`` does, before ``Initialize``).
+        call :meth:`refresh` (``simulation.simulate`` does, before ``Initialize``).
 
     Built of Drake's C++ systems (no Python while it runs, except the module
     mix when modules exist): a ``SymbolicVectorSystem`` for both kernel
