@@ -192,6 +192,8 @@ def _commit(stage: _Staging) -> None:
 
 @dataclass
 class RunResult:
+    """What a run wrote: its folder, summary, table, replay and live Meshcat server."""
+
     out_dir: Path
     summary: dict
     table: dict
@@ -205,6 +207,7 @@ class RunResult:
     aborted: RunAborted | None = None
 
     def report(self) -> str:
+        """The lines ``morf-drake run`` prints: the files written, the status, key metrics."""
         lines = [f"wrote {self.out_dir}/summary.json, timeseries.csv, scenario.yaml, overview.png"]
         if self.aborted is not None:
             lines.append(
@@ -232,6 +235,7 @@ class RunResult:
 
 
 def write_timeseries_csv(table: dict, path: Path) -> None:
+    """``timeseries.csv``: a header of column names, one row per sample (17 digits)."""
     cols = list(table)
     data = np.column_stack([table[c] for c in cols])
     np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.17g")
