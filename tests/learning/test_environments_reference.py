@@ -12,7 +12,7 @@ from morf_drake.build import build_scenario
 from morf_drake.build_modules import ModuleSensing, module_scenario
 from morf_drake.policy.files import read_reference_job
 from morf_drake.robots.scenes import TargetMarker
-from morf_drake.run import simulate
+from morf_drake.simulation import simulate
 
 
 def _module_build(sc, scenes, modules=None, *, roll_sign=-1.0, heading_sign=-1.0, **weights):

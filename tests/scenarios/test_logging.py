@@ -9,8 +9,8 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform
 
 from morf_drake.build import build_scenario
-from morf_drake.run import simulate
 from morf_drake.scenario import scenario_from_yaml
+from morf_drake.simulation import simulate
 
 WALK = "duration: 0.5\nrobot: {name: morf}\ncontroller: {pattern: cpg, phi0: 0.3%s}\n"
 
