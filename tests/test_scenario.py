@@ -20,6 +20,7 @@ from morf_drake.scenario import (
     robot_facts,
     scenario_from_yaml,
 )
+from morf_drake.typed_yaml import TaggedLoader
 
 BASE = """
 description: a test scenario
@@ -450,18 +451,16 @@ def _dotted_keys(raw, prefix=""):
 
 
 def test_readme_defaults_block_is_the_schema_defaults():
-    from morf_drake.scenario import _Loader
-
     block = _readme_block("scenario-defaults")
     assert scenario_from_yaml(block) == Scenario()
-    raw = yaml.load(block, Loader=_Loader)
+    raw = yaml.load(block, Loader=TaggedLoader)
     assert _dotted_keys(raw) == _dotted_fields(Scenario)
 
 
 def test_readme_mechanism_blocks_are_each_mechanisms_defaults():
     import dataclasses
 
-    from morf_drake.scenario import ADAPTATIONS, _Loader
+    from morf_drake.scenario import ADAPTATIONS
 
     docs = _readme_block("scenario-mechanisms").split("\n---\n")
     seen = set()
@@ -470,7 +469,7 @@ def test_readme_mechanism_blocks_are_each_mechanisms_defaults():
         s = scenario_from_yaml(f"controller:\n{indented}")
         adapt = s.controller.adaptation
         assert adapt == type(adapt)(), doc
-        raw = yaml.load(doc, Loader=_Loader)["adaptation"]
+        raw = yaml.load(doc, Loader=TaggedLoader)["adaptation"]
         assert set(raw) - {"_tag"} == {f.name for f in dataclasses.fields(adapt)}
         seen.add(type(adapt))
     # DualLearner shares DualIntegralLearner's block; NoAdaptation is in the defaults.

@@ -1,9 +1,9 @@
 """Learning task files: what to learn, on which roll-out, with which reward and PIBB settings.
 
 A task file is YAML read into the typed dataclasses below with
-``pydrake.common.yaml.yaml_load_typed`` after the scenario layer's key walker
-has checked every key and type (an unknown key or a wrong type is an error
-naming the dotted key and the file); values are then range-checked
+``pydrake.common.yaml.yaml_load_typed`` after the typed-YAML layer's key
+walker (``morf_drake.typed_yaml``) has checked every key and type (an unknown
+key or a wrong type is an error naming the dotted key and the file); values are then range-checked
 (:func:`validate_task`). Example (the bundled ``base_walking``)::
 
     description: MORF base walking from the reference's no-prior weights
@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
+from morf_drake import typed_yaml
 from morf_drake.learning import module_rewards  # noqa: F401 - registers the module rewards
 from morf_drake.learning.encodings import LEARNED_ENCODINGS, motor_encoding
 from morf_drake.learning.rewards import REWARDS, RewardSettings
@@ -38,7 +39,6 @@ from morf_drake.scenario import (
     Scenario,
     ScenarioError,
     apply_overrides,
-    split_dotted_key,
     validate_scenario,
 )
 
@@ -182,9 +182,6 @@ class LearningTask:
     source: str = field(default="", compare=False)
 
 
-_RUNTIME = ("base_dir", "source")
-
-
 # --------------------------------------------------------------------------- checks
 
 
@@ -319,50 +316,31 @@ def resolve_task_path(name: str | Path) -> Path:
 
 
 def _typed(raw: dict, source: str, defaults: LearningTask) -> LearningTask:
-    from pydrake.common.yaml import yaml_load_typed
-
-    from morf_drake.scenario import _check_keys, _dump_raw
-
+    """Check raw task data against the schema and load it on top of ``defaults``."""
     try:
-        raw = _check_keys(raw, LearningTask, "", source, defaults)
-        return yaml_load_typed(schema=LearningTask, data=_dump_raw(raw), defaults=defaults)
-    except ScenarioError as e:
+        raw = typed_yaml.check_keys(raw, LearningTask, "", source, defaults)
+        return typed_yaml.load_typed(raw, LearningTask, source, defaults)
+    except typed_yaml.TypedYamlError as e:
         raise LearningTaskError(str(e)) from None
-    except (RuntimeError, ValueError, TypeError) as e:
-        raise LearningTaskError(f"{source}: {e}") from None
 
 
 def _parse(text: str, source: str, what: str = "not valid YAML"):
-    from morf_drake.scenario import _parse_yaml
-
     try:
-        return _parse_yaml(text, source, what)
-    except ScenarioError as e:
+        return typed_yaml.parse_yaml(text, source, what)
+    except typed_yaml.TypedYamlError as e:
         raise LearningTaskError(str(e)) from None
 
 
 def apply_task_overrides(task: LearningTask, overrides: list[str]) -> LearningTask:
-    """``dotted.key=value`` overrides (YAML values; a list replaces the whole list)."""
+    """``dotted.key=value`` overrides (YAML values; a list replaces the whole list, ``[i]``
+    sets one item)."""
     for item in overrides:
-        label = f"--set {item}"
         if "=" not in item:
-            raise LearningTaskError(f"{label}: expected dotted.key=value")
-        key, value = item.split("=", 1)
+            raise LearningTaskError(f"--set {item}: expected dotted.key=value")
         try:
-            path = split_dotted_key(key.strip(), label)
-        except ScenarioError as e:
+            task = typed_yaml.apply_dotted_overrides(task, [item], "--set", schema=LearningTask)
+        except typed_yaml.TypedYamlError as e:
             raise LearningTaskError(str(e)) from None
-        if any(isinstance(p, int) for p in path):
-            raise LearningTaskError(f"{label}: list items cannot be set one by one here")
-        doc: dict = {}
-        node = doc
-        for part in path[:-1]:
-            node[part] = {}
-            node = node[part]
-        node[path[-1]] = _parse(value, label, "the value is not valid YAML")
-        base_dir, source = task.base_dir, task.source
-        task = _typed(doc, label, task)
-        task.base_dir, task.source = base_dir, source
     return task
 
 
@@ -391,11 +369,8 @@ def task_from_yaml(text: str, base_dir: str = "") -> LearningTask:
 
 def dump_task(task: LearningTask) -> str:
     """The task as YAML (every field; reading it back gives the same task)."""
-    import yaml
-    from pydrake.common.yaml import yaml_dump_typed
-
-    raw = yaml.safe_load(yaml_dump_typed(task, schema=LearningTask))
-    for k in _RUNTIME:
+    raw = typed_yaml.raw_of(task, LearningTask)
+    for k in typed_yaml.RUNTIME_FIELDS:
         raw.pop(k, None)
     if task.initial.policy:
         raw["initial"]["policy"] = str(resolve_initial_policy(task))
@@ -407,7 +382,7 @@ def dump_task(task: LearningTask) -> str:
         raw["module"]["base_policy"] = canonical_policy_name(
             task.module.base_policy, task.base_dir
         )
-    return yaml.safe_dump(raw, sort_keys=False, width=100)
+    return typed_yaml.dump_raw(raw, allow_unicode=False)
 
 
 def resolve_initial_policy(task: LearningTask) -> Path:

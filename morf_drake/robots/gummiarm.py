@@ -95,6 +95,19 @@ from morf_drake.robots.servo import (
 )
 from morf_drake.validation import check_nonnegative, check_positive, check_range
 
+#: The bodies of the arm's model instance with the default options, in plant order
+#: (``gummiarm.sdf``; a test checks the plant).
+GUMMIARM_BODY_NAMES: tuple[str, ...] = (
+    "base",
+    "shoulder_yaw_link",
+    "shoulder_roll_link",
+    "upper_arm",
+    "upper_arm_roll_link",
+    "forearm",
+    "forearm_roll_link",
+    "hand",
+)
+
 
 @dataclass
 class GummiArmOptions:
@@ -455,6 +468,7 @@ def add_gummiarm(
 
 
 __all__ = [
+    "GUMMIARM_BODY_NAMES",
     "ANTAGONISTIC_JOINTS",
     "DEFAULT_SERVOS",
     "DEFAULT_TENDON_STIFFNESS",

@@ -78,6 +78,11 @@ MORF_DECODED_SCENE_SDF_URL = "package://morf_drake/morf/morf_decoded_scene.sdf"
 #: Mass of the body link (body shape and six BC servo housings) in the
 #: decoded scene (kg); the legs' masses are the same in both files.
 DECODED_BODY_MASS = 1.80667
+#: The bodies of MORF's model instance, in plant order (``morf.sdf``; a test checks the plant).
+MORF_BODY_NAMES: tuple[str, ...] = (
+    "body",
+    *(f"{part}_{leg}" for leg in range(NUM_LEGS) for part in ("coxa", "femur", "tibia")),
+)
 #: Radius of the foot spheres (m), SPEC 3.1: diameter 0.01874 m.
 FOOT_RADIUS = 0.01874 / 2
 #: Lifted posture of MORF-D's middle legs (BC, CF, FT): femur up, tibia folded
@@ -738,6 +743,7 @@ def body_roll_pitch_yaw(pose7) -> np.ndarray:
 
 
 __all__ = [
+    "MORF_BODY_NAMES",
     "DEFAULT_TIME_STEP",
     "DEFAULT_TOTAL_MASS",
     "MORF_D_LIFTED_POSTURE",

@@ -1,9 +1,15 @@
-"""Robots by scenario name: builders, default CPG gaits, initial states, blocking hooks.
+"""Robots by scenario name: the list of robots, their facts, builders, gaits, blocking hooks.
 
-This is the robot side of ``morf_drake.build``: it maps a scenario's
-:class:`~morf_drake.scenario.RobotConfig` onto the robot builders and their
-options (:func:`robot_kind`), adds the robot, its terrain and any scene to one
-plant (:func:`add_robot`), and knows per robot
+This is the robot side of ``morf_drake.build`` and of the scenario schema. It
+names the robots a scenario may ask for (:data:`ROBOTS`) and states, per robot
+and without building it, what the schema needs to check and resolve a
+scenario (:func:`robot_facts`: option defaults, supply range, current limit,
+joints; :func:`block_names`: the bodies a block window may hold). It maps a
+scenario's robot section (any object with the fields of
+:class:`~morf_drake.scenario.RobotConfig`; this module does not import the
+schema) onto the robot builders and their options (:func:`robot_kind`), adds
+the robot, its terrain and any scene to one plant (:func:`add_robot`), and
+knows per robot
 
 * the default **CPG gait**: joint targets as an affine map of the SO(2)
   outputs, ``q_d = D · (o0, o1) + y0`` (numbers only; no mechanism is
@@ -12,7 +18,7 @@ plant (:func:`add_robot`), and knows per robot
   MORF, ``foot`` and ``body`` on a sled leg, link names on the GummiArm);
 * how to set a run's initial state.
 
-``None`` in a ``RobotConfig`` field means "the robot's own default".
+``None`` in a robot section's field means "the robot's own default".
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ from typing import Any
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 
-from morf_drake.layout import NUM_LEGS
+from morf_drake.layout import MORF_JOINT_NAMES, NUM_LEGS
 from morf_drake.robots import gaits
 from morf_drake.robots.gaits import (  # noqa: F401  (the gait numbers live in gaits; re-exported)
     CPG_AMPLITUDE,
@@ -38,8 +44,30 @@ from morf_drake.robots.gaits import (  # noqa: F401  (the gait numbers live in g
     SLED_CF_STANCE,
     SLED_FT_STANCE,
 )
+from morf_drake.robots.gummiarm import (
+    GUMMIARM_BODY_NAMES,
+    GUMMIARM_JOINT_NAMES,
+    GummiArmOptions,
+    add_gummiarm_model,
+    wire_gummiarm,
+)
+from morf_drake.robots.gummiarm_drive import DEFAULT_SERVOS
 from morf_drake.robots.handles import RobotHandles
+from morf_drake.robots.morf import MORF_BODY_NAMES, MorfOptions, add_morf_model, wire_morf
+from morf_drake.robots.perturbations import BASE_HOLD_GAINS, BodyHold, connect_spatial_forces
+from morf_drake.robots.sled_leg import (
+    SLED_LEG_BODY_NAMES,
+    SLED_LEG_JOINT_NAMES,
+    SLED_LEG_VARIANTS,
+    SledLegOptions,
+    add_sled_leg_model,
+    wire_sled_leg,
+)
 from morf_drake.robots.terrain import ContactMaterial, add_terrain
+from morf_drake.validation import check_choice
+
+#: The robots a scenario may name (``robot.name``).
+ROBOTS = ("morf", "sled_light", "sled_heavy", "gummiarm")
 
 #: Delay (controller steps) between a joint target and the measured angle
 #: following it, identified by the lag that minimises |target(n − d) − q(n)| in
@@ -54,14 +82,12 @@ def forward_model_delay(cfg) -> int:
 
 
 def _check_known(name: str) -> None:
-    from morf_drake.scenario import ROBOTS
-
     if name not in ROBOTS:
         raise ValueError(f"robot.name must be one of {sorted(ROBOTS)}, got {name!r}")
 
 
-#: Which builder option each set (not None) ``RobotConfig`` field sets, per robot.
-_OPTION_FIELDS = {
+#: Which builder option each set (not None) robot-section field sets, per robot kind.
+OPTION_FIELDS = {
     "morf": {
         "time_step": "time_step",
         "total_mass": "total_mass",
@@ -79,8 +105,8 @@ _OPTION_FIELDS = {
 
 
 def _apply_config(opts, cfg, kind: str):
-    """Copy the set (not None) RobotConfig fields onto the builder options."""
-    fields = _OPTION_FIELDS[kind]
+    """Copy the set (not None) robot-section fields onto the builder options."""
+    fields = OPTION_FIELDS[kind]
     for field in ("time_step", "total_mass", "friction", "supply_voltage"):
         value = getattr(cfg, field)
         if value is None:
@@ -92,6 +118,101 @@ def _apply_config(opts, cfg, kind: str):
             )
         setattr(opts, fields[field], value)
     return opts
+
+
+# --------------------------------------------------------------------------- robot facts
+
+
+@dataclass(frozen=True)
+class RobotFacts:
+    """What validation and resolution need to know about a robot, without building it.
+
+    ``defaults``: the value each robot-section option field takes when it is
+    ``None`` (only the fields the robot takes). ``supply_range``: the servos'
+    operating supply range (V; the intersection over the robot's servo types).
+    ``servos``: the servo type names. ``current_limit``: firmware current limit
+    (A), or ``None`` if the robot has no current-limit input. ``joint_names``:
+    the actuated joints, in joint-vector order.
+    """
+
+    defaults: dict
+    supply_range: tuple[float, float]
+    servos: tuple[str, ...]
+    current_limit: float | None
+    stall_current: Callable[[float], float]
+    joint_names: tuple[str, ...]
+
+
+@functools.cache
+def robot_facts(name: str) -> RobotFacts:
+    """The :class:`RobotFacts` of robot ``name`` (from the builders' option defaults)."""
+    check_choice("robot.name", name, ROBOTS)
+    if name == "morf":
+        opts, kind, joints = MorfOptions(), "morf", MORF_JOINT_NAMES
+        servos = [opts.servo]
+        has_current = True
+    elif name in ("sled_light", "sled_heavy"):
+        opts, kind = SledLegOptions(variant=name.split("_")[1]), "sled"
+        joints = SLED_LEG_JOINT_NAMES
+        if opts.body_mass is None:
+            opts.body_mass = SLED_LEG_VARIANTS[opts.variant].body_mass
+        servos = [opts.servo]
+        has_current = True
+    else:
+        opts, kind, joints = GummiArmOptions(), "gummiarm", GUMMIARM_JOINT_NAMES
+        servos = list({**DEFAULT_SERVOS, **dict(opts.servos)}.values())
+        has_current = False
+    option_of = OPTION_FIELDS[kind]
+    defaults = {f: float(getattr(opts, o)) for f, o in option_of.items()}
+    low = max(s.voltage_range[0] for s in servos)
+    high = min(s.voltage_range[1] for s in servos)
+    spec = servos[0]
+    return RobotFacts(
+        defaults=defaults,
+        supply_range=(low, high),
+        servos=tuple(dict.fromkeys(s.name for s in servos)),
+        current_limit=float(spec.current_limit) if has_current else None,
+        stall_current=spec.stall_current,
+        joint_names=tuple(joints),
+    )
+
+
+def nominal_current(name: str, supply_voltage: float) -> float:
+    """The servos' current at the nominal supply: min(firmware limit, stall current) (A)."""
+    facts = robot_facts(name)
+    if facts.current_limit is None:
+        raise ValueError(f"robot {name!r} has no current-limit input")
+    return float(min(facts.current_limit, facts.stall_current(supply_voltage)))
+
+
+#: The bodies of each robot's model instance, in plant order (declared by the robot modules).
+BODY_NAMES: dict[str, tuple[str, ...]] = {
+    "morf": MORF_BODY_NAMES,
+    "sled_light": SLED_LEG_BODY_NAMES,
+    "sled_heavy": SLED_LEG_BODY_NAMES,
+    "gummiarm": GUMMIARM_BODY_NAMES,
+}
+
+
+@functools.cache
+def block_names(robot_name: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(names besides the links, link names) a block window of robot ``robot_name`` takes.
+
+    ``body`` and the robot's own names (MORF: ``foot0`` … ``foot5``; a sled
+    leg: ``foot``), and the bodies of its model instance as the robot module
+    declares them (:data:`BODY_NAMES`), so a scenario's blocks are checked
+    when it is loaded, without building the robot.
+    """
+    _check_known(robot_name)
+    special = ["body"]
+    if robot_name == "morf":
+        special += [f"foot{leg}" for leg in range(NUM_LEGS)]
+    elif robot_name.startswith("sled"):
+        special.append("foot")
+    return tuple(special), BODY_NAMES[robot_name]
+
+
+# --------------------------------------------------------------------------- building
 
 
 @dataclass(frozen=True)
@@ -106,24 +227,18 @@ class RobotKind:
 
 
 def robot_kind(cfg) -> RobotKind:
-    """The builder options and steps of the robot a RobotConfig names (validated)."""
+    """The builder options and steps of the robot a robot section names (validated)."""
     _check_known(cfg.name)
     if cfg.name == "morf":
-        from morf_drake.robots.morf import MorfOptions, add_morf_model, wire_morf
-
         opts = MorfOptions(
             on_stand=cfg.on_stand, morf_d=cfg.middle_legs_lifted, terrain=cfg.terrain
         )
         opts = _apply_config(opts, cfg, "morf").validate()
         return RobotKind(opts, add_morf_model, wire_morf, opts.terrain, opts.ground_material())
     if cfg.name in ("sled_light", "sled_heavy"):
-        from morf_drake.robots.sled_leg import SledLegOptions, add_sled_leg_model, wire_sled_leg
-
         opts = SledLegOptions(variant=cfg.name.split("_")[1], on_stand=cfg.on_stand)
         opts = _apply_config(opts, cfg, "sled").validate()
         return RobotKind(opts, add_sled_leg_model, wire_sled_leg, "flat", opts.ground_material())
-    from morf_drake.robots.gummiarm import GummiArmOptions, add_gummiarm_model, wire_gummiarm
-
     opts = _apply_config(GummiArmOptions(), cfg, "gummiarm").validate()
     return RobotKind(opts, add_gummiarm_model, wire_gummiarm, "none", None)
 
@@ -131,7 +246,7 @@ def robot_kind(cfg) -> RobotKind:
 def add_robot(
     builder, cfg, plant_config: MultibodyPlantConfig | None = None, add_scene=None
 ) -> RobotHandles:
-    """Add one plant with the robot a :class:`~morf_drake.scenario.RobotConfig` names.
+    """Add one plant with the robot a robot section (a ``RobotConfig``) names.
 
     The plant is created once (``AddMultibodyPlant`` with ``plant_config``,
     default: the robot's own ``options.plant_config()``); the robot's model,
@@ -209,30 +324,6 @@ def block_target(handles: RobotHandles, name: str):
     return handles.block_target(name)
 
 
-@functools.cache
-def block_names(robot_name: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """(names besides the links, link names) a block window of robot ``robot_name`` takes.
-
-    ``body`` and the robot's own names (MORF: ``foot0`` … ``foot5``; a sled
-    leg: ``foot``), and the bodies of its model instance; read once from a
-    throwaway build of the robot, so a scenario's blocks are checked when it
-    is loaded.
-    """
-    from pydrake.systems.framework import DiagramBuilder
-
-    from morf_drake.scenario import RobotConfig
-
-    handles = add_robot(DiagramBuilder(), RobotConfig(name=robot_name))
-    plant = handles.plant
-    links = tuple(plant.get_body(i).name() for i in plant.GetBodyIndices(handles.model_instance))
-    special = ["body"]
-    if robot_name == "morf":
-        special += [f"foot{leg}" for leg in range(NUM_LEGS)]
-    elif robot_name.startswith("sled"):
-        special.append("foot")
-    return tuple(special), links
-
-
 def add_blocks(builder, handles: RobotHandles, windows, extra_ports=()) -> list:
     """A :class:`~morf_drake.robots.perturbations.BodyHold` per (name, start, end, stiffness).
 
@@ -240,12 +331,6 @@ def add_blocks(builder, handles: RobotHandles, windows, extra_ports=()) -> list:
     ``extra_ports``: more spatial-force outputs (e.g. switched holds) that
     share the plant's applied-force input with these holds.
     """
-    from morf_drake.robots.perturbations import (
-        BASE_HOLD_GAINS,
-        BodyHold,
-        connect_spatial_forces,
-    )
-
     ports, holds = [], []
     for name, start, end, stiffness in windows:
         body, point, hold_rotation = block_target(handles, name)

@@ -86,6 +86,16 @@ from morf_drake.validation import check_choice, check_nonnegative, check_positiv
 
 SLED_LEG_JOINT_NAMES: tuple[str, ...] = ("BC", "CF", "FT")
 SLED_JOINT_NAMES: tuple[str, ...] = ("sled_x", "sled_y", "sled_z")
+#: The bodies of a sled leg's model instance, in plant order (both variants; a test
+#: checks the plant).
+SLED_LEG_BODY_NAMES: tuple[str, ...] = (
+    "carriage_x",
+    "carriage_y",
+    "body",
+    "coxa",
+    "femur",
+    "tibia",
+)
 #: Paper I's power drop: motor current lowered by this much (A), SPEC 3.2.
 PAPER1_CURRENT_DROP = 1.5
 
@@ -414,6 +424,7 @@ def add_sled_leg(builder: DiagramBuilder, options: SledLegOptions | None = None)
 
 
 __all__ = [
+    "SLED_LEG_BODY_NAMES",
     "PAPER1_CURRENT_DROP",
     "SLED_JOINT_NAMES",
     "SLED_LEG_JOINT_NAMES",

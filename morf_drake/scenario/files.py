@@ -1,0 +1,269 @@
+"""Scenario files: bundled names, paths, reading, ``--set`` overrides and writing.
+
+Reading a file checks every key and type against the schema first
+(:mod:`morf_drake.typed_yaml`), so that an unknown key, a duplicate key or a
+wrong type is reported with its dotted path and the file's name; then every
+value is range-checked (:func:`~morf_drake.scenario.checks.validate_scenario`).
+:func:`dump_scenario` writes the resolved scenario, which reruns the same run.
+"""
+
+import typing
+from pathlib import Path
+
+import yaml
+
+from morf_drake import typed_yaml
+from morf_drake.paths import reference_dir, scenarios_dir
+from morf_drake.scenario.checks import resolve_defaults, validate_scenario
+from morf_drake.scenario.schema import (
+    ADAPTATIONS,
+    Scenario,
+    ScenarioError,
+    learner_fields,
+    mechanism_tag,
+)
+from morf_drake.typed_yaml import RUNTIME_FIELDS
+
+# --------------------------------------------------------------------------- the typed-YAML layer
+
+
+def parse_scenario_yaml(text: str, source: str, what: str = "not valid YAML"):
+    """Raw data of one YAML document (None if empty); problems raise :class:`ScenarioError`."""
+    return typed_yaml.parse_yaml(text, source, what, error=ScenarioError)
+
+
+def split_dotted_key(key: str, source: str = "") -> list:
+    """``a.b[1].c`` → ``["a", "b", 1, "c"]``; a malformed key raises :class:`ScenarioError`."""
+    return typed_yaml.split_dotted_key(key, source, error=ScenarioError)
+
+
+#: The old spellings of a mechanism, before it was a tagged union.
+_OLD_MECHANISMS = ("none", "dl", "dil", "afdc", "hopf")
+
+
+def _old_adaptation_hint(raw: dict, source: str) -> str:
+    """The new-style text for an old flat ``adaptation: {mechanism: dil, ...}`` mapping."""
+    names = {"none": "NoAdaptation", "dl": "DualLearner", "dil": "DualIntegralLearner"}
+    names.update({"afdc": "Afdc", "hopf": "HopfAfo"})
+    mech = str(raw.get("mechanism", "none"))
+    tag = names.get(mech, "DualIntegralLearner")
+    own = {"NoAdaptation": (), "HopfAfo": (), "Afdc": ("phase_shift",)}.get(tag, learner_fields())
+    moved = {
+        "feedback_joints": "joints",
+        "error": "form",
+        "forward_model_delay": "forward_model_delay",
+        "forward_model_gain": "forward_model_gain",
+        "error_filter": "filter",
+    }
+    inner = {k: v for k, v in raw.items() if k in own and v != -1}
+    te = {moved[k]: v for k, v in raw.items() if k in moved and v != -1}
+
+    def flow(d: dict) -> str:
+        return yaml.safe_dump(d, default_flow_style=True, width=10_000).strip()
+
+    value = f"!{tag} {flow(inner) if inner else '{}'}"
+    if "--set" in source:
+        text = f"--set 'controller.adaptation={value}'"
+        if te:
+            text += f" --set 'controller.tracking_error={flow(te)}'"
+        return text
+    text = f"adaptation: {value}"
+    if te:
+        text += f" and tracking_error: {flow(te)} under controller"
+    return text
+
+
+def _old_forms(raw, schema, path: str, source: str) -> None:
+    """Name the new form for an adaptation written the old way (a string or a flat mapping)."""
+    if typing.get_args(schema) == ADAPTATIONS and isinstance(raw, str):
+        if raw.lower() not in _OLD_MECHANISMS:
+            return
+        hint = _old_adaptation_hint({"mechanism": raw.lower()}, source)
+        raise ScenarioError(
+            f"{source}: '{path}' is a tagged mechanism now; write {hint}", field=path
+        )
+    if (
+        isinstance(raw, dict)
+        and path.endswith("adaptation")
+        and schema in ADAPTATIONS
+        and "mechanism" in raw
+    ):
+        raise ScenarioError(
+            f"{source}: '{path}' uses the old flat form (mechanism: "
+            f"{raw['mechanism']}); write {_old_adaptation_hint(raw, source)}",
+            field=path,
+        )
+
+
+def check_scenario_keys(raw, source: str, current: Scenario | None = None):
+    """Check raw scenario data against the schema (:func:`morf_drake.typed_yaml.check_keys`)."""
+    return typed_yaml.check_keys(
+        raw, Scenario, "", source, current, error=ScenarioError, hook=_old_forms
+    )
+
+
+def _from_text(text: str, source: str) -> Scenario:
+    raw = parse_scenario_yaml(text, source)
+    if raw is None:
+        raise ScenarioError(
+            f"{source}: the scenario file is empty; give at least the robot, e.g. "
+            "`robot: {name: morf}` (or `{}` to run every default)"
+        )
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{source}: the document root must be a mapping, got {raw!r}")
+    raw = check_scenario_keys(raw, source, Scenario())
+    return typed_yaml.load_typed(raw, Scenario, source, error=ScenarioError)
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def resolve_scenario_path(name: str | Path) -> Path:
+    """A path as given, or the name of a bundled scenario (with or without .yaml)."""
+    p = Path(name)
+    if p.is_file():
+        return p
+    text = str(name)
+    if "/" not in text:
+        bundled = scenarios_dir() / (text if text.endswith(".yaml") else f"{text}.yaml")
+        if bundled.is_file():
+            return bundled
+    if p.is_dir():
+        raise ScenarioError(f"scenario file {name} is a folder, not a YAML file")
+    raise ScenarioError(
+        f"scenario file not found: {name} (not a file, nor a bundled scenario; "
+        "see `morf-drake list`)"
+    )
+
+
+def scenario_description(path: str | Path) -> str:
+    """The first line of a scenario file's ``description`` (read without checking the rest)."""
+    path = resolve_scenario_path(path)
+    raw = parse_scenario_yaml(path.read_text(), str(path))
+    text = str(raw.get("description", "")) if isinstance(raw, dict) else ""
+    lines = text.strip().splitlines()
+    return lines[0] if lines else ""
+
+
+def _apply_override(item: str, label: str, scenario: Scenario) -> tuple[str, Scenario]:
+    """One ``dotted.key=value`` loaded on top of ``scenario``: (key, new scenario)."""
+    return typed_yaml.apply_dotted_override(
+        scenario, item, label, schema=Scenario, error=ScenarioError, hook=_old_forms
+    )
+
+
+def apply_overrides(scenario: Scenario, overrides: list[str], source: str = "--set") -> Scenario:
+    """``dotted.key=value`` overrides loaded with ``yaml_load_typed`` on top of ``scenario``.
+
+    Values are YAML; a list replaces the whole list; a dotted key or an
+    untagged mapping under a tagged union (``controller.adaptation.bias=0.05``,
+    ``controller.adaptation={bias: 0.05}``) edits the current mechanism; a
+    tagged value (``controller.adaptation=!DualLearner {bias: 0.05}``)
+    replaces it whole: the fields given plus the tag's defaults, whether or
+    not the tag is the current mechanism's.
+    """
+    return typed_yaml.apply_dotted_overrides(
+        scenario, overrides, source, schema=Scenario, error=ScenarioError, hook=_old_forms
+    )
+
+
+def _source_of(field_name: str | None, path: str, overrides: list[tuple[str, str]]) -> str:
+    """Which input set ``field_name``: the last override whose key covers it, else the file."""
+    if field_name:
+        for label, key in reversed(overrides):
+            if field_name == key or field_name.startswith((key + ".", key + "[")):
+                return f"{path}: {label}"
+    return path
+
+
+def load_scenario(
+    path: str | Path,
+    overrides: list[str] | None = None,
+    *,
+    duration: float | None = None,
+) -> Scenario:
+    """Read a scenario file (or a bundled scenario's name), apply overrides, check it.
+
+    ``overrides``: ``dotted.key=value`` strings (``--set``); ``duration``: a
+    run length that replaces the file's (``--duration``). Errors name the
+    dotted field, the file, and the override that set the field.
+    """
+    path = resolve_scenario_path(path)
+    source = str(path)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ScenarioError(f"{source}: cannot read the scenario file: {e}") from None
+    scenario = _from_text(text, source)
+    applied: list[tuple[str, str]] = []
+    for item in overrides or []:
+        label = f"--set {item}"
+        key, scenario = _apply_override(item, f"{source}: {label}", scenario)
+        applied.append((label, key))
+    if duration is not None:
+        scenario.duration = duration
+        applied.append((f"--duration {duration}", "duration"))
+    scenario.base_dir = str(path.resolve().parent)
+    scenario.source = source
+    try:
+        validate_scenario(scenario)
+    except ScenarioError as e:
+        where = _source_of(e.field, source, applied)
+        raise ScenarioError(f"{where}: {e}", field=e.field) from None
+    return scenario
+
+
+def scenario_from_yaml(text: str, base_dir: str = "") -> Scenario:
+    """Parse and check scenario YAML text (for tests and notebooks)."""
+    scenario = _from_text(text, "<string>")
+    scenario.base_dir = base_dir
+    try:
+        validate_scenario(scenario)
+    except ScenarioError as e:
+        raise ScenarioError(f"<string>: {e}", field=e.field) from None
+    return scenario
+
+
+def dump_scenario(scenario: Scenario, filename: str | Path | None = None) -> str:
+    """Write the resolved scenario: every field, every default as the value used.
+
+    Reading the text back gives :func:`resolve_defaults` of ``scenario``
+    exactly, so the file reruns the same run.
+    """
+    data = resolve_defaults(scenario)
+    data.base_dir = data.source = ""
+    raw = typed_yaml.raw_of(data, Scenario)
+    for name in RUNTIME_FIELDS:
+        raw.pop(name, None)
+    adaptation = raw["controller"]["adaptation"]
+    adaptation.setdefault("_tag", mechanism_tag(data.controller.adaptation))
+    policy_file = scenario.controller.policy.file
+    if policy_file and scenario.base_dir and not policy_file.startswith("reference:"):
+        raw["controller"]["policy"]["file"] = str(resolve_policy_path(scenario))
+    for i, sw in enumerate(scenario.perturbations.policy_swaps):
+        if sw.file and scenario.base_dir and not sw.file.startswith("reference:"):
+            path = resolve_policy_path(scenario, sw.file)
+            raw["perturbations"]["policy_swaps"][i]["file"] = str(path)
+    text = typed_yaml.dump_raw(raw)
+    if filename is not None:
+        Path(filename).write_text(text)
+    return text
+
+
+def resolve_policy_path(scenario: Scenario, text: str | None = None) -> Path:
+    """The policy file path (``controller.policy.file``, or ``text``: another policy entry).
+
+    ``reference:REL`` names a file inside the reference material folder
+    (:func:`morf_drake.paths.reference_dir`); other relative paths are taken
+    from the scenario file's folder.
+    """
+    if text is None:
+        text = scenario.controller.policy.file
+    if text.startswith("reference:"):
+        ref = reference_dir()
+        rel = text[len("reference:") :]
+        return (ref / rel) if ref is not None else Path("<reference folder absent>") / rel
+    p = Path(text).expanduser()
+    if not p.is_absolute() and scenario.base_dir:
+        p = Path(scenario.base_dir) / p
+    return p
