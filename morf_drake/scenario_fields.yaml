@@ -1,8 +1,8 @@
 # Unit, allowed range and meaning of every scenario field, by dotted key (the
-# schema in morf_drake/scenario.py gives types and defaults). `range` is the
+# schema in morf_drake/scenario/schema.py gives types and defaults). `range` is the
 # interval validate_scenario enforces for every robot (tests/docs probes it);
 # `allowed` says in words what depends on the robot or on other fields;
-# `choices` names the tuple in morf_drake.scenario that lists the options.
+# `choices` names the tuple listing the options (docs_gen: the schema or its system).
 # Variants of controller.adaptation are keyed controller.adaptation!Tag.field;
 # !DualIntegralLearner has the fields of !DualLearner.
 
