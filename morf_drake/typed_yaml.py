@@ -17,9 +17,9 @@ layer under all of them:
   apply ``dotted.key=value`` overrides (``--set``), list items as ``[i]``, to a
   typed object or to plain data.
 
-Every problem raises ``error`` (a :class:`TypedYamlError` by default; a file
-kind passes its own subclass), a ``ValueError`` whose ``field`` is the dotted
-key at fault when there is one.
+Every problem raises ``error``: a :class:`TypedYamlError` by default, or the
+exception class a file kind passes (its own subclass, or any class taking the
+message), whose ``field`` is the dotted key at fault when there is one.
 """
 
 import copy
@@ -46,8 +46,22 @@ class TypedYamlError(ValueError):
         self.field = field
 
 
-#: An error class called as ``error(message, field=dotted_key)``.
+#: The exception class a file kind raises: a :class:`TypedYamlError` subclass (given
+#: ``field``), or any exception class taking the message alone (``field`` set after).
 ErrorType = Callable[..., Exception]
+
+
+def _error(error: ErrorType, message: str, field: str | None = None) -> Exception:
+    """``error`` made with ``message``, its ``field`` the dotted key at fault."""
+    if isinstance(error, type) and issubclass(error, TypedYamlError):
+        return error(message, field=field)
+    e = error(message)
+    try:
+        e.field = field
+    except AttributeError:
+        pass
+    return e
+
 
 #: A check run on every node before the walker's own (``hook(raw, schema, path, source)``),
 #: which may raise a better message for a known old form of the data.
@@ -131,7 +145,8 @@ def _check_duplicates(node, path: str, source: str, error: ErrorType) -> None:
             key = key_node.value
             dotted = f"{path}.{key}" if path else str(key)
             if key in seen:
-                raise error(
+                raise _error(
+                    error,
                     f"{source}: duplicate key '{dotted}' (lines {seen[key] + 1} and "
                     f"{key_node.start_mark.line + 1}); keep one",
                     field=dotted,
@@ -158,7 +173,7 @@ def parse_yaml(
         _check_duplicates(node, "", source, error)
         return loader.construct_document(node)
     except yaml.YAMLError as e:
-        raise error(f"{source}: {what}: {format_yaml_error(e)}") from None
+        raise _error(error, f"{source}: {what}: {format_yaml_error(e)}") from None
     finally:
         loader.dispose()
 
@@ -176,7 +191,7 @@ def load_typed(raw, schema, source: str, defaults=None, *, error: ErrorType = Ty
             defaults=defaults if defaults is not None else schema(),
         )
     except (RuntimeError, ValueError, TypeError, AssertionError) as e:
-        raise error(f"{source}: {e}") from None
+        raise _error(error, f"{source}: {e}") from None
 
 
 # --------------------------------------------------------------------------- key walker
@@ -213,16 +228,17 @@ def check_keys(
         if raw is None:
             if len(members) < len(args):
                 return raw
-            raise error(f"{source}: '{path}' must not be null", field=path)
+            raise _error(error, f"{source}: '{path}' must not be null", field=path)
         if len(members) == 1:
             return check_keys(raw, members[0], path, source, current, **options)
         return check_union(raw, members, path, source, current, **options)
     if dataclasses.is_dataclass(schema):
         if not isinstance(raw, dict):
             where = f"'{path}'" if path else "the document root"
-            raise error(f"{source}: {where} must be a mapping, got {raw!r}", field=path)
+            raise _error(error, f"{source}: {where} must be a mapping, got {raw!r}", field=path)
         if "_tag" in raw and not _tagged:
-            raise error(
+            raise _error(
+                error,
                 f"{source}: '{path or 'the document root'}' takes no tag, got {raw['_tag']}",
                 field=path,
             )
@@ -235,7 +251,8 @@ def check_keys(
             if key not in names:
                 allowed = ", ".join(names) if names else "none"
                 owner = f" of !{schema.__name__}" if _tagged else ""
-                raise error(
+                raise _error(
+                    error,
                     f"{source}: unknown key '{dotted}'{owner}; allowed keys here: {allowed}",
                     field=dotted,
                 )
@@ -245,30 +262,31 @@ def check_keys(
     if hasattr(schema, "__fields__") and not dataclasses.is_dataclass(schema):
         # A Drake config struct (e.g. MultibodyPlantConfig): its keys.
         if not isinstance(raw, dict):
-            raise error(f"{source}: '{path}' must be a mapping, got {raw!r}", field=path)
+            raise _error(error, f"{source}: '{path}' must be a mapping, got {raw!r}", field=path)
         names = [f.name for f in schema.__fields__]
         for key in raw:
             if key not in names:
                 dotted = f"{path}.{key}"
-                raise error(
+                raise _error(
+                    error,
                     f"{source}: unknown key '{dotted}'; allowed keys here: {', '.join(names)}",
                     field=dotted,
                 )
         return raw
     if origin is list:
         if not isinstance(raw, list):
-            raise error(f"{source}: '{path}' must be a list, got {raw!r}", field=path)
+            raise _error(error, f"{source}: '{path}' must be a list, got {raw!r}", field=path)
         (item,) = args
         return [check_keys(v, item, f"{path}[{i}]", source, **options) for i, v in enumerate(raw)]
     if schema in (float, int):
         if isinstance(raw, bool) or not isinstance(raw, int | float):
-            raise error(f"{source}: '{path}' must be a number, got {raw!r}", field=path)
+            raise _error(error, f"{source}: '{path}' must be a number, got {raw!r}", field=path)
         if schema is int and not float(raw).is_integer():
-            raise error(f"{source}: '{path}' must be an integer, got {raw!r}", field=path)
+            raise _error(error, f"{source}: '{path}' must be an integer, got {raw!r}", field=path)
     elif schema is bool and not isinstance(raw, bool):
-        raise error(f"{source}: '{path}' must be true or false, got {raw!r}", field=path)
+        raise _error(error, f"{source}: '{path}' must be true or false, got {raw!r}", field=path)
     elif schema is str and not isinstance(raw, str):
-        raise error(f"{source}: '{path}' must be a string, got {raw!r}", field=path)
+        raise _error(error, f"{source}: '{path}' must be a string, got {raw!r}", field=path)
     return raw
 
 
@@ -285,7 +303,8 @@ def check_union(
 ):
     """Check a tagged mapping against the dataclasses of a union (see :func:`check_keys`)."""
     if not isinstance(raw, dict):
-        raise error(
+        raise _error(
+            error,
             f"{source}: '{path}' must be a tagged mapping, one of "
             f"{', '.join('!' + o.__name__ + ' {...}' for o in options)}; got {raw!r}",
             field=path,
@@ -297,7 +316,8 @@ def check_union(
     else:
         by_name = {f"!{o.__name__}": o for o in options}
         if tag not in by_name:
-            raise error(
+            raise _error(
+                error,
                 f"{source}: '{path}' has the unknown tag {tag}; allowed: {', '.join(by_name)}",
                 field=path,
             )
@@ -330,7 +350,7 @@ def split_dotted_key(
         m = _KEY_PART.match(part)
         if not m:
             where = f"{source}: " if source else ""
-            raise error(f"{where}'{key}' is not a dotted key (e.g. {example})")
+            raise _error(error, f"{where}'{key}' is not a dotted key (e.g. {example})")
         path.append(m.group(1))
         path += [int(i) for i in re.findall(r"\[([0-9]+)\]", m.group(2))]
     return path
@@ -359,15 +379,16 @@ def set_dotted(
     for i, p in enumerate(path[:-1]):
         if isinstance(p, int):
             if not isinstance(node, list):
-                raise error(f"{source}: '{where}' is not a list")
+                raise _error(error, f"{source}: '{where}' is not a list")
             if p >= len(node):
-                raise error(
-                    f"{source}: '{where}[{p}]' does not exist; the list has {len(node)} item(s)"
+                raise _error(
+                    error,
+                    f"{source}: '{where}[{p}]' does not exist; the list has {len(node)} item(s)",
                 )
         else:
             if not isinstance(node, dict):
                 if create:
-                    raise error(f"{source}: '{key}' does not name a field")
+                    raise _error(error, f"{source}: '{key}' does not name a field")
                 return False
             if p not in node or (create and node[p] is None):
                 if not create:
@@ -378,12 +399,14 @@ def set_dotted(
     last = path[-1]
     if isinstance(last, int):
         if not isinstance(node, list):
-            raise error(f"{source}: '{where}' is not a list")
+            raise _error(error, f"{source}: '{where}' is not a list")
         if last >= len(node):
-            raise error(f"{source}: '{key}' does not exist; the list has {len(node)} item(s)")
+            raise _error(
+                error, f"{source}: '{key}' does not exist; the list has {len(node)} item(s)"
+            )
     elif not isinstance(node, dict):
         if create:
-            raise error(f"{source}: '{key}' does not name a field")
+            raise _error(error, f"{source}: '{key}' does not name a field")
         return False
     node[last] = value
     return True
@@ -448,7 +471,7 @@ def apply_dotted_override(
     applied) the value is set in place, creating missing mappings on the way.
     """
     if "=" not in item:
-        raise error(f"{label}: expected dotted.key=value, got {item!r}")
+        raise _error(error, f"{label}: expected dotted.key=value, got {item!r}")
     key, value = item.split("=", 1)
     key = key.strip()
     path = split_dotted_key(key, label, example=example, error=error)

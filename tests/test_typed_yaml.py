@@ -173,3 +173,15 @@ def test_the_layer_is_a_leaf():
     }
     assert "morf_drake" not in imported
     assert imported <= {"copy", "dataclasses", "re", "typing", "collections", "yaml", "pydrake"}
+
+
+class PlainError(ValueError):
+    """A file kind's error that takes the message alone."""
+
+
+def test_a_file_kind_raises_its_own_error_class():
+    with pytest.raises(PlainError, match="f.yaml: unknown key 'nmae'") as info:
+        check_keys({"nmae": 1}, Doc, "", "f.yaml", error=PlainError)
+    assert info.value.field == "nmae"
+    with pytest.raises(PlainError, match="duplicate key"):
+        parse_yaml("a: 1\na: 2\n", "f.yaml", error=PlainError)

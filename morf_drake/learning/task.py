@@ -317,18 +317,12 @@ def resolve_task_path(name: str | Path) -> Path:
 
 def _typed(raw: dict, source: str, defaults: LearningTask) -> LearningTask:
     """Check raw task data against the schema and load it on top of ``defaults``."""
-    try:
-        raw = typed_yaml.check_keys(raw, LearningTask, "", source, defaults)
-        return typed_yaml.load_typed(raw, LearningTask, source, defaults)
-    except typed_yaml.TypedYamlError as e:
-        raise LearningTaskError(str(e)) from None
+    raw = typed_yaml.check_keys(raw, LearningTask, "", source, defaults, error=LearningTaskError)
+    return typed_yaml.load_typed(raw, LearningTask, source, defaults, error=LearningTaskError)
 
 
 def _parse(text: str, source: str, what: str = "not valid YAML"):
-    try:
-        return typed_yaml.parse_yaml(text, source, what)
-    except typed_yaml.TypedYamlError as e:
-        raise LearningTaskError(str(e)) from None
+    return typed_yaml.parse_yaml(text, source, what, error=LearningTaskError)
 
 
 def apply_task_overrides(task: LearningTask, overrides: list[str]) -> LearningTask:
@@ -337,10 +331,9 @@ def apply_task_overrides(task: LearningTask, overrides: list[str]) -> LearningTa
     for item in overrides:
         if "=" not in item:
             raise LearningTaskError(f"--set {item}: expected dotted.key=value")
-        try:
-            task = typed_yaml.apply_dotted_overrides(task, [item], "--set", schema=LearningTask)
-        except typed_yaml.TypedYamlError as e:
-            raise LearningTaskError(str(e)) from None
+        task = typed_yaml.apply_dotted_overrides(
+            task, [item], "--set", schema=LearningTask, error=LearningTaskError
+        )
     return task
 
 
