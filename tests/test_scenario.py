@@ -518,3 +518,17 @@ def test_afdc_and_hopf_phi_bounds_reach_the_oscillator():
             scenario_from_yaml(
                 f"controller: {{phi0: 1.2, adaptation: !{tag} {{phi_min: 0.1, phi_max: 1}}}}"
             )
+
+
+def test_the_schema_imports_no_wiring():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, morf_drake.scenario\n"
+        "print(sorted(m for m in sys.modules if m.startswith('morf_drake.')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    loaded = eval(out.stdout)
+    wiring = ("build", "simulation", "runner", "run", "policy", "learning", "study", "cli")
+    assert not [m for m in loaded if m.split(".")[1] in wiring]
