@@ -22,6 +22,20 @@ def studies_dir() -> Path:
     return Path(str(resources.files("morf_drake.studies")))
 
 
+def policies_dir() -> Path:
+    """Folder of the bundled policy files (``morf_drake/learning/policies``).
+
+    Found from the package root, so that looking up a bundled policy does not
+    import ``morf_drake.learning``.
+    """
+    return Path(str(resources.files("morf_drake").joinpath("learning", "policies")))
+
+
+def tasks_dir() -> Path:
+    """Folder of the bundled learning task files (``morf_drake/learning/tasks``)."""
+    return Path(str(resources.files("morf_drake").joinpath("learning", "tasks")))
+
+
 def reference_dir() -> Path | None:
     """The reference material folder (``shared/reference`` beside the checkout).
 
@@ -37,3 +51,13 @@ def reference_dir() -> Path | None:
         if c.is_dir():
             return c
     return None
+
+
+def reference_file(rel: str) -> Path:
+    """The file ``rel`` inside the reference material folder (``reference:REL`` names).
+
+    When the folder is absent the path lies under ``<reference folder absent>``
+    (so that "file not found" messages say why).
+    """
+    ref = reference_dir()
+    return (ref / rel) if ref is not None else Path("<reference folder absent>") / rel

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from morf_drake.learning.module_checks import environment_preset
 from morf_drake.learning.module_eval import (
     ModuleTrials,
     roll_reduction,
@@ -43,9 +44,8 @@ from morf_drake.learning.module_eval import (
     trial_outcome,
     warmup_steps,
 )
-from morf_drake.learning.module_task import environment_preset
+from morf_drake.learning.table import read_learning_csv
 from morf_drake.learning.task import load_task, rollout_scenario
-from morf_drake.learning.train import read_learning_csv
 from morf_drake.policy.files import read_policy
 from morf_drake.robots.scenes import random_heights
 from morf_drake.scenario import dump_scenario

@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from morf_drake.learning.figures import per_iteration
+from morf_drake.learning.table import read_learning_csv
 from morf_drake.learning.task import load_task, rollout_scenario
-from morf_drake.learning.train import read_learning_csv
 from morf_drake.paths import reference_dir
 from morf_drake.policy.files import policy_from_reference, write_policy
 from morf_drake.scenario import resolve_defaults

@@ -30,7 +30,7 @@ from morf_drake.policy.files import (
 _LAZY = {
     "learn": "morf_drake.learning.train",
     "LearnOutcome": "morf_drake.learning.train",
-    "read_learning_csv": "morf_drake.learning.train",
+    "read_learning_csv": "morf_drake.learning.table",
     "load_task": "morf_drake.learning.task",
     "LearningTask": "morf_drake.learning.task",
     "Pibb": "morf_drake.learning.pibb",

@@ -1,10 +1,25 @@
-"""Learning-curve and sub-reward figures from ``learning.csv`` (one or several runs)."""
+"""Learning-curve and sub-reward figures from ``learning.csv`` (one or several runs).
+
+Figures are drawn with the package's Agg helpers (:mod:`morf_drake.viz.plotting`),
+not through pyplot, and written as PNG at :data:`DPI`.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from morf_drake.learning.table import read_learning_csv
+from morf_drake.viz.plotting import new_figure, save, tight
+
+#: Resolution of the written figures (dots per inch).
+DPI = 120
+#: Resolution the figures are laid out at (matplotlib's default figure dpi; the
+#: layout these figures have always had).
+LAYOUT_DPI = 100
 
 
 def per_iteration(columns: dict, name: str, how=np.mean) -> tuple[np.ndarray, np.ndarray]:
@@ -53,12 +68,11 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
     quantities of ``_STUDY_PANELS`` that every condition has. ``reference``:
     (iterations, mean reward) curves drawn grey in the reward panel.
     """
-    plt = _pyplot()
     panels = [q for q in _STUDY_PANELS if all(q in per_q for per_q in curves.values())]
-    fig, axes = plt.subplots(
-        len(panels), 1, figsize=(6.4, 2.2 * len(panels) + 0.6), sharex=True, squeeze=False
+    fig, axes = new_figure(
+        (6.4, 2.2 * len(panels) + 0.6), len(panels), dpi=LAYOUT_DPI, sharex=True
     )
-    for ax, q in zip(axes[:, 0], panels, strict=True):
+    for ax, q in zip(axes, panels, strict=True):
         if q == "reward":
             for k, (rit, rmean) in enumerate(reference or []):
                 ax.plot(rit, rmean, color="0.6", lw=0.7, label="original logs" if not k else None)
@@ -73,12 +87,12 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
         if q == "cot":  # near-standing gaits have CoTs orders of magnitude above walking ones
             ax.set_yscale("log")
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=7, title="condition (runs); band ± SD", title_fontsize=7)
-    axes[0, 0].set_title(
+    axes[0].legend(fontsize=7, title="condition (runs); band ± SD", title_fontsize=7)
+    axes[0].set_title(
         (title + ": " if title else "") + "mean over seeds of the iteration's mean roll-out",
         fontsize=9,
     )
-    axes[-1, 0].set_xlabel("iteration")
+    axes[-1].set_xlabel("iteration")
     return _save(fig, path)
 
 
@@ -89,13 +103,10 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
     ``reference``: optional list of (iterations, mean reward) curves drawn for
     comparison (e.g. the original learning logs).
     """
-    from morf_drake.learning.train import read_learning_csv
-
-    plt = _pyplot()
     paths = [csv_paths] if isinstance(csv_paths, str | Path) else list(csv_paths)
     runs = [read_learning_csv(p) for p in paths]
     out_dir = Path(out_dir)
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    fig, (ax,) = new_figure((6.4, 3.8), dpi=LAYOUT_DPI)
     if len(runs) == 1:
         r = runs[0]
         its, mean = per_iteration(r, "reward")
@@ -116,7 +127,7 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
     written = [_save_curves(fig, ax, "reward", out_dir / "learning_curve.png")]
 
     subs = [c for c in runs[0] if c.startswith("w_")]
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    fig, (ax,) = new_figure((6.4, 3.8), dpi=LAYOUT_DPI)
     for c in subs:
         its, mean, sd = curve_stats(runs, c)
         ax.plot(its, mean, label=c[2:])
@@ -127,28 +138,12 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
     return written
 
 
-def _pyplot():
-    """``matplotlib.pyplot`` on the Agg backend (figures are files, no display)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+def _save(fig: Figure, path) -> Path:
+    """Lay ``fig`` out and write it to ``path`` (PNG at :data:`DPI`); returns the path."""
+    return save(tight(fig), path, dpi=DPI)
 
 
-def _save(fig, path) -> Path:
-    """Lay ``fig`` out, write it to ``path`` (PNG, 120 dpi), close it; returns the path."""
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-def _save_curves(fig, ax, ylabel: str, path) -> Path:
+def _save_curves(fig: Figure, ax: Axes, ylabel: str, path) -> Path:
     """A per-iteration panel's labels, legend and grid, then :func:`_save`."""
     ax.set_xlabel("iteration")
     ax.set_ylabel(ylabel)

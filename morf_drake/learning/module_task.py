@@ -1,4 +1,4 @@
-"""Learning a sub-behaviour module on top of a fixed base policy (SPEC 2.7–2.10, E10, E11).
+"""Module tasks' roll-outs: a sub-behaviour learned on a fixed base (SPEC 2.7–2.10, E10, E11).
 
 A learning task with a ``module`` section learns only that module's weights
 (θ = the module's weight pattern, the motor layer's base-weight shape:
@@ -30,124 +30,40 @@ tilt, ``final_abs_heading_error_deg`` for direction), the roll-out's
 ``warmup`` and ``height``, speed, power and CoT. ``policy.json`` holds the
 base weights and the learned module (``policy export --module NAME``
 writes the reference job with it as ``SensorParameterSet``).
+
+The ``module`` section's checks are :mod:`morf_drake.learning.module_checks`;
+θ0 and the plan a learning run follows are :mod:`morf_drake.learning.plans`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
+from pydrake.geometry import MeshcatParams
 
 from morf_drake.learning.encodings import Encoding
+from morf_drake.learning.module_checks import environment_preset
+from morf_drake.learning.module_eval import ModuleTrials, trial_outcome
 from morf_drake.learning.module_rewards import MODULE_REWARD_WEIGHTS
 from morf_drake.learning.rewards import RewardSettings, gait_metrics, get_reward
-from morf_drake.robots.scenes import ENVIRONMENTS, MAX_OBSTACLE_HEIGHT, environment
+from morf_drake.learning.rollout import worst_reward
+from morf_drake.learning.task import LearningTask, rollout_scenario
+from morf_drake.policy.files import read_policy
+from morf_drake.robots.scenes import environment
+from morf_drake.scenario import scenario_from_yaml
+from morf_drake.viz.meshcat import start_meshcat, write_html_replay
 
-#: Modules a task can learn (those with a sensor and an environment).
-LEARNABLE_MODULES: tuple[str, ...] = ("obstacle", "tilt", "direction")
 _CACHE_SIZE = 2
 _built: OrderedDict = OrderedDict()
 #: Builds and reuses in this process (tests).
 stats = {"builds": 0, "reuses": 0, "build_time": 0.0}
 
 
-class ModuleTaskError(ValueError):
-    """A module section value a user can fix (the message names the dotted key)."""
-
-
-# --------------------------------------------------------------------------- base policies
-
-
-def policies_dir() -> Path:
-    """The folder of the bundled policy files (``morf_drake/learning/policies``)."""
-    from importlib import resources
-
-    return Path(str(resources.files("morf_drake.learning.policies")))
-
-
-def bundled_policies() -> list[str]:
-    return sorted(p.stem for p in policies_dir().glob("*.json"))
-
-
-def resolve_policy_name(text: str, base_dir: str = "") -> Path:
-    """A policy file from a path, a bundled policy's name or ``reference:REL``."""
-    if text.startswith("reference:"):
-        from morf_drake.paths import reference_dir
-
-        ref = reference_dir()
-        rel = text[len("reference:") :]
-        return (ref / rel) if ref is not None else Path("<reference folder absent>") / rel
-    if "/" not in text and not text.endswith(".json"):
-        bundled = policies_dir() / f"{text}.json"
-        if bundled.is_file():
-            return bundled
-    p = Path(text).expanduser()
-    if not p.is_absolute() and base_dir:
-        p = Path(base_dir) / p
-    return p
-
-
-def canonical_policy_name(text: str, base_dir: str = "") -> str:
-    """``text`` as a dumped task keeps it: ``reference:REL``, bundled names; files absolute."""
-    path = resolve_policy_name(text, base_dir)
-    if text.startswith("reference:") or path.parent == policies_dir():
-        return text
-    return str(path.resolve())
-
-
-def read_base_weights(path: Path, num_kernels: int) -> tuple[np.ndarray, str]:
-    """(base weights, motor encoding) of a project policy or a reference job file."""
-    from morf_drake.policy.files import read_policy, read_reference_job
-
-    try:
-        pol = read_policy(path)
-        return np.asarray(pol.base_weights, dtype=float), pol.encoding
-    except (ValueError, KeyError):
-        job = read_reference_job(path, num_kernels=num_kernels)
-        return np.asarray(job.base_weights, dtype=float), job.encoding
-
-
-def base_weights_of(task) -> np.ndarray:
-    """The task's fixed base pattern (checked: file present, encoding and shape the run's)."""
-    m = task.module
-    path = resolve_policy_name(m.base_policy, task.base_dir)
-    if not path.is_file():
-        raise ModuleTaskError(
-            f"module.base_policy: policy file not found: {path} (a file, reference:REL or a "
-            f"bundled policy: {', '.join(bundled_policies())})"
-        )
-    try:
-        w, enc = read_base_weights(path, task.kernels)
-    except (ValueError, KeyError, OSError) as e:
-        raise ModuleTaskError(f"module.base_policy: cannot read {path}: {e}") from None
-    encoding = _module_encoding(task)
-    if enc != encoding.motor or w.size != encoding.dimension:
-        raise ModuleTaskError(
-            f"module.base_policy: {path} is a {enc} policy of {w.size} weights; the task "
-            f"learns {encoding.motor} weights of {encoding.dimension} (encoding, kernels)"
-        )
-    return w.reshape(encoding.shape)
-
-
-def _module_encoding(task) -> Encoding:
-    return Encoding(task.encoding, task.kernels, phi=task.rollout.phi, sigma2=task.sigma2)
-
-
-# --------------------------------------------------------------------------- checks
-
-
-def environment_preset(task) -> str:
-    """The environment preset of the task (``module.environment.preset`` or the module's)."""
-    from morf_drake.learning.module_eval import MODULE_SETUP
-
-    return task.module.environment.preset or MODULE_SETUP[task.module.name].environment
-
-
-def environments_of(task) -> tuple:
+def environments_of(task: LearningTask) -> tuple:
     """The environments of a module task (preset with ``height`` applied)."""
     env = task.module.environment
     preset = environment_preset(task)
@@ -156,70 +72,10 @@ def environments_of(task) -> tuple:
     return environment(preset)
 
 
-def validate_module(task) -> None:
-    """Range-check the ``module`` section (and what it implies for the rest of the task)."""
-    m = task.module
-    if m.name not in LEARNABLE_MODULES:
-        raise ModuleTaskError(
-            f"module.name must be one of {list(LEARNABLE_MODULES)}, got {m.name!r}"
-        )
-    if task.encoding == "cpg_only":
-        raise ModuleTaskError("encoding: a module is learned as motor weights, not cpg_only")
-    if task.rollout.robot != "morf" or task.rollout.middle_legs_lifted:
-        raise ModuleTaskError("rollout.robot: module environments need MORF (six legs walking)")
-    if not m.base_policy:
-        raise ModuleTaskError("module.base_policy: give the fixed base policy (file or name)")
-    if task.initial.policy or task.initial.cpg_only:
-        raise ModuleTaskError(
-            "initial: a module task starts from initial.weights (the module's; default 0)"
-        )
-    env = m.environment
-    preset = environment_preset(task)
-    if preset not in ENVIRONMENTS:
-        raise ModuleTaskError(
-            f"module.environment.preset must be one of {sorted(ENVIRONMENTS)}, got {preset!r}"
-        )
-    trains = {getattr(e, "module", None) for e in ENVIRONMENTS[preset]}
-    if m.name not in trains:
-        raise ModuleTaskError(f"module.environment.preset: {preset!r} has no {m.name} environment")
-    has_height = preset in ("plate", "plate_high", "platform")
-    for key, value in (("height", env.height),):
-        if value is not None and not has_height:
-            raise ModuleTaskError(f"module.environment.{key}: the {preset!r} preset has no height")
-        if value is not None and not (
-            isinstance(value, int | float) and 0.0 < value <= MAX_OBSTACLE_HEIGHT
-        ):
-            raise ModuleTaskError(
-                f"module.environment.{key} must be in (0, {MAX_OBSTACLE_HEIGHT:g}] m, "
-                f"got {value!r}"
-            )
-    if env.random_heights:
-        if not has_height:
-            raise ModuleTaskError(
-                f"module.environment.random_heights: the {preset!r} preset has no height"
-            )
-        r = env.height_range
-        if len(r) != 2 or not (0.0 < r[0] <= r[1] <= MAX_OBSTACLE_HEIGHT):
-            raise ModuleTaskError(
-                "module.environment.height_range must be [low, high] with 0 < low <= high <= "
-                f"{MAX_OBSTACLE_HEIGHT:g} m, got {list(r)}"
-            )
-    if m.warmup:
-        w = m.warmup
-        if len(w) != 2 or not (0 <= w[0] <= w[1] <= 100_000):
-            raise ModuleTaskError(
-                f"module.warmup must be [low, high] steps with 0 <= low <= high <= 100000, got {w}"
-            )
-    for key in ("roll_sign", "heading_sign"):
-        if getattr(m, key) not in (1, -1):
-            raise ModuleTaskError(f"module.{key} must be one of [-1, 1], got {getattr(m, key)!r}")
-    base_weights_of(task)
-
-
 # --------------------------------------------------------------------------- roll-outs
 
 
-def iteration_conditions(task, iteration: int) -> tuple[int, float | None]:
+def iteration_conditions(task: LearningTask, iteration: int) -> tuple[int, float | None]:
     """(CPG warm-up steps, height or None) shared by the roll-outs of ``iteration``."""
     m = task.module
     rng = np.random.default_rng([task.seed, iteration, 0x6D6F64])
@@ -233,89 +89,10 @@ def iteration_conditions(task, iteration: int) -> tuple[int, float | None]:
     return warm, height
 
 
-def initial_module_theta(task, encoding: Encoding) -> np.ndarray:
-    """θ0 of a module task: ``initial.weights`` (copied to every leg set) or zeros (SPEC 2.9)."""
-    ini = task.initial
-    if ini.weights:
-        theta = encoding.theta_from_weights(ini.weights)
-    else:
-        theta = np.zeros(encoding.dimension)
-    if ini.random_sigma > 0:
-        rng = np.random.default_rng([task.seed, 0x1217])
-        theta = theta + rng.normal(0.0, ini.random_sigma, theta.shape)
-    return theta
-
-
-class ModulePlan:
-    """What a learning run needs for a module task: roll-out tasks, their function, policies."""
-
-    def __init__(self, task, encoding: Encoding, scenario_yaml: str, settings: RewardSettings):
-        self.task, self.encoding = task, encoding
-        self.base = base_weights_of(task)
-        env = task.module.environment
-        self.common = {
-            "scenario": scenario_yaml,
-            "module": task.module.name,
-            "preset": environment_preset(task),
-            "height": env.height,
-            "signs": [float(task.module.roll_sign), float(task.module.heading_sign)],
-            "terrain_height": bool(task.module.terrain_height),
-            "base_weights": self.base.tolist(),
-            "encoding": dataclasses.asdict(encoding),
-            "reward": task.reward.name,
-            "settings": dataclasses.asdict(settings),
-        }
-
-    @property
-    def function(self):
-        """The roll-out function (module level, so local processes and Dask can pickle it)."""
-        return run_module_rollout
-
-    def rollout_tasks(self, samples, iteration: int) -> list[dict]:
-        from morf_drake.learning.rollout import rollout_seed
-
-        warm, height = iteration_conditions(self.task, iteration)
-        return [
-            {
-                **self.common,
-                "theta": np.asarray(theta, dtype=float).tolist(),
-                "warmup": warm,
-                "rollout_height": height,
-                "seed": rollout_seed(self.task.seed, iteration, k),
-                "iteration": iteration,
-                "index": k,
-            }
-            for k, theta in enumerate(samples)
-        ]
-
-    def policy(self, theta, *, kind: str, iteration: int, reward):
-        from morf_drake.learning.train import policy_of
-        from morf_drake.policy.files import Policy
-
-        pol = policy_of(
-            self.task, self.encoding, theta, kind=kind, iteration=iteration, reward=reward
-        )
-        meta = dict(pol.metadata)
-        meta.update(
-            module=self.task.module.name,
-            base_policy=self.task.module.base_policy,
-            environment=environment_preset(self.task),
-        )
-        return Policy(
-            base_weights=self.base,
-            encoding=pol.encoding,
-            num_kernels=pol.num_kernels,
-            sigma2=pol.sigma2,
-            phi=pol.phi,
-            modules={self.task.module.name: self.encoding.weights(theta)},
-            metadata=meta,
-        )
-
-
 def built_module_rollout(task: dict):
     """The module roll-out Diagram of ``task`` in this process (built on first use)."""
+    # moves with the one builder / Runner
     from morf_drake.learning.module_diagram import build_module_scenario
-    from morf_drake.scenario import scenario_from_yaml
     from morf_drake.study.worker import cached_build
 
     key = (task["scenario"], task["module"], task["preset"], task["height"], tuple(task["signs"]))
@@ -348,8 +125,6 @@ def module_worst_reward(module: str, settings: RewardSettings) -> float:
     """
     w = MODULE_REWARD_WEIGHTS.get(module)
     if w is None:
-        from morf_drake.learning.rollout import worst_reward
-
         return worst_reward(settings)
     return -(
         w.instability * w.instability_cap
@@ -377,8 +152,6 @@ def terrain_height_under_body(table, scenes, height: float) -> np.ndarray:
 
 def run_module_rollout(task: dict) -> dict:
     """Run one module roll-out task; reward, sub-rewards, outcome, warm-up, height, wall time."""
-    from morf_drake.learning.module_eval import ModuleTrials, trial_outcome
-
     t0 = time.perf_counter()
     settings = RewardSettings(
         **{k: tuple(v) if isinstance(v, list) else v for k, v in task["settings"].items()}
@@ -418,15 +191,10 @@ def run_module_rollout(task: dict) -> dict:
     return out
 
 
-def replay_module_policy(task, policy_path, html_path) -> Path:
+def replay_module_policy(task: LearningTask, policy_path, html_path) -> Path:
     """A Meshcat HTML replay of one roll-out (iteration 0's conditions) of a module policy."""
-    from pydrake.geometry import MeshcatParams
-
+    # moves with the one builder / Runner
     from morf_drake.learning.module_diagram import build_module_scenario
-    from morf_drake.learning.module_eval import ModuleTrials
-    from morf_drake.learning.task import rollout_scenario
-    from morf_drake.policy.files import read_policy
-    from morf_drake.viz.meshcat import start_meshcat, write_html_replay
 
     m = task.module.name
     policy = read_policy(policy_path)
@@ -447,17 +215,11 @@ def replay_module_policy(task, policy_path, html_path) -> Path:
 
 
 __all__ = [
-    "LEARNABLE_MODULES",
-    "ModulePlan",
-    "ModuleTaskError",
-    "base_weights_of",
-    "bundled_policies",
+    "built_module_rollout",
     "environments_of",
-    "initial_module_theta",
     "iteration_conditions",
     "module_worst_reward",
     "replay_module_policy",
-    "resolve_policy_name",
     "run_module_rollout",
-    "validate_module",
+    "terrain_height_under_body",
 ]

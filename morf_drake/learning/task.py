@@ -29,7 +29,10 @@ from pathlib import Path
 
 from morf_drake.learning import module_rewards  # noqa: F401 - registers the module rewards
 from morf_drake.learning.encodings import LEARNED_ENCODINGS, motor_encoding
+from morf_drake.learning.module_checks import ModuleTaskError, validate_module
 from morf_drake.learning.rewards import REWARDS, RewardSettings
+from morf_drake.paths import reference_file, tasks_dir
+from morf_drake.policy.names import canonical_policy_name
 from morf_drake.scenario import (
     ControllerConfig,
     NoAdaptation,
@@ -226,8 +229,6 @@ def validate_task(task: LearningTask) -> LearningTask:
     ini = task.initial
     rng("initial.random_sigma", ini.random_sigma, 0.0, 10.0)
     if task.module.name:
-        from morf_drake.learning.module_task import ModuleTaskError, validate_module
-
         try:
             validate_module(task)
         except ModuleTaskError as e:
@@ -290,12 +291,6 @@ def rollout_scenario(task: LearningTask) -> Scenario:
 
 
 # --------------------------------------------------------------------------- reading
-
-
-def tasks_dir() -> Path:
-    from importlib import resources
-
-    return Path(str(resources.files("morf_drake.learning.tasks")))
 
 
 def bundled_tasks() -> list[str]:
@@ -402,8 +397,6 @@ def dump_task(task: LearningTask) -> str:
     if not task.module.name:
         raw.pop("module", None)  # base tasks dump as before modules existed
     else:
-        from morf_drake.learning.module_task import canonical_policy_name
-
         raw["module"]["base_policy"] = canonical_policy_name(
             task.module.base_policy, task.base_dir
         )
@@ -413,11 +406,7 @@ def dump_task(task: LearningTask) -> str:
 def resolve_initial_policy(task: LearningTask) -> Path:
     text = task.initial.policy
     if text.startswith("reference:"):
-        from morf_drake.paths import reference_dir
-
-        ref = reference_dir()
-        rel = text[len("reference:") :]
-        return (ref / rel) if ref is not None else Path("<reference folder absent>") / rel
+        return reference_file(text[len("reference:") :])
     p = Path(text).expanduser()
     if not p.is_absolute() and task.base_dir:
         p = Path(task.base_dir) / p

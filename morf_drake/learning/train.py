@@ -1,4 +1,4 @@
-"""A learning run: PIBB iterations of parallel roll-outs, checkpoints, tables, policies, figures.
+"""The training loop: PIBB iterations of parallel roll-outs, checkpoints, progress, outputs.
 
 ``learn(task, out_dir, ...)`` writes into ``out_dir``:
 
@@ -15,6 +15,10 @@
   and ``sub_rewards.png`` (mean of each weighted sub-reward per iteration);
 * ``provenance.json`` (executor, workers, wall and simulated time).
 
+θ0, the optimiser and what a roll-out is come from the task's plan
+(:mod:`morf_drake.learning.plans`); the table is
+:mod:`morf_drake.learning.table`.
+
 Roll-outs run on the study engine's executors
 (:mod:`morf_drake.executors`): serially, in local worker processes
 (one pool for the whole run, so each worker builds its Diagram once), or on
@@ -26,9 +30,7 @@ for any executor and worker count.
 
 from __future__ import annotations
 
-import csv
 import json
-import math
 import os
 import sys
 import time
@@ -36,32 +38,23 @@ from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
+from morf_drake import executors
+from morf_drake.learning.pibb import Pibb
+from morf_drake.learning.plans import LearningRunError, make_encoding, make_optimiser, plan_for
+from morf_drake.learning.rollout import run_rollout
+from morf_drake.learning.table import LEARNING_CSV, LearningTable
+from morf_drake.learning.task import LearningTask, dump_task, rollout_scenario
+from morf_drake.policy.files import write_policy
+from morf_drake.scenario import dump_scenario
 
-from morf_drake.learning.encodings import Encoding
-from morf_drake.learning.pibb import Pibb, PibbSettings
-from morf_drake.learning.rollout import rollout_task, run_rollout
-from morf_drake.learning.task import (
-    LearningTask,
-    dump_task,
-    resolve_initial_policy,
-    rollout_scenario,
-)
-from morf_drake.policy.files import Policy, read_policy, read_reference_job, write_policy
-
+#: File name of the optimiser's checkpoint in a run folder.
 CHECKPOINT = "checkpoint.json"
-LEARNING_CSV = "learning.csv"
-#: Columns first in learning.csv; the reward's own columns follow, then these last.
-LEAD_COLUMNS = ("iteration", "index", "sigma", "reward")
-TAIL_COLUMNS = ("speed", "power", "cot", "status", "error", "wall_time")
-
-
-class LearningRunError(ValueError):
-    """A run that cannot start as asked (names the option or file)."""
 
 
 @dataclass
 class LearnOutcome:
+    """What a learning run did: its folder, iterations, best and last rewards, wall time."""
+
     out_dir: Path
     iterations_done: int
     best_reward: float
@@ -72,85 +65,6 @@ class LearnOutcome:
     interrupted: bool = False
 
 
-# --------------------------------------------------------------------------- set-up
-
-
-def initial_theta(task: LearningTask, encoding: Encoding) -> np.ndarray:
-    """θ0 from the task's initial weights / policy (+ seeded random noise if asked)."""
-    ini = task.initial
-    if task.module.name:
-        from morf_drake.learning.module_task import initial_module_theta
-
-        return initial_module_theta(task, encoding)
-    if task.encoding == "cpg_only":
-        theta = np.asarray(ini.cpg_only, dtype=float)
-    elif ini.weights:
-        theta = encoding.theta_from_weights(ini.weights)
-    else:
-        path = resolve_initial_policy(task)
-        if not path.is_file():
-            raise LearningRunError(f"initial.policy: policy file not found: {path}")
-        try:
-            pol = read_policy(path)
-            w, enc = pol.base_weights, pol.encoding
-        except (ValueError, KeyError):
-            job = read_reference_job(path, num_kernels=task.kernels)
-            w, enc = job.base_weights, job.encoding
-        if enc == encoding.motor:
-            theta = np.asarray(w, dtype=float).ravel()
-        elif enc == "indirect":
-            theta = encoding.theta_from_weights(w)
-        else:
-            raise LearningRunError(
-                f"initial.policy: a {enc} policy cannot start a {task.encoding} run"
-            )
-    if ini.random_sigma > 0:
-        rng = np.random.default_rng([task.seed, 0x1217])
-        theta = theta + rng.normal(0.0, ini.random_sigma, theta.shape)
-    return theta
-
-
-def make_encoding(task: LearningTask) -> Encoding:
-    return Encoding(task.encoding, task.kernels, phi=task.rollout.phi, sigma2=task.sigma2)
-
-
-def make_optimiser(task: LearningTask, encoding: Encoding) -> Pibb:
-    p = task.pibb
-    settings = PibbSettings(p.rollouts, p.h, p.sigma, p.decay, p.first_boost, p.baseline)
-    return Pibb(initial_theta(task, encoding), settings, seed=task.seed)
-
-
-def policy_of(
-    task: LearningTask, encoding: Encoding, theta, *, kind: str, iteration: int, reward
-) -> Policy:
-    """A project policy of θ with the run's provenance in its metadata."""
-    from morf_drake import __version__
-
-    meta = {
-        "kind": kind,
-        "learned_encoding": task.encoding,
-        "robot": task.rollout.robot,
-        "middle_legs_lifted": task.rollout.middle_legs_lifted,
-        "reward": task.reward.name,
-        "reward_value": None if reward is None or not math.isfinite(reward) else float(reward),
-        "iteration": int(iteration),
-        "task": task.description,
-        "task_seed": task.seed,
-        "rollouts": task.pibb.rollouts,
-        "provenance": f"morf-drake {__version__} PIBB",
-    }
-    if task.encoding == "cpg_only":
-        meta["cpg_only_parameters"] = np.asarray(theta, dtype=float).tolist()
-    return Policy(
-        base_weights=encoding.weights(theta),
-        encoding=encoding.motor,
-        num_kernels=task.kernels,
-        sigma2=task.sigma2,
-        phi=task.rollout.phi,
-        metadata=meta,
-    )
-
-
 # --------------------------------------------------------------------------- files
 
 
@@ -158,63 +72,6 @@ def _write_json_atomic(path: Path, data) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(json.dumps(data, indent=1))
     os.replace(tmp, path)
-
-
-def _fmt(v) -> str:
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
-
-
-class _Table:
-    """learning.csv: header fixed by the first iteration's rows; appended per iteration."""
-
-    def __init__(self, path: Path):
-        self.path = path
-        self.columns: list[str] | None = None
-        if path.is_file():
-            with path.open(newline="") as f:
-                reader = csv.reader(f)
-                self.columns = next(reader, None)
-
-    def truncate_to(self, iterations: int) -> None:
-        """Drop rows of iterations ≥ ``iterations`` (written after the last checkpoint)."""
-        if not self.path.is_file():
-            return
-        with self.path.open(newline="") as f:
-            rows = list(csv.reader(f))
-        if not rows:
-            return
-        keep = [rows[0]] + [r for r in rows[1:] if int(r[0]) < iterations]
-        tmp = self.path.with_suffix(".csv.tmp")
-        with tmp.open("w", newline="") as f:
-            csv.writer(f).writerows(keep)
-        os.replace(tmp, self.path)
-
-    def append(self, rows: list[dict]) -> None:
-        if self.columns is None:
-            extra = [k for k in rows[0] if k not in LEAD_COLUMNS + TAIL_COLUMNS]
-            self.columns = list(LEAD_COLUMNS) + extra + list(TAIL_COLUMNS)
-            with self.path.open("w", newline="") as f:
-                csv.writer(f).writerow(self.columns)
-        with self.path.open("a", newline="") as f:
-            w = csv.writer(f)
-            for r in rows:
-                w.writerow([_fmt(r.get(c, "")) for c in self.columns])
-
-
-def read_learning_csv(path) -> dict[str, np.ndarray]:
-    """learning.csv as columns (numbers as float arrays; status/error as str arrays)."""
-    with Path(path).open(newline="") as f:
-        rows = list(csv.DictReader(f))
-    out = {}
-    for c in rows[0] if rows else []:
-        vals = [r[c] for r in rows]
-        try:
-            out[c] = np.array([float(v) if v != "" else np.nan for v in vals])
-        except ValueError:
-            out[c] = np.array(vals)
-    return out
 
 
 # --------------------------------------------------------------------------- progress
@@ -251,51 +108,10 @@ class _Progress:
 # --------------------------------------------------------------------------- run
 
 
-class _BasePlan:
-    """Roll-out tasks, their function and policies of a base-pattern task."""
-
-    function = staticmethod(run_rollout)
-
-    def __init__(self, task, encoding, scenario_yaml, settings):
-        self.task, self.encoding = task, encoding
-        self.scenario_yaml, self.settings = scenario_yaml, settings
-
-    def rollout_tasks(self, samples, iteration: int) -> list[dict]:
-        return [
-            rollout_task(
-                self.scenario_yaml,
-                self.encoding,
-                samples[k],
-                self.task.reward.name,
-                self.settings,
-                task_seed=self.task.seed,
-                iteration=iteration,
-                index=k,
-                lean=self.task.rollout.lean,
-            )
-            for k in range(len(samples))
-        ]
-
-    def policy(self, theta, *, kind: str, iteration: int, reward) -> Policy:
-        return policy_of(
-            self.task, self.encoding, theta, kind=kind, iteration=iteration, reward=reward
-        )
-
-
-def _plan(task, encoding, scenario_yaml, settings):
-    if task.module.name:
-        from morf_drake.learning.module_task import ModulePlan
-
-        return ModulePlan(task, encoding, scenario_yaml, settings)
-    return _BasePlan(task, encoding, scenario_yaml, settings)
-
-
 def _executor(
     stack: ExitStack, workers, dask_local: int, scheduler: str, rollouts: int, fn=run_rollout
 ):
     """A function running a batch of roll-out tasks, and the executor's description."""
-    from morf_drake import executors
-
     if dask_local or scheduler:
         client = stack.enter_context(executors.dask_client(dask_local, scheduler))
 
@@ -338,8 +154,6 @@ def learn(
     ``stop_after``: stop after this many iterations of this call (as if
     interrupted; the checkpoint lets ``resume`` continue).
     """
-    from morf_drake.scenario import dump_scenario
-
     out_dir = Path(out_dir)
     ckpt_path = out_dir / CHECKPOINT
     if ckpt_path.is_file() and not resume:
@@ -365,11 +179,11 @@ def learn(
         opt = make_optimiser(task, encoding)
         wall_before = 0.0
         (out_dir / "task.yaml").write_text(task_text)
-    table = _Table(out_dir / LEARNING_CSV)
+    table = LearningTable(out_dir / LEARNING_CSV)
     table.truncate_to(opt.iteration)
     scenario_yaml = dump_scenario(rollout_scenario(task))
     settings = task.reward.settings()
-    plan = _plan(task, encoding, scenario_yaml, settings)
+    plan = plan_for(task, encoding, scenario_yaml, settings)
     total = task.pibb.iterations + 1
     bar = _Progress(total, progress)
     t0 = time.monotonic()
@@ -408,6 +222,7 @@ def learn(
             bar.close()
     wall = wall_before + time.monotonic() - t0
     if opt.iteration > 0:
+        # matplotlib is heavy: imported only when a run draws its figures
         from morf_drake.learning.figures import learning_figures
 
         learning_figures(out_dir / LEARNING_CSV, out_dir, title=task.description)

@@ -225,7 +225,7 @@ def run_summary(run_dir, final_window: int = 10) -> dict:
     ``failed_rollouts``: roll-outs whose status is ``failed``.
     """
     from morf_drake.learning.figures import per_iteration
-    from morf_drake.learning.train import LEARNING_CSV, read_learning_csv
+    from morf_drake.learning.table import LEARNING_CSV, read_learning_csv
 
     table = read_learning_csv(Path(run_dir) / LEARNING_CSV)
     if "reward" not in table:
@@ -270,7 +270,8 @@ def run_timing(run_dir) -> dict:
     import yaml
 
     from morf_drake.learning.figures import per_iteration
-    from morf_drake.learning.train import CHECKPOINT, LEARNING_CSV, read_learning_csv
+    from morf_drake.learning.table import LEARNING_CSV, read_learning_csv
+    from morf_drake.learning.train import CHECKPOINT
 
     run_dir = Path(run_dir)
     table = read_learning_csv(run_dir / LEARNING_CSV)
@@ -442,8 +443,8 @@ def report_learning_study(
     that is the task the study file gives its condition and seed.
     ``conditions``: only these condition names (default all).
     """
+    from morf_drake.learning.table import LEARNING_CSV
     from morf_drake.learning.task import dump_task, load_task
-    from morf_drake.learning.train import LEARNING_CSV
 
     study = load_learning_study(path)
     if conditions is not None:
@@ -522,7 +523,7 @@ def study_curves(run_dirs: list[Path]) -> dict[str, list[np.ndarray]]:
     iteration's :func:`pooled_cot`.
     """
     from morf_drake.learning.figures import per_iteration
-    from morf_drake.learning.train import LEARNING_CSV, read_learning_csv
+    from morf_drake.learning.table import LEARNING_CSV, read_learning_csv
 
     tables = [read_learning_csv(Path(d) / LEARNING_CSV) for d in run_dirs]
     names = [q for q in CURVE_QUANTITIES if all(q in t for t in tables)]

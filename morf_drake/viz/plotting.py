@@ -53,14 +53,17 @@ def tight(fig: Figure) -> Figure:
     return fig
 
 
-def save(fig: Figure, path: str | Path) -> Path:
-    """Write ``fig`` to ``path`` (format from its suffix) at the figure's dpi; returns the path.
+def save(fig: Figure, path: str | Path, *, dpi: float | None = None) -> Path:
+    """Write ``fig`` to ``path`` (format from its suffix); returns the path.
 
-    PNGs use :data:`PNG_COMPRESS_LEVEL`.
+    ``dpi``: the resolution written (None: the figure's). Text is measured at
+    the resolution the figure was laid out at, so a figure laid out at one dpi
+    and written at another keeps the layout of the first. PNGs use
+    :data:`PNG_COMPRESS_LEVEL`.
     """
     path = Path(path)
     kw = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if path.suffix == ".png" else {}
-    fig.savefig(path, dpi="figure", **kw)
+    fig.savefig(path, dpi="figure" if dpi is None else dpi, **kw)
     return path
 
 

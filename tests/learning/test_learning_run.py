@@ -8,8 +8,9 @@ import pytest
 
 from morf_drake import executors
 from morf_drake.learning import rollout
+from morf_drake.learning.table import read_learning_csv
 from morf_drake.learning.task import load_task
-from morf_drake.learning.train import LearningRunError, learn, read_learning_csv
+from morf_drake.learning.train import LearningRunError, learn
 from morf_drake.policy.files import read_policy
 
 #: A short variant of base_walking: 3 iterations (baseline + 2) of 2 roll-outs of 1.6 s.

@@ -16,15 +16,18 @@ import numpy as np
 import pytest
 
 from morf_drake.learning import module_task
+from morf_drake.learning.module_checks import base_weights_of
 from morf_drake.learning.module_eval import MODULE_SETUP, trial_outcome, warmup_steps
 from morf_drake.learning.module_rewards import MODULE_REWARD_WEIGHTS
+from morf_drake.learning.table import read_learning_csv
 from morf_drake.learning.task import LearningTaskError, dump_task, load_task, task_from_yaml
-from morf_drake.learning.train import learn, read_learning_csv
+from morf_drake.learning.train import learn
 from morf_drake.paths import reference_dir
 from morf_drake.policy.files import read_policy, read_reference_job
+from morf_drake.policy.names import resolve_policy_name
 
 SHORT = ["pibb.iterations=1", "pibb.rollouts=2"]
-BASE = module_task.resolve_policy_name("base_walking_s1")
+BASE = resolve_policy_name("base_walking_s1")
 TASKS = ["obstacle_module", "tilt_module", "tilt_module_uneven", "direction_module"]
 OUTCOME = {
     "obstacle": ["all_on", "front_middle_on", "final_x"],
@@ -52,7 +55,7 @@ def test_bundled_module_tasks_load_with_the_reference_protocol():
         assert task.reward.name == m
         assert task.module.warmup == [301, 600]
         assert task.pibb.sigma == {"obstacle": 0.02, "tilt": 0.1, "direction": 0.02}[m]
-        assert module_task.resolve_policy_name(task.module.base_policy) == BASE
+        assert resolve_policy_name(task.module.base_policy) == BASE
     assert load_task("tilt_module_uneven").module.environment.random_heights
 
 
@@ -206,7 +209,7 @@ def test_reference_base_obstacle_task_loads():
     if reference_dir() is None:
         pytest.skip("reference material absent")
     task = load_task("obstacle_module_reference_base")
-    w = module_task.base_weights_of(task)
+    w = base_weights_of(task)
     ref = reference_dir() / "cpg_rbfn_framework" / "RL_job_base.json"
     np.testing.assert_array_equal(w, read_reference_job(ref).base_weights)
 

@@ -76,7 +76,7 @@ def test_e9_short_variant(tmp_path):
     assert "until the seed-mean of the iteration's mean reward first reaches" in report
     assert "| prior |" in report and "| scratch |" in report
     # Iteration 0 (σ = 0): the healthy prior walks on MORF-D, scratch stands.
-    from morf_drake.learning.train import read_learning_csv
+    from morf_drake.learning.table import read_learning_csv
 
     d = {
         c: read_learning_csv(out / c / "seed_1" / "learning.csv")["distance"][0]
