@@ -108,7 +108,7 @@ def _timed_batches(marks: list):
     """Patch the runner's executor so that each iteration's batch records (start, end)."""
     import morf_drake.learning.train as runner
 
-    original = runner._executor
+    original = runner.batch_executor
 
     def executor(*args, **kwargs):
         run_batch, info = original(*args, **kwargs)
@@ -130,7 +130,7 @@ def run(iterations: int, workers: int, step: float) -> dict:
     )
     marks: list = []
     runner, original, executor = _timed_batches(marks)
-    runner._executor = executor
+    runner.batch_executor = executor
     try:
         with tempfile.TemporaryDirectory() as d:
             w0, c0 = time.perf_counter(), time.process_time()
@@ -141,7 +141,7 @@ def run(iterations: int, workers: int, step: float) -> dict:
             cpu = time.process_time() - c0
             cpu += os.times().children_user + os.times().children_system - c_children0
     finally:
-        runner._executor = original
+        runner.batch_executor = original
     n_it = iterations + 1
     per_rollout = task.rollout.duration
     sim = n_it * task.pibb.rollouts * per_rollout

@@ -40,6 +40,8 @@ _LAZY = {
 
 def __getattr__(name: str):
     if name in _LAZY:
+        # why: importing morf_drake.learning (every submodule does, and so do the roll-out
+        # workers) stays light; these names pull in the scenario and simulation code
         import importlib
 
         return getattr(importlib.import_module(_LAZY[name]), name)

@@ -42,6 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from morf_drake.metrics import G_PAPERS, mechanical_power
+
 #: Columns a reward may read (those present in the roll-out's table).
 SIGNALS = (
     "time",
@@ -222,8 +224,6 @@ def base_walking_reward(table: Mapping[str, np.ndarray], settings: RewardSetting
 
 def gait_metrics(table: Mapping[str, np.ndarray], start: float, total_mass: float) -> dict:
     """Speed (m/s), mean mechanical power (W) and cost of transport of the window (SPEC 2.11)."""
-    from morf_drake.metrics import G_PAPERS, mechanical_power
-
     keep = stats_window(table, start)
     t = np.asarray(table["time"])[keep]
     d = displacement_along_heading(table, keep)

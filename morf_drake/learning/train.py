@@ -108,7 +108,7 @@ class _Progress:
 # --------------------------------------------------------------------------- run
 
 
-def _executor(
+def batch_executor(
     stack: ExitStack, workers, dask_local: int, scheduler: str, rollouts: int, fn=run_rollout
 ):
     """A function running a batch of roll-out tasks, and the executor's description."""
@@ -191,7 +191,7 @@ def learn(
     info: dict = {}
     interrupted = False
     with ExitStack() as stack:
-        run_batch, exec_info = _executor(
+        run_batch, exec_info = batch_executor(
             stack, workers, dask_local, scheduler, opt.settings.rollouts, plan.function
         )
         try:
