@@ -258,3 +258,6 @@ def _write_policies(out_dir: Path, plan, opt: Pibb) -> None:
     write_policy(out_dir / "policy.json", best)
     final = plan.policy(opt.theta, kind="final mean", iteration=opt.iteration, reward=None)
     write_policy(out_dir / "policy_final.json", final)
+
+
+__all__ = ["CHECKPOINT", "LearnOutcome", "LearningRunError", "batch_executor", "learn"]
