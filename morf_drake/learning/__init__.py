@@ -30,7 +30,7 @@ from morf_drake.policy.files import (
 _LAZY = {
     "learn": "morf_drake.learning.train",
     "LearnOutcome": "morf_drake.learning.train",
-    "read_learning_csv": "morf_drake.learning.train",
+    "read_learning_csv": "morf_drake.learning.table",
     "load_task": "morf_drake.learning.task",
     "LearningTask": "morf_drake.learning.task",
     "Pibb": "morf_drake.learning.pibb",
@@ -40,6 +40,8 @@ _LAZY = {
 
 def __getattr__(name: str):
     if name in _LAZY:
+        # why: importing morf_drake.learning (every submodule does, and so do the roll-out
+        # workers) stays light; these names pull in the scenario and simulation code
         import importlib
 
         return getattr(importlib.import_module(_LAZY[name]), name)
