@@ -22,7 +22,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from morf_drake.study.learning import LearningStudyError, run_timing
+from morf_drake.study.learning import run_timing
+from morf_drake.study.spec import LearningStudyError
 
 HEADER = (
     "| run | module | iterations (planned) | roll-outs | roll-out (s) | simulated (min) | "

@@ -22,6 +22,15 @@ import shlex
 import sys
 from pathlib import Path
 
+from morf_drake.cli.options import add_conditions_option, add_executor_options, set_help
+from morf_drake.cli.study import run_learning_study_file
+from morf_drake.learning.replay import replay_policy
+from morf_drake.learning.task import load_task
+from morf_drake.learning.train import learn
+from morf_drake.policy.files import export_reference_job, read_policy
+from morf_drake.run import check_output_file, check_output_folder
+from morf_drake.study.spec import is_learning_study
+
 EXIT_INTERRUPTED = 130
 
 
@@ -31,16 +40,11 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
         help="task file, a bundled task's name (e.g. base_walking), or a learning-study "
         "file (top-level conditions: every condition × seed, evaluated, with a report)",
     )
-    from morf_drake.cli.study import _add_executor_options
-
     # --out, --workers, --dask-local/--scheduler, --seeds N (learning studies:
     # seeds 1..N), --resume, --no-progress: as for studies.
-    _add_executor_options(p)
-    for action in p._actions:
-        if action.dest == "resume":
-            action.help = "continue the learning run in --out from its checkpoint"
-        elif action.dest == "seeds":
-            action.help = "learning studies: run seeds 1..N (instead of the study's seeds)"
+    add_executor_options(p)
+    set_help(p, "resume", "continue the learning run in --out from its checkpoint")
+    set_help(p, "seeds", "learning studies: run seeds 1..N (instead of the study's seeds)")
     p.add_argument(
         "--set",
         action="append",
@@ -49,8 +53,6 @@ def configure_learn(p: argparse.ArgumentParser) -> None:
         help="override a task key (dotted, YAML value), e.g. pibb.iterations=5",
     )
     p.add_argument("--html", metavar="FILE", help="write a Meshcat replay of the best roll-out")
-    from morf_drake.study.learning import add_conditions_option
-
     add_conditions_option(
         p, "learning studies: run only these conditions (default: every condition)"
     )
@@ -68,37 +70,9 @@ def _command_line(args) -> str:
 
 
 def run_learn(args) -> int:
-    from morf_drake.learning.task import load_task
-    from morf_drake.learning.train import learn
-    from morf_drake.run import check_output_file, check_output_folder
-    from morf_drake.study.learning import (
-        is_learning_study,
-        load_learning_study,
-        run_learning_study,
-        select_conditions,
-    )
-
     conditions = args.conditions
     if is_learning_study(args.task):
-        if conditions is not None:  # checked before anything is written
-            select_conditions(load_learning_study(args.task), conditions, "--conditions")
-        check_output_folder(Path(args.out), "--out")
-        if args.seeds is not None and args.seeds < 1:
-            raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
-        seeds = list(range(1, args.seeds + 1)) if args.seeds else None
-        out = run_learning_study(
-            args.task,
-            args.out,
-            workers=args.workers,
-            dask_local=args.dask_local,
-            scheduler=args.scheduler,
-            overrides=args.set,
-            seeds=seeds,
-            conditions=conditions,
-            progress=not args.no_progress,
-        )
-        print(f"wrote {out}/summary.csv, report.md and the per-condition figures")
-        return 0
+        return run_learning_study_file(args.task, args)
     if conditions is not None:
         raise ValueError(f"--conditions applies to learning-study files only, not {args.task!r}")
     task = load_task(args.task, args.set)
@@ -126,8 +100,6 @@ def run_learn(args) -> int:
         print("morf-drake: interrupted; continue with --resume", file=sys.stderr)
         return EXIT_INTERRUPTED
     if args.html:
-        from morf_drake.learning.replay import replay_policy
-
         replay_policy(task, Path(args.out) / "policy.json", Path(args.html))
         print(f"wrote {args.html}")
     return 0
@@ -149,8 +121,6 @@ def configure_policy(p: argparse.ArgumentParser) -> None:
 
 
 def run_policy(args) -> int:
-    from morf_drake.policy.files import export_reference_job, read_policy
-
     if args.policy_command == "show":
         pol = read_policy(args.policy)
         print(
@@ -167,8 +137,6 @@ def run_policy(args) -> int:
             )
         )
         return 0
-    from morf_drake.run import check_output_file
-
     check_output_file(Path(args.out), "--out")
     pol = read_policy(args.policy)
     path = export_reference_job(pol, args.out, module=args.module or None)

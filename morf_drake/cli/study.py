@@ -8,40 +8,28 @@ table holds every point finished so far; ``--resume`` completes it).
 
 from __future__ import annotations
 
-import argparse
 import shlex
 import sys
+from pathlib import Path
+
+from morf_drake.cli.options import add_conditions_option, add_executor_options, set_help
+from morf_drake.run import check_output_folder
+from morf_drake.study.engine import run_study
+from morf_drake.study.learning import run_learning_study
+from morf_drake.study.spec import (
+    StudyError,
+    load_learning_study,
+    load_study,
+    read_study_raw,
+    resolve_study_path,
+    select_conditions,
+    study_from_raw,
+    study_kind,
+)
 
 #: Exit status when some points of the study failed (their rows say why).
 EXIT_FAILED_POINTS = 4
 EXIT_INTERRUPTED = 130
-
-
-def _add_executor_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", required=True, help="output folder (created if needed)")
-    p.add_argument(
-        "--workers",
-        type=int,
-        help="local worker processes (default: one per core; 1 runs serially in this process)",
-    )
-    g = p.add_mutually_exclusive_group()
-    g.add_argument(
-        "--dask-local",
-        type=int,
-        metavar="N",
-        default=0,
-        help="run on a Dask LocalCluster of N worker processes on 127.0.0.1 "
-        '(needs pip install "morf-drake[dask]")',
-    )
-    g.add_argument("--scheduler", default="", metavar="ADDRESS", help="join a Dask scheduler")
-    p.add_argument("--seeds", type=int, help="trials per point (overrides the study's seeds)")
-    p.add_argument(
-        "--resume",
-        action="store_true",
-        help="complete the study in --out (re-running into the same folder also computes "
-        "only the missing points)",
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress line")
 
 
 def _command_line(args) -> str:
@@ -60,8 +48,6 @@ def _command_line(args) -> str:
 
 
 def _run(study, args) -> int:
-    from morf_drake.study.engine import run_study
-
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
     if args.dask_local < 0:
@@ -97,9 +83,41 @@ def _run(study, args) -> int:
     return 0
 
 
-def _cmd_study(args) -> int:
-    from morf_drake.study.spec import load_study
+def run_learning_study_file(path, args) -> int:
+    """Run every condition × seed of the learning-study file ``path`` as ``args`` say.
 
+    ``args``: ``--out``, the executor options, ``--set`` (task overrides for
+    every run), ``--seeds N`` (seeds 1..N instead of the study's) and
+    ``--conditions``; they are checked before anything is written.
+    """
+    conditions = args.conditions
+    if conditions is not None:
+        select_conditions(load_learning_study(path), conditions, "--conditions")
+    check_output_folder(Path(args.out), "--out")
+    if args.seeds is not None and args.seeds < 1:
+        raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+    seeds = list(range(1, args.seeds + 1)) if args.seeds else None
+    out = run_learning_study(
+        path,
+        args.out,
+        workers=args.workers,
+        dask_local=args.dask_local,
+        scheduler=args.scheduler,
+        overrides=args.set or [],
+        seeds=seeds,
+        conditions=conditions,
+        progress=not args.no_progress,
+    )
+    print(f"wrote {out}/summary.csv, report.md and the per-condition figures")
+    return 0
+
+
+def _cmd_study(args) -> int:
+    path = resolve_study_path(args.file)
+    if study_kind(read_study_raw(path)) == "learning":
+        return run_learning_study_file(path, args)
+    if args.conditions is not None:
+        raise ValueError(f"--conditions applies to learning-study files only, not {args.file!r}")
     overrides = list(args.set or [])
     if args.seeds is not None:
         overrides.append(f"seeds={args.seeds}")
@@ -108,8 +126,6 @@ def _cmd_study(args) -> int:
 
 def sweep_study_raw(scenario: str, axes: list[str], seeds: int, duration, sets: list[str]):
     """The study a ``sweep`` command line describes (raw study data)."""
-    from morf_drake.study.spec import StudyError
-
     raw_axes = []
     for item in axes:
         if "=" not in item:
@@ -123,8 +139,6 @@ def sweep_study_raw(scenario: str, axes: list[str], seeds: int, duration, sets: 
 
 
 def _cmd_sweep(args) -> int:
-    from morf_drake.study.spec import study_from_raw
-
     raw = sweep_study_raw(
         args.scenario, args.axis, args.seeds or 1, args.duration, list(args.set or [])
     )
@@ -141,7 +155,9 @@ def add_subcommands(sub) -> None:
             "trial, written as they finish), units.json, study.yaml (resolved, re-runnable), "
             "provenance.json, report.md with its figures and, if the study keeps them, "
             "timeseries/*.csv.gz. Points already in DIR are not run again. Exit status 4 "
-            "when some points failed."
+            "when some points failed. A learning-study file (a task, conditions and a list "
+            "of seeds) runs as `learn` runs it: every condition × seed into "
+            "DIR/<condition>/seed_<s>, evaluated, with summary.csv, curves.csv and report.md."
         ),
     )
     p.add_argument("file", help="a study YAML file, or the name of a bundled one")
@@ -149,9 +165,18 @@ def add_subcommands(sub) -> None:
         "--set",
         action="append",
         metavar="KEY=VALUE",
-        help="override a key of the study file, e.g. seeds=2 or base.duration=20 (repeatable)",
+        help="override a key of the study file, e.g. seeds=2 or base.duration=20; of a "
+        "learning study: a key of every run's task, e.g. pibb.iterations=5 (repeatable)",
     )
-    _add_executor_options(p)
+    add_executor_options(p)
+    set_help(
+        p,
+        "seeds",
+        "trials per point (overrides the study's seeds); learning studies: seeds 1..N",
+    )
+    add_conditions_option(
+        p, "learning studies: run only these conditions (default: every condition)"
+    )
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser(
@@ -174,5 +199,5 @@ def add_subcommands(sub) -> None:
     p.add_argument(
         "--set", action="append", metavar="KEY=VALUE", help="override a scenario key (repeatable)"
     )
-    _add_executor_options(p)
+    add_executor_options(p)
     p.set_defaults(func=_cmd_sweep)

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from morf_drake.sample_stats import mean_sd_over
+
 
 def per_iteration(columns: dict, name: str, how=np.mean) -> tuple[np.ndarray, np.ndarray]:
     """(iterations, ``how`` of column ``name`` per iteration)."""
@@ -25,9 +27,8 @@ def stack_curves(curves) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     if not curves:
         raise ValueError("stack_curves: no curves")
     n = min(len(c) for c in curves)
-    arr = np.array([c[:n] for c in curves])
-    sd = arr.std(axis=0, ddof=1) if len(curves) > 1 else np.full(n, np.nan)
-    return np.arange(n), arr.mean(axis=0), sd, len(curves)
+    mean, sd, runs = mean_sd_over([c[:n] for c in curves])
+    return np.arange(n), mean, sd, runs
 
 
 def curve_stats(runs: list[dict], name: str = "reward"):
@@ -49,7 +50,7 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
     """Every condition's mean ± SD over repetitions, one panel per quantity.
 
     ``curves``: condition → quantity → one per-iteration curve per repetition
-    (as :func:`morf_drake.study.learning.study_curves` returns); panels for the
+    (as :func:`morf_drake.study.statistics.study_curves` returns); panels for the
     quantities of ``_STUDY_PANELS`` that every condition has. ``reference``:
     (iterations, mean reward) curves drawn grey in the reward panel.
     """

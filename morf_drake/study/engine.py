@@ -1,4 +1,10 @@
-"""Run a study into an output folder: points → executor → result store → report."""
+"""Run a simulation study into an output folder: points → executor → result store → report.
+
+Each point is a simulation trial (:func:`morf_drake.study.worker.run_task`);
+the points run on the executors (serial, local processes, Dask). A learning
+study's trials are parallel inside and run one after the other
+(:mod:`morf_drake.study.learning`).
+"""
 
 from __future__ import annotations
 
@@ -8,8 +14,11 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+
 from morf_drake import executors
 from morf_drake.scenario import ScenarioWarning
+from morf_drake.study.report import write_report
 from morf_drake.study.spec import (
     Point,
     Study,
@@ -78,8 +87,6 @@ class Progress:
 
 def _without_report(text: str) -> str:
     """The resolved study's text without its ``report`` section (which changes no result)."""
-    import yaml
-
     raw = yaml.safe_load(text) or {}
     raw.pop("report", None)
     return yaml.safe_dump(raw, sort_keys=True)
@@ -230,7 +237,5 @@ def run_study(
         time.monotonic() - t0,
     )
     if report:
-        from morf_drake.study.report import write_report
-
         write_report(study, out_dir)
     return outcome

@@ -11,13 +11,29 @@ import functools
 import gzip
 import json
 import math
+import subprocess
+import warnings
 from pathlib import Path
 
 import numpy as np
+import yaml
 
+from morf_drake import __version__
+from morf_drake.learning.figures import learning_figures, study_figure
+from morf_drake.sample_stats import format_mean_sd, mean_sd, mean_sd_over
+from morf_drake.scenario import ScenarioWarning
 from morf_drake.study import statistics as analysis
-from morf_drake.study.spec import FigureSpec, PublishedRow, Study, TableSpec
+from morf_drake.study.spec import (
+    FigureSpec,
+    LearningStudy,
+    PublishedRow,
+    Study,
+    TableSpec,
+    study_points,
+)
 from morf_drake.study.store import read_results
+from morf_drake.study.worker import make_scenario, mechanism
+from morf_drake.timing import CONTROL_PERIOD
 
 #: Resolution of the report's PNG figures (6.4 in wide: 768 px).
 FIGURE_DPI = 120
@@ -31,8 +47,9 @@ _DEFAULT_METRICS = (
 )
 
 
-def _fmt(v: float) -> str:
-    return f"{v:.4g}" if math.isfinite(v) else "n/a"
+def _fmt_mean_sd(mean: float, sd: float) -> str:
+    """A table cell: mean ± SD to 4 significant digits, ``n/a`` for a missing number."""
+    return format_mean_sd(mean, sd, fmt=".4g", missing="n/a")
 
 
 def _curve_table(cols, spec: TableSpec, units: dict) -> str:
@@ -46,9 +63,7 @@ def _curve_table(cols, spec: TableSpec, units: dict) -> str:
         for i, xv in enumerate(c.x):
             g = [str(c.group[k]) for k in group]
             m, sd, n = c.mean[spec.metric][i], c.sd[spec.metric][i], c.n[spec.metric][i]
-            lines.append(
-                "| " + " | ".join([*g, f"{xv:.4g}", f"{_fmt(m)} ± {_fmt(sd)}", str(n)]) + " |"
-            )
+            lines.append("| " + " | ".join([*g, f"{xv:.4g}", _fmt_mean_sd(m, sd), str(n)]) + " |")
     if spec.metric == "sensor_amplitude":
         lines.append("")
         for c in cs:
@@ -81,8 +96,6 @@ def _knee_table(cols, spec: TableSpec) -> str:
 
 def _selected(cols, where: list[str]) -> dict:
     """The ok rows meeting every ``column=value`` / ``column=a,b`` filter."""
-    import yaml
-
     ok = analysis.ok_rows(cols)
     n = len(next(iter(ok.values()))) if ok else 0
     keep = np.ones(n, dtype=bool)
@@ -95,7 +108,7 @@ def _selected(cols, where: list[str]) -> dict:
         hit = np.zeros(n, dtype=bool)
         for w in wanted:
             if isinstance(w, int | float) and not isinstance(w, bool):
-                vals = analysis._float(col)
+                vals = analysis.as_float(col)
                 hit |= np.isclose(vals, float(w), rtol=0, atol=1e-9)
             else:
                 hit |= np.asarray(col).astype(str) == str(w)
@@ -171,12 +184,11 @@ def _row_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
             else analysis.curve_knee(curve, row.metric)
         )
         return est.value, f"{est.value:.{d}g} ± {est.uncertainty:.2g}", len(curve.x)
-    v = analysis._float(sel[row.metric])
+    v = analysis.as_float(sel[row.metric])
     v = v[np.isfinite(v)]
     if v.size == 0:
         return float("nan"), "n/a (no finite value)", 0
-    mean = float(np.mean(v))
-    sd = float(np.std(v, ddof=1)) if v.size > 1 else 0.0
+    mean, sd, _ = mean_sd(v, single_sd=0.0)
     sd = 0.0 if sd <= 1e-12 * abs(mean) else sd  # equal values: no rounding-error spread
     stats = {
         "mean": mean,
@@ -190,7 +202,7 @@ def _row_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
         "count": float(v.size),
     }
     if row.stat == "mean_sd":
-        return mean, f"{mean:.{d}g} ± {sd:.2g}", int(v.size)
+        return mean, format_mean_sd(mean, sd, fmt=f".{d}g", sd_fmt=".2g"), int(v.size)
     x = stats[row.stat]
     text = f"{x:.{d}g}" + (" %" if row.stat.endswith("_pct") else "")
     if row.stat in ("mean", "median") and v.size > 1:
@@ -213,7 +225,7 @@ def published_rows(cols, row: PublishedRow) -> list[tuple[str, dict]]:
     return _groups(_selected(cols, row.where), row.group_by)
 
 
-def _published_table(cols, rows: list[PublishedRow], units: dict) -> str:
+def published_table(cols, rows: list[PublishedRow], units: dict) -> str:
     """ "Published vs ours": the paper's outcome beside ours, computed from this table."""
     lines = [
         "## Published vs ours",
@@ -286,12 +298,13 @@ def _summary_table(cols, spec: TableSpec, units: dict) -> str:
             cells = [str(first.group[c]) for c in spec.group_by] + [st.name]
             for comps in per_metric:
                 s = comps[g].stats[k]
-                cells.append(f"{_fmt(s.mean)} ± {_fmt(s.sd)}")
+                cells.append(_fmt_mean_sd(s.mean, s.sd))
             lines.append("| " + " | ".join([*cells, str(st.n)]) + " |")
     return "\n".join(lines)
 
 
 def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) -> str:
+    # Matplotlib (through viz.plotting) loads only when a report draws a figure.
     from morf_drake.viz.plotting import new_figure, save, tight
 
     if spec.where:
@@ -341,12 +354,6 @@ def _event_windows(base_yaml: str, overrides: tuple[str, ...]) -> tuple:
 
     Cached: a report's figures of the same points build each scenario once.
     """
-    import warnings
-
-    from morf_drake.scenario import ScenarioWarning
-    from morf_drake.study.worker import make_scenario, mechanism
-    from morf_drake.timing import CONTROL_PERIOD
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ScenarioWarning)
         sc = make_scenario(base_yaml, list(overrides))
@@ -360,8 +367,6 @@ def _event_windows(base_yaml: str, overrides: tuple[str, ...]) -> tuple:
 
 def _shade_events(ax, ok, study: Study) -> None:
     """Shade the plotted points' held-body windows (red) and learner start delay (grey)."""
-    from morf_drake.study.spec import study_points
-
     ids = set(np.asarray(ok["point_id"]).astype(str).tolist()) if "point_id" in ok else set()
     point = next((p for p in study_points(study) if p.point_id in ids), None)
     if point is None:
@@ -373,6 +378,7 @@ def _shade_events(ax, ok, study: Study) -> None:
 
 def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) -> None:
     """Column ``spec.y`` against time, mean ± SD over trials per condition; events shaded."""
+    # Matplotlib (through viz.plotting) loads only when a report draws a figure.
     from morf_drake.viz.plotting import decimate
 
     group = spec.group or "condition"
@@ -392,7 +398,7 @@ def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) ->
             continue
         t = traces[0][0]
         ys = np.array([np.interp(t, tt, yy) for tt, yy in traces])
-        m, sd = ys.mean(axis=0), ys.std(axis=0, ddof=1) if len(ys) > 1 else np.zeros(len(t))
+        m, sd, _ = mean_sd_over(ys, single_sd=0.0)
         # Thinned (min/max of the mean kept) when longer than the axes is wide.
         t, m, sd = decimate(t, m, sd)
         ax.plot(t, m, label=f"{name} (n={len(ys)})")
@@ -485,9 +491,225 @@ def write_report(study: Study, out_dir: str | Path) -> Path:
             except (KeyError, ValueError) as e:
                 lines += [f"*figure {spec.y}: {e}*", ""]
     if study.report.published:
-        lines += [_published_table(cols, study.report.published, units), ""]
+        lines += [published_table(cols, study.report.published, units), ""]
     if study.report.notes:
         lines += [study.report.notes.strip(), ""]
     path = out_dir / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+# --------------------------------------------------------------------------- learning studies
+
+
+def _code_version() -> str:
+    """The package version, and the git commit of its checkout when it is one."""
+    root = Path(__file__).resolve().parents[2]
+    text = f"morf-drake {__version__}"
+
+    def git(*args) -> str:
+        return subprocess.run(
+            ["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10, check=True
+        ).stdout.strip()
+
+    try:
+        commit = git("rev-parse", "--short=12", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no")
+    except (OSError, subprocess.SubprocessError):
+        return text
+    return f"{text}, commit {commit}{' (with uncommitted changes)' if dirty else ''}"
+
+
+def _fmt_runs(values, digits: int = 3) -> str:
+    """Mean ± SD over a condition's runs to ``digits`` decimals (one run: the value)."""
+    m, sd, n = mean_sd(values)
+    return format_mean_sd(m, sd, n, fmt=f".{digits}f")
+
+
+def write_learning_report(
+    study: LearningStudy,
+    out_dir,
+    rows: list[dict],
+    curves: dict[str, dict[str, list[np.ndarray]]],
+    reference: dict | None = None,
+    logs: list | None = None,
+) -> Path:
+    """A learning study's ``report.md`` and figures from its runs' rows and curves.
+
+    ``rows``: one dict per run (``condition``, ``seed``, the run summary,
+    optionally ``eval_*``); ``curves``: condition → quantity → one
+    per-iteration curve per run; ``reference``: the reference policy's
+    evaluation; ``logs``: the original learning logs' (iterations, mean
+    reward) curves. The figures: ``learning_curves.png`` (every condition's
+    mean ± SD) and ``<condition>/learning_curve.png``, ``sub_rewards.png``
+    (from ``OUT/<condition>/seed_<s>/learning.csv``).
+    """
+    out_dir = Path(out_dir)
+    logs = logs or []
+    conds = [c.name for c in study.conditions if any(r["condition"] == c.name for r in rows)]
+    by_cond = {c: [r for r in rows if r["condition"] == c] for c in conds}
+    run_dirs = {c: [out_dir / c / f"seed_{r['seed']}" for r in rs] for c, rs in by_cond.items()}
+    study_figure(curves, out_dir / "learning_curves.png", title=study.id, reference=logs)
+    for c in conds:
+        learning_figures(
+            [d / "learning.csv" for d in run_dirs[c]],
+            _fig_dir(out_dir, c),
+            title=f"{study.id} {c}",
+            reference=logs or None,
+        )
+
+    def col(rs, key):
+        return [r.get(key, np.nan) for r in rs]
+
+    lines = [f"# {study.id}: {study.description.strip()}", ""]
+    if study.published:
+        lines += [f"Published: {study.published.strip()}", ""]
+    reused = [
+        f"{r['condition']}/seed_{r['seed']}" for r in rows if r.get("iterations_run_now") == 0
+    ]
+    lines += [
+        f"Code: {_code_version()}. Seeds: "
+        + ", ".join(f"{c} {[r['seed'] for r in rs]}" for c, rs in by_cond.items())
+        + ". Mean ± SD (sample SD) over the runs of a condition; a single run has no SD."
+        + (
+            f" Runs finished before this command (none of their iterations ran now): "
+            f"{', '.join(reused)}."
+            if reused
+            else ""
+        ),
+    ]
+    differ = [
+        f"{r['condition']}/seed_{r['seed']}" for r in rows if r.get("task_matches_study") is False
+    ]
+    if differ:
+        lines.append(
+            "Runs whose task.yaml is not the task the study file gives them (compare "
+            f"task.yaml): {', '.join(differ)}."
+        )
+    lines += [
+        "",
+        "Learning (from `learning.csv`; final = mean over the last "
+        f"{study.final_window} iterations of the iteration's mean roll-out value):",
+        "",
+        "| condition | runs | iterations | final reward | last-iteration mean reward | "
+        "best roll-out | final distance (m) | final speed (m/s) | final CoT |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c, rs in by_cond.items():
+        its = sorted({int(r["iterations"]) for r in rs})
+        cells = [c, str(len(rs)), "/".join(map(str, its))]
+        cells += [
+            _fmt_runs(col(rs, key), digits)
+            for key, digits in (
+                ("final_reward", 3),
+                ("last_mean_reward", 3),
+                ("best_reward", 3),
+                ("final_distance", 3),
+                ("final_speed", 4),
+                ("final_cot", 3),
+            )
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    lengths = {c: min(len(x) for x in curves[c]["reward"]) for c in conds}
+    n_common = min(lengths.values())
+    if len(set(lengths.values())) > 1:
+        w = min(study.final_window, n_common)
+        lines += [
+            "",
+            f"At equal learning time (the runs differ in length): the mean over iterations "
+            f"{n_common - w}..{n_common - 1} (the last {w} that every run has) of the "
+            "iteration's mean roll-out value:",
+            "",
+            "| condition | runs | reward | distance (m) | speed (m/s) | CoT |",
+            "|---|---|---|---|---|---|",
+        ]
+        for c in conds:
+            cells = [c, str(len(by_cond[c]))]
+            for q, digits in (("reward", 3), ("distance", 3), ("speed", 4), ("cot", 3)):
+                runs = curves[c].get(q, [])
+                per_run = [analysis.nanmean(x[n_common - w : n_common]) for x in runs]
+                cells.append(_fmt_runs(per_run, digits))
+            lines.append("| " + " | ".join(cells) + " |")
+    if any("eval_reward" in r for r in rows):
+        lines += [
+            "",
+            f"Best policy (`policy.json`) evaluated in one roll-out at a plant step of "
+            f"{study.evaluate_time_step * 1e3:g} ms (distance after release: from the end of the "
+            "body hold to the end of the roll-out; speed and CoT over the reward window):",
+            "",
+            "| condition | runs | reward | distance after release (m) | speed (m/s) | CoT |",
+            "|---|---|---|---|---|---|",
+        ]
+        for c, rs in by_cond.items():
+            lines.append(
+                f"| {c} | {len(rs)} | {_fmt_runs(col(rs, 'eval_reward'))} | "
+                f"{_fmt_runs(col(rs, 'eval_distance_after_release'))} | "
+                f"{_fmt_runs(col(rs, 'eval_speed'), 4)} | {_fmt_runs(col(rs, 'eval_cot'))} |"
+            )
+    if reference is not None:
+        lines += [
+            "",
+            f"Reference policy `{reference['path']}` under the same reward and step: reward "
+            f"{reference['reward']:.3f} (80 %: {0.8 * reference['reward']:.3f}), distance after "
+            f"release {reference['distance_after_release']:.3f} m, speed "
+            f"{reference['speed']:.4f} m/s, CoT {reference['cot']:.3f}.",
+        ]
+    if logs:
+        n_log = min(len(c[1]) for c in logs)
+        mean_log = np.mean([c[1][:n_log] for c in logs], axis=0)
+        at_09 = analysis.first_reach(mean_log, 0.9)
+        lines += [
+            "",
+            f"Original learning logs ({len(logs)} runs, CoppeliaSim/Vortex, their own reward "
+            f"code): mean reward {mean_log[0]:.3f} at iteration 0, {mean_log[-1]:.3f} at "
+            f"iteration {n_log - 1}, {np.mean(mean_log[-study.final_window :]):.3f} over the "
+            f"last {study.final_window}; the mean first passes 0.9 at iteration "
+            f"{at_09 if at_09 is not None else 'never'}.",
+        ]
+    if study.reach_condition and study.reach_condition in by_cond:
+        rs0 = by_cond[study.reach_condition]
+        target, _, n_target = mean_sd(col(rs0, "final_reward"))
+        minutes = {
+            c: rs[0]["rollouts_per_iteration"] * rs[0]["rollout_duration"] / 60.0
+            for c, rs in by_cond.items()
+        }
+        result = analysis.reach(
+            {c: curves[c]["reward"] for c in conds}, target, minutes, study.final_window
+        )
+        lines += [
+            "",
+            f"Iterations (and simulated minutes: {minutes[study.reach_condition]:.2f} min per "
+            f"iteration, iteration 0 included) until the seed-mean of the iteration's mean "
+            f"reward first reaches the final reward of `{study.reach_condition}` "
+            f"({target:.3f}: the mean over its {n_target} run(s) of the mean over the last "
+            f"{study.final_window} iterations); reaching: the mean over that iteration and "
+            f"the next {study.final_window - 1} is at least it (one noisy iteration, or a start "
+            "above a falling curve, does not count); each seed's own first iteration last:",
+            "",
+            "| condition | iterations | simulated minutes | per seed (iterations) |",
+            "|---|---|---|---|",
+        ]
+        for c, res in result.items():
+            per_seed = ", ".join("—" if i is None else str(i) for i in res["per_seed"])
+            if res["iteration"] is None:
+                lines.append(
+                    f"| {c} | not reached in {res['iterations_compared']} | "
+                    f"> {res['minutes_compared']:.1f} | {per_seed} |"
+                )
+            else:
+                lines.append(f"| {c} | {res['iteration']} | {res['minutes']:.1f} | {per_seed} |")
+    lines += [
+        "",
+        "Figures: `learning_curves.png` (every condition's mean ± SD over seeds of the reward, "
+        "distance, speed and CoT per iteration), `<condition>/learning_curve.png` and "
+        "`<condition>/sub_rewards.png`; the curves as numbers in `curves.csv`.",
+    ]
+    path = out_dir / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _fig_dir(out_dir: Path, name: str) -> Path:
+    d = out_dir / name
+    d.mkdir(parents=True, exist_ok=True)
+    return d

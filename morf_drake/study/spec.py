@@ -48,13 +48,22 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
+from morf_drake.paths import studies_dir
+from morf_drake.scenario import (
+    ScenarioError,
+    ScenarioWarning,
+    _check_keys,
+    _dump_raw,
+    _parse_yaml,
+    dump_scenario,
+    resolve_scenario_path,
+    split_dotted_key,
+)
+from morf_drake.study.worker import load_point_scenario, scenario_file
+
 
 class StudyError(ValueError):
     """A study file or value a user can fix; the message names the key and the file."""
-
-
-class StudyWarning(UserWarning):
-    """A study file in a deprecated form that is still read; the message says what to write."""
 
 
 # --------------------------------------------------------------------------- schema
@@ -268,43 +277,28 @@ FIGURE_KINDS = ("curve", "bars", "timeseries")
 TABLE_KINDS = ("comparison", "curve", "knee", "summary")
 
 
-# --------------------------------------------------------------------------- key checks
+# --------------------------------------------------------------------------- typed reading
 
 
-def _check(raw, schema, path: str, source: str) -> None:
-    """Check raw YAML data against a dataclass schema; errors name the dotted key."""
-    if dataclasses.is_dataclass(schema):
-        if not isinstance(raw, dict):
-            raise StudyError(f"{source}: '{path or 'the document root'}' must be a mapping")
-        hints = typing.get_type_hints(schema)
-        names = [f.name for f in dataclasses.fields(schema)]
-        for key, value in raw.items():
-            dotted = f"{path}.{key}" if path else str(key)
-            if key not in names:
-                raise StudyError(
-                    f"{source}: unknown key '{dotted}'; allowed keys here: {', '.join(names)}"
-                )
-            _check(value, hints[key], dotted, source)
-    elif typing.get_origin(schema) is list:
-        if not isinstance(raw, list):
-            raise StudyError(f"{source}: '{path}' must be a list, got {raw!r}")
-        (item,) = typing.get_args(schema)
-        for i, value in enumerate(raw):
-            _check(value, item, f"{path}[{i}]", source)
-    elif schema is int:
-        if (
-            isinstance(raw, bool)
-            or not isinstance(raw, int | float)
-            or not float(raw).is_integer()
-        ):
-            raise StudyError(f"{source}: '{path}' must be an integer, got {raw!r}")
-    elif schema is float:
-        if isinstance(raw, bool) or not isinstance(raw, int | float):
-            raise StudyError(f"{source}: '{path}' must be a number, got {raw!r}")
-    elif schema is bool and not isinstance(raw, bool):
-        raise StudyError(f"{source}: '{path}' must be true or false, got {raw!r}")
-    elif schema is str and not isinstance(raw, str):
-        raise StudyError(f"{source}: '{path}' must be a string, got {raw!r}")
+def typed_from_raw(raw, schema, source: str, defaults=None):
+    """Raw study data read into ``schema`` (a dataclass) on top of ``defaults``.
+
+    Every key is checked first (unknown keys, wrong types: a
+    :class:`StudyError` naming the dotted key and ``source``); both kinds of
+    study file, and nothing else, are read through here.
+    """
+    try:
+        raw = _check_keys(raw, schema, "", source, defaults)
+    except ScenarioError as e:
+        raise StudyError(str(e)) from None
+    try:
+        return yaml_load_typed(
+            schema=schema,
+            data=_dump_raw(raw),
+            defaults=defaults if defaults is not None else schema(),
+        )
+    except (RuntimeError, ValueError, TypeError) as e:
+        raise StudyError(f"{source}: {e}") from None
 
 
 # --------------------------------------------------------------------------- dotted keys
@@ -312,8 +306,6 @@ def _check(raw, schema, path: str, source: str) -> None:
 
 def _split_key(key: str, source: str) -> list:
     """``a.b[2].c`` → ``['a', 'b', 2, 'c']`` (the scenario loader's dotted keys)."""
-    from morf_drake.scenario import ScenarioError, split_dotted_key
-
     try:
         return split_dotted_key(key.strip())
     except ScenarioError:
@@ -419,8 +411,6 @@ def parse_values(spec, what: str) -> list:
 def resolve_scenario_file(name: str, relative_to: Path | None = None) -> Path:
     """A scenario file relative to the study file, else as the command line takes it
     (a path, or a bundled scenario's name)."""
-    from morf_drake.scenario import resolve_scenario_path
-
     if relative_to is not None and not Path(name).is_absolute() and (relative_to / name).is_file():
         return relative_to / name
     return resolve_scenario_path(name)
@@ -443,9 +433,6 @@ def resolve_scenario_text(
 ) -> str:
     """Load a scenario (a file or bundled ``name``, or YAML ``text``) with ``overrides``
     through the scenario layer; return its resolved dump."""
-    from morf_drake.scenario import ScenarioWarning, dump_scenario
-    from morf_drake.study.worker import load_point_scenario, scenario_file
-
     if not name and not text:
         text = "{}\n"  # the schema's defaults, with the inline keys
     try:
@@ -496,108 +483,6 @@ def _normalise(raw: dict) -> dict:
     return raw
 
 
-def _flow(data) -> str:
-    return yaml.safe_dump(
-        data, default_flow_style=True, sort_keys=False, allow_unicode=True, width=10**6
-    ).strip()
-
-
-def _published_rows_of(table: dict, key: str, source: str) -> list[dict]:
-    """The ``report.published`` rows that say what an old ``published`` table said."""
-    # A resolved study.yaml of the old engine writes every table field (x, error,
-    # biases, metrics: unused by this kind).
-    allowed = {"kind", "metric", "by", "group_by", "order", "published"}
-    allowed |= {"x", "error", "biases", "metrics"}
-    for k in table:
-        if k not in allowed:
-            raise StudyError(
-                f"{source}: unknown key '{key}.{k}' (kind: published, deprecated); "
-                "write rows of report.published instead"
-            )
-    metric, by = table.get("metric", ""), table.get("by", "condition")
-    group_by = list(table.get("group_by") or [])
-    grouped = {"group_by": group_by} if group_by else {}
-    rows = []
-    if table.get("order"):
-        order = [str(x) for x in table["order"]]
-        rows.append(
-            {
-                "quantity": f"ordering of {metric} (highest first)",
-                "published": " > ".join(order),
-                "metric": metric,
-                "stat": "order",
-                "by": by,
-                "order": order,
-                **grouped,
-            }
-        )
-    for j, p in enumerate(table.get("published") or []):
-        if not isinstance(p, dict) or set(p) - {"condition", "group", "value", "source"}:
-            raise StudyError(
-                f"{source}: '{key}.published[{j}]' must be a mapping of condition, group, "
-                f"value, source; got {p!r}"
-            )
-        cond, group, value = p.get("condition", ""), p.get("group", ""), p.get("value", 0.0)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise StudyError(f"{source}: '{key}.published[{j}].value' must be a number")
-        where = [f"{by}={cond}"]
-        if group:
-            parts = [v.strip() for v in str(group).split(",")]
-            if len(parts) != len(group_by):
-                raise StudyError(
-                    f"{source}: '{key}.published[{j}].group' must give one value per "
-                    f"group_by column ({', '.join(group_by) or 'none'}), got {group!r}"
-                )
-            where += [f"{c}={v}" for c, v in zip(group_by, parts, strict=True)]
-        src = p.get("source", "")
-        rows.append(
-            {
-                "quantity": f"{metric}, {cond}" + (f" ({group})" if group else ""),
-                "published": f"{value:g}" + (f" ({src})" if src else ""),
-                "value": value,
-                "metric": metric,
-                "where": where,
-                "stat": "mean_sd",
-                **({} if group else grouped),
-            }
-        )
-    return rows
-
-
-def _migrate_published_tables(raw: dict, source: str) -> None:
-    """Old ``report.tables[i]`` of kind ``published`` → rows of ``report.published``.
-
-    Still read, with a :class:`StudyWarning` that gives the rows to write
-    instead. The old engine's resolved ``study.yaml`` wrote empty ``order`` and
-    ``published`` keys on every table; those are dropped.
-    """
-    report = raw.get("report")
-    if not isinstance(report, dict) or not isinstance(report.get("tables"), list):
-        return
-    keep, rows = [], []
-    for i, t in enumerate(report["tables"]):
-        if isinstance(t, dict) and t.get("kind") == "published":
-            key = f"report.tables[{i}]"
-            new = _published_rows_of(t, key, source)
-            rows += new
-            warnings.warn(
-                f"{source}: '{key}' (kind: published) is deprecated: published values and "
-                "orderings are rows of report.published; write instead, under "
-                f"report.published: {_flow(new)}",
-                StudyWarning,
-                stacklevel=4,
-            )
-            continue
-        if isinstance(t, dict):
-            for k in ("order", "published"):
-                if k in t and not t[k]:
-                    t.pop(k)
-        keep.append(t)
-    report["tables"] = keep
-    if rows:
-        report["published"] = list(report.get("published") or []) + rows
-
-
 def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
     """Check and read raw study data (see :func:`load_study`)."""
     if not isinstance(raw, dict):
@@ -606,17 +491,12 @@ def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
     base = raw.pop("base", None)
     try:
         _normalise(raw)
-        _migrate_published_tables(raw, source)
-        _check(raw, StudyFile, "", source)
+        typed = typed_from_raw(raw, StudyFile, source)
     except StudyError as e:
         msg = str(e).replace(
             "allowed keys here: description", "allowed keys here: base, description"
         )
         raise StudyError(msg if msg.startswith(source) else f"{source}: {msg}") from None
-    try:
-        typed = yaml_load_typed(schema=StudyFile, data=yaml.safe_dump(raw))
-    except (RuntimeError, ValueError, TypeError) as e:
-        raise StudyError(f"{source}: {e}") from None
     study = Study(**{f.name: getattr(typed, f.name) for f in dataclasses.fields(StudyFile)})
     validate_study(study, source)
     (name, text), overrides = _resolve_base(base, source, folder)
@@ -717,8 +597,6 @@ def validate_study(study: Study, source: str) -> Study:
 
 def resolve_study_path(name: str | Path) -> Path:
     """A study file as given, or the name of a bundled study (with or without .yaml)."""
-    from morf_drake.paths import studies_dir
-
     path = Path(name)
     text = str(name)
     if not path.is_file() and "/" not in text:
@@ -731,11 +609,12 @@ def resolve_study_path(name: str | Path) -> Path:
 
 
 def read_study_raw(path: str | Path) -> dict:
+    """A study file's raw data (either kind; an empty file is an empty mapping)."""
     path = resolve_study_path(path)
     try:
-        raw = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as e:
-        raise StudyError(f"{path}: not valid YAML: {e}") from None
+        raw = _parse_yaml(path.read_text(), str(path)) or {}
+    except ScenarioError as e:
+        raise StudyError(str(e)) from None
     if not isinstance(raw, dict):
         raise StudyError(f"{path}: the document root must be a mapping")
     return raw
@@ -777,6 +656,140 @@ _BlockDumper.add_representer(
 
 def dump_study(study: Study) -> str:
     return yaml.dump(study_to_raw(study), Dumper=_BlockDumper, sort_keys=False, allow_unicode=True)
+
+
+# --------------------------------------------------------------------------- learning studies
+
+
+class LearningStudyError(StudyError):
+    """A learning-study file or value a user can fix (names the key and the file)."""
+
+
+@dataclass
+class LearningCondition:
+    """A named set of task overrides (``dotted.key=value``) of a learning study."""
+
+    name: str = ""
+    set: list[str] = field(default_factory=list)
+
+
+@dataclass
+class LearningStudy:
+    """A learning study: one learning task under named conditions × seeds.
+
+    ``task``: a task file (relative to the study file) or a bundled task;
+    ``set``: task overrides for every condition; ``seeds``: the task seed of
+    each repetition; ``evaluate_time_step``: the plant step (s) of the
+    evaluation roll-out of each run's best policy; ``reach_condition``: the
+    condition whose final reward every condition is timed to reach;
+    ``final_window``: iterations the "final" values average over;
+    ``reference_policy``: a policy evaluated beside the runs;
+    ``reference_logs``: draw the original learning logs' curves;
+    ``published``: the published outcome, quoted in the report.
+    ``base_dir``, ``source``: the study file's folder and name (set on loading).
+    """
+
+    id: str = ""
+    description: str = ""
+    task: str = "base_walking"
+    set: list[str] = field(default_factory=list)
+    seeds: list[int] = field(default_factory=lambda: [1])
+    conditions: list[LearningCondition] = field(default_factory=list)
+    evaluate_time_step: float = 0.004
+    reach_condition: str = ""
+    reference_policy: str = ""
+    reference_logs: bool = False
+    final_window: int = 10
+    published: str = ""
+    base_dir: str = ""
+    source: str = field(default="", compare=False)
+
+
+#: Top-level keys only a learning study has (``study_kind``).
+LEARNING_KEYS = frozenset(f.name for f in dataclasses.fields(LearningStudy)) - frozenset(
+    f.name for f in dataclasses.fields(StudyFile)
+)
+#: Top-level keys only a simulation study has.
+SIMULATION_KEYS = frozenset(f.name for f in dataclasses.fields(StudyFile)) - frozenset(
+    f.name for f in dataclasses.fields(LearningStudy)
+) | {"base"}
+
+
+def study_kind(raw) -> str:
+    """``learning`` or ``simulation``: which kind of study the raw data describes.
+
+    A learning study has a key only learning studies have (``task``, ``id``,
+    ``set``, ...) or a list of ``seeds``, and none of a simulation study's own
+    (``base``, ``axes``, ``record``, ``report``, ``seed``).
+    """
+    if not isinstance(raw, dict) or raw.keys() & SIMULATION_KEYS:
+        return "simulation"
+    if raw.keys() & LEARNING_KEYS or isinstance(raw.get("seeds"), list):
+        return "learning"
+    return "simulation"
+
+
+def is_learning_study(path) -> bool:
+    """Whether ``path`` is a YAML file whose top level has ``conditions`` (not a task file)."""
+    p = Path(path)
+    if not p.is_file():
+        return False
+    try:
+        raw = yaml.safe_load(p.read_text())
+    except yaml.YAMLError:
+        return False
+    return isinstance(raw, dict) and "conditions" in raw
+
+
+def load_learning_study(path) -> LearningStudy:
+    """Read and check a learning-study file."""
+    path = Path(path)
+    source = str(path)
+    try:
+        raw = _parse_yaml(path.read_text(), source)
+    except ScenarioError as e:
+        raise LearningStudyError(str(e)) from None
+    try:
+        study = typed_from_raw(raw, LearningStudy, source, LearningStudy())
+    except StudyError as e:
+        raise LearningStudyError(str(e)) from None
+    study.base_dir, study.source = str(path.resolve().parent), source
+    names = [c.name for c in study.conditions]
+    if not names or any(not n for n in names) or len(set(names)) != len(names):
+        raise LearningStudyError(f"{source}: conditions must have unique, non-empty names")
+    if not study.seeds:
+        raise LearningStudyError(f"{source}: seeds must list at least one seed")
+    if study.reach_condition and study.reach_condition not in names:
+        raise LearningStudyError(
+            f"{source}: reach_condition must be one of {names}, got {study.reach_condition!r}"
+        )
+    if not 1 <= study.final_window <= 10000:
+        raise LearningStudyError(
+            f"{source}: final_window must be in [1, 10000] iterations, got {study.final_window!r}"
+        )
+    if not 1e-5 <= study.evaluate_time_step <= 1 / 60:
+        raise LearningStudyError(
+            f"{source}: evaluate_time_step must be in [1e-05, 1/60] s, "
+            f"got {study.evaluate_time_step!r}"
+        )
+    return study
+
+
+def select_conditions(study: LearningStudy, names, label: str = "conditions") -> LearningStudy:
+    """Keep only the conditions called ``names`` (in the study's order); returns ``study``.
+
+    An empty ``names`` or a name the study does not have is a
+    :class:`LearningStudyError` naming ``label`` (e.g. the option ``--conditions``)
+    and the study's condition names.
+    """
+    allowed = [c.name for c in study.conditions]
+    names = list(names)
+    unknown = [n for n in names if n not in allowed]
+    if unknown or not names:
+        what = f" (unknown: {', '.join(map(repr, unknown))})" if unknown else ""
+        raise LearningStudyError(f"{label}: choose from {allowed}, got {names!r}{what}")
+    study.conditions = [c for c in study.conditions if c.name in names]
+    return study
 
 
 # --------------------------------------------------------------------------- points

@@ -26,6 +26,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from morf_drake.learning.figures import stack_curves
+from morf_drake.sample_stats import format_mean_sd, mean_sd
+
 # --------------------------------------------------------------------------- tables
 
 
@@ -44,7 +47,8 @@ def ok_rows(table) -> dict[str, np.ndarray]:
     return {k: v[keep] for k, v in cols.items()}
 
 
-def _float(a) -> np.ndarray:
+def as_float(a) -> np.ndarray:
+    """A column as floats (NaN where a value is not a number)."""
     out = np.empty(len(a))
     for i, v in enumerate(a):
         try:
@@ -81,19 +85,12 @@ class Curve:
     samples: dict[str, list[np.ndarray]] = field(default_factory=dict)
 
 
-def _mean_sd(v: np.ndarray) -> tuple[float, float, int]:
-    v = v[np.isfinite(v)]
-    if v.size == 0:
-        return float("nan"), float("nan"), 0
-    return float(np.mean(v)), float(np.std(v, ddof=1)) if v.size > 1 else 0.0, int(v.size)
-
-
 def curves(table, x: str, quantities: Sequence[str], group_by: Sequence[str] = ()) -> list[Curve]:
     """Mean ± SD over seeds of ``quantities`` per value of column ``x``, per group."""
     cols = ok_rows(table)
     if x not in cols:
         raise KeyError(f"no column {x!r} in the table; columns: {sorted(cols)}")
-    xs = _float(cols[x])
+    xs = as_float(cols[x])
     keys = _keys(cols, group_by)
     out = []
     for g in sorted(set(keys), key=lambda k: tuple(map(str, k))):
@@ -103,9 +100,9 @@ def curves(table, x: str, quantities: Sequence[str], group_by: Sequence[str] = (
         for q in quantities:
             if q not in cols:
                 raise KeyError(f"no column {q!r} in the table; columns: {sorted(cols)}")
-            y = _float(cols[q])
+            y = as_float(cols[q])
             samples = [y[rows & (xs == xv)] for xv in gx]
-            stats = [_mean_sd(s) for s in samples]
+            stats = [mean_sd(s, single_sd=0.0) for s in samples]
             c.mean[q] = np.array([s[0] for s in stats])
             c.sd[q] = np.array([s[1] for s in stats])
             c.n[q] = np.array([s[2] for s in stats])
@@ -457,7 +454,7 @@ class Comparison:
         u = f" ({unit})" if unit else ""
         lines = [f"| condition | {self.metric}{u} mean ± SD | n |", "|---|---|---|"]
         for s in self.stats:
-            lines.append(f"| {s.name} | {s.mean:{fmt}} ± {s.sd:{fmt}} | {s.n} |")
+            lines.append(f"| {s.name} | {format_mean_sd(s.mean, s.sd, fmt=fmt)} | {s.n} |")
         lines.append("")
         lines.append(f"Ordering (ascending): {self.ordering_text()}")
         for a, b, w, mw in self.tests:
@@ -476,7 +473,7 @@ def compare(
     for name in (metric, by):
         if name not in cols:
             raise KeyError(f"no column {name!r} in the table; columns: {sorted(cols)}")
-    y = _float(cols[metric])
+    y = as_float(cols[metric])
     conds = np.asarray(cols[by]).astype(str)
     keys = _keys(cols, group_by)
     out = []
@@ -487,7 +484,7 @@ def compare(
         for name in names:
             v = y[rows & (conds == name)]
             v = v[np.isfinite(v)]
-            m, sd, n = _mean_sd(v)
+            m, sd, n = mean_sd(v, single_sd=0.0)
             stats.append(ConditionStats(name, m, sd, n, v))
         ranked = sorted([s for s in stats if s.n], key=lambda s: (s.mean, s.name))
         tests = [
@@ -499,4 +496,80 @@ def compare(
                 metric, dict(zip(group_by, g, strict=True)), stats, [s.name for s in ranked], tests
             )
         )
+    return out
+
+
+# --------------------------------------------------------------------------- learning curves
+
+
+def nanmean(values) -> float:
+    """The mean of the finite values (NaN when there is none)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if v.size else float("nan")
+
+
+def pooled_cot(power, speed, cot) -> float:
+    """The CoT of a set of roll-outs: their mean power over m·g times their mean speed.
+
+    Energy per distance, not the mean of their CoTs (which one near-standing
+    roll-out's tiny speed dominates). m·g is recovered from the roll-outs'
+    own CoT = P / (m g v) (the same robot in every row); NaN when no roll-out
+    has a CoT or the mean speed is not forward (≤ 1e-6 m/s, as ``gait_metrics``).
+    """
+    power, speed, cot = (np.asarray(x, dtype=float) for x in (power, speed, cot))
+    ok = np.isfinite(cot) & np.isfinite(power) & np.isfinite(speed) & (cot != 0)
+    v = nanmean(speed)
+    if not ok.any() or not v > 1e-6:
+        return float("nan")
+    mg = float(np.median(power[ok] / (cot[ok] * speed[ok])))
+    return nanmean(power) / (mg * v)
+
+
+def first_reach(curve, target: float, window: int = 1) -> int | None:
+    """The first index i from which ``curve`` averages at least ``target`` (None: never).
+
+    ``window`` 1: the first value ≥ ``target``. A longer window asks the mean of
+    ``curve[i : i + window]`` to reach it (only full windows count), so neither
+    one noisy iteration nor a start above a falling curve counts as reaching a
+    level the learning holds (a ``1e-12`` tolerance lets a curve reach the mean
+    of its own last window).
+    """
+    c = np.asarray(curve, dtype=float)
+    w = max(1, int(window))
+    if len(c) < w:
+        return None
+    means = np.convolve(c, np.ones(w) / w, mode="valid") if w > 1 else c
+    hit = np.flatnonzero(means >= target - 1e-12 * max(1.0, abs(target)))
+    return int(hit[0]) if hit.size else None
+
+
+def reach(
+    curves: dict[str, list[np.ndarray]],
+    target: float,
+    minutes_per_iteration: dict[str, float],
+    window: int = 1,
+) -> dict[str, dict]:
+    """Per condition: when its seed-mean reward curve (and each seed's) first reaches ``target``.
+
+    Reaching is :func:`first_reach` with ``window``.
+
+    ``curves``: condition → one per-iteration mean-reward curve per seed (the
+    seed-mean is over the iterations every seed ran). Returns condition →
+    ``{"iteration", "minutes", "per_seed", "iterations_compared"}``, where
+    ``minutes`` is the simulated time of the roll-outs of iterations 0..iteration
+    (None when not reached).
+    """
+    out = {}
+    for name, cs in curves.items():
+        _, mean, _, _ = stack_curves(cs)
+        it = first_reach(mean, target, window)
+        per_it = minutes_per_iteration[name]
+        out[name] = {
+            "iteration": it,
+            "minutes": None if it is None else (it + 1) * per_it,
+            "per_seed": [first_reach(c, target, window) for c in cs],
+            "iterations_compared": len(mean),
+            "minutes_compared": len(mean) * per_it,
+        }
     return out

@@ -1,4 +1,8 @@
-"""The result store: ``results.csv`` written as points finish, units, provenance, time series.
+"""The result store: the tables of a study folder, provenance, time series.
+
+A simulation study keeps ``results.csv`` (:class:`ResultStore`), written as
+points finish; a learning study ``summary.csv`` (one row per learning run,
+:func:`write_summary_csv`) and ``curves.csv`` (:func:`write_curves_csv`).
 
 Layout of an output folder::
 
@@ -27,7 +31,12 @@ import os
 import platform
 import sys
 from datetime import UTC, datetime
+from importlib import metadata
 from pathlib import Path
+
+import numpy as np
+
+from morf_drake.learning.figures import stack_curves
 
 #: Columns every row has, in this order (axis keys follow ``condition``).
 LEADING = ("index", "point_id", "condition")
@@ -159,8 +168,6 @@ def write_timeseries(out_dir: Path, point_id: str, data: bytes) -> Path:
 
 
 def versions() -> dict[str, str]:
-    from importlib import metadata
-
     out = {"python": platform.python_version()}
     for dist in ("morf-drake", "drake", "numpy", "dask", "distributed", "pandas"):
         try:
@@ -191,8 +198,6 @@ def read_results(path: str | Path) -> dict:
 
     With pandas installed, ``pandas.read_csv(path)`` reads the same file.
     """
-    import numpy as np
-
     path = Path(path)
     if path.is_dir():
         path = path / RESULTS
@@ -212,3 +217,33 @@ def read_results(path: str | Path) -> dict:
         except ValueError:
             out[name] = np.array(vals, dtype=object)
     return out
+
+
+def write_summary_csv(path: Path, rows: list[dict]) -> None:
+    """A learning study's ``summary.csv``: one row per run, the columns of every row.
+
+    Floats are written with Python's shortest round-trip ``repr``; a key a row
+    lacks is empty.
+    """
+    cols = list(dict.fromkeys(k for r in rows for k in r))
+    with Path(path).open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in r.items()})
+
+
+def write_curves_csv(path: Path, curves: dict[str, dict[str, list[np.ndarray]]]) -> None:
+    """A learning study's ``curves.csv``: mean and sample SD over runs per iteration.
+
+    ``curves``: condition → quantity → one per-iteration curve per run (over
+    the iterations every run has, :func:`morf_drake.learning.figures.stack_curves`).
+    """
+    with Path(path).open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["condition", "quantity", "iteration", "runs", "mean", "sd"])
+        for cond, per_q in curves.items():
+            for q, cs in per_q.items():
+                its, mean, sd, n = stack_curves(cs)
+                for i, m, s in zip(its, mean, sd, strict=True):
+                    w.writerow([cond, q, int(i), n, repr(float(m)), repr(float(s))])

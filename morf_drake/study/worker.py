@@ -43,6 +43,15 @@ from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
+from pydrake.systems.primitives import ConstantVectorSource
+
+from morf_drake.build import forward_model_delay_steps
+from morf_drake.measures import measure_frequency, upward_crossings
+from morf_drake.metrics import summarize, time_to_adapt
+from morf_drake.run import simulate
+from morf_drake.scenario import ScenarioError, ScenarioWarning, load_scenario
+from morf_drake.systems.learners import LearnerParameters
+from morf_drake.timing import CONTROL_PERIOD
 
 #: Derived per-point quantities and their units (see :func:`derived_quantities`).
 DERIVED = {
@@ -100,8 +109,6 @@ def mechanism(scenario) -> str:
 
 def learner_bias(scenario) -> float:
     """β the learner uses: the scenario's, else its parameter set's."""
-    from morf_drake.systems.learners import LearnerParameters
-
     adapt = scenario.controller.adaptation
     bias = adapt.bias
     # A schema with a ``mechanism`` field marks "the set's own" with −1; one
@@ -148,8 +155,6 @@ def _system(diagram, name: str):
 
 def _logged_constant(built, column: str):
     """The ConstantVectorSource feeding the log of ``column`` (NA's φ), if any."""
-    from pydrake.systems.primitives import ConstantVectorSource
-
     sinks = [sink for names, sink in built.logs if names == [column]]
     if not sinks:
         return None
@@ -234,8 +239,6 @@ def _built_for(scenario, reuse: bool):
 
 def simulate_point(scenario, reuse: bool = True) -> tuple[dict, object]:
     """Simulate ``scenario`` (reusing a cached Diagram when possible); (table, built)."""
-    from morf_drake.run import simulate
-
     built, reused = _built_for(scenario, reuse)
     if not reused:
         return simulate(built), built
@@ -270,10 +273,6 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     time is the first time after which φ stays in the window's band
     [min, max] widened by 5 % of the window's mean φ on each side.
     """
-    from morf_drake.build import forward_model_delay_steps
-    from morf_drake.measures import measure_frequency, upward_crossings
-    from morf_drake.timing import CONTROL_PERIOD
-
     t = np.asarray(table["time"], dtype=float)
     span = t[-1] - t[0] if t.size else 0.0
     w = window if window > 0 else 0.5 * span
@@ -323,9 +322,6 @@ def event_quantities(table: dict, scenario, perturbation_times) -> dict[str, tup
     ``learner_time_to_adapt``: seconds after the learner starts until φ stays
     within 5 % of interval 0's end value (:func:`morf_drake.metrics.time_to_adapt`).
     """
-    from morf_drake.metrics import time_to_adapt
-    from morf_drake.timing import CONTROL_PERIOD
-
     if "phi" not in table:
         return {}
     t = np.asarray(table["time"], dtype=float)
@@ -413,8 +409,6 @@ _TEMP_SOURCE = re.compile(r"\S*morf-drake-study-[0-9a-f]+\.yaml(?: \(with --set\
 
 def load_point_scenario(path: Path, overrides: list[str]):
     """``load_scenario(path, overrides)``; errors without the temp file's name."""
-    from morf_drake.scenario import ScenarioError, load_scenario
-
     try:
         return load_scenario(path, list(overrides))
     except ScenarioError as e:
@@ -430,9 +424,6 @@ def run_task(task: dict) -> dict:
     """Run one point; returns {"row": {...}, "units": {...}, "timeseries": bytes | None,
     "warnings": [...]} (the point scenario's values without effect, e.g. an event after
     its end: the engine shows each once per condition)."""
-    from morf_drake.metrics import summarize
-    from morf_drake.scenario import ScenarioWarning
-
     t0 = time.perf_counter()
     notes: list[str] = []
     row: dict = {"status": "ok", "error": ""}

@@ -70,7 +70,8 @@ def test_learn_conditions_needs_a_study_file(tmp_path, capsys):
 
 def test_report_of_the_named_conditions_only(tmp_path, capsys):
     from morf_drake.learning.task import dump_task
-    from morf_drake.study.learning import condition_task, load_learning_study
+    from morf_drake.study.learning import condition_task
+    from morf_drake.study.spec import load_learning_study
 
     study, out = _study(tmp_path), tmp_path / "out"
     for cond in load_learning_study(study).conditions:

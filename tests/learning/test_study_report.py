@@ -6,19 +6,20 @@ import numpy as np
 import pytest
 
 from morf_drake.learning.figures import stack_curves
+from morf_drake.sample_stats import mean_sd
 from morf_drake.study.learning import (
-    LearningCondition,
-    LearningStudy,
-    LearningStudyError,
-    first_reach,
-    load_learning_study,
-    mean_sd,
-    reach,
     run_learning_study,
     run_summary,
     study_curves,
     write_study_report,
 )
+from morf_drake.study.spec import (
+    LearningCondition,
+    LearningStudy,
+    LearningStudyError,
+    load_learning_study,
+)
+from morf_drake.study.statistics import first_reach, reach
 
 COLUMNS = ["iteration", "index", "sigma", "reward", "distance", "w_distance", "speed"]
 COLUMNS += ["power", "cot", "status", "error", "wall_time"]
@@ -61,7 +62,7 @@ def test_run_summary_final_window_best_and_metrics(tmp_path):
 
 
 def test_pooled_cot_is_energy_per_distance_not_a_mean_of_ratios():
-    from morf_drake.study.learning import pooled_cot
+    from morf_drake.study.statistics import pooled_cot
 
     # m g = 10 N: a walking roll-out (CoT 1) and a near-standing one (CoT 50).
     power, speed = np.array([1.0, 0.5]), np.array([0.1, 0.001])
@@ -203,7 +204,7 @@ def test_report_from_existing_folders_without_learning(tmp_path):
         "conditions:\n  - {name: a, set: [encoding=indirect]}\n"
         "  - {name: b, set: [encoding=direct]}\n"
     )
-    from morf_drake.study.learning import load_learning_study as load
+    from morf_drake.study.spec import load_learning_study as load
 
     study = load(p)
     out = tmp_path / "out"

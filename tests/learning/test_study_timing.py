@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 from test_study_report import write_run
 
-from morf_drake.study.learning import LearningStudyError, run_timing
+from morf_drake.study.learning import run_timing
+from morf_drake.study.spec import LearningStudyError
 
 BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "learning_run_timing.py"
 TASK = """\

@@ -6,7 +6,8 @@ from pathlib import Path
 import pytest
 
 from morf_drake.paths import reference_dir
-from morf_drake.study.learning import load_learning_study, run_learning_study
+from morf_drake.study.learning import run_learning_study
+from morf_drake.study.spec import load_learning_study
 
 STUDIES = Path(__file__).resolve().parents[2] / "studies"
 SHORT = [

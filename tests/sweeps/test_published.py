@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from morf_drake.study.report import _published_table, published_value
-from morf_drake.study.spec import PublishedRow, StudyError, StudyWarning, study_from_raw
+from morf_drake.study.report import published_table, published_value
+from morf_drake.study.spec import PublishedRow, StudyError, study_from_raw
 
 
 def _table():
@@ -57,7 +57,7 @@ def test_table_gives_ours_minus_published_and_marks_missing_columns():
         ),
         PublishedRow(quantity="absent", metric="no_such_column"),
     ]
-    md = _published_table(t, rows, {"final_phi": "rad/step"})
+    md = published_table(t, rows, {"final_phi": "rad/step"})
     mean_line = next(x for x in md.splitlines() if x.startswith("| mean |"))
     assert "0.29 (range 0.28–0.3) rad/step" in mean_line and "+0.02 (+7 %)" in mean_line
     assert "| absent |  | n/a (" in md
@@ -109,7 +109,7 @@ def test_an_order_row_per_group_tests_neighbours_and_says_whether_it_agrees():
         order=["NA", "DL", "DIL"],
         group_by=["robot.name"],
     )
-    md = _published_table(_mechanisms(), [row], {})
+    md = published_table(_mechanisms(), [row], {})
     a = next(x for x in md.splitlines() if x.startswith("| ordering, A |"))
     b = next(x for x in md.splitlines() if x.startswith("| ordering, B |"))
     assert "| NA > DL > DIL |" in a and "same order: **yes**" in a and "| 9 |" in a
@@ -121,7 +121,7 @@ def test_an_order_row_per_group_tests_neighbours_and_says_whether_it_agrees():
     assert n == 18 and v == 0.0  # pooled means: DIL 3.0 > NA 2.5 > DL 2.0
     # Only one of the published names present: no verdict.
     row.where = ["condition=DIL"]
-    line = _published_table(_mechanisms(), [row], {}).splitlines()[-1]
+    line = published_table(_mechanisms(), [row], {}).splitlines()[-1]
     assert "missing: NA, DL" in line and "n/a (fewer than two" in line
 
 
@@ -135,7 +135,7 @@ def test_values_split_by_group_and_bad_order_rows_are_refused():
         stat="mean_sd",
         group_by=["robot.name"],
     )
-    md = _published_table(_mechanisms(), [row], {"amplitude_error": "rad"})
+    md = published_table(_mechanisms(), [row], {"amplitude_error": "rad"})
     assert "| DIL error, A | 0.5 | 1 ± 0.01 rad | +0.5 (+100 %) | 3 |" in md
     assert "| DIL error, B | 0.5 | 5 ± 0.01 rad | +4.5 (+900 %) | 3 |" in md
     base = {"base": {"duration": 1.0}}
@@ -147,48 +147,13 @@ def test_values_split_by_group_and_bad_order_rows_are_refused():
         study_from_raw({**base, **bad}, "s.yaml")
 
 
-def test_the_old_published_table_is_read_as_rows_with_a_deprecation_warning():
-    old = {
-        "kind": "published",
-        "metric": "amplitude_error",
-        "group_by": ["robot.name"],
-        # The old engine's resolved study.yaml also wrote the fields this kind ignores.
-        **{"x": "", "error": "amplitude_error", "biases": [], "metrics": []},
-        "order": ["NA", "DL", "DIL"],
-        "published": [
-            {"condition": "DIL", "value": 0.5, "source": "Paper I"},
-            {"condition": "NA", "group": "B", "value": 2.0},
-        ],
-    }
-    raw = {
-        "base": {"duration": 1.0},
-        "report": {"tables": [{"kind": "comparison", "metric": "x"}, old]},
-    }
-    with pytest.warns(
-        StudyWarning,
-        match=r"'report.tables\[1\]' \(kind: published\) is deprecated.*"
-        r"report.published: \[\{quantity",
-    ):
-        study = study_from_raw(raw, "s.yaml")
-    assert [t.kind for t in study.report.tables] == ["comparison"]
-    order, dil, na = study.report.published
-    assert order.stat == "order" and order.order == ["NA", "DL", "DIL"]
-    assert order.group_by == ["robot.name"]
-    assert (dil.where, dil.value, dil.group_by) == (["condition=DIL"], 0.5, ["robot.name"])
-    assert dil.published == "0.5 (Paper I)"
-    assert (na.where, na.group_by) == (["condition=NA", "robot.name=B"], [])
-    md = _published_table(_mechanisms(), study.report.published, {})
-    assert "same order: **yes**" in md and "| amplitude_error, NA (B) | 2 | 2 ± 0.01 |" in md
-    # The old engine's resolved study.yaml carried empty order/published keys on every table.
-    raw = {
-        "base": {"duration": 1.0},
-        "report": {
-            "tables": [{"kind": "comparison", "metric": "x", "order": [], "published": []}]
-        },
-    }
-    assert study_from_raw(raw, "s.yaml").report.tables[0].metric == "x"
-    bad = {**old, "published": [{"condition": "NA", "group": "B, C", "value": 1.0}]}
-    with pytest.raises(
-        StudyError, match=r"report.tables\[0\].published\[0\].group' must give one value"
-    ):
-        study_from_raw({"base": {"duration": 1.0}, "report": {"tables": [bad]}}, "s.yaml")
+def test_the_old_published_table_form_is_refused_naming_the_key():
+    # Published values and orderings are rows of report.published; a table of
+    # kind "published" is no table kind.
+    raw = {"base": {"duration": 1.0}, "report": {"tables": [{"kind": "published", "metric": "x"}]}}
+    with pytest.raises(StudyError, match=r"'report.tables\[0\].kind' must be one of"):
+        study_from_raw(raw, "s.yaml")
+    old = {"kind": "comparison", "metric": "x", "order": ["NA", "DL"]}
+    raw = {"base": {"duration": 1.0}, "report": {"tables": [old]}}
+    with pytest.raises(StudyError, match=r"unknown key 'report.tables\[0\].order'"):
+        study_from_raw(raw, "s.yaml")
