@@ -52,16 +52,16 @@ def test_out_of_range_values_fail_with_key_and_range_and_the_rest_complete(tmp_p
 
 
 def test_a_point_whose_run_raises_is_recorded_and_the_study_goes_on(tmp_path, monkeypatch):
-    import morf_drake.run
+    from morf_drake.study import worker
 
-    real = morf_drake.run.simulate
+    real = worker.simulate
 
     def simulate(built, *args, **kw):
         if built.scenario.controller.phi0 == 0.3:
             raise RuntimeError("the plant could not be finalized")
         return real(built, *args, **kw)
 
-    monkeypatch.setattr(morf_drake.run, "simulate", simulate)
+    monkeypatch.setattr(worker, "simulate", simulate)
     rc = _sweep(
         tmp_path,
         "sled_light_dil",
