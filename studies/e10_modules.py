@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from morf_drake import executors
 from morf_drake.learning.module_eval import (
     ModuleTrials,
     roll_reduction,
@@ -48,7 +49,7 @@ from morf_drake.learning.task import load_task, rollout_scenario
 from morf_drake.learning.train import read_learning_csv
 from morf_drake.policy.files import read_policy
 from morf_drake.robots.scenes import random_heights
-from morf_drake.scenario import dump_scenario
+from morf_drake.scenario import dump_scenario, scenario_from_yaml
 
 #: The learning.csv column that tracks each module's outcome, and its label.
 OUTCOME_COLUMN = {
@@ -119,8 +120,6 @@ _TRIALS: dict = {}
 
 def run_trial(job: dict) -> dict:
     """One trial (a worker builds each run's Diagram once)."""
-    from morf_drake.scenario import scenario_from_yaml
-
     st = job["setup"]
     key = (st["module"], st["scenario"], st["environment"], st["height"], tuple(st["signs"]))
     if key not in _TRIALS:
@@ -153,8 +152,6 @@ def run_trial(job: dict) -> dict:
 
 def evaluate_runs(runs: list[Path], args) -> list[dict]:
     """All trials of all runs (base-alone trials shared by runs with the same base and terrain)."""
-    from morf_drake import executors
-
     setups = [_setup(run, args) for run in runs]
     seeds = list(range(args.trials))
     heights = (

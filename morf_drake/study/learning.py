@@ -71,6 +71,8 @@ from morf_drake.study.store import write_curves_csv, write_summary_csv
 
 
 def condition_task(study: LearningStudy, condition: LearningCondition, seed: int, extra=()):
+    """The learning task of one trial: the study's task with its ``set``, the condition's
+    ``set``, ``extra`` overrides and ``seed``; paths relative to the study file."""
     task_ref = study.task
     if study.base_dir and not Path(task_ref).is_absolute() and "/" in task_ref:
         task_ref = str(Path(study.base_dir) / task_ref)

@@ -1,4 +1,11 @@
-"""Study files: a base scenario, axes over dotted scenario keys, seeds and conditions.
+"""Study files of both kinds, read by one loader: simulation studies and learning studies.
+
+A *simulation study* (:class:`Study`, :func:`load_study`) is a base scenario,
+axes over dotted scenario keys, seeds and conditions; a *learning study*
+(:class:`LearningStudy`, :func:`load_learning_study`) is a learning task,
+conditions and a list of seeds (see :mod:`morf_drake.study.learning`).
+:func:`study_kind` tells them apart; both are checked key by key by
+:func:`typed_from_raw`. The rest of this docstring is about simulation studies.
 
 A study file is YAML read into the typed dataclasses below with
 ``pydrake.common.yaml.yaml_load_typed``; every key is checked first, so an

@@ -1,4 +1,4 @@
-"""Analysis of study tables: frequency–tracking-error curves, the knee, φ*(β), comparisons.
+"""Statistics over study tables: frequency–tracking-error curves, the knee, φ*(β), comparisons.
 
 Every function takes "a table": a mapping from column name to a 1-D array
 (``morf_drake.study.store.read_results``) or a pandas DataFrame. Only
@@ -16,6 +16,12 @@ numpy and the standard library are used. Rows whose ``status`` is not
   :func:`predicted_set_point`), with the same bootstrap.
 * :func:`compare` — mean ± SD per condition, the ordering, and Welch's
   t-test (and Mann–Whitney's U) between neighbours in the ordering.
+* learning studies' curves: :func:`pooled_cot` (the CoT of a set of
+  roll-outs), :func:`first_reach` and :func:`reach` (when a seed-mean learning
+  curve first reaches a level).
+
+Every mean ± SD is :func:`morf_drake.sample_stats.mean_sd` (SD 0 for a
+single trial in these tables).
 """
 
 from __future__ import annotations

@@ -250,7 +250,7 @@ def simulate_point(scenario, reuse: bool = True) -> tuple[dict, object]:
 # --------------------------------------------------------------------------- derived
 
 
-def _cycle_amplitude(t, y, cycle_starts) -> float:
+def cycle_amplitude(t, y, cycle_starts) -> float:
     """Mean over whole cycles of half the peak-to-peak value (SPEC 2.3)."""
     if len(cycle_starts) < 2:
         return 0.5 * float(np.max(y) - np.min(y))
@@ -289,8 +289,8 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     pos, tgt = table.get(f"position_{joint}"), table.get(f"target_{joint}")
     if pos is not None and tgt is not None and m.sum() >= 3:
         pos, tgt = np.asarray(pos), np.asarray(tgt)
-        a_s = _cycle_amplitude(t[m], pos[m], starts)
-        a_t = _cycle_amplitude(t[m], tgt[m], starts)
+        a_s = cycle_amplitude(t[m], pos[m], starts)
+        a_t = cycle_amplitude(t[m], tgt[m], starts)
         out["sensor_amplitude"], out["target_amplitude"] = a_s, a_t
         out["amplitude_error"] = g * a_t - a_s
         period = float(np.median(np.diff(t))) if t.size > 1 else CONTROL_PERIOD
