@@ -287,6 +287,14 @@ TABLE_KINDS = ("comparison", "curve", "knee", "summary")
 # --------------------------------------------------------------------------- typed reading
 
 
+def parse_study_text(text: str, source: str):
+    """The raw data of a study file's text (None if empty); duplicate keys are refused."""
+    try:
+        return _parse_yaml(text, source)
+    except ScenarioError as e:
+        raise StudyError(str(e)) from None
+
+
 def typed_from_raw(raw, schema, source: str, defaults=None):
     """Raw study data read into ``schema`` (a dataclass) on top of ``defaults``.
 
@@ -618,10 +626,7 @@ def resolve_study_path(name: str | Path) -> Path:
 def read_study_raw(path: str | Path) -> dict:
     """A study file's raw data (either kind; an empty file is an empty mapping)."""
     path = resolve_study_path(path)
-    try:
-        raw = _parse_yaml(path.read_text(), str(path)) or {}
-    except ScenarioError as e:
-        raise StudyError(str(e)) from None
+    raw = parse_study_text(path.read_text(), str(path)) or {}
     if not isinstance(raw, dict):
         raise StudyError(f"{path}: the document root must be a mapping")
     return raw
@@ -753,10 +758,7 @@ def load_learning_study(path) -> LearningStudy:
     path = Path(path)
     source = str(path)
     try:
-        raw = _parse_yaml(path.read_text(), source)
-    except ScenarioError as e:
-        raise LearningStudyError(str(e)) from None
-    try:
+        raw = parse_study_text(path.read_text(), source)
         study = typed_from_raw(raw, LearningStudy, source, LearningStudy())
     except StudyError as e:
         raise LearningStudyError(str(e)) from None
