@@ -31,10 +31,14 @@ from pathlib import Path
 
 import numpy as np
 
-from morf_drake.build import build_scenario
+from morf_drake.build import build_scenario, forward_model_delay_steps
 from morf_drake.context_values import mechanism, set_context_values, structure_key
+from morf_drake.measures import measure_frequency, upward_crossings
+from morf_drake.metrics import summarize, time_to_adapt
 from morf_drake.runner import RunnerCache
+from morf_drake.scenario import ScenarioError, ScenarioWarning, load_scenario
 from morf_drake.simulation import simulate
+from morf_drake.timing import CONTROL_PERIOD
 
 #: Derived per-point quantities and their units (see :func:`derived_quantities`).
 DERIVED = {
@@ -83,7 +87,7 @@ def simulate_point(scenario, reuse: bool = True) -> tuple[dict, object]:
 # --------------------------------------------------------------------------- derived
 
 
-def _cycle_amplitude(t, y, cycle_starts) -> float:
+def cycle_amplitude(t, y, cycle_starts) -> float:
     """Mean over whole cycles of half the peak-to-peak value (SPEC 2.3)."""
     if len(cycle_starts) < 2:
         return 0.5 * float(np.max(y) - np.min(y))
@@ -106,10 +110,6 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     time is the first time after which φ stays in the window's band
     [min, max] widened by 5 % of the window's mean φ on each side.
     """
-    from morf_drake.build import forward_model_delay_steps
-    from morf_drake.measures import measure_frequency, upward_crossings
-    from morf_drake.timing import CONTROL_PERIOD
-
     t = np.asarray(table["time"], dtype=float)
     span = t[-1] - t[0] if t.size else 0.0
     w = window if window > 0 else 0.5 * span
@@ -126,8 +126,8 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     pos, tgt = table.get(f"position_{joint}"), table.get(f"target_{joint}")
     if pos is not None and tgt is not None and m.sum() >= 3:
         pos, tgt = np.asarray(pos), np.asarray(tgt)
-        a_s = _cycle_amplitude(t[m], pos[m], starts)
-        a_t = _cycle_amplitude(t[m], tgt[m], starts)
+        a_s = cycle_amplitude(t[m], pos[m], starts)
+        a_t = cycle_amplitude(t[m], tgt[m], starts)
         out["sensor_amplitude"], out["target_amplitude"] = a_s, a_t
         out["amplitude_error"] = g * a_t - a_s
         period = float(np.median(np.diff(t))) if t.size > 1 else CONTROL_PERIOD
@@ -159,9 +159,6 @@ def event_quantities(table: dict, scenario, perturbation_times) -> dict[str, tup
     ``learner_time_to_adapt``: seconds after the learner starts until φ stays
     within 5 % of interval 0's end value (:func:`morf_drake.metrics.time_to_adapt`).
     """
-    from morf_drake.metrics import time_to_adapt
-    from morf_drake.timing import CONTROL_PERIOD
-
     if "phi" not in table:
         return {}
     t = np.asarray(table["time"], dtype=float)
@@ -249,8 +246,6 @@ _TEMP_SOURCE = re.compile(r"\S*morf-drake-study-[0-9a-f]+\.yaml(?: \(with --set\
 
 def load_point_scenario(path: Path, overrides: list[str]):
     """``load_scenario(path, overrides)``; errors without the temp file's name."""
-    from morf_drake.scenario import ScenarioError, load_scenario
-
     try:
         return load_scenario(path, list(overrides))
     except ScenarioError as e:
@@ -266,9 +261,6 @@ def run_task(task: dict) -> dict:
     """Run one point; returns {"row": {...}, "units": {...}, "timeseries": bytes | None,
     "warnings": [...]} (the point scenario's values without effect, e.g. an event after
     its end: the engine shows each once per condition)."""
-    from morf_drake.metrics import summarize
-    from morf_drake.scenario import ScenarioWarning
-
     t0 = time.perf_counter()
     notes: list[str] = []
     row: dict = {"status": "ok", "error": ""}
