@@ -6,75 +6,45 @@
 For each plant step and controller the script builds the scenario (as
 ``plant_floor.py`` does) and its own replay (``plant_floor.build_replay``:
 the scenario's targets and schedules through ``TrajectorySource`` into the
-same robot, no controller, no logs), then times ``AdvanceTo`` alone (CPU
-seconds, ``time.process_time``) for ``--reps`` interleaved repetitions of
-every variant, each twice (``A`` and ``B``: the same Diagram timed as two
-variants, whose ratio shows the resolution). Slow episodes of the host only
-ever lengthen a run, so the minimum over the repetitions is the figure;
-the median is printed beside it. Printed per step: each variant's min and
-median, and ``scenario / replay`` of the minima (A with A, B with B).
+same robot, no controller, no logs), then times the ``AdvanceTo`` calls alone (CPU
+seconds, ``time.process_time``; one call per simulated second, as
+``run.simulate`` makes them) for ``--reps`` interleaved rounds of every
+variant, each twice (``A`` and ``B``: the same scenario built twice and
+timed as two variants, whose ratio, the A/A row, shows the resolution).
+The rounds, the estimate (the sum of each second's minimum over the rounds)
+and the ranges are ``harness.py``'s. Printed per step: each variant's
+estimate with its range and median, and ``scenario / replay`` with its range
+(A with A, B with B).
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 import warnings
 
-from pydrake.systems.analysis import Simulator
+import harness
+import plant_floor
 
 DEFAULT_CONTROLLERS = ("quickstart", "morf_supply_drop_afdc", "morf_supply_drop_dl")
 
 
-def _plant_floor():
-    """``benchmarks/plant_floor.py`` (its builders), loaded as ``morf-drake bench`` loads it."""
-    from morf_drake.bench import _load
-
-    return _load("plant_floor")
-
-
 def scenario_run(name: str, step: float, duration: float):
-    """A ``run() -> CPU s of AdvanceTo`` of a bundled scenario (initial state as ``simulate``)."""
-    from morf_drake import run as run_module
-
-    _, built = _plant_floor()._build_bundled(name, step, duration)
-
-    def run() -> float:
-        sim = Simulator(built.diagram)
-        context = sim.get_mutable_context()
-        run_module._set_initial_conditions(built, context)
-        monitor = built.systems.get("run_monitor")
-        if monitor is not None:
-            monitor.reset()
-        for hold in built.systems.get("timed_holds", []):
-            hold.reset(context)
-        sim.Initialize()
-        c0 = time.process_time()
-        sim.AdvanceTo(duration)
-        return time.process_time() - c0
-
-    return run
+    """A ``run() -> CPU s of each AdvanceTo`` of a bundled scenario (``run.simulate``)."""
+    run, why = plant_floor.build_controller(name, step, duration)
+    if run is None:
+        raise SystemExit(f"controller_overhead: {name}: {why}")
+    return lambda: harness.advance_pieces(run)
 
 
 def replay_run(name: str, step: float, duration: float):
-    """A ``run() -> CPU s of AdvanceTo`` of the scenario's own replay."""
-    pf = _plant_floor()
-    (sc, table), _ = pf.record_controller(name, step, duration)
-    diagram, init, _ = pf.build_replay(sc, table)
-
-    def run() -> float:
-        sim = Simulator(diagram)
-        init(sim.get_mutable_context())
-        sim.Initialize()
-        c0 = time.process_time()
-        sim.AdvanceTo(duration)
-        return time.process_time() - c0
-
-    return run
+    """A ``run() -> CPU s of each AdvanceTo`` of the scenario's own replay."""
+    (sc, table), _ = plant_floor.record_controller(name, step, duration)
+    diagram, init, _ = plant_floor.build_replay(sc, table)
+    return lambda: harness.advance_pieces(plant_floor.plant_run(diagram, init, duration))
 
 
-def measure(steps, controllers, duration: float, reps: int) -> dict:
+def measure(steps, controllers, duration: float, reps: int, seed: int = 0) -> dict:
+    """Per step: :func:`harness.measure` of every controller and its replay, each twice."""
     results: dict = {"duration": duration, "reps": reps, "steps": {}}
     for h in steps:
         runs = {}
@@ -82,34 +52,48 @@ def measure(steps, controllers, duration: float, reps: int) -> dict:
             for copy in ("A", "B"):
                 runs[f"{name} {copy}"] = scenario_run(name, h, duration)
                 runs[f"{name} replay {copy}"] = replay_run(name, h, duration)
-        samples: dict[str, list[float]] = {k: [] for k in runs}
-        for _ in range(reps):
-            for k, run in runs.items():
-                samples[k].append(run())
+        pairs = [(f"{n} {c}", f"{n} replay {c}") for n in controllers for c in ("A", "B")]
+        first = controllers[0]
+        m = harness.measure(runs, reps, seed=seed, pairs=pairs, again=(f"{first} B", f"{first} A"))
         row = {
-            k: {"min": min(s), "median": statistics.median(s), "cpu": s}
-            for k, s in samples.items()
+            k: {"min": v["estimate"], "median": v["median"], "cpu": v["cpu_samples"]}
+            for k, v in m["variants"].items()
         }
-        for name in controllers:
-            for copy in ("A", "B"):
-                row[f"{name} {copy}"]["ratio_to_replay"] = (
-                    row[f"{name} {copy}"]["min"] / row[f"{name} replay {copy}"]["min"]
-                )
+        for a, b in pairs:
+            row[a]["ratio_to_replay"] = m["ratios"][f"{a} / {b}"]["ratio"]
+            row[a]["ratio_to_replay_spread"] = m["ratios"][f"{a} / {b}"]
         results["steps"][f"{h * 1e3:.1f} ms"] = row
+        results.setdefault("timing", {})[f"{h * 1e3:.1f} ms"] = m
     return results
 
 
 def print_table(results: dict) -> None:
+    first = next(iter(results["timing"].values()))
     print(
-        f"{results['duration']:g} s simulated, {results['reps']} interleaved repetitions, "
-        "CPU s of AdvanceTo (min and median); A and B are the same Diagram timed twice"
+        f"{results['duration']:g} s simulated; "
+        + harness.heading(first, "CPU s of the AdvanceTo calls")
+        + "; A and B: the same scenario built and timed twice"
     )
-    print("| plant step | variant | min | median | scenario / replay (min) |")
-    print("|---|---|---|---|---|")
+    print(
+        "| plant step | variant | estimate [range] | median | scenario / replay [range] | halves |"
+    )
+    print("|---|---|---|---|---|---|")
     for label, row in results["steps"].items():
+        m = results["timing"][label]
         for k, r in row.items():
-            ratio = f"**{r['ratio_to_replay']:.3f}**" if "ratio_to_replay" in r else ""
-            print(f"| {label} | {k} | {r['min']:.4f} | {r['median']:.4f} | {ratio} |")
+            s = r.get("ratio_to_replay_spread")
+            ratio = f"**{harness.fmt_spread(s)}**" if s else ""
+            print(
+                f"| {label} | {k} | {harness.fmt_spread(m['variants'][k]['range'], 4)} | "
+                f"{r['median']:.4f} | {ratio} | {harness.fmt_halves(s)} |"
+            )
+        aa = m["a_a"]
+        a, b = aa["pair"]
+        for how in harness.ESTIMATORS:
+            print(
+                f"| {label} | A/A: {a} / {b} (estimator {how}) | | | "
+                f"{harness.fmt_spread(aa[how])} | {harness.fmt_halves(aa[how])} |"
+            )
 
 
 def main(argv=None) -> dict:
@@ -119,7 +103,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--steps", type=float, nargs="+", default=[0.004, 1 / 60])
     parser.add_argument("--controllers", nargs="+", default=list(DEFAULT_CONTROLLERS))
     parser.add_argument("--duration", type=float, default=2.0, help="simulated s per run")
-    parser.add_argument("--reps", type=int, default=30, help="interleaved repetitions")
+    parser.add_argument("--reps", type=int, default=30, help="interleaved rounds")
     parser.add_argument("--json", default=None, help="where to write the JSON results")
     args = parser.parse_args(argv)
     with warnings.catch_warnings():

@@ -80,7 +80,9 @@ import tempfile
 import time
 from pathlib import Path
 
+import harness
 import numpy as np
+from harness import fmt_halves, fmt_spread, met
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
@@ -238,7 +240,7 @@ def build_controller(name: str, time_step: float, duration: float, layers: str |
 
     def run(timings: dict):
         w0, c0 = time.perf_counter(), time.process_time()
-        sim = LapSimulator(Simulator(built.diagram))
+        sim = harness.LapSimulator(Simulator(built.diagram))
         made = (time.perf_counter() - w0, time.process_time() - c0)
         table = simulate(built, timings=timings, simulator=sim)
         if "setup" in timings:  # the Simulator's construction is part of the setup
@@ -247,24 +249,6 @@ def build_controller(name: str, time_step: float, duration: float, layers: str |
         return table
 
     return run, ""
-
-
-class LapSimulator:
-    """A Simulator that records the CPU seconds of each ``AdvanceTo`` call in ``laps``."""
-
-    def __init__(self, simulator: Simulator):
-        self._simulator = simulator
-        self.laps: list[float] = []
-
-    def AdvanceTo(self, t: float):  # noqa: N802 (Drake's name)
-        c0 = time.process_time()
-        try:
-            return self._simulator.AdvanceTo(t)
-        finally:
-            self.laps.append(time.process_time() - c0)
-
-    def __getattr__(self, name: str):
-        return getattr(self._simulator, name)
 
 
 def record_controller(name: str, time_step: float, duration: float):
@@ -318,7 +302,7 @@ def plant_run(diagram, init, duration: float):
 
     def run(timings: dict) -> None:
         w0, c0 = time.perf_counter(), time.process_time()
-        sim = LapSimulator(Simulator(diagram))
+        sim = harness.LapSimulator(Simulator(diagram))
         init(sim.get_mutable_context())
         sim.Initialize()
         w1, c1 = time.perf_counter(), time.process_time()
@@ -331,32 +315,6 @@ def plant_run(diagram, init, duration: float):
     return run
 
 
-#: Phases of a timed run: ``setup`` (initial state, ``Initialize``), ``advance``
-#: (``AdvanceTo``, the simulation), ``post`` (after the run: the table from the
-#: logs, the feet and the derived columns; nothing for the plant-only variants).
-PHASES = ("setup", "advance", "post")
-
-
-def time_run(run) -> dict:
-    """{phase: (wall s, CPU s)} of one ``run(timings)``, plus ``total``.
-
-    ``segments``: the CPU seconds of each ``AdvanceTo`` call (one per simulated
-    second), whose sum is the ``advance`` phase's but for the loop around them.
-    """
-    timings: dict = {}
-    run(timings)
-    timings["total"] = tuple(sum(timings[p][i] for p in PHASES) for i in (0, 1))
-    return timings
-
-
-def pieces(sample: dict) -> list[float]:
-    """CPU seconds of a sample in pieces that add up to its total: setup, each
-    ``AdvanceTo`` segment, the rest of the advance phase, post."""
-    segments = list(sample.get("segments", ()))
-    rest = sample["advance"][1] - sum(segments)
-    return [sample["setup"][1], *segments, rest, sample["post"][1]]
-
-
 #: Scenarios with the CPG-RBF network (``--layers`` adds rows built with other layers).
 CPG_RBF_SCENARIOS = ("morf_reference_policy",)
 
@@ -365,13 +323,6 @@ DEFAULT_STEPS = (4e-3, 1 / 60)
 #: Rounds by default (about 12 min for the default steps, every controller and
 #: ``--layers python cxx`` on the quiet reference machine).
 DEFAULT_REPS = 30
-#: The estimator used unless ``--estimator`` names another (see :data:`ESTIMATORS`).
-DEFAULT_ESTIMATOR = "segments"
-#: Bootstrap resamples of the rounds for each ratio's range.
-BOOTSTRAP = 400
-#: The ratio's range: this low and high quantile of the bootstrap.
-RANGE_QUANTILES = (0.05, 0.95)
-
 #: The A/A variant: the floor built a second time.
 AGAIN = "floor (again)"
 
@@ -459,7 +410,7 @@ class InProcess:
     def sample(self) -> dict:
         if self._remake is not None:
             self.run = self._remake()
-        return time_run(self.run)
+        return harness.time_run(self.run)
 
     def close(self) -> None:
         self.run = None
@@ -524,7 +475,7 @@ def worker_main(variant: str, duration: float, table_path: str | None) -> None:
         if run is None:
             proto.write(json.dumps({"error": why}) + "\n")
             return
-        time_run(run)  # untimed first run
+        harness.time_run(run)  # untimed first run
     except Exception as exc:  # reported to the driving process, which skips the variant
         proto.write(json.dumps({"error": f"{type(exc).__name__}: {exc}"}) + "\n")
         return
@@ -532,47 +483,7 @@ def worker_main(variant: str, duration: float, table_path: str | None) -> None:
     for line in sys.stdin:
         if line.strip() != "run":
             break
-        proto.write(json.dumps(time_run(run)) + "\n")
-
-
-#: Estimators of a variant's noise-free CPU time from its samples (rows: rounds,
-#: columns: :func:`pieces`): the minimum of the whole runs, or the sum of each
-#: piece's minimum over the rounds (each second of simulation needs one fast sample).
-ESTIMATORS = {
-    "min": lambda p: float(p.sum(axis=-1).min(axis=-1)),
-    "segments": lambda p: float(p.min(axis=-2).sum(axis=-1)),
-}
-
-
-ESTIMATOR_TEXT = {
-    "min": "the minimum",
-    "segments": "the sum of each piece's minimum (setup, each simulated second, post)",
-}
-
-
-def _ratio_spread(num: np.ndarray, den: np.ndarray, rng, estimator: str = "min") -> dict:
-    """Ratio of the estimates of paired samples (rows: rounds, columns: pieces; 1-D:
-    one piece), its bootstrap range and halves."""
-    num, den = (np.asarray(x, float).reshape(len(x), -1) for x in (num, den))
-    est = ESTIMATORS[estimator]
-    ratio = est(num) / est(den)
-    n = len(num)
-    if n < 2:
-        return {"ratio": ratio, "low": ratio, "high": ratio, "even": ratio, "odd": ratio}
-    idx = rng.integers(0, n, size=(BOOTSTRAP, n))
-    fn = ESTIMATORS[estimator]
-    boot = np.array([fn(num[i]) / fn(den[i]) for i in idx])
-    even = est(num[0::2]) / est(den[0::2])
-    odd = est(num[1::2]) / est(den[1::2])
-    low, high = np.quantile(boot, RANGE_QUANTILES)
-    return {
-        "ratio": ratio,
-        "low": float(min(low, even, odd, ratio)),
-        "high": float(max(high, even, odd, ratio)),
-        "bootstrap": [float(low), float(high)],
-        "even": even,
-        "odd": odd,
-    }
+        proto.write(json.dumps(harness.time_run(run)) + "\n")
 
 
 def measure(
@@ -599,7 +510,7 @@ def measure(
         "estimator": estimator,
         "isolate": isolate,
         "rebuild": rebuild,
-        "range_quantiles": list(RANGE_QUANTILES),
+        "range_quantiles": list(harness.RANGE_QUANTILES),
         "steps": {},
     }
     for h in steps:
@@ -630,12 +541,12 @@ def measure(
                     tables[v.scenario] = table
                 runners[v.label] = runner
             built_s = time.perf_counter() - w0
-            samples: dict[str, list] = {k: [] for k in runners}
-            for r in range(reps):
-                for label in rng.permutation(list(runners)):
-                    samples[label].append(runners[label].sample())
-                if progress:
-                    progress(h, r + 1, reps)
+            samples = harness.interleave(
+                {k: runner.sample for k, runner in runners.items()},
+                reps,
+                rng,
+                (lambda done, total, h=h: progress(h, done, total)) if progress else None,
+            )
             for runner in runners.values():
                 runner.close()
         label = f"{h * 1e3:.1f} ms"
@@ -651,7 +562,7 @@ def _summarise(h, samples, skipped, duration, rng, estimator: str = "min") -> di
     row: dict = {}
     for name, s in samples.items():
         r: dict = {}
-        for phase in (*PHASES, "total"):
+        for phase in (*harness.PHASES, "total"):
             cpu = [x[phase][1] for x in s]
             r[phase] = {
                 "wall": min(x[phase][0] for x in s),
@@ -659,22 +570,19 @@ def _summarise(h, samples, skipped, duration, rng, estimator: str = "min") -> di
                 "cpu_median": statistics.median(cpu),
                 "cpu_samples": cpu,
             }
-        split = [pieces(x) for x in s]
-        if len({len(x) for x in split}) == 1:
-            r["pieces"] = np.array(split)
-        else:  # not the same segments in every round: whole runs only
-            r["pieces"] = np.array([[x["total"][1]] for x in s])
+        # setup, each AdvanceTo, the rest, post (whole runs if the rounds differ in segments)
+        r["pieces"] = harness.pieces_array(s)
         r["total"]["cpu_min"] = r["total"]["cpu"]
-        r["total"]["cpu_segments"] = ESTIMATORS["segments"](r["pieces"])
-        r["total"]["cpu"] = ESTIMATORS[estimator](r["pieces"])
+        r["total"]["cpu_segments"] = harness.ESTIMATORS["segments"](r["pieces"])
+        r["total"]["cpu"] = harness.ESTIMATORS[estimator](r["pieces"])
         # Kept under the previous keys: the whole run.
         r["wall"], r["cpu"] = r["total"]["wall"], r["total"]["cpu"]
         row[name] = r
 
     def spread(a: str, b: str, phase: str = "total", how: str = estimator) -> dict:
         if phase == "total":
-            return _ratio_spread(row[a]["pieces"], row[b]["pieces"], rng, how)
-        return _ratio_spread(
+            return harness.ratio_spread(row[a]["pieces"], row[b]["pieces"], rng, how)
+        return harness.ratio_spread(
             np.array(row[a][phase]["cpu_samples"]), np.array(row[b][phase]["cpu_samples"]), rng
         )
 
@@ -700,7 +608,7 @@ def _summarise(h, samples, skipped, duration, rng, estimator: str = "min") -> di
         floor["cpu_ratio_to_builtin_pd_spread"] = s
         floor["wall_ratio_to_builtin_pd"] = floor["wall"] / row["builtin_pd"]["wall"]
     if AGAIN in row:  # the A/A ratio by every estimator
-        row[AGAIN]["a_a"] = {how: spread(AGAIN, "floor", how=how) for how in ESTIMATORS}
+        row[AGAIN]["a_a"] = {how: spread(AGAIN, "floor", how=how) for how in harness.ESTIMATORS}
     for r in row.values():
         r["pieces"] = r["pieces"].tolist()
     return {"time_step": h, "runs": row, "skipped": skipped}
@@ -799,7 +707,7 @@ def callgrind_worker_main(
         subprocess.run(
             ["callgrind_control", "-i", "on", str(os.getpid())], check=True, capture_output=True
         )
-    time_run(run)
+    harness.time_run(run)
 
 
 def _instruction_ratios(results: dict, counts: dict, duration: float) -> None:
@@ -826,34 +734,15 @@ TARGETS = {4e-3: 1.10, 1 / 60: 1.25}
 SERVO_TARGET = 1.15
 
 
-def _fmt(s: dict | None) -> str:
-    """``ratio [low–high]`` of a spread (bootstrap range)."""
-    if s is None:
-        return ""
-    return f"{s['ratio']:.3f} [{s['low']:.3f}–{s['high']:.3f}]"
-
-
-def _halves(s: dict | None) -> str:
-    return "" if s is None else f"{s['even']:.3f} / {s['odd']:.3f}"
-
-
-def _met(s: dict | None, target: float) -> str:
-    """True/False, with "(unresolved)" when the ratio's range straddles the target."""
-    if s is None:
-        return ""
-    met = str(s["ratio"] <= target)
-    return met if s["high"] <= target or s["low"] > target else f"{met} (unresolved)"
-
-
 def _instr(r: dict, key: str) -> str:
     return f"{r[key]:.3f}" if key in r else ""
 
 
 def print_table(results: dict) -> None:
-    lo, hi = (f"{100 * q:.0f} %" for q in results.get("range_quantiles", RANGE_QUANTILES))
+    lo, hi = (f"{100 * q:.0f} %" for q in results.get("range_quantiles", harness.RANGE_QUANTILES))
     print(
         f"{results['duration']:g} s simulated; process CPU seconds, "
-        f"{ESTIMATOR_TEXT[results.get('estimator', 'min')]} of "
+        f"{harness.ESTIMATOR_TEXT[results.get('estimator', 'min')]} of "
         f"{results['reps']} interleaved rounds (order shuffled per round; build excluded"
         f"{'; each variant in its own process' if results.get('isolate') else ''}). "
         "setup: initial state + Initialize; advance: AdvanceTo; post: table, feet and "
@@ -879,9 +768,9 @@ def print_table(results: dict) -> None:
                 f"| {label} | {name} | {r['setup']['cpu']:.3f} | {r['advance']['cpu']:.3f} | "
                 f"{r['post']['cpu']:.3f} | {r['total']['cpu']:.3f} | "
                 f"{r['total']['cpu_median']:.3f} | {r['cpu_ratio_to_floor_advance']:.3f} | "
-                f"**{_fmt(r['cpu_ratio_to_floor_total_spread'])}** | "
-                f"{_halves(r['cpu_ratio_to_floor_total_spread'])} | "
-                f"{_fmt(r.get('cpu_ratio_to_replay_spread'))} |"
+                f"**{fmt_spread(r['cpu_ratio_to_floor_total_spread'])}** | "
+                f"{fmt_halves(r['cpu_ratio_to_floor_total_spread'])} | "
+                f"{fmt_spread(r.get('cpu_ratio_to_replay_spread'))} |"
             )
             if instr:
                 line += f" {_instr(r, 'instruction_ratio_to_floor')} |"
@@ -890,7 +779,8 @@ def print_table(results: dict) -> None:
         fl = step["runs"]["floor"]
         if "cpu_ratio_to_builtin_pd_spread" in fl:
             s = fl["cpu_ratio_to_builtin_pd_spread"]
-            line = f"| {label} | floor / builtin_pd | | | | | | | **{_fmt(s)}** | {_halves(s)} | |"
+            line = f"| {label} | floor / builtin_pd | | | | | | | **{fmt_spread(s)}** | "
+            line += f"{fmt_halves(s)} | |"
             if instr:
                 line += f" {_instr(fl, 'instruction_ratio_to_builtin_pd')} | |"
             print(line)
@@ -916,7 +806,8 @@ def print_table(results: dict) -> None:
         if AGAIN in runs:
             for how, s in runs[AGAIN]["a_a"].items():
                 print(
-                    f"| {label} | A/A: {AGAIN} / floor (estimator {how}) | {_fmt(s)} | | 1 | | |"
+                    f"| {label} | A/A: {AGAIN} / floor (estimator {how}) | {fmt_spread(s)} "
+                    "| | 1 | | |"
                 )
         target = next((v for h, v in TARGETS.items() if abs(h - step["time_step"]) < 1e-9), None)
         if target is None:
@@ -927,14 +818,15 @@ def print_table(results: dict) -> None:
             s_floor = r["cpu_ratio_to_floor_total_spread"]
             s_own = r.get("cpu_ratio_to_replay_spread")
             print(
-                f"| {label} | {name} | {_fmt(s_floor)} | {_fmt(s_own)} | {target:.2f} | "
-                f"{_met(s_own, target)} | {_met(s_floor, target)} |"
+                f"| {label} | {name} | {fmt_spread(s_floor)} | {fmt_spread(s_own)} | "
+                f"{target:.2f} | "
+                f"{met(s_own, target)} | {met(s_floor, target)} |"
             )
         s = runs["floor"].get("cpu_ratio_to_builtin_pd_spread")
         if s is not None:
             print(
-                f"| {label} | floor / builtin_pd | {_fmt(s)} | | {SERVO_TARGET:.2f} | "
-                f"{_met(s, SERVO_TARGET)} | |"
+                f"| {label} | floor / builtin_pd | {fmt_spread(s)} | | {SERVO_TARGET:.2f} | "
+                f"{met(s, SERVO_TARGET)} | |"
             )
 
 
@@ -979,8 +871,8 @@ def main(argv=None) -> dict:
     parser.add_argument("--instructions-jobs", type=int, default=2, help="callgrind runs at once")
     parser.add_argument(
         "--estimator",
-        choices=list(ESTIMATORS),
-        default=DEFAULT_ESTIMATOR,
+        choices=list(harness.ESTIMATORS),
+        default=harness.DEFAULT_ESTIMATOR,
         help="a variant's estimate: the minimum of its whole runs, or the sum of each "
         "simulated second's minimum (segments)",
     )

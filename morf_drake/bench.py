@@ -9,7 +9,7 @@ unless ``--out`` names another folder). With no NAME the speed benchmarks in
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 import json
 import sys
 from pathlib import Path
@@ -47,14 +47,17 @@ def write_json(name: str, results: dict, path: str | Path | None = None) -> Path
     return target
 
 
-def _load(name: str):
-    path = benchmarks_dir() / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"morf_drake_bench_{name}", path)
-    module = importlib.util.module_from_spec(spec)
-    # Registered before it runs, as an import would (dataclasses look their module up).
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+def load(name: str):
+    """The benchmark script ``benchmarks/NAME.py`` as the module ``NAME``.
+
+    The folder goes on the import path first (once), as ``python
+    benchmarks/NAME.py`` puts it there, so that the scripts import each other
+    and their shared ``harness`` module as siblings (``import harness``).
+    """
+    folder = str(benchmarks_dir())
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    return importlib.import_module(name)
 
 
 def configure_bench(p) -> None:
@@ -100,7 +103,7 @@ def run_bench(args) -> int:
         return 2
     _out_dir = Path(args.out)
     for name in names:
-        module = _load(name)
+        module = load(name)
         argv = []
         if args.duration is not None:
             argv += ["--duration", str(args.duration)]
