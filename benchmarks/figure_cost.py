@@ -3,25 +3,27 @@
     python benchmarks/figure_cost.py [--duration 1] [--reps 5] [--against FILE] [NAME ...]
 
 Simulates each bundled scenario once (``--duration`` seconds), then times
-(process CPU time, median of ``--reps``; robust to other load on a shared
-machine) :func:`overview_figure` of its table: building the figure with its
-layout, and writing the PNG. A synthetic 600 s table (36 000 samples, the
+(process CPU time in ``--reps`` interleaved rounds, the sum of each piece's
+minimum with its range: ``harness.py``) :func:`overview_figure` of its
+table in two pieces: building the figure with its layout, and writing the
+PNG. A synthetic 600 s table (36 000 samples, the
 length of a long study run) shows the line thinning. ``--against FILE`` loads
 another version of ``morf_drake/viz/figures.py`` (e.g. from a worktree of an
 older commit) and times it interleaved with the current one, printing the
-ratio. Writes ``results/bench/figure_cost.json`` (``morf-drake bench --out``).
+ratio with its range. Writes ``results/bench/figure_cost.json`` (``morf-drake bench --out``).
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib.util
-import statistics
 import tempfile
 import time
 import warnings
 from pathlib import Path
 
+import harness
 import numpy as np
 
 from morf_drake.paths import scenarios_dir
@@ -52,7 +54,7 @@ def _long_table() -> dict:
     }
 
 
-def _time_one(module, table, title, options, out: Path) -> tuple[float, float]:
+def _time_one(module, table, title, options, out: Path) -> list[float]:
     """(build + layout, PNG write) CPU seconds of one overview figure."""
     t0 = time.process_time()
     fig = module.make_overview_figure(table, title, **options)
@@ -65,14 +67,14 @@ def _time_one(module, table, title, options, out: Path) -> tuple[float, float]:
     import matplotlib.pyplot as plt
 
     plt.close("all")  # older versions made pyplot figures
-    return t1 - t0, t2 - t1
+    return [t1 - t0, t2 - t1]
 
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", default=list(DEFAULT_NAMES))
     parser.add_argument("--duration", type=float, default=1.0)
-    parser.add_argument("--reps", type=int, default=5)
+    parser.add_argument("--reps", type=int, default=5, help="interleaved rounds")
     parser.add_argument("--against", help="another figures.py to time interleaved")
     args = parser.parse_args(argv)
     other = _load_figures(args.against) if args.against else None
@@ -87,32 +89,31 @@ def main(argv: list[str] | None = None) -> dict:
             cases.append((name, result.table, sc.description, result.figure_options))
         cases.append(("synthetic 600 s", _long_table(), "long run", {}))
         rows = {}
-        head = ("figure", "samples", "build+layout", "write PNG", "total")
-        print(f"{head[0]:28s} {head[1]:>7s} {head[2]:>13s} {head[3]:>10s} {head[4]:>8s}")
         for label, table, title, options in cases:
             versions = {"current": figures} | ({"against": other} if other else {})
-            times = {k: [] for k in versions}
-            for module in versions.values():  # warm-up (font cache, first-use imports)
-                _time_one(module, table, title, options, tmp / "o.png")
-            for rep in range(args.reps):
-                order = list(versions) if rep % 2 == 0 else list(versions)[::-1]
-                for key in order:
-                    sample = _time_one(versions[key], table, title, options, tmp / "o.png")
-                    times[key].append(sample)
+            variants = {
+                key: functools.partial(_time_one, module, table, title, options, tmp / "o.png")
+                for key, module in versions.items()
+            }
+            # The warm-up run (font cache, first-use imports) is the harness's untimed one.
+            m = harness.measure(variants, args.reps, pairs=[("current", "against")] * bool(other))
+            if not rows:
+                print("pieces of a sample: build + layout, write the PNG")
+            case = f"{label} ({len(table['time'])} samples)"
+            harness.print_table(
+                m, label=case, column="figure", unit="ms", scale=1e3, digits=0, head=not rows
+            )
             row = {}
-            for key, samples in times.items():
-                build = statistics.median(s[0] for s in samples)
-                write = statistics.median(s[1] for s in samples)
-                total = statistics.median(s[0] + s[1] for s in samples)
-                row[key] = {"build_layout_s": build, "write_png_s": write, "total_s": total}
-                print(
-                    f"{label + ('' if key == 'current' else ' [against]'):28s} "
-                    f"{len(table['time']):7d} {build * 1e3:10.0f} ms {write * 1e3:7.0f} ms "
-                    f"{total * 1e3:5.0f} ms"
-                )
+            for key, v in m["variants"].items():
+                build, write = (min(col) for col in zip(*v["pieces"], strict=True))
+                row[key] = {
+                    "build_layout_s": build,
+                    "write_png_s": write,
+                    "total_s": v["estimate"],
+                }
             if other:
-                row["ratio"] = row["current"]["total_s"] / row["against"]["total_s"]
-                print(f"{'':28s} current / against: {row['ratio']:.2f}")
+                row["ratio"] = m["ratios"]["current / against"]["ratio"]
+                row["ratio_spread"] = m["ratios"]["current / against"]
             rows[label] = row
     results = {"duration_s": args.duration, "reps": args.reps, "figures": rows}
     from morf_drake.bench import write_json

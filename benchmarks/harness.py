@@ -278,7 +278,8 @@ def measure(
     """Time named variants in interleaved rounds; estimates and ratios with ranges.
 
     Each variant runs ``warm`` times untimed first. The result is
-    :func:`summarise`'s, with ``seed`` and ``warm``.
+    :func:`summarise`'s, with ``seed``, ``warm`` and the raw ``samples``
+    ({name: [sample per round]}).
     """
     if rounds < 1:
         raise ValueError(f"rounds must be >= 1, got {rounds}")
@@ -290,7 +291,7 @@ def measure(
             run()
     samples = interleave(variants, rounds, rng, progress)
     out = summarise(samples, rng, estimator=estimator, baseline=baseline, pairs=pairs, again=again)
-    out.update(seed=seed, warm=warm)
+    out.update(seed=seed, warm=warm, samples=samples)
     return out
 
 

@@ -11,9 +11,10 @@ Prints, for MORF in the 0.04 m plate environment:
 * in a walking roll-out towards the plate: ray casts per tick and the CPU
   time they take, against the roll-out's CPU time.
 
-Usage: ``python benchmarks/module_sensors.py [--repeats 2000] [--duration 4]``.
-Figures depend on the machine's load; the script prints the cores and the load
-average it saw, and CPU time (this process) beside wall time.
+Usage: ``python benchmarks/module_sensors.py [--repeats 500] [--rounds 5] [--duration 4]``.
+CPU time of this process, in ``--rounds`` interleaved rounds (``--repeats``
+calls a sample), estimates and ranges from ``harness.py``; the script prints
+the cores and the load average it saw.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import argparse
 import os
 import time
 
+import harness
 from pydrake.math import RigidTransform
 
 from morf_drake.learning.module_diagram import build_module_scenario, module_scenario
@@ -38,45 +40,60 @@ POSES = {
 }
 
 
-def _cast_costs(repeats: int) -> None:
+def _cast_variants(repeats: int) -> tuple[dict, dict]:
+    """({variant: run() -> CPU s per call}, {pose: (distance, queries)}): per pose, the
+    ray cast on a fixed QueryObject, and the port read after a state change."""
     built = build_module_scenario(
         module_scenario(1.0), "plate", ("obstacle",), base_weights=designed_base_weights()
     )
-    ctx = built.diagram.CreateDefaultContext()
-    built.robot.set_initial_state(ctx)
     plant, body, head = built.robot.plant, built.robot.body, built.systems["head_sensor"]
-    pc = plant.GetMyMutableContextFromRoot(ctx)
-    hc = head.GetMyContextFromRoot(ctx)
     sg = built.robot.scene_graph
-    z0 = plant.EvalBodyPoseInWorld(pc, body).translation()[2]
+    variants, found = {}, {}
+    n = max(1, repeats // 4)  # port reads per sample
     for label, x in POSES.items():
+        ctx = built.diagram.CreateDefaultContext()  # one per pose: its own plant state
+        built.robot.set_initial_state(ctx)
+        pc = plant.GetMyMutableContextFromRoot(ctx)
+        hc = head.GetMyContextFromRoot(ctx)
+        z0 = plant.EvalBodyPoseInWorld(pc, body).translation()[2]
         dz = 0.04 if x > 0.5 else 0.0
         plant.SetFreeBodyPose(pc, body, RigidTransform([x, 0.0, z0 + dz]))
         query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(ctx))
-        d, steps = head.trace(query)
-        t0, c0 = time.perf_counter(), time.process_time()
-        for _ in range(repeats):
-            head.trace(query)
-        cast_us = (time.perf_counter() - t0) / repeats * 1e6
-        cast_cpu = (time.process_time() - c0) / repeats * 1e6
-        # Through the port, the plant state changed each time (pose update included).
+        found[label] = head.trace(query)
+
+        def cast(query=query) -> float:
+            return harness.cpu_seconds(lambda: [head.trace(query) for _ in range(repeats)])
+
         q = plant.GetPositions(pc)
-        n = max(1, repeats // 4)
-        t0, c0 = time.perf_counter(), time.process_time()
-        for k in range(n):
-            q[4] = x + 1e-7 * (k % 2)
-            plant.SetPositions(pc, q)
-            head.detection_output_port.Eval(hc)
-        tick_us = (time.perf_counter() - t0) / n * 1e6
-        tick_cpu = (time.process_time() - c0) / n * 1e6
-        print(
-            f"{label:17s}: distance {d:.4f} m in {steps} queries; cast {cast_us:6.1f} µs wall "
-            f"({cast_cpu:5.1f} µs CPU); tick (state changed, port eval) {tick_us:6.1f} µs wall "
-            f"({tick_cpu:5.1f} µs CPU)"
-        )
+
+        def tick(pc=pc, hc=hc, q=q, x=x) -> float:
+            def ticks():
+                for k in range(n):
+                    q[4] = x + 1e-7 * (k % 2)
+                    plant.SetPositions(pc, q)
+                    head.detection_output_port.Eval(hc)
+
+            return harness.cpu_seconds(ticks) * repeats / n  # per `repeats` calls
+
+        variants[f"cast: {label}"] = cast
+        variants[f"tick: {label}"] = tick
+    return variants, found
 
 
-def _rollout_cost(duration: float) -> None:
+def _cast_costs(repeats: int, rounds: int) -> dict:
+    variants, found = _cast_variants(repeats)
+    for label, (d, steps) in found.items():
+        print(f"{label:17s}: distance {d:.4f} m in {steps} queries")
+    m = harness.measure(variants, rounds)
+    print(
+        "cast: the ray cast on a fixed QueryObject; tick: the state changed, the port read "
+        "(the SceneGraph pose update included); CPU µs per call"
+    )
+    harness.print_table(m, unit="µs per call", scale=1e6 / repeats, digits=1)
+    return m
+
+
+def _rollout_cost(duration: float, rounds: int) -> dict:
     """Time spent in the head sensor's ray casts during a walking roll-out towards the plate."""
     built = build_module_scenario(
         module_scenario(duration), "plate", ("obstacle",), base_weights=designed_base_weights()
@@ -93,28 +110,36 @@ def _rollout_cost(duration: float) -> None:
         return out
 
     head.trace = timed  # this instance only
-    simulate(built)  # warm up caches and imports
-    spent.update(calls=0, cpu=0.0)
-    t0, c0 = time.perf_counter(), time.process_time()
-    simulate(built)
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+
+    def rollout() -> list[float]:
+        """CPU s of one roll-out in two pieces: inside the ray casts, the rest."""
+        spent.update(calls=0, cpu=0.0)
+        cpu = harness.cpu_seconds(lambda: simulate(built))
+        return [spent["cpu"], cpu - spent["cpu"]]
+
+    m = harness.measure({"roll-out": rollout}, rounds)  # the warm-up fills caches, imports
+    casts, rest = (min(col) for col in zip(*m["variants"]["roll-out"]["pieces"], strict=True))
     ticks = duration / CONTROL_PERIOD
     print(
-        f"roll-out {duration:g} s ({ticks:.0f} ticks): wall {wall:.2f} s, CPU {cpu:.2f} s; "
-        f"{spent['calls'] / ticks:.2f} ray casts per tick, "
-        f"{spent['cpu'] / ticks * 1e6:.0f} µs CPU per tick in them "
-        f"({100 * spent['cpu'] / cpu:.1f} % of the roll-out's CPU)"
+        f"roll-out {duration:g} s ({ticks:.0f} ticks), CPU (each piece's minimum over "
+        f"{rounds} rounds): {casts + rest:.2f} s; {spent['calls'] / ticks:.2f} ray casts per "
+        f"tick, {casts / ticks * 1e6:.0f} µs CPU per tick in them "
+        f"({100 * casts / (casts + rest):.1f} % of the roll-out's CPU)"
     )
+    return m
 
 
-def main() -> None:
+def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--repeats", type=int, default=2000)
+    p.add_argument("--repeats", type=int, default=500, help="calls per timed sample")
+    p.add_argument("--rounds", type=int, default=5, help="interleaved rounds")
     p.add_argument("--duration", type=float, default=4.0)
-    args = p.parse_args()
+    args = p.parse_args(argv)
+    if args.repeats < 1 or args.rounds < 1:
+        p.error("--repeats and --rounds must be >= 1")
     print(f"cores: {os.cpu_count()}, load average: {os.getloadavg()[0]:.1f}")
-    _cast_costs(args.repeats)
-    _rollout_cost(args.duration)
+    _cast_costs(args.repeats, args.rounds)
+    _rollout_cost(args.duration, args.rounds)
 
 
 if __name__ == "__main__":

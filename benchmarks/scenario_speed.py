@@ -6,7 +6,9 @@ Prints one row per scenario: build time, simulated seconds, wall and CPU
 (process) seconds of ``run.simulate`` (and how much of the CPU was inside
 ``AdvanceTo`` and after it: the table, the feet, the derived columns) and the
 real-time factor (simulated / wall), medians of
-``--reps`` interleaved repetitions. Figures depend on the machine; the table
+``--reps`` interleaved rounds in an order shuffled per round, and the CPU
+estimate of ``harness.py`` (the sum of each piece's minimum: setup, each
+simulated second, post) with its range. Figures depend on the machine; the table
 in docs/performance.md was measured on 2 shared cores.
 """
 
@@ -15,6 +17,9 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+
+import harness
+from pydrake.systems.analysis import Simulator
 
 from morf_drake.build import build_scenario
 from morf_drake.paths import scenarios_dir
@@ -32,30 +37,38 @@ DEFAULT = (
 )
 
 
+def scenario_run(name: str, duration: float):
+    """A ``run() -> phase record`` of a bundled scenario: load and build (``build``,
+    not a piece of the estimate), then ``run.simulate`` in a fresh Simulator."""
+
+    def run() -> dict:
+        sc = load_scenario(scenarios_dir() / f"{name}.yaml", [f"duration={duration}"])
+        t0, c0 = time.perf_counter(), time.process_time()
+        built = build_scenario(sc)
+        made = (time.perf_counter() - t0, time.process_time() - c0)
+        sim = harness.LapSimulator(Simulator(built.diagram))
+        phases: dict = {}
+        simulate(built, timings=phases, simulator=sim)
+        phases["total"] = tuple(sum(phases[p][i] for p in harness.PHASES) for i in (0, 1))
+        return {**phases, "segments": sim.laps, "build": made}
+
+    return run
+
+
 def measure(names, duration: float, reps: int) -> dict:
-    samples: dict[str, list] = {n: [] for n in names}
-    for _ in range(reps):
-        for name in names:
-            sc = load_scenario(scenarios_dir() / f"{name}.yaml", [f"duration={duration}"])
-            t0 = time.perf_counter()
-            built = build_scenario(sc)
-            t1, c1 = time.perf_counter(), time.process_time()
-            phases: dict = {}
-            simulate(built, timings=phases)
-            t2, c2 = time.perf_counter(), time.process_time()
-            samples[name].append(
-                (t1 - t0, t2 - t1, c2 - c1, phases["advance"][1], phases["post"][1])
-            )
+    """:func:`harness.measure` of each scenario (no warm-up run: each round builds anew)."""
+    m = harness.measure({n: scenario_run(n, duration) for n in names}, reps, warm=0)
     out = {}
-    for name, s in samples.items():
-        wall = statistics.median(x[1] for x in s)
+    for name, s in m["samples"].items():
+        wall = statistics.median(x["total"][0] for x in s)
         out[name] = {
-            "build": statistics.median(x[0] for x in s),
+            "build": statistics.median(x["build"][0] for x in s),
             "wall": wall,
-            "cpu": statistics.median(x[2] for x in s),
-            "advance_cpu": statistics.median(x[3] for x in s),
-            "post_cpu": statistics.median(x[4] for x in s),
+            "cpu": statistics.median(x["total"][1] for x in s),
+            "advance_cpu": statistics.median(x["advance"][1] for x in s),
+            "post_cpu": statistics.median(x["post"][1] for x in s),
             "real_time_factor": duration / wall,
+            "cpu_estimate": m["variants"][name]["range"],
         }
     return {"duration": duration, "reps": reps, "scenarios": out}
 
@@ -66,21 +79,25 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", default=list(DEFAULT))
     parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds each")
-    parser.add_argument("--reps", type=int, default=3, help="interleaved repetitions (median)")
+    parser.add_argument("--reps", type=int, default=3, help="interleaved rounds (median)")
     parser.add_argument("--json", default=None, help="where to write the JSON results")
     args = parser.parse_args(argv)
     results = measure(args.names, args.duration, args.reps)
-    print(f"medians of {args.reps} interleaved repetitions")
+    print(
+        f"medians of {args.reps} interleaved rounds (order shuffled per round); CPU estimate: "
+        "the sum of each piece's minimum (setup, each simulated second, post) with its range "
+        "(bootstrap 5-95 % and halves)"
+    )
     print(
         "| scenario | build (s) | simulated (s) | wall (s) | CPU (s) | of which AdvanceTo "
-        "| of which after the run | real-time factor |"
+        "| of which after the run | real-time factor | CPU estimate (s) [range] |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name, r in results["scenarios"].items():
         print(
             f"| {name} | {r['build']:.2f} | {args.duration:.1f} | {r['wall']:.2f} | "
             f"{r['cpu']:.2f} | {r['advance_cpu']:.2f} | {r['post_cpu']:.3f} | "
-            f"{r['real_time_factor']:.1f} |"
+            f"{r['real_time_factor']:.1f} | {harness.fmt_spread(r['cpu_estimate'], 2)} |"
         )
     write_json("scenario_speed", results, args.json)
     return results
