@@ -37,6 +37,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import time_step
 
 from morf_drake.learning.task import load_task, rollout_scenario
 from morf_drake.learning.train import learn
@@ -49,28 +50,17 @@ from morf_drake.learning.train import learn
 LEARNING_STEP = 1 / 90
 
 
-def _time_step_benchmark():
-    """benchmarks/time_step.py (the plant-step checks) as a module."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location(
-        "time_step_benchmark", Path(__file__).with_name("time_step.py")
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def _reference_theta(task) -> tuple[np.ndarray, str]:
-    return _time_step_benchmark().reference_theta(task)
+    return time_step.reference_theta(task)
 
 
 def step_check(policy_theta=None) -> list[dict]:
     """benchmarks/time_step.py's roll-out check: distance and reward per plant step vs 1 ms."""
-    ts = _time_step_benchmark()
     base = load_task("base_walking")
-    theta, what = ts.reference_theta(base) if policy_theta is None else (policy_theta, "policy")
-    return ts.rollout_step_check(theta, what)
+    theta, what = (
+        time_step.reference_theta(base) if policy_theta is None else (policy_theta, "policy")
+    )
+    return time_step.rollout_step_check(theta, what)
 
 
 def fresh_rollout(step: float) -> dict:
@@ -104,44 +94,20 @@ def fresh_rollout(step: float) -> dict:
     }
 
 
-def _timed_batches(marks: list):
-    """Patch the runner's executor so that each iteration's batch records (start, end)."""
-    import morf_drake.learning.train as runner
-
-    original = runner._executor
-
-    def executor(*args, **kwargs):
-        run_batch, info = original(*args, **kwargs)
-
-        def timed(tasks, on_result):
-            t0 = time.perf_counter()
-            run_batch(tasks, on_result)
-            marks.append((t0, time.perf_counter()))
-
-        return timed, info
-
-    return runner, original, executor
-
-
 def run(iterations: int, workers: int, step: float) -> dict:
     task = load_task(
         "base_walking",
         [f"pibb.iterations={iterations}", f"rollout.set=[robot.time_step={step!r}]"],
     )
-    marks: list = []
-    runner, original, executor = _timed_batches(marks)
-    runner._executor = executor
-    try:
-        with tempfile.TemporaryDirectory() as d:
-            w0, c0 = time.perf_counter(), time.process_time()
-            c_children0 = os.times().children_user + os.times().children_system
-            outcome = learn(task, Path(d) / "run", workers=workers, progress=False)
-            w1 = time.perf_counter()
-            wall = w1 - w0
-            cpu = time.process_time() - c0
-            cpu += os.times().children_user + os.times().children_system - c_children0
-    finally:
-        runner._executor = original
+    marks: list = []  # (start, end) of each iteration's batch of roll-outs
+    with tempfile.TemporaryDirectory() as d:
+        w0, c0 = time.perf_counter(), time.process_time()
+        c_children0 = os.times().children_user + os.times().children_system
+        outcome = learn(task, Path(d) / "run", workers=workers, progress=False, batch_times=marks)
+        w1 = time.perf_counter()
+        wall = w1 - w0
+        cpu = time.process_time() - c0
+        cpu += os.times().children_user + os.times().children_system - c_children0
     n_it = iterations + 1
     per_rollout = task.rollout.duration
     sim = n_it * task.pibb.rollouts * per_rollout
@@ -186,7 +152,7 @@ def run(iterations: int, workers: int, step: float) -> dict:
     return out
 
 
-def main() -> None:
+def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument(
         "--iterations", type=int, default=100, help="PIBB iterations after the baseline"
@@ -202,7 +168,7 @@ def main() -> None:
     p.add_argument("--policy", default="", help="step-check this (indirect) policy file instead")
     p.add_argument("--step-check-only", action="store_true", help="only the step check")
     p.add_argument("--out", default="results/bench", help="folder for learning.json")
-    args = p.parse_args()
+    args = p.parse_args(argv)
     out = {"load_average_start": os.getloadavg()}
     if args.step_check or args.step_check_only:
         theta = None

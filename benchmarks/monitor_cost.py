@@ -1,6 +1,6 @@
 """CPU cost of the run monitor (morf_drake.monitor) on whole scenario runs.
 
-    python benchmarks/monitor_cost.py [--duration 10] [--rounds 5] [NAME ...]
+    python benchmarks/monitor_cost.py [--duration 10] [--repeats 5] [NAME ...]
 
 For each scenario, times the ``AdvanceTo`` calls of ``run.simulate`` (process
 CPU time; interleaved rounds, the sum of each simulated second's minimum, with
@@ -68,10 +68,12 @@ def main(argv=None) -> dict:
         default=["morf_open_loop", "morf_stand_dil_high_phi", "sled_light_dil"],
     )
     parser.add_argument("--duration", type=float, default=10.0)
-    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds")
+    parser.add_argument(
+        "--repeats", "--rounds", dest="rounds", type=int, default=5, help="interleaved rounds"
+    )
     args = parser.parse_args(argv)
     if args.rounds < 1:
-        parser.error(f"--rounds must be >= 1, got {args.rounds}")
+        parser.error(f"--repeats must be >= 1, got {args.rounds}")
     results = {}
     for i, name in enumerate(args.names):
         results[name] = m = measure(name, args.duration, args.rounds)

@@ -1,10 +1,12 @@
-"""`morf-drake bench`: the entry point finds the benchmark scripts, runs them, writes JSON."""
+"""`morf-drake bench`: the entry point finds the benchmark scripts, runs them, writes JSON;
+the timing harness they share (``benchmarks/harness.py``)."""
 
 import json
 
+import numpy as np
 import pytest
 
-from morf_drake.bench import _load, available
+from morf_drake.bench import available, load
 from morf_drake.cli import main
 
 
@@ -37,7 +39,7 @@ def test_plant_floor_measures_floor_builtin_pd_and_a_controller(tmp_path, capsys
     out = tmp_path / "plant_floor.json"
     args = ["--duration", "0.2", "--reps", "1", "--steps", "0.004"]
     args += ["--controllers", "quickstart", "--json", str(out)]
-    _load("plant_floor").main(args)
+    load("plant_floor").main(args)
     text = capsys.readouterr().out
     for variant in ("floor", "builtin_pd", "quickstart", "quickstart replay"):
         assert f"| {variant} |" in text
@@ -46,9 +48,9 @@ def test_plant_floor_measures_floor_builtin_pd_and_a_controller(tmp_path, capsys
 
 def test_controller_overhead_times_a_scenario_against_its_replay(tmp_path, capsys):
     out = tmp_path / "controller_overhead.json"
-    args = ["--duration", "0.1", "--reps", "1", "--steps", "0.016666666666666666"]
+    args = ["--duration", "0.1", "--reps", "2", "--steps", "0.016666666666666666"]
     args += ["--controllers", "quickstart", "--json", str(out)]
-    _load("controller_overhead").main(args)
+    load("controller_overhead").main(args)
     data = json.loads(out.read_text())
     row = data["steps"]["16.7 ms"]
     assert set(row) == {
@@ -58,7 +60,11 @@ def test_controller_overhead_times_a_scenario_against_its_replay(tmp_path, capsy
         "quickstart replay B",
     }
     assert row["quickstart A"]["ratio_to_replay"] > 0 and row["quickstart replay B"]["min"] > 0
-    assert "| 16.7 ms | quickstart A |" in capsys.readouterr().out
+    s = row["quickstart A"]["ratio_to_replay_spread"]
+    assert s["low"] <= s["ratio"] <= s["high"]
+    text = capsys.readouterr().out
+    assert "| 16.7 ms | quickstart A |" in text
+    assert "| 16.7 ms | A/A: quickstart B / quickstart A (estimator segments) |" in text
 
 
 def test_plant_floor_prints_the_a_a_row_and_each_ratio_with_its_range(tmp_path, capsys):
@@ -66,7 +72,7 @@ def test_plant_floor_prints_the_a_a_row_and_each_ratio_with_its_range(tmp_path, 
     out = tmp_path / "plant_floor.json"
     args = ["--duration", "0.1", "--reps", "3", "--steps", "0.016666666666666666"]
     args += ["--controllers", "--estimator", "min", "--json", str(out)]
-    _load("plant_floor").main(args)
+    load("plant_floor").main(args)
     text = capsys.readouterr().out
     for how in ("min", "segments"):
         assert f"| 16.7 ms | A/A: floor (again) / floor (estimator {how}) |" in text
@@ -91,7 +97,7 @@ def test_plant_floor_segments_estimator_sums_each_pieces_minimum(tmp_path):
     out = tmp_path / "plant_floor.json"
     args = ["--duration", "2", "--reps", "2", "--steps", "0.016666666666666666"]
     args += ["--controllers", "--estimator", "segments", "--json", str(out)]
-    _load("plant_floor").main(args)
+    load("plant_floor").main(args)
     data = json.loads(out.read_text())
     assert data["estimator"] == "segments"
     for r in data["steps"]["16.7 ms"]["runs"].values():
@@ -103,7 +109,7 @@ def test_plant_floor_segments_estimator_sums_each_pieces_minimum(tmp_path):
 
 
 def test_plant_floor_rebuild_times_a_fresh_build_each_round(tmp_path, monkeypatch):
-    pf = _load("plant_floor")
+    pf = load("plant_floor")
     built = []
     make_run = pf.make_run
     monkeypatch.setattr(pf, "make_run", lambda v, *a: built.append(v.label) or make_run(v, *a))
@@ -116,12 +122,10 @@ def test_plant_floor_rebuild_times_a_fresh_build_each_round(tmp_path, monkeypatc
 
 
 def test_ratio_spread_is_the_ratio_of_minima_with_halves_and_bootstrap():
-    import numpy as np
-
-    pf = _load("plant_floor")
+    harness = load("harness")
     num = np.array([2.0, 1.2, 1.5, 1.1, 3.0, 1.3])
     den = np.array([1.0, 1.1, 1.0, 2.0, 1.0, 1.0])
-    s = pf._ratio_spread(num, den, np.random.default_rng(0))
+    s = harness.ratio_spread(num, den, np.random.default_rng(0))
     assert s["ratio"] == 1.1
     assert s["even"] == 1.5 / 1.0 and s["odd"] == 1.1 / 1.0
     assert s["low"] <= 1.1 <= s["high"] and s["high"] >= 1.5
@@ -129,14 +133,56 @@ def test_ratio_spread_is_the_ratio_of_minima_with_halves_and_bootstrap():
 
 
 def test_a_target_straddled_by_the_range_is_unresolved():
-    pf = _load("plant_floor")
-    assert pf._met({"ratio": 1.05, "low": 1.02, "high": 1.08}, 1.10) == "True"
-    assert pf._met({"ratio": 1.05, "low": 1.02, "high": 1.12}, 1.10) == "True (unresolved)"
-    assert pf._met({"ratio": 1.15, "low": 1.12, "high": 1.18}, 1.10) == "False"
+    harness = load("harness")
+    assert harness.met({"ratio": 1.05, "low": 1.02, "high": 1.08}, 1.10) == "True"
+    assert harness.met({"ratio": 1.05, "low": 1.02, "high": 1.12}, 1.10) == "True (unresolved)"
+    assert harness.met({"ratio": 1.15, "low": 1.12, "high": 1.18}, 1.10) == "False"
+
+
+def test_harness_estimators_sum_piece_minima_or_take_the_whole_minimum():
+    harness = load("harness")
+    p = np.array([[1.0, 5.0], [3.0, 2.0]])
+    assert harness.ESTIMATORS["segments"](p) == 3.0 and harness.ESTIMATORS["min"](p) == 5.0
+    sample = {"setup": (0, 0.5), "advance": (0, 2.5), "post": (0, 0.25), "segments": [1.0, 1.25]}
+    assert harness.pieces(sample) == [0.5, 1.0, 1.25, 0.25, 0.25]
+    assert harness.pieces(0.5) == [0.5] and harness.pieces([1, 2]) == [1.0, 2.0]
+    # rounds that differ in pieces: whole runs only
+    assert harness.pieces_array([[1.0, 2.0], [4.0]]).tolist() == [[3.0], [4.0]]
+
+
+def test_harness_measure_interleaves_rounds_and_prints_ranges_and_the_a_a_row(capsys):
+    harness = load("harness")
+    calls = []
+    times = {"a": [[1.0, 2.0]] * 4, "a again": [[1.0, 2.0]] * 4, "b": [[2.0, 3.0], [3.0, 2.0]] * 2}
+
+    def variant(name):
+        it = iter([[9.0, 9.0], *times[name]])  # the first (warm-up) run is not counted
+        return lambda: calls.append(name) or next(it)
+
+    m = harness.measure(
+        {k: variant(k) for k in times}, 4, baseline="a", again=("a again", "a"), seed=1
+    )
+    # one warm-up each, then every variant once per round in a shuffled order
+    assert sorted(calls[:3]) == ["a", "a again", "b"]
+    rounds = [calls[3 + 3 * r : 6 + 3 * r] for r in range(4)]
+    assert all(sorted(r) == ["a", "a again", "b"] for r in rounds)
+    assert len({tuple(r) for r in rounds}) > 1
+    b = m["variants"]["b"]
+    assert b["estimate"] == 4.0 and b["min"] == 5.0 and b["median"] == 5.0
+    assert b["range"]["low"] <= 4.0 <= b["range"]["high"]
+    assert m["ratios"]["b / a"]["ratio"] == 4.0 / 3.0 and "a again / a" in m["ratios"]
+    assert m["a_a"]["segments"]["ratio"] == 1.0 == m["a_a"]["min"]["ratio"]
+    harness.print_table(m, label="x")
+    text = capsys.readouterr().out
+    assert "| x | b | 4.0000 [4.0000–5.0000] | 5.0000 / 5.0000 | 5.0000 | 5.0000 |" in text
+    assert "| x | **b / a** | **1.333 [" in text
+    assert "| x | A/A: a again / a (estimator min) | 1.000 [1.000–1.000] |" in text
+    with pytest.raises(ValueError, match="rounds"):
+        harness.measure({"a": lambda: 1.0}, 0)
 
 
 def test_plant_floor_variants_pair_each_controller_with_its_replay():
-    pf = _load("plant_floor")
+    pf = load("plant_floor")
     labels = [v.label for v in pf.variants(0.004, ["morf_reference_policy"], ["cxx"])]
     assert labels == [
         "floor",
@@ -151,7 +197,7 @@ def test_plant_floor_variants_pair_each_controller_with_its_replay():
 
 
 def test_isolated_worker_runs_its_variant_in_another_process(tmp_path):
-    pf = _load("plant_floor")
+    pf = load("plant_floor")
     worker = pf.Worker(pf.Variant("floor", "floor", 1 / 60), 0.05, None, tmp_path)
     try:
         assert worker.run is not None, worker.why
@@ -165,7 +211,7 @@ def test_isolated_worker_runs_its_variant_in_another_process(tmp_path):
 
 
 def test_callgrind_total_reads_the_summary_line(tmp_path):
-    pf = _load("plant_floor")
+    pf = load("plant_floor")
     cg = tmp_path / "callgrind.out"
     cg.write_text("# callgrind format\nevents: Ir\nfn=x\n0 5\nsummary: 123456\ntotals: 123456\n")
     assert pf.callgrind_total(cg) == 123456
@@ -187,6 +233,17 @@ def test_callgrind_total_reads_the_summary_line(tmp_path):
 )
 def test_plant_floor_rejects_bad_options(args, field, capsys):
     with pytest.raises(SystemExit) as exc:
-        _load("plant_floor").main(args)
+        load("plant_floor").main(args)
     assert exc.value.code == 2
     assert field in capsys.readouterr().err
+
+
+def test_benchmarks_import_each_other_as_siblings_without_touching_the_path():
+    """Shared code lives in harness.py (or a sibling script), imported as a module."""
+    from morf_drake.bench import benchmarks_dir
+
+    for path in sorted(benchmarks_dir().glob("*.py")):
+        text = path.read_text(encoding="utf-8")
+        assert "sys.path" not in text, path.name
+        assert "spec_from_file_location" not in text or path.name == "figure_cost.py", path.name
+    assert load("controller_overhead").plant_floor is load("plant_floor")

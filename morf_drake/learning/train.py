@@ -332,11 +332,15 @@ def learn(
     progress: bool = True,
     stop_after: int | None = None,
     command: str = "",
+    batch_times: list | None = None,
 ) -> LearnOutcome:
     """Run (or resume) the task's learning into ``out_dir`` (see the module docstring).
 
     ``stop_after``: stop after this many iterations of this call (as if
-    interrupted; the checkpoint lets ``resume`` continue).
+    interrupted; the checkpoint lets ``resume`` continue). ``batch_times``
+    (a list, optional) receives the (start, end) ``time.perf_counter()`` of
+    each iteration's batch of roll-outs (``benchmarks/learning.py`` times a
+    run's parts with it).
     """
     from morf_drake.scenario import dump_scenario
 
@@ -390,7 +394,10 @@ def learn(
                 samples = opt.ask()
                 tasks = plan.rollout_tasks(samples, it)
                 results: dict[int, dict] = {}
+                started = time.perf_counter()
                 run_batch(tasks, lambda t, r, out=results: out.__setitem__(t["index"], r))
+                if batch_times is not None:
+                    batch_times.append((started, time.perf_counter()))
                 rows = [{"sigma": sigma, **results[k]} for k in range(len(samples))]
                 info = opt.tell([r["reward"] for r in rows])
                 table.append(rows)
