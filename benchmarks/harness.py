@@ -339,15 +339,17 @@ def print_table(
     scale: float = 1.0,
     digits: int = 4,
     head: bool = True,
+    what: str = "process CPU seconds",
 ) -> None:
     """Print a :func:`measure` result: estimates, ratios and the A/A row, with ranges.
 
     ``label`` (e.g. a plant step) is the first column (``column``) of every row; ``scale``
-    and ``unit``: the estimates in another unit (e.g. 1e6, "µs").
+    and ``unit``: the estimates in another unit (e.g. 1e6, "µs"); ``what``: the
+    quantity timed, for the heading.
     """
     first = "| " + (f"{label} | " if label else "")
     if head:
-        print(heading(result) + ".")
+        print(heading(result, what) + ".")
         print(
             (f"| {column} " if label else "")
             + f"| variant | estimate ({unit}) [range] | halves | min ({unit}) | median ({unit}) |"

@@ -4,10 +4,11 @@
 
 1. A 16-point φ sweep of walking MORF (``morf_open_loop``, ``--duration`` s
    each) run serially, with 1 and 2 local worker processes and on a 2-worker
-   Dask ``LocalCluster`` on loopback; prints each wall time and the ratios
-   (targets: 2 workers ≥ 1.8 × faster than 1 worker; Dask within 1.15 × of
-   2 local processes). Every run writes a fresh folder; the tables are
-   checked to be identical.
+   Dask ``LocalCluster`` on loopback, in ``--repeats`` interleaved rounds
+   (``harness.py``: order shuffled per round, the fastest kept); prints each
+   wall time and the ratios with their ranges (targets: 2 workers ≥ 1.8 ×
+   faster than 1 worker; Dask within 1.15 × of 2 local processes). Every run
+   writes a fresh folder; the tables are checked to be identical.
 2. A ``--big``-point sweep of a cheap scenario (light sled leg, 0.1 s each)
    with 2 local workers, in a child process that prints its own peak
    resident memory (``ru_maxrss``; target < 500 MB).
@@ -38,6 +39,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import harness
 
 from morf_drake.study.engine import run_study
 from morf_drake.study.spec import study_from_raw
@@ -174,16 +177,18 @@ def _cpu_probe(n: int, rounds: int) -> None:
             )
 
 
-def main() -> None:
+def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=10.0, help="simulated s per MORF point")
     ap.add_argument("--points", type=int, default=16)
     ap.add_argument("--big", type=int, default=1000, help="points of the memory run (0: skip)")
-    ap.add_argument("--repeats", type=int, default=1, help="runs per executor (fastest kept)")
+    ap.add_argument(
+        "--repeats", type=int, default=1, help="interleaved rounds of each executor (fastest kept)"
+    )
     ap.add_argument("--no-dask", action="store_true")
     ap.add_argument("--cpu", type=int, default=0, help="points of the CPU probe (0: skip)")
     ap.add_argument("--only-cpu", action="store_true", help="run only the per-point CPU probe")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     if args.only_cpu:
         _cpu_probe(args.cpu or 8, args.repeats)
         return
@@ -199,22 +204,34 @@ def main() -> None:
         }
         if not args.no_dask:
             runs["dask 2"] = ("dask", {"dask_local": 2})
-        walls: dict[str, float] = {}
-        # Interleaved repeats, the fastest of each kept: other load on the
-        # machine only ever slows a run down.
-        for r in range(args.repeats):
-            for name, (folder, kw) in runs.items():
-                path = tmp / f"{folder}{r}"
-                wall = _timed(study, path, **kw)
-                walls[name] = min(walls.get(name, wall), wall)
-                if r == 0 and folder != "serial":
-                    assert _rows(path) == _rows(tmp / "serial0"), f"{name}: table differs"
+        made: dict[str, list[Path]] = {name: [] for name in runs}
+
+        def timed_run(name: str, folder: str, kw: dict):
+            def run() -> float:
+                path = tmp / f"{folder}{len(made[name])}"
+                made[name].append(path)
+                return _timed(study, path, **kw)
+
+            return run
+
+        # Interleaved rounds (the harness's; no warm-up: each run starts its own
+        # workers), the fastest of each kept: other load on the machine only ever
+        # slows a run down.
+        m = harness.measure(
+            {name: timed_run(name, *how) for name, how in runs.items()},
+            args.repeats,
+            warm=0,
+            pairs=[("1 worker", "2 workers"), ("serial", "2 workers")]
+            + ([("dask 2", "2 workers")] if "dask 2" in runs else []),
+        )
+        for name, paths in made.items():
+            assert _rows(paths[0]) == _rows(made["serial"][0]), f"{name}: table differs"
+        walls = {name: v["estimate"] for name, v in m["variants"].items()}
         print(
             f"\n{args.points}-point MORF sweep (morf_open_loop, {args.duration:g} s each, "
             f"fastest of {args.repeats}):"
         )
-        for k, v in walls.items():
-            print(f"  {k:<10} {v:7.2f} s")
+        harness.print_table(m, what="wall seconds of each study")
         print(
             f"  speed-up 2 workers / 1 worker: {walls['1 worker'] / walls['2 workers']:.2f} "
             "(target >= 1.8)"
