@@ -83,12 +83,11 @@ def _fourier(t, y, f):
 def run_point(args) -> dict:
     label, base, overrides, phi, duration = args
     from morf_drake.build import build_scenario, forward_model_delay_steps
-    from morf_drake.measures import measure_frequency, upward_crossings
+    from morf_drake.measures import cycle_amplitude, measure_frequency, upward_crossings
     from morf_drake.metrics import summarize
     from morf_drake.robots.servo import SERVO_SPECS
     from morf_drake.run import simulate
     from morf_drake.scenario import load_scenario
-    from morf_drake.study.worker import _cycle_amplitude
 
     sc = load_scenario(base, [*overrides, f"controller.phi0={phi}", f"duration={duration}"])
     built = build_scenario(sc)
@@ -102,7 +101,7 @@ def run_point(args) -> dict:
     f = measure_frequency(t[m], o0, 0.0)
     tgt, pos = np.asarray(tab[f"target_{joint}"]), np.asarray(tab[f"position_{joint}"])
     vel = np.asarray(tab[f"velocity_{joint}"])
-    a_c, a_s = _cycle_amplitude(t[m], tgt[m], starts), _cycle_amplitude(t[m], pos[m], starts)
+    a_c, a_s = cycle_amplitude(t[m], tgt[m], starts), cycle_amplitude(t[m], pos[m], starts)
     d = forward_model_delay_steps(sc)
     shifted = np.concatenate([np.full(d, tgt[0]), tgt[: len(tgt) - d]]) if d else tgt
     whole = (t >= starts[0]) & (t < starts[-1]) if len(starts) >= 2 else m

@@ -28,7 +28,9 @@ Variants, per plant step (default 4 ms and 16.7 ms, the steps with targets):
   logging's own cost; the ratio to ``floor`` also contains the plant's cost of
   a different motion.
 
-How it measures (CPU time of the process, ``time.process_time``): every
+How it measures (CPU time of the process, ``time.process_time``; the rounds,
+the estimators and the ranges are ``harness.py``'s, shared by the other
+timing benchmarks): every
 variant is built once (build excluded) and run once untimed; then ``--reps``
 rounds each run every variant once, in an order shuffled per round, each
 run in a fresh Simulator and Context. A sample is the CPU seconds of three

@@ -48,6 +48,22 @@ def measure_amplitude(y) -> float:
     return 0.5 * float(np.max(y) - np.min(y))
 
 
+def cycle_amplitude(t, y, cycle_starts) -> float:
+    """Mean over whole cycles of half the peak-to-peak value (SPEC 2.3).
+
+    ``cycle_starts``: the times the cycles start (e.g. :func:`upward_crossings`
+    of the CPG's output); with fewer than two, half the peak-to-peak of all of ``y``.
+    """
+    if len(cycle_starts) < 2:
+        return 0.5 * float(np.max(y) - np.min(y))
+    amps = []
+    for a, b in zip(cycle_starts[:-1], cycle_starts[1:], strict=True):
+        m = (t >= a) & (t < b)
+        if m.sum() >= 2:
+            amps.append(0.5 * float(np.max(y[m]) - np.min(y[m])))
+    return float(np.mean(amps)) if amps else 0.5 * float(np.max(y) - np.min(y))
+
+
 def phase_of(t, y, frequency_hz: float) -> float:
     """Phase (rad) of the ``frequency_hz`` component of ``y`` (complex demodulation).
 

@@ -247,18 +247,6 @@ def simulate_point(scenario, reuse: bool = True) -> tuple[dict, object]:
 # --------------------------------------------------------------------------- derived
 
 
-def _cycle_amplitude(t, y, cycle_starts) -> float:
-    """Mean over whole cycles of half the peak-to-peak value (SPEC 2.3)."""
-    if len(cycle_starts) < 2:
-        return 0.5 * float(np.max(y) - np.min(y))
-    amps = []
-    for a, b in zip(cycle_starts[:-1], cycle_starts[1:], strict=True):
-        m = (t >= a) & (t < b)
-        if m.sum() >= 2:
-            amps.append(0.5 * float(np.max(y[m]) - np.min(y[m])))
-    return float(np.mean(amps)) if amps else 0.5 * float(np.max(y) - np.min(y))
-
-
 def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0.0) -> dict:
     """Per-point quantities over the last ``window`` s (0: last half) of the run.
 
@@ -271,7 +259,7 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     [min, max] widened by 5 % of the window's mean φ on each side.
     """
     from morf_drake.build import forward_model_delay_steps
-    from morf_drake.measures import measure_frequency, upward_crossings
+    from morf_drake.measures import cycle_amplitude, measure_frequency, upward_crossings
     from morf_drake.timing import CONTROL_PERIOD
 
     t = np.asarray(table["time"], dtype=float)
@@ -290,8 +278,8 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     pos, tgt = table.get(f"position_{joint}"), table.get(f"target_{joint}")
     if pos is not None and tgt is not None and m.sum() >= 3:
         pos, tgt = np.asarray(pos), np.asarray(tgt)
-        a_s = _cycle_amplitude(t[m], pos[m], starts)
-        a_t = _cycle_amplitude(t[m], tgt[m], starts)
+        a_s = cycle_amplitude(t[m], pos[m], starts)
+        a_t = cycle_amplitude(t[m], tgt[m], starts)
         out["sensor_amplitude"], out["target_amplitude"] = a_s, a_t
         out["amplitude_error"] = g * a_t - a_s
         period = float(np.median(np.diff(t))) if t.size > 1 else CONTROL_PERIOD
