@@ -247,3 +247,20 @@ def test_benchmarks_import_each_other_as_siblings_without_touching_the_path():
         assert "sys.path" not in text, path.name
         assert "spec_from_file_location" not in text or path.name == "figure_cost.py", path.name
     assert load("controller_overhead").plant_floor is load("plant_floor")
+
+
+def test_learn_reports_each_iteration_batch_for_the_learning_benchmark(tmp_path):
+    """``learn(batch_times=...)``: the public hook benchmarks/learning.py times a run with."""
+    import time
+
+    from morf_drake.learning.task import load_task
+    from morf_drake.learning.train import learn
+
+    task = load_task(
+        "base_walking", ["pibb.iterations=1", "pibb.rollouts=2", "rollout.duration=1.5"]
+    )
+    marks: list = []
+    t0 = time.perf_counter()
+    out = learn(task, tmp_path / "run", workers=1, progress=False, batch_times=marks)
+    assert out.iterations_done == 2 and len(marks) == 2
+    assert t0 < marks[0][0] < marks[0][1] <= marks[1][0] < marks[1][1] < time.perf_counter()
