@@ -16,10 +16,13 @@
    loaded machine: N MORF points (3 s each) one after the other in one
    local worker process, in one Dask worker with Dask's default settings,
    and in one with the study's settings
-   (``morf_drake.executors.QUIET_WORKER_CONFIG``); per point (the
-   first, which imports and builds, apart) the CPU seconds of the whole
-   worker process, all its threads (``time.process_time``), and the wall
-   time; plus each executor's start-up and shut-down wall time.
+   (``morf_drake.executors.QUIET_WORKER_CONFIG``), in ``--repeats``
+   interleaved rounds; per point (the first, which imports and builds,
+   apart) the CPU seconds of the whole worker process, all its threads
+   (``time.process_time``), and the wall time; plus each executor's start-up
+   and shut-down wall time; then the harness's table: per executor the sum
+   over the points of each point's minimum, and the ratios to the local
+   process, with ranges.
 
 Figures depend on the machine and its load: each run prints the load
 average and the CPU seconds it used (this process and its finished worker
@@ -163,18 +166,33 @@ def _cpu_probe(n: int, rounds: int) -> None:
         "Dask, defaults": on_dask({}),
         "Dask, study settings": on_dask(QUIET_WORKER_CONFIG),
     }
-    print(f"\nper-point CPU, {n} MORF points of 3 s in one worker, {rounds} interleaved rounds:")
-    for r in range(rounds):
-        for name, go in runs.items():
+
+    def sampled(name: str, go):
+        def run() -> list[float]:
+            """CPU s of each point after the first (which imports and builds)."""
             start, res, stop = go()
             cpu = [c for c, _ in res[1:]]
             wall = [w for _, w in res[1:]]
             print(
-                f"  round {r + 1} {name:<21} CPU/point {sum(cpu) / len(cpu):.3f} s, "
+                f"  {name:<21} CPU/point {sum(cpu) / len(cpu):.3f} s, "
                 f"wall/point {sum(wall) / len(wall):.3f} s, first point CPU {res[0][0]:.2f} s, "
                 f"start {start:.2f} s, stop {stop:.2f} s, load {os.getloadavg()[0]:.1f}",
                 flush=True,
             )
+            return cpu
+
+        return run
+
+    print(f"\nper-point CPU, {n} MORF points of 3 s in one worker, {rounds} interleaved rounds:")
+    m = harness.measure(
+        {name: sampled(name, go) for name, go in runs.items()},
+        rounds,
+        warm=0,
+        baseline="local process",
+    )
+    harness.print_table(
+        m, what="CPU seconds of the worker process per point, summed over the points"
+    )
 
 
 def main(argv=None) -> None:
