@@ -4,10 +4,11 @@
 
 1. A 16-point φ sweep of walking MORF (``morf_open_loop``, ``--duration`` s
    each) run serially, with 1 and 2 local worker processes and on a 2-worker
-   Dask ``LocalCluster`` on loopback; prints each wall time and the ratios
-   (targets: 2 workers ≥ 1.8 × faster than 1 worker; Dask within 1.15 × of
-   2 local processes). Every run writes a fresh folder; the tables are
-   checked to be identical.
+   Dask ``LocalCluster`` on loopback, in ``--repeats`` interleaved rounds
+   (``harness.py``: order shuffled per round, the fastest kept); prints each
+   wall time and the ratios with their ranges (targets: 2 workers ≥ 1.8 ×
+   faster than 1 worker; Dask within 1.15 × of 2 local processes). Every run
+   writes a fresh folder; the tables are checked to be identical.
 2. A ``--big``-point sweep of a cheap scenario (light sled leg, 0.1 s each)
    with 2 local workers, in a child process that prints its own peak
    resident memory (``ru_maxrss``; target < 500 MB).
@@ -15,10 +16,13 @@
    loaded machine: N MORF points (3 s each) one after the other in one
    local worker process, in one Dask worker with Dask's default settings,
    and in one with the study's settings
-   (``morf_drake.executors.QUIET_WORKER_CONFIG``); per point (the
-   first, which imports and builds, apart) the CPU seconds of the whole
-   worker process, all its threads (``time.process_time``), and the wall
-   time; plus each executor's start-up and shut-down wall time.
+   (``morf_drake.executors.QUIET_WORKER_CONFIG``), in ``--repeats``
+   interleaved rounds; per point (the first, which imports and builds,
+   apart) the CPU seconds of the whole worker process, all its threads
+   (``time.process_time``), and the wall time; plus each executor's start-up
+   and shut-down wall time; then the harness's table: per executor the sum
+   over the points of each point's minimum, and the ratios to the local
+   process, with ranges.
 
 Figures depend on the machine and its load: each run prints the load
 average and the CPU seconds it used (this process and its finished worker
@@ -38,6 +42,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import harness
 
 from morf_drake.study.engine import run_study
 from morf_drake.study.spec import study_from_raw
@@ -160,30 +166,47 @@ def _cpu_probe(n: int, rounds: int) -> None:
         "Dask, defaults": on_dask({}),
         "Dask, study settings": on_dask(QUIET_WORKER_CONFIG),
     }
-    print(f"\nper-point CPU, {n} MORF points of 3 s in one worker, {rounds} interleaved rounds:")
-    for r in range(rounds):
-        for name, go in runs.items():
+
+    def sampled(name: str, go):
+        def run() -> list[float]:
+            """CPU s of each point after the first (which imports and builds)."""
             start, res, stop = go()
             cpu = [c for c, _ in res[1:]]
             wall = [w for _, w in res[1:]]
             print(
-                f"  round {r + 1} {name:<21} CPU/point {sum(cpu) / len(cpu):.3f} s, "
+                f"  {name:<21} CPU/point {sum(cpu) / len(cpu):.3f} s, "
                 f"wall/point {sum(wall) / len(wall):.3f} s, first point CPU {res[0][0]:.2f} s, "
                 f"start {start:.2f} s, stop {stop:.2f} s, load {os.getloadavg()[0]:.1f}",
                 flush=True,
             )
+            return cpu
+
+        return run
+
+    print(f"\nper-point CPU, {n} MORF points of 3 s in one worker, {rounds} interleaved rounds:")
+    m = harness.measure(
+        {name: sampled(name, go) for name, go in runs.items()},
+        rounds,
+        warm=0,
+        baseline="local process",
+    )
+    harness.print_table(
+        m, what="CPU seconds of the worker process per point, summed over the points"
+    )
 
 
-def main() -> None:
+def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=10.0, help="simulated s per MORF point")
     ap.add_argument("--points", type=int, default=16)
     ap.add_argument("--big", type=int, default=1000, help="points of the memory run (0: skip)")
-    ap.add_argument("--repeats", type=int, default=1, help="runs per executor (fastest kept)")
+    ap.add_argument(
+        "--repeats", type=int, default=1, help="interleaved rounds of each executor (fastest kept)"
+    )
     ap.add_argument("--no-dask", action="store_true")
     ap.add_argument("--cpu", type=int, default=0, help="points of the CPU probe (0: skip)")
     ap.add_argument("--only-cpu", action="store_true", help="run only the per-point CPU probe")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     if args.only_cpu:
         _cpu_probe(args.cpu or 8, args.repeats)
         return
@@ -199,22 +222,34 @@ def main() -> None:
         }
         if not args.no_dask:
             runs["dask 2"] = ("dask", {"dask_local": 2})
-        walls: dict[str, float] = {}
-        # Interleaved repeats, the fastest of each kept: other load on the
-        # machine only ever slows a run down.
-        for r in range(args.repeats):
-            for name, (folder, kw) in runs.items():
-                path = tmp / f"{folder}{r}"
-                wall = _timed(study, path, **kw)
-                walls[name] = min(walls.get(name, wall), wall)
-                if r == 0 and folder != "serial":
-                    assert _rows(path) == _rows(tmp / "serial0"), f"{name}: table differs"
+        made: dict[str, list[Path]] = {name: [] for name in runs}
+
+        def timed_run(name: str, folder: str, kw: dict):
+            def run() -> float:
+                path = tmp / f"{folder}{len(made[name])}"
+                made[name].append(path)
+                return _timed(study, path, **kw)
+
+            return run
+
+        # Interleaved rounds (the harness's; no warm-up: each run starts its own
+        # workers), the fastest of each kept: other load on the machine only ever
+        # slows a run down.
+        m = harness.measure(
+            {name: timed_run(name, *how) for name, how in runs.items()},
+            args.repeats,
+            warm=0,
+            pairs=[("1 worker", "2 workers"), ("serial", "2 workers")]
+            + ([("dask 2", "2 workers")] if "dask 2" in runs else []),
+        )
+        for name, paths in made.items():
+            assert _rows(paths[0]) == _rows(made["serial"][0]), f"{name}: table differs"
+        walls = {name: v["estimate"] for name, v in m["variants"].items()}
         print(
             f"\n{args.points}-point MORF sweep (morf_open_loop, {args.duration:g} s each, "
             f"fastest of {args.repeats}):"
         )
-        for k, v in walls.items():
-            print(f"  {k:<10} {v:7.2f} s")
+        harness.print_table(m, what="wall seconds of each study")
         print(
             f"  speed-up 2 workers / 1 worker: {walls['1 worker'] / walls['2 workers']:.2f} "
             "(target >= 1.8)"

@@ -39,7 +39,7 @@ from morf_drake.build_modules import (
 )
 from morf_drake.monitor import RunAborted
 from morf_drake.robots.scenes import environment
-from morf_drake.run import simulate
+from morf_drake.simulation import simulate
 
 #: Statistics skip the samples before this time (s), SPEC 2.10.
 STATS_START = 1.3

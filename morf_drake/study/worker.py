@@ -33,7 +33,7 @@ import numpy as np
 
 from morf_drake.build import build_scenario, forward_model_delay_steps
 from morf_drake.context_values import mechanism, set_context_values, structure_key
-from morf_drake.measures import measure_frequency, upward_crossings
+from morf_drake.measures import cycle_amplitude, measure_frequency, upward_crossings
 from morf_drake.metrics import summarize, time_to_adapt
 from morf_drake.runner import RunnerCache
 from morf_drake.scenario import ScenarioError, ScenarioWarning, load_scenario
@@ -85,18 +85,6 @@ def simulate_point(scenario, reuse: bool = True) -> tuple[dict, object]:
 
 
 # --------------------------------------------------------------------------- derived
-
-
-def cycle_amplitude(t, y, cycle_starts) -> float:
-    """Mean over whole cycles of half the peak-to-peak value (SPEC 2.3)."""
-    if len(cycle_starts) < 2:
-        return 0.5 * float(np.max(y) - np.min(y))
-    amps = []
-    for a, b in zip(cycle_starts[:-1], cycle_starts[1:], strict=True):
-        m = (t >= a) & (t < b)
-        if m.sum() >= 2:
-            amps.append(0.5 * float(np.max(y[m]) - np.min(y[m])))
-    return float(np.mean(amps)) if amps else 0.5 * float(np.max(y) - np.min(y))
 
 
 def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0.0) -> dict:
