@@ -324,7 +324,8 @@ def write_run_outputs(
     the staged output folder; ``serve``: the result keeps ``meshcat`` (a
     live viewer) rather than None (a server that only wrote the replay).
     """
-    from morf_drake.viz.figures import overview_figure  # matplotlib
+    # matplotlib is heavy: loaded only when a run draws its overview figure
+    from morf_drake.viz.figures import overview_figure
 
     out_dir = Path(out_dir)
     html = Path(html) if html is not None else None

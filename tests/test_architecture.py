@@ -169,3 +169,56 @@ def test_a_plain_cpg_rbf_scenario_run_does_not_enter_learning_or_studies(tmp_pat
     out = subprocess.run(argv, capture_output=True, text=True, check=True)
     assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout + out.stderr
     assert (tmp_path / "timeseries.csv").is_file()
+
+
+def _lint_imports(root: Path) -> subprocess.CompletedProcess:
+    linter = Path(sys.executable).with_name("lint-imports")
+    env = {"PYTHONPATH": str(root), "PATH": str(linter.parent), "HOME": str(root)}
+    return subprocess.run(
+        [str(linter), "--no-cache"], cwd=root, env=env, capture_output=True, text=True
+    )
+
+
+#: Imports the one-way-house change removed, each put back in a copy of the package.
+PLANTED = {
+    "build enters learning": ("morf_drake/build.py", "import morf_drake.learning.train"),
+    "registry reads the schema": ("morf_drake/robots/registry.py", "import morf_drake.scenario"),
+    "run knows the interactive session": (
+        "morf_drake/run.py",
+        "import morf_drake.interactive.session",
+    ),
+    "a mechanism knows a body": ("morf_drake/systems/so2.py", "import morf_drake.robots.servo"),
+    "learning borrows from studies": (
+        "morf_drake/learning/rollout.py",
+        "import morf_drake.study.worker",
+    ),
+}
+
+
+@pytest.fixture(scope="module")
+def package_copy(tmp_path_factory):
+    import shutil
+
+    root = tmp_path_factory.mktemp("house")
+    shutil.copytree(PACKAGE, root / "morf_drake", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(ROOT / "pyproject.toml", root / "pyproject.toml")
+    return root
+
+
+def test_lint_imports_keeps_the_contracts_of_the_package_as_it_is(package_copy):
+    out = _lint_imports(package_copy)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("mend", sorted(PLANTED))
+def test_lint_imports_fails_when_a_removed_import_is_put_back(package_copy, mend):
+    rel, line = PLANTED[mend]
+    path = package_copy / rel
+    original = path.read_text(encoding="utf-8")
+    try:
+        path.write_text(original + f"\n{line}  # planted\n", encoding="utf-8")
+        out = _lint_imports(package_copy)
+    finally:
+        path.write_text(original, encoding="utf-8")
+    assert out.returncode != 0, out.stdout
+    assert "BROKEN" in out.stdout

@@ -43,10 +43,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from morf_drake.bench import configure_bench, run_bench
+from morf_drake.build import ScenarioSkipped, build_scenario
 from morf_drake.cli import learn as learning_cli
 from morf_drake.cli import study as sweeps_cli
+from morf_drake.interactive.app import run_interactive
+from morf_drake.interactive.session import InteractiveOptions
 from morf_drake.paths import scenarios_dir
-from morf_drake.scenario import ScenarioError, ScenarioWarning, scenario_description
+from morf_drake.run import check_output_file, check_output_paths, run_scenario
+from morf_drake.scenario import ScenarioError, ScenarioWarning, load_scenario, scenario_description
+from morf_drake.viz.graphs import write_diagram_svg
 
 QUICKSTART_SCENARIO = "quickstart.yaml"
 #: Exit status of a user error (bad option, file, key or value).
@@ -131,10 +136,6 @@ def _wait_for_viewer(meshcat) -> None:
 
 
 def _cmd_run(args) -> int:
-    from morf_drake.interactive.app import run_interactive
-    from morf_drake.run import check_output_paths, run_scenario
-    from morf_drake.scenario import load_scenario
-
     out = Path(args.out)
     html = Path(args.html) if args.html else None
     check_output_paths(out, html, out_label="--out", html_label="--html")
@@ -165,8 +166,6 @@ def _interactive_options(args):
     """``--interactive``: a real-time session until Stop/Ctrl-C, or ``--duration`` if given."""
     if not getattr(args, "interactive", False):
         return None
-    from morf_drake.interactive.session import InteractiveOptions
-
     return InteractiveOptions(until=args.duration)
 
 
@@ -181,11 +180,6 @@ def _cmd_quickstart(args) -> int:
 
 
 def _cmd_diagram(args) -> int:
-    from morf_drake.build import build_scenario
-    from morf_drake.run import check_output_file
-    from morf_drake.scenario import load_scenario
-    from morf_drake.viz.graphs import write_diagram_svg
-
     svg = check_output_file(Path(args.svg), "--svg")
     scenario = load_scenario(args.scenario, list(args.set or []))
     built = build_scenario(scenario)
@@ -364,8 +358,6 @@ def _show_warning(message, category, *_args, **_kwargs) -> None:
 def main(argv: list[str] | None = None) -> int:
     try:
         args = make_parser().parse_args(argv)
-        from morf_drake.build import ScenarioSkipped
-
         try:
             with warnings.catch_warnings():
                 # A scenario value without effect (an event after the end) is one line too.

@@ -52,6 +52,10 @@ from morf_drake.layout import (
     RIGHT_LEGS,
     TRIPOD_DELAYED_LEGS,
 )
+from morf_drake.robots.gummiarm import GummiArmHandles
+from morf_drake.robots.gummiarm_drive import GUMMIARM_JOINT_NAMES
+from morf_drake.robots.morf import MorfHandles
+from morf_drake.robots.sled_leg import SLED_LEG_JOINT_NAMES, SLED_LEG_VARIANTS, SledLegHandles
 
 #: Robots with a CPG gait, by scenario name.
 GAIT_ROBOTS: tuple[str, ...] = ("morf", "sled_light", "sled_heavy", "gummiarm")
@@ -147,10 +151,6 @@ def joint_limits(handles) -> tuple[np.ndarray, np.ndarray]:
 
 def robot_name(handles) -> str:
     """The scenario robot name of a robot's handles (``morf``, ``sled_light``, …)."""
-    from morf_drake.robots.gummiarm import GummiArmHandles
-    from morf_drake.robots.morf import MorfHandles
-    from morf_drake.robots.sled_leg import SledLegHandles
-
     if isinstance(handles, MorfHandles):
         return "morf"
     if isinstance(handles, SledLegHandles):
@@ -180,15 +180,11 @@ def cpg_gait(robot, direction: int = 1) -> CpgGait:
         joints, start = MORF_JOINT_NAMES, y0.copy()
         bc_rows = list(range(0, 3 * NUM_LEGS, 3))
     elif name.startswith("sled_"):
-        from morf_drake.robots.sled_leg import SLED_LEG_JOINT_NAMES, SLED_LEG_VARIANTS
-
         a = SLED_LEG_VARIANTS[name.split("_")[1]].bc_amplitude / CPG_AMPLITUDE
         D = np.array([[a, 0.0], [0.0, SLED_CF_LIFT_GAIN], [0.0, 0.0]])
         y0 = np.array([0.0, SLED_CF_STANCE, SLED_FT_STANCE])
         joints, start, bc_rows = SLED_LEG_JOINT_NAMES, np.zeros(3), [0]
     else:
-        from morf_drake.robots.gummiarm_drive import GUMMIARM_JOINT_NAMES
-
         joints = GUMMIARM_JOINT_NAMES
         a = GUMMIARM_SAW_AMPLITUDE / CPG_AMPLITUDE
         D, y0 = np.zeros((len(joints), 2)), np.zeros(len(joints))

@@ -80,8 +80,8 @@ from morf_drake.robots.gummiarm_drive import (  # noqa: F401  (re-exported)
     AntagonistCommand,
     SupplyVoltage,
     TendonDrive,
-    _per_joint,
     joint_stiffness,
+    per_joint,
 )
 from morf_drake.robots.handles import (
     RobotHandles,
@@ -162,10 +162,10 @@ class GummiArmOptions:
         return self
 
     def co_contraction_vector(self) -> np.ndarray:
-        return _per_joint("co_contraction", self.co_contraction, ANTAGONISTIC_JOINTS, None)
+        return per_joint("co_contraction", self.co_contraction, ANTAGONISTIC_JOINTS, None)
 
     def tendon_stiffness_vector(self) -> np.ndarray:
-        return _per_joint(
+        return per_joint(
             "tendon_stiffness", self.tendon_stiffness, ANTAGONISTIC_JOINTS,
             DEFAULT_TENDON_STIFFNESS,
         )  # fmt: skip

@@ -59,7 +59,7 @@ DEFAULT_SERVOS: dict[str, ServoSpec] = {
 }
 
 
-def _per_joint(name: str, value, joints: Sequence[str], default: Mapping[str, float] | None):
+def per_joint(name: str, value, joints: Sequence[str], default: Mapping[str, float] | None):
     """A float, a sequence in ``joints`` order, or a {joint: value} map → array."""
     if isinstance(value, Mapping):
         unknown = [k for k in value if k not in joints]
@@ -158,7 +158,7 @@ class AntagonistCommand(LeafSystem):
         return context.get_numeric_parameter(self._cc).get_value().copy()
 
     def set_co_contraction(self, context, co_contraction) -> None:
-        cc = _per_joint("co_contraction", co_contraction, ANTAGONISTIC_JOINTS, None)
+        cc = per_joint("co_contraction", co_contraction, ANTAGONISTIC_JOINTS, None)
         for c in cc:
             check_range("co_contraction", c, 0.0, 1.0)
         context.get_mutable_numeric_parameter(self._cc).SetFromVector(cc)

@@ -69,6 +69,7 @@ from morf_drake.robots.terrain import (
     add_terrain,
     assign_contact_material,
 )
+from morf_drake.rotations import roll_pitch_yaw
 from morf_drake.validation import check_array, check_choice, check_nonnegative, check_positive
 
 MORF_PACKAGE = "morf_drake"
@@ -737,8 +738,6 @@ def set_morf_state(
 
 def body_roll_pitch_yaw(pose7) -> np.ndarray:
     """(roll, pitch, yaw) of a body pose 7-vector (qw, qx, qy, qz, x, y, z)."""
-    from morf_drake.rotations import roll_pitch_yaw
-
     return roll_pitch_yaw(np.asarray(pose7, float)[:4])
 
 

@@ -34,9 +34,6 @@ paths, reading, ``--set`` overrides, writing), on the typed-YAML layer
 :mod:`morf_drake.typed_yaml`.
 """
 
-import functools
-
-from morf_drake import typed_yaml
 from morf_drake.robots.registry import ROBOTS, RobotFacts, nominal_current, robot_facts
 from morf_drake.scenario.checks import resolve_defaults, validate_scenario
 from morf_drake.scenario.files import (
@@ -84,13 +81,6 @@ from morf_drake.scenario.schema import (
     mechanism_tag,
 )
 from morf_drake.typed_yaml import RUNTIME_FIELDS
-
-# study loader: points at typed_yaml once merged
-_check_keys = functools.partial(typed_yaml.check_keys, error=ScenarioError)
-# study loader: points at typed_yaml once merged
-_dump_raw = typed_yaml.dump_raw
-# study loader: points at typed_yaml once merged
-_parse_yaml = parse_scenario_yaml
 
 __all__ = [
     "ADAPTATIONS",

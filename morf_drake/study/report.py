@@ -34,6 +34,7 @@ from morf_drake.study.spec import (
 from morf_drake.study.store import read_results
 from morf_drake.study.worker import make_scenario, mechanism
 from morf_drake.timing import CONTROL_PERIOD
+from morf_drake.viz.plotting import decimate, new_figure, save, tight
 
 #: Resolution of the report's PNG figures (6.4 in wide: 768 px).
 FIGURE_DPI = 120
@@ -304,9 +305,6 @@ def _summary_table(cols, spec: TableSpec, units: dict) -> str:
 
 
 def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) -> str:
-    # Matplotlib (through viz.plotting) loads only when a report draws a figure.
-    from morf_drake.viz.plotting import new_figure, save, tight
-
     if spec.where:
         cols = _selected(cols, spec.where)
     fig, (ax,) = new_figure((6.4, 4.0), dpi=FIGURE_DPI)
@@ -378,9 +376,6 @@ def _shade_events(ax, ok, study: Study) -> None:
 
 def _timeseries_axes(ax, cols, spec: FigureSpec, out_dir: Path, study: Study) -> None:
     """Column ``spec.y`` against time, mean ± SD over trials per condition; events shaded."""
-    # Matplotlib (through viz.plotting) loads only when a report draws a figure.
-    from morf_drake.viz.plotting import decimate
-
     group = spec.group or "condition"
     ok = analysis.ok_rows(cols)
     names = np.asarray(ok[group]).astype(str)

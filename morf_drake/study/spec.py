@@ -55,16 +55,12 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
+from morf_drake import typed_yaml
 from morf_drake.paths import studies_dir
 from morf_drake.scenario import (
-    ScenarioError,
     ScenarioWarning,
-    _check_keys,
-    _dump_raw,
-    _parse_yaml,
     dump_scenario,
     resolve_scenario_path,
-    split_dotted_key,
 )
 from morf_drake.study.worker import load_point_scenario, scenario_file
 
@@ -289,10 +285,7 @@ TABLE_KINDS = ("comparison", "curve", "knee", "summary")
 
 def parse_study_text(text: str, source: str):
     """The raw data of a study file's text (None if empty); duplicate keys are refused."""
-    try:
-        return _parse_yaml(text, source)
-    except ScenarioError as e:
-        raise StudyError(str(e)) from None
+    return typed_yaml.parse_yaml(text, source, error=StudyError)
 
 
 def typed_from_raw(raw, schema, source: str, defaults=None):
@@ -302,14 +295,11 @@ def typed_from_raw(raw, schema, source: str, defaults=None):
     :class:`StudyError` naming the dotted key and ``source``); both kinds of
     study file, and nothing else, are read through here.
     """
-    try:
-        raw = _check_keys(raw, schema, "", source, defaults)
-    except ScenarioError as e:
-        raise StudyError(str(e)) from None
+    raw = typed_yaml.check_keys(raw, schema, "", source, defaults, error=StudyError)
     try:
         return yaml_load_typed(
             schema=schema,
-            data=_dump_raw(raw),
+            data=typed_yaml.dump_raw(raw),
             defaults=defaults if defaults is not None else schema(),
         )
     except (RuntimeError, ValueError, TypeError) as e:
@@ -322,8 +312,8 @@ def typed_from_raw(raw, schema, source: str, defaults=None):
 def _split_key(key: str, source: str) -> list:
     """``a.b[2].c`` → ``['a', 'b', 2, 'c']`` (the scenario loader's dotted keys)."""
     try:
-        return split_dotted_key(key.strip())
-    except ScenarioError:
+        return typed_yaml.split_dotted_key(key.strip())
+    except typed_yaml.TypedYamlError:
         raise StudyError(f"{source}: '{key}' is not a dotted key (e.g. controller.phi0)") from None
 
 

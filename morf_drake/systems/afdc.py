@@ -115,8 +115,8 @@ AFDC_FORMS: dict[str, AfdcParameters] = {
     ),
 }
 
-_NAMES = tuple(f.name for f in fields(AfdcParameters))
-_INDEX = {n: i for i, n in enumerate(_NAMES)}
+PARAMETER_NAMES = tuple(f.name for f in fields(AfdcParameters))
+_INDEX = {n: i for i, n in enumerate(PARAMETER_NAMES)}
 #: Fields that only give the initial coupling state; the rules never read them.
 _INITIAL_STATE_NAMES = ("beta_init", "gamma_init", "epsilon_init")
 _UNIT = (0.0, 1.0)
@@ -143,7 +143,7 @@ def _validate(name: str, value: float) -> float:
 
 def validate_afdc_parameters(p: AfdcParameters) -> AfdcParameters:
     """Check every field; raise ``ValueError`` naming the first bad one."""
-    for n in _NAMES:
+    for n in PARAMETER_NAMES:
         _validate(n, getattr(p, n))
     if not p.phi_min < p.phi_max:
         raise ValueError(f"phi_min must be < phi_max, got {p.phi_min} >= {p.phi_max}")
@@ -308,9 +308,11 @@ class AfdcOscillator(Diagram):
         :class:`AfdcParameters` fields (e.g. ``learning_rate=8``)."""
         super().__init__()
         check_choice("form", form, list(AFDC_FORMS))
-        unknown = set(overrides) - set(_NAMES)
+        unknown = set(overrides) - set(PARAMETER_NAMES)
         if unknown:
-            raise ValueError(f"unknown AFDC parameter(s) {sorted(unknown)}; allowed: {_NAMES}")
+            raise ValueError(
+                f"unknown AFDC parameter(s) {sorted(unknown)}; allowed: {PARAMETER_NAMES}"
+            )
         params = replace(AFDC_FORMS[form], **overrides)
         if phase_shift is not None:
             params = replace(params, phase_shift=phase_shift)
@@ -323,12 +325,12 @@ class AfdcOscillator(Diagram):
         self.period = check_positive("period", period)
         self.form = form
 
-        q_values = np.array([getattr(params, n) for n in _NAMES])
+        q_values = np.array([getattr(params, n) for n in PARAMETER_NAMES])
         initial = [x0[0], x0[1], 0.0, phi0, params.beta_init, params.gamma_init]
         initial.append(params.epsilon_init)
         x = variables("x", 7)
         p_in = Variable("P")
-        q = [Variable(n) for n in _NAMES]
+        q = [Variable(n) for n in PARAMETER_NAMES]
         builder = DiagramBuilder()
         self._params = parameter_source(builder, q_values, "parameters")
         self._law = DiscreteLaw(
@@ -350,7 +352,7 @@ class AfdcOscillator(Diagram):
     def _dynamics(x, p_in, q) -> list:
         """:func:`afdc_step` as expressions of the state (o0, o1, o2, φ, β, γ, ε), P, q."""
         o0, o1, o2, phi, beta, gamma, eps = x
-        k = dict(zip(_NAMES, q, strict=True))
+        k = dict(zip(PARAMETER_NAMES, q, strict=True))
         alpha, lag = k["alpha"], k["phase_shift"] + k["input_phase"]
         cd, sd = cos(lag), sin(lag)
         c, s = cos(phi), sin(phi)
@@ -382,7 +384,7 @@ class AfdcOscillator(Diagram):
 
     # -- parameters ---------------------------------------------------------
     def get_parameter(self, context, name: str) -> float:
-        check_choice("name", name, _NAMES)
+        check_choice("name", name, PARAMETER_NAMES)
         return float(read_parameters(self, self._params, context)[_INDEX[name]])
 
     def set_parameter(self, context, name: str, value: float) -> None:
@@ -391,7 +393,7 @@ class AfdcOscillator(Diagram):
         The ``*_init`` fields are initial state, not rule parameters: setting
         them here would change nothing, so it raises; use :meth:`set_coupling`.
         """
-        check_choice("name", name, _NAMES)
+        check_choice("name", name, PARAMETER_NAMES)
         if name in _INITIAL_STATE_NAMES:
             raise ValueError(
                 f"{name} is the initial coupling state, not a Context parameter; "

@@ -33,9 +33,9 @@ from pydrake.systems.primitives import (
 from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.systems.motor import (
     MotorLayer,
+    MotorLayout,
+    PerceptronMotor,
     PythonMotorLayer,
-    _MotorLayout,
-    _PerceptronMotor,
 )
 from morf_drake.systems.premotor import (
     DEFAULT_CENTRE_ALPHA,
@@ -44,8 +44,8 @@ from morf_drake.systems.premotor import (
     DEFAULT_SIGMA2,
     PythonRbfLayer,
     RbfLayer,
-    _RbfParameterSource,
-    _RbfSpec,
+    RbfParameterSource,
+    RbfSpec,
     kernel_expressions,
 )
 from morf_drake.systems.symbolic import parameter_source, register, variables
@@ -129,7 +129,7 @@ class _ModuleMix(LeafSystem):
         output.SetFromVector(motor)
 
 
-class CpgRbfNetwork(_RbfParameterSource, _RbfSpec, _PerceptronMotor, _MotorLayout, Diagram):
+class CpgRbfNetwork(RbfParameterSource, RbfSpec, PerceptronMotor, MotorLayout, Diagram):
     """The CPG-RBF network fused into the CPG's tick: RBF layer and motor layer, registered.
 
     At the CPG's periodic update the network is evaluated on the CPG's *next*

@@ -32,7 +32,7 @@ from morf_drake.systems.learners import (
 )
 from morf_drake.systems.signal import (
     ERROR_FILTER_COEFFICIENT,
-    _check_channels,
+    check_channels,
     check_filter_coefficient,
     lpf_step,
     mean_abs_difference,
@@ -379,7 +379,7 @@ class TrackingErrorAdapter(FrequencyAdapter):
         )
         self.size = check_int("size", size, low=1)
         a = check_filter_coefficient("a", ERROR_FILTER_COEFFICIENT if a is None else a)
-        self.channels = _check_channels(channels, self.size)
+        self.channels = check_channels(channels, self.size)
 
         builder = DiagramBuilder()
         self._params = parameter_source(builder, [*values, a], "parameters")

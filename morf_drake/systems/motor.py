@@ -164,7 +164,7 @@ def _check_module_names(modules: Iterable[str]) -> tuple[str, ...]:
     return names
 
 
-class _MotorLayout:
+class MotorLayout:
     """Layout shared by :class:`MotorLayer` and :class:`PythonMotorLayer`.
 
     Validates the construction arguments and holds what both need: encoding,
@@ -317,12 +317,12 @@ class _ModuleGains(LeafSystem):
             )
 
 
-class _PerceptronMotor:
+class PerceptronMotor:
     """The motor neurons as Drake's C++ systems, and their weights in the Context.
 
     Shared by :class:`MotorLayer` and the fused network
     (:class:`~morf_drake.systems.cpg_rbf.CpgRbfNetwork`): needs the
-    :class:`_MotorLayout` attributes. :meth:`_add_motor_core` adds, for a
+    :class:`MotorLayout` attributes. :meth:`_add_motor_core` adds, for a
     kernel vector ``x``, the construction weights ``W0`` (a constant
     ``MatrixGain``), the perceptron ``W`` (its Context parameter, zero by
     default), the flag ``f`` (``use_default_weights``, a Context parameter, 1
@@ -461,7 +461,7 @@ class _PerceptronMotor:
         self._write(context, k, self._check(weights, f"{name} weights"))
 
 
-class MotorLayer(_PerceptronMotor, _MotorLayout, Diagram):
+class MotorLayer(PerceptronMotor, MotorLayout, Diagram):
     """Motor neurons: kernels × (base + sensor-scaled module weights) → joint targets.
 
     .. code-block:: text
@@ -582,7 +582,7 @@ class MotorLayer(_PerceptronMotor, _MotorLayout, Diagram):
 
 
 @no_witness_lookup
-class PythonMotorLayer(_MotorLayout, LeafSystem):
+class PythonMotorLayer(MotorLayout, LeafSystem):
     """The motor layer as one Python ``LeafSystem`` (numpy, once per controller step).
 
     Same construction arguments, ports, parameters and setters as

@@ -152,7 +152,7 @@ def kernel_expressions(o, sigma2, centres, sign: float = 1.0) -> list:
     return out
 
 
-class _RbfSpec:
+class RbfSpec:
     """Construction checks shared by :class:`RbfLayer` and :class:`PythonRbfLayer`."""
 
     def _init_spec(self, num_kernels, sigma2, centre_phi, centre_alpha, centres) -> float:
@@ -171,7 +171,7 @@ class _RbfSpec:
         return self._centres.copy()
 
 
-class _RbfParameterSource:
+class RbfParameterSource:
     """σ² and the centres as one ``ConstantVectorSource`` ``_params`` (σ², then μ row-major).
 
     Shared by :class:`RbfLayer` and the fused network; every setter calls
@@ -201,7 +201,7 @@ class _RbfParameterSource:
         self._kernels_changed(context)
 
 
-class RbfLayer(_RbfParameterSource, _RbfSpec, Diagram):
+class RbfLayer(RbfParameterSource, RbfSpec, Diagram):
     """Radial-basis premotor layer: CPG state → H phase-tuned kernel activations.
 
     .. code-block:: text
@@ -276,7 +276,7 @@ class RbfLayer(_RbfParameterSource, _RbfSpec, Diagram):
 
 
 @no_witness_lookup
-class PythonRbfLayer(_RbfSpec, LeafSystem):
+class PythonRbfLayer(RbfSpec, LeafSystem):
     """The RBF layer as one Python ``LeafSystem`` (numpy, two outputs per controller step).
 
     Same construction arguments, ports, parameters and setters as

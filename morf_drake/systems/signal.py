@@ -65,7 +65,7 @@ def check_filter_coefficient(name: str, a: float) -> float:
     return check_range(name, a, 0.0, 1.0, high_open=True)
 
 
-def _check_channels(channels: Sequence[int] | None, size: int) -> np.ndarray:
+def check_channels(channels: Sequence[int] | None, size: int) -> np.ndarray:
     if channels is None:
         return np.arange(size)
     idx = [check_int("channels[]", c, low=0, high=size - 1) for c in channels]
@@ -377,7 +377,7 @@ class TrackingError(Diagram):
         period = check_positive("period", period)
         self.size = size
         self.period = period
-        self.channels = _check_channels(channels, size)
+        self.channels = check_channels(channels, size)
         f, sv = variables("f", size), variables("s", size)
         eps, raw_state, a_var = Variable("eps"), Variable("raw"), Variable("a")
         raw = mean_abs_difference(f, sv, self.channels)
@@ -453,7 +453,7 @@ class AmplitudeTrackingError(Diagram):
     ):
         super().__init__()
         size = check_int("size", size, low=1)
-        idx = _check_channels(channels, size)
+        idx = check_channels(channels, size)
         builder = DiagramBuilder()
         self.expected_amplitude = builder.AddNamedSystem(
             "expected_amplitude", AmplitudeExtractor(size, a, period=period)

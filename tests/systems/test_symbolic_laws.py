@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from system_helpers import drive, update
 
-from morf_drake.systems.afdc import _NAMES, AfdcOscillator, afdc_step
+from morf_drake.systems.afdc import PARAMETER_NAMES, AfdcOscillator, afdc_step
 from morf_drake.systems.frequency_adapter import FrequencyAdapter
 from morf_drake.systems.learners import LearnerParameters, dual_learner_step
 from morf_drake.systems.signal import TrackingError, lpf_step
@@ -137,7 +137,7 @@ def test_afdc_equals_afdc_step(form):
     cpg, ctx = drive(afdc, inputs, ports[0], record="after")
     phi, _ = drive(afdc, inputs, ports[1], record="after")
     coupling, _ = drive(afdc, inputs, ports[2], record="after")
-    q = np.array([afdc.get_parameter(ctx, n) for n in _NAMES])
+    q = np.array([afdc.get_parameter(ctx, n) for n in PARAMETER_NAMES])
     params = afdc.parameters
     o = np.array([0.2012, 0.0, 0.0])
     ph = 0.3
@@ -175,7 +175,7 @@ def test_afdc_state_setters_reach_the_law():
     got, _ = drive(
         afdc, {afdc.perturbation_input_port: [0.3]}, afdc.phi_output_port, ctx, record="after"
     )
-    q = np.array([afdc.get_parameter(ctx, n) for n in _NAMES])
+    q = np.array([afdc.get_parameter(ctx, n) for n in PARAMETER_NAMES])
     _, ph, _ = afdc_step(np.array([0.1, -0.1, 0.0]), 0.2, np.array([0.01, 0.2, 0.7]), 0.3, q)
     assert got[0, 0] == pytest.approx(ph, abs=TOL)
 
