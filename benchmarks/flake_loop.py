@@ -17,7 +17,7 @@ Usage::
 
     python benchmarks/flake_loop.py -n 20 tests/viz/test_html_replay.py
     python benchmarks/flake_loop.py -n 50 --load 2 \\
-        "tests/viz/test_interactive.py::test_sigint_ends_the_cli_session_and_writes_the_outputs"
+        "tests/interactive/test_session.py::test_sigint_ends_the_cli_session_and_writes_the_outputs"
     python benchmarks/flake_loop.py -n 5 --pytest-args="-n 2" tests/viz
 
 Exit status 0 when every repetition passed, 1 otherwise. (Not one of

@@ -5,7 +5,7 @@ import runpy
 from pathlib import Path
 
 import pytest
-from test_study_report import write_run
+from test_learning_study_report import write_run
 
 from morf_drake.study.learning import run_timing
 from morf_drake.study.spec import LearningStudyError

@@ -2,7 +2,7 @@
 
 import csv
 
-from test_study_report import write_run
+from test_learning_study_report import write_run
 
 from morf_drake.cli import main as morf_drake_main
 from morf_drake.study.learning import main as study_main

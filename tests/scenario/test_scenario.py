@@ -418,7 +418,7 @@ def test_learner_defaults_are_the_adapters():
 def _readme_block(marker: str) -> str:
     from pathlib import Path
 
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     after = text.split(f"<!-- {marker} -->", 1)[1]
     return after.split("```yaml\n", 1)[1].split("```", 1)[0]
 
