@@ -46,7 +46,6 @@ import itertools
 import json
 import math
 import re
-import typing
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -317,51 +316,6 @@ def _split_key(key: str, source: str) -> list:
         raise StudyError(f"{source}: '{key}' is not a dotted key (e.g. controller.phi0)") from None
 
 
-def set_dotted(raw: dict, key: str, value, source: str) -> None:
-    """Set ``raw[key]`` for a dotted key with optional list indices (lists must exist)."""
-    parts = _split_key(key, source)
-    node = raw
-    for i, part in enumerate(parts[:-1]):
-        nxt = parts[i + 1]
-        if isinstance(part, int):
-            if not isinstance(node, list) or part >= len(node):
-                raise StudyError(f"{source}: '{key}': no list item [{part}] here")
-            node = node[part]
-            continue
-        if not isinstance(node, dict):
-            raise StudyError(f"{source}: '{key}' does not name a field")
-        if part not in node or node[part] is None:
-            node[part] = [] if isinstance(nxt, int) else {}
-        node = node[part]
-    last = parts[-1]
-    if isinstance(last, int):
-        if not isinstance(node, list) or last >= len(node):
-            raise StudyError(f"{source}: '{key}': no list item [{last}] here")
-        node[last] = value
-    elif not isinstance(node, dict):
-        raise StudyError(f"{source}: '{key}' does not name a field")
-    else:
-        node[last] = value
-
-
-def parse_override(item: str, source: str) -> tuple[str, object]:
-    """``key=value`` → (key, YAML-parsed value)."""
-    if "=" not in item:
-        raise StudyError(f"{source}: expected dotted.key=value, got {item!r}")
-    key, value = item.split("=", 1)
-    try:
-        return key.strip(), yaml.safe_load(value)
-    except yaml.YAMLError as e:
-        raise StudyError(f"{source}: '{key.strip()}': value {value!r} is not YAML: {e}") from None
-
-
-def apply_dotted(raw: dict, overrides: typing.Iterable[str], source: str) -> dict:
-    for item in overrides:
-        key, value = parse_override(item, source)
-        set_dotted(raw, key, value, source)
-    return raw
-
-
 # --------------------------------------------------------------------------- value specs
 
 _LINSPACE = re.compile(r"^\s*linspace\s*\(\s*([^,]+),([^,]+),([^,)]+)\)\s*$")
@@ -629,7 +583,10 @@ def load_study(path: str | Path, overrides: list[str] | None = None) -> Study:
     raw = read_study_raw(path)
     source = str(path)
     if overrides:
-        apply_dotted(raw, overrides, f"{path} (--set)")
+        for item in overrides:
+            typed_yaml.apply_dotted_override(
+                raw, item, f"{path} (--set)", error=StudyError, example="controller.phi0"
+            )
         source = f"{path} (with --set)"
     return study_from_raw(raw, source, path.resolve().parent)
 
