@@ -39,7 +39,7 @@ from morf_drake.build_modules import (
 )
 from morf_drake.monitor import RunAborted
 from morf_drake.robots.scenes import environment
-from morf_drake.simulation import simulate
+from morf_drake.runner import Runner
 
 #: Statistics skip the samples before this time (s), SPEC 2.10.
 STATS_START = 1.3
@@ -153,6 +153,8 @@ class ModuleTrials:
         self.built, self.scenario = built, built.scenario
         self.scenes = built.scenes
         self.motor = built.motor
+        # One Simulator for every trial; each starts from the Diagram's own Context.
+        self.runner = Runner(built)
 
     @classmethod
     def of_built(cls, module: str, built: BuiltScenario) -> ModuleTrials:
@@ -177,7 +179,7 @@ class ModuleTrials:
         height: float | None = None,
         base_weights=None,
     ):
-        """Simulate one trial in a fresh Context; (table, status, message).
+        """Simulate one trial from the Diagram's default Context; (table, status, message).
 
         ``module_weights``: the module's weights (zeros: the base alone);
         ``warmup``: CPG warm-up steps; ``height`` (m): set in the Context
@@ -185,8 +187,7 @@ class ModuleTrials:
         """
         ctrl = dataclasses.replace(self.scenario.controller, warmup_steps=int(warmup))
         sc = dataclasses.replace(self.scenario, controller=ctrl, seed=int(seed))
-        built = dataclasses.replace(self.built, scenario=sc)
-        context = built.diagram.CreateDefaultContext()
+        context = self.runner.restore()
         mctx = self.motor.GetMyMutableContextFromRoot(context)
         if base_weights is not None:
             self.motor.set_base_weights(mctx, base_weights)
@@ -197,7 +198,7 @@ class ModuleTrials:
                 raise ValueError(f"the {self.module} environment has no height to set")
             scene.set_height(context, float(height))
         try:
-            return simulate(built, context=context), "ok", ""
+            return self.runner.simulate(sc), "ok", ""
         except RunAborted as e:
             return e.table, e.status.value, str(e)
 
