@@ -61,3 +61,16 @@ def reference_file(rel: str) -> Path:
     """
     ref = reference_dir()
     return (ref / rel) if ref is not None else Path("<reference folder absent>") / rel
+
+
+def bundled_yaml(name, folder: Path) -> Path | None:
+    """The bundled file ``folder/NAME.yaml`` for a bare name (``.yaml`` optional), or None.
+
+    A name with a ``/`` is a path, never a bundled file; scenarios, studies
+    and learning tasks are all looked up this way.
+    """
+    text = str(name)
+    if "/" in text:
+        return None
+    bundled = Path(folder) / (text if text.endswith(".yaml") else f"{text}.yaml")
+    return bundled if bundled.is_file() else None

@@ -32,7 +32,7 @@ from morf_drake.learning import module_rewards  # noqa: F401 - registers the mod
 from morf_drake.learning.encodings import LEARNED_ENCODINGS, motor_encoding
 from morf_drake.learning.module_checks import ModuleTaskError, validate_module
 from morf_drake.learning.rewards import REWARDS, RewardSettings
-from morf_drake.paths import reference_file, tasks_dir
+from morf_drake.paths import bundled_yaml, reference_file, tasks_dir
 from morf_drake.policy.names import canonical_policy_name
 from morf_drake.scenario import (
     ControllerConfig,
@@ -299,11 +299,9 @@ def resolve_task_path(name: str | Path) -> Path:
     p = Path(name)
     if p.is_file():
         return p
-    text = str(name)
-    if "/" not in text:
-        bundled = tasks_dir() / (text if text.endswith(".yaml") else f"{text}.yaml")
-        if bundled.is_file():
-            return bundled
+    bundled = bundled_yaml(name, tasks_dir())
+    if bundled is not None:
+        return bundled
     raise LearningTaskError(
         f"task file not found: {name} (not a file, nor a bundled task: "
         f"{', '.join(bundled_tasks())})"

@@ -13,7 +13,7 @@ from pathlib import Path
 import yaml
 
 from morf_drake import typed_yaml
-from morf_drake.paths import reference_dir, scenarios_dir
+from morf_drake.paths import bundled_yaml, reference_dir, scenarios_dir
 from morf_drake.scenario.checks import resolve_defaults, validate_scenario
 from morf_drake.scenario.schema import (
     ADAPTATIONS,
@@ -123,11 +123,9 @@ def resolve_scenario_path(name: str | Path) -> Path:
     p = Path(name)
     if p.is_file():
         return p
-    text = str(name)
-    if "/" not in text:
-        bundled = scenarios_dir() / (text if text.endswith(".yaml") else f"{text}.yaml")
-        if bundled.is_file():
-            return bundled
+    bundled = bundled_yaml(name, scenarios_dir())
+    if bundled is not None:
+        return bundled
     if p.is_dir():
         raise ScenarioError(f"scenario file {name} is a folder, not a YAML file")
     raise ScenarioError(

@@ -55,7 +55,7 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from morf_drake import typed_yaml
-from morf_drake.paths import studies_dir
+from morf_drake.paths import bundled_yaml, studies_dir
 from morf_drake.scenario import (
     ScenarioWarning,
     dump_scenario,
@@ -557,11 +557,9 @@ def validate_study(study: Study, source: str) -> Study:
 def resolve_study_path(name: str | Path) -> Path:
     """A study file as given, or the name of a bundled study (with or without .yaml)."""
     path = Path(name)
-    text = str(name)
-    if not path.is_file() and "/" not in text:
-        bundled = studies_dir() / (text if text.endswith(".yaml") else f"{text}.yaml")
-        if bundled.is_file():
-            return bundled
+    bundled = None if path.is_file() else bundled_yaml(name, studies_dir())
+    if bundled is not None:
+        return bundled
     if not path.is_file():
         raise StudyError(f"study file not found: {path} (not a file, nor a bundled study)")
     return path

@@ -3,6 +3,7 @@
 import csv
 
 import pytest
+from test_learning_study_conditions import SHORT, STUDY
 
 from morf_drake.cli import main as morf_drake_main
 from morf_drake.study.spec import (
@@ -12,24 +13,8 @@ from morf_drake.study.spec import (
     study_kind,
 )
 
-LEARNING_STUDY = """\
-id: K
-task: base_walking
-set: ["rollout.set=[robot.time_step=0.008]"]
-seeds: [1]
-evaluate_time_step: 0.0166
-conditions:
-  - {name: a, set: [encoding=indirect]}
-  - {name: b, set: [encoding=direct]}
-"""
-#: A baseline iteration of two short roll-outs: a learning study in a few seconds.
-SHORT = [
-    "pibb.iterations=0",
-    "pibb.rollouts=2",
-    "rollout.duration=1.2",
-    "rollout.hold_time=0.5",
-    "reward.start=0.8",
-]
+#: The short two-condition learning study of the ``--conditions`` tests, as id K.
+LEARNING_STUDY = STUDY.replace("id: C", "id: K")
 
 
 @pytest.mark.parametrize(
