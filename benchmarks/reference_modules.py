@@ -21,7 +21,7 @@ Needs the reference material (``MORF_DRAKE_REFERENCE`` or
 ``shared/reference`` beside the checkout); prints one line per trial and a
 summary per module. The trials and their judgement are
 :mod:`morf_drake.learning.module_eval`'s, the same that judge a module
-learned here (``studies/e10_modules.py``).
+learned here (the E10 and E11 learning studies).
 """
 
 from __future__ import annotations

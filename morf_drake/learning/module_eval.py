@@ -1,8 +1,9 @@
 """Judging a sub-behaviour module: trials of base + module beside the base alone (E10, E11).
 
 One protocol serves the reference's learned modules
-(``benchmarks/reference_modules.py``) and the modules learned here
-(``studies/e10_modules.py``), so that both are judged identically:
+(``benchmarks/reference_modules.py``) and the modules learned here (the E10
+and E11 learning studies, ``morf_drake.study.module_trials``), so that both
+are judged identically:
 
 * obstacle (plate 0.04 m, 14 s): whether all feet end on the plate
   (beyond its front edge), whether the front and middle feet do, the final

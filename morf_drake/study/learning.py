@@ -19,13 +19,22 @@ A learning-study file (``studies/e8_encodings.yaml``; the schema is
                                   # evaluated beside the runs (same reward and step)
     reference_logs: true          # draw the original learning logs' curves
     published: "..."              # the published outcome, quoted in the report
+    published_rows: [...]         # "published vs ours" rows over summary.csv
+
+A condition may learn its own task (``{name: tilt_module, task: tilt_module}``,
+E10, E11); a task that learns a sub-behaviour module is judged by the module
+protocol instead (:mod:`morf_drake.study.module_trials`; the study's
+``evaluate_trials``, ``evaluate_policy_file``, ``evaluate_random_heights``,
+``evaluate_height``).
 
 A learning trial is parallel inside (its roll-outs run on the executors of
 ``learn``), so the trials of a study run one after the other.
 ``run_learning_study`` runs every (condition, seed) into
 ``OUT/<condition>/seed_<s>`` (resuming a run that has a checkpoint; a finished
 run with the same resolved task runs no iteration), then evaluates each run's
-best policy (``policy.json``) in one roll-out at ``evaluate_time_step`` and
+policy (``evaluate_policy_file``, default the best roll-out's ``policy.json``)
+in one roll-out at ``evaluate_time_step`` (module runs: over trials of the base
+alone and of base + module, every trial in ``OUT/trials.csv``) and
 writes (:func:`write_study_report`) ``OUT/summary.csv`` (one row per run),
 ``OUT/curves.csv`` (per condition, quantity and iteration: the mean and sample
 SD over the seeds of the iteration's mean roll-out value),
@@ -36,6 +45,7 @@ SD over the seeds of the iteration's mean roll-out value),
 
 import argparse
 import json
+import math
 import sys
 import tempfile
 from dataclasses import replace
@@ -59,6 +69,13 @@ from morf_drake.learning.task import (
 from morf_drake.learning.train import CHECKPOINT, learn
 from morf_drake.paths import reference_dir
 from morf_drake.policy.files import policy_from_reference, read_policy, write_policy
+from morf_drake.study.module_trials import (
+    evaluate_modules,
+    is_module_task,
+    module_setup,
+    summary_columns,
+    trial_table_rows,
+)
 from morf_drake.study.report import write_learning_report
 from morf_drake.study.spec import (
     LearningCondition,
@@ -68,13 +85,14 @@ from morf_drake.study.spec import (
     select_conditions,
 )
 from morf_drake.study.statistics import nanmean, pooled_cot
-from morf_drake.study.store import write_curves_csv, write_summary_csv
+from morf_drake.study.store import write_curves_csv, write_summary_csv, write_trials_csv
 
 
 def condition_task(study: LearningStudy, condition: LearningCondition, seed: int, extra=()):
-    """The learning task of one trial: the study's task with its ``set``, the condition's
-    ``set``, ``extra`` overrides and ``seed``; paths relative to the study file."""
-    task_ref = study.task
+    """The learning task of one trial: the condition's task (default the study's) with the
+    study's ``set``, the condition's ``set``, ``extra`` overrides and ``seed``; paths
+    relative to the study file."""
+    task_ref = condition.task or study.task
     if study.base_dir and not Path(task_ref).is_absolute() and "/" in task_ref:
         task_ref = str(Path(study.base_dir) / task_ref)
     overrides = [*study.set, *condition.set, *extra, f"seed={seed}"]
@@ -193,16 +211,20 @@ def run_timing(run_dir) -> dict:
 #: Per-iteration quantities of learning.csv drawn and tabled over repetitions
 #: (mean over an iteration's roll-outs, then mean ± SD over the seeds).
 CURVE_QUANTITIES = ("reward", "distance", "speed", "cot")
+#: The modules' outcome columns of learning.csv, tabled like them when every run has them
+#: (``all_on``: the fraction of the iteration's roll-outs with all feet on the plate).
+OUTCOME_QUANTITIES = ("all_on", "mean_abs_roll_deg", "final_abs_heading_error_deg")
 
 
 def study_curves(run_dirs: list[Path]) -> dict[str, list[np.ndarray]]:
-    """Per quantity (``CURVE_QUANTITIES`` and every ``w_`` sub-reward): one curve per run.
+    """Per quantity (``CURVE_QUANTITIES``, ``OUTCOME_QUANTITIES`` and every ``w_``
+    sub-reward): one curve per run.
 
     Each curve holds the iteration's mean roll-out value; for CoT the
     iteration's :func:`pooled_cot`.
     """
     tables = [read_learning_csv(Path(d) / LEARNING_CSV) for d in run_dirs]
-    names = [q for q in CURVE_QUANTITIES if all(q in t for t in tables)]
+    names = [q for q in CURVE_QUANTITIES + OUTCOME_QUANTITIES if all(q in t for t in tables)]
     names += [c for c in tables[0] if c.startswith("w_") and all(c in t for t in tables)]
     out = {q: [per_iteration(t, q, nanmean)[1] for t in tables] for q in names}
     if "cot" in out and all("power" in t for t in tables):
@@ -234,8 +256,9 @@ def trial_row(
 
     :func:`run_summary`, the iterations this command ran, the roll-outs per
     iteration and their duration, whether the run's task is the study's
-    (when asked) and, with ``evaluate``, the best policy's evaluation
-    (``eval_*``, :func:`evaluate_policy`).
+    (when asked) and, with ``evaluate``, the policy's evaluation (``eval_*``,
+    :func:`evaluate_policy`) unless the task learns a module (those runs are
+    evaluated together: :func:`evaluate_module_runs`).
     """
     row = {
         "condition": condition,
@@ -247,11 +270,67 @@ def trial_row(
     }
     if task_matches_study is not None:
         row["task_matches_study"] = task_matches_study
-    if evaluate:
-        ev = evaluate_policy(task, run_dir / "policy.json", study.evaluate_time_step)
+    if evaluate and not is_module_task(task):
+        ev = evaluate_policy(task, run_dir / study.evaluate_policy_file, study.evaluate_time_step)
         row.update({f"eval_{k}": v for k, v in ev.items() if k != "status"})
         row["eval_status"] = ev["status"]
     return row
+
+
+def evaluate_module_runs(
+    study: LearningStudy,
+    runs: list[tuple[dict, object, Path]],
+    *,
+    workers=None,
+    progress: bool = True,
+) -> list[dict]:
+    """Judge every module run of ``runs`` by the module protocol; returns the trial rows.
+
+    ``runs``: (summary row, task, run folder) per learning trial; the rows of
+    module tasks get :func:`~morf_drake.study.module_trials.summary_columns`
+    (``eval_*``). All module runs are judged together, so that base-alone
+    trials are shared between runs with the same base, environment and
+    heights. Returns the ``trials.csv`` rows (one per run, arm and trial).
+    """
+    module_runs = [(row, task, d) for row, task, d in runs if is_module_task(task)]
+    if not module_runs:
+        return []
+    height = None if math.isnan(study.evaluate_height) else study.evaluate_height
+    setups = [
+        module_setup(
+            task,
+            d / study.evaluate_policy_file,
+            time_step=study.evaluate_time_step,
+            height=height,
+        )
+        for _, task, d in module_runs
+    ]
+
+    def on_trial(i: int, label: str, r: dict) -> None:
+        if progress:
+            row = module_runs[i][0]
+            fields = {k: v for k, v in r.items() if k not in ("wall", "seed")}
+            print(
+                f"{study.id or 'study'}: {row['condition']}, seed {row['seed']}: trial "
+                f"{r['seed']} {label:6s} wall {r['wall']:5.1f} s {fields}",
+                flush=True,
+            )
+
+    results = evaluate_modules(
+        setups,
+        study.evaluate_trials,
+        random=study.evaluate_random_heights,
+        workers=workers,
+        on_trial=on_trial,
+    )
+    trials = []
+    for (row, task, _), st, res in zip(module_runs, setups, results, strict=True):
+        row["eval_policy"] = study.evaluate_policy_file
+        row["eval_policy_iteration"] = st["policy_iteration"]
+        row["eval_time_step"] = st["time_step"]
+        row.update(summary_columns(task.module.name, res))
+        trials += trial_table_rows(row["condition"], row["seed"], res, st["height"])
+    return trials
 
 
 def run_learning_study(
@@ -266,22 +345,26 @@ def run_learning_study(
     conditions=None,
     progress: bool = True,
     evaluate: bool = True,
+    evaluate_trials: int | None = None,
 ) -> Path:
     """Run (or resume) every condition × seed of the study file ``path`` into ``out_dir``.
 
     A run folder that holds a checkpoint is resumed (``learn`` refuses it when
     its task differs: the folder of an earlier run is reused only with the
     same resolved task); a finished one runs no iteration. ``conditions``:
-    only these condition names (default all). Returns ``out_dir``.
+    only these condition names (default all); ``evaluate_trials``: trials of each
+    module evaluation instead of the study's. Returns ``out_dir``.
     """
     study = load_learning_study(path)
     if seeds is not None:
         study.seeds = list(seeds)
+    if evaluate_trials is not None:
+        study.evaluate_trials = int(evaluate_trials)
     if conditions is not None:
         select_conditions(study, conditions)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows = []
+    runs = []
     for cond in study.conditions:
         for seed in study.seeds:
             task = condition_task(study, cond, seed, overrides)
@@ -298,11 +381,15 @@ def run_learning_study(
                 progress=progress,
             )
             ran = outcome.rollouts_run // task.pibb.rollouts
-            rows.append(trial_row(study, cond.name, seed, run_dir, task, ran, evaluate))
+            row = trial_row(study, cond.name, seed, run_dir, task, ran, evaluate)
+            runs.append((row, task, run_dir))
+    trials = []
+    if evaluate:
+        trials = evaluate_module_runs(study, runs, workers=workers, progress=progress)
     reference = None
     if evaluate and study.reference_policy:
         reference = evaluate_reference(study, overrides)
-    write_study_report(study, out_dir, rows, reference)
+    write_study_report(study, out_dir, [r for r, _, _ in runs], reference, trials)
     return out_dir
 
 
@@ -314,6 +401,7 @@ def report_learning_study(
     conditions=None,
     evaluate: bool = True,
     progress: bool = True,
+    workers=None,
 ) -> Path:
     """Evaluate and report the runs already in ``out_dir``; runs no learning iteration.
 
@@ -323,13 +411,14 @@ def report_learning_study(
     seed-mean curves stop at the shortest run). Each run is evaluated with its
     own ``task.yaml``; ``task_matches_study`` in ``summary.csv`` says whether
     that is the task the study file gives its condition and seed.
-    ``conditions``: only these condition names (default all).
+    ``conditions``: only these condition names (default all); ``workers``: processes for
+    the module trials (default serial).
     """
     study = load_learning_study(path)
     if conditions is not None:
         select_conditions(study, conditions)
     out_dir = Path(out_dir)
-    rows = []
+    runs = []
     for cond in study.conditions:
         folders = sorted(
             (int(d.name.split("_", 1)[1]), d)
@@ -343,15 +432,19 @@ def report_learning_study(
             expected = condition_task(study, cond, seed, overrides)
             same = dump_task(task) == dump_task(expected)
             row = trial_row(study, cond.name, seed, run_dir, task, 0, evaluate, same)
-            rows.append(row)
+            runs.append((row, task, run_dir))
+    rows = [r for r, _, _ in runs]
     if not rows:
         raise LearningStudyError(f"{out_dir}: no <condition>/seed_<s>/learning.csv of {study.id}")
     seeds = sorted({r["seed"] for r in rows})
     study.seeds = seeds
+    trials = []
+    if evaluate:
+        trials = evaluate_module_runs(study, runs, workers=workers, progress=progress)
     reference = None
     if evaluate and study.reference_policy:
         reference = evaluate_reference(study, overrides)
-    write_study_report(study, out_dir, rows, reference)
+    write_study_report(study, out_dir, rows, reference, trials)
     return out_dir
 
 
@@ -372,16 +465,23 @@ def evaluate_reference(study: LearningStudy, overrides) -> dict | None:
 
 
 def write_study_report(
-    study: LearningStudy, out_dir, rows: list[dict], reference: dict | None = None
+    study: LearningStudy,
+    out_dir,
+    rows: list[dict],
+    reference: dict | None = None,
+    trials: list[dict] | None = None,
 ) -> None:
     """``summary.csv``, ``curves.csv``, ``report.md`` and the figures from the runs' rows.
 
     ``rows``: one dict per run (``condition``, ``seed``, the keys of
     :func:`run_summary`, optionally ``eval_*``); the learning curves are read
-    from ``OUT/<condition>/seed_<s>/learning.csv``.
+    from ``OUT/<condition>/seed_<s>/learning.csv``; ``trials``: the module
+    trials' rows, written to ``trials.csv`` (none: no file).
     """
     out_dir = Path(out_dir)
     write_summary_csv(out_dir / "summary.csv", rows)
+    if trials:
+        write_trials_csv(out_dir / "trials.csv", trials)
     conds = [c.name for c in study.conditions if any(r["condition"] == c.name for r in rows)]
     run_dirs = {
         c: [out_dir / c / f"seed_{r['seed']}" for r in rows if r["condition"] == c] for c in conds
@@ -405,6 +505,7 @@ def main(argv=None) -> int:
     r.add_argument("--out", required=True, help="the study's output folder")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--no-evaluate", action="store_true", help="skip the evaluation roll-outs")
+    r.add_argument("--workers", type=int, default=1, help="module trials in this many processes")
     r.add_argument(
         "--conditions",
         nargs="+",
@@ -421,6 +522,7 @@ def main(argv=None) -> int:
             overrides=args.set,
             conditions=args.conditions,
             evaluate=not args.no_evaluate,
+            workers=args.workers,
         )
     except (LearningStudyError, FileNotFoundError) as e:
         print(f"{p.prog}: error: {e}", file=sys.stderr, flush=True)

@@ -226,12 +226,15 @@ def published_rows(cols, row: PublishedRow) -> list[tuple[str, dict]]:
     return _groups(_selected(cols, row.where), row.group_by)
 
 
-def published_table(cols, rows: list[PublishedRow], units: dict) -> str:
-    """ "Published vs ours": the paper's outcome beside ours, computed from this table."""
+def published_table(
+    cols, rows: list[PublishedRow], units: dict, table_name: str = "results.csv"
+) -> str:
+    """ "Published vs ours": the paper's outcome beside ours, computed from this table
+    (``table_name``: the file it is, named in the text)."""
     lines = [
         "## Published vs ours",
         "",
-        "Ours is computed from this run's `results.csv` (ok rows meeting the row's filter). "
+        f"Ours is computed from this run's `{table_name}` (ok rows meeting the row's filter). "
         "Orderings are highest first; between neighbours `>` means Welch's test over the "
         "trials gives p < 0.05, `≈` p ≥ 0.05, `>?` untested (one trial or no spread).",
         "",
@@ -641,6 +644,8 @@ def write_learning_report(
                 f"{_fmt_runs(col(rs, 'eval_distance_after_release'))} | "
                 f"{_fmt_runs(col(rs, 'eval_speed'), 4)} | {_fmt_runs(col(rs, 'eval_cot'))} |"
             )
+    if any("eval_trials" in r for r in rows):
+        lines += ["", *_module_evaluation_lines(study, rows)]
     if reference is not None:
         lines += [
             "",
@@ -693,6 +698,10 @@ def write_learning_report(
                 )
             else:
                 lines.append(f"| {c} | {res['iteration']} | {res['minutes']:.1f} | {per_seed} |")
+    if study.published_rows:
+        keys = dict.fromkeys(k for r in rows for k in r)
+        cols = {k: np.array([r.get(k, np.nan) for r in rows], dtype=object) for k in keys}
+        lines += ["", published_table(cols, study.published_rows, {}, "summary.csv")]
     lines += [
         "",
         "Figures: `learning_curves.png` (every condition's mean ± SD over seeds of the reward, "
@@ -702,6 +711,70 @@ def write_learning_report(
     path = out_dir / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _module_evaluation_lines(study: LearningStudy, rows: list[dict]) -> list[str]:
+    """The module runs' trials (base alone, base + module) as a table, one line per run."""
+    heights = (
+        "each trial's platform height drawn from its seed in [0.035, 0.075] m"
+        if study.evaluate_random_heights
+        else "the task's environment"
+        + (
+            ""
+            if math.isnan(study.evaluate_height)
+            else f" at a height of {study.evaluate_height:g} m"
+        )
+    )
+    lines = [
+        f"Module evaluation (`{study.evaluate_policy_file}` of each run; trials = seeds "
+        f"0..N−1, CPG warm-up 301–600 steps from the seed; {heights}; plant step "
+        f"{study.evaluate_time_step * 1e3:g} ms; every trial in `trials.csv`):",
+        "",
+        "| condition | seed | module | trials | base alone | with the learned module | "
+        "failed (base, module) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        if "eval_trials" not in r:
+            continue
+        n = int(r["eval_trials"])
+        s = {lab: _arm(r, lab, n) for lab in ("base", "module")}
+        if "eval_base_all_on" in r:
+            module = "obstacle"
+        elif "eval_base_roll_mean" in r:
+            module = "tilt"
+        else:
+            module = "direction"
+        cells = [_module_cell(module, s[lab]) for lab in ("base", "module")]
+        if module == "tilt":
+            cells[1] += f" (−{r['eval_roll_reduction_percent']:.1f} %)"
+        lines.append(
+            f"| {r['condition']} | {r['seed']} | {module} | {n} | {cells[0]} | {cells[1]} | "
+            f"{r['eval_base_failed']}, {r['eval_module_failed']} |"
+        )
+    return lines
+
+
+def _arm(row: dict, label: str, n: int) -> dict:
+    """One arm's :func:`~morf_drake.learning.module_eval.summarise` figures from a row."""
+    prefix = f"eval_{label}_"
+    return {"n": n, **{k[len(prefix) :]: v for k, v in row.items() if k.startswith(prefix)}}
+
+
+def _module_cell(module: str, s: dict) -> str:
+    n = s["n"]
+    if module == "obstacle":
+        return (
+            f"all feet on the plate {s['all_on']}/{n}, front and middle feet "
+            f"{s['front_middle_on']}/{n}; final body x {s['final_x_mean']:.2f} ± "
+            f"{s['final_x_sd']:.2f} m"
+        )
+    if module == "tilt":
+        return f"mean \\|roll\\| {s['roll_mean']:.2f} ± {s['roll_sd']:.2f}°"
+    return (
+        f"final \\|heading error\\| {s['heading_mean']:.1f} ± {s['heading_sd']:.1f}° "
+        f"(max {s['heading_max']:.1f}°)"
+    )
 
 
 def _fig_dir(out_dir: Path, name: str) -> Path:

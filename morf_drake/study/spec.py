@@ -626,10 +626,16 @@ class LearningStudyError(StudyError):
 
 @dataclass
 class LearningCondition:
-    """A named set of task overrides (``dotted.key=value``) of a learning study."""
+    """A named set of task overrides (``dotted.key=value``) of a learning study.
+
+    ``task``: a task file or bundled task this condition learns instead of the
+    study's (the study's ``set`` still applies), e.g. one module task per
+    condition.
+    """
 
     name: str = ""
     set: list[str] = field(default_factory=list)
+    task: str = ""
 
 
 @dataclass
@@ -644,8 +650,20 @@ class LearningStudy:
     ``final_window``: iterations the "final" values average over;
     ``reference_policy``: a policy evaluated beside the runs;
     ``reference_logs``: draw the original learning logs' curves;
-    ``published``: the published outcome, quoted in the report.
+    ``published``: the published outcome, quoted in the report;
+    ``published_rows``: "published vs ours" rows over ``summary.csv``
+    (:class:`PublishedRow`: ``metric`` a summary column, ``where`` e.g.
+    ``condition=tilt_module``).
     ``base_dir``, ``source``: the study file's folder and name (set on loading).
+
+    A condition whose task learns a module (``module.name``) is evaluated by
+    the module protocol (:mod:`morf_drake.study.module_trials`) instead of
+    one roll-out: ``evaluate_trials`` trials (seeds 0..N−1) of the base alone
+    and of base + module, at ``evaluate_time_step``, of the run's
+    ``evaluate_policy_file``; ``evaluate_random_heights``: each trial's
+    platform or plate height drawn from its seed (E11);
+    ``evaluate_height``: the height (m) the environment is built with (NaN:
+    the task's).
     """
 
     id: str = ""
@@ -660,6 +678,11 @@ class LearningStudy:
     reference_logs: bool = False
     final_window: int = 10
     published: str = ""
+    published_rows: list[PublishedRow] = field(default_factory=list)
+    evaluate_trials: int = 10
+    evaluate_policy_file: str = "policy.json"
+    evaluate_random_heights: bool = False
+    evaluate_height: float = float("nan")
     base_dir: str = ""
     source: str = field(default="", compare=False)
 
@@ -723,6 +746,35 @@ def load_learning_study(path) -> LearningStudy:
         raise LearningStudyError(
             f"{source}: final_window must be in [1, 10000] iterations, got {study.final_window!r}"
         )
+    if not 1 <= study.evaluate_trials <= 10000:
+        raise LearningStudyError(
+            f"{source}: evaluate_trials must be in [1, 10000], got {study.evaluate_trials!r}"
+        )
+    if not study.evaluate_policy_file or "/" in study.evaluate_policy_file:
+        raise LearningStudyError(
+            f"{source}: evaluate_policy_file must name a file of the run folder "
+            f"(e.g. policy_final.json), got {study.evaluate_policy_file!r}"
+        )
+    if not (math.isnan(study.evaluate_height) or 0 < study.evaluate_height <= 0.1):
+        raise LearningStudyError(
+            f"{source}: evaluate_height must be in (0, 0.1] m (or .nan: the task's), "
+            f"got {study.evaluate_height!r}"
+        )
+    for i, r in enumerate(study.published_rows):
+        key = f"published_rows[{i}]"
+        if not r.quantity or not r.metric:
+            raise LearningStudyError(f"{source}: '{key}' needs a quantity and a metric")
+        if r.stat not in PUBLISHED_STATS or r.stat in ("set_point", "knee", "order"):
+            raise LearningStudyError(
+                f"{source}: '{key}.stat' must be one of "
+                f"{[s for s in PUBLISHED_STATS if s not in ('set_point', 'knee', 'order')]}, "
+                f"got {r.stat!r}"
+            )
+        for item in r.where:
+            if "=" not in item:
+                raise LearningStudyError(
+                    f"{source}: '{key}.where': expected column=value, got {item!r}"
+                )
     if not 1e-5 <= study.evaluate_time_step <= 1 / 60:
         raise LearningStudyError(
             f"{source}: evaluate_time_step must be in [1e-05, 1/60] s, "

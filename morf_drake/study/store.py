@@ -2,7 +2,8 @@
 
 A simulation study keeps ``results.csv`` (:class:`ResultStore`), written as
 points finish; a learning study ``summary.csv`` (one row per learning run,
-:func:`write_summary_csv`) and ``curves.csv`` (:func:`write_curves_csv`).
+:func:`write_summary_csv`), ``curves.csv`` (:func:`write_curves_csv`) and, when
+it judges learned modules, ``trials.csv`` (:func:`write_trials_csv`).
 
 Layout of an output folder::
 
@@ -231,6 +232,14 @@ def write_summary_csv(path: Path, rows: list[dict]) -> None:
         w.writeheader()
         for r in rows:
             w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in r.items()})
+
+
+def write_trials_csv(path: Path, rows: list[dict]) -> None:
+    """A learning study's ``trials.csv``: one row per module trial (run, arm, trial seed).
+
+    The columns of every row, as :func:`write_summary_csv` writes them.
+    """
+    write_summary_csv(path, rows)
 
 
 def write_curves_csv(path: Path, curves: dict[str, dict[str, list[np.ndarray]]]) -> None:
