@@ -1,5 +1,6 @@
-"""The robot models and scenarios ship inside the package (non-editable installs)."""
+"""The modules, robot models and scenarios ship inside the package (non-editable installs)."""
 
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -18,9 +19,17 @@ def test_bundled_resources_resolve_to_the_repository_folders():
     assert (scenarios_dir() / "quickstart.yaml").is_file()
 
 
-def test_wheel_contains_every_model_and_scenario(tmp_path):
+def test_wheel_contains_every_module_model_and_scenario(tmp_path):
+    # Built from a clean copy of the sources: setuptools reuses a checkout's build/
+    # folder, where files of an earlier build would hide a package left out now.
+    src = tmp_path / "src"
+    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info")
+    for name in ("morf_drake", "urdf", "diagrams", "studies"):
+        shutil.copytree(ROOT / name, src / name, ignore=ignore)
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(ROOT / name, src / name)
     proc = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(src)],
         capture_output=True,
         text=True,
         timeout=600,
@@ -36,6 +45,12 @@ def test_wheel_contains_every_model_and_scenario(tmp_path):
         if p.suffix in {".sdf", ".urdf", ".xml"}
     ]
     expected += [f"morf_drake/scenarios/{p.name}" for p in (ROOT / "diagrams").glob("*.yaml")]
-    assert len(expected) >= 20
+    # Every module of the package (pyproject.toml lists its subpackages one by one).
+    expected += [
+        p.relative_to(ROOT).as_posix()
+        for p in (ROOT / "morf_drake").rglob("*.py")
+        if "__pycache__" not in p.parts
+    ]
+    assert len(expected) >= 120
     missing = [e for e in expected if e not in names]
     assert not missing, f"not in the wheel: {missing}"
