@@ -34,6 +34,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from morf_drake.simulation import run_and_collect
 from morf_drake.systems.learners import LearnerParameters, SetpointDemo
 from morf_drake.timing import CONTROL_PERIOD
+from morf_drake.viz.plotting import new_figure, save
 
 #: Setpoint levels of the square wave and default plateau lengths (s):
 #: 2 s at 0, 20 s at +1 (long enough for the DIL to settle below 1e-3),
@@ -123,13 +124,7 @@ def summarize(label: str, run: SetpointRun) -> dict:
 
 
 def plot(runs: list[tuple[str, SetpointRun]], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(len(runs), 1, figsize=(9, 2.6 * len(runs)), sharex=True)
-    axes = np.atleast_1d(axes)
+    fig, axes = new_figure((9, 2.6 * len(runs)), len(runs), dpi=120, sharex=True)
     zone = {0.0: "#fff3b0", 1.0: "white", -1.0: "#f7c6c6"}
     for ax, (label, run) in zip(axes, runs, strict=True):
         for (first, last), level in zip(run.plateau_bounds(), LEVELS, strict=True):
@@ -150,8 +145,7 @@ def plot(runs: list[tuple[str, SetpointRun]], path: Path) -> None:
     fig.legend(handles, names, loc="lower center", fontsize=8, ncol=5, frameon=False)
     axes[-1].set_xlabel("time (s) at 60 Hz")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def main(argv=None) -> int:
