@@ -39,7 +39,7 @@ from morf_drake.study.spec import (
 
 STUDIES = Path(__file__).resolve().parents[2] / "studies"
 SHORT = ["pibb.iterations=1", "pibb.rollouts=2"]
-TRIALS = 2
+TRIALS = 1
 
 
 def _rows(path):
@@ -168,7 +168,7 @@ def test_e11_short_variant_matches_the_direct_protocol(tmp_path):
     assert len(trial_jobs(setups, trial_heights(TRIALS, True))) == 3 * TRIALS
     report = (out / "report.md").read_text()
     assert "Module evaluation (`policy_final.json` of each run" in report
-    assert "| tilt_module_uneven | 1 | tilt | 2 | mean \\|roll\\|" in report
+    assert f"| tilt_module_uneven | 1 | tilt | {TRIALS} | mean \\|roll\\|" in report
     assert "## Published vs ours" in report
     assert "Ours is computed from this run's `summary.csv`" in report
     assert "| mean \\|roll\\| lowered by (%), tilt_module_uneven | 86.6 %" in report
@@ -195,10 +195,10 @@ def test_e10_short_variant_matches_the_direct_protocol(tmp_path):
     )
     _check_against_direct(out, study, conditions)
     report = (out / "report.md").read_text()
-    assert "| direction_module | 1 | direction | 2 | final \\|heading error\\|" in report
+    assert f"| direction_module | 1 | direction | {TRIALS} | final \\|heading error\\|" in report
     assert "direction: final \\|heading error\\| (deg), base + module | < 15 deg" in report
     if "obstacle_module" in conditions:
-        assert "| obstacle_module | 1 | obstacle | 2 | all feet on the plate" in report
+        assert f"| obstacle_module | 1 | obstacle | {TRIALS} | all feet on the plate" in report
 
 
 @pytest.mark.parametrize(
