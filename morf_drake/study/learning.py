@@ -333,6 +333,18 @@ def evaluate_module_runs(
     return trials
 
 
+def _evaluate_and_report(study, out_dir: Path, runs, overrides, evaluate, workers, progress):
+    """The module trials of ``runs`` (rows, tasks, folders), the reference, ``report.md``."""
+    trials = []
+    if evaluate:
+        trials = evaluate_module_runs(study, runs, workers=workers, progress=progress)
+    reference = None
+    if evaluate and study.reference_policy:
+        reference = evaluate_reference(study, overrides)
+    write_study_report(study, out_dir, [r for r, _, _ in runs], reference, trials)
+    return out_dir
+
+
 def run_learning_study(
     path,
     out_dir,
@@ -383,14 +395,7 @@ def run_learning_study(
             ran = outcome.rollouts_run // task.pibb.rollouts
             row = trial_row(study, cond.name, seed, run_dir, task, ran, evaluate)
             runs.append((row, task, run_dir))
-    trials = []
-    if evaluate:
-        trials = evaluate_module_runs(study, runs, workers=workers, progress=progress)
-    reference = None
-    if evaluate and study.reference_policy:
-        reference = evaluate_reference(study, overrides)
-    write_study_report(study, out_dir, [r for r, _, _ in runs], reference, trials)
-    return out_dir
+    return _evaluate_and_report(study, out_dir, runs, overrides, evaluate, workers, progress)
 
 
 def report_learning_study(
@@ -438,14 +443,7 @@ def report_learning_study(
         raise LearningStudyError(f"{out_dir}: no <condition>/seed_<s>/learning.csv of {study.id}")
     seeds = sorted({r["seed"] for r in rows})
     study.seeds = seeds
-    trials = []
-    if evaluate:
-        trials = evaluate_module_runs(study, runs, workers=workers, progress=progress)
-    reference = None
-    if evaluate and study.reference_policy:
-        reference = evaluate_reference(study, overrides)
-    write_study_report(study, out_dir, rows, reference, trials)
-    return out_dir
+    return _evaluate_and_report(study, out_dir, runs, overrides, evaluate, workers, progress)
 
 
 def evaluate_reference(study: LearningStudy, overrides) -> dict | None:
