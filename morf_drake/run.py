@@ -33,6 +33,7 @@ from morf_drake.metrics import summarize
 from morf_drake.monitor import RunAborted, RunStatus
 from morf_drake.scenario import Scenario, dump_scenario
 from morf_drake.simulation import simulate
+from morf_drake.viz.figures import overview_figure
 from morf_drake.viz.meshcat import start_meshcat
 
 #: The files a run writes into its output folder. A re-run into the same
@@ -324,9 +325,6 @@ def write_run_outputs(
     the staged output folder; ``serve``: the result keeps ``meshcat`` (a
     live viewer) rather than None (a server that only wrote the replay).
     """
-    # matplotlib is heavy: loaded only when a run draws its overview figure
-    from morf_drake.viz.figures import overview_figure
-
     out_dir = Path(out_dir)
     html = Path(html) if html is not None else None
     scenario = built.scenario

@@ -7,14 +7,17 @@ not through pyplot, and written as PNG at :data:`DPI`.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
 
 from morf_drake.learning.table import read_learning_csv
 from morf_drake.sample_stats import mean_sd_over
 from morf_drake.viz.plotting import new_figure, save, tight
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 #: Resolution of the written figures (dots per inch).
 DPI = 120

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from morf_drake import executors
+from morf_drake.learning.figures import learning_figures
 from morf_drake.learning.pibb import Pibb
 from morf_drake.learning.plans import LearningRunError, make_encoding, make_optimiser, plan_for
 from morf_drake.learning.rollout import run_rollout
@@ -229,9 +230,6 @@ def learn(
             bar.close()
     wall = wall_before + time.monotonic() - t0
     if opt.iteration > 0:
-        # matplotlib is heavy: imported only when a run draws its figures
-        from morf_drake.learning.figures import learning_figures
-
         learning_figures(out_dir / LEARNING_CSV, out_dir, title=task.description)
     sim_per_rollout = task.rollout.duration
     _write_json_atomic(

@@ -5,12 +5,15 @@ from __future__ import annotations
 import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from morf_drake.timing import hz_to_phi, phi_to_hz
 from morf_drake.viz.plotting import decimate, new_figure, save, step_changes, tight
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: Characters per line of the figure title (longer titles are wrapped).
 TITLE_WIDTH = 90

@@ -16,10 +16,12 @@ maximum, so spikes stay visible.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: zlib level of written PNGs (PIL's default is 6; 1–3 encode several times
 #: faster for line plots at a few per cent more bytes).
@@ -40,6 +42,11 @@ def new_figure(
     :meth:`Figure.subplots` (e.g. ``sharex=True``). Returns ``(figure, axes)``
     with ``axes`` always a list.
     """
+    # matplotlib is heavy: loaded by the first figure, not by importing this module
+    # (the command line, studies and learning import it without drawing).
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrows, 1, squeeze=False, **subplot_kw)[:, 0]

@@ -129,9 +129,9 @@ def test_ctrl_c_while_writing_outputs_keeps_the_previous_run(tmp_path, monkeypat
     def interrupted(*_args, **_kwargs):
         raise KeyboardInterrupt
 
-    import morf_drake.viz.figures as figures
+    import morf_drake.run as run_app
 
-    monkeypatch.setattr(figures, "overview_figure", interrupted)
+    monkeypatch.setattr(run_app, "overview_figure", interrupted)
     capsys.readouterr()
     assert main([*args[:5], "0.5", "--no-progress"]) == EXIT_INTERRUPTED
     assert "Traceback" not in capsys.readouterr().err
