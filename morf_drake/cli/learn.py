@@ -23,15 +23,17 @@ import sys
 from pathlib import Path
 
 from morf_drake.cli.options import add_conditions_option, add_executor_options, set_help
-from morf_drake.cli.study import run_learning_study_file
+from morf_drake.cli.study import check_run_options, run_learning_study_file
 from morf_drake.learning.replay import replay_policy
 from morf_drake.learning.task import load_task
 from morf_drake.learning.train import learn
 from morf_drake.policy.files import export_reference_job, read_policy
-from morf_drake.run import check_output_file, check_output_folder
+from morf_drake.run import check_output_file
 from morf_drake.study.spec import is_learning_study
 
 EXIT_INTERRUPTED = 130
+#: Exit status after SIGTERM (128 + 15).
+EXIT_TERMINATED = 143
 
 
 def configure_learn(p: argparse.ArgumentParser) -> None:
@@ -76,7 +78,7 @@ def run_learn(args) -> int:
     if conditions is not None:
         raise ValueError(f"--conditions applies to learning-study files only, not {args.task!r}")
     task = load_task(args.task, args.set)
-    check_output_folder(Path(args.out), "--out")
+    check_run_options(args)
     if args.html:
         check_output_file(Path(args.html), "--html")
     outcome = learn(
@@ -89,16 +91,22 @@ def run_learn(args) -> int:
         progress=not args.no_progress,
         command=_command_line(args),
     )
-    print(
-        f"wrote {outcome.out_dir}/learning.csv, policy.json, policy_final.json, "
-        f"checkpoint.json, learning_curve.png, sub_rewards.png\n"
-        f"  iterations: {outcome.iterations_done}  best reward: {outcome.best_reward:.4f} "
-        f"(iteration {outcome.best_iteration})  last mean reward: "
-        f"{outcome.final_mean_reward:.4f}  wall: {outcome.wall_time:.1f} s"
-    )
+    if outcome.iterations_done or not outcome.interrupted:
+        print(
+            f"wrote {outcome.out_dir}/learning.csv, policy.json, policy_final.json, "
+            f"checkpoint.json, learning_curve.png, sub_rewards.png\n"
+            f"  iterations: {outcome.iterations_done}  best reward: {outcome.best_reward:.4f} "
+            f"(iteration {outcome.best_iteration})  last mean reward: "
+            f"{outcome.final_mean_reward:.4f}  wall: {outcome.wall_time:.1f} s"
+        )
     if outcome.interrupted:
-        print("morf-drake: interrupted; continue with --resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        what = "terminated (SIGTERM)" if outcome.stopped_by == "SIGTERM" else "interrupted"
+        print(
+            f"morf-drake: {what} after {outcome.iterations_done} finished iteration(s), kept "
+            f"in {args.out}/learning.csv and checkpoint.json; continue with --resume",
+            file=sys.stderr,
+        )
+        return EXIT_TERMINATED if outcome.stopped_by == "SIGTERM" else EXIT_INTERRUPTED
     if args.html:
         replay_policy(task, Path(args.out) / "policy.json", Path(args.html))
         print(f"wrote {args.html}")

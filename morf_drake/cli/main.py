@@ -36,7 +36,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
+import threading
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -46,6 +48,7 @@ from morf_drake.bench import configure_bench, run_bench
 from morf_drake.build import ScenarioSkipped, build_scenario
 from morf_drake.cli import learn as learning_cli
 from morf_drake.cli import study as sweeps_cli
+from morf_drake.executors import Terminated, raise_on_sigterm
 from morf_drake.interactive.app import run_interactive
 from morf_drake.interactive.session import InteractiveOptions
 from morf_drake.paths import scenarios_dir
@@ -63,6 +66,8 @@ EXIT_SKIPPED = 3
 EXIT_RUN_ABORTED = 4
 #: Exit status after Ctrl-C (128 + SIGINT), as shells report it.
 EXIT_INTERRUPTED = 130
+#: Exit status after SIGTERM (128 + SIGTERM), as shells report it.
+EXIT_TERMINATED = 143
 
 
 def bundled_scenarios() -> list[tuple[str, str]]:
@@ -356,6 +361,23 @@ def _show_warning(message, category, *_args, **_kwargs) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line ``argv``; returns the exit status.
+
+    SIGTERM (a job scheduler's stop, ``kill``) is handled as Ctrl-C is: the
+    running command ends its worker processes, keeps what has finished and
+    the process exits with status 143 (130 after Ctrl-C).
+    """
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, raise_on_sigterm)
+    try:
+        return _main(argv)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         args = make_parser().parse_args(argv)
         try:
@@ -372,11 +394,12 @@ def main(argv: list[str] | None = None) -> int:
             # ValueError naming the option. Either is the user's to fix.
             print(f"morf-drake: error: {_one_line(e)}", file=sys.stderr)
             return EXIT_USAGE
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
         if sys.stderr.isatty():
             sys.stderr.write("\n")  # end a progress bar's or a prompt's line
-        print("morf-drake: interrupted; no outputs written", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        what = "terminated (SIGTERM)" if isinstance(e, Terminated) else "interrupted"
+        print(f"morf-drake: {what}; no outputs written", file=sys.stderr)
+        return EXIT_TERMINATED if isinstance(e, Terminated) else EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -2,17 +2,20 @@
 
 Exit status: 0 when every point of the study is ``ok``; :data:`EXIT_FAILED_POINTS`
 (4) when the table holds failed points (the others are complete); 2 for a
-bad study file, option or value (one line naming it); 130 after Ctrl-C (the
+bad study file, option or value (one line naming it, nothing written); 130
+after Ctrl-C and 143 after SIGTERM (the worker processes are ended, the
 table holds every point finished so far; ``--resume`` completes it).
 """
 
 from __future__ import annotations
 
+import csv
 import shlex
 import sys
 from pathlib import Path
 
 from morf_drake.cli.options import add_conditions_option, add_executor_options, set_help
+from morf_drake.executors import Terminated, dask_available
 from morf_drake.run import check_output_folder
 from morf_drake.study.engine import run_study
 from morf_drake.study.learning import run_learning_study
@@ -26,10 +29,13 @@ from morf_drake.study.spec import (
     study_from_raw,
     study_kind,
 )
+from morf_drake.study.store import RESULTS
 
 #: Exit status when some points of the study failed (their rows say why).
 EXIT_FAILED_POINTS = 4
 EXIT_INTERRUPTED = 130
+#: Exit status after SIGTERM (128 + 15): the table is as after Ctrl-C.
+EXIT_TERMINATED = 143
 
 
 def _command_line(args) -> str:
@@ -47,11 +53,19 @@ def _command_line(args) -> str:
     return shlex.join(words)
 
 
+def interruption_message(out: Path, error: BaseException) -> str:
+    """What an interrupted study left in ``out``, read from the folder itself."""
+    what = "terminated (SIGTERM)" if isinstance(error, Terminated) else "interrupted"
+    table = out / RESULTS
+    if not table.is_file():
+        return f"{what} before any point finished; nothing written to {table}"
+    with table.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    n = sum(1 for r in rows if r.get("status") in ("ok", "failed"))
+    return f"{what}; {table} holds the {n} point(s) finished so far (complete it with --resume)"
+
+
 def _run(study, args) -> int:
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
-    if args.dask_local < 0:
-        raise ValueError(f"--dask-local must be >= 1, got {args.dask_local}")
     try:
         out = run_study(
             study,
@@ -63,13 +77,9 @@ def _run(study, args) -> int:
             progress=False if args.no_progress else None,
             run_info={"command": _command_line(args)},
         )
-    except KeyboardInterrupt:
-        print(
-            f"morf-drake: interrupted; {args.out}/results.csv holds the points finished so "
-            "far (complete it with --resume)",
-            file=sys.stderr,
-        )
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as e:
+        print(f"morf-drake: {interruption_message(Path(args.out), e)}", file=sys.stderr)
+        return EXIT_TERMINATED if isinstance(e, Terminated) else EXIT_INTERRUPTED
     print(
         f"{out.out_dir}: {out.total} points, {out.ran} run now, {out.ok} ok, "
         f"{out.failed} failed ({out.wall_time:.1f} s); wrote results.csv, report.md"
@@ -93,9 +103,7 @@ def run_learning_study_file(path, args) -> int:
     conditions = args.conditions
     if conditions is not None:
         select_conditions(load_learning_study(path), conditions, "--conditions")
-    check_output_folder(Path(args.out), "--out")
-    if args.seeds is not None and args.seeds < 1:
-        raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+    check_run_options(args)
     seeds = list(range(1, args.seeds + 1)) if args.seeds else None
     out = run_learning_study(
         path,
@@ -112,7 +120,23 @@ def run_learning_study_file(path, args) -> int:
     return 0
 
 
+def check_run_options(args) -> None:
+    """The options every study, sweep and learning run checks before anything is written."""
+    if not str(args.out).strip():
+        raise ValueError("--out must name a folder, got an empty path")
+    if args.seeds is not None and args.seeds < 1:
+        raise ValueError(f"--seeds must be at least 1, got {args.seeds}")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.dask_local < 0:
+        raise ValueError(f"--dask-local must be >= 1, got {args.dask_local}")
+    if (args.dask_local or args.scheduler) and not dask_available():
+        raise ValueError('--dask-local/--scheduler need Dask: pip install "morf-drake[dask]"')
+    check_output_folder(Path(args.out), "--out")
+
+
 def _cmd_study(args) -> int:
+    check_run_options(args)
     path = resolve_study_path(args.file)
     if study_kind(read_study_raw(path)) == "learning":
         return run_learning_study_file(path, args)
@@ -139,9 +163,9 @@ def sweep_study_raw(scenario: str, axes: list[str], seeds: int, duration, sets: 
 
 
 def _cmd_sweep(args) -> int:
-    raw = sweep_study_raw(
-        args.scenario, args.axis, args.seeds or 1, args.duration, list(args.set or [])
-    )
+    check_run_options(args)
+    seeds = args.seeds if args.seeds is not None else 1
+    raw = sweep_study_raw(args.scenario, args.axis, seeds, args.duration, list(args.set or []))
     return _run(study_from_raw(raw, "sweep"), args)
 
 

@@ -9,10 +9,13 @@ are appended in index order when the iteration is complete.
 from __future__ import annotations
 
 import csv
+import io
 import os
 from pathlib import Path
 
 import numpy as np
+
+from morf_drake.executors import deferred_signals
 
 #: File name of the table in a run folder.
 LEARNING_CSV = "learning.csv"
@@ -46,23 +49,38 @@ class LearningTable:
             rows = list(csv.reader(f))
         if not rows:
             return
-        keep = [rows[0]] + [r for r in rows[1:] if int(r[0]) < iterations]
+        # A row cut short (a process killed outright mid-write) goes too.
+        keep = [rows[0]] + [
+            r
+            for r in rows[1:]
+            if len(r) == len(rows[0]) and r[0].isdigit() and int(r[0]) < iterations
+        ]
         tmp = self.path.with_suffix(".csv.tmp")
-        with tmp.open("w", newline="") as f:
-            csv.writer(f).writerows(keep)
-        os.replace(tmp, self.path)
+        with deferred_signals():
+            try:
+                with tmp.open("w", newline="") as f:
+                    csv.writer(f).writerows(keep)
+                os.replace(tmp, self.path)
+            finally:
+                tmp.unlink(missing_ok=True)
 
     def append(self, rows: list[dict]) -> None:
-        """Append one iteration's rows (the first call writes the header)."""
-        if self.columns is None:
+        """Append one iteration's rows (the first call writes the header).
+
+        The rows go in one write, which SIGINT and SIGTERM wait for.
+        """
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        header = self.columns is None
+        if header:
             extra = [k for k in rows[0] if k not in LEAD_COLUMNS + TAIL_COLUMNS]
             self.columns = list(LEAD_COLUMNS) + extra + list(TAIL_COLUMNS)
-            with self.path.open("w", newline="") as f:
-                csv.writer(f).writerow(self.columns)
-        with self.path.open("a", newline="") as f:
-            w = csv.writer(f)
-            for r in rows:
-                w.writerow([_fmt(r.get(c, "")) for c in self.columns])
+            w.writerow(self.columns)
+        for r in rows:
+            w.writerow([_fmt(r.get(c, "")) for c in self.columns])
+        with deferred_signals():
+            with self.path.open("w" if header else "a", newline="") as f:
+                f.write(buf.getvalue())
 
 
 def read_learning_csv(path) -> dict[str, np.ndarray]:

@@ -38,6 +38,8 @@ from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+
 from morf_drake import executors
 from morf_drake.learning.figures import learning_figures
 from morf_drake.learning.pibb import Pibb
@@ -64,6 +66,8 @@ class LearnOutcome:
     wall_time: float
     rollouts_run: int
     interrupted: bool = False
+    #: The signal that stopped the run (``SIGINT``, ``SIGTERM``), "" otherwise.
+    stopped_by: str = ""
 
 
 # --------------------------------------------------------------------------- files
@@ -71,8 +75,42 @@ class LearnOutcome:
 
 def _write_json_atomic(path: Path, data) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1))
-    os.replace(tmp, path)
+    with executors.deferred_signals():
+        try:
+            tmp.write_text(json.dumps(data, indent=1))
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
+
+
+def _extension_refusal(old_text: str, new_text: str) -> str | None:
+    """Why a run of task ``old_text`` cannot continue as ``new_text`` (None: it can).
+
+    A run continues under its own task or, extended in place, with more
+    ``pibb.iterations``; any other difference names its dotted key.
+    """
+    old, new = yaml.safe_load(old_text) or {}, yaml.safe_load(new_text) or {}
+    o_it = (old.get("pibb") or {}).pop("iterations", None)
+    n_it = (new.get("pibb") or {}).pop("iterations", None)
+    if old != new:
+        return _first_key(old, new) or "."
+    if n_it is not None and o_it is not None and n_it < o_it:
+        return f"pibb.iterations (fewer than the run's {o_it})"
+    return None
+
+
+def _first_key(old, new, path: str = "") -> str | None:
+    """The dotted key of the first difference of two raw task trees."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        for k in [*old, *(k for k in new if k not in old)]:
+            sub = f"{path}.{k}" if path else str(k)
+            if k not in old or k not in new:
+                return sub
+            found = _first_key(old[k], new[k], sub)
+            if found:
+                return found
+        return None
+    return None if old == new else (path or ".")
 
 
 # --------------------------------------------------------------------------- progress
@@ -133,7 +171,15 @@ def batch_executor(
     stack.callback(pool.shutdown, wait=True, cancel_futures=True)
 
     def run(tasks, on_result):
-        executors.run_processes(tasks, n, on_result, fn=fn, pool=pool)
+        # A roll-out whose worker process died runs once more (its result
+        # depends on its task alone); a second loss ends the run, whose
+        # checkpoint holds every finished iteration.
+        lost: list[dict] = []
+        executors.run_processes(
+            tasks, n, on_result, fn=fn, pool=pool, on_lost=lambda t, _why: lost.append(t)
+        )
+        if lost:
+            executors.run_processes(lost, n, on_result, fn=fn, pool=pool)
 
     return run, {"executor": "processes", "workers": n}
 
@@ -164,7 +210,8 @@ def learn(
     if ckpt_path.is_file() and not resume:
         raise LearningRunError(
             f"--out {out_dir}: holds a learning run already (checkpoint.json); "
-            "add --resume to continue it, or choose another folder"
+            "add --resume to continue it (or extend it: --resume --set pibb.iterations=N), "
+            "or choose another folder"
         )
     if resume and not ckpt_path.is_file():
         raise LearningRunError(f"--resume: no checkpoint.json in {out_dir} to resume from")
@@ -174,10 +221,15 @@ def learn(
     if resume:
         state = json.loads(ckpt_path.read_text())
         if state.get("task") != task_text:
-            raise LearningRunError(
-                f"--resume: the task differs from the one the run in {out_dir} started with "
-                "(compare task.yaml); resume with the same task and --set options"
-            )
+            why = _extension_refusal(state.get("task", ""), task_text)
+            if why:
+                raise LearningRunError(
+                    f"--resume: the task differs at '{why}' from the one the run in {out_dir} "
+                    "started with (compare task.yaml); only pibb.iterations can be raised "
+                    "in place"
+                )
+            # Extended in place: more iterations of the same run.
+            (out_dir / "task.yaml").write_text(task_text)
         opt = Pibb.from_state(state["optimiser"])
         wall_before = float(state.get("wall_time", 0.0))
     else:
@@ -195,6 +247,7 @@ def learn(
     ran = 0
     info: dict = {}
     interrupted = False
+    stopped_by = ""
     with ExitStack() as stack:
         run_batch, exec_info = batch_executor(
             stack, workers, dask_local, scheduler, opt.settings.rollouts, plan.function
@@ -214,18 +267,22 @@ def learn(
                 if batch_times is not None:
                     batch_times.append((started, time.perf_counter()))
                 rows = [{"sigma": sigma, **results[k]} for k in range(len(samples))]
-                info = opt.tell([r["reward"] for r in rows])
-                table.append(rows)
-                wall = wall_before + time.monotonic() - t0
-                _write_json_atomic(
-                    ckpt_path,
-                    {"task": task_text, "optimiser": opt.state_dict(), "wall_time": wall},
-                )
-                _write_policies(out_dir, plan, opt)
+                # The iteration's table rows, checkpoint and policies are
+                # written together: a signal waits until all three are.
+                with executors.deferred_signals():
+                    info = opt.tell([r["reward"] for r in rows])
+                    table.append(rows)
+                    wall = wall_before + time.monotonic() - t0
+                    _write_json_atomic(
+                        ckpt_path,
+                        {"task": task_text, "optimiser": opt.state_dict(), "wall_time": wall},
+                    )
+                    _write_policies(out_dir, plan, opt)
                 ran += 1
                 bar.update(it, info, opt.best_reward, len(rows))
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as e:
             interrupted = True
+            stopped_by = "SIGTERM" if isinstance(e, executors.Terminated) else "SIGINT"
         finally:
             bar.close()
     wall = wall_before + time.monotonic() - t0
@@ -253,6 +310,7 @@ def learn(
         wall,
         ran * opt.settings.rollouts,
         interrupted,
+        stopped_by,
     )
 
 

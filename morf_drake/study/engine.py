@@ -27,8 +27,15 @@ from morf_drake.study.spec import (
     dump_study,
     study_points,
 )
-from morf_drake.study.store import ResultStore, record_provenance, write_timeseries
+from morf_drake.study.store import (
+    LOST_WORKER,
+    ResultStore,
+    record_provenance,
+    write_text_atomic,
+    write_timeseries,
+)
 from morf_drake.study.worker import run_task
+from morf_drake.typed_yaml import TaggedLoader
 
 
 @dataclass
@@ -92,21 +99,87 @@ def _without_report(text: str) -> str:
     return yaml.safe_dump(raw, sort_keys=True)
 
 
-def _check_folder(out_dir: Path, text: str, resume: bool) -> None:
+def first_difference(old, new, path: str = "") -> str | None:
+    """The dotted key of the first difference between two raw data trees (None: equal).
+
+    A multi-line string holding YAML (a resolved scenario) is compared key by key.
+    """
+    if isinstance(old, str) and isinstance(new, str) and old != new and "\n" in old + new:
+        try:
+            old = yaml.load(old, Loader=TaggedLoader)  # noqa: S506 - a safe loader with tags
+            new = yaml.load(new, Loader=TaggedLoader)  # noqa: S506
+        except yaml.YAMLError:
+            return path or "."
+    if isinstance(old, dict) and isinstance(new, dict):
+        for k in [*old, *(k for k in new if k not in old)]:
+            sub = f"{path}.{k}" if path else str(k)
+            if k not in old or k not in new:
+                return sub
+            found = first_difference(old[k], new[k], sub)
+            if found:
+                return found
+        return None
+    if isinstance(old, list) and isinstance(new, list):
+        for i, (a, b) in enumerate(zip(old, new, strict=False)):
+            found = first_difference(a, b, f"{path}[{i}]")
+            if found:
+                return found
+        return None if len(old) == len(new) else f"{path}[{min(len(old), len(new))}]"
+    return None if old == new else (path or ".")
+
+
+def _extension_refusal(old: dict, new: dict, held: set[str], study: Study) -> str | None:
+    """Why the folder's study cannot be extended into ``study`` (None: it can).
+
+    A study is extended in place when it differs from the folder's only by
+    more axis values or more seeds: every point the table holds is still a
+    point of the new study. Any other difference names its key.
+    """
+    old = {k: v for k, v in old.items() if k != "report"}
+    new = {k: v for k, v in new.items() if k != "report"}
+    old_axes, new_axes = old.pop("axes", []) or [], new.pop("axes", []) or []
+    old.pop("seeds", None)
+    new.pop("seeds", None)
+    key = first_difference(old, new)
+    if key:
+        return key
+    if [a.get("key") for a in old_axes] != [a.get("key") for a in new_axes]:
+        return first_difference(old_axes, new_axes, "axes") or "axes"
+    for i, (a, b) in enumerate(zip(old_axes, new_axes, strict=True)):
+        if a.get("zip") != b.get("zip"):
+            return f"axes[{i}].zip"
+    ids = {p.point_id for p in study_points(study)}
+    if not held <= ids:
+        return "axes[].values or seeds (the new study drops points results.csv holds)"
+    return None
+
+
+def _check_folder(out_dir: Path, text: str, resume: bool, study: Study) -> None:
     """Refuse a folder holding another study's results.
 
     Studies that differ only in their ``report`` section (titles, tables,
     figures, notes, published values) share their results: the folder is
-    taken, its ``study.yaml`` replaced and the report rewritten.
+    taken, its ``study.yaml`` replaced and the report rewritten. A study
+    with more axis values or seeds than the folder's extends it in place
+    (only the new points run); any other difference is refused, naming
+    the key that differs.
     """
     existing = out_dir / "study.yaml"
     if existing.is_file():
         old = existing.read_text()
         if old != text and _without_report(old) != _without_report(text):
-            raise StudyError(
-                f"{out_dir} holds the results of a different study (its study.yaml differs "
-                "outside the report section); choose another --out or remove the folder"
+            held = ResultStore(out_dir, axis_keys(study)).done_ids()
+            why = _extension_refusal(
+                yaml.safe_load(old) or {}, yaml.safe_load(text) or {}, held, study
             )
+            if why:
+                # As a study file writes it: base.duration, not base.yaml.duration.
+                why = why.replace("base.yaml.", "base.").replace(".scenario_yaml.", ".scenario: ")
+                raise StudyError(
+                    f"{out_dir} holds the results of a different study (its study.yaml "
+                    f"differs at '{why}'; only axis values and seeds can be added in place); "
+                    "choose another --out or remove the folder"
+                )
     elif resume:
         raise StudyError(f"--resume: {out_dir} holds no study (no study.yaml)")
 
@@ -153,15 +226,23 @@ def run_study(
     for one worker, processes for more.
     """
     out_dir = Path(out_dir)
-    text = dump_study(study)
-    _check_folder(out_dir, text, resume)
+    # Every check before the folder is touched: nothing is written for a refusal.
     if dask_local and scheduler:
         raise StudyError("--dask-local and --scheduler exclude each other")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "study.yaml").write_text(text)
-
+    if (dask_local or scheduler) and not executors.dask_available():
+        raise executors.ExecutorError(
+            '--dask-local/--scheduler need Dask: pip install "morf-drake[dask]"'
+        )
+    if workers is not None and workers < 1:
+        raise StudyError(f"--workers must be >= 1, got {workers}")
     points = study_points(study)
+    text = dump_study(study)
+    _check_folder(out_dir, text, resume, study)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out_dir / "study.yaml", text)
+
     store = ResultStore(out_dir, axis_keys(study))
+    store.reindex({p.point_id: p.index for p in points})
     done = store.done_ids()
     missing = [p for p in points if p.point_id not in done]
     if limit is not None:
@@ -188,6 +269,12 @@ def run_study(
         store.add(p, result["row"], result["units"])
         bar.finish(result["row"]["status"] != "ok")
 
+    def on_lost(task, reason):
+        # The worker died with the point (killed, out of memory, a crash in
+        # C++): the point fails with the reason; a re-run retries it.
+        row = {"status": "failed", "error": f"{LOST_WORKER} {reason} while running this point"}
+        on_result(task, {"row": row, "units": {}})
+
     t0 = time.monotonic()
     if dask_local or scheduler:
         kind, n = "dask", dask_local or 0
@@ -205,29 +292,37 @@ def run_study(
                 dask_local=dask_local,
                 scheduler=scheduler,
                 fn=run_task,
+                on_lost=on_lost,
             )
         elif kind == "processes":
             executors.run_processes(
-                tasks(), max(1, min(n, len(missing))), on_result, bar.start, fn=run_task
+                tasks(),
+                max(1, min(n, len(missing))),
+                on_result,
+                bar.start,
+                fn=run_task,
+                on_lost=on_lost,
             )
         else:
             executors.run_serial(tasks(), on_result, bar.start, fn=run_task)
     finally:
-        bar.close()
-        store.finalize()
-        store.close()
-        counts = store.counts()
-        info = {
-            "executor": kind,
-            "workers": n if kind != "dask" else (dask_local or scheduler),
-            "points_in_study": len(points),
-            "points_run": bar.done,
-            "ok": counts.get("ok", 0),
-            "failed": counts.get("failed", 0),
-            "wall_time_s": round(time.monotonic() - t0, 3),
-            **(run_info or {}),
-        }
-        record_provenance(out_dir, info)
+        # A second Ctrl-C or SIGTERM waits until the table and provenance are whole.
+        with executors.deferred_signals():
+            bar.close()
+            store.finalize()
+            store.close()
+            counts = store.counts()
+            info = {
+                "executor": kind,
+                "workers": n if kind != "dask" else (dask_local or scheduler),
+                "points_in_study": len(points),
+                "points_run": bar.done,
+                "ok": counts.get("ok", 0),
+                "failed": counts.get("failed", 0),
+                "wall_time_s": round(time.monotonic() - t0, 3),
+                **(run_info or {}),
+            }
+            record_provenance(out_dir, info)
     outcome = StudyOutcome(
         out_dir,
         len(points),

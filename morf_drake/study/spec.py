@@ -58,8 +58,10 @@ from morf_drake import typed_yaml
 from morf_drake.paths import bundled_yaml, studies_dir
 from morf_drake.scenario import (
     ScenarioWarning,
+    apply_overrides,
     dump_scenario,
     resolve_scenario_path,
+    scenario_from_yaml,
 )
 from morf_drake.study.worker import load_point_scenario, scenario_file
 
@@ -319,6 +321,14 @@ def _split_key(key: str, source: str) -> list:
 # --------------------------------------------------------------------------- value specs
 
 _LINSPACE = re.compile(r"^\s*linspace\s*\(\s*([^,]+),([^,]+),([^,)]+)\)\s*$")
+#: Significant digits axis values are stored with: ``linspace(0.1, 0.5, 9)``
+#: gives 0.35, not 0.35000000000000003, so that a table filter finds it.
+VALUE_DIGITS = 12
+
+
+def _as_written(x: float) -> float:
+    """``x`` rounded to :data:`VALUE_DIGITS` significant digits (the value as one writes it)."""
+    return float(f"{x:.{VALUE_DIGITS}g}")
 
 
 def _number(text: str, what: str) -> float:
@@ -334,6 +344,20 @@ def parse_values(spec, what: str) -> list:
     Numbers come out as ``float`` (``int`` when the text is an integer) and
     other items as their YAML value (strings, booleans).
     """
+    out = _parse_values(spec, what)
+    if not out:
+        raise StudyError(f"{what}: no values")
+    seen: list = []
+    for v in out:
+        if v in seen:
+            raise StudyError(
+                f"{what}: the value {v!r} is given twice (each value of an axis is one point)"
+            )
+        seen.append(v)
+    return out
+
+
+def _parse_values(spec, what: str) -> list:
     if isinstance(spec, list):
         items = spec
     else:
@@ -344,7 +368,12 @@ def parse_values(spec, what: str) -> list:
             n = _number(m.group(3), what)
             if not n.is_integer() or n < 1:
                 raise StudyError(f"{what}: linspace needs n >= 1 points, got {m.group(3).strip()}")
-            return [float(v) for v in np.linspace(a, b, int(n))]
+            return [_as_written(float(v)) for v in np.linspace(a, b, int(n))]
+        if "(" in text or ")" in text:
+            raise StudyError(
+                f"{what}: {text.strip()!r} is not a SPEC; write linspace(a, b, n), "
+                "start:stop:step or a comma-separated list"
+            )
         if text.count(":") == 2 and "," not in text:
             start, stop, step = (_number(p, what) for p in text.split(":"))
             if step == 0 or (stop - start) / step < 0:
@@ -353,14 +382,14 @@ def parse_values(spec, what: str) -> list:
                     "from start to stop)"
                 )
             n = int(np.floor((stop - start) / step + 1e-9)) + 1
-            return [float(round(start + i * step, 12)) for i in range(n)]
+            return [_as_written(round(start + i * step, 12)) for i in range(n)]
         items = [p for p in (s.strip() for s in text.split(",")) if p != ""]
     out = []
     for item in items:
         value = yaml.safe_load(item) if isinstance(item, str) else item
+        if isinstance(value, float) and math.isfinite(value):
+            value = _as_written(value)
         out.append(value)
-    if not out:
-        raise StudyError(f"{what}: no values")
     return out
 
 
@@ -467,7 +496,37 @@ def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
             c.scenario = ""
         elif c.scenario_yaml:
             c.scenario_yaml = resolve_scenario_text("", c.scenario_yaml, [], where, folder)
+    check_axis_keys(study, source)
     return study
+
+
+def check_axis_keys(study: Study, source: str) -> None:
+    """Every axis value applies to the scenario of every condition, or a :class:`StudyError`.
+
+    Each value is loaded onto each condition's start scenario (its file and
+    ``set``) as its points will be: an unknown key or a value of the wrong
+    type (``abc`` for a number) is refused here, before anything runs or is
+    written. Ranges are not judged here: a value out of its range fails its
+    own points, with the message, and the rest of the study runs.
+    """
+    if not study.axes:
+        return
+    conditions = study.conditions or [Condition(name="base")]
+    for c in conditions:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ScenarioWarning)
+            start = scenario_from_yaml(study.condition_yaml(c.name))
+        try:
+            start = apply_overrides(start, list(c.set), f"conditions {c.name} set")
+        except ValueError:
+            continue  # the condition's own set fails every point with its message
+        for i, ax in enumerate(study.axes):
+            for v in axis_values(ax, f"{source}: axes[{i}].values"):
+                where = f" (condition {c.name})" if study.conditions else ""
+                try:
+                    apply_overrides(start, [f"{ax.key}={json.dumps(v)}"], f"axes[{i}]{where}")
+                except ValueError as e:
+                    raise StudyError(f"{source}: {' '.join(str(e).split())}") from None
 
 
 def validate_study(study: Study, source: str) -> Study:
@@ -492,8 +551,8 @@ def validate_study(study: Study, source: str) -> Study:
             err(f"'axes[{i}].values' must give at least one value")
     zips: dict[str, int] = {}
     for i, ax in enumerate(study.axes):
+        n = len(axis_values(ax, f"{source}: axes[{i}].values ({ax.key})"))
         if ax.zip:
-            n = len(axis_values(ax, f"{source}: axes[{i}].values"))
             if zips.setdefault(ax.zip, n) != n:
                 err(f"'axes[{i}].values': zipped axes '{ax.zip}' must have equal lengths")
     names = [c.name for c in study.conditions]

@@ -37,12 +37,16 @@ from pathlib import Path
 
 import numpy as np
 
+from morf_drake.executors import deferred_signals
 from morf_drake.learning.figures import stack_curves
 
 #: Columns every row has, in this order (axis keys follow ``condition``).
 LEADING = ("index", "point_id", "condition")
 TRAILING = ("seed_index", "seed", "status", "error", "wall_time")
 RESULTS = "results.csv"
+#: How the error of a point whose worker process died begins; such a point is
+#: run again by the next run into the folder (the others are kept as they are).
+LOST_WORKER = "worker process lost:"
 
 
 def _fmt(v) -> str:
@@ -94,7 +98,22 @@ class ResultStore:
                 self.columns.append(c)
 
     def done_ids(self) -> set[str]:
-        return set(self.rows)
+        """Points the table holds, but those whose worker died (a re-run retries them)."""
+        return {
+            pid
+            for pid, r in self.rows.items()
+            if not (r.get("status") == "failed" and r.get("error", "").startswith(LOST_WORKER))
+        }
+
+    def reindex(self, indices: dict[str, int]) -> None:
+        """Give the rows of the points in ``indices`` (point id → index) their new index.
+
+        A study extended in place (axis values or seeds added) numbers its
+        points afresh; the rows it keeps follow.
+        """
+        for pid, row in self.rows.items():
+            if pid in indices:
+                row["index"] = str(indices[pid])
 
     def counts(self) -> dict[str, int]:
         out = {"ok": 0, "failed": 0}
@@ -109,16 +128,26 @@ class ResultStore:
         return buf.getvalue()
 
     def _rewrite(self, order: list[str] | None = None) -> None:
+        """The whole table through a temporary file renamed over it.
+
+        SIGINT and SIGTERM wait for the rename (:func:`deferred_signals`); a
+        failure on the way removes the temporary file: the folder holds the
+        old table or the new one, never a ``.tmp``.
+        """
         self.close()
         tmp = self.path.with_suffix(".csv.tmp")
         ids = order if order is not None else list(self.rows)
-        with tmp.open("w", newline="") as f:
-            f.write(self._line({c: c for c in self.columns}))
-            for pid in ids:
-                f.write(self._line(self.rows[pid]))
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, self.path)
+        with deferred_signals():
+            try:
+                with tmp.open("w", newline="") as f:
+                    f.write(self._line({c: c for c in self.columns}))
+                    for pid in ids:
+                        f.write(self._line(self.rows[pid]))
+                    f.flush()
+                    os.fsync(f.fileno())
+                os.replace(tmp, self.path)
+            finally:
+                tmp.unlink(missing_ok=True)
 
     def add(self, point, values: dict, units: dict[str, str]) -> None:
         """Record a finished point (``values``: the worker's row)."""
@@ -135,10 +164,11 @@ class ResultStore:
             self.columns += new
             self._rewrite()
             return
-        if self._fh is None:
-            self._fh = self.path.open("a", newline="")
-        self._fh.write(self._line(row))
-        self._fh.flush()
+        with deferred_signals():
+            if self._fh is None:
+                self._fh = self.path.open("a", newline="")
+            self._fh.write(self._line(row))
+            self._fh.flush()
 
     def finalize(self) -> None:
         """Rewrite sorted by point index with the columns in a fixed order; write units."""
@@ -150,7 +180,7 @@ class ResultStore:
         self.columns = fixed + metrics
         self._rewrite([r["point_id"] for r in rows])
         units = {c: self.units.get(c, "") for c in self.columns}
-        (self.out_dir / "units.json").write_text(json.dumps(units, indent=2) + "\n")
+        write_text_atomic(self.out_dir / "units.json", json.dumps(units, indent=2) + "\n")
 
     def close(self) -> None:
         if self._fh is not None:
@@ -158,14 +188,28 @@ class ResultStore:
             self._fh = None
 
 
+def write_bytes_atomic(path: Path, data: bytes) -> Path:
+    """``path`` written whole or not at all (a temporary file renamed; signals wait)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    with deferred_signals():
+        try:
+            tmp.write_bytes(data)
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
+    return path
+
+
+def write_text_atomic(path: Path, text: str) -> Path:
+    """``path`` written whole or not at all (see :func:`write_bytes_atomic`)."""
+    return write_bytes_atomic(path, text.encode())
+
+
 def write_timeseries(out_dir: Path, point_id: str, data: bytes) -> Path:
     folder = Path(out_dir) / "timeseries"
     folder.mkdir(exist_ok=True)
-    path = folder / f"{point_id}.csv.gz"
-    tmp = path.with_suffix(".tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-    return path
+    return write_bytes_atomic(folder / f"{point_id}.csv.gz", data)
 
 
 def versions() -> dict[str, str]:
@@ -191,7 +235,7 @@ def record_provenance(out_dir: Path, run_info: dict) -> None:
     }
     prov.setdefault("runs", []).append(entry)
     prov["versions"] = entry["versions"]
-    path.write_text(json.dumps(prov, indent=2) + "\n")
+    write_text_atomic(path, json.dumps(prov, indent=2) + "\n")
 
 
 def read_results(path: str | Path) -> dict:

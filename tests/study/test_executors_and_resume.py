@@ -117,9 +117,14 @@ def test_interrupted_study_resumes_only_the_missing_points(serial, study_file, t
 
 def test_a_different_study_is_refused_in_the_same_folder(serial, study_file):
     out, _ = serial
-    other = load_study(study_file, ["seeds=3"])
-    with pytest.raises(ValueError, match="holds the results of a different study"):
+    before = _rows(out)
+    other = load_study(study_file, ["base.duration=0.5"])
+    with pytest.raises(ValueError, match="different study .*differs at 'base.duration'"):
         run_study(other, out, workers=1, report=False)
+    fewer = load_study(study_file, ["axes[0].values=0.1,0.2"])
+    with pytest.raises(ValueError, match="drops points results.csv holds"):
+        run_study(fewer, out, workers=1, report=False)
+    assert _rows(out) == before
 
 
 def test_a_study_differing_only_in_its_report_reuses_the_results(study_file, tmp_path):

@@ -95,8 +95,12 @@ def test_bad_axis_key_is_an_error_naming_it(tmp_path, capsys):
             "1",
         ]
     )
-    assert rc == EXIT_FAILED_POINTS
-    assert "unknown key 'controller.nope'" in _rows(tmp_path / "b")[0]["error"]
+    # Refused before anything runs or is written (it used to fail every point).
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "controller.nope" in err and "unknown key" in err, err
+    assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "b").exists()
 
 
 def test_study_command_writes_report_figures_provenance_and_rerunnable_study(tmp_path, capsys):
