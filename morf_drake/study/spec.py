@@ -347,14 +347,17 @@ def parse_values(spec, what: str) -> list:
     out = _parse_values(spec, what)
     if not out:
         raise StudyError(f"{what}: no values")
-    seen: list = []
-    for v in out:
-        if v in seen:
-            raise StudyError(
-                f"{what}: the value {v!r} is given twice (each value of an axis is one point)"
-            )
-        seen.append(v)
     return out
+
+
+def _first_repeat(values: list):
+    """The first item of ``values`` that repeats an earlier one (None: all differ)."""
+    seen: list = []
+    for v in values:
+        if v in seen:
+            return v
+        seen.append(v)
+    return None
 
 
 def _parse_values(spec, what: str) -> list:
@@ -550,11 +553,24 @@ def validate_study(study: Study, source: str) -> Study:
         if not ax.values:
             err(f"'axes[{i}].values' must give at least one value")
     zips: dict[str, int] = {}
+    zipped: dict[str, list] = {}
     for i, ax in enumerate(study.axes):
-        n = len(axis_values(ax, f"{source}: axes[{i}].values ({ax.key})"))
+        vals = axis_values(ax, f"{source}: axes[{i}].values ({ax.key})")
+        n = len(vals)
+        if ax.zip:
+            group = zipped.setdefault(ax.zip, [() for _ in vals])
+            zipped[ax.zip] = [(*g, v) for g, v in zip(group, vals, strict=False)]
+        elif (twice := _first_repeat(vals)) is not None:
+            err(
+                f"'axes[{i}].values' ({ax.key}): the value {twice!r} is given twice "
+                "(each value of an axis is one point)"
+            )
         if ax.zip:
             if zips.setdefault(ax.zip, n) != n:
                 err(f"'axes[{i}].values': zipped axes '{ax.zip}' must have equal lengths")
+    for name, combos in zipped.items():
+        if (twice := _first_repeat(combos)) is not None:
+            err(f"'axes' zipped '{name}': the combination {list(twice)!r} is given twice")
     names = [c.name for c in study.conditions]
     for i, c in enumerate(study.conditions):
         if not c.name or not re.match(r"^[A-Za-z0-9_.+-]+$", c.name):
