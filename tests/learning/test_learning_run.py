@@ -2,11 +2,17 @@
 
 import csv
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
 
 from morf_drake import executors
+from morf_drake.cli import main
 from morf_drake.learning import rollout
 from morf_drake.learning.table import read_learning_csv
 from morf_drake.learning.task import load_task
@@ -104,20 +110,86 @@ def test_a_dask_local_cluster_gives_the_same_table(serial_run, tmp_path):
     assert json.loads((tmp_path / "provenance.json").read_text())["executor"] == "dask"
 
 
-def test_interrupted_and_resumed_run_gives_the_same_table(serial_run, tmp_path):
+def test_a_finished_run_extended_in_place_gives_the_longer_runs_table(serial_run, tmp_path):
+    """A finished 1-iteration run, resumed with pibb.iterations=2, runs only iteration 2."""
     out, _, _, _ = serial_run
     task = load_task("base_walking", SHORT)
-    first = learn(task, tmp_path, workers=1, progress=False, stop_after=2)
-    assert first.interrupted and first.iterations_done == 2
+    shorter = load_task("base_walking", [*SHORT, "pibb.iterations=1"])
+    first = learn(shorter, tmp_path, workers=1, progress=False)
+    assert not first.interrupted and first.iterations_done == 2
     with pytest.raises(LearningRunError, match="--resume"):
         learn(task, tmp_path, workers=1, progress=False)
     other = load_task("base_walking", [*SHORT, "seed=5"])
-    with pytest.raises(LearningRunError, match="task differs"):
+    with pytest.raises(LearningRunError, match="task differs at 'seed'"):
         learn(other, tmp_path, workers=1, progress=False, resume=True)
-    learn(task, tmp_path, workers=1, progress=False, resume=True)
+    more = learn(task, tmp_path, workers=1, progress=False, resume=True)
+    assert more.rollouts_run == 2 and more.iterations_done == 3
     assert _rows_without_wall_time(tmp_path / "learning.csv") == _rows_without_wall_time(
         out / "learning.csv"
     )
+    assert "iterations: 2" in (tmp_path / "task.yaml").read_text()
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc (Linux)")
+def test_sigterm_to_a_two_worker_learning_run_keeps_whole_iterations(
+    serial_run, tmp_path, capsys
+):
+    out, _, _, _ = serial_run
+    argv = ["learn", "base_walking", "--out", str(tmp_path), "--no-progress"]
+    for item in SHORT:
+        argv += ["--set", item]
+    cmd = [sys.executable, "-m", "morf_drake.cli", *argv, "--workers", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    table = tmp_path / "learning.csv"
+    try:
+        deadline = time.monotonic() + 120
+        while not (table.is_file() and len(table.read_text().splitlines()) >= 3):
+            assert time.monotonic() < deadline and proc.poll() is None, "no iteration finished"
+            time.sleep(0.02)
+        workers = _children(proc.pid)
+        assert len(workers) == 2, workers
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    ended = time.monotonic()
+    assert proc.returncode == 143, err
+    while any(_alive(p) for p in workers):
+        assert time.monotonic() - ended < 5.0, "a worker outlived the run by 5 s"
+        time.sleep(0.02)
+    assert not list(tmp_path.rglob("*.tmp"))
+    done = json.loads((tmp_path / "checkpoint.json").read_text())["optimiser"]["iteration"]
+    rows = _rows_without_wall_time(table)[1:]
+    assert 1 <= done < 3 and len(rows) == 2 * done  # whole iterations, as checkpointed
+    assert f"after {done} finished iteration(s)" in err
+    capsys.readouterr()
+    assert main([*argv, "--workers", "1", "--resume"]) == 0
+    assert _rows_without_wall_time(table) == _rows_without_wall_time(out / "learning.csv")
+
+
+def _children(pid: int) -> list[int]:
+    """The worker processes of ``pid`` (spawned interpreters), from /proc."""
+    found = []
+    for entry in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                spawned = b"spawn_main" in f.read()
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == pid and spawned:
+            found.append(int(entry))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
 
 
 def test_a_scenario_runs_the_learned_policy_file(serial_run, tmp_path):
