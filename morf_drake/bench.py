@@ -24,8 +24,21 @@ _out_dir: Path = DEFAULT_OUT
 
 
 def benchmarks_dir() -> Path:
-    """The checkout's ``benchmarks/`` folder."""
-    return Path(__file__).resolve().parent.parent / "benchmarks"
+    """The checkout's ``benchmarks/`` folder.
+
+    Beside the package in an editable install (``pip install -e .``); after a
+    plain ``pip install .`` the package lives in site-packages, and the
+    folder is found in the working directory (the checkout one runs from)
+    or, failing that, in a parent of it.
+    """
+    beside = Path(__file__).resolve().parent.parent / "benchmarks"
+    if (beside / "harness.py").is_file():
+        return beside
+    here = Path.cwd().resolve()
+    for folder in (here, *here.parents):
+        if (folder / "benchmarks" / "harness.py").is_file():
+            return folder / "benchmarks"
+    return beside
 
 
 def available() -> list[str]:
@@ -82,8 +95,9 @@ def run_bench(args) -> int:
     known = available()
     if not known:
         print(
-            f"morf-drake: error: bench: no benchmarks folder at {benchmarks_dir()} "
-            "(benchmarks run from a source checkout)",
+            "morf-drake: error: bench: the benchmarks are scripts of the source checkout, "
+            "not of the installed package; run `morf-drake bench` inside the checkout "
+            "(the folder holding benchmarks/), or `python benchmarks/NAME.py` there",
             file=sys.stderr,
         )
         return 2

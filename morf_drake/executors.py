@@ -147,6 +147,7 @@ def _worker_main(conn) -> None:
     no worker outlives a parent killed outright.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     try:  # Linux's prctl(PR_SET_PDEATHSIG)
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGTERM))
         if os.getppid() == 1:
@@ -179,7 +180,14 @@ class _Worker:
     def __init__(self, ctx):
         self.conn, child = ctx.Pipe()
         self.proc = ctx.Process(target=_worker_main, args=(child,), daemon=True)
-        self.proc.start()
+        # Started with SIGINT blocked (the mask is inherited), so that a Ctrl-C
+        # while it boots cannot end it with a traceback; it ignores SIGINT
+        # once it runs. This thread blocks it for the moment of the start only.
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            self.proc.start()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
         child.close()
 
     def stop(self, kill: bool) -> None:

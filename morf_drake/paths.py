@@ -74,3 +74,38 @@ def bundled_yaml(name, folder: Path) -> Path | None:
         return None
     bundled = Path(folder) / (text if text.endswith(".yaml") else f"{text}.yaml")
     return bundled if bundled.is_file() else None
+
+
+def bundled_folders() -> dict[str, Path]:
+    """The bundled resource folders by kind: scenario, study, task, policy."""
+    return {
+        "scenario": scenarios_dir(),
+        "study": studies_dir(),
+        "task": tasks_dir(),
+        "policy": policies_dir(),
+    }
+
+
+def display_name(path) -> str:
+    """How messages name a file: ``quickstart (bundled)`` for a bundled one, else the path.
+
+    A bundled scenario, study, task or policy lives inside the installed
+    package (site-packages), a place a user does not edit and need not see.
+    """
+    p = Path(path)
+    try:
+        resolved = p.resolve()
+    except OSError:
+        return str(p)
+    for folder in bundled_folders().values():
+        try:
+            if resolved.parent == folder.resolve():
+                return f"{p.stem} (bundled)"
+        except OSError:
+            continue
+    return str(p)
+
+
+def bundled_names(folder: Path, suffix: str = ".yaml") -> list[str]:
+    """The names (file stems) of the bundled files in ``folder``, sorted."""
+    return sorted(p.stem for p in Path(folder).glob(f"*{suffix}") if not p.stem.startswith("_"))

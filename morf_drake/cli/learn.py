@@ -7,7 +7,9 @@
   [NAME ...]``: only these conditions; ``--seeds N``: seeds 1..N).
 * ``policy export POLICY --format reference --out FILE.json [--module NAME]``:
   write a project policy in the reference CPG-RBFN-framework JSON format.
-* ``policy show POLICY``: print a policy's encoding, shape and metadata.
+* ``policy show POLICY``: print a policy's encoding, shape and metadata; a
+  reference-format file (what ``policy export`` writes) shows its encoding,
+  shapes, iteration and roll-outs.
 
 Exit status: 0 done; 2 a bad option, task or value (one line naming it);
 130 after Ctrl-C (the checkpoint holds every finished iteration; ``--resume``
@@ -27,7 +29,7 @@ from morf_drake.cli.study import check_run_options, run_learning_study_file
 from morf_drake.learning.replay import replay_policy
 from morf_drake.learning.task import load_task
 from morf_drake.learning.train import learn
-from morf_drake.policy.files import export_reference_job, read_policy
+from morf_drake.policy.files import export_reference_job, read_policy, read_reference_job
 from morf_drake.run import check_output_file
 from morf_drake.study.spec import is_learning_study
 
@@ -128,8 +130,35 @@ def configure_policy(p: argparse.ArgumentParser) -> None:
     s.add_argument("policy")
 
 
+def is_reference_job(path) -> bool:
+    """Whether ``path`` is a JSON object in the reference format (a ``ParameterSet`` field)."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False  # read_policy names the problem
+    return isinstance(data, dict) and "ParameterSet" in data
+
+
 def run_policy(args) -> int:
     if args.policy_command == "show":
+        if is_reference_job(args.policy):
+            job = read_reference_job(args.policy)
+            shape = lambda w: None if w is None else list(w.shape)  # noqa: E731
+            print(
+                json.dumps(
+                    {
+                        "format": "reference (CPG-RBFN-framework job)",
+                        "encoding": job.encoding,
+                        "shape": shape(job.base_weights),
+                        "sensor_shape": shape(job.sensor_weights),
+                        "num_kernels": job.num_kernels,
+                        "iteration": job.iteration,
+                        "rollouts": job.rollouts,
+                    },
+                    indent=1,
+                )
+            )
+            return 0
         pol = read_policy(args.policy)
         print(
             json.dumps(

@@ -11,7 +11,8 @@ Subcommands (one entry each in :data:`SUBCOMMANDS`):
   ``--interactive`` runs it in real time with Meshcat sliders and buttons
   (``morf_drake.interactive.session``) until Stop or Ctrl-C.
 * ``diagram SCENARIO.yaml --svg FILE``: draw the built Diagram's system graph.
-* ``list``: the bundled scenarios with a one-line description each.
+* ``list``: the bundled scenarios, studies and learning tasks, with a
+  one-line description each.
 * ``learn TASK --out DIR ...`` and ``policy export|show ...``: PIBB learning
   of CPG-RBF weights and policy files (:mod:`morf_drake.cli.learn`).
 
@@ -44,6 +45,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+
 from morf_drake.bench import configure_bench, run_bench
 from morf_drake.build import ScenarioSkipped, build_scenario
 from morf_drake.cli import learn as learning_cli
@@ -51,7 +54,7 @@ from morf_drake.cli import study as sweeps_cli
 from morf_drake.executors import Terminated, raise_on_sigterm
 from morf_drake.interactive.app import run_interactive
 from morf_drake.interactive.session import InteractiveOptions
-from morf_drake.paths import scenarios_dir
+from morf_drake.paths import scenarios_dir, studies_dir, tasks_dir
 from morf_drake.run import check_output_file, check_output_paths, run_scenario
 from morf_drake.scenario import ScenarioError, ScenarioWarning, load_scenario, scenario_description
 from morf_drake.viz.graphs import write_diagram_svg
@@ -123,11 +126,39 @@ def _nonnegative_int(text: str) -> int:
 # --------------------------------------------------------------------------- commands
 
 
+def _first_line(path: Path) -> str:
+    """The first line of a YAML file's top-level ``description`` ("" if none or unreadable)."""
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError):
+        return "(unreadable YAML)"
+    text = " ".join(str(raw.get("description", "")).split()) if isinstance(raw, dict) else ""
+    return text if len(text) <= LIST_WIDTH else text[: LIST_WIDTH - 3].rstrip() + "..."
+
+
+#: Characters of a description ``morf-drake list`` shows (longer ones end in "...").
+LIST_WIDTH = 100
+
+
+def bundled_files() -> list[tuple[str, str, list[tuple[str, str]]]]:
+    """(heading, command, [(name, one-line description)]) per kind of bundled file."""
+    studies = [(p.stem, _first_line(p)) for p in sorted(studies_dir().glob("*.yaml"))]
+    tasks = [(p.stem, _first_line(p)) for p in sorted(tasks_dir().glob("*.yaml"))]
+    return [
+        ("scenarios", "morf-drake run NAME --out DIR", bundled_scenarios()),
+        ("studies", "morf-drake study NAME --out DIR", studies),
+        ("learning tasks", "morf-drake learn NAME --out DIR", tasks),
+    ]
+
+
 def _cmd_list(_args) -> int:
-    rows = bundled_scenarios()
-    width = max((len(n) for n, _ in rows), default=0)
-    for name, desc in rows:
-        print(f"{name:<{width}}  {desc}")
+    """Every bundled scenario, study and learning task, with its one-line description."""
+    groups = bundled_files()
+    width = max((len(n) for _, _, rows in groups for n, _ in rows), default=0)
+    for i, (heading, command, rows) in enumerate(groups):
+        print(f"{'' if i == 0 else chr(10)}{heading} ({command}):")
+        for name, desc in rows:
+            print(f"  {name:<{width}}  {desc}")
     return 0
 
 
@@ -298,7 +329,12 @@ SUBCOMMANDS: list[Subcommand] = [
         "overview figure and an HTML replay (DIR/replay.html).",
     ),
     Subcommand("diagram", "draw a scenario's Diagram as SVG", _configure_diagram, _cmd_diagram),
-    Subcommand("list", "list the bundled scenarios", _configure_nothing, _cmd_list),
+    Subcommand(
+        "list",
+        "list the bundled scenarios, studies and learning tasks",
+        _configure_nothing,
+        _cmd_list,
+    ),
     Subcommand(
         "bench",
         "run speed benchmarks (print tables, write JSON)",

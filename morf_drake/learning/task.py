@@ -32,7 +32,7 @@ from morf_drake.learning import module_rewards  # noqa: F401 - registers the mod
 from morf_drake.learning.encodings import LEARNED_ENCODINGS, motor_encoding
 from morf_drake.learning.module_checks import ModuleTaskError, validate_module
 from morf_drake.learning.rewards import REWARDS, RewardSettings
-from morf_drake.paths import bundled_yaml, reference_file, tasks_dir
+from morf_drake.paths import bundled_yaml, display_name, reference_file, tasks_dir
 from morf_drake.policy.names import canonical_policy_name
 from morf_drake.scenario import (
     ControllerConfig,
@@ -333,7 +333,7 @@ def apply_task_overrides(task: LearningTask, overrides: list[str]) -> LearningTa
 def load_task(name: str | Path, overrides: list[str] | None = None) -> LearningTask:
     """Read a task file (or a bundled task's name), apply overrides, check every value."""
     path = resolve_task_path(name)
-    source = str(path)
+    source = display_name(path)
     raw = _parse(path.read_text(), source)
     if not isinstance(raw, dict):
         raise LearningTaskError(f"{source}: the document root must be a mapping")

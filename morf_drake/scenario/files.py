@@ -13,7 +13,13 @@ from pathlib import Path
 import yaml
 
 from morf_drake import typed_yaml
-from morf_drake.paths import bundled_yaml, reference_dir, scenarios_dir
+from morf_drake.paths import (
+    bundled_names,
+    bundled_yaml,
+    display_name,
+    reference_dir,
+    scenarios_dir,
+)
 from morf_drake.scenario.checks import resolve_defaults, validate_scenario
 from morf_drake.scenario.schema import (
     ADAPTATIONS,
@@ -129,15 +135,15 @@ def resolve_scenario_path(name: str | Path) -> Path:
     if p.is_dir():
         raise ScenarioError(f"scenario file {name} is a folder, not a YAML file")
     raise ScenarioError(
-        f"scenario file not found: {name} (not a file, nor a bundled scenario; "
-        "see `morf-drake list`)"
+        f"scenario file not found: {name} (not a file, nor a bundled scenario: "
+        f"{', '.join(bundled_names(scenarios_dir()))})"
     )
 
 
 def scenario_description(path: str | Path) -> str:
     """The first line of a scenario file's ``description`` (read without checking the rest)."""
     path = resolve_scenario_path(path)
-    raw = parse_scenario_yaml(path.read_text(), str(path))
+    raw = parse_scenario_yaml(path.read_text(), display_name(path))
     text = str(raw.get("description", "")) if isinstance(raw, dict) else ""
     lines = text.strip().splitlines()
     return lines[0] if lines else ""
@@ -179,15 +185,23 @@ def load_scenario(
     overrides: list[str] | None = None,
     *,
     duration: float | None = None,
+    overrides_dir: str | Path | None = None,
 ) -> Scenario:
     """Read a scenario file (or a bundled scenario's name), apply overrides, check it.
 
     ``overrides``: ``dotted.key=value`` strings (``--set``); ``duration``: a
     run length that replaces the file's (``--duration``). Errors name the
-    dotted field, the file, and the override that set the field.
+    dotted field, the file (a bundled one as ``NAME (bundled)``), and the
+    override that set the field.
+
+    Relative policy paths: one written in the file is taken from the file's
+    folder; one an override sets (``controller.policy.file``,
+    ``perturbations.policy_swaps[i].file``) from ``overrides_dir``, by
+    default the working directory, where the command line was typed (never
+    from a bundled scenario's folder inside the package).
     """
     path = resolve_scenario_path(path)
-    source = str(path)
+    source = display_name(path)
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as e:
@@ -196,7 +210,9 @@ def load_scenario(
     applied: list[tuple[str, str]] = []
     for item in overrides or []:
         label = f"--set {item}"
+        before = _policy_files(scenario)
         key, scenario = _apply_override(item, f"{source}: {label}", scenario)
+        _anchor_policy_files(scenario, before, overrides_dir)
         applied.append((label, key))
     if duration is not None:
         scenario.duration = duration
@@ -209,6 +225,33 @@ def load_scenario(
         where = _source_of(e.field, source, applied)
         raise ScenarioError(f"{where}: {e}", field=e.field) from None
     return scenario
+
+
+def _policy_files(scenario: Scenario) -> list[str]:
+    """The policy file entries: ``controller.policy.file``, then each swap's ``file``."""
+    return [scenario.controller.policy.file] + [
+        sw.file for sw in scenario.perturbations.policy_swaps
+    ]
+
+
+def _anchor(text: str, folder: Path) -> str:
+    """A relative policy path as an absolute one from ``folder`` (others as they are)."""
+    if not text or text.startswith("reference:"):
+        return text
+    p = Path(text).expanduser()
+    return str(p if p.is_absolute() else folder / p)
+
+
+def _anchor_policy_files(scenario: Scenario, before: list[str], folder) -> None:
+    """Make the policy paths an override just set absolute, from ``folder`` (default: cwd)."""
+    base = Path(folder) if folder is not None else Path.cwd()
+    after = _policy_files(scenario)
+    if after[0] != before[0]:
+        scenario.controller.policy.file = _anchor(after[0], base)
+    for i, sw in enumerate(scenario.perturbations.policy_swaps):
+        old = before[i + 1] if i + 1 < len(before) else None
+        if sw.file != old:
+            sw.file = _anchor(sw.file, base)
 
 
 def scenario_from_yaml(text: str, base_dir: str = "") -> Scenario:

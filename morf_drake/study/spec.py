@@ -55,7 +55,7 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from morf_drake import typed_yaml
-from morf_drake.paths import bundled_yaml, studies_dir
+from morf_drake.paths import bundled_yaml, display_name, studies_dir
 from morf_drake.scenario import (
     ScenarioWarning,
     apply_overrides,
@@ -433,7 +433,7 @@ def resolve_scenario_text(
         # Each point's own scenario is checked when it runs (see the engine).
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ScenarioWarning)
-            scenario = load_point_scenario(path, overrides)
+            scenario = load_point_scenario(path, overrides, folder)
     except ValueError as e:
         raise StudyError(f"{source}: {e}") from None
     return dump_scenario(scenario)
@@ -636,14 +636,19 @@ def resolve_study_path(name: str | Path) -> Path:
     if bundled is not None:
         return bundled
     if not path.is_file():
-        raise StudyError(f"study file not found: {path} (not a file, nor a bundled study)")
+        names = [
+            p.stem for p in sorted(studies_dir().glob("*.yaml")) if not p.stem.startswith("_")
+        ]
+        raise StudyError(
+            f"study file not found: {path} (not a file, nor a bundled study: {', '.join(names)})"
+        )
     return path
 
 
 def read_study_raw(path: str | Path) -> dict:
     """A study file's raw data (either kind; an empty file is an empty mapping)."""
     path = resolve_study_path(path)
-    raw = parse_study_text(path.read_text(), str(path)) or {}
+    raw = parse_study_text(path.read_text(), display_name(path)) or {}
     if not isinstance(raw, dict):
         raise StudyError(f"{path}: the document root must be a mapping")
     return raw
@@ -654,7 +659,7 @@ def load_study(path: str | Path, overrides: list[str] | None = None) -> Study:
     e.g. ``seeds=2`` or ``base.duration=20``."""
     path = resolve_study_path(path)
     raw = read_study_raw(path)
-    source = str(path)
+    source = display_name(path)
     if overrides:
         for item in overrides:
             typed_yaml.apply_dotted_override(
@@ -799,7 +804,7 @@ def is_learning_study(path) -> bool:
 def load_learning_study(path) -> LearningStudy:
     """Read and check a learning-study file."""
     path = Path(path)
-    source = str(path)
+    source = display_name(path)
     try:
         raw = parse_study_text(path.read_text(), source)
         study = typed_from_raw(raw, LearningStudy, source, LearningStudy())

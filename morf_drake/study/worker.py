@@ -232,10 +232,14 @@ def scenario_file(text: str) -> Path:
 _TEMP_SOURCE = re.compile(r"\S*morf-drake-study-[0-9a-f]+\.yaml(?: \(with --set\))?: ")
 
 
-def load_point_scenario(path: Path, overrides: list[str]):
-    """``load_scenario(path, overrides)``; errors without the temp file's name."""
+def load_point_scenario(path: Path, overrides: list[str], overrides_dir: Path | None = None):
+    """``load_scenario(path, overrides)``; errors without the temp file's name.
+
+    ``overrides_dir``: the folder relative policy paths in ``overrides`` are
+    taken from (a study file's folder; default: the working directory).
+    """
     try:
-        return load_scenario(path, list(overrides))
+        return load_scenario(path, list(overrides), overrides_dir=overrides_dir)
     except ScenarioError as e:
         raise ScenarioError(_TEMP_SOURCE.sub("", str(e))) from None
 
