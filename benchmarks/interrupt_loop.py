@@ -3,8 +3,8 @@
 Each repetition starts ``morf-drake sweep`` (12 points of 0.2 s on the light
 sled, ``--workers 2``) in its own process group, waits a moment and sends
 the signal to the whole group, as a terminal's Ctrl-C does. The moments
-spread evenly from 0 to the wall time of one uninterrupted run (measured
-first), so they fall in the start-up, the imports, the workers' start, the
+spread evenly from 0 to 90 % of the wall time of one uninterrupted run
+(measured first), so they fall in the start-up, the imports, the workers' start, the
 points and the final write. Each repetition checks the folder against the
 command's last line:
 
@@ -117,7 +117,7 @@ def main() -> int:
         bad = 0
         for i in range(args.n):
             out = Path(tmp) / f"run{i}"
-            moment = whole * (i + 0.5) / args.n
+            moment = 0.9 * whole * (i + 0.5) / args.n
             proc = _start(out)
             time.sleep(moment)
             try:

@@ -404,13 +404,19 @@ def main(argv: list[str] | None = None) -> int:
     the process exits with status 143 (130 after Ctrl-C).
     """
     previous = None
-    if threading.current_thread() is threading.main_thread():
+    main_thread = threading.current_thread() is threading.main_thread()
+    if main_thread:
         previous = signal.signal(signal.SIGTERM, raise_on_sigterm)
     try:
         return _main(argv)
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+        if argv is None and main_thread:
+            # The process's own command has finished and said so: a signal
+            # in the interpreter's shutdown must not replace its exit status.
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 def _main(argv: list[str] | None) -> int:

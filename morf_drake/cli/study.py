@@ -14,8 +14,9 @@ import shlex
 import sys
 from pathlib import Path
 
+from morf_drake import executors
 from morf_drake.cli.options import add_conditions_option, add_executor_options, set_help
-from morf_drake.executors import Terminated, dask_available
+from morf_drake.executors import Terminated
 from morf_drake.run import check_output_folder
 from morf_drake.study.engine import run_study
 from morf_drake.study.learning import run_learning_study
@@ -130,7 +131,7 @@ def check_run_options(args) -> None:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
     if args.dask_local < 0:
         raise ValueError(f"--dask-local must be >= 1, got {args.dask_local}")
-    if (args.dask_local or args.scheduler) and not dask_available():
+    if (args.dask_local or args.scheduler) and not executors.dask_available():
         raise ValueError('--dask-local/--scheduler need Dask: pip install "morf-drake[dask]"')
     check_output_folder(Path(args.out), "--out")
 

@@ -2,10 +2,12 @@
 the table; the table is written whole whenever the run stops."""
 
 import csv
+import json
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -185,3 +187,81 @@ def test_a_signal_during_a_table_write_waits_for_the_rename(tmp_path, monkeypatc
     monkeypatch.undo()
     assert not list(tmp_path.glob("*.tmp"))
     assert len(_data_rows(tmp_path / "results.csv")) == 3
+
+
+def _dask(*args: str, log) -> subprocess.Popen:
+    """``dask scheduler`` / ``dask worker`` as processes of this Python (``python -m``)."""
+    return subprocess.Popen([sys.executable, "-m", *args], stdout=log, stderr=log)
+
+
+@pytest.mark.skipif(
+    not executors.dask_available(),
+    reason='Dask is not installed (pip install "morf-drake[dask]")',
+)
+def test_a_real_dask_cluster_loses_a_worker_and_the_table_is_the_local_one(
+    study_file, reference, tmp_path
+):
+    """``dask scheduler`` + two ``dask worker`` processes on loopback, one SIGKILLed mid-study."""
+    scheduler_file = tmp_path / "scheduler.json"
+    log = (tmp_path / "dask.log").open("w")
+    common = ["--no-dashboard", "--scheduler-file", str(scheduler_file)]
+    procs = [
+        _dask(
+            "distributed.cli.dask_scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            *common,
+            log=log,
+        )
+    ]
+    out = tmp_path / "out"
+    try:
+        _wait_for(scheduler_file.is_file, what="the scheduler")
+        for name in ("w1", "w2"):
+            procs.append(
+                _dask(
+                    "distributed.cli.dask_worker",
+                    "--nthreads",
+                    "1",
+                    "--no-nanny",
+                    "--host",
+                    "127.0.0.1",
+                    "--name",
+                    name,
+                    *common,
+                    log=log,
+                )
+            )
+        address = json.loads(scheduler_file.read_text())["address"]
+        from distributed import Client  # optional dependency
+
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=90)
+
+        killed: list = []
+
+        def kill_one_worker_mid_study():
+            _wait_for(lambda: len(_data_rows(out / "results.csv")) >= 2, what="two points")
+            procs[1].kill()
+            killed.append(len(_data_rows(out / "results.csv")))
+
+        watcher = threading.Thread(target=kill_one_worker_mid_study, daemon=True)
+        watcher.start()
+        outcome = run_study(load_study(study_file), out, scheduler=address, report=False)
+        watcher.join(5)
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        log.close()
+    assert killed and killed[0] < 16, "the worker was killed after the study had finished"
+    assert procs[1].returncode == -signal.SIGKILL
+    # Dask ran the lost worker's points again on the other one: nothing lost.
+    assert outcome.ok == 16 and outcome.failed == 0
+    assert _rows(out) == reference
