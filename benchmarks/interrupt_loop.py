@@ -2,10 +2,10 @@
 
 Each repetition starts ``morf-drake sweep`` (12 points of 0.2 s on the light
 sled, ``--workers 2``) in its own process group, waits a moment and sends
-the signal to the whole group, as a terminal's Ctrl-C does. The moments
-spread evenly from 0 to 90 % of the wall time of one uninterrupted run
-(measured first), so they fall in the start-up, the imports, the workers' start, the
-points and the final write. Each repetition checks the folder against the
+the signal to the whole group, as a terminal's Ctrl-C does. One
+uninterrupted run is timed first: half the moments spread evenly over its
+start-up (imports, checks, the workers' start, until the first point is in
+the table), half over the rest (the points and the final write). Each repetition checks the folder against the
 command's last line:
 
 * no ``*.tmp`` file anywhere in the folder;
@@ -110,14 +110,32 @@ def main() -> int:
     sig = signal.SIGINT if args.signal == "INT" else signal.SIGTERM
     with tempfile.TemporaryDirectory(prefix="interrupt-loop-") as tmp:
         t0 = time.monotonic()
-        proc = _start(Path(tmp) / "whole")
-        _, err = proc.communicate()
+        whole_out = Path(tmp) / "whole"
+        proc = _start(whole_out)
+        first = None
+        while proc.poll() is None:
+            if first is None and (whole_out / "results.csv").is_file():
+                if _finished_rows(whole_out / "results.csv"):
+                    first = time.monotonic() - t0
+            time.sleep(0.02)
         whole = time.monotonic() - t0
-        print(f"uninterrupted run: {whole:.2f} s wall, exit {proc.returncode}", flush=True)
+        first = first if first is not None else 0.5 * whole
+        print(
+            f"uninterrupted run: {whole:.2f} s wall (first point at {first:.2f} s), "
+            f"exit {proc.returncode}",
+            flush=True,
+        )
+        # Half the moments in the start-up, half while the points run.
+        half = args.n // 2
+        moments = [first * (i + 0.5) / half for i in range(half)]
+        moments += [
+            first + 0.95 * (whole - first) * (i + 0.5) / (args.n - half)
+            for i in range(args.n - half)
+        ]
         bad = 0
         for i in range(args.n):
             out = Path(tmp) / f"run{i}"
-            moment = 0.9 * whole * (i + 0.5) / args.n
+            moment = moments[i]
             proc = _start(out)
             time.sleep(moment)
             try:

@@ -224,6 +224,15 @@ class WorkerPool:
     def _spawn(self) -> _Worker:
         return _Worker(self._ctx)
 
+    def _take(self) -> _Worker:
+        """An idle live worker, or a new one (an idle one that died is replaced)."""
+        while self._idle:
+            w = self._idle.pop()
+            if w.proc.is_alive():
+                return w
+            w.stop(kill=True)
+        return self._spawn()
+
     def run(
         self,
         tasks: Iterable[dict],
@@ -250,9 +259,14 @@ class WorkerPool:
                     except StopIteration:
                         exhausted = True
                         break
-                    w = self._idle.pop() if self._idle else self._spawn()
+                    w = self._take()
+                    try:
+                        w.conn.send((fn, task))
+                    except OSError:  # it died between the check and the send
+                        w.stop(kill=True)
+                        w = self._spawn()
+                        w.conn.send((fn, task))
                     busy[w] = task
-                    w.conn.send((fn, task))
                     if on_start:
                         on_start(task)
                 if not busy:

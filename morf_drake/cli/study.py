@@ -106,17 +106,26 @@ def run_learning_study_file(path, args) -> int:
         select_conditions(load_learning_study(path), conditions, "--conditions")
     check_run_options(args)
     seeds = list(range(1, args.seeds + 1)) if args.seeds else None
-    out = run_learning_study(
-        path,
-        args.out,
-        workers=args.workers,
-        dask_local=args.dask_local,
-        scheduler=args.scheduler,
-        overrides=args.set or [],
-        seeds=seeds,
-        conditions=conditions,
-        progress=not args.no_progress,
-    )
+    try:
+        out = run_learning_study(
+            path,
+            args.out,
+            workers=args.workers,
+            dask_local=args.dask_local,
+            scheduler=args.scheduler,
+            overrides=args.set or [],
+            seeds=seeds,
+            conditions=conditions,
+            progress=not args.no_progress,
+        )
+    except KeyboardInterrupt as e:
+        what = "terminated (SIGTERM)" if isinstance(e, Terminated) else "interrupted"
+        print(
+            f"morf-drake: {what}; every run under {args.out} keeps its finished iterations "
+            "(learning.csv, checkpoint.json); the same command continues them",
+            file=sys.stderr,
+        )
+        return EXIT_TERMINATED if isinstance(e, Terminated) else EXIT_INTERRUPTED
     print(f"wrote {out}/summary.csv, report.md and the per-condition figures")
     return 0
 

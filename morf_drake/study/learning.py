@@ -54,6 +54,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from morf_drake import executors
 from morf_drake.build import build_scenario
 from morf_drake.learning.figures import per_iteration
 from morf_drake.learning.rewards import gait_metrics, get_reward
@@ -392,6 +393,12 @@ def run_learning_study(
                 resume=(run_dir / CHECKPOINT).is_file(),
                 progress=progress,
             )
+            if outcome.interrupted:
+                # Ctrl-C or SIGTERM stop the study, not only this run (whose
+                # checkpoint keeps its finished iterations).
+                if outcome.stopped_by == "SIGTERM":
+                    raise executors.Terminated(f"{run_dir}: terminated")
+                raise KeyboardInterrupt(str(run_dir))
             ran = outcome.rollouts_run // task.pibb.rollouts
             row = trial_row(study, cond.name, seed, run_dir, task, ran, evaluate)
             runs.append((row, task, run_dir))

@@ -165,6 +165,13 @@ def test_the_pool_loses_only_the_task_of_a_dead_worker():
         assert got["5 * 5"] == 25
         with pytest.raises(executors.WorkerLost, match="SIGKILL"):
             pool.run([die], eval, got.__setitem__)
+        # An idle worker that dies between batches is replaced, not sent a task.
+        pool.run(["__import__('os').getpid()"], eval, got.__setitem__)
+        idle = got["__import__('os').getpid()"]
+        os.kill(idle, signal.SIGKILL)
+        _wait_for(lambda: not _alive(idle), timeout=10, what="the idle worker's end")
+        pool.run(["6 * 6"], eval, got.__setitem__)
+        assert got["6 * 6"] == 36
         # An exception in a task is raised in the parent, as it would be serially.
         with pytest.raises(ZeroDivisionError):
             pool.run(["1 / 0"], eval, got.__setitem__)
