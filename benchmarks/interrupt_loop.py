@@ -5,8 +5,8 @@ sled, ``--workers 2``) in its own process group, waits a moment and sends
 the signal to the whole group, as a terminal's Ctrl-C does. One
 uninterrupted run is timed first: half the moments spread evenly over its
 start-up (imports, checks, the workers' start, until the first point is in
-the table), half over the rest (the points and the final write). Each repetition checks the folder against the
-command's last line:
+the table), half over the rest (the points and the final write). Each
+repetition checks the folder against the command's last line:
 
 * no ``*.tmp`` file anywhere in the folder;
 * "holds the N point(s)": ``results.csv`` has exactly N finished rows;
