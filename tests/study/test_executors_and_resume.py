@@ -160,7 +160,14 @@ def test_ctrl_c_leaves_a_consistent_table_and_resume_completes_it(
         "1",
         "--no-progress",
     ]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # SIGINT as a terminal has it (a shell's background job inherits it ignored).
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 60
     results = tmp_path / "results.csv"
     while time.monotonic() < deadline:

@@ -188,10 +188,15 @@ def test_a_signal_during_a_table_write_waits_for_the_rename(tmp_path, monkeypatc
         os.kill(os.getpid(), signal.SIGINT)  # arrives mid-write, before the rename
         real_replace(a, b)
 
+    # Python's own SIGINT handler (a shell's background job starts with SIGINT ignored).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     monkeypatch.setattr(os, "replace", replace_with_signal)
-    with pytest.raises(KeyboardInterrupt):
-        store.finalize()
-    monkeypatch.undo()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            store.finalize()
+    finally:
+        monkeypatch.undo()
+        signal.signal(signal.SIGINT, previous)
     assert not list(tmp_path.glob("*.tmp"))
     assert len(_data_rows(tmp_path / "results.csv")) == 3
 
