@@ -1,9 +1,10 @@
 """Run a simulation study into an output folder: points → executor → result store → report.
 
-Each point is a simulation trial (:func:`morf_drake.study.worker.run_task`);
-the points run on the executors (serial, local processes, Dask). A learning
-study's trials are parallel inside and run one after the other
-(:mod:`morf_drake.study.learning`).
+Each point is a simulation trial: a scenario (:func:`morf_drake.study.worker.run_task`)
+or, for a study whose base is a ``setpoint_loop``, the learner alone
+(:func:`morf_drake.study.setpoint.run_setpoint_task`); the points run on
+the executors (serial, local processes, Dask). A learning study's trials
+are parallel inside and run one after the other (:mod:`morf_drake.study.learning`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import yaml
 from morf_drake import executors
 from morf_drake.scenario import ScenarioWarning
 from morf_drake.study.report import write_report
+from morf_drake.study.setpoint import is_setpoint_base, run_setpoint_task
 from morf_drake.study.spec import (
     Point,
     Study,
@@ -188,6 +190,8 @@ def run_study(
         store.add(p, result["row"], result["units"])
         bar.finish(result["row"]["status"] != "ok")
 
+    # A setpoint-loop study's trials simulate the learner alone; every other, a scenario.
+    trial = run_setpoint_task if is_setpoint_base(study.base_yaml) else run_task
     t0 = time.monotonic()
     if dask_local or scheduler:
         kind, n = "dask", dask_local or 0
@@ -204,14 +208,14 @@ def run_study(
                 bar.start,
                 dask_local=dask_local,
                 scheduler=scheduler,
-                fn=run_task,
+                fn=trial,
             )
         elif kind == "processes":
             executors.run_processes(
-                tasks(), max(1, min(n, len(missing))), on_result, bar.start, fn=run_task
+                tasks(), max(1, min(n, len(missing))), on_result, bar.start, fn=trial
             )
         else:
-            executors.run_serial(tasks(), on_result, bar.start, fn=run_task)
+            executors.run_serial(tasks(), on_result, bar.start, fn=trial)
     finally:
         bar.close()
         store.finalize()

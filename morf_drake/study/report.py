@@ -23,6 +23,7 @@ from morf_drake.learning.figures import learning_figures, study_figure
 from morf_drake.sample_stats import format_mean_sd, mean_sd, mean_sd_over
 from morf_drake.scenario import ScenarioWarning
 from morf_drake.study import statistics as analysis
+from morf_drake.study.setpoint import is_setpoint_base
 from morf_drake.study.spec import (
     FigureSpec,
     LearningStudy,
@@ -370,7 +371,7 @@ def _shade_events(ax, ok, study: Study) -> None:
     """Shade the plotted points' held-body windows (red) and learner start delay (grey)."""
     ids = set(np.asarray(ok["point_id"]).astype(str).tolist()) if "point_id" in ok else set()
     point = next((p for p in study_points(study) if p.point_id in ids), None)
-    if point is None:
+    if point is None or is_setpoint_base(study.base_yaml):
         return
     windows = _event_windows(study.condition_yaml(point.condition), tuple(point.overrides(study)))
     for start, end, colour, alpha in windows:

@@ -61,6 +61,7 @@ from morf_drake.scenario import (
     dump_scenario,
     resolve_scenario_path,
 )
+from morf_drake.study import setpoint
 from morf_drake.study.worker import load_point_scenario, scenario_file
 
 
@@ -458,6 +459,8 @@ def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
         raise StudyError(msg if msg.startswith(source) else f"{source}: {msg}") from None
     study = Study(**{f.name: getattr(typed, f.name) for f in dataclasses.fields(StudyFile)})
     validate_study(study, source)
+    if setpoint.is_setpoint_base(base):
+        return _setpoint_study(study, base, source)
     (name, text), overrides = _resolve_base(base, source, folder)
     study.base_yaml = resolve_scenario_text(name, text, overrides, f"{source}: base", folder)
     for i, c in enumerate(study.conditions):
@@ -467,6 +470,31 @@ def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
             c.scenario = ""
         elif c.scenario_yaml:
             c.scenario_yaml = resolve_scenario_text("", c.scenario_yaml, [], where, folder)
+    return study
+
+
+def _setpoint_study(study: Study, base: dict, source: str) -> Study:
+    """A study of the stand-alone setpoint loop (:mod:`morf_drake.study.setpoint`).
+
+    The base, each condition's ``set`` and each axis value are checked here,
+    before anything runs.
+    """
+    base = copy.deepcopy(base)
+    sets = base.pop("set", [])
+    if not isinstance(sets, list) or not all(isinstance(x, str) for x in sets):
+        raise StudyError(f"{source}: 'base.set' must be a list of dotted.key=value strings")
+    study.base_yaml = setpoint.resolve_base(base, sets, f"{source}: base", error=StudyError)
+    for i, c in enumerate(study.conditions):
+        if c.scenario or c.scenario_yaml:
+            raise StudyError(
+                f"{source}: conditions[{i}].scenario: a setpoint-loop study's conditions "
+                "start from its base (give them 'set' only)"
+            )
+        setpoint.load_loop(study.base_yaml, c.set, f"{source}: conditions[{i}].set", StudyError)
+    for i, ax in enumerate(study.axes):
+        for v in axis_values(ax, f"{source}: axes[{i}].values"):
+            item = f"{ax.key}={v}"
+            setpoint.load_loop(study.base_yaml, [item], f"{source}: axes[{i}]", StudyError)
     return study
 
 
@@ -835,7 +863,9 @@ class Point:
         cond = next((c for c in study.conditions if c.name == self.condition), None)
         out = list(cond.set) if cond is not None else []
         out += [f"{k}={json.dumps(v)}" for k, v in self.values]
-        out.append(f"seed={self.seed}")
+        if not setpoint.is_setpoint_base(study.base_yaml):
+            # The setpoint loop is deterministic and has no seed.
+            out.append(f"seed={self.seed}")
         return out
 
     def label(self) -> str:
