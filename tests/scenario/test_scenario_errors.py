@@ -64,7 +64,7 @@ def _scenario_arg(tmp_path, source: str) -> tuple[str, str]:
         path = tmp_path / "mine.yaml"
         path.write_text(source)
         return str(path), str(path)
-    return source, f"{source}.yaml"
+    return source, f"{source} (bundled)"  # a bundled file is named, not its package path
 
 
 @pytest.mark.parametrize(
