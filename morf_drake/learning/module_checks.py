@@ -14,10 +14,13 @@ import numpy as np
 from morf_drake.learning.encodings import Encoding
 from morf_drake.learning.module_eval import MODULE_SETUP
 from morf_drake.policy.names import bundled_policies, read_base_weights, resolve_policy_name
+from morf_drake.robots.behaviour_scenes import BEHAVIOUR_PRESETS
 from morf_drake.robots.scenes import ENVIRONMENTS, MAX_OBSTACLE_HEIGHT
 
-#: Modules a task can learn (those with a sensor and an environment).
+#: Modules a task can learn: those with a sensor, and the advanced behaviours (E13),
+#: each with an environment (``module_eval.MODULE_SETUP``).
 LEARNABLE_MODULES: tuple[str, ...] = ("obstacle", "tilt", "direction")
+LEARNABLE_MODULES += tuple(BEHAVIOUR_PRESETS)
 
 
 class ModuleTaskError(ValueError):

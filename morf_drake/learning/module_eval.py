@@ -39,6 +39,7 @@ from morf_drake.build_modules import (
     module_scenario,
 )
 from morf_drake.monitor import RunAborted
+from morf_drake.robots.behaviour_scenes import BEHAVIOUR_PRESETS
 from morf_drake.robots.scenes import environment
 from morf_drake.runner import Runner
 
@@ -62,6 +63,21 @@ MODULE_SETUP: dict[str, ModuleSetup] = {
     "obstacle": ModuleSetup("plate", 14.0, "RL_job_obstacle.json"),
     "tilt": ModuleSetup("platform", 6.0, "RL_job_tilt.json"),
     "direction": ModuleSetup("target_right", 10.0, "RL_job_direction.json"),
+    # The advanced behaviours (E13): roll-out lengths as Paper IV's supplement.
+    "high": ModuleSetup(BEHAVIOUR_PRESETS["high"], 6.0, "RL_job_high.json"),
+    "low": ModuleSetup(BEHAVIOUR_PRESETS["low"], 6.0, "RL_job_low.json"),
+    "narrow": ModuleSetup(BEHAVIOUR_PRESETS["narrow"], 6.0, "RL_job_narrow.json"),
+    "pipe": ModuleSetup(BEHAVIOUR_PRESETS["pipe"], 14.0, "RL_job_pipe.json"),
+    "wall": ModuleSetup(BEHAVIOUR_PRESETS["wall"], 12.0, "RL_job_wall.json"),
+}
+
+#: Each advanced behaviour's success measure (a key of its scene's ``outcome``, E13).
+BEHAVIOUR_MEASURES: dict[str, str] = {
+    "high": "passed",
+    "low": "passed",
+    "narrow": "passed",
+    "pipe": "distance_on_pipe",
+    "wall": "gap_cleared",
 }
 
 
@@ -75,7 +91,8 @@ def trial_outcome(module: str, table: Mapping[str, np.ndarray], scenes) -> dict:
 
     obstacle: ``all_on``, ``front_middle_on`` (bool), ``final_x`` (m);
     tilt: ``mean_abs_roll_deg``; direction: ``final_abs_heading_error_deg``;
-    every module: ``final_x``.
+    the advanced behaviours: their scene's ``outcome``
+    (:mod:`morf_drake.robots.behaviour_scenes`, as floats); every module: ``final_x``.
     """
     t = np.asarray(table["time"])
     keep = t >= STATS_START
@@ -93,6 +110,11 @@ def trial_outcome(module: str, table: Mapping[str, np.ndarray], scenes) -> dict:
         )
     elif module == "direction":
         out["final_abs_heading_error_deg"] = float(np.degrees(abs(table["heading_error"][-1])))
+    elif module in BEHAVIOUR_MEASURES:
+        found = [s for s in scenes if getattr(s, "module", None) == module]
+        if not found:
+            raise ValueError(f"the {module} module is judged in its environment; none was built")
+        out.update({k: float(v) for k, v in found[0].outcome(table).items()})
     else:
         raise ValueError(f"module must be one of {list(MODULE_SETUP)}, got {module!r}")
     return out
@@ -257,6 +279,10 @@ def summarise(module: str, rows: Sequence[dict]) -> dict:
     elif module == "tilt":
         v = [r["mean_abs_roll_deg"] for r in rows]
         s["roll_mean"], s["roll_sd"] = float(np.mean(v)), float(np.std(v))
+    elif module in BEHAVIOUR_MEASURES:
+        v = [r[BEHAVIOUR_MEASURES[module]] for r in rows]
+        s["measure_mean"], s["measure_sd"] = float(np.mean(v)), float(np.std(v))
+        s["measure_sum"] = float(np.sum(v))
     else:
         v = [r["final_abs_heading_error_deg"] for r in rows]
         s["heading_mean"], s["heading_sd"] = float(np.mean(v)), float(np.std(v))
@@ -276,6 +302,11 @@ def summary_line(module: str, label: str, s: Mapping) -> str:
         )
     if module == "tilt":
         return f"{module}: {label}: mean |roll| {s['roll_mean']:.2f} ± {s['roll_sd']:.2f}°"
+    if module in BEHAVIOUR_MEASURES:
+        return (
+            f"{module}: {label}: {BEHAVIOUR_MEASURES[module]} {s['measure_mean']:.3f} ± "
+            f"{s['measure_sd']:.3f} (sum {s['measure_sum']:.3f} over {n})"
+        )
     return (
         f"{module}: {label}: final |heading error| {s['heading_mean']:.1f} ± "
         f"{s['heading_sd']:.1f}° (max {s['heading_max']:.1f}°)"
@@ -288,6 +319,7 @@ def roll_reduction(base: Mapping, with_module: Mapping) -> float:
 
 
 __all__ = [
+    "BEHAVIOUR_MEASURES",
     "MODULE_SETUP",
     "STATS_START",
     "WARMUP_RANGE",

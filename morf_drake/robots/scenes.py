@@ -45,6 +45,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.systems.primitives import ConstantVectorSource
 
+from morf_drake.robots.behaviour_scenes import BEHAVIOUR_ENVIRONMENTS
 from morf_drake.robots.morf import MorfHandles
 from morf_drake.robots.perturbations import piecewise_constant_source
 from morf_drake.robots.terrain import AdjustableBox, add_adjustable_box, add_marker
@@ -287,6 +288,7 @@ ENVIRONMENTS: dict[str, tuple] = {
     "plate_high": (PlateObstacle(height=0.07),),
     "platform": (RightPlatform(),),
     "target_right": (TargetMarker(),),
+    **BEHAVIOUR_ENVIRONMENTS,
 }
 
 
