@@ -68,7 +68,7 @@ def test_the_bundled_base_policy_records_its_provenance():
 @pytest.mark.parametrize(
     ("task", "override", "message"),
     [
-        ("obstacle_module", "module.name=wall", "module.name must be one of"),
+        ("obstacle_module", "module.name=walls", "module.name must be one of"),
         ("obstacle_module", "module.base_policy=nope.json", "module.base_policy: policy file not"),
         ("obstacle_module", "module.environment.preset=target_right", "has no obstacle environ"),
         ("obstacle_module", "module.environment.height=0.2", "module.environment.height must be"),
