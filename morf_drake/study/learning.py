@@ -214,6 +214,8 @@ CURVE_QUANTITIES = ("reward", "distance", "speed", "cot")
 #: The modules' outcome columns of learning.csv, tabled like them when every run has them
 #: (``all_on``: the fraction of the iteration's roll-outs with all feet on the plate).
 OUTCOME_QUANTITIES = ("all_on", "mean_abs_roll_deg", "final_abs_heading_error_deg")
+#: The advanced behaviours' success measures in learning.csv (E13), tabled the same way.
+OUTCOME_QUANTITIES += ("distance_on_pipe", "gap_cleared", "passed")
 
 
 def study_curves(run_dirs: list[Path]) -> dict[str, list[np.ndarray]]:

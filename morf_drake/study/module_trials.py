@@ -30,6 +30,7 @@ import numpy as np
 from morf_drake import executors
 from morf_drake.learning.module_checks import environment_preset
 from morf_drake.learning.module_eval import (
+    BEHAVIOUR_MEASURES,
     ModuleTrials,
     roll_reduction,
     summarise,
@@ -224,7 +225,8 @@ def summary_columns(module: str, trial_rows: dict[str, list[dict]]) -> dict:
     ``eval_trials``; per arm (``eval_base_*``, ``eval_module_*``) every figure
     of :func:`~morf_drake.learning.module_eval.summarise` (``all_on``,
     ``front_middle_on``, ``roll_mean``, ``heading_mean``, ``final_x_mean``,
-    …); for tilt ``eval_roll_reduction_percent``.
+    …); for tilt ``eval_roll_reduction_percent``; for an advanced behaviour
+    ``eval_behaviour`` (its name; its measure's ``measure_mean``, ``_sd``, ``_sum``).
     """
     sums = {lab: summarise(module, trial_rows[lab]) for lab in LABELS}
     out: dict = {"eval_trials": sums["module"]["n"]}
@@ -232,6 +234,8 @@ def summary_columns(module: str, trial_rows: dict[str, list[dict]]) -> dict:
         out.update({f"eval_{lab}_{k}": v for k, v in sums[lab].items() if k != "n"})
     if module == "tilt":
         out["eval_roll_reduction_percent"] = roll_reduction(sums["base"], sums["module"])
+    if module in BEHAVIOUR_MEASURES:
+        out["eval_behaviour"] = module
     return out
 
 

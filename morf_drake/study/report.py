@@ -20,6 +20,7 @@ import yaml
 
 from morf_drake import __version__
 from morf_drake.learning.figures import learning_figures, study_figure
+from morf_drake.learning.module_eval import BEHAVIOUR_MEASURES
 from morf_drake.sample_stats import format_mean_sd, mean_sd, mean_sd_over
 from morf_drake.scenario import ScenarioWarning
 from morf_drake.study import statistics as analysis
@@ -739,7 +740,9 @@ def _module_evaluation_lines(study: LearningStudy, rows: list[dict]) -> list[str
             continue
         n = int(r["eval_trials"])
         s = {lab: _arm(r, lab, n) for lab in ("base", "module")}
-        if "eval_base_all_on" in r:
+        if "eval_behaviour" in r and isinstance(r["eval_behaviour"], str):
+            module = r["eval_behaviour"]
+        elif "eval_base_all_on" in r:
             module = "obstacle"
         elif "eval_base_roll_mean" in r:
             module = "tilt"
@@ -771,6 +774,11 @@ def _module_cell(module: str, s: dict) -> str:
         )
     if module == "tilt":
         return f"mean \\|roll\\| {s['roll_mean']:.2f} ± {s['roll_sd']:.2f}°"
+    if module in BEHAVIOUR_MEASURES:
+        return (
+            f"{BEHAVIOUR_MEASURES[module]} {s['measure_mean']:.3f} ± {s['measure_sd']:.3f} "
+            f"(sum {s['measure_sum']:.3f}); final body x {s['final_x_mean']:.2f} m"
+        )
     return (
         f"final \\|heading error\\| {s['heading_mean']:.1f} ± {s['heading_sd']:.1f}° "
         f"(max {s['heading_max']:.1f}°)"

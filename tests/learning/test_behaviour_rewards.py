@@ -23,7 +23,11 @@ def _trajectory(duration, *, amp=0.002, z0=0.09, width=0.38, dip=None, climb=0.0
     n = int(duration * RATE) + 1
     t, k = T[:n], K[:n]
     win = t >= 1.3
-    z = z0 + amp * np.where(k % 2 == 0, 1.0, -1.0) + climb * np.clip((t - 1.3) / (t[-1] - 1.3), 0, 1)
+    z = (
+        z0
+        + amp * np.where(k % 2 == 0, 1.0, -1.0)
+        + climb * np.clip((t - 1.3) / (t[-1] - 1.3), 0, 1)
+    )
     tab = {"time": t, "body_x": 0.1 * t, "body_y": 0 * t, "body_z": z}
     for a in ("roll", "pitch", "yaw"):
         tab[f"body_{a}"] = 0 * t
@@ -102,10 +106,15 @@ def test_the_rewards_rank_what_each_behaviour_wants():
     """
     low_body, _ = _trajectory(6, z0=0.05, slide=False)
     high_body, _ = _trajectory(6, z0=0.12, slide=False)
-    assert get_reward("low")(low_body, None)["reward"] > get_reward("low")(high_body, None)["reward"]
     assert (
-        get_reward("high")(high_body, None)["reward"] > get_reward("high")(low_body, None)["reward"]
+        get_reward("low")(low_body, None)["reward"] > get_reward("low")(high_body, None)["reward"]
+    )
+    assert (
+        get_reward("high")(high_body, None)["reward"]
+        > get_reward("high")(low_body, None)["reward"]
     )
     narrow, _ = _trajectory(6, width=0.30, slide=False)
     wide, _ = _trajectory(6, width=0.45, slide=False)
-    assert get_reward("narrow")(narrow, None)["reward"] > get_reward("narrow")(wide, None)["reward"]
+    assert (
+        get_reward("narrow")(narrow, None)["reward"] > get_reward("narrow")(wide, None)["reward"]
+    )

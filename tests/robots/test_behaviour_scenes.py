@@ -55,9 +55,7 @@ def _box_ids(sg, name_prefix):
 def test_presets_are_registered_with_the_primitive_environments():
     for name, envs in BEHAVIOUR_ENVIRONMENTS.items():
         assert ENVIRONMENTS[name] == envs
-    assert {environment(p)[0].module for p in BEHAVIOUR_PRESETS.values()} == set(
-        BEHAVIOUR_PRESETS
-    )
+    assert {environment(p)[0].module for p in BEHAVIOUR_PRESETS.values()} == set(BEHAVIOUR_PRESETS)
     assert environment("pipe", diameter=0.6)[0].diameter == 0.6
 
 
@@ -73,7 +71,9 @@ def test_the_pipe_is_a_cylinder_of_the_published_size_and_friction():
     assert X.translation()[2] == pytest.approx(0.35) and scene.top == pytest.approx(0.7)
     props = inspector.GetProximityProperties(scene.geometry_id)
     assert props.GetProperty("material", "coulomb_friction").static_friction() == 1.0
-    assert scene.surface_height([0.0, 0.21])[1] == pytest.approx(0.35 + math.sqrt(0.35**2 - 0.21**2))
+    assert scene.surface_height([0.0, 0.21])[1] == pytest.approx(
+        0.35 + math.sqrt(0.35**2 - 0.21**2)
+    )
 
 
 def test_context_sizes_move_the_contact_geometry():

@@ -1,0 +1,69 @@
+"""E13 learning study in a short variant: an advanced behaviour learns, then is judged.
+
+The short variant learns 1 exploring iteration of 2 roll-outs of 1.4 s
+for one behaviour and judges the run over one trial; its summary's
+measure must be what the module protocol gives run directly on the run
+folder, and the report must table it beside the published figure.
+"""
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from morf_drake.learning.module_checks import environment_preset
+from morf_drake.learning.module_eval import BEHAVIOUR_MEASURES, evaluate, summarise
+from morf_drake.learning.task import load_task, rollout_scenario
+from morf_drake.policy.files import read_policy
+from morf_drake.study.learning import run_learning_study
+from morf_drake.study.spec import load_learning_study
+
+STUDY = Path(__file__).resolve().parents[2] / "studies" / "e13_advanced.yaml"
+SHORT = ["pibb.iterations=1", "pibb.rollouts=2", "rollout.duration=1.4"]
+
+
+def test_e13_study_file_learns_each_behaviour_over_five_seeds():
+    study = load_learning_study(STUDY)
+    tasks = {c.name: load_task(c.task) for c in study.conditions}
+    assert {t.module.name for t in tasks.values()} == set(BEHAVIOUR_MEASURES)
+    assert len(study.seeds) >= 5 and study.evaluate_trials >= 10
+
+
+@pytest.mark.slow  # one learning run and two judged trials: ~3 s of CPU
+def test_e13_short_variant_matches_the_direct_protocol(tmp_path):
+    study = load_learning_study(STUDY)
+    out = run_learning_study(
+        STUDY,
+        tmp_path,
+        workers=1,
+        overrides=SHORT,
+        conditions=["high_module"],
+        seeds=[1],
+        progress=False,
+        evaluate_trials=1,
+    )
+    with (out / "summary.csv").open(newline="") as f:
+        (row,) = list(csv.DictReader(f))
+    run = out / "high_module" / "seed_1"
+    task = load_task(run / "task.yaml")
+    policy = read_policy(run / study.evaluate_policy_file)
+    scenario = rollout_scenario(task)
+    scenario.robot.time_step = study.evaluate_time_step
+    direct = evaluate(
+        "high",
+        policy.base_weights,
+        policy.modules["high"],
+        [0],
+        environment_name=environment_preset(task),
+        height=0.08,
+        encoding=policy.encoding,
+        scenario=scenario,
+    )
+    assert row["eval_behaviour"] == "high"
+    for label in ("base", "module"):
+        s = summarise("high", direct[label])
+        assert float(row[f"eval_{label}_measure_mean"]) == s["measure_mean"]
+        assert float(row[f"eval_{label}_final_x_mean"]) == s["final_x_mean"]
+    report = (out / "report.md").read_text()
+    assert "| high_module | 1 | high | 1 | passed " in report
+    assert "| high: 0.08 m bars passed (of 3), base + module | clears 0.08 m" in report
