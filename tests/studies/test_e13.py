@@ -7,6 +7,7 @@ folder, and the report must table it beside the published figure.
 """
 
 import csv
+import importlib.util
 from pathlib import Path
 
 import pytest
@@ -67,3 +68,46 @@ def test_e13_short_variant_matches_the_direct_protocol(tmp_path):
     report = (out / "report.md").read_text()
     assert "| high_module | 1 | high | 1 | passed " in report
     assert "| high: 0.08 m bars passed (of 3), base + module | clears 0.08 m" in report
+
+
+def _generalisation_module():
+    # The study script is a file, not a package module.
+    path = STUDY.parent / "e13_generalisation.py"
+    spec = importlib.util.spec_from_file_location("e13_generalisation", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_generalisation_report_from_a_results_folder(tmp_path):
+    gen = _generalisation_module()
+    # Every sweep's environment field exists in its behaviour's preset.
+    for behaviour, field, values, _ in gen.SWEEPS:
+        assert gen._environment(behaviour, field, values[0])[0].module == behaviour
+    rows = []
+    for value, base, module in ((0.6, [0.0, 0.0], [0.5, 0.7]), (0.7, [0.1, 0.1], [1.0, 1.2])):
+        for label, measures in (("base", base), ("module", module)):
+            for trial, m in enumerate(measures):
+                rows.append(
+                    {
+                        "behaviour": "pipe",
+                        "field": "diameter",
+                        "value": value,
+                        "label": label,
+                        "trial": trial,
+                        "status": "ok" if m != 0.7 else "fallen",
+                        "measure": m,
+                        "final_x": m,
+                    }
+                )
+    with (tmp_path / "generalisation.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=gen.COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    text = gen.report(tmp_path).read_text()
+    assert "## pipe: diameter (distance_on_pipe)" in text
+    assert "Published: works for diameters above 0.6 m." in text
+    # mean ± sample SD of the hand-made trials
+    assert "| 0.6 | 0.000 ± 0.000 | 0.600 ± 0.141 | 0, 1 |" in text
+    assert "| 0.7 | 0.100 ± 0.000 | 1.100 ± 0.141 | 0, 0 |" in text
+    assert (tmp_path / "generalisation_pipe.png").stat().st_size > 1000
