@@ -10,12 +10,14 @@ import csv
 import importlib.util
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from morf_drake.learning.module_checks import environment_preset
 from morf_drake.learning.module_eval import BEHAVIOUR_MEASURES, evaluate, summarise
 from morf_drake.learning.task import load_task, rollout_scenario
 from morf_drake.policy.files import read_policy
+from morf_drake.policy.names import resolve_policy_name
 from morf_drake.study.learning import run_learning_study
 from morf_drake.study.spec import load_learning_study
 
@@ -111,3 +113,55 @@ def test_generalisation_report_from_a_results_folder(tmp_path):
     assert "| 0.6 | 0.000 ± 0.000 | 0.600 ± 0.141 | 0, 1 |" in text
     assert "| 0.7 | 0.100 ± 0.000 | 1.100 ± 0.141 | 0, 0 |" in text
     assert (tmp_path / "generalisation_pipe.png").stat().st_size > 1000
+
+
+def _script(name):
+    spec = importlib.util.spec_from_file_location(name, STUDY.parent / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_combination_verdicts_and_report_from_a_results_folder(tmp_path):
+    comb = _script("e13_combinations")
+    assert comb.judged_of("tilt", "pipe") == ("pipe", "tilt")
+    assert comb.judged_of("low", "wall") == ("wall", "low")
+    assert comb.judged_of("direction", "obstacle") == ("obstacle", "direction")
+    assert comb.verdict([1.0, 1.0], [0.95, 0.93], (0, 0)) == "works"  # within 10 %
+    assert comb.verdict([1.0, 1.0], [0.8, 0.8], (0, 0)) == "fails"
+    assert comb.verdict([1.0, 1.0], [1.0, 1.0], (0, 1)) == "fails"  # a trial more failed
+    assert comb.verdict([0.0], [-0.01], (0, 0)) == "works"  # near 0: the absolute tolerance
+    rows = [
+        {
+            "pair": "low+obstacle",
+            "judged": "low",
+            "other": "obstacle",
+            "arm": arm,
+            "trial": k,
+            "status": "ok",
+            "score": s,
+            "final_x": 0.0,
+        }
+        for arm, scores in (("alone", [1.0, 1.0]), ("pair", [0.0, 1.0]))
+        for k, s in enumerate(scores)
+    ]
+    with (tmp_path / "combinations.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=comb.COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    text = comb.report(tmp_path).read_text()
+    line = next(x for x in text.splitlines() if x.startswith("| low+obstacle"))
+    assert "| 1.000 ± 0.000 | 0.500 ± 0.707 | 0, 0 | fails | fails | the head sensor" in line
+
+
+@pytest.mark.slow  # one pair's Diagram and two 1.4 s trials
+def test_a_pair_runs_both_modules_on_the_base():
+    comb = _script("e13_combinations")
+    base = read_policy(resolve_policy_name("base_walking_s1")).base_weights
+    rng = np.random.default_rng(3)
+    weights = {m: 0.2 * rng.standard_normal((3, 20)) for m in ("high", "tilt")}
+    rows = comb.pair_trials("high", "tilt", base, weights, 1, duration=1.4)
+    assert [r["arm"] for r in rows] == ["alone", "pair"]
+    assert all(r["status"] == "ok" for r in rows)
+    # The tilt module acts: the two arms differ.
+    assert rows[0]["final_x"] != rows[1]["final_x"]
