@@ -80,7 +80,9 @@ def validate_module(task) -> None:
     trains = {getattr(e, "module", None) for e in ENVIRONMENTS[preset]}
     if m.name not in trains:
         raise ModuleTaskError(f"module.environment.preset: {preset!r} has no {m.name} environment")
-    has_height = preset in ("plate", "plate_high", "platform")
+    # A preset of one environment with a height (plate, platform, E13's bars).
+    envs = ENVIRONMENTS[preset]
+    has_height = len(envs) == 1 and hasattr(envs[0], "height")
     for key, value in (("height", env.height),):
         if value is not None and not has_height:
             raise ModuleTaskError(f"module.environment.{key}: the {preset!r} preset has no height")

@@ -71,3 +71,10 @@ def test_short_behaviour_run(module, tmp_path):
     meta = policy.metadata
     assert meta["module"] == module and meta["reward"] == module and meta["task_seed"] == 1
     assert meta["base_policy"] == "base_walking_s1" and "PIBB" in meta["provenance"]
+
+
+def test_the_bars_height_is_a_task_value():
+    task = load_task("high_module", ["module.environment.height=0.06"])
+    assert task.module.environment.height == 0.06
+    with pytest.raises(LearningTaskError, match="module.environment.height must be"):
+        load_task("high_module", ["module.environment.height=0.15"])
