@@ -596,16 +596,28 @@ class NarrowPassageScene(BehaviourScene):
         """``passed`` (1 if the body origin got beyond the passage's end), ``inside``, ``final_x``.
 
         ``inside``: how far (m) the body origin got past the passage's
-        entrance (≤ 0: it never entered).
+        entrance (≤ 0: it never entered). With the ``foot<leg>_y`` columns
+        also ``feet_span``: the largest lateral distance (m) between the
+        foot-sphere centres while every foot is still 0.02 m or more
+        before the entrance (the gait's own width, before the walls
+        constrain it; NaN if no such sample).
         """
         env = self.environment
         keep = _judged(table)
         x = _column(table, "body_x")[keep]
-        return {
+        out = {
             "passed": int(np.max(x) > env.x_start + env.length),
             "inside": _progress(x, env.x_start),
             "final_x": float(x[-1]),
         }
+        legs = [k for k in range(6) if f"foot{k}_y" in table]
+        if legs:
+            y = np.array([_column(table, f"foot{k}_y")[keep] for k in legs])
+            ahead = np.max([_column(table, f"foot{k}_x")[keep] for k in legs], axis=0)
+            free = ahead < env.x_start - 0.02
+            spread = np.max(y, axis=0) - np.min(y, axis=0)
+            out["feet_span"] = float(np.max(spread[free])) if free.any() else math.nan
+        return out
 
 
 @dataclass(frozen=True)

@@ -157,6 +157,12 @@ def test_outcomes_on_hand_made_tables():
         out = scene.outcome(_outcome_table(0.5 * x, np.full(n, 0.05)))
         assert out["passed"] == 0 and out[key] == pytest.approx(0.6 - 0.35)
         assert scene.outcome(_outcome_table(x, np.full(n, 0.05)))["passed"] == 1
+    # The gait's own width: feet 0.25 m either side while they are before the entrance.
+    tab = _outcome_table(0.5 * x, np.full(n, 0.08))
+    for k in range(6):
+        tab[f"foot{k}_x"] = tab["body_x"] + 0.1
+        tab[f"foot{k}_y"] = np.where(tab["body_x"] + 0.1 < 0.33, 0.25, 0.1) * (1 if k < 3 else -1)
+    assert scene.outcome(tab)["feet_span"] == pytest.approx(0.5)
 
 
 def _bare_plant():
