@@ -32,7 +32,9 @@ behaviour.
     python studies/e13_generalisation.py report DIR     # report.md and figures from DIR
 
 ``run`` writes ``DIR/generalisation.csv`` (one row per trial) and then the
-report; ``report`` rebuilds ``DIR/generalisation.md`` (mean ± SD per point,
+report; ``--duration``: trial length instead of the roll-out's (the wall's gap
+cleared grows with the trial length while MORF does not fall: 12 s bound
+it by its speed). ``report`` rebuilds ``DIR/generalisation.md`` (mean ± SD per point,
 the published figure beside) and ``DIR/generalisation_<behaviour>.png``
 from the CSV alone. ``--short``: two values per sweep, one trial, 2 s
 roll-outs (a check that the pipeline runs, not a measurement).
@@ -139,7 +141,7 @@ def run(args) -> Path:
     if missing:
         raise SystemExit(f"no learned policy for {missing} (give --study-results or --policy)")
     trials = 1 if args.short else args.trials
-    duration = 2.0 if args.short else None
+    duration = 2.0 if args.short else args.duration
     rows: list[dict] = []
     for behaviour, field, values, _ in SWEEPS:
         if behaviour not in wanted:
@@ -251,6 +253,12 @@ def main() -> None:
     r.add_argument("--behaviours", nargs="+", choices=sorted(BEHAVIOUR_MEASURES))
     r.add_argument("--trials", type=int, default=10)
     r.add_argument("--short", action="store_true", help="2 values, 1 trial, 2 s roll-outs")
+    r.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        help="trial length (s; default the behaviour's roll-out: 6, 6, 6, 14, 12 s)",
+    )
     rep = sub.add_parser("report", help="the report and figures from a results folder")
     rep.add_argument("out")
     args = p.parse_args()
