@@ -29,6 +29,8 @@ behaviour.
     python studies/e13_generalisation.py run --study-results results/e13 \
         --out results/e13_generalisation [--trials 10] [--behaviours pipe wall]
     python studies/e13_generalisation.py run --policy pipe=POLICY.json --out DIR
+    python studies/e13_generalisation.py run --reference --behaviours pipe --fields diameter \
+        --trials 2 --out DIR   # the reference's learned module: a cross-check
     python studies/e13_generalisation.py report DIR     # report.md and figures from DIR
 
 ``run`` writes ``DIR/generalisation.csv`` (one row per trial) and then the
@@ -56,7 +58,8 @@ from morf_drake.learning.module_eval import (
     warmup_steps,
 )
 from morf_drake.learning.module_eval import trial_outcome as outcome_of
-from morf_drake.policy.files import read_policy
+from morf_drake.paths import reference_dir
+from morf_drake.policy.files import read_policy, read_reference_job
 from morf_drake.policy.names import resolve_policy_name
 from morf_drake.robots.scenes import environment
 from morf_drake.sample_stats import format_mean_sd, mean_sd
@@ -113,6 +116,17 @@ def run_point(behaviour, field, value, base, module, trials, duration=None) -> l
     return rows
 
 
+def _reference_weights(behaviour: str) -> tuple[np.ndarray, np.ndarray]:
+    """(the reference's base weights, its learned module of ``behaviour``): a cross-check."""
+    ref = reference_dir()
+    if ref is None:
+        raise SystemExit("reference material not found (set MORF_DRAKE_REFERENCE)")
+    ref = ref / "cpg_rbfn_framework"
+    base = read_reference_job(ref / "RL_job_base.json").base_weights
+    module = read_reference_job(ref / MODULE_SETUP[behaviour].reference_job).sensor_weights
+    return base, np.asarray(module, dtype=float)
+
+
 def _policies(args) -> dict[str, Path]:
     found: dict[str, Path] = {}
     if args.study_results:
@@ -135,19 +149,22 @@ def _policies(args) -> dict[str, Path]:
 def run(args) -> Path:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    policies = _policies(args)
+    policies = {} if args.reference else _policies(args)
     wanted = args.behaviours or list(BEHAVIOUR_MEASURES)
-    missing = [b for b in wanted if b not in policies]
+    missing = [] if args.reference else [b for b in wanted if b not in policies]
     if missing:
         raise SystemExit(f"no learned policy for {missing} (give --study-results or --policy)")
     trials = 1 if args.short else args.trials
     duration = 2.0 if args.short else args.duration
     rows: list[dict] = []
     for behaviour, field, values, _ in SWEEPS:
-        if behaviour not in wanted:
+        if behaviour not in wanted or (args.fields and field not in args.fields):
             continue
-        policy = read_policy(policies[behaviour])
-        base, module = policy.base_weights, policy.modules[behaviour]
+        if args.reference:
+            base, module = _reference_weights(behaviour)
+        else:
+            policy = read_policy(policies[behaviour])
+            base, module = policy.base_weights, policy.modules[behaviour]
         for value in values[:2] if args.short else values:
             rows += run_point(behaviour, field, value, base, module, trials, duration)
             print(f"{behaviour} {field}={value:g}: done", flush=True)
@@ -251,6 +268,12 @@ def main() -> None:
     r.add_argument("--seed", type=int, default=1, help="the study run whose policy is swept")
     r.add_argument("--policy", action="append", help="BEHAVIOUR=policy file (repeatable)")
     r.add_argument("--behaviours", nargs="+", choices=sorted(BEHAVIOUR_MEASURES))
+    r.add_argument("--fields", nargs="+", help="only these sweeps (environment fields)")
+    r.add_argument(
+        "--reference",
+        action="store_true",
+        help="the reference's learned modules and base (a cross-check of the environments)",
+    )
     r.add_argument("--trials", type=int, default=10)
     r.add_argument("--short", action="store_true", help="2 values, 1 trial, 2 s roll-outs")
     r.add_argument(
