@@ -24,6 +24,10 @@ conditions:
 evaluate_policy_file: policy_final.json
 evaluate_time_step: 0.008
 evaluate_trials: 10
+# Trials of 30 s, longer than the roll-outs: at the base's ~0.08 m/s a 6 s
+# roll-out ends before the body can pass the bars, the ceiling or the
+# passage, and the wall's gap cleared is bounded by the trial, not a fall.
+evaluate_duration: 30.0
 published: >-
   Each advanced module's reward converges within 28 minutes of simulated
   time on average (mean and SD over five learning sessions of 100

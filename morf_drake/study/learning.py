@@ -298,12 +298,14 @@ def evaluate_module_runs(
     if not module_runs:
         return []
     height = None if math.isnan(study.evaluate_height) else study.evaluate_height
+    duration = None if math.isnan(study.evaluate_duration) else study.evaluate_duration
     setups = [
         module_setup(
             task,
             d / study.evaluate_policy_file,
             time_step=study.evaluate_time_step,
             height=height,
+            duration=duration,
         )
         for _, task, d in module_runs
     ]

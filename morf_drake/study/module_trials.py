@@ -47,13 +47,19 @@ LABELS = ("base", "module")
 
 
 def module_setup(
-    task, policy_path, *, time_step: float | None = None, height: float | None = None
+    task,
+    policy_path,
+    *,
+    time_step: float | None = None,
+    height: float | None = None,
+    duration: float | None = None,
 ) -> dict:
     """What the trials of one learned module run need (picklable).
 
     ``task``: the run's learning task (a module task); ``policy_path``: its
     learned policy file; ``time_step``: the plant step (s; None: the task's);
-    ``height``: the environment's height at build (m; None: the task's).
+    ``height``: the environment's height at build (m; None: the task's);
+    ``duration``: each trial's length (s; None: the task's roll-out).
     """
     module = task.module.name
     policy = read_policy(policy_path)
@@ -61,6 +67,8 @@ def module_setup(
     scenario.description = "module evaluation"  # runs differing only in their task share trials
     if time_step is not None:
         scenario.robot.time_step = float(time_step)
+    if duration is not None:
+        scenario.duration = float(duration)
     return {
         "module": module,
         "base_weights": policy.base_weights.tolist(),

@@ -726,10 +726,14 @@ def _module_evaluation_lines(study: LearningStudy, rows: list[dict]) -> list[str
             else f" at a height of {study.evaluate_height:g} m"
         )
     )
+    dur = study.evaluate_duration
+    trial_length = "" if math.isnan(dur) else f"; trials {dur:g} s"
     lines = [
         f"Module evaluation (`{study.evaluate_policy_file}` of each run; trials = seeds "
         f"0..N−1, CPG warm-up 301–600 steps from the seed; {heights}; plant step "
-        f"{study.evaluate_time_step * 1e3:g} ms; every trial in `trials.csv`):",
+        f"{study.evaluate_time_step * 1e3:g} ms"
+        + trial_length
+        + "; every trial in `trials.csv`):",
         "",
         "| condition | seed | module | trials | base alone | with the learned module | "
         "failed (base, module) |",

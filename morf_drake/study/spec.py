@@ -661,7 +661,8 @@ class LearningStudy:
     ``evaluate_policy_file``; ``evaluate_random_heights``: each trial's
     platform or plate height drawn from its seed (E11);
     ``evaluate_height``: the height (m) the environment is built with (NaN:
-    the task's).
+    the task's); ``evaluate_duration``: each trial's length (s; NaN: the
+    task's roll-out; E13's passages need longer than the 6 s roll-outs).
     """
 
     id: str = ""
@@ -681,6 +682,7 @@ class LearningStudy:
     evaluate_policy_file: str = "policy.json"
     evaluate_random_heights: bool = False
     evaluate_height: float = float("nan")
+    evaluate_duration: float = float("nan")
     base_dir: str = ""
     source: str = field(default="", compare=False)
 
@@ -757,6 +759,11 @@ def load_learning_study(path) -> LearningStudy:
         raise LearningStudyError(
             f"{source}: evaluate_height must be in (0, 0.1] m (or .nan: the task's), "
             f"got {study.evaluate_height!r}"
+        )
+    if not (math.isnan(study.evaluate_duration) or 0 < study.evaluate_duration <= 600):
+        raise LearningStudyError(
+            f"{source}: evaluate_duration must be in (0, 600] s (or .nan: the task's), "
+            f"got {study.evaluate_duration!r}"
         )
     for i, r in enumerate(study.published_rows):
         key = f"published_rows[{i}]"

@@ -19,7 +19,7 @@ from morf_drake.learning.task import load_task, rollout_scenario
 from morf_drake.policy.files import read_policy
 from morf_drake.policy.names import resolve_policy_name
 from morf_drake.study.learning import run_learning_study
-from morf_drake.study.spec import load_learning_study
+from morf_drake.study.spec import LearningStudyError, load_learning_study
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e13_advanced.yaml"
 SHORT = ["pibb.iterations=1", "pibb.rollouts=2", "rollout.duration=1.4"]
@@ -30,14 +30,20 @@ def test_e13_study_file_learns_each_behaviour_over_five_seeds():
     tasks = {c.name: load_task(c.task) for c in study.conditions}
     assert {t.module.name for t in tasks.values()} == set(BEHAVIOUR_MEASURES)
     assert len(study.seeds) >= 5 and study.evaluate_trials >= 10
+    assert study.evaluate_duration == 30.0
 
 
 @pytest.mark.slow  # one learning run and two judged trials: ~3 s of CPU
 def test_e13_short_variant_matches_the_direct_protocol(tmp_path):
-    study = load_learning_study(STUDY)
+    # The study file with 1.4 s trials (its own are 30 s).
+    text = STUDY.read_text().replace("evaluate_duration: 30.0", "evaluate_duration: 1.4")
+    short = tmp_path / "e13_short.yaml"
+    short.write_text(text)
+    study = load_learning_study(short)
+    assert study.evaluate_duration == 1.4
     out = run_learning_study(
-        STUDY,
-        tmp_path,
+        short,
+        tmp_path / "out",
         workers=1,
         overrides=SHORT,
         conditions=["high_module"],
@@ -52,6 +58,7 @@ def test_e13_short_variant_matches_the_direct_protocol(tmp_path):
     policy = read_policy(run / study.evaluate_policy_file)
     scenario = rollout_scenario(task)
     scenario.robot.time_step = study.evaluate_time_step
+    scenario.duration = study.evaluate_duration
     direct = evaluate(
         "high",
         policy.base_weights,
@@ -69,6 +76,7 @@ def test_e13_short_variant_matches_the_direct_protocol(tmp_path):
         assert float(row[f"eval_{label}_final_x_mean"]) == s["final_x_mean"]
     report = (out / "report.md").read_text()
     assert "| high_module | 1 | high | 1 | passed " in report
+    assert "; trials 1.4 s; every trial in `trials.csv`" in report
     assert "| high: 0.08 m bars passed (of 3), base + module | clears 0.08 m" in report
 
 
@@ -165,3 +173,10 @@ def test_a_pair_runs_both_modules_on_the_base():
     assert all(r["status"] == "ok" for r in rows)
     # The tilt module acts: the two arms differ.
     assert rows[0]["final_x"] != rows[1]["final_x"]
+
+
+def test_evaluate_duration_is_checked(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(STUDY.read_text().replace("evaluate_duration: 30.0", "evaluate_duration: 0"))
+    with pytest.raises(LearningStudyError, match=r"evaluate_duration must be in \(0, 600\] s"):
+        load_learning_study(bad)
