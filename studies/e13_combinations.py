@@ -196,16 +196,17 @@ def run(args) -> Path:
     pairs = [tuple(p.split("+")) for p in args.pairs] if args.pairs else None
     if pairs is None:
         pairs = [p for p in itertools.combinations(MODULES, 2) if all(m in weights for m in p)]
-    rows = []
     trials = 1 if args.short else args.trials
-    for a, b in pairs:
-        judged, other = judged_of(a, b)
-        rows += pair_trials(judged, other, base, weights, trials, 2.0 if args.short else None)
-        print(f"{judged}+{other}: done", flush=True)
+    # Each pair's rows are written as soon as they are done (a stopped run keeps them).
     with (out / "combinations.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS)
         w.writeheader()
-        w.writerows(rows)
+        for a, b in pairs:
+            judged, other = judged_of(a, b)
+            duration = 2.0 if args.short else None
+            w.writerows(pair_trials(judged, other, base, weights, trials, duration))
+            f.flush()
+            print(f"{judged}+{other}: done", flush=True)
     return report(out)
 
 

@@ -156,22 +156,22 @@ def run(args) -> Path:
         raise SystemExit(f"no learned policy for {missing} (give --study-results or --policy)")
     trials = 1 if args.short else args.trials
     duration = 2.0 if args.short else args.duration
-    rows: list[dict] = []
-    for behaviour, field, values, _ in SWEEPS:
-        if behaviour not in wanted or (args.fields and field not in args.fields):
-            continue
-        if args.reference:
-            base, module = _reference_weights(behaviour)
-        else:
-            policy = read_policy(policies[behaviour])
-            base, module = policy.base_weights, policy.modules[behaviour]
-        for value in values[:2] if args.short else values:
-            rows += run_point(behaviour, field, value, base, module, trials, duration)
-            print(f"{behaviour} {field}={value:g}: done", flush=True)
+    # Each point's rows are written as soon as they are done (a stopped run keeps them).
     with (out / "generalisation.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS)
         w.writeheader()
-        w.writerows(rows)
+        for behaviour, field, values, _ in SWEEPS:
+            if behaviour not in wanted or (args.fields and field not in args.fields):
+                continue
+            if args.reference:
+                base, module = _reference_weights(behaviour)
+            else:
+                policy = read_policy(policies[behaviour])
+                base, module = policy.base_weights, policy.modules[behaviour]
+            for value in values[:2] if args.short else values:
+                w.writerows(run_point(behaviour, field, value, base, module, trials, duration))
+                f.flush()
+                print(f"{behaviour} {field}={value:g}: done", flush=True)
     return report(out)
 
 
