@@ -28,6 +28,8 @@ evaluate_trials: 10
 # roll-out ends before the body can pass the bars, the ceiling or the
 # passage, and the wall's gap cleared is bounded by the trial, not a fall.
 evaluate_duration: 30.0
+# Each behaviour has its own reward: each is timed to 90 % of its own rise.
+reach_own_fraction: 0.9
 published: >-
   Each advanced module's reward converges within 28 minutes of simulated
   time on average (mean and SD over five learning sessions of 100

@@ -699,6 +699,8 @@ def write_learning_report(
                 )
             else:
                 lines.append(f"| {c} | {res['iteration']} | {res['minutes']:.1f} | {per_seed} |")
+    if not math.isnan(study.reach_own_fraction):
+        lines += ["", *_own_reach_lines(study, by_cond, curves, conds)]
     if study.published_rows:
         keys = dict.fromkeys(k for r in rows for k in r)
         cols = {k: np.array([r.get(k, np.nan) for r in rows], dtype=object) for k in keys}
@@ -712,6 +714,37 @@ def write_learning_report(
     path = out_dir / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _own_reach_lines(study: LearningStudy, by_cond: dict, curves: dict, conds) -> list[str]:
+    """Each condition timed to reach a fraction of its own rise (``reach_own_fraction``)."""
+    f, window = study.reach_own_fraction, study.final_window
+    lines = [
+        f"Convergence: iterations (and simulated minutes, iteration 0 included) until the "
+        f"seed-mean of the iteration's mean reward first reaches r0 + {f:g}·(r_final − r0) "
+        f"of its own curve (r0: iteration 0, r_final: the mean over the last {window} "
+        f"iterations); reaching: the mean over that iteration and the next {window - 1} is "
+        "at least it; each seed's own first iteration last:",
+        "",
+        "| condition | iterations run | r0 | r_final | target | iterations | simulated minutes "
+        "| per seed (iterations) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for c in conds:
+        rs = by_cond[c]
+        minutes = rs[0]["rollouts_per_iteration"] * rs[0]["rollout_duration"] / 60.0
+        _, mean, _, _ = analysis.stack_curves(curves[c]["reward"])
+        r0, rf = float(mean[0]), float(np.mean(mean[-window:]))
+        target = r0 + f * (rf - r0)
+        res = analysis.reach({c: curves[c]["reward"]}, target, {c: minutes}, window)[c]
+        per_seed = ", ".join("—" if i is None else str(i) for i in res["per_seed"])
+        it = "not reached" if res["iteration"] is None else str(res["iteration"])
+        mins = "—" if res["minutes"] is None else f"{res['minutes']:.1f}"
+        lines.append(
+            f"| {c} | {len(mean)} | {r0:.3f} | {rf:.3f} | {target:.3f} | {it} | {mins} | "
+            f"{per_seed} |"
+        )
+    return lines
 
 
 def _module_evaluation_lines(study: LearningStudy, rows: list[dict]) -> list[str]:

@@ -645,6 +645,9 @@ class LearningStudy:
     each repetition; ``evaluate_time_step``: the plant step (s) of the
     evaluation roll-out of each run's best policy; ``reach_condition``: the
     condition whose final reward every condition is timed to reach;
+    ``reach_own_fraction``: (NaN: off) each condition timed to reach
+    r0 + f·(r_final − r0) of its own seed-mean reward curve (conditions
+    with different rewards, E13);
     ``final_window``: iterations the "final" values average over;
     ``reference_policy``: a policy evaluated beside the runs;
     ``reference_logs``: draw the original learning logs' curves;
@@ -673,6 +676,7 @@ class LearningStudy:
     conditions: list[LearningCondition] = field(default_factory=list)
     evaluate_time_step: float = 0.004
     reach_condition: str = ""
+    reach_own_fraction: float = float("nan")
     reference_policy: str = ""
     reference_logs: bool = False
     final_window: int = 10
@@ -759,6 +763,11 @@ def load_learning_study(path) -> LearningStudy:
         raise LearningStudyError(
             f"{source}: evaluate_height must be in (0, 0.1] m (or .nan: the task's), "
             f"got {study.evaluate_height!r}"
+        )
+    if not (math.isnan(study.reach_own_fraction) or 0 < study.reach_own_fraction <= 1):
+        raise LearningStudyError(
+            f"{source}: reach_own_fraction must be in (0, 1] (or .nan: off), "
+            f"got {study.reach_own_fraction!r}"
         )
     if not (math.isnan(study.evaluate_duration) or 0 < study.evaluate_duration <= 600):
         raise LearningStudyError(

@@ -77,6 +77,9 @@ def test_e13_short_variant_matches_the_direct_protocol(tmp_path):
     report = (out / "report.md").read_text()
     assert "| high_module | 1 | high | 1 | passed " in report
     assert "; trials 1.4 s; every trial in `trials.csv`" in report
+    # Each behaviour timed to its own rise (two iterations: too short to reach it).
+    assert "first reaches r0 + 0.9·(r_final − r0) of its own curve" in report
+    assert "| high_module | 2 | " in report and "| not reached | — |" in report
     assert "| high: 0.08 m bars passed (of 3), base + module | clears 0.08 m" in report
 
 
