@@ -16,7 +16,9 @@ with the pair is compared with the judged module alone, over N trials
   direction final |heading error| (lower is better, so negated);
 * a pair **works** when the judged module's mean measure with the pair is
   at least the one alone minus 10 % of its magnitude (and minus 0.02 in the
-  measure's unit, for measures near 0), and no more trials fall or abort.
+  measure's unit, for measures near 0), and no more trials fall or abort;
+  it is **undecided** when both means are within 0.02 of 0 (the judged
+  module achieves nothing in either arm, e.g. no passage in a short trial).
 
 Where the directional module is paired with a module whose environment has
 no target, a target is added straight ahead 3 m away, visible from the
@@ -30,7 +32,8 @@ Paper IV's verdicts (S2; pairs it does not report are "not reported"):
 
 ``run`` writes ``DIR/combinations.csv`` (one row per trial and arm) and the
 report ``DIR/combinations.md`` (one line per pair: both means, the
-verdict, Paper IV's verdict and its reason); ``--short``: 1 trial of 2 s.
+verdict, Paper IV's verdict and its reason); ``--short``: 1 trial of 2 s;
+``--duration``: trial length (s) instead of the judged module's roll-out.
 """
 
 from __future__ import annotations
@@ -158,8 +161,15 @@ def pair_trials(judged, other, base, weights, trials, duration=None) -> list[dic
 
 
 def verdict(alone: list[float], pair: list[float], fails: tuple[int, int]) -> str:
-    """``works`` or ``fails`` (see the module docstring)."""
+    """``works``, ``fails`` or ``undecided`` (see the module docstring).
+
+    ``undecided``: the judged module achieves nothing alone and nothing with
+    the pair (both means within the absolute tolerance of 0, e.g. no passage
+    completed in either arm): the measure cannot tell.
+    """
     a, p = float(np.mean(alone)), float(np.mean(pair))
+    if abs(a) < ABS_TOLERANCE and abs(p) < ABS_TOLERANCE and fails[1] <= fails[0]:
+        return "undecided"
     tol = max(0.1 * abs(a), ABS_TOLERANCE)
     return "works" if p >= a - tol and fails[1] <= fails[0] else "fails"
 
@@ -203,7 +213,7 @@ def run(args) -> Path:
         w.writeheader()
         for a, b in pairs:
             judged, other = judged_of(a, b)
-            duration = 2.0 if args.short else None
+            duration = 2.0 if args.short else args.duration
             w.writerows(pair_trials(judged, other, base, weights, trials, duration))
             f.flush()
             print(f"{judged}+{other}: done", flush=True)
@@ -220,7 +230,8 @@ def report(out: Path) -> Path:
         "From `combinations.csv` by `python studies/e13_combinations.py report DIR`. The judged "
         "module's measure (higher is better; tilt and direction negated) alone and with the "
         "other module enabled, mean ± SD over the trials; *works*: with the pair at least the "
-        f"alone mean − max(10 % of it, {ABS_TOLERANCE}), and no more failed trials.",
+        f"alone mean − max(10 % of it, {ABS_TOLERANCE}), and no more failed trials; "
+        f"*undecided*: both means within {ABS_TOLERANCE} of 0 (the measure cannot tell).",
         "",
         "| pair | judged measure | alone | with the pair | failed (alone, pair) | ours | "
         "Paper IV | Paper IV's reason |",
@@ -257,6 +268,7 @@ def main() -> None:
     r.add_argument("--pairs", nargs="+", help="pairs as A+B (default: every pair)")
     r.add_argument("--trials", type=int, default=10)
     r.add_argument("--short", action="store_true", help="1 trial of 2 s per arm")
+    r.add_argument("--duration", type=float, default=None, help="trial length (s)")
     rep = sub.add_parser("report", help="the report from a results folder")
     rep.add_argument("out")
     args = p.parse_args()

@@ -141,7 +141,8 @@ def test_combination_verdicts_and_report_from_a_results_folder(tmp_path):
     assert comb.verdict([1.0, 1.0], [0.95, 0.93], (0, 0)) == "works"  # within 10 %
     assert comb.verdict([1.0, 1.0], [0.8, 0.8], (0, 0)) == "fails"
     assert comb.verdict([1.0, 1.0], [1.0, 1.0], (0, 1)) == "fails"  # a trial more failed
-    assert comb.verdict([0.0], [-0.01], (0, 0)) == "works"  # near 0: the absolute tolerance
+    assert comb.verdict([0.05], [0.035], (0, 0)) == "works"  # near 0: the absolute tolerance
+    assert comb.verdict([0.0], [-0.01], (0, 0)) == "undecided"  # nothing achieved in either
     rows = [
         {
             "pair": "low+obstacle",
