@@ -215,6 +215,8 @@ CURVE_QUANTITIES = ("reward", "distance", "speed", "cot")
 #: The modules' outcome columns of learning.csv, tabled like them when every run has them
 #: (``all_on``: the fraction of the iteration's roll-outs with all feet on the plate).
 OUTCOME_QUANTITIES = ("all_on", "mean_abs_roll_deg", "final_abs_heading_error_deg")
+#: The advanced behaviours' success measures in learning.csv (E13), tabled the same way.
+OUTCOME_QUANTITIES += ("distance_on_pipe", "gap_cleared", "passed")
 
 
 def study_curves(run_dirs: list[Path]) -> dict[str, list[np.ndarray]]:
@@ -297,12 +299,14 @@ def evaluate_module_runs(
     if not module_runs:
         return []
     height = None if math.isnan(study.evaluate_height) else study.evaluate_height
+    duration = None if math.isnan(study.evaluate_duration) else study.evaluate_duration
     setups = [
         module_setup(
             task,
             d / study.evaluate_policy_file,
             time_step=study.evaluate_time_step,
             height=height,
+            duration=duration,
         )
         for _, task, d in module_runs
     ]

@@ -30,6 +30,7 @@ import numpy as np
 from morf_drake import executors
 from morf_drake.learning.module_checks import environment_preset
 from morf_drake.learning.module_eval import (
+    BEHAVIOUR_MEASURES,
     ModuleTrials,
     roll_reduction,
     summarise,
@@ -46,13 +47,19 @@ LABELS = ("base", "module")
 
 
 def module_setup(
-    task, policy_path, *, time_step: float | None = None, height: float | None = None
+    task,
+    policy_path,
+    *,
+    time_step: float | None = None,
+    height: float | None = None,
+    duration: float | None = None,
 ) -> dict:
     """What the trials of one learned module run need (picklable).
 
     ``task``: the run's learning task (a module task); ``policy_path``: its
     learned policy file; ``time_step``: the plant step (s; None: the task's);
-    ``height``: the environment's height at build (m; None: the task's).
+    ``height``: the environment's height at build (m; None: the task's);
+    ``duration``: each trial's length (s; None: the task's roll-out).
     """
     module = task.module.name
     policy = read_policy(policy_path)
@@ -60,6 +67,8 @@ def module_setup(
     scenario.description = "module evaluation"  # runs differing only in their task share trials
     if time_step is not None:
         scenario.robot.time_step = float(time_step)
+    if duration is not None:
+        scenario.duration = float(duration)
     return {
         "module": module,
         "base_weights": policy.base_weights.tolist(),
@@ -224,7 +233,8 @@ def summary_columns(module: str, trial_rows: dict[str, list[dict]]) -> dict:
     ``eval_trials``; per arm (``eval_base_*``, ``eval_module_*``) every figure
     of :func:`~morf_drake.learning.module_eval.summarise` (``all_on``,
     ``front_middle_on``, ``roll_mean``, ``heading_mean``, ``final_x_mean``,
-    …); for tilt ``eval_roll_reduction_percent``.
+    …); for tilt ``eval_roll_reduction_percent``; for an advanced behaviour
+    ``eval_behaviour`` (its name; its measure's ``measure_mean``, ``_sd``, ``_sum``).
     """
     sums = {lab: summarise(module, trial_rows[lab]) for lab in LABELS}
     out: dict = {"eval_trials": sums["module"]["n"]}
@@ -232,6 +242,8 @@ def summary_columns(module: str, trial_rows: dict[str, list[dict]]) -> dict:
         out.update({f"eval_{lab}_{k}": v for k, v in sums[lab].items() if k != "n"})
     if module == "tilt":
         out["eval_roll_reduction_percent"] = roll_reduction(sums["base"], sums["module"])
+    if module in BEHAVIOUR_MEASURES:
+        out["eval_behaviour"] = module
     return out
 
 

@@ -20,6 +20,7 @@ import yaml
 
 from morf_drake import __version__
 from morf_drake.learning.figures import learning_figures, study_figure
+from morf_drake.learning.module_eval import BEHAVIOUR_MEASURES
 from morf_drake.sample_stats import format_mean_sd, mean_sd, mean_sd_over
 from morf_drake.scenario import ScenarioWarning
 from morf_drake.study import statistics as analysis
@@ -699,6 +700,8 @@ def write_learning_report(
                 )
             else:
                 lines.append(f"| {c} | {res['iteration']} | {res['minutes']:.1f} | {per_seed} |")
+    if not math.isnan(study.reach_own_fraction):
+        lines += ["", *_own_reach_lines(study, by_cond, curves, conds)]
     if study.published_rows:
         keys = dict.fromkeys(k for r in rows for k in r)
         cols = {k: np.array([r.get(k, np.nan) for r in rows], dtype=object) for k in keys}
@@ -714,6 +717,37 @@ def write_learning_report(
     return path
 
 
+def _own_reach_lines(study: LearningStudy, by_cond: dict, curves: dict, conds) -> list[str]:
+    """Each condition timed to reach a fraction of its own rise (``reach_own_fraction``)."""
+    f, window = study.reach_own_fraction, study.final_window
+    lines = [
+        f"Convergence: iterations (and simulated minutes, iteration 0 included) until the "
+        f"seed-mean of the iteration's mean reward first reaches r0 + {f:g}·(r_final − r0) "
+        f"of its own curve (r0: iteration 0, r_final: the mean over the last {window} "
+        f"iterations); reaching: the mean over that iteration and the next {window - 1} is "
+        "at least it; each seed's own first iteration last:",
+        "",
+        "| condition | iterations run | r0 | r_final | target | iterations | simulated minutes "
+        "| per seed (iterations) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for c in conds:
+        rs = by_cond[c]
+        minutes = rs[0]["rollouts_per_iteration"] * rs[0]["rollout_duration"] / 60.0
+        _, mean, _, _ = analysis.stack_curves(curves[c]["reward"])
+        r0, rf = float(mean[0]), float(np.mean(mean[-window:]))
+        target = r0 + f * (rf - r0)
+        res = analysis.reach({c: curves[c]["reward"]}, target, {c: minutes}, window)[c]
+        per_seed = ", ".join("—" if i is None else str(i) for i in res["per_seed"])
+        it = "not reached" if res["iteration"] is None else str(res["iteration"])
+        mins = "—" if res["minutes"] is None else f"{res['minutes']:.1f}"
+        lines.append(
+            f"| {c} | {len(mean)} | {r0:.3f} | {rf:.3f} | {target:.3f} | {it} | {mins} | "
+            f"{per_seed} |"
+        )
+    return lines
+
+
 def _module_evaluation_lines(study: LearningStudy, rows: list[dict]) -> list[str]:
     """The module runs' trials (base alone, base + module) as a table, one line per run."""
     heights = (
@@ -726,10 +760,14 @@ def _module_evaluation_lines(study: LearningStudy, rows: list[dict]) -> list[str
             else f" at a height of {study.evaluate_height:g} m"
         )
     )
+    dur = study.evaluate_duration
+    trial_length = "" if math.isnan(dur) else f"; trials {dur:g} s"
     lines = [
         f"Module evaluation (`{study.evaluate_policy_file}` of each run; trials = seeds "
         f"0..N−1, CPG warm-up 301–600 steps from the seed; {heights}; plant step "
-        f"{study.evaluate_time_step * 1e3:g} ms; every trial in `trials.csv`):",
+        f"{study.evaluate_time_step * 1e3:g} ms"
+        + trial_length
+        + "; every trial in `trials.csv`):",
         "",
         "| condition | seed | module | trials | base alone | with the learned module | "
         "failed (base, module) |",
@@ -740,7 +778,9 @@ def _module_evaluation_lines(study: LearningStudy, rows: list[dict]) -> list[str
             continue
         n = int(r["eval_trials"])
         s = {lab: _arm(r, lab, n) for lab in ("base", "module")}
-        if "eval_base_all_on" in r:
+        if "eval_behaviour" in r and isinstance(r["eval_behaviour"], str):
+            module = r["eval_behaviour"]
+        elif "eval_base_all_on" in r:
             module = "obstacle"
         elif "eval_base_roll_mean" in r:
             module = "tilt"
@@ -772,6 +812,11 @@ def _module_cell(module: str, s: dict) -> str:
         )
     if module == "tilt":
         return f"mean \\|roll\\| {s['roll_mean']:.2f} ± {s['roll_sd']:.2f}°"
+    if module in BEHAVIOUR_MEASURES:
+        return (
+            f"{BEHAVIOUR_MEASURES[module]} {s['measure_mean']:.3f} ± {s['measure_sd']:.3f} "
+            f"(sum {s['measure_sum']:.3f}); final body x {s['final_x_mean']:.2f} m"
+        )
     return (
         f"final \\|heading error\\| {s['heading_mean']:.1f} ± {s['heading_sd']:.1f}° "
         f"(max {s['heading_max']:.1f}°)"
