@@ -52,6 +52,7 @@ from morf_drake.monitor import RunMonitorSystem, add_run_monitor
 from morf_drake.policy.designed_gait import designed_base_weights
 from morf_drake.policy.files import read_policy, read_reference_job
 from morf_drake.robots import registry as robots_registry
+from morf_drake.robots.course import SlowdownZone, add_servo_slowdowns, scene_path
 from morf_drake.robots.gaits import cpg_gait
 from morf_drake.robots.handles import RobotHandles
 from morf_drake.robots.perturbations import (
@@ -70,6 +71,8 @@ from morf_drake.scenario import (
     Scenario,
     ScenarioError,
     resolve_policy_path,
+    scenario_environments,
+    scenario_slowdowns,
     validate_scenario,
 )
 from morf_drake.systems.afdc import AfdcOscillator, command_phase
@@ -117,7 +120,8 @@ class ScenarioSystems:
     filters before the error; ``policy_swaps``; ``timed_holds``: the base
     hold as the plant's own bushing (switched by the run); ``run_monitor``;
     ``visualizer`` (with Meshcat); ``scenes`` (plates, platforms, targets)
-    and ``sensors`` (the module sensing, :class:`~morf_drake.build_modules.ModuleSensors`).
+    and ``sensors`` (the module sensing, :class:`~morf_drake.build_modules.ModuleSensors`);
+    ``slowdown_zone``: the servo slowdowns' zone system (``perturbations.servo_slowdowns``).
     """
 
     cpg: System | None = None
@@ -133,6 +137,7 @@ class ScenarioSystems:
     visualizer: MeshcatVisualizer | None = None
     scenes: list[Scene] = field(default_factory=list)
     sensors: ModuleSensors | None = None
+    slowdown_zone: SlowdownZone | None = None
 
 
 @dataclass(kw_only=True)
@@ -376,7 +381,9 @@ def build_scenario(
     try:
         # A scenario made in Python has not been through load_scenario's checks.
         validate_scenario(scenario, warn=False)
-        return _build(scenario, meshcat, controls, keep, as_environments(scenes), sensing, weights)
+        # Scenes given here take precedence over the scenario's environments.
+        envs = as_environments(scenes) or scenario_environments(scenario)
+        return _build(scenario, meshcat, controls, keep, envs, sensing, weights)
     except ValueError as e:
         # ScenarioError, or a builder's option check naming the option: name the file.
         where = scenario.source
@@ -502,6 +509,11 @@ def _build(
         )
 
     ptimes = _add_perturbations(builder, sc, robot, logs, controls, base_held=base_held)
+    if sc.perturbations.servo_slowdowns:
+        zone = add_servo_slowdowns(builder, robot, scenario_slowdowns(sc), scene_path(scenes))
+        logs.add(["path_position"], zone.path_position_output_port)
+        logs.add(["servo_extra_damping"], zone.extra_damping_output_port)
+        parts.slowdown_zone = zone
     add_robot_logs(sc, robot, logs)
     if sensing is not None:
         parts.sensors.foot_contacts = add_foot_contacts(builder, robot, logs)

@@ -177,6 +177,18 @@ perturbations.sensor_noise_variance:
   unit: rad²
   doc: Gaussian noise on the joint angles the controller sees
   range: '[0, 0.1]'
+perturbations.servo_slowdowns[].start:
+  unit: m
+  doc: 'path position from which the servos are slowed (the course''s path, else the body''s x)'
+  range: '(-∞, ∞)'
+perturbations.servo_slowdowns[].end:
+  unit: m
+  doc: path position where the slowdown ends
+  allowed: after start
+perturbations.servo_slowdowns[].factor:
+  unit: ""
+  doc: 'the servos'' maximum (no-load) velocity times this (Paper V: 0.7, i.e. −30 %)'
+  range: (0, 1]
 logging.period:
   unit: s
   doc: sample period of the logs
@@ -190,6 +202,13 @@ logging.torques:
 logging.body:
   unit: ""
   doc: log the body's pose and velocity and MORF's feet
+environments[].preset:
+  unit: ""
+  doc: an environment preset; MORF walking only
+  allowed: 'a name of morf_drake.robots.scenes.ENVIRONMENTS (course, flat, plate, plate_high, platform, target_right)'
+environments[].overrides:
+  unit: ""
+  doc: '{field: value} of the preset''s environment (e.g. {height: 0.06})'
 controller.adaptation!DualLearner.parameter_set:
   unit: ""
   doc: a published learner set

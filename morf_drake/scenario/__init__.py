@@ -35,7 +35,12 @@ paths, reading, ``--set`` overrides, writing), on the typed-YAML layer
 """
 
 from morf_drake.robots.registry import ROBOTS, RobotFacts, nominal_current, robot_facts
-from morf_drake.scenario.checks import resolve_defaults, validate_scenario
+from morf_drake.scenario.checks import (
+    resolve_defaults,
+    scenario_environments,
+    scenario_slowdowns,
+    validate_scenario,
+)
 from morf_drake.scenario.files import (
     apply_overrides,
     check_scenario_keys,
@@ -63,6 +68,7 @@ from morf_drake.scenario.schema import (
     CurrentStep,
     DualIntegralLearner,
     DualLearner,
+    EnvironmentConfig,
     HopfAfo,
     LearnerConfig,
     LoggingConfig,
@@ -75,6 +81,7 @@ from morf_drake.scenario.schema import (
     Scenario,
     ScenarioError,
     ScenarioWarning,
+    ServoSlowdownZone,
     SupplyStep,
     TrackingErrorConfig,
     adaptation_tags,
@@ -99,6 +106,7 @@ __all__ = [
     "CurrentStep",
     "DualIntegralLearner",
     "DualLearner",
+    "EnvironmentConfig",
     "HopfAfo",
     "LearnerConfig",
     "LoggingConfig",
@@ -112,6 +120,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "ScenarioWarning",
+    "ServoSlowdownZone",
     "SupplyStep",
     "TrackingErrorConfig",
     "adaptation_tags",
@@ -123,6 +132,8 @@ __all__ = [
     "nominal_current",
     "parse_scenario_yaml",
     "resolve_defaults",
+    "scenario_environments",
+    "scenario_slowdowns",
     "resolve_policy_path",
     "resolve_scenario_path",
     "robot_facts",

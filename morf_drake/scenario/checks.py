@@ -13,6 +13,7 @@ import copy
 import math
 import warnings
 
+from morf_drake.robots.course import ServoSlowdown
 from morf_drake.robots.registry import (
     ROBOTS,
     block_names,
@@ -20,6 +21,7 @@ from morf_drake.robots.registry import (
     nominal_current,
     robot_facts,
 )
+from morf_drake.robots.scenes import ENVIRONMENTS, environment
 from morf_drake.scenario.schema import (
     ADAPTATIONS,
     ERROR_FORMS,
@@ -170,6 +172,7 @@ def validate_scenario(s: Scenario, *, warn: bool = True) -> None:
     facts = robot_facts(s.robot.name)
     used = resolve_defaults(s)
     _validate_perturbations(c, s, used, facts, notes)
+    _validate_environments(c, s)
     c.range(
         "logging.period",
         s.logging.period,
@@ -401,3 +404,47 @@ def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, not
         0.1,
         note="rad²",
     )
+
+
+def scenario_environments(s: Scenario) -> tuple:
+    """The environments the scenario's ``environments`` list names (presets, overrides applied)."""
+    envs: list = []
+    for i, e in enumerate(s.environments):
+        key = f"environments[{i}]"
+        if e.preset not in ENVIRONMENTS:
+            raise ScenarioError(
+                f"{key}.preset must be one of {sorted(ENVIRONMENTS)}, got {e.preset!r}",
+                field=f"{key}.preset",
+            )
+        try:
+            envs += environment(e.preset, **dict(e.overrides))
+        except ValueError as err:
+            raise ScenarioError(f"{key}.overrides: {err}", field=f"{key}.overrides") from None
+    return tuple(envs)
+
+
+def scenario_slowdowns(s: Scenario) -> tuple[ServoSlowdown, ...]:
+    """``perturbations.servo_slowdowns`` as the robot-side :class:`ServoSlowdown` values."""
+    out = []
+    for i, z in enumerate(s.perturbations.servo_slowdowns):
+        key = f"perturbations.servo_slowdowns[{i}]"
+        try:
+            out.append(ServoSlowdown(z.start, z.end, z.factor))
+        except ValueError as err:
+            name = str(err).split(" ", 1)[0]
+            raise ScenarioError(f"{key}.{err}", field=f"{key}.{name}") from None
+    return tuple(out)
+
+
+def _validate_environments(c: _Checker, s: Scenario) -> None:
+    """Environments and servo slowdowns: known presets, valid overrides, MORF walking."""
+    walking = s.robot.name == "morf" and not s.robot.on_stand
+    if s.environments and not walking:
+        c.fail("environments", "need MORF walking (robot.name morf, not on_stand)")
+    scenario_environments(s)
+    if s.perturbations.servo_slowdowns and not walking:
+        c.fail(
+            "perturbations.servo_slowdowns",
+            "need MORF walking (robot.name morf, not on_stand)",
+        )
+    scenario_slowdowns(s)

@@ -289,6 +289,22 @@ class PolicySwap:
 
 
 @dataclass
+class ServoSlowdownZone:
+    """The servos' maximum velocity times ``factor`` while the body's path position is in
+    [``start``, ``end``) (m).
+
+    The path is the course's waypoints when an environment has one
+    (``morf_drake.robots.course``), else the straight line along +x from the
+    start (the position is then the body's x). ``factor`` in (0, 1]
+    (Paper V: 0.7, the maximum velocity lowered by 30 %); MORF walking only.
+    """
+
+    start: float = 0.0
+    end: float = 0.0
+    factor: float = 0.7
+
+
+@dataclass
 class PerturbationConfig:
     """What happens to the robot during the run (events listed in time order)."""
 
@@ -298,6 +314,20 @@ class PerturbationConfig:
     modules: list[ModuleWindow] = field(default_factory=list)
     policy_swaps: list[PolicySwap] = field(default_factory=list)
     sensor_noise_variance: float = 0.0
+    servo_slowdowns: list[ServoSlowdownZone] = field(default_factory=list)
+
+
+@dataclass
+class EnvironmentConfig:
+    """One environment of the run (``morf_drake.robots.scenes.ENVIRONMENTS``).
+
+    ``preset``: its name (e.g. ``course``, ``plate``, ``platform``,
+    ``target_right``); ``overrides``: {field: value} of the preset's
+    (single) environment, e.g. ``{height: 0.06}`` or ``{slow_length: 1.0}``.
+    """
+
+    preset: str = ""
+    overrides: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -321,6 +351,9 @@ class Scenario:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     perturbations: PerturbationConfig = field(default_factory=PerturbationConfig)
     logging: LoggingConfig = field(default_factory=LoggingConfig)
+    #: Environments added to the robot's plant (MORF walking), when the
+    #: builder is not given ``scenes`` itself.
+    environments: list[EnvironmentConfig] = field(default_factory=list)
     #: The folder relative policy paths are resolved against (not serialised).
     base_dir: str = ""
     #: Where the scenario was read from, for messages (not serialised, not compared).

@@ -41,6 +41,7 @@ _ITEMS = {
     "perturbations.blocks": lambda: schema.BlockWindow(body="foot0", start=1.0, end=2.0),
     "perturbations.modules": lambda: schema.ModuleWindow(module="obstacle", start=1.0, end=2.0),
     "perturbations.policy_swaps": lambda: schema.PolicySwap(time=1.0, file="policy.json"),
+    "perturbations.servo_slowdowns": lambda: schema.ServoSlowdownZone(start=1.0, end=2.0),
 }
 
 

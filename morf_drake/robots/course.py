@@ -1,0 +1,435 @@
+"""Paper V's course (thesis Paper V Fig. 3; E14) and the slow-servo stretch along a path.
+
+The course, in MORF's world frame (start at the origin facing +x, y left,
+ground z = 0), laid out along a predetermined path of waypoints:
+
+.. code-block:: text
+
+         y
+         ▲        waypoints ●──●
+         │       ╱            ╲
+    0 ───●──────●   ┃wall┃     ●──────── slow stretch ───────●═step1═step2═step3═ x
+       start  straight                   (max velocity −30 %)      ▲ steps
+                                                                   the slow stretch ends here
+
+* **straight** walking for ``straight_length`` (1.5 m);
+* a **wall** across the straight line (``wall_height`` 0.2 m, from
+  y = −``wall_span`` to ``wall_end_y``); the path steers left around its end
+  through two waypoints ``detour_y`` to the left and back to y = 0;
+* the **slow stretch**: ``slow_length`` (1.5 m, Paper V) of path after the
+  wall, where a scenario's ``perturbations.servo_slowdowns`` lowers the
+  servos' maximum velocity (the stretch is marked on the ground; the
+  slowdown itself is the scenario's, by path position, see
+  :class:`ServoSlowdown`);
+* three **steps** up along +x right after it (``step_rise`` 0.04 m each,
+  the height the obstacle reflex learns on; ``step_run`` 0.5 m deep).
+
+Where the thesis is silent (it gives no dimensions of Fig. 3), the numbers
+are chosen so that MORF (0.40 m long, 0.38 m across the feet) fits between
+the wall's end and the detour and walks at least one body length on each
+tread; every one is a field of :class:`StepCourse`.
+
+Path position: the arc length along the waypoint polyline of the closest
+point on it (:func:`path_position`); the zones (``wall``, ``slow``,
+``steps``) are intervals of it (:attr:`CourseScene.zones`).
+
+The maximum motor velocity (Paper V Fig. 3B, "motor performance") is the
+speed intercept of the servo's torque–speed line, ω_max = τ_stall / b
+(``morf_drake.robots.servo``: b the back-EMF damping). Lowering it by a
+factor ``f`` (0.7: −30 %) while the stall torque stays is the line
+``τ_net = τ_m − (b / f)·v``: :func:`add_servo_slowdowns` adds the extra
+damping ``−b·(1/f − 1)·v`` of each servo joint to the plant's
+``applied_generalized_force`` input while the body's path position is in
+a slowdown's [start, end) (checked at the controller rate).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import Box, Sphere
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.symbolic import Variable
+from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
+
+from morf_drake.pyleaf import no_witness_lookup
+from morf_drake.robots.scenes import ENVIRONMENTS, Scene
+from morf_drake.robots.terrain import add_box
+from morf_drake.timing import CONTROL_PERIOD
+from morf_drake.validation import check_int, check_positive, check_range
+
+#: Paper V: the maximum motor velocity is lowered by 30 % over the slow stretch.
+PAPER5_SLOWDOWN_FACTOR = 0.7
+#: Paper V: length of the slow stretch (m).
+PAPER5_SLOW_LENGTH = 1.5
+
+#: Ground-marking colours (RGBA) of the zones in Meshcat and the replay.
+ZONE_COLORS = {
+    "wall": (0.2, 0.4, 0.9, 0.35),
+    "slow": (0.9, 0.15, 0.15, 0.45),
+    "steps": (0.2, 0.7, 0.3, 0.35),
+}
+
+
+# --------------------------------------------------------------------------- path
+
+
+def path_lengths(waypoints) -> np.ndarray:
+    """Cumulative arc length (m) at each waypoint of a polyline (first 0)."""
+    w = np.asarray(waypoints, dtype=float)
+    if w.ndim != 2 or w.shape[1] != 2 or len(w) < 2:
+        raise ValueError(f"waypoints must be at least two (x, y) points, got shape {w.shape}")
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(w, axis=0), axis=1))])
+
+
+def path_position(waypoints, x: float, y: float) -> float:
+    """Arc length (m) along the polyline ``waypoints`` of its point closest to (x, y).
+
+    Beyond the last waypoint the last segment is continued (so the position
+    keeps growing past the end); before the first, it is negative.
+    """
+    w = np.asarray(waypoints, dtype=float)
+    s = path_lengths(w)
+    p = np.array([x, y], dtype=float)
+    best, best_d = 0.0, math.inf
+    last = len(w) - 2
+    for k in range(len(w) - 1):
+        a, b = w[k], w[k + 1]
+        ab = b - a
+        t = float(np.dot(p - a, ab) / np.dot(ab, ab))
+        lo = -math.inf if k == 0 else 0.0
+        hi = math.inf if k == last else 1.0
+        t = min(max(t, lo), hi)
+        d = float(np.linalg.norm(a + t * ab - p))
+        if d < best_d - 1e-12:
+            best, best_d = s[k] + t * (s[k + 1] - s[k]), d
+    return float(best)
+
+
+def path_point(waypoints, position: float) -> np.ndarray:
+    """The (x, y) point at arc length ``position`` along the polyline (extended at both ends)."""
+    w = np.asarray(waypoints, dtype=float)
+    s = path_lengths(w)
+    k = int(np.clip(np.searchsorted(s, position, side="right") - 1, 0, len(w) - 2))
+    t = (position - s[k]) / (s[k + 1] - s[k])
+    return w[k] + t * (w[k + 1] - w[k])
+
+
+#: The path of a scene without one: the straight line along +x from the start.
+STRAIGHT_PATH: tuple[tuple[float, float], ...] = ((0.0, 0.0), (1.0, 0.0))
+
+
+# --------------------------------------------------------------------------- the course
+
+
+@dataclass
+class CourseScene(Scene):
+    """What a :class:`StepCourse` added: its path, zones and step boxes.
+
+    ``waypoints``: (N, 2) world x, y of the path (m); ``zones``: {name:
+    (start, end)} path positions (m) of ``wall`` (the detour), ``slow``
+    (the slow stretch) and ``steps``; ``step_edges``: world x of each step's
+    front edge (m); ``step_heights``: each step's top (m).
+    """
+
+    environment: object
+    waypoints: np.ndarray
+    zones: dict
+    step_edges: tuple
+    step_heights: tuple
+    module = None
+
+    def path_position(self, x: float, y: float) -> float:
+        """Arc length (m) along the path of the point closest to (x, y)."""
+        return path_position(self.waypoints, x, y)
+
+    def zone_of(self, position: float) -> str | None:
+        """The zone a path position is in (None: straight walking)."""
+        for name, (lo, hi) in self.zones.items():
+            if lo <= position < hi:
+                return name
+        return None
+
+    def step_index(self, x: float) -> int:
+        """Which step a world x is over (−1: before the first; 0, 1, 2: on that tread)."""
+        return int(np.searchsorted(np.asarray(self.step_edges), x, side="right")) - 1
+
+    @property
+    def finish_position(self) -> float:
+        """Path position of the end of the last tread (m): the course is finished there."""
+        return float(self.zones["steps"][1])
+
+
+@dataclass(frozen=True)
+class StepCourse:
+    """Paper V's course (Fig. 3): straight, a wall to steer around, the slow stretch, three steps.
+
+    Attributes (m unless stated): ``straight_length`` before the detour;
+    ``wall_distance``: the wall's x beyond the end of the straight;
+    ``wall_thickness``, ``wall_height``; ``wall_span``: how far it reaches
+    to the right (−y); ``wall_end_y``: y of its left end; ``detour_y``: y
+    of the two waypoints that pass it; ``detour_length``: x between the
+    straight's end and the return to y = 0; ``slow_length``: the slow
+    stretch after the detour (Paper V 1.5 m); ``step_rise``, ``step_run``,
+    ``step_count`` (3), ``step_width``; ``marker_radius``: the waypoint
+    spheres (visual only). Call with ``(plant, scene_graph)``; returns a
+    :class:`CourseScene`.
+    """
+
+    straight_length: float = 1.5
+    wall_distance: float = 0.6
+    wall_thickness: float = 0.1
+    wall_height: float = 0.2
+    wall_span: float = 0.8
+    wall_end_y: float = 0.15
+    detour_y: float = 0.6
+    detour_length: float = 1.2
+    slow_length: float = PAPER5_SLOW_LENGTH
+    step_rise: float = 0.04
+    step_run: float = 0.5
+    step_count: int = 3
+    step_width: float = 1.2
+    marker_radius: float = 0.02
+    name: str = "course"
+    module = None
+
+    def __post_init__(self):
+        for f in (
+            "straight_length",
+            "wall_thickness",
+            "wall_height",
+            "wall_span",
+            "slow_length",
+            "step_run",
+            "step_width",
+            "marker_radius",
+        ):
+            check_positive(f, getattr(self, f))
+        check_range("detour_length", self.detour_length, 0.4, math.inf)
+        check_range("wall_distance", self.wall_distance, 0.1, self.detour_length - 0.1)
+        check_range("wall_end_y", self.wall_end_y, -self.wall_span, 0.5)
+        check_range("detour_y", self.detour_y, self.wall_end_y + 0.3, 3.0)
+        check_range("step_rise", self.step_rise, 0.0, 0.1, low_open=True)
+        object.__setattr__(self, "step_count", check_int("step_count", self.step_count, 1, 10))
+
+    @property
+    def wall_x(self) -> float:
+        """World x of the wall's centre."""
+        return self.straight_length + self.wall_distance
+
+    @property
+    def steps_x(self) -> float:
+        """World x of the first step's front edge (the end of the slow stretch)."""
+        return self.straight_length + self.detour_length + self.slow_length
+
+    @property
+    def waypoints(self) -> np.ndarray:
+        """The path's waypoints (N, 2): start, straight end, two past the wall, steps' end."""
+        a, d, y = self.straight_length, self.detour_length, self.detour_y
+        end = self.steps_x + self.step_run * self.step_count
+        return np.array(
+            [[0.0, 0.0], [a, 0.0], [a + d / 3, y], [a + 2 * d / 3, y], [a + d, 0.0], [end, 0.0]]
+        )
+
+    @property
+    def zones(self) -> dict[str, tuple[float, float]]:
+        """{zone: (start, end)} path positions (m): the detour, the slow stretch, the steps."""
+        s = path_lengths(self.waypoints)
+        return {
+            "wall": (float(s[1]), float(s[4])),
+            "slow": (float(s[4]), float(s[4] + self.slow_length)),
+            "steps": (float(s[4] + self.slow_length), float(s[5])),
+        }
+
+    def __call__(self, plant, scene_graph=None) -> CourseScene:
+        add_box(
+            plant,
+            f"{self.name}_wall",
+            (self.wall_thickness, self.wall_span + self.wall_end_y, self.wall_height),
+            (self.wall_x, (self.wall_end_y - self.wall_span) / 2, self.wall_height / 2),
+            color=(0.6, 0.6, 0.65, 1.0),
+        )
+        edges, heights = [], []
+        for k in range(self.step_count):
+            h = self.step_rise * (k + 1)
+            x0 = self.steps_x + k * self.step_run
+            # Each step reaches to the course's end (a staircase of solid blocks).
+            length = self.step_run * (self.step_count - k)
+            add_box(
+                plant,
+                f"{self.name}_step{k}",
+                (length, self.step_width, self.step_rise),
+                (x0 + length / 2, 0.0, h - self.step_rise / 2),
+                color=(0.45, 0.35, 0.25, 1.0),
+            )
+            edges.append(x0)
+            heights.append(h)
+        waypoints = self.waypoints
+        for k, (x, y) in enumerate(waypoints):
+            X = RigidTransform([x, y, self.marker_radius])
+            plant.RegisterVisualGeometry(
+                plant.world_body(),
+                X,
+                Sphere(self.marker_radius),
+                f"{self.name}_waypoint{k}",
+                np.array([0.95, 0.75, 0.1, 1.0]),
+            )
+        zones = self.zones
+        for name, (lo, hi) in zones.items():
+            _mark_zone(plant, f"{self.name}_zone_{name}", waypoints, lo, hi, ZONE_COLORS[name])
+        return CourseScene(self, waypoints, zones, tuple(edges), tuple(heights))
+
+
+def _mark_zone(plant, name: str, waypoints, lo: float, hi: float, color) -> None:
+    """Visual-only ground strips (0.5 m wide, 2 mm high) along the path from ``lo`` to ``hi``."""
+    s = path_lengths(waypoints)
+    cuts = sorted({lo, hi, *[float(v) for v in s if lo < v < hi]})
+    for k, (a, b) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
+        p, q = path_point(waypoints, a), path_point(waypoints, b)
+        mid, d = (p + q) / 2, q - p
+        yaw = math.atan2(d[1], d[0])
+        X = RigidTransform(RotationMatrix.MakeZRotation(yaw), [mid[0], mid[1], 0.001])
+        plant.RegisterVisualGeometry(
+            plant.world_body(),
+            X,
+            Box(float(np.linalg.norm(d)), 0.5, 0.002),
+            f"{name}_{k}",
+            np.asarray(color, float),
+        )
+
+
+# --------------------------------------------------------------------------- slowdown
+
+
+@dataclass(frozen=True)
+class ServoSlowdown:
+    """The servos' maximum velocity times ``factor`` for path positions in [start, end) (m).
+
+    ``factor`` in (0, 1] (Paper V: 0.7, i.e. −30 %).
+    """
+
+    start: float
+    end: float
+    factor: float = PAPER5_SLOWDOWN_FACTOR
+
+    def __post_init__(self):
+        check_range("end", self.end, self.start, math.inf, low_open=True)
+        check_range("factor", self.factor, 0.0, 1.0, low_open=True)
+
+
+@no_witness_lookup
+class SlowdownZone(LeafSystem):
+    """The extra joint damping of the slowdown the body is in, from its path position.
+
+    Ports:
+        body_pose (input, 7): qw, qx, qy, qz, x, y, z of the body (m).
+        extra_damping (output, 1): Δb = b·(1/f − 1) (N·m·s/rad) inside a
+            slowdown of factor f, 0 outside (the state).
+        path_position (output, 1): the body's path position at the last update (m).
+
+    State (discrete, updated every controller period 1/60 s): [Δb, path
+    position], evaluated from the body pose at the update. Parameters: none.
+    """
+
+    def __init__(self, waypoints, slowdowns: Sequence[ServoSlowdown], damping: float):
+        super().__init__()
+        self.waypoints = np.asarray(waypoints, dtype=float)
+        path_lengths(self.waypoints)
+        self.slowdowns = tuple(slowdowns)
+        self.damping = check_positive("damping", damping)
+        self.body_pose_input_port = self.DeclareVectorInputPort("body_pose", 7)
+        self.DeclareDiscreteState(BasicVector([0.0, -math.inf]))
+        self.DeclarePeriodicDiscreteUpdateEvent(CONTROL_PERIOD, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.path_position_output_port = self.DeclareVectorOutputPort(
+            "path_position",
+            1,
+            lambda context, out: out.SetAtIndex(0, context.get_discrete_state(0).GetAtIndex(1)),
+            prerequisites_of_calc={self.xd_ticket()},
+        )
+        self.extra_damping_output_port = self.DeclareVectorOutputPort(
+            "extra_damping",
+            1,
+            lambda context, out: out.SetAtIndex(0, context.get_discrete_state(0).GetAtIndex(0)),
+            prerequisites_of_calc={self.xd_ticket()},
+        )
+
+    def extra_damping_at(self, position: float) -> float:
+        """Δb at a path position (0 outside every slowdown; the first that contains it)."""
+        for sd in self.slowdowns:
+            if sd.start <= position < sd.end:
+                return self.damping * (1.0 / sd.factor - 1.0)
+        return 0.0
+
+    def velocity_factor(self, context) -> float:
+        """The maximum velocity's factor in force in ``context`` (1 outside a slowdown)."""
+        db = context.get_discrete_state(0).GetAtIndex(0)
+        return self.damping / (self.damping + db)
+
+    def _update(self, context, discrete_state):
+        pose = self.body_pose_input_port.Eval(context)
+        s = path_position(self.waypoints, float(pose[4]), float(pose[5]))
+        discrete_state.get_mutable_vector(0).SetFromVector([self.extra_damping_at(s), s])
+
+
+def add_servo_slowdowns(builder, robot, slowdowns: Sequence[ServoSlowdown], waypoints):
+    """The slowdowns on ``robot`` (MORF walking): a :class:`SlowdownZone` and the damping force.
+
+    ``waypoints``: the path the positions are measured along. The force
+    ``−Δb·v`` on each servo joint (a ``SymbolicVectorSystem``, C++ at the
+    plant rate) goes into the plant's ``applied_generalized_force`` input.
+    Returns the :class:`SlowdownZone`.
+    """
+    plant = robot.plant
+    spec = robot.servo_spec
+    zone = builder.AddNamedSystem(
+        "servo_slowdown_zone", SlowdownZone(waypoints, slowdowns, spec.back_emf_damping)
+    )
+    builder.Connect(robot.body_pose, zone.body_pose_input_port)
+    names = list(robot.joint_names)
+    c = Variable("extra_damping")
+    v = [Variable(f"v{i}") for i in range(len(names))]
+    out = [0.0 * c] * plant.num_velocities()
+    for i, name in enumerate(names):
+        joint = plant.GetJointByName(name, robot.model_instance)
+        out[joint.velocity_start()] = -c * v[i]
+    force = builder.AddNamedSystem(
+        "servo_slowdown_force", SymbolicVectorSystem(input=[c, *v], output=out)
+    )
+    mux = builder.AddNamedSystem("servo_slowdown_inputs", Multiplexer([1, len(names)]))
+    builder.Connect(zone.extra_damping_output_port, mux.get_input_port(0))
+    builder.Connect(robot.joint_velocities, mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(), force.get_input_port())
+    builder.Connect(force.get_output_port(), plant.get_applied_generalized_force_input_port())
+    return zone
+
+
+def scene_path(scenes) -> np.ndarray:
+    """The path positions are measured along: a course's waypoints, else :data:`STRAIGHT_PATH`."""
+    for scene in scenes:
+        if isinstance(scene, CourseScene):
+            return scene.waypoints
+    return np.asarray(STRAIGHT_PATH)
+
+
+ENVIRONMENTS["course"] = (StepCourse(),)
+
+__all__ = [
+    "PAPER5_SLOWDOWN_FACTOR",
+    "PAPER5_SLOW_LENGTH",
+    "STRAIGHT_PATH",
+    "ZONE_COLORS",
+    "CourseScene",
+    "ServoSlowdown",
+    "SlowdownZone",
+    "StepCourse",
+    "add_servo_slowdowns",
+    "path_lengths",
+    "path_point",
+    "path_position",
+    "scene_path",
+]
