@@ -430,7 +430,11 @@ def _build(
     sensing: ModuleSensing | None,
     weights: PatternWeights,
 ) -> BuiltScenario:
-    if sensing is not None:
+    if sensing is None and sc.module_sensing:
+        # The scenario's own module sensing (any adaptation; every column logged).
+        sensing = ModuleSensing()
+        check_scene_robot(sc)
+    elif sensing is not None:
         check_module_scenario(sc)
         if keep is None:
             keep = module_rollout_columns
@@ -459,6 +463,11 @@ def _build(
         robot = SceneMorfHandles.of(robot, scenes)
         for scene in scenes:
             scene.wire(builder)
+            # A scene that follows the robot (the course's tracker) and logs columns.
+            if hasattr(scene, "connect_robot"):
+                scene.connect_robot(builder, robot)
+                for columns, port in scene.logged_columns():
+                    logs.add(columns, port)
         parts.scenes = scenes
     # The base hold as the plant's own bushing when it is on the robot's base.
     base_held = bool(holds) and robot.body_pose is not None
@@ -511,7 +520,8 @@ def _build(
     ptimes = _add_perturbations(builder, sc, robot, logs, controls, base_held=base_held)
     if sc.perturbations.servo_slowdowns:
         zone = add_servo_slowdowns(builder, robot, scenario_slowdowns(sc), scene_path(scenes))
-        logs.add(["path_position"], zone.path_position_output_port)
+        if "path_position" not in logs.columns:
+            logs.add(["path_position"], zone.path_position_output_port)
         logs.add(["servo_extra_damping"], zone.extra_damping_output_port)
         parts.slowdown_zone = zone
     add_robot_logs(sc, robot, logs)

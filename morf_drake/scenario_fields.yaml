@@ -209,6 +209,9 @@ environments[].preset:
 environments[].overrides:
   unit: ""
   doc: '{field: value} of the preset''s environment (e.g. {height: 0.06})'
+module_sensing:
+  unit: ""
+  doc: "wire each motor-layer module's sensor into its input (MORF walking, pattern cpg_rbf)"
 controller.adaptation!DualLearner.parameter_set:
   unit: ""
   doc: a published learner set

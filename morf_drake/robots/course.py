@@ -54,7 +54,7 @@ from pydrake.geometry import Box, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.symbolic import Variable
 from pydrake.systems.framework import BasicVector, LeafSystem
-from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
+from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, SymbolicVectorSystem
 
 from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.robots.scenes import ENVIRONMENTS, Scene
@@ -126,6 +126,21 @@ STRAIGHT_PATH: tuple[tuple[float, float], ...] = ((0.0, 0.0), (1.0, 0.0))
 # --------------------------------------------------------------------------- the course
 
 
+#: How far ahead along the path the steering target lies (m): about MORF's body length.
+LOOKAHEAD = 0.4
+#: Half the range of body x around a step's edge over which MORF climbs that step (m):
+#: the front feet reach the edge with the body 0.25 m before it, the hind feet
+#: leave it 0.25 m after (MORF's feet span 0.46 m along x).
+CLIMB_HALF_RANGE = 0.3
+
+#: Columns a course run logs (:class:`CourseTracker`): path position (m), zone
+#: index (−1 straight, then :data:`ZONE_NAMES` order), the step being climbed
+#: (−1 none), the path left to the finish (m).
+COURSE_COLUMNS = ("path_position", "course_zone", "course_step", "course_remaining")
+#: The zones in index order (``course_zone``).
+ZONE_NAMES = ("wall", "slow", "steps")
+
+
 @dataclass
 class CourseScene(Scene):
     """What a :class:`StepCourse` added: its path, zones and step boxes.
@@ -134,6 +149,14 @@ class CourseScene(Scene):
     (start, end)} path positions (m) of ``wall`` (the detour), ``slow``
     (the slow stretch) and ``steps``; ``step_edges``: world x of each step's
     front edge (m); ``step_heights``: each step's top (m).
+
+    As the directional module's scene (``module = "direction"``, the
+    steering module Wb1 of Paper V: the IMU heading error) its target is
+    the path point :data:`LOOKAHEAD` ahead of the body's path position:
+    after :meth:`wire` and :meth:`connect_robot`, ``target_position``
+    (output, 3) and ``target_visible`` (output, 1: always 1) as a
+    :class:`~morf_drake.robots.scenes.TargetScene`'s; ``tracker`` is the
+    :class:`CourseTracker` (its logged columns :data:`COURSE_COLUMNS`).
     """
 
     environment: object
@@ -141,7 +164,10 @@ class CourseScene(Scene):
     zones: dict
     step_edges: tuple
     step_heights: tuple
-    module = None
+    module = "direction"
+    tracker: object = None
+    target_position: object = None
+    target_visible: object = None
 
     def path_position(self, x: float, y: float) -> float:
         """Arc length (m) along the path of the point closest to (x, y)."""
@@ -154,14 +180,84 @@ class CourseScene(Scene):
                 return name
         return None
 
-    def step_index(self, x: float) -> int:
-        """Which step a world x is over (−1: before the first; 0, 1, 2: on that tread)."""
-        return int(np.searchsorted(np.asarray(self.step_edges), x, side="right")) - 1
+    def climbing_step(self, x: float) -> int:
+        """The step MORF climbs with its body at world x (−1: none; :data:`CLIMB_HALF_RANGE`)."""
+        for k, edge in enumerate(self.step_edges):
+            if edge - CLIMB_HALF_RANGE <= x < edge + CLIMB_HALF_RANGE:
+                return k
+        return -1
 
     @property
     def finish_position(self) -> float:
         """Path position of the end of the last tread (m): the course is finished there."""
         return float(self.zones["steps"][1])
+
+    def wire(self, builder) -> None:
+        self.tracker = builder.AddNamedSystem("course_tracker", CourseTracker(self))
+        self.target_position = self.tracker.target_output_port
+        visible = builder.AddNamedSystem("course_target_visible", ConstantVectorSource([1.0]))
+        self.target_visible = visible.get_output_port()
+
+    def connect_robot(self, builder, robot) -> None:
+        """Feed the robot's body pose to the tracker (after :meth:`wire`)."""
+        builder.Connect(robot.body_pose, self.tracker.body_pose_input_port)
+
+    def logged_columns(self) -> list[tuple[list[str], object]]:
+        """(column names, output port) the run logs: :data:`COURSE_COLUMNS`."""
+        return [(list(COURSE_COLUMNS), self.tracker.progress_output_port)]
+
+
+@no_witness_lookup
+class CourseTracker(LeafSystem):
+    """Where the body is on the course, and the steering target ahead of it.
+
+    Ports:
+        body_pose (input, 7): (qw, qx, qy, qz, x, y, z) of the body.
+        progress (output, 4): :data:`COURSE_COLUMNS` at the last update.
+        target (output, 3, m): the path point :data:`LOOKAHEAD` ahead (z = 0).
+
+    State (discrete, updated every controller period from the body pose):
+    the progress and the target. Parameters: none.
+    """
+
+    def __init__(self, scene: CourseScene):
+        super().__init__()
+        self.scene = scene
+        self.body_pose_input_port = self.DeclareVectorInputPort("body_pose", 7)
+        s0 = scene.path_position(0.0, 0.0)
+        x0 = np.concatenate([[s0, -1.0, -1.0, scene.finish_position - s0], self._target(s0)])
+        self.DeclareDiscreteState(BasicVector(x0))
+        self.DeclarePeriodicDiscreteUpdateEvent(CONTROL_PERIOD, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.progress_output_port = self.DeclareVectorOutputPort(
+            "progress",
+            4,
+            lambda context, out: out.SetFromVector(context.get_discrete_state(0).value()[:4]),
+            prerequisites_of_calc={self.xd_ticket()},
+        )
+        self.target_output_port = self.DeclareVectorOutputPort(
+            "target",
+            3,
+            lambda context, out: out.SetFromVector(context.get_discrete_state(0).value()[4:]),
+            prerequisites_of_calc={self.xd_ticket()},
+        )
+
+    def _target(self, position: float) -> np.ndarray:
+        x, y = path_point(self.scene.waypoints, position + LOOKAHEAD)
+        return np.array([x, y, 0.0])
+
+    def progress(self, x: float, y: float) -> np.ndarray:
+        """:data:`COURSE_COLUMNS` for a body at world (x, y)."""
+        sc = self.scene
+        s = sc.path_position(x, y)
+        zone = sc.zone_of(s)
+        z = -1.0 if zone is None else float(ZONE_NAMES.index(zone))
+        return np.array([s, z, float(sc.climbing_step(x)), sc.finish_position - s])
+
+    def _update(self, context, discrete_state):
+        pose = self.body_pose_input_port.Eval(context)
+        p = self.progress(float(pose[4]), float(pose[5]))
+        discrete_state.get_mutable_vector(0).SetFromVector(np.concatenate([p, self._target(p[0])]))
 
 
 @dataclass(frozen=True)
@@ -195,7 +291,7 @@ class StepCourse:
     step_width: float = 1.2
     marker_radius: float = 0.02
     name: str = "course"
-    module = None
+    module = "direction"
 
     def __post_init__(self):
         for f in (
@@ -419,11 +515,16 @@ def scene_path(scenes) -> np.ndarray:
 ENVIRONMENTS["course"] = (StepCourse(),)
 
 __all__ = [
+    "CLIMB_HALF_RANGE",
+    "COURSE_COLUMNS",
+    "LOOKAHEAD",
     "PAPER5_SLOWDOWN_FACTOR",
     "PAPER5_SLOW_LENGTH",
     "STRAIGHT_PATH",
     "ZONE_COLORS",
+    "ZONE_NAMES",
     "CourseScene",
+    "CourseTracker",
     "ServoSlowdown",
     "SlowdownZone",
     "StepCourse",

@@ -448,3 +448,11 @@ def _validate_environments(c: _Checker, s: Scenario) -> None:
             "need MORF walking (robot.name morf, not on_stand)",
         )
     scenario_slowdowns(s)
+    if s.module_sensing and not walking:
+        c.fail("module_sensing", "needs MORF walking (robot.name morf, not on_stand)")
+    if s.module_sensing and s.controller.pattern != "cpg_rbf":
+        c.fail(
+            "module_sensing",
+            f"wires motor-layer modules: it needs controller.pattern cpg_rbf, "
+            f"got {s.controller.pattern!r}",
+        )

@@ -354,6 +354,10 @@ class Scenario:
     #: Environments added to the robot's plant (MORF walking), when the
     #: builder is not given ``scenes`` itself.
     environments: list[EnvironmentConfig] = field(default_factory=list)
+    #: Wire each motor-layer module's sensor and pre-processing into its input
+    #: (``morf_drake.build_modules``; MORF walking, ``pattern: cpg_rbf``, any
+    #: frequency adaptation), as a module roll-out does.
+    module_sensing: bool = False
     #: The folder relative policy paths are resolved against (not serialised).
     base_dir: str = ""
     #: Where the scenario was read from, for messages (not serialised, not compared).
