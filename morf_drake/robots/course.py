@@ -57,8 +57,15 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, Multiplexer, SymbolicVectorSystem
 
 from morf_drake.pyleaf import no_witness_lookup
-from morf_drake.robots.scenes import ENVIRONMENTS, Scene
-from morf_drake.robots.terrain import add_box
+from morf_drake.robots.scenes import (
+    ENVIRONMENTS,
+    MAX_OBSTACLE_HEIGHT,
+    HeightScene,
+    PlateObstacle,
+    Scene,
+    TargetMarker,
+)
+from morf_drake.robots.terrain import add_adjustable_box, add_box
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_int, check_positive, check_range
 
@@ -512,7 +519,58 @@ def scene_path(scenes) -> np.ndarray:
     return np.asarray(STRAIGHT_PATH)
 
 
+# --------------------------------------------------------------------------- E12
+
+
+@dataclass(frozen=True)
+class SidePlatform:
+    """A raised strip under MORF's right legs part of the way (E12: the body-posture module).
+
+    Attributes (m): ``height`` in (0, 0.1]; ``x_start``, ``length`` along x;
+    ``y_edge``: y of its left edge (between the body's side, −0.062, and the
+    right feet, ≈ −0.189); ``width`` towards −y. Unlike
+    :class:`~morf_drake.robots.scenes.RightPlatform` MORF does not start on
+    it: it walks onto it. Returns a :class:`~morf_drake.robots.scenes.HeightScene`.
+    """
+
+    height: float = 0.04
+    x_start: float = 2.2
+    length: float = 1.2
+    y_edge: float = -0.12
+    width: float = 1.0
+    name: str = "side_platform"
+    module = "tilt"
+
+    def __post_init__(self):
+        check_range("height", self.height, 0.0, MAX_OBSTACLE_HEIGHT, low_open=True)
+        check_positive("length", self.length)
+        check_positive("width", self.width)
+        check_range("y_edge", self.y_edge, -0.17, -0.07)
+
+    def __call__(self, plant, scene_graph=None) -> HeightScene:
+        centre = (self.x_start + self.length / 2, self.y_edge - self.width / 2)
+        box = add_adjustable_box(
+            plant,
+            self.name,
+            (self.length, self.width),
+            centre,
+            self.height,
+            MAX_OBSTACLE_HEIGHT,
+            color=(0.35, 0.45, 0.3, 1.0),
+        )
+        return HeightScene(self, box)
+
+
+#: E12's obstacle course (Paper IV Fig. 4a): a 0.04 m plate to climb, then the
+#: right legs onto a 0.04 m strip, with a target 5 m ahead, slightly right.
+OBSTACLE_COURSE: tuple = (
+    PlateObstacle(height=0.04, x_start=0.6, length=1.2, width=1.5),
+    SidePlatform(x_start=2.2, length=1.2),
+    TargetMarker(distance=5.0, angle=-0.1, appear_time=0.0),
+)
+
 ENVIRONMENTS["course"] = (StepCourse(),)
+ENVIRONMENTS["obstacle_course"] = OBSTACLE_COURSE
 
 __all__ = [
     "CLIMB_HALF_RANGE",
@@ -525,6 +583,8 @@ __all__ = [
     "ZONE_NAMES",
     "CourseScene",
     "CourseTracker",
+    "OBSTACLE_COURSE",
+    "SidePlatform",
     "ServoSlowdown",
     "SlowdownZone",
     "StepCourse",

@@ -223,7 +223,8 @@ def scenario_from_yaml(text: str, base_dir: str = "") -> Scenario:
 
 
 def dump_scenario(scenario: Scenario, filename: str | Path | None = None) -> str:
-    """Write the resolved scenario: every field, every default as the value used.
+    """Write the resolved scenario: every field (the course fields only when set), every
+    default as the value used.
 
     Reading the text back gives :func:`resolve_defaults` of ``scenario``
     exactly, so the file reruns the same run.
@@ -242,6 +243,15 @@ def dump_scenario(scenario: Scenario, filename: str | Path | None = None) -> str
         if sw.file and scenario.base_dir and not sw.file.startswith("reference:"):
             path = resolve_policy_path(scenario, sw.file)
             raw["perturbations"]["policy_swaps"][i]["file"] = str(path)
+    # The course fields are written only when set: a scenario without them
+    # dumps (and so reruns and checksums) exactly as before they existed.
+    for owner, key, unset in (
+        (raw, "environments", []),
+        (raw, "module_sensing", False),
+        (raw["perturbations"], "servo_slowdowns", []),
+    ):
+        if owner.get(key) == unset:
+            owner.pop(key)
     text = typed_yaml.dump_raw(raw)
     if filename is not None:
         Path(filename).write_text(text)
