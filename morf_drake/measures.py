@@ -95,3 +95,29 @@ def settling_time(t, y, final: float, band: float) -> float:
         return float(t[0])
     last = int(np.nonzero(outside)[0][-1])
     return float(t[last + 1])
+
+
+def lag_errors(command, actual, max_lag: int) -> np.ndarray:
+    """Mean |command(n − d) − actual(n)| for d = 0 … ``max_lag`` samples (same sampling).
+
+    ``command``, ``actual``: (N,) or (N, k) samples (k signals averaged);
+    every lag is scored over the same samples n ≥ ``max_lag``.
+    """
+    c = np.asarray(command, dtype=float)
+    a = np.asarray(actual, dtype=float)
+    if c.shape != a.shape or c.ndim not in (1, 2):
+        raise ValueError(
+            f"command and actual must have one shape (N,) or (N, k), got {c.shape} and {a.shape}"
+        )
+    max_lag = int(max_lag)
+    if max_lag < 0 or c.shape[0] <= max_lag + 1:
+        raise ValueError(f"max_lag must be in [0, {c.shape[0] - 2}], got {max_lag}")
+    n = c.shape[0]
+    return np.array(
+        [float(np.mean(np.abs(c[max_lag - d : n - d] - a[max_lag:]))) for d in range(max_lag + 1)]
+    )
+
+
+def best_lag(command, actual, max_lag: int) -> int:
+    """The delay d (samples) that minimises :func:`lag_errors`: the forward model's d."""
+    return int(np.argmin(lag_errors(command, actual, max_lag)))

@@ -232,3 +232,93 @@ def gait_metrics(table: Mapping[str, np.ndarray], start: float, total_mass: floa
     p = float(np.mean(power[keep])) if power is not None else float("nan")
     cot = p / (total_mass * G_PAPERS * speed) if speed > 1e-6 else float("nan")
     return {"speed": float(speed), "power": p, "cot": float(cot)}
+
+
+# --------------------------------------------------------------------------- Paper V
+
+
+@dataclass(frozen=True)
+class Paper5Weights:
+    """The weights of one of Paper V's rewards (eqs. 7–9): w_d, w_γ, w_ξ, w_ς, w_δ."""
+
+    distance: float
+    instability: float
+    height_error: float
+    slippage: float
+    heading_error: float = 0.0
+
+
+#: Paper V's rewards (thesis Paper V, Sect. 3.1): the base pattern Wb0 (eq. 7),
+#: the steering module Wb1 (eq. 8) and the step-climbing module Wb2 (eq. 9).
+#: Eq. 9 writes a w_δ·δ term but gives no w_δ (and says the step reward is the
+#: base's "with the exclusion of ξ"): w_δ = 0 there. These are Paper IV's
+#: base (eq. 6), directional (eq. 9) and obstacle (eq. 7) weights.
+PAPER5_WEIGHTS: dict[str, Paper5Weights] = {
+    "paper5_base": Paper5Weights(3.0, 1.0, 3.0, 0.75),
+    "paper5_steering": Paper5Weights(0.1, 1.0, 3.0, 1.0, 6.0),
+    "paper5_step": Paper5Weights(0.5, 1.0, 0.0, 0.5),
+}
+
+
+def mean_abs_heading_error(table, keep) -> float:
+    """δ: mean |heading error| (rad) over the window where the target is there."""
+    e = np.abs(np.asarray(table["heading_error"], dtype=float))
+    mask = keep.copy()
+    if "target_visible" in table:
+        mask &= np.asarray(table["target_visible"]) > 0.5
+    return float(np.mean(e[mask])) if mask.any() else 0.0
+
+
+def paper5_reward(
+    table: Mapping[str, np.ndarray], settings: RewardSettings, weights: Paper5Weights
+) -> dict:
+    """R = w_d·d − (w_γ·min(γ, γ_max) + w_ξ·ξ + w_ς·ς + w_δ·δ) (Paper V eqs. 7–9).
+
+    d, γ, ξ, ς as :func:`base_walking_reward` (``settings``: the window
+    start, cap, reference height, slip speed); δ: :func:`mean_abs_heading_error`
+    (only for a non-zero w_δ; needs the ``heading_error`` column). The terms
+    with a zero weight are left out of the result.
+    """
+    s, w = settings, weights
+    keep = stats_window(table, s.start)
+    d = displacement_along_heading(table, keep)
+    out = {"distance": d, "w_distance": w.distance * d}
+    total = w.distance * d
+    gamma_raw = instability(table, keep, s.instability_terms)
+    terms = {
+        "instability": (w.instability, lambda: min(gamma_raw, s.instability_cap)),
+        "height_error": (
+            w.height_error,
+            lambda: max(
+                0.0,
+                1.0
+                - (float(np.mean(np.asarray(table["body_z"])[keep])) - s.body_rest_height)
+                / s.height_reference,
+            ),
+        ),
+        "slippage": (w.slippage, lambda: slippage(table, keep, s.slip_speed)),
+        "heading_error": (w.heading_error, lambda: mean_abs_heading_error(table, keep)),
+    }
+    for name, (weight, value) in terms.items():
+        if weight == 0.0:
+            continue
+        v = float(value())
+        out[name] = v
+        out[f"w_{name}"] = weight * v
+        total -= weight * v
+    out["instability_raw"] = gamma_raw
+    out["reward"] = float(total)
+    return out
+
+
+def _paper5(name: str) -> RewardFunction:
+    def reward(table: Mapping[str, np.ndarray], settings: RewardSettings) -> dict:
+        return paper5_reward(table, settings, PAPER5_WEIGHTS[name])
+
+    reward.__name__ = f"{name}_reward"
+    reward.__doc__ = f"Paper V's reward {name} (:data:`PAPER5_WEIGHTS`)."
+    return reward
+
+
+for _name in PAPER5_WEIGHTS:
+    register_reward(_name, _paper5(_name))

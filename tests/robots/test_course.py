@@ -135,9 +135,7 @@ def test_moving_past_the_marker_switches_the_servo_limit():
     no_load = tau / (b + zone.extra_damping_output_port.Eval(zctx)[0])
     assert no_load == pytest.approx(0.7 * tau / b, rel=1e-12)
     # The force on a joint moving at 1 rad/s is −Δb (the plant's own damping b aside).
-    force = plant.get_applied_generalized_force_input_port().Eval(
-        plant.GetMyContextFromRoot(ctx)
-    )
+    force = plant.get_applied_generalized_force_input_port().Eval(plant.GetMyContextFromRoot(ctx))
     v = plant.GetVelocities(plant.GetMyContextFromRoot(ctx))
     joint = plant.GetJointByName("BC0", built.robot.model_instance)
     k = joint.velocity_start()
@@ -147,9 +145,9 @@ def test_moving_past_the_marker_switches_the_servo_limit():
     _place(built, ctx, x_out, y_out)
     sim.AdvanceTo(2.5 * CONTROL_PERIOD)
     assert zone.velocity_factor(zctx) == 1.0
-    assert not np.any(plant.get_applied_generalized_force_input_port().Eval(
-        plant.GetMyContextFromRoot(ctx)
-    ))
+    assert not np.any(
+        plant.get_applied_generalized_force_input_port().Eval(plant.GetMyContextFromRoot(ctx))
+    )
 
 
 def test_slowdown_without_a_course_is_along_x_and_slows_a_walking_robot():

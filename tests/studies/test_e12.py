@@ -75,9 +75,7 @@ def _copy_state(src_diagram, src_ctx, dst_diagram, dst_ctx) -> None:
 def test_obstacle_module_off_is_the_controller_without_it_bit_for_bit():
     """Run with all three modules until the fault, then run on beside the same controller
     built without the obstacle module from the same state: equal targets while it is off."""
-    with_module = build_scenario(
-        _scenario(window=True), base_weights=BASE, module_weights=WEIGHTS
-    )
+    with_module = build_scenario(_scenario(window=True), base_weights=BASE, module_weights=WEIGHTS)
     without = build_scenario(
         _scenario(window=False),
         modules=("direction", "tilt"),
