@@ -1,12 +1,15 @@
 """E12: the obstacle module switched off mid-run leaves the motor output of the controller
 without it, bit for bit; the study's short variant runs."""
 
+import csv
+
 import numpy as np
 from pydrake.geometry import SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 
 from morf_drake.build import build_scenario
+from morf_drake.cli import main
 from morf_drake.policy.designed_gait import designed_base_weights
 from morf_drake.scenario import EnvironmentConfig, ModuleWindow, Scenario
 from morf_drake.scenario.schema import ControllerConfig, PolicyConfig
@@ -121,3 +124,20 @@ def test_obstacle_module_off_is_the_controller_without_it_bit_for_bit():
     sensed = obstacle.sensor_output_port.Eval(obstacle.GetMyContextFromRoot(ctx_a))
     if np.any(sensed):
         assert not np.array_equal(targets(with_module, ctx_a), targets(without, ctx_b))
+
+
+SHORT = [
+    "base.duration=1.0",
+    "seeds=1",
+    'conditions=[{name: fault, set: ["perturbations.modules=[{module: obstacle, '
+    'start: 0.4, end: 0.8, enabled: false}]"]}]',
+]
+
+
+def test_e12_short_variant_runs_with_the_module_switched_off_and_on(tmp_path, study_argv):
+    assert main(study_argv("e12_obstacle_course.yaml", tmp_path, SHORT)) == 0
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert [r["status"] for r in rows] == ["ok"], [r["error"] for r in rows]
+    assert "perturbations.modules" in (tmp_path / "study.yaml").read_text()
+    report = (tmp_path / "report.md").read_text()
+    assert "Published vs ours" in report and "figures/body_x.png" in report
