@@ -154,4 +154,95 @@ def summarize(
     if slips:
         worst = max(float(np.mean(np.asarray(table[c])[keep])) for c in slips)
         out["slippage"] = _entry(worst, "1")
+    if "course_remaining" in table:
+        out.update(course_summary(table, total_mass=total_mass, skip_time=skip_time))
+    return out
+
+
+#: "Stuck" on a step (E14): while MORF climbs it, a span of at least
+#: STUCK_TIME seconds over which its path position advances less than
+#: STUCK_PROGRESS metres (a body length per 20 s: no forward progress).
+STUCK_TIME = 2.0
+STUCK_PROGRESS = 0.02
+#: Steps of Paper V's course (``course_step`` 0, 1, 2).
+COURSE_STEPS = 3
+#: Horizontal foot speed above which a foot in plant contact slips (m/s, SPEC 2.10).
+COURSE_SLIP_SPEED = 0.025
+
+
+def stuck_mask(t, position, climbing, *, span: float = STUCK_TIME, progress=STUCK_PROGRESS):
+    """Samples in a stuck span: within ``span`` s of a climbing sample after which the
+    path ``position`` gains less than ``progress`` m over ``span`` s (see :data:`STUCK_TIME`)."""
+    t = np.asarray(t, dtype=float)
+    s = np.asarray(position, dtype=float)
+    climbing = np.asarray(climbing, dtype=bool)
+    stuck = np.zeros(t.size, dtype=bool)
+    ends = np.searchsorted(t, t + span - 1e-9)
+    for i in np.flatnonzero(climbing):
+        j = ends[i]
+        if j >= t.size:
+            break  # the run ends before the span does: not judged
+        if s[j] - s[i] < progress:
+            stuck[i : j + 1] = True
+    return stuck & climbing
+
+
+def course_summary(
+    table: Mapping[str, np.ndarray], *, total_mass: float | None = None, skip_time: float = 0.0
+) -> dict:
+    """Course metrics (E14) from a course run's columns (``morf_drake.robots.course``).
+
+    ``time_to_finish`` (s, NaN if not finished): the first time the path left
+    to the finish is ≤ 0; ``course_progress`` (m): path gained from
+    ``skip_time`` to the finish (or the end); ``course_speed`` (m/s) over that
+    span; ``course_cost_of_transport``: P / (m·g·v) with P the mean Σ|τ·ω|
+    over it, m the robot's mass, g = 9.82 (Paper V); ``mean_abs_heading_error``
+    (rad, from ``heading_error`` when logged); ``course_slippage``: worst leg's
+    fraction of plant-contact samples with horizontal foot speed > 0.025 m/s;
+    per step k: ``reached_step<k>`` (0/1), ``stuck_step<k>`` (0/1) and
+    ``stuck_time_step<k>`` (s) by :func:`stuck_mask`; ``stuck_steps``
+    (count), ``stuck_fraction`` (of the steps).
+    """
+    t = np.asarray(table["time"], dtype=float)
+    s = np.asarray(table["path_position"], dtype=float)
+    remaining = np.asarray(table["course_remaining"], dtype=float)
+    done = np.flatnonzero(remaining <= 0.0)
+    finish = float(t[done[0]]) if done.size else math.nan
+    end = done[0] if done.size else t.size - 1
+    span = (t >= skip_time) & (np.arange(t.size) <= end)
+    out: dict = {"time_to_finish": _entry(finish, "s")}
+    progress = float(s[end] - s[span][0]) if span.any() else math.nan
+    duration = float(t[end] - t[span][0]) if span.any() else math.nan
+    speed = progress / duration if duration > 0 else math.nan
+    out["course_progress"] = _entry(progress, "m")
+    out["course_speed"] = _entry(speed, "m/s")
+    power = mechanical_power(table)
+    if power is not None and total_mass and speed > 1e-6:
+        p = float(np.mean(power[span]))
+        out["course_cost_of_transport"] = _entry(p / (total_mass * G_PAPERS * speed), "1")
+    if "heading_error" in table:
+        e = np.abs(np.asarray(table["heading_error"], dtype=float))[span]
+        out["mean_abs_heading_error"] = _entry(float(np.mean(e)), "rad")
+    legs = [k for k in range(6) if f"foot_in_contact_{k}" in table and f"foot{k}_x" in table]
+    if legs:
+        worst = 0.0
+        for k in legs:
+            c = (np.asarray(table[f"foot_in_contact_{k}"]) > 0.5) & span
+            if not c.any():
+                continue
+            v = np.hypot(np.gradient(table[f"foot{k}_x"], t), np.gradient(table[f"foot{k}_y"], t))
+            worst = max(worst, float(np.mean(v[c] > COURSE_SLIP_SPEED)))
+        out["course_slippage"] = _entry(worst, "1")
+    step = np.asarray(table["course_step"], dtype=float)
+    stuck_steps = 0
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    for k in range(COURSE_STEPS):
+        climbing = step == k
+        out[f"reached_step{k}"] = _entry(float(climbing.any()), "1")
+        mask = stuck_mask(t, s, climbing)
+        out[f"stuck_step{k}"] = _entry(float(mask.any()), "1")
+        out[f"stuck_time_step{k}"] = _entry(float(mask.sum() * dt), "s")
+        stuck_steps += int(mask.any())
+    out["stuck_steps"] = _entry(float(stuck_steps), "1")
+    out["stuck_fraction"] = _entry(stuck_steps / COURSE_STEPS, "1")
     return out
