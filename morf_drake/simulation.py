@@ -155,6 +155,10 @@ def simulate(
     viz = built.visualizer
     if viz is not None:
         framed = robot_extent(built.robot.plant, built.robot.model_instance, context)
+        # A scene that frames itself (a course): its view, held still (no follow).
+        scene_frames = [s.replay_frame() for s in built.scenes if hasattr(s, "replay_frame")]
+        if scene_frames:
+            framed = scene_frames[0]
         viz.StartRecording()
     # Frames only on a terminal: a redirected log gets one line instead.
     on_terminal = sys.stderr.isatty()
@@ -208,7 +212,8 @@ def simulate(
     if viz is not None:
         viz.StopRecording()
         if len(table["time"]) >= 2:
-            frame_replay(viz, table["time"], body_track(built, table), *framed)
+            track = None if scene_frames else body_track(built, table)
+            frame_replay(viz, table["time"], track, *framed)
         viz.PublishRecording()
     clock.lap("post")
     if aborted is not None:

@@ -76,9 +76,9 @@ PAPER5_SLOW_LENGTH = 1.5
 
 #: Ground-marking colours (RGBA) of the zones in Meshcat and the replay.
 ZONE_COLORS = {
-    "wall": (0.2, 0.4, 0.9, 0.35),
-    "slow": (0.9, 0.15, 0.15, 0.45),
-    "steps": (0.2, 0.7, 0.3, 0.35),
+    "wall": (0.35, 0.55, 0.95, 1.0),
+    "slow": (0.95, 0.3, 0.3, 1.0),
+    "steps": (0.35, 0.8, 0.4, 1.0),
 }
 
 
@@ -204,6 +204,18 @@ class CourseScene(Scene):
         self.target_position = self.tracker.target_output_port
         visible = builder.AddNamedSystem("course_target_visible", ConstantVectorSource([1.0]))
         self.target_visible = visible.get_output_port()
+
+    def replay_frame(self) -> tuple[np.ndarray, float, np.ndarray]:
+        """(centre, radius, camera direction) of a view of the whole course (m, world).
+
+        A replay of a course run looks at the course from its right side and
+        above and stays there (the robot walks through the view).
+        """
+        w = np.asarray(self.waypoints)
+        lo, hi = w.min(axis=0), w.max(axis=0)
+        centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.05])
+        radius = 0.3 * float(np.linalg.norm(hi - lo)) + 0.2
+        return centre, radius, np.array([0.0, -0.8, 1.0])
 
     def connect_robot(self, builder, robot) -> None:
         """Feed the robot's body pose to the tracker (after :meth:`wire`)."""
@@ -383,25 +395,51 @@ class StepCourse:
             )
         zones = self.zones
         for name, (lo, hi) in zones.items():
-            _mark_zone(plant, f"{self.name}_zone_{name}", waypoints, lo, hi, ZONE_COLORS[name])
+            # Each zone ends where the next starts: a gate at the last one's end only.
+            last = name == list(zones)[-1]
+            _mark_zone(
+                plant, f"{self.name}_zone_{name}", waypoints, lo, hi, ZONE_COLORS[name], last
+            )
         return CourseScene(self, waypoints, zones, tuple(edges), tuple(heights))
 
 
-def _mark_zone(plant, name: str, waypoints, lo: float, hi: float, color) -> None:
-    """Visual-only ground strips (0.5 m wide, 2 mm high) along the path from ``lo`` to ``hi``."""
+def _mark_zone(
+    plant, name: str, waypoints, lo: float, hi: float, color, end_gate: bool = False
+) -> None:
+    """Visual-only marks of a zone: a coloured gate across the path at its start (and, with
+    ``end_gate``, its end: two 0.3 m posts 0.7 m apart and a bar over the path) and a strip
+    along the path (0.5 m wide, 1 cm high)."""
     s = path_lengths(waypoints)
+    rgba = np.asarray(color, float)
     cuts = sorted({lo, hi, *[float(v) for v in s if lo < v < hi]})
     for k, (a, b) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
         p, q = path_point(waypoints, a), path_point(waypoints, b)
         mid, d = (p + q) / 2, q - p
         yaw = math.atan2(d[1], d[0])
-        X = RigidTransform(RotationMatrix.MakeZRotation(yaw), [mid[0], mid[1], 0.001])
+        X = RigidTransform(RotationMatrix.MakeZRotation(yaw), [mid[0], mid[1], 0.005])
+        shape = Box(float(np.linalg.norm(d)), 0.5, 0.01)
+        plant.RegisterVisualGeometry(plant.world_body(), X, shape, f"{name}_{k}", rgba)
+    for end, at in (("start", lo), ("end", hi))[: 2 if end_gate else 1]:
+        p = path_point(waypoints, at)
+        q = path_point(waypoints, at + 1e-3)
+        yaw = math.atan2(q[1] - p[1], q[0] - p[0])
+        R = RotationMatrix.MakeZRotation(yaw)
+        across = R.matrix()[:2, 1]
+        for side, sign in (("left", 1.0), ("right", -1.0)):
+            c = p + sign * 0.35 * across
+            plant.RegisterVisualGeometry(
+                plant.world_body(),
+                RigidTransform(R, [c[0], c[1], 0.15]),
+                Box(0.03, 0.03, 0.3),
+                f"{name}_{end}_{side}",
+                rgba,
+            )
         plant.RegisterVisualGeometry(
             plant.world_body(),
-            X,
-            Box(float(np.linalg.norm(d)), 0.5, 0.002),
-            f"{name}_{k}",
-            np.asarray(color, float),
+            RigidTransform(R, [p[0], p[1], 0.3]),
+            Box(0.03, 0.73, 0.03),
+            f"{name}_{end}_bar",
+            rgba,
         )
 
 
