@@ -8,6 +8,7 @@ import pytest
 
 from morf_drake.cli import main
 from morf_drake.metrics import STUCK_PROGRESS, course_summary, stuck_mask
+from studies.e14_course_figures import main as figures_main
 
 T = np.arange(0, 20 * 60 + 1) / 60.0
 
@@ -74,3 +75,5 @@ def test_e14_short_variant_runs_the_three_conditions(tmp_path, study_argv):
     for r in rows:
         assert float(r["course_progress"]) > 0 and "stuck_fraction" in r
     assert "Published vs ours" in (tmp_path / "report.md").read_text()
+    assert figures_main([str(tmp_path)]) == 0
+    assert (tmp_path / "figures" / "along_course.png").stat().st_size > 10_000
