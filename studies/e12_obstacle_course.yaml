@@ -48,6 +48,9 @@ conditions:
     set: []
   - name: obstacle_fault
     set: ["perturbations.modules=[{module: obstacle, start: 12.0, end: 24.0, enabled: false}]"]
+  # The fault while the front legs climb onto the plate (they reach it at about 5 s).
+  - name: obstacle_fault_climb
+    set: ["perturbations.modules=[{module: obstacle, start: 4.0, end: 12.0, enabled: false}]"]
 record:
   timeseries: true
   columns: [body_x, body_y, body_z, body_roll, heading_error, head_detection, sensor_obstacle_0, sensor_tilt_3, sensor_direction_0]
@@ -61,7 +64,9 @@ report:
   published:
     - {quantity: "distance walked, all modules (m)", published: "the course completed (Paper IV Fig. 4a)", metric: distance, where: [condition=all_modules], stat: mean_sd}
     - {quantity: "distance walked, obstacle module off 12-24 s (m)", published: "the course completed on the other modules", metric: distance, where: [condition=obstacle_fault], stat: mean_sd}
+    - {quantity: "distance walked, obstacle module off 4-12 s, at the climb (m)", published: "(Paper IV: MORF steered around the obstacle instead)", metric: distance, where: [condition=obstacle_fault_climb], stat: mean_sd}
   figures:
-    - {kind: timeseries, y: body_x, file: body_x, title: "body x (m); fault 12-24 s in obstacle_fault"}
+    - {kind: timeseries, y: body_x, file: body_x, title: "body x (m); fault 12-24 s (obstacle_fault), 4-12 s (obstacle_fault_climb)"}
+    - {kind: timeseries, y: body_z, file: body_z, title: "body height (m): the climb onto the plate"}
     - {kind: timeseries, y: sensor_obstacle_0, file: obstacle_sensor, title: "obstacle module input S (front left leg)"}
     - {kind: timeseries, y: body_roll, file: roll, title: "body roll (rad)"}
