@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -133,6 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    wall, cpu = time.perf_counter(), time.process_time()
     rows = [
         run_one(p, float(phi), args.duration)
         for p in args.patterns.split(",")
@@ -141,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
     (out / "delay.json").write_text(json.dumps(rows, indent=1), encoding="utf-8")
     figure(rows, out)
     command = "python studies/e14_delay/run.py " + " ".join(argv or sys.argv[1:])
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    command += f"  # {wall:.0f} s wall, {cpu:.0f} s CPU"
     print(report(rows, out, command))
     return 0
 
