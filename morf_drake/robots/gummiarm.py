@@ -93,7 +93,12 @@ from morf_drake.robots.servo import (
     add_servos,
     configure_servo_joints,
 )
-from morf_drake.validation import check_nonnegative, check_positive, check_range
+from morf_drake.validation import (
+    check_choice,
+    check_nonnegative,
+    check_positive,
+    check_range,
+)
 
 #: The bodies of the arm's model instance with the default options, in plant order
 #: (``gummiarm.sdf``; a test checks the plant).
@@ -129,6 +134,10 @@ class GummiArmOptions:
             is unconnected.
         base_height: height of the base above the world origin (m).
         servos: servo type per joint name (overrides :data:`DEFAULT_SERVOS`).
+        contact_approximation: the plant's discrete contact approximation
+            ("lagged", "similar" or "sap").
+        use_sampled_output_ports: the plant's outputs sampled at each step
+            (Drake's default) or computed from the state when read (False).
         model_name: name of the arm's model instance.
     """
 
@@ -144,6 +153,8 @@ class GummiArmOptions:
     base_height: float = 0.4
     servos: Mapping[str, ServoSpec] = field(default_factory=dict)
     model_name: str = "gummiarm"
+    contact_approximation: str = "lagged"
+    use_sampled_output_ports: bool = True
 
     def validate(self) -> GummiArmOptions:
         check_positive("time_step", self.time_step)
@@ -155,6 +166,11 @@ class GummiArmOptions:
         check_positive("servo_range", self.servo_range)
         check_nonnegative("encoder_damping", self.encoder_damping)
         check_positive("supply_voltage", self.supply_voltage)
+        check_choice(
+            "contact_approximation", self.contact_approximation, ("lagged", "similar", "sap")
+        )
+        if not isinstance(self.use_sampled_output_ports, bool):
+            raise ValueError("use_sampled_output_ports must be True or False")
         check_range("base_height", self.base_height)
         self.servo_specs()
         if not self.model_name:
@@ -183,9 +199,11 @@ class GummiArmOptions:
         return specs
 
     def plant_config(self) -> MultibodyPlantConfig:
-        """The plant configuration the arm is tuned for (step, SAP lagged)."""
+        """The plant configuration the arm is tuned for (step, contact approximation, sampling)."""
         return MultibodyPlantConfig(
-            time_step=self.time_step, discrete_contact_approximation="lagged"
+            time_step=self.time_step,
+            discrete_contact_approximation=self.contact_approximation,
+            use_sampled_output_ports=self.use_sampled_output_ports,
         )
 
 

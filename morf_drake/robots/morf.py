@@ -97,6 +97,10 @@ MASS_DISTRIBUTIONS = ("body", "uniform")
 #: error and CoT stay within 5 % of a 1 ms run (benchmarks/time_step.py,
 #: table in docs/robots.md).
 DEFAULT_TIME_STEP = 0.004
+#: Default discrete contact approximation and output sampling of MORF's plant
+#: (the time-step study, benchmarks/time_step.py, docs/performance.md).
+DEFAULT_CONTACT_APPROXIMATION = "lagged"
+DEFAULT_USE_SAMPLED_OUTPUT_PORTS = True
 #: The physical robot's mass (kg), that of ``morf.sdf``.
 DEFAULT_TOTAL_MASS = 4.2
 #: Contact materials of the reference scene (written into ``morf.sdf`` too):
@@ -121,6 +125,9 @@ class MorfOptions:
         contact_stiffness: point-contact stiffness of feet and ground (N/m).
         contact_dissipation: Hunt–Crossley dissipation (s/m).
         contact_approximation: SAP approximation: "lagged" (default), "similar", "sap".
+        use_sampled_output_ports: the plant's output ports report the values
+            sampled at the last step (Drake's default, True) or are computed
+            from the current state when read (False: no per-step sampling).
         on_stand: weld the body in the air at ``stand_height`` (legs free).
         stand_height: body origin height on the stand (m).
         morf_d: MORF-D, middle legs (1, 4) held in ``MORF_D_LIFTED_POSTURE``
@@ -151,7 +158,8 @@ class MorfOptions:
     ground_friction: float = DEFAULT_GROUND_FRICTION
     contact_stiffness: float = DEFAULT_CONTACT_STIFFNESS
     contact_dissipation: float = DEFAULT_CONTACT_DISSIPATION
-    contact_approximation: str = "lagged"
+    contact_approximation: str = DEFAULT_CONTACT_APPROXIMATION
+    use_sampled_output_ports: bool = DEFAULT_USE_SAMPLED_OUTPUT_PORTS
     on_stand: bool = False
     stand_height: float = 0.3
     morf_d: bool = False
@@ -173,6 +181,8 @@ class MorfOptions:
         check_positive("contact_stiffness", self.contact_stiffness)
         check_nonnegative("contact_dissipation", self.contact_dissipation)
         check_choice("contact_approximation", self.contact_approximation, CONTACT_APPROXIMATIONS)
+        if not isinstance(self.use_sampled_output_ports, bool):
+            raise ValueError("use_sampled_output_ports must be True or False")
         check_positive("stand_height", self.stand_height)
         check_choice("terrain", self.terrain, TERRAINS)
         check_array("initial_posture", self.initial_posture, (3,))
@@ -187,11 +197,13 @@ class MorfOptions:
         return self
 
     def plant_config(self) -> MultibodyPlantConfig:
-        """The plant configuration MORF is tuned for (step, point contact, SAP approximation)."""
+        """The plant configuration MORF is tuned for (step, point contact, SAP approximation,
+        output sampling); every other field is Drake's default."""
         return MultibodyPlantConfig(
             time_step=self.time_step,
             contact_model="point",
             discrete_contact_approximation=self.contact_approximation,
+            use_sampled_output_ports=self.use_sampled_output_ports,
         )
 
     def ground_material(self) -> ContactMaterial:

@@ -266,11 +266,34 @@ def add_robot(
     return kind.wire(builder, plant, scene_graph, model)
 
 
+def own_plant_config(name: str, time_step: float | None = None) -> MultibodyPlantConfig:
+    """Robot ``name``'s own plant configuration (its builder options' ``plant_config()``).
+
+    Every field as the robot's builder sets it (MORF: point contact, its
+    contact approximation and output sampling; Drake's defaults for the
+    rest), at ``time_step`` when given, else at the robot's own step. This
+    is what a scenario's ``robot.plant`` starts from: a field the scenario
+    leaves unset keeps this value.
+    """
+    _check_known(name)
+    if name == "morf":
+        opts = MorfOptions()
+    elif name in ("sled_light", "sled_heavy"):
+        opts = SledLegOptions(variant=name.split("_")[1])
+    else:
+        opts = GummiArmOptions()
+    if time_step is not None:
+        opts.time_step = float(time_step)
+    return opts.plant_config()
+
+
 def scenario_plant_config(cfg) -> MultibodyPlantConfig | None:
     """The plant configuration a RobotConfig asks for, or None for the robot's own.
 
     ``cfg.plant`` (a ``MultibodyPlantConfig``) with ``cfg.time_step`` as its
-    step when that is set (the per-robot step takes precedence).
+    step when that is set (the per-robot step takes precedence). A scenario
+    read from YAML holds a complete ``cfg.plant``: the fields it did not give
+    are the robot's own (:func:`own_plant_config`).
     """
     plant = getattr(cfg, "plant", None)
     if plant is None:

@@ -146,6 +146,10 @@ class SledLegOptions:
         servo: the servo type (default MX-106).
         add_ground: :func:`add_sled_leg` registers the floor (set False if the
             caller adds terrain).
+        contact_approximation: the plant's discrete contact approximation
+            ("lagged", "similar" or "sap").
+        use_sampled_output_ports: the plant's outputs sampled at each step
+            (Drake's default) or computed from the state when read (False).
         model_name: name of the model instance.
     """
 
@@ -157,6 +161,8 @@ class SledLegOptions:
     ground_friction: float = 1.0
     supply_voltage: float = 12.0
     on_stand: bool = False
+    contact_approximation: str = "lagged"
+    use_sampled_output_ports: bool = True
     stand_clearance: float = 0.05
     servo: ServoSpec = field(default=MX_106)
     add_ground: bool = True
@@ -175,6 +181,11 @@ class SledLegOptions:
         )  # fmt: skip
         check_positive("foot_friction", self.foot_friction)
         check_positive("supply_voltage", self.supply_voltage)
+        check_choice(
+            "contact_approximation", self.contact_approximation, ("lagged", "similar", "sap")
+        )
+        if not isinstance(self.use_sampled_output_ports, bool):
+            raise ValueError("use_sampled_output_ports must be True or False")
         check_nonnegative("stand_clearance", self.stand_clearance)
         if not isinstance(self.servo, ServoSpec):
             raise ValueError(f"servo must be a ServoSpec, got {type(self.servo).__name__}")
@@ -185,9 +196,11 @@ class SledLegOptions:
         return SLED_LEG_VARIANTS[self.variant]
 
     def plant_config(self) -> MultibodyPlantConfig:
-        """The plant configuration the sled legs are tuned for (step, SAP lagged)."""
+        """The plant configuration the sled legs are tuned for (step, approximation, sampling)."""
         return MultibodyPlantConfig(
-            time_step=self.time_step, discrete_contact_approximation="lagged"
+            time_step=self.time_step,
+            discrete_contact_approximation=self.contact_approximation,
+            use_sampled_output_ports=self.use_sampled_output_ports,
         )
 
     def ground_material(self) -> ContactMaterial:

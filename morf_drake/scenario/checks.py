@@ -18,6 +18,7 @@ from morf_drake.robots.registry import (
     block_names,
     forward_model_delay,
     nominal_current,
+    own_plant_config,
     robot_facts,
 )
 from morf_drake.scenario.schema import (
@@ -46,7 +47,13 @@ from morf_drake.validation import check_choice, check_int, check_range
 
 
 def resolve_defaults(scenario: Scenario) -> Scenario:
-    """A copy of ``scenario`` with every ``None`` replaced by the value actually used."""
+    """A copy of ``scenario`` with every ``None`` replaced by the value actually used.
+
+    ``robot.plant`` becomes the complete plant configuration the build uses
+    (the robot's own when it was ``None``), its ``time_step`` the step used
+    (``robot.time_step`` when set, which takes precedence), so that a written
+    scenario shows every plant setting of its run.
+    """
     sc = copy.deepcopy(scenario)
     facts = robot_facts(sc.robot.name)
     if sc.robot.time_step is None and sc.robot.plant is not None:
@@ -54,6 +61,9 @@ def resolve_defaults(scenario: Scenario) -> Scenario:
     for name, value in facts.defaults.items():
         if getattr(sc.robot, name) is None:
             setattr(sc.robot, name, value)
+    if sc.robot.plant is None:
+        sc.robot.plant = own_plant_config(sc.robot.name, sc.robot.time_step)
+    sc.robot.plant.time_step = float(sc.robot.time_step)
     te = sc.controller.tracking_error
     if te.forward_model_delay is None:
         te.forward_model_delay = int(forward_model_delay(sc.robot))

@@ -7,16 +7,20 @@ value is range-checked (:func:`~morf_drake.scenario.checks.validate_scenario`).
 :func:`dump_scenario` writes the resolved scenario, which reruns the same run.
 """
 
+import copy
 import typing
 from pathlib import Path
 
 import yaml
+from pydrake.multibody.plant import MultibodyPlantConfig
 
 from morf_drake import typed_yaml
 from morf_drake.paths import bundled_yaml, reference_dir, scenarios_dir
+from morf_drake.robots.registry import ROBOTS, own_plant_config
 from morf_drake.scenario.checks import resolve_defaults, validate_scenario
 from morf_drake.scenario.schema import (
     ADAPTATIONS,
+    RobotConfig,
     Scenario,
     ScenarioError,
     learner_fields,
@@ -112,7 +116,39 @@ def _from_text(text: str, source: str) -> Scenario:
     if not isinstance(raw, dict):
         raise ScenarioError(f"{source}: the document root must be a mapping, got {raw!r}")
     raw = check_scenario_keys(raw, source, Scenario())
+    _complete_plant(raw)
     return typed_yaml.load_typed(raw, Scenario, source, error=ScenarioError)
+
+
+def _complete_plant(raw: dict) -> None:
+    """Fill a file's ``robot.plant`` mapping with the robot's own values for the keys it omits.
+
+    Without this, ``yaml_load_typed`` would start ``robot.plant`` from Drake's
+    ``MultibodyPlantConfig()`` (1 ms, hydroelastic contact), not from the
+    robot's own configuration. An unknown robot name is left to the checks.
+    """
+    robot = raw.get("robot")
+    if not isinstance(robot, dict) or not isinstance(robot.get("plant"), dict):
+        return
+    name = robot.get("name", RobotConfig().name)
+    if name not in ROBOTS:
+        return
+    own = typed_yaml.raw_of(own_plant_config(name), MultibodyPlantConfig)
+    robot["plant"] = {**own, **robot["plant"]}
+
+
+def _with_own_plant(scenario: Scenario, key: str) -> Scenario:
+    """``scenario`` with ``robot.plant`` set to the robot's own, when ``key`` edits an unset one.
+
+    So that ``--set robot.plant.X=v`` changes X only and keeps every other
+    field of the robot's own plant configuration (not Drake's defaults).
+    """
+    edits_plant = key == "robot.plant" or key.startswith(("robot.plant.", "robot.plant["))
+    if not edits_plant or scenario.robot.plant is not None or scenario.robot.name not in ROBOTS:
+        return scenario
+    scenario = copy.deepcopy(scenario)
+    scenario.robot.plant = own_plant_config(scenario.robot.name)
+    return scenario
 
 
 # --------------------------------------------------------------------------- reading
@@ -144,7 +180,12 @@ def scenario_description(path: str | Path) -> str:
 
 
 def _apply_override(item: str, label: str, scenario: Scenario) -> tuple[str, Scenario]:
-    """One ``dotted.key=value`` loaded on top of ``scenario``: (key, new scenario)."""
+    """One ``dotted.key=value`` loaded on top of ``scenario``: (key, new scenario).
+
+    An override of ``robot.plant`` or one of its fields edits the robot's own
+    plant configuration when the scenario has none yet (:func:`_with_own_plant`).
+    """
+    scenario = _with_own_plant(scenario, item.split("=", 1)[0].strip())
     return typed_yaml.apply_dotted_override(
         scenario, item, label, schema=Scenario, error=ScenarioError, hook=_old_forms
     )
@@ -160,9 +201,9 @@ def apply_overrides(scenario: Scenario, overrides: list[str], source: str = "--s
     replaces it whole: the fields given plus the tag's defaults, whether or
     not the tag is the current mechanism's.
     """
-    return typed_yaml.apply_dotted_overrides(
-        scenario, overrides, source, schema=Scenario, error=ScenarioError, hook=_old_forms
-    )
+    for item in overrides:
+        _key, scenario = _apply_override(item, f"{source} {item}", scenario)
+    return scenario
 
 
 def _source_of(field_name: str | None, path: str, overrides: list[tuple[str, str]]) -> str:
