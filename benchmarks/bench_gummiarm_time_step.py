@@ -1,20 +1,25 @@
-"""Choose the GummiArm's plant time step: saw at 0.3 Hz at several steps and compare.
+"""Choose the GummiArm's plant settings: saw at 0.3 Hz at several steps and compare.
 
-For each plant step (1, 2, 4 ms) the arm saws for 10 s (SO(2) CPG at 0.3 Hz,
+For each plant setting (step, contact approximation, sampled outputs; default
+:data:`SETTINGS`: 1, 2, 1/240, 4 and 1/120 ms, ``lagged`` and ``sap``, sampled
+outputs off, and today's 2 ms ``lagged`` sampled) the arm saws for 10 s (SO(2) CPG at 0.3 Hz,
 shoulder pitch = −0.5·o0/0.198, elbow = +0.5·o0/0.198, default co-contraction
 0.5) and the forearm is then held for 3 s (two points, 5000 N/m each).
 Printed: mean tracking error |target − q| over shoulder pitch and elbow before
-and during the block (rad), the ratio, the real-time factor, and whether the
-free tracking error stays within 5 % of the 1 ms run.
+and during the block (rad), the ratio, the CPU seconds and their ratio to
+today's setting in the same run, and whether the free and the blocked
+tracking errors stay within 5 % of the 1 ms run.
 
-Usage: ``python benchmarks/bench_gummiarm_time_step.py``
+Usage: ``python benchmarks/bench_gummiarm_time_step.py [--settings 2:lagged:on 1/240:sap:off ...]``
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
+import time_step  # sibling benchmark script: the plant settings
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
@@ -24,14 +29,25 @@ from morf_drake.robots.perturbations import BodyHold, connect_spatial_forces
 from morf_drake.systems.so2 import SO2Oscillator
 from morf_drake.timing import hz_to_phi
 
-STEPS = (1e-3, 2e-3, 4e-3)
+Setting = time_step.Setting
+TODAY = Setting(2e-3)
+SETTINGS = (
+    Setting(1e-3),
+    TODAY,
+    *(Setting(h, a, False) for h in (2e-3, 1 / 240, 4e-3, 1 / 120) for a in ("lagged", "sap")),
+)
 BLOCK = (10.0, 13.0)
 JOINTS = [GUMMIARM_JOINT_NAMES.index(j) for j in ("shoulder_pitch", "elbow")]
 
 
-def run(time_step: float):
+def run(setting: Setting):
     builder = DiagramBuilder()
-    h = add_gummiarm(builder, GummiArmOptions(time_step=time_step))
+    options = GummiArmOptions(
+        time_step=setting.step,
+        contact_approximation=setting.approximation,
+        use_sampled_output_ports=setting.sampled,
+    )
+    h = add_gummiarm(builder, options)
     cpg = builder.AddSystem(SO2Oscillator(phi=hz_to_phi(0.3)))
     gain = np.zeros((7, 2))
     gain[JOINTS[0], 0], gain[JOINTS[1], 0] = -0.5 / 0.198, 0.5 / 0.198
@@ -49,28 +65,36 @@ def run(time_step: float):
     log_q = LogVectorOutput(h.joint_positions, builder, 1 / 60)
     log_t = LogVectorOutput(pattern.get_output_port(), builder, 1 / 60)
     sim = Simulator(builder.Build())
-    wall = time.perf_counter()
+    cpu = time.process_time()
     sim.AdvanceTo(BLOCK[1])
-    rtf = BLOCK[1] / (time.perf_counter() - wall)
+    cpu = time.process_time() - cpu
     ctx = sim.get_context()
     t = log_q.FindLog(ctx).sample_times()
     q, target = log_q.FindLog(ctx).data().T, log_t.FindLog(ctx).data().T
     err = np.mean(np.abs(q[:, JOINTS] - target[:, JOINTS]), axis=1)
     free = (t >= BLOCK[0] - 2 / 0.3) & (t < BLOCK[0])
     held = (t >= BLOCK[0] + 0.5) & (t < BLOCK[1])
-    return err[free].mean(), err[held].mean(), rtf
+    return err[free].mean(), err[held].mean(), cpu
 
 
-def main():
-    print("step(ms)  err free  err blocked  ratio   RTF  within 5 %")
-    ref = None
-    for step in STEPS:
-        free, held, rtf = run(step)
-        ref = free if ref is None else ref
-        ok = abs(free / ref - 1) <= 0.05
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--settings", nargs="*", type=Setting.parse, default=list(SETTINGS))
+    args = parser.parse_args(argv)
+    settings = list(dict.fromkeys([Setting(1e-3), TODAY, *args.settings]))
+    print("| setting | err free | err blocked | ratio | CPU (s) | CPU / today | within 5 % |")
+    print("|---|---|---|---|---|---|---|")
+    ref = today = None
+    for setting in settings:
+        free, held, cpu = run(setting)
+        ref = (free, held) if ref is None else ref
+        today = cpu if setting == TODAY else today
+        ok = abs(free / ref[0] - 1) <= 0.05 and abs(held / ref[1] - 1) <= 0.05
+        ratio = f"{cpu / today:.2f}" if today else ""
         print(
-            f"{step * 1e3:8.2f}  {free:8.4f}  {held:11.4f}  {held / free:5.1f}  {rtf:4.1f}  "
-            f"{'yes' if ok else 'no'}"
+            f"| {setting.label} | {free:.4f} | {held:.4f} | {held / free:.1f} | {cpu:.2f} | "
+            f"{ratio} | {'yes' if ok else 'no'} |",
+            flush=True,
         )
 
 

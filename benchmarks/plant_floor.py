@@ -3,7 +3,7 @@
     morf-drake bench plant_floor [--duration 10] [--reps 30] [--steps 0.004 0.0166...]
         [--controllers NAME ...] [--layers fused python cxx] [--isolate] [--instructions]
 
-Variants, per plant step (default 4 ms and 16.7 ms, the steps with targets):
+Variants, per plant step (default MORF's default step and 16.7 ms, the steps with targets):
 
 * ``floor``: MORF walking (``add_morf``: the plant and the servo model) with
   its CPG tripod gait precomputed in numpy at 60 Hz and replayed through a
@@ -12,6 +12,10 @@ Variants, per plant step (default 4 ms and 16.7 ms, the steps with targets):
 * ``floor (again)``: the same Diagram built a second time and measured as a
   variant of its own: its ratio to ``floor`` (the A/A ratio) is 1 but for the
   measurement's error, so it shows the resolution of every other ratio;
+* ``floor (4 ms lagged, sampled)`` (at MORF's default step only): the same
+  Diagram with the plant configuration MORF had before its plant settings
+  were chosen by measurement (:data:`FORMER_PLANT`); ``floor`` / it is the
+  new default's gain (target <= 0.80, printed with the targets);
 * ``builtin_pd``: the same model, same step, with Drake's built-in joint PD
   (``PdControllerGains`` with the servo's K_p at the nominal supply, effort
   limit as ``configure_servo_joints`` sets it) instead of the servo model,
@@ -90,6 +94,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from morf_drake.robots.morf import DEFAULT_TIME_STEP as MORF_TIME_STEP
 from morf_drake.timing import CONTROL_PERIOD
 
 STEPS = (1e-3, 4e-3, 8e-3, 1 / 60)
@@ -131,14 +136,32 @@ def _targets_source(builder, times, q, rows: int | None = None):
     return src.get_output_port()
 
 
-def build_floor(time_step: float, times, q):
-    """(diagram, initialiser) of the floor: add_morf driven by the replayed targets."""
+#: The plant configuration MORF's floor had before the plant-settings study
+#: (4 ms, point contact, ``lagged``, sampled output ports): the ``floor (4 ms
+#: lagged, sampled)`` variant, the denominator of the new floor's target.
+FORMER_PLANT = {
+    "time_step": 4e-3,
+    "contact_model": "point",
+    "discrete_contact_approximation": "lagged",
+    "use_sampled_output_ports": True,
+}
+#: The former floor's variant label and the new floor's target against it.
+FORMER_FLOOR = "floor (4 ms lagged, sampled)"
+FORMER_FLOOR_TARGET = 0.80
+
+
+def build_floor(time_step: float, times, q, plant_config=None):
+    """(diagram, initialiser) of the floor: add_morf driven by the replayed targets.
+
+    ``plant_config``: a ``MultibodyPlantConfig`` instead of MORF's own (then
+    its own step, not ``time_step``).
+    """
     from morf_drake.robots import registry
     from morf_drake.scenario import RobotConfig
 
     builder = DiagramBuilder()
     cfg = RobotConfig(name="morf", time_step=time_step)
-    robot = registry.add_robot(builder, cfg)
+    robot = registry.add_robot(builder, cfg, plant_config)
     builder.Connect(_targets_source(builder, times, q), robot.joint_targets)
     supply = builder.AddSystem(ConstantVectorSource([registry.nominal_voltage(robot)]))
     builder.Connect(supply.get_output_port(), robot.supply_voltage)
@@ -320,8 +343,8 @@ def plant_run(diagram, init, duration: float):
 #: Scenarios with the CPG-RBF network (``--layers`` adds rows built with other layers).
 CPG_RBF_SCENARIOS = ("morf_reference_policy",)
 
-#: Plant steps measured by default: the steps with targets.
-DEFAULT_STEPS = (4e-3, 1 / 60)
+#: Plant steps measured by default: the steps with targets (MORF's default and 1/60 s).
+DEFAULT_STEPS = (MORF_TIME_STEP, 1 / 60)
 #: Rounds by default (about 12 min for the default steps, every controller and
 #: ``--layers python cxx`` on the quiet reference machine).
 DEFAULT_REPS = 30
@@ -354,6 +377,8 @@ def variants(step: float, controllers, layers=()) -> list[Variant]:
         Variant(AGAIN, "floor", step),
         Variant("builtin_pd", "builtin_pd", step),
     ]
+    if abs(step - MORF_TIME_STEP) < 1e-12:
+        out.insert(2, Variant(FORMER_FLOOR, "former_floor", step))
     for name in controllers:
         out.append(Variant(name, "scenario", step, name))
         if name in CPG_RBF_SCENARIOS:
@@ -377,6 +402,12 @@ def make_run(v: Variant, duration: float, table: dict | None = None):
         times, q = _gait(duration)
         build = build_floor if v.kind == "floor" else build_builtin_pd
         return plant_run(*build(v.step, times, q), duration), ""
+    if v.kind == "former_floor":
+        from pydrake.multibody.plant import MultibodyPlantConfig
+
+        times, q = _gait(duration)
+        former = MultibodyPlantConfig(**FORMER_PLANT)
+        return plant_run(*build_floor(v.step, times, q, former), duration), ""
     if v.kind == "scenario":
         return build_controller(v.scenario, v.step, duration, v.layers)
     if v.kind == "replay":
@@ -609,6 +640,10 @@ def _summarise(h, samples, skipped, duration, rng, estimator: str = "min") -> di
         floor["cpu_ratio_to_builtin_pd"] = s["ratio"]
         floor["cpu_ratio_to_builtin_pd_spread"] = s
         floor["wall_ratio_to_builtin_pd"] = floor["wall"] / row["builtin_pd"]["wall"]
+    if FORMER_FLOOR in row:
+        s = spread("floor", FORMER_FLOOR)
+        floor["cpu_ratio_to_former_floor"] = s["ratio"]
+        floor["cpu_ratio_to_former_floor_spread"] = s
     if AGAIN in row:  # the A/A ratio by every estimator
         row[AGAIN]["a_a"] = {how: spread(AGAIN, "floor", how=how) for how in harness.ESTIMATORS}
     for r in row.values():
@@ -731,7 +766,7 @@ def _instruction_ratios(results: dict, counts: dict, duration: float) -> None:
 
 
 #: The targets (issue: each bundled controller / floor, whole run, CPU time).
-TARGETS = {4e-3: 1.10, 1 / 60: 1.25}
+TARGETS = {MORF_TIME_STEP: 1.10, 1 / 60: 1.25}
 #: The servo target: floor / builtin_pd.
 SERVO_TARGET = 1.15
 
@@ -823,6 +858,12 @@ def print_table(results: dict) -> None:
                 f"| {label} | {name} | {fmt_spread(s_floor)} | {fmt_spread(s_own)} | "
                 f"{target:.2f} | "
                 f"{met(s_own, target)} | {met(s_floor, target)} |"
+            )
+        s = runs["floor"].get("cpu_ratio_to_former_floor_spread")
+        if s is not None:
+            print(
+                f"| {label} | floor / {FORMER_FLOOR} | {fmt_spread(s)} | | "
+                f"{FORMER_FLOOR_TARGET:.2f} | {met(s, FORMER_FLOOR_TARGET)} | |"
             )
         s = runs["floor"].get("cpu_ratio_to_builtin_pd_spread")
         if s is not None:

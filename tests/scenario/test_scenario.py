@@ -75,7 +75,11 @@ def test_dump_states_the_values_used_and_reloads_exactly(scenario_file, tmp_path
     dump_scenario(s, out)
     again = load_scenario(out)
     again.base_dir = s.base_dir
-    assert again == resolve_defaults(s)
+    used = resolve_defaults(s)
+    # Drake's config structs compare by identity: the plant config by its fields.
+    assert repr(again.robot.plant) == repr(used.robot.plant)
+    again.robot.plant = used.robot.plant
+    assert again == used
     assert dump_scenario(again) == text
 
 
