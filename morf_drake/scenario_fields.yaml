@@ -49,7 +49,7 @@ robot.terrain:
   choices: TERRAINS
 robot.plant:
   unit: ""
-  doc: "Drake's MultibodyPlantConfig of the robot's plant (null: the robot's own; fields left out take Drake's defaults); robot.time_step, when set, takes precedence over its time_step, which must be in [1e-5, 1/60] s"
+  doc: "Drake's MultibodyPlantConfig of the robot's plant (null: the robot's own); a field left out, in the file or by a dotted robot.plant.X override, keeps the robot's own value (MORF: its step, point contact, its contact approximation and output sampling), not Drake's default; robot.time_step, when set, takes precedence over its time_step, which must be in [1e-5, 1/60] s; the resolved scenario.yaml writes every field used"
 controller.pattern:
   unit: ""
   doc: 'cpg: the robot''s CPG gait (morf_drake.robots.gaits); cpg_rbf: RBF premotor + motor layer'

@@ -73,11 +73,16 @@ class RobotConfig:
     ``on_stand``: body held in the air (legs free).
     ``middle_legs_lifted``: MORF-D (SPEC 3.1).
     ``plant``: Drake's ``MultibodyPlantConfig`` for the robot's plant
-    (contact model, discrete contact approximation, penetration allowance,
-    …); ``None``: the robot's own (MORF: point contact, SAP lagged). Its
+    (contact model, discrete contact approximation, output sampling,
+    penetration allowance, …); ``None``: the robot's own
+    (``morf_drake.robots.registry.own_plant_config``). Read from YAML (a
+    file's ``robot.plant`` mapping or a dotted ``robot.plant.X=`` override),
+    a field left out keeps the robot's own value, not Drake's default (so
+    ``robot.plant`` without a ``time_step`` keeps the robot's step). Its
     ``time_step`` applies when ``robot.time_step`` is ``None``; a
     ``robot.time_step`` that is set takes precedence. The step must be in
-    [1e-5, 1/60] s either way (the plant stays discrete).
+    [1e-5, 1/60] s either way (the plant stays discrete). The resolved
+    scenario states every field used.
     """
 
     name: str = "morf"
