@@ -4,7 +4,8 @@ A *setting* is a plant step, a discrete contact approximation (``lagged``,
 ``sap``, ``similar``) and whether the plant's output ports are sampled
 (``use_sampled_output_ports``). For each setting (``--settings``, default
 :data:`SETTINGS`: 1, 1/240, 4, 1/120, 8 and 1/90 ms, each ``lagged`` and
-``sap``, sampled outputs on and off) MORF walks for 10 s (body held by a
+``sap`` with sampled outputs off, beside the 1 ms reference and today's
+default, both sampled) MORF walks for 10 s (body held by a
 spring-damper during the first 1 s, metrics over the remaining 9 s) with the
 reference learned base gait (``RL_job_base.json`` through SO(2) → RbfLayer →
 MotorLayer, φ = 0.015π) when the reference folder is present, else with a
@@ -42,6 +43,7 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import random
 import time
 from pathlib import Path
@@ -96,6 +98,12 @@ class Setting:
         sampled = (parts[2] if len(parts) > 2 else "on") in ("on", "true", "yes")
         return cls(h, approx, sampled)
 
+    @classmethod
+    def parse_exact(cls, text: str) -> Setting:
+        """``STEP_S:APPROX:on|off`` with the step in seconds (``repr`` of a float)."""
+        step, approx, sampled = text.split(":")
+        return cls(float(step), approx, sampled == "on")
+
     def options(self, **kwargs) -> MorfOptions:
         return MorfOptions(
             time_step=self.step,
@@ -109,10 +117,9 @@ class Setting:
 TODAY = Setting(4e-3, "lagged", True)
 REFERENCE = Setting(1e-3, "lagged", True)
 SETTINGS = tuple(
-    Setting(h, a, s)
+    Setting(h, a, False)
     for h in (1e-3, 1 / 240, 4e-3, 1 / 120, 8e-3, 1 / 90)
     for a in ("lagged", "sap")
-    for s in (True, False)
 )
 
 
@@ -242,15 +249,18 @@ def study(
         rng.shuffle(order)
         for s in order:
             cpu[s].append(walk(s, duration, gait)["cpu"])
-    knees = {}
+    knees: dict = {}
     if knee:
+        # On the stand nothing touches: the contact approximation and the sampling
+        # cannot change the motion. The knee is swept once per step, and once more
+        # with `sap` at today's step to show it.
+        by_step: dict = {}
         for s in settings:
-            same = next((k for k in knees if k.step == s.step), None)
-            # On the stand nothing touches: the approximation and the sampling cannot
-            # change the motion, checked once per step (the first setting of the step).
-            knees[s] = knees[same] if same is not None and s.approximation != "sap" else None
-            if knees[s] is None:
-                knees[s] = stand_knee(s)
+            if s.step not in by_step:
+                by_step[s.step] = stand_knee(Setting(s.step))
+            knees[s] = by_step[s.step]
+        check = Setting(TODAY.step, "sap", False)
+        knees["sap check"] = (stand_knee(check), by_step[TODAY.step])
     base = min(cpu[TODAY])
     ref = rows[REFERENCE]
     out = []
@@ -276,6 +286,7 @@ def study(
         "tolerance": TOLERANCE,
         "knee_tolerance": KNEE_TOLERANCE,
         "rows": out,
+        "knee_sap_check": knees.get("sap check"),
     }
 
 
@@ -298,6 +309,9 @@ def print_study(res: dict) -> None:
             f"{100 * rel['cot']:+.1f} % | {r['knee']:.3f} | {r['knee_diff']:+.3f} | "
             f"{r['cpu_min']:.2f} | {r['cpu_ratio']:.2f} | {'yes' if r['within'] else 'no'} |"
         )
+    if res.get("knee_sap_check"):
+        sap, lagged = res["knee_sap_check"]
+        print(f"E2 knee at {TODAY.step * 1e3:g} ms: sap unsampled {sap:.4f}, lagged {lagged:.4f}")
     ok = [r for r in res["rows"] if r["within"]]
     if ok:
         best = min(ok, key=lambda r: r["cpu_ratio"])
@@ -305,6 +319,57 @@ def print_study(res: dict) -> None:
             f"cheapest setting within {TOLERANCE:.0%} (knee {KNEE_TOLERANCE}) of the reference: "
             f"{best['label']} (CPU {best['cpu_ratio']:.2f} x today's)"
         )
+
+
+def _setting_text(s: Setting) -> str:
+    return f"{s.step!r}:{s.approximation}:{'on' if s.sampled else 'off'}"
+
+
+def count_instructions(settings, duration: float, gait: str, jobs: int = 2) -> dict:
+    """{setting label: instructions inside ``AdvanceTo``} of one walk per setting (callgrind).
+
+    Each walk runs in a subprocess under ``valgrind --tool=callgrind`` with
+    the instrumentation switched on after the build (``callgrind_control``),
+    counting only ``Simulator::AdvanceTo``: deterministic and independent of
+    the machine's load (``plant_floor``'s command line).
+    """
+    import concurrent.futures
+    import subprocess
+    import sys
+    import tempfile
+
+    import plant_floor  # sibling benchmark script (the callgrind command line)
+
+    settings = list(dict.fromkeys([TODAY, *settings]))
+    with tempfile.TemporaryDirectory() as folder:
+
+        def count(item):
+            i, s = item
+            cg = Path(folder) / f"callgrind {i}.out"
+            cmd = plant_floor.callgrind_command(cg)
+            cmd.insert(2, "--instr-atstart=no")
+            cmd += [sys.executable, str(Path(__file__).resolve()), "--callgrind-worker"]
+            cmd += [_setting_text(s), "--duration", repr(duration), "--gait", gait]
+            env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+            done = subprocess.run(cmd, capture_output=True, text=True, check=False, env=env)
+            if done.returncode != 0 or not cg.exists():
+                tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+                raise RuntimeError(f"callgrind walk of {s.label} failed: {tail}")
+            return s.label, plant_floor.callgrind_total(cg)
+
+        with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            return dict(pool.map(count, enumerate(settings)))
+
+
+def callgrind_worker(setting: Setting, duration: float, gait: str) -> None:
+    """Build one walk, switch callgrind's instrumentation on, advance (under callgrind)."""
+    import subprocess
+
+    sim, _, _, _ = build_walk(setting, duration, gait)
+    sim.Initialize()
+    subprocess.run(["callgrind_control", "-i", "on", str(os.getpid())], check=True,
+                   capture_output=True)  # fmt: skip
+    sim.AdvanceTo(duration)
 
 
 def reference_theta(task) -> tuple[np.ndarray, str]:
@@ -406,7 +471,29 @@ def main(argv=None) -> None:
     parser.add_argument("--approximation", default="", help="--rollouts: contact approximation")
     parser.add_argument("--sampled", choices=("", "on", "off"), default="", help="--rollouts")
     parser.add_argument("--rollout-tolerance", type=float, default=ROLLOUT_TOLERANCE)
+    parser.add_argument(
+        "--instructions",
+        action="store_true",
+        help="count the instructions inside AdvanceTo of one walk per setting (callgrind)",
+    )
+    parser.add_argument("--instructions-jobs", type=int, default=2)
+    parser.add_argument("--callgrind-worker", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.callgrind_worker:
+        callgrind_worker(Setting.parse_exact(args.callgrind_worker), args.duration, args.gait)
+        return
+    if args.instructions:
+        jobs = args.instructions_jobs
+        counts = count_instructions(args.settings, args.duration, args.gait, jobs)
+        base = counts[TODAY.label]
+        print(f"instructions inside AdvanceTo, {args.duration:g} s walk ({args.gait} gait)")
+        print("| setting | instructions (G) | / today |")
+        print("|---|---|---|")
+        for label, n in counts.items():
+            print(f"| {label} | {n / 1e9:.3f} | {n / base:.3f} |")
+        if args.json:
+            Path(args.json).write_text(json.dumps(counts, indent=1) + "\n", encoding="utf-8")
+        return
     if args.rollouts:
         plant = []
         if args.approximation:

@@ -183,7 +183,7 @@ def test_harness_measure_interleaves_rounds_and_prints_ranges_and_the_a_a_row(ca
 
 def test_plant_floor_variants_pair_each_controller_with_its_replay():
     pf = load("plant_floor")
-    labels = [v.label for v in pf.variants(0.004, ["morf_reference_policy"], ["cxx"])]
+    labels = [v.label for v in pf.variants(1 / 60, ["morf_reference_policy"], ["cxx"])]
     assert labels == [
         "floor",
         "floor (again)",
@@ -192,8 +192,11 @@ def test_plant_floor_variants_pair_each_controller_with_its_replay():
         "morf_reference_policy [cxx layers]",
         "morf_reference_policy replay",
     ]
-    v = pf.variants(0.004, ["quickstart"])[3]
+    v = pf.variants(1 / 60, ["quickstart"])[3]
     assert pf.Variant.from_json(v.to_json()) == v
+    # At MORF's default step the floor with the former plant settings is measured too.
+    at_default = pf.variants(pf.MORF_TIME_STEP, [])
+    assert [v.kind for v in at_default] == ["floor", "floor", "former_floor", "builtin_pd"]
 
 
 def test_isolated_worker_runs_its_variant_in_another_process(tmp_path):
