@@ -23,7 +23,7 @@ within 5 %).
 
 Usage::
 
-    python benchmarks/learning.py [--iterations 100] [--workers 1,2] [--step 0.0111]
+    python benchmarks/learning.py [--iterations 100] [--workers 1,2] [--step 0.00833]
         [--step-check | --step-check-only] [--policy POLICY.json] [--out results/bench]
 """
 
@@ -42,12 +42,12 @@ import time_step
 from morf_drake.learning.task import load_task, rollout_scenario
 from morf_drake.learning.train import learn
 
-#: Plant step of the timed runs, the bundled task's: 1/90 s, the largest step
-#: ``benchmarks/time_step.py`` keeps within 5 % of 1 ms both open loop (speed,
-#: BC tracking error, CoT) and on learning roll-outs (distance and reward of
-#: the reference and a learned policy, ``--rollouts``); 540 plant steps per
-#: 6 s roll-out against 750 at 8 ms (docs/performance.md).
-LEARNING_STEP = 1 / 90
+#: Plant step of the timed runs, the bundled task's: 1/120 s, the largest step
+#: dividing the controller period that ``benchmarks/time_step.py --rollouts``
+#: keeps within 2 % of 1 ms on learning roll-outs (distance and reward of the
+#: reference and a learned policy); 720 plant steps per 6 s roll-out, and the
+#: controller's ticks fall on plant steps (docs/performance.md).
+LEARNING_STEP = 1 / 120
 
 
 def _reference_theta(task) -> tuple[np.ndarray, str]:
@@ -163,7 +163,7 @@ def main(argv=None) -> None:
         "--step",
         type=float,
         default=LEARNING_STEP,
-        help="plant step for the runs (s; default 1/90, the bundled task's)",
+        help="plant step for the runs (s; default 1/120, the bundled task's)",
     )
     p.add_argument("--step-check", action="store_true", help="first compare plant steps")
     p.add_argument("--policy", default="", help="step-check this (indirect) policy file instead")

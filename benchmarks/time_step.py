@@ -3,7 +3,7 @@
 A *setting* is a plant step, a discrete contact approximation (``lagged``,
 ``sap``, ``similar``) and whether the plant's output ports are sampled
 (``use_sampled_output_ports``). For each setting (``--settings``, default
-:data:`SETTINGS`: 1, 1/240, 4, 1/120, 8 and 1/90 ms, each ``lagged`` and
+:data:`SETTINGS`: 1 ms, 1/240 s, 4 ms, 1/120 s, 8 ms and 1/90 s, each ``lagged`` and
 ``sap`` with sampled outputs off, beside the 1 ms reference and today's
 default, both sampled) MORF walks for 10 s (body held by a
 spring-damper during the first 1 s, metrics over the remaining 9 s) with the

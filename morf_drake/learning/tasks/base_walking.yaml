@@ -13,11 +13,13 @@ rollout:
   hold_time: 1.0
   warmup_steps: 300
   phi: 0.0471238898038469
-  # Plant step 1/90 s: the largest that benchmarks/time_step.py keeps within
-  # 5 % of a 1 ms run, open loop and on learning roll-outs (distance and
-  # reward); a --set "rollout.set=[...]" replaces this list (so give the step
-  # again there, or the robot's default 4 ms applies).
-  set: ["robot.time_step=0.011111111111111112"]
+  # Plant step 1/120 s: the largest step dividing the controller period whose
+  # learning roll-outs stay within 2 % of a 1 ms run in distance and reward
+  # for the reference and the bundled learned policy
+  # (`python benchmarks/time_step.py --rollouts`; 1/90 s: -2.2 % reward); the
+  # robot's own contact settings apply. A --set "rollout.set=[...]" replaces
+  # this list (so give the step again there, or the robot's default applies).
+  set: ["robot.time_step=0.008333333333333333"]
 pibb:
   iterations: 100
   rollouts: 8

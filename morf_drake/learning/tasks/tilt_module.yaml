@@ -12,7 +12,8 @@ rollout:
   duration: 6.0
   hold_time: 1.0
   phi: 0.0471238898038469
-  set: [robot.time_step=0.008]
+  # Plant step 1/120 s, as base_walking (benchmarks/time_step.py --rollouts).
+  set: [robot.time_step=0.008333333333333333]
 pibb:
   iterations: 30
   rollouts: 8
