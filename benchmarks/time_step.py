@@ -367,8 +367,15 @@ def callgrind_worker(setting: Setting, duration: float, gait: str) -> None:
 
     sim, _, _, _ = build_walk(setting, duration, gait)
     sim.Initialize()
-    subprocess.run(["callgrind_control", "-i", "on", str(os.getpid())], check=True,
-                   capture_output=True)  # fmt: skip
+    for _ in range(20):  # callgrind_control can miss a process on a loaded machine
+        done = subprocess.run(
+            ["callgrind_control", "-i", "on", str(os.getpid())], capture_output=True, check=False
+        )
+        if done.returncode == 0:
+            break
+        time.sleep(1.0)
+    else:
+        raise SystemExit("callgrind_control could not switch the instrumentation on")
     sim.AdvanceTo(duration)
 
 

@@ -93,14 +93,16 @@ MORF_D_LEGS: tuple[int, ...] = (1, 4)
 CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
 MASS_DISTRIBUTIONS = ("body", "uniform")
 
-#: Default plant step (s): the largest step whose walking speed, BC tracking
-#: error and CoT stay within 5 % of a 1 ms run (benchmarks/time_step.py,
-#: table in docs/robots.md).
-DEFAULT_TIME_STEP = 0.004
-#: Default discrete contact approximation and output sampling of MORF's plant
-#: (the time-step study, benchmarks/time_step.py, docs/performance.md).
+#: Default plant settings, the cheapest whose walking distance, BC tracking
+#: error and CoT stay within 5 % of a 1 ms ``lagged`` run and the E2 knee
+#: within 0.02 (benchmarks/time_step.py, docs/performance.md): a step of
+#: 1/240 s (four per controller period, so that the controller's ticks fall
+#: on plant steps), SAP's ``lagged`` approximation (``sap`` ignores the
+#: Hunt–Crossley dissipation of morf.sdf and moves the CoT by 6–7 %), and
+#: output ports computed when read rather than sampled at every step.
+DEFAULT_TIME_STEP = 1 / 240
 DEFAULT_CONTACT_APPROXIMATION = "lagged"
-DEFAULT_USE_SAMPLED_OUTPUT_PORTS = True
+DEFAULT_USE_SAMPLED_OUTPUT_PORTS = False
 #: The physical robot's mass (kg), that of ``morf.sdf``.
 DEFAULT_TOTAL_MASS = 4.2
 #: Contact materials of the reference scene (written into ``morf.sdf`` too):
@@ -127,7 +129,8 @@ class MorfOptions:
         contact_approximation: SAP approximation: "lagged" (default), "similar", "sap".
         use_sampled_output_ports: the plant's output ports report the values
             sampled at the last step (Drake's default, True) or are computed
-            from the current state when read (False: no per-step sampling).
+            from the current state when read (False, the default: no per-step
+            sampling; contact results are then those of the current state).
         on_stand: weld the body in the air at ``stand_height`` (legs free).
         stand_height: body origin height on the stand (m).
         morf_d: MORF-D, middle legs (1, 4) held in ``MORF_D_LIFTED_POSTURE``

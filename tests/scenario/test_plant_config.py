@@ -44,9 +44,11 @@ def test_robot_time_step_takes_precedence_over_the_plant_config():
 
 def test_without_plant_config_the_robot_default_is_used():
     built = _build("on_stand: false")
-    assert built.robot.plant.time_step() == 0.004
+    own = MorfOptions()
+    assert built.robot.plant.time_step() == own.time_step
     approx = built.robot.plant.get_discrete_contact_approximation()
-    assert approx == DiscreteContactApproximation.kLagged
+    assert approx.name == "k" + own.contact_approximation.capitalize()
+    assert built.robot.plant.has_sampled_output_ports() is own.use_sampled_output_ports
 
 
 def test_written_plant_config_reloads_identically():

@@ -4,6 +4,7 @@ import math
 import pytest
 import yaml
 
+from morf_drake.robots.morf import MorfOptions
 from morf_drake.scenario import (
     Afdc,
     DualIntegralLearner,
@@ -67,7 +68,7 @@ def test_dump_states_the_values_used_and_reloads_exactly(scenario_file, tmp_path
     raw = yaml.safe_load(text.replace("!DualIntegralLearner", ""))
     # MORF's own supply and plant step, the paper5 set's bias, the identified delay.
     assert raw["robot"]["supply_voltage"] == 14.8
-    assert raw["robot"]["time_step"] == 0.004
+    assert raw["robot"]["time_step"] == MorfOptions().time_step
     assert raw["controller"]["adaptation"]["bias"] == 0.02
     assert raw["controller"]["tracking_error"]["forward_model_delay"] == 2
     assert "null" not in text and "-1" not in text
