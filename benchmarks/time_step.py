@@ -245,7 +245,8 @@ def study(
     cpu = {s: [rows[s]["cpu"]] for s in settings}
     rng = random.Random(seed)
     for _ in range(rounds - 1):
-        order = list(settings)
+        # The 1 ms reference's cost is not the question: it walks once.
+        order = [s for s in settings if s != REFERENCE]
         rng.shuffle(order)
         for s in order:
             cpu[s].append(walk(s, duration, gait)["cpu"])
@@ -268,6 +269,7 @@ def study(
         r = dict(rows[s])
         r.update(setting=dataclasses.asdict(s), label=s.label, cpu_min=min(cpu[s]))
         r["cpu_ratio"] = min(cpu[s]) / base
+        r["cpu_ratio_median"] = float(np.median(cpu[s]) / np.median(cpu[TODAY]))
         r["cpu_samples"] = cpu[s]
         r["rel"] = {k: r[k] / ref[k] - 1 for k in ("distance", "bc_error", "cot")}
         r["knee"] = knees.get(s, math.nan)
@@ -298,7 +300,7 @@ def print_study(res: dict) -> None:
     )
     print(
         "| setting | distance (m) | vs ref | BC error (rad) | vs ref | CoT | vs ref | "
-        "E2 knee φ | vs ref | CPU (s) | CPU / today | within |"
+        "E2 knee φ | vs ref | CPU (s) | CPU / today (min, median) | within |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in res["rows"]:
@@ -307,7 +309,8 @@ def print_study(res: dict) -> None:
             f"| {r['label']} | {r['distance']:.4f} | {100 * rel['distance']:+.1f} % | "
             f"{r['bc_error']:.4f} | {100 * rel['bc_error']:+.1f} % | {r['cot']:.3f} | "
             f"{100 * rel['cot']:+.1f} % | {r['knee']:.3f} | {r['knee_diff']:+.3f} | "
-            f"{r['cpu_min']:.2f} | {r['cpu_ratio']:.2f} | {'yes' if r['within'] else 'no'} |"
+            f"{r['cpu_min']:.2f} | {r['cpu_ratio']:.2f}, {r['cpu_ratio_median']:.2f} | "
+            f"{'yes' if r['within'] else 'no'} |"
         )
     if res.get("knee_sap_check"):
         sap, lagged = res["knee_sap_check"]
