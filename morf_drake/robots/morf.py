@@ -96,11 +96,13 @@ MASS_DISTRIBUTIONS = ("body", "uniform")
 #: Default plant settings, the cheapest whose walking distance, BC tracking
 #: error and CoT stay within 5 % of a 1 ms ``lagged`` run and the E2 knee
 #: within 0.02 (benchmarks/time_step.py, docs/performance.md): a step of
-#: 1/240 s (four per controller period, so that the controller's ticks fall
-#: on plant steps), SAP's ``lagged`` approximation (``sap`` ignores the
-#: Hunt–Crossley dissipation of morf.sdf and moves the CoT by 6–7 %), and
-#: output ports computed when read rather than sampled at every step.
-DEFAULT_TIME_STEP = 1 / 240
+#: 4 ms (1/240 s, whose steps the controller's ticks fall on, passes too at
+#: the same cost but delays each new target by one step: +4.3 % BC error and
+#: the E6 short variant's recovered φ 10.2 % off), SAP's ``lagged``
+#: approximation (``sap`` ignores the Hunt–Crossley dissipation of morf.sdf
+#: and moves the tripod's CoT by 6.6–6.9 %), and output ports computed when
+#: read rather than sampled at every step.
+DEFAULT_TIME_STEP = 0.004
 DEFAULT_CONTACT_APPROXIMATION = "lagged"
 DEFAULT_USE_SAMPLED_OUTPUT_PORTS = False
 #: The physical robot's mass (kg), that of ``morf.sdf``.
