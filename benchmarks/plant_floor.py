@@ -850,7 +850,7 @@ def print_table(results: dict) -> None:
         if target is None:
             continue
         for name, r in runs.items():
-            if name in ("floor", AGAIN, "builtin_pd") or name.endswith(" replay"):
+            if name in ("floor", AGAIN, FORMER_FLOOR, "builtin_pd") or name.endswith(" replay"):
                 continue
             s_floor = r["cpu_ratio_to_floor_total_spread"]
             s_own = r.get("cpu_ratio_to_replay_spread")
