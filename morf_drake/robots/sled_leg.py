@@ -55,13 +55,15 @@ silent:
   :meth:`SledLegHandles.set_initial_state` (a Context from
   ``CreateDefaultContext()`` holds the file's body mass).
 
-Plant settings by default: 4 ms, ``lagged``, output ports computed when
-read (not sampled), chosen by measurement
+Plant settings by default: 4 ms, ``lagged``, output ports sampled at
+every step (Drake's default), chosen by measurement
 (``benchmarks/bench_sled_leg_time_step.py``): walking speed and BC tracking
 error stay within 5 % of a 1 ms reference (≈ 2 % and 3.5 % measured), the
 frequency-response knee within 0.02 in φ, at about a quarter of the cost;
-1/240 s (ticks on plant steps) raises the light leg's BC error by 6 %, and
-``sap`` moves the heavy leg's knee by 0.056.
+1/240 s (ticks on plant steps) raises the light leg's BC error by 6 %,
+``sap`` moves the heavy leg's knee by 0.056, and with the output ports not
+sampled the bundled ``sled_light_dil`` run walks 8.7 % less far in 20 s
+(``benchmarks/compare_defaults.py``), beyond the 5 % tolerance.
 """
 
 from __future__ import annotations
@@ -165,7 +167,7 @@ class SledLegOptions:
     supply_voltage: float = 12.0
     on_stand: bool = False
     contact_approximation: str = "lagged"
-    use_sampled_output_ports: bool = False
+    use_sampled_output_ports: bool = True
     stand_clearance: float = 0.05
     servo: ServoSpec = field(default=MX_106)
     add_ground: bool = True
