@@ -144,9 +144,9 @@ def collect(out: Path, pythonpath: str, max_duration: float, only: list[str]) ->
             duration = min(_duration(path), max_duration)
             args = ["run", name, "--out", str(out / "runs" / name), "--no-progress"]
             args += ["--duration", f"{duration:g}"]
-            t0 = time.process_time()
+            t0 = time.perf_counter()
             rc = _cli(args, pythonpath, log)
-            cases[name] = {"args": args, "rc": rc, "wall": time.process_time() - t0}
+            cases[name] = {"args": args, "rc": rc, "wall_s": time.perf_counter() - t0}
             print(f"run {name} ({duration:g} s): exit {rc}", flush=True)
         for name, (study, sets) in SHORT_STUDIES.items():
             if only and name not in only:
