@@ -100,11 +100,14 @@ MASS_DISTRIBUTIONS = ("body", "uniform")
 #: the same cost but delays each new target by one step: +4.3 % BC error and
 #: the E6 short variant's recovered φ 10.2 % off), SAP's ``lagged``
 #: approximation (``sap`` ignores the Hunt–Crossley dissipation of morf.sdf
-#: and moves the tripod's CoT by 6.6–6.9 %), and output ports computed when
-#: read rather than sampled at every step.
+#: and moves the tripod's CoT by 6.6–6.9 %), and output ports sampled at every
+#: step (Drake's default): with them computed when read (0.86 × the CPU), a
+#: controller update that falls on a plant step reads the state before that
+#: step instead of after it, and the DL/DIL studies' adaptation metrics move
+#: beyond 5 % (E5's time to adapt, E6's final φ; benchmarks/compare_defaults.py).
 DEFAULT_TIME_STEP = 0.004
 DEFAULT_CONTACT_APPROXIMATION = "lagged"
-DEFAULT_USE_SAMPLED_OUTPUT_PORTS = False
+DEFAULT_USE_SAMPLED_OUTPUT_PORTS = True
 #: The physical robot's mass (kg), that of ``morf.sdf``.
 DEFAULT_TOTAL_MASS = 4.2
 #: Contact materials of the reference scene (written into ``morf.sdf`` too):
@@ -131,8 +134,8 @@ class MorfOptions:
         contact_approximation: SAP approximation: "lagged" (default), "similar", "sap".
         use_sampled_output_ports: the plant's output ports report the values
             sampled at the last step (Drake's default, True) or are computed
-            from the current state when read (False, the default: no per-step
-            sampling; contact results are then those of the current state).
+            from the current state when read (False: no per-step sampling;
+            contact results are then those of the current state).
         on_stand: weld the body in the air at ``stand_height`` (legs free).
         stand_height: body origin height on the stand (m).
         morf_d: MORF-D, middle legs (1, 4) held in ``MORF_D_LIFTED_POSTURE``
