@@ -42,13 +42,14 @@ Built in two steps around ``plant.Finalize()``: :func:`add_gummiarm_model`
 
 Tendon forces reach the plant through its ``applied_generalized_force``
 input, computed from the last plant state (explicit). Plant settings by
-default: a step of 1/240 s (four per controller period), ``lagged``, output
-ports computed when read (not sampled); the sawing tracking error, free and
-blocked, stays within 1 % of a 1 ms reference at 2 ms, 1/240 s and 4 ms, and
+default: 2 ms, ``lagged``, output ports sampled (Drake's default). The
+sawing tracking error, free and blocked, stays within 1 % of a 1 ms
+reference at 2 ms, 1/240 s and 4 ms, also with the outputs not sampled, and
 doubles when blocked at 1/120 s (``benchmarks/bench_gummiarm_time_step.py``);
-at 1/240 s the stiffest tendon mode (the hand about the wrist) has
-ω·h ≈ 0.94 at cc = 1 (0.45 at 2 ms), still inside the explicit coupling's
-stable range. The ``applied_spatial_force``
+but 1/240 s without sampling (0.38 × the CPU) moves the E7 short variant's
+tracking error and adapted φ by 14 % (``benchmarks/compare_defaults.py``),
+beyond the 5 % tolerance. 2 ms keeps the stiffest tendon mode (the hand
+about the wrist, ω·h ≈ 0.45 at cc = 1) far from the explicit-coupling limit. The ``applied_spatial_force``
 input stays free for perturbations (e.g. :class:`~morf_drake.robots.perturbations.BodyHold`
 on the ``forearm`` body to block the arm).
 """
@@ -144,7 +145,7 @@ class GummiArmOptions:
         model_name: name of the arm's model instance.
     """
 
-    time_step: float = 1 / 240
+    time_step: float = 2e-3
     co_contraction: float | Sequence[float] | Mapping[str, float] = 0.5
     tendon_stiffness: float | Sequence[float] | Mapping[str, float] = field(
         default_factory=lambda: dict(DEFAULT_TENDON_STIFFNESS)
@@ -157,7 +158,7 @@ class GummiArmOptions:
     servos: Mapping[str, ServoSpec] = field(default_factory=dict)
     model_name: str = "gummiarm"
     contact_approximation: str = "lagged"
-    use_sampled_output_ports: bool = False
+    use_sampled_output_ports: bool = True
 
     def validate(self) -> GummiArmOptions:
         check_positive("time_step", self.time_step)
