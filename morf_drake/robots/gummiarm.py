@@ -50,8 +50,9 @@ but 1/240 s without sampling (0.38 × the CPU) moves the E7 short variant's
 tracking error and adapted φ by 14 % (``benchmarks/compare_defaults.py``),
 beyond the 5 % tolerance. 2 ms keeps the stiffest tendon mode (the hand
 about the wrist, ω·h ≈ 0.45 at cc = 1) far from the explicit-coupling limit.
-The ``applied_spatial_force`` input stays free for perturbations (e.g. :class:`~morf_drake.robots.perturbations.BodyHold`
-on the ``forearm`` body to block the arm).
+The ``applied_spatial_force`` input stays free for perturbations (e.g.
+:class:`~morf_drake.robots.perturbations.BodyHold` on the ``forearm`` body to
+block the arm).
 """
 
 from __future__ import annotations
