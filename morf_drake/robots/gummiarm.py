@@ -41,13 +41,18 @@ Built in two steps around ``plant.Finalize()``: :func:`add_gummiarm_model`
 (command, servos, tendons, ports); :func:`add_gummiarm` composes them.
 
 Tendon forces reach the plant through its ``applied_generalized_force``
-input, computed from the last plant state (explicit). Time step: 2 ms by
-default; the sawing tracking error at 2 ms and 4 ms is within 1 % of a 1 ms
-reference (``benchmarks/bench_gummiarm_time_step.py``), and 2 ms keeps the
-stiffest tendon mode (the hand about the wrist, ω·h ≈ 0.45 at cc = 1) far
-from the explicit-coupling limit. The ``applied_spatial_force``
-input stays free for perturbations (e.g. :class:`~morf_drake.robots.perturbations.BodyHold`
-on the ``forearm`` body to block the arm).
+input, computed from the last plant state (explicit). Plant settings by
+default: 2 ms, ``lagged``, output ports sampled (Drake's default). The
+sawing tracking error, free and blocked, stays within 1 % of a 1 ms
+reference at 2 ms, 1/240 s and 4 ms, also with the outputs not sampled, and
+doubles when blocked at 1/120 s (``benchmarks/bench_gummiarm_time_step.py``);
+but 1/240 s without sampling (0.38 × the CPU) moves the E7 short variant's
+tracking error and adapted φ by 14 % (``benchmarks/compare_defaults.py``),
+beyond the 5 % tolerance. 2 ms keeps the stiffest tendon mode (the hand
+about the wrist, ω·h ≈ 0.45 at cc = 1) far from the explicit-coupling limit.
+The ``applied_spatial_force`` input stays free for perturbations (e.g.
+:class:`~morf_drake.robots.perturbations.BodyHold` on the ``forearm`` body to
+block the arm).
 """
 
 from __future__ import annotations
@@ -93,7 +98,12 @@ from morf_drake.robots.servo import (
     add_servos,
     configure_servo_joints,
 )
-from morf_drake.validation import check_nonnegative, check_positive, check_range
+from morf_drake.validation import (
+    check_choice,
+    check_nonnegative,
+    check_positive,
+    check_range,
+)
 
 #: The bodies of the arm's model instance with the default options, in plant order
 #: (``gummiarm.sdf``; a test checks the plant).
@@ -129,6 +139,10 @@ class GummiArmOptions:
             is unconnected.
         base_height: height of the base above the world origin (m).
         servos: servo type per joint name (overrides :data:`DEFAULT_SERVOS`).
+        contact_approximation: the plant's discrete contact approximation
+            ("lagged", "similar" or "sap").
+        use_sampled_output_ports: the plant's outputs sampled at each step
+            (Drake's default) or computed from the state when read (False).
         model_name: name of the arm's model instance.
     """
 
@@ -144,6 +158,8 @@ class GummiArmOptions:
     base_height: float = 0.4
     servos: Mapping[str, ServoSpec] = field(default_factory=dict)
     model_name: str = "gummiarm"
+    contact_approximation: str = "lagged"
+    use_sampled_output_ports: bool = True
 
     def validate(self) -> GummiArmOptions:
         check_positive("time_step", self.time_step)
@@ -155,6 +171,11 @@ class GummiArmOptions:
         check_positive("servo_range", self.servo_range)
         check_nonnegative("encoder_damping", self.encoder_damping)
         check_positive("supply_voltage", self.supply_voltage)
+        check_choice(
+            "contact_approximation", self.contact_approximation, ("lagged", "similar", "sap")
+        )
+        if not isinstance(self.use_sampled_output_ports, bool):
+            raise ValueError("use_sampled_output_ports must be True or False")
         check_range("base_height", self.base_height)
         self.servo_specs()
         if not self.model_name:
@@ -183,9 +204,11 @@ class GummiArmOptions:
         return specs
 
     def plant_config(self) -> MultibodyPlantConfig:
-        """The plant configuration the arm is tuned for (step, SAP lagged)."""
+        """The plant configuration the arm is tuned for (step, contact approximation, sampling)."""
         return MultibodyPlantConfig(
-            time_step=self.time_step, discrete_contact_approximation="lagged"
+            time_step=self.time_step,
+            discrete_contact_approximation=self.contact_approximation,
+            use_sampled_output_ports=self.use_sampled_output_ports,
         )
 
 

@@ -55,10 +55,15 @@ silent:
   :meth:`SledLegHandles.set_initial_state` (a Context from
   ``CreateDefaultContext()`` holds the file's body mass).
 
-Time step: 4 ms by default, chosen by measurement
+Plant settings by default: 4 ms, ``lagged``, output ports sampled at
+every step (Drake's default), chosen by measurement
 (``benchmarks/bench_sled_leg_time_step.py``): walking speed and BC tracking
 error stay within 5 % of a 1 ms reference (≈ 2 % and 3.5 % measured), the
-frequency-response knee within 0.02 in φ, at about a quarter of the cost.
+frequency-response knee within 0.02 in φ, at about a quarter of the cost;
+1/240 s (ticks on plant steps) raises the light leg's BC error by 6 %,
+``sap`` moves the heavy leg's knee by 0.056, and with the output ports not
+sampled the bundled ``sled_light_dil`` run walks 8.7 % less far in 20 s
+(``benchmarks/compare_defaults.py``), beyond the 5 % tolerance.
 """
 
 from __future__ import annotations
@@ -146,6 +151,10 @@ class SledLegOptions:
         servo: the servo type (default MX-106).
         add_ground: :func:`add_sled_leg` registers the floor (set False if the
             caller adds terrain).
+        contact_approximation: the plant's discrete contact approximation
+            ("lagged", "similar" or "sap").
+        use_sampled_output_ports: the plant's outputs sampled at each step
+            (Drake's default) or computed from the state when read (False).
         model_name: name of the model instance.
     """
 
@@ -157,6 +166,8 @@ class SledLegOptions:
     ground_friction: float = 1.0
     supply_voltage: float = 12.0
     on_stand: bool = False
+    contact_approximation: str = "lagged"
+    use_sampled_output_ports: bool = True
     stand_clearance: float = 0.05
     servo: ServoSpec = field(default=MX_106)
     add_ground: bool = True
@@ -175,6 +186,11 @@ class SledLegOptions:
         )  # fmt: skip
         check_positive("foot_friction", self.foot_friction)
         check_positive("supply_voltage", self.supply_voltage)
+        check_choice(
+            "contact_approximation", self.contact_approximation, ("lagged", "similar", "sap")
+        )
+        if not isinstance(self.use_sampled_output_ports, bool):
+            raise ValueError("use_sampled_output_ports must be True or False")
         check_nonnegative("stand_clearance", self.stand_clearance)
         if not isinstance(self.servo, ServoSpec):
             raise ValueError(f"servo must be a ServoSpec, got {type(self.servo).__name__}")
@@ -185,9 +201,11 @@ class SledLegOptions:
         return SLED_LEG_VARIANTS[self.variant]
 
     def plant_config(self) -> MultibodyPlantConfig:
-        """The plant configuration the sled legs are tuned for (step, SAP lagged)."""
+        """The plant configuration the sled legs are tuned for (step, approximation, sampling)."""
         return MultibodyPlantConfig(
-            time_step=self.time_step, discrete_contact_approximation="lagged"
+            time_step=self.time_step,
+            discrete_contact_approximation=self.contact_approximation,
+            use_sampled_output_ports=self.use_sampled_output_ports,
         )
 
     def ground_material(self) -> ContactMaterial:
