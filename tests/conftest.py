@@ -27,6 +27,31 @@ def reference():
     return ref
 
 
+#: Environment variable naming the system tools the test run must have
+#: (comma-separated: ``graphviz``, ``chromium``). ``.ci/run`` sets it to the
+#: tools it installed or found, so that a test needing one of them fails
+#: there instead of skipping; elsewhere a missing tool is a skip with a reason.
+REQUIRED_TOOLS_VARIABLE = "MORF_DRAKE_REQUIRE_TOOLS"
+
+
+def required_tools() -> set[str]:
+    """The tools :data:`REQUIRED_TOOLS_VARIABLE` names (lower case)."""
+    text = os.environ.get(REQUIRED_TOOLS_VARIABLE, "")
+    return {t.strip().lower() for t in text.split(",") if t.strip()}
+
+
+@pytest.fixture(scope="session")
+def missing_tool():
+    """``missing_tool(tool, reason)``: fail when the run requires ``tool``, else skip."""
+
+    def report(tool: str, reason: str):
+        if tool.lower() in required_tools():
+            pytest.fail(f"{reason}, but {REQUIRED_TOOLS_VARIABLE} requires {tool}")
+        pytest.skip(reason)
+
+    return report
+
+
 def _module_fixtures(item) -> bool:
     """Whether ``item`` uses a fixture of module scope defined in its own test module."""
     info = getattr(item, "_fixtureinfo", None)

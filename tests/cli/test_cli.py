@@ -136,11 +136,11 @@ def test_html_replay_is_written(tmp_path):
     assert len(text) > 100_000 and "meshcat" in text.lower()
 
 
-def test_diagram_svg(tmp_path):
+def test_diagram_svg(tmp_path, missing_tool):
     import shutil
 
     if shutil.which("dot") is None:
-        pytest.skip("Graphviz 'dot' is not installed (apt-get install graphviz)")
+        missing_tool("graphviz", "Graphviz 'dot' is not installed (apt-get install graphviz)")
     svg = tmp_path / "d.svg"
     assert main(["diagram", "quickstart", "--svg", str(svg)]) == 0
     text = svg.read_text()

@@ -155,3 +155,20 @@ def test_quadratic_near_the_optimum_reaches_the_noise_floor():
     # Exploration noise of σ ≈ 0.012 in 60 dimensions: a floor of about σ·√D·0.5.
     assert np.linalg.norm(opt.theta - c) < 0.3 * d0
     assert -np.sum((opt.best_theta - c) ** 2) > -0.1 * d0**2
+
+
+def test_h_2_weights_the_update_by_h_2():
+    """θ moves by Σ P_k ε_k with P_k ∝ exp(2 · normalised reward), not the default h = 10."""
+    opt = Pibb(np.zeros(3), PibbSettings(rollouts=4, h=2.0, sigma0=0.1, baseline=False), seed=5)
+    eps = opt.ask()
+    rewards = np.array([0.0, 1.0, 0.25, 0.5])
+    info = opt.tell(rewards)
+    s = np.exp(2.0 * np.array([0.0, 1.0, 0.25, 0.5]))
+    want = s / s.sum()
+    np.testing.assert_allclose(info["weights"], want, rtol=1e-12)
+    np.testing.assert_allclose(opt.theta, want @ eps, rtol=1e-12)
+    # The default h would weigh the best roll-out far more: the check can tell them apart.
+    s10 = np.exp(10.0 * np.array([0.0, 1.0, 0.25, 0.5]))
+    assert abs((s10 / s10.sum())[1] - want[1]) > 0.3
+    # A checkpoint keeps h.
+    assert Pibb.from_state(json.loads(json.dumps(opt.state_dict()))).settings.h == 2.0

@@ -77,6 +77,23 @@ def test_after_the_swap_the_motor_output_is_the_other_policys_exactly(runs):
     np.testing.assert_array_equal(swapped["cpg_o0"], only_b["cpg_o0"])
 
 
+def test_a_swap_between_the_1_s_chunks_takes_effect_at_its_own_time(policies, runs):
+    """A swap at 1.25 s (the run advances in 1 s chunks): B's targets from 1.25 s on, not 2 s."""
+    pa, pb = policies
+    only_a, only_b, _ = runs
+    late = 1.25  # a controller tick (75 steps), between the chunk ends (1 s, 1.5 s)
+    swapped = simulate(build_scenario(_scenario(pa, [(late, pb)], duration=1.5)))
+    t = swapped["time"]
+    n = len(t)
+    np.testing.assert_array_equal(t, only_b["time"][:n])
+    before, after = t < late - 1e-9, t > late + 1e-9
+    a, b = _targets(only_a)[:n], _targets(only_b)[:n]
+    np.testing.assert_array_equal(_targets(swapped)[before], a[before])
+    np.testing.assert_array_equal(_targets(swapped)[after], b[after])
+    # After 1.25 s the two policies' targets differ: the check can fail.
+    assert np.abs(a[after] - b[after]).max() > 1e-3
+
+
 def test_a_reused_runner_starts_again_from_the_first_policy(policies, runs):
     pa, pb = policies
     only_a, _, swapped = runs

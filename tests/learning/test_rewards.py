@@ -80,6 +80,24 @@ def test_instability_terms_and_cap():
     assert capped["instability_raw"] == pytest.approx(expected)
 
 
+def test_instability_of_a_yaw_trace_crossing_plus_minus_pi_is_small():
+    """A robot heading π that wobbles ±0.02 rad: its logged yaw wraps between ±π.
+
+    The yaw change is at most 0.04 rad, so the yaw term stays below 3 · 0.04;
+    the wrapped trace (jumps of 2π) would give 3 · ~π.
+    """
+    table = walking_table(heading=math.pi)
+    t = table["time"]
+    wobble = 0.02 * np.sin(2 * np.pi * 1.5 * t)
+    table["body_yaw"] = (math.pi + wobble + math.pi) % (2 * math.pi) - math.pi
+    assert table["body_yaw"].max() > 3.1 and table["body_yaw"].min() < -3.1
+    r = base_walking_reward(table, RewardSettings())
+    assert r["instability_raw"] < 3 * 0.04
+    assert r["distance"] == pytest.approx(
+        base_walking_reward(walking_table(heading=math.pi), RewardSettings())["distance"], abs=1e-3
+    )
+
+
 def test_height_error_counts_only_below_the_reference_clearance():
     s = RewardSettings()
     high = base_walking_reward(walking_table(z=s.body_rest_height + 0.03), s)

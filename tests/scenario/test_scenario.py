@@ -532,3 +532,30 @@ def test_the_schema_imports_no_wiring():
     loaded = eval(out.stdout)
     wiring = ("build", "simulation", "runner", "run", "policy", "learning", "study", "cli")
     assert not [m for m in loaded if m.split(".")[1] in wiring]
+
+
+def test_the_same_key_set_twice_takes_the_last_value(scenario_file):
+    """``--set k=a --set k=b``: b, whichever way the key is written (the CLI keeps the order)."""
+    from morf_drake.cli.main import make_parser
+
+    args = make_parser().parse_args(
+        ["run", str(scenario_file), "--out", "o", "--set", "controller.phi0=0.1"]
+        + ["--set", "controller.phi0=0.3"]
+    )
+    assert args.set == ["controller.phi0=0.1", "controller.phi0=0.3"]
+    assert load_scenario(scenario_file, args.set).controller.phi0 == 0.3
+    assert load_scenario(scenario_file, args.set[::-1]).controller.phi0 == 0.1
+    # A dotted key after a whole mapping edits it; a tagged value after a dotted key replaces it.
+    s = load_scenario(
+        scenario_file,
+        ["controller.adaptation=!DualLearner {bias: 0.01}", "controller.adaptation.bias=0.02"],
+    )
+    assert s.controller.adaptation == DualLearner(bias=0.02)
+    s = load_scenario(
+        scenario_file,
+        ["controller.adaptation.bias=0.02", "controller.adaptation=!DualLearner {bias: 0.01}"],
+    )
+    assert s.controller.adaptation == DualLearner(bias=0.01)
+    # The error names the last setting of the key.
+    with pytest.raises(ScenarioError, match=r"--set controller\.alpha=0\.5"):
+        load_scenario(scenario_file, ["controller.alpha=1.1", "controller.alpha=0.5"])

@@ -124,3 +124,26 @@ def test_base_values_are_checked_by_the_scenario_layer(tmp_path):
             name="bad_base.yaml",
         )
     assert "bad_base.yaml: base" in str(e.value) and "controller.phi0" in str(e.value)
+
+
+@pytest.mark.filterwarnings("ignore::morf_drake.scenario.ScenarioWarning")
+def test_an_axis_overrides_its_conditions_set_on_the_same_key(tmp_path):
+    """A condition's ``set:`` comes first, the axis value after it: the axis wins."""
+    from morf_drake.study.worker import make_scenario
+
+    s = _study(
+        """
+        base: {scenario: sled_light_none, duration: 0.5}
+        axes:
+          - {key: controller.phi0, values: [0.31, 0.37]}
+        conditions:
+          - {name: low, set: [controller.phi0=0.05, controller.alpha=1.03]}
+        """,
+        tmp_path,
+    )
+    got = {}
+    for p in study_points(s):
+        sc = make_scenario(s.condition_yaml(p.condition), p.overrides(s))
+        got[dict(p.values)["controller.phi0"]] = (sc.controller.phi0, sc.controller.alpha)
+    # The condition's other key still applies; its phi0 does not.
+    assert got == {0.31: (0.31, 1.03), 0.37: (0.37, 1.03)}

@@ -185,6 +185,34 @@ def test_setters_and_a_warm_up_move_the_register_at_once():
     np.testing.assert_array_equal(net.get_base_weights(net.GetMyContextFromRoot(root)), base)
 
 
+def test_setters_refresh_the_fused_register_without_refresh_networks():
+    """Setting weights or σ² in the Context moves the fused network's outputs at once.
+
+    No ``refresh_networks`` call and no tick: at t = 0 the fused network's
+    outputs must be those of the Python layers for the new parameters.
+    """
+    rng = np.random.default_rng(9)
+    shape = weight_shape("semi_indirect", H, 6)
+    cpg, diagram, pairs = _so2_pair(np.zeros(shape), encoding="semi_indirect")
+    root = diagram.CreateDefaultContext()
+    (py_rbf, py_motor, _), (rbf, net, _) = pairs
+    fused_ports = (net.raw_motor_output_port, net.joint_targets_output_port)
+    before = [p.Eval(net.GetMyContextFromRoot(root)).copy() for p in fused_ports]
+    base = rng.normal(scale=0.5, size=shape)
+    for motor in (py_motor, net):
+        motor.set_base_weights(motor.GetMyMutableContextFromRoot(root), base)
+    after_weights = [p.Eval(net.GetMyContextFromRoot(root)).copy() for p in fused_ports]
+    for layer in (py_rbf, rbf):
+        layer.set_sigma2(layer.GetMyMutableContextFromRoot(root), 0.06)
+    py_ports = (py_motor.raw_motor_output_port, py_motor.joint_targets_output_port)
+    for a, b in zip(py_ports, fused_ports, strict=True):
+        want = a.Eval(py_motor.GetMyContextFromRoot(root))
+        have = b.Eval(net.GetMyContextFromRoot(root))
+        np.testing.assert_allclose(have, want, rtol=0.0, atol=1e-12)
+    assert np.abs(after_weights[1] - before[1]).max() > 1e-3  # the weights moved it
+    assert np.abs(have - after_weights[1]).max() > 1e-6  # and σ² moved it again
+
+
 def test_without_refresh_a_warm_up_shows_only_at_time_zero():
     """The register is the network of the Context's CPG state only once refreshed or ticked."""
     weights = np.random.default_rng(6).normal(scale=0.3, size=(3, H))

@@ -192,3 +192,24 @@ def test_tracking_error_equals_the_filtered_mean_of_three_channels():
         raw = float(np.mean(np.abs(expected[k, [0, 2, 3]] - actual[k, [0, 2, 3]])))
         eps = lpf_step(eps, raw, 0.97)
         assert got[k, 0] == pytest.approx(eps, abs=TOL)
+
+
+def test_a_fused_discrete_law_refuses_a_non_zero_initial_state():
+    """The fused form's SymbolicVectorSystem starts from zero: a non-zero ``initial`` raises."""
+    from pydrake.symbolic import Variable
+    from pydrake.systems.framework import DiagramBuilder
+
+    from morf_drake.systems.symbolic import DiscreteLaw
+
+    x, u = Variable("x"), Variable("u")
+    builder = DiagramBuilder()
+    with pytest.raises(ValueError, match="fused form starts from zero state"):
+        DiscreteLaw(builder, "law", [x], [0.5], [[u]], [x + u], 0.1, outputs=[x])
+    # Zero is accepted and the law runs from it.
+    law = DiscreteLaw(builder, "ok", [x], [0.0], [[u]], [x + u], 0.1, outputs=[2 * x])
+    builder.ExportInput(law.law.get_input_port(), "u")
+    builder.ExportOutput(law.output_port, "y")
+    diagram = builder.Build()
+    ctx = diagram.CreateDefaultContext()
+    diagram.get_input_port().FixValue(ctx, [1.0])
+    assert diagram.get_output_port().Eval(ctx)[0] == 0.0

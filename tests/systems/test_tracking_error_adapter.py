@@ -60,6 +60,28 @@ def test_fused_law_equals_tracking_error_driving_the_adapter(kind):
     assert phi.min() == 0.05 and phi[399] > phi[199] + 0.05
 
 
+def test_fused_law_with_channels_1_equals_the_pair_with_channels_1():
+    """Only channel 1 of 2 is averaged: channel 0 (here with a large error) is ignored."""
+    rng = np.random.default_rng(8)
+    n, size = 300, 2
+    expected = rng.uniform(-0.5, 0.5, (n, size))
+    actual = expected + np.column_stack([np.full(n, 0.4), rng.normal(0.05, 0.02, n)])
+    kw = dict(phi0=0.3, phi_min=0.05, phi_max=0.5, bias=0.03, start_delay_steps=3)
+    results = {}
+    for name, system in (
+        ("pair", _pair("dil", size, 0.9, [1], **kw)),
+        ("fused", TrackingErrorAdapter("paper2_morf", size=size, a=0.9, channels=[1], **kw)),
+        ("both", TrackingErrorAdapter("paper2_morf", size=size, a=0.9, **kw)),
+    ):
+        inputs = {system.GetInputPort("expected"): expected, system.GetInputPort("actual"): actual}
+        results[name] = [drive(system, inputs, port, record="after")[0] for port in _ports(system)]
+    for want, have in zip(results["pair"], results["fused"], strict=True):
+        np.testing.assert_array_equal(have, want)
+    # Channel 0 would change the raw error: the comparison can tell the channels apart.
+    raw_fused, raw_both = results["fused"][2][:, 0], results["both"][2][:, 0]
+    assert raw_both.mean() > raw_fused.mean() + 0.1
+
+
 def test_setters_reach_the_fused_law_and_phi_follows_phi0_at_once():
     fused = TrackingErrorAdapter("paper2_morf", phi0=0.3, phi_max=0.6, bias=0.03)
     ctx = fused.CreateDefaultContext()

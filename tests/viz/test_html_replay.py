@@ -33,7 +33,7 @@ def _rgb(path):
     return np.asarray(image[..., :3], dtype=float)
 
 
-def _working_chromium(folder):
+def _working_chromium(folder, missing_tool):
     """The installed Chromium, checked on a plain page.
 
     Skips only when no Chromium binary is installed. An installed Chromium
@@ -42,9 +42,10 @@ def _working_chromium(folder):
     """
     binary = find_chromium()
     if binary is None:
-        pytest.skip(
+        missing_tool(
+            "chromium",
             "no Chromium installed (apt-get install chromium-headless-shell or chromium); "
-            "the HTML replay was not rendered"
+            "the HTML replay was not rendered",
         )
     page = folder / "probe.html"
     page.write_text(
@@ -61,8 +62,8 @@ def _working_chromium(folder):
 
 
 @pytest.fixture(scope="module")
-def chromium(tmp_path_factory):
-    return _working_chromium(tmp_path_factory.mktemp("probe"))
+def chromium(tmp_path_factory, missing_tool):
+    return _working_chromium(tmp_path_factory.mktemp("probe"), missing_tool)
 
 
 @pytest.fixture(scope="module")
@@ -273,17 +274,26 @@ def test_a_hung_run_is_killed_with_its_children_and_retried_once(tmp_path):
         screenshot_html(page, png, timeout=2.0, chromium=binary, attempts=1)
 
 
-def test_an_installed_chromium_that_cannot_launch_fails_the_check(tmp_path, monkeypatch):
+def test_an_installed_chromium_that_cannot_launch_fails_the_check(
+    tmp_path, monkeypatch, missing_tool
+):
     binary, _ = _fake_browser(tmp_path, "echo 'cannot use profile' >&2; exit 21")
     monkeypatch.setenv("MORF_DRAKE_CHROMIUM", binary)
     # Caught as BaseException: a skip must not escape and mark this test skipped.
     with pytest.raises(BaseException) as info:
-        _working_chromium(tmp_path)
+        _working_chromium(tmp_path, missing_tool)
     assert info.type is pytest.fail.Exception, info.type
     assert "cannot use profile" in str(info.value)
     monkeypatch.setenv("MORF_DRAKE_CHROMIUM", str(tmp_path / "no-such-browser"))
+    monkeypatch.delenv("MORF_DRAKE_REQUIRE_TOOLS", raising=False)
     with pytest.raises(pytest.skip.Exception, match="no Chromium installed"):
-        _working_chromium(tmp_path)
+        _working_chromium(tmp_path, missing_tool)
+    # Where CI installed Chromium (.ci/run sets the variable), a missing one fails.
+    monkeypatch.setenv("MORF_DRAKE_REQUIRE_TOOLS", "graphviz,chromium")
+    with pytest.raises(BaseException) as info:
+        _working_chromium(tmp_path, missing_tool)
+    assert info.type is pytest.fail.Exception, info.type
+    assert "requires chromium" in str(info.value)
 
 
 def test_find_chromium_override(monkeypatch, tmp_path):

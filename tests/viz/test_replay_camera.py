@@ -20,9 +20,9 @@ WIDTH, HEIGHT = 640, 480
 
 
 @pytest.fixture(scope="module")
-def robot_pixels(tmp_path_factory):
+def robot_pixels(tmp_path_factory, missing_tool):
     if find_chromium() is None:
-        pytest.skip("no Chromium installed (apt-get install chromium-headless-shell)")
+        missing_tool("chromium", "no Chromium installed (apt-get install chromium-headless-shell)")
     folder = tmp_path_factory.mktemp("camera")
     with warnings.catch_warnings():
         # The quickstart's supply steps (10 s, 20 s) come after this 3 s run: expected.
