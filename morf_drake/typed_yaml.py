@@ -79,8 +79,19 @@ class TaggedLoader(yaml.SafeLoader):
     """SafeLoader with YAML 1.2 floats (``1e-3``) and ``!Tag`` mappings as ``_tag`` items."""
 
 
+#: :class:`TaggedLoader` on libyaml's parser where PyYAML has it: the same
+#: documents, several times faster. Its syntax errors point elsewhere at times
+#: (the end of the text), so a text it refuses is read again by
+#: :class:`TaggedLoader` for the message.
+FastTaggedLoader = (
+    type("FastTaggedLoader", (yaml.CSafeLoader,), {"__doc__": TaggedLoader.__doc__})
+    if getattr(yaml, "__with_libyaml__", False)
+    else TaggedLoader
+)
+
 # Tried after YAML 1.1's own int and float resolvers, so integers stay integers.
-TaggedLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+.0123456789"))
+for _loader in {TaggedLoader, FastTaggedLoader}:
+    _loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+.0123456789"))
 
 
 def _construct_tagged(loader, tag_suffix, node):
@@ -99,7 +110,8 @@ def _construct_tagged(loader, tag_suffix, node):
     return data
 
 
-TaggedLoader.add_multi_constructor("!", _construct_tagged)
+for _loader in {TaggedLoader, FastTaggedLoader}:
+    _loader.add_multi_constructor("!", _construct_tagged)
 
 
 class TaggedDumper(yaml.SafeDumper):
@@ -126,7 +138,7 @@ def dump_raw(raw, *, allow_unicode: bool = True) -> str:
 def raw_of(obj, schema=None):
     """The raw data of a typed object (``yaml_dump_typed`` read back, tags as ``_tag``)."""
     text = yaml_dump_typed(obj, schema=schema if schema is not None else type(obj))
-    return yaml.load(text, Loader=TaggedLoader)
+    return yaml.load(text, Loader=FastTaggedLoader)
 
 
 def format_yaml_error(e: yaml.YAMLError) -> str:
@@ -165,17 +177,20 @@ def parse_yaml(
 
     A syntax error reads ``{source}: {what}: line L, column C: problem``.
     """
-    loader = TaggedLoader(text)
-    try:
-        node = loader.get_single_node()
-        if node is None:
-            return None
-        _check_duplicates(node, "", source, error)
-        return loader.construct_document(node)
-    except yaml.YAMLError as e:
-        raise _error(error, f"{source}: {what}: {format_yaml_error(e)}") from None
-    finally:
-        loader.dispose()
+    for cls in dict.fromkeys((FastTaggedLoader, TaggedLoader)):
+        loader = cls(text)
+        try:
+            node = loader.get_single_node()
+            if node is None:
+                return None
+            _check_duplicates(node, "", source, error)
+            return loader.construct_document(node)
+        except yaml.YAMLError as e:
+            if cls is TaggedLoader:
+                raise _error(error, f"{source}: {what}: {format_yaml_error(e)}") from None
+        finally:
+            loader.dispose()
+    raise AssertionError("unreachable: TaggedLoader reads or raises")
 
 
 def load_typed(raw, schema, source: str, defaults=None, *, error: ErrorType = TypedYamlError):
