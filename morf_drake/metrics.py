@@ -33,6 +33,15 @@ def _joint_columns(table: Mapping[str, np.ndarray], prefix: str) -> list[str]:
     return [k for k in table if k.startswith(prefix)]
 
 
+#: The unit string of a dimensionless metric (summary.json, units.json).
+DIMENSIONLESS = "1"
+
+
+def display_unit(unit: str) -> str:
+    """A metric's unit as the console prints it: "(dimensionless)" for the unit "1"."""
+    return "(dimensionless)" if unit == DIMENSIONLESS else unit
+
+
 def _entry(value: float, unit: str) -> dict:
     v = float(value)
     return {"value": v if math.isfinite(v) else None, "unit": unit}

@@ -29,10 +29,12 @@ import numpy as np
 from pydrake.geometry import MeshcatParams
 
 from morf_drake.build import BuiltScenario, build_scenario
-from morf_drake.metrics import summarize
+from morf_drake.context_values import learner_bias, mechanism
+from morf_drake.metrics import display_unit, summarize
 from morf_drake.monitor import RunAborted, RunStatus
 from morf_drake.scenario import Scenario, dump_scenario
 from morf_drake.simulation import simulate
+from morf_drake.timing import phi_to_hz
 from morf_drake.viz.figures import overview_figure
 from morf_drake.viz.meshcat import start_meshcat
 
@@ -231,7 +233,7 @@ class RunResult:
         ):
             if key in self.summary and self.summary[key]["value"] is not None:
                 e = self.summary[key]
-                lines.append(f"  {key}: {e['value']:.4g} {e['unit']}")
+                lines.append(f"  {key}: {e['value']:.4g} {display_unit(e['unit'])}")
         return "\n".join(lines)
 
 
@@ -335,7 +337,7 @@ def write_run_outputs(
         (staged / "summary.json").write_text(json.dumps(summary, indent=2))
         write_timeseries_csv(table, staged / "timeseries.csv")
         dump_scenario(scenario, staged / "scenario.yaml")
-        overview_figure(table, staged / "overview.png", title=scenario.description, **options)
+        overview_figure(table, staged / "overview.png", **options)
         if html is not None:
             stage.html_staged.write_text(meshcat.StaticHtml(), encoding="utf-8")
         if extra is not None:
@@ -345,10 +347,77 @@ def write_run_outputs(
 
 
 def overview_options(built: BuiltScenario) -> dict:
-    """The overview figure's choices for this robot and perturbation schedule."""
+    """The overview figure's choices for this robot and perturbation schedule.
+
+    Everything comes from the resolved scenario (after ``--duration`` and
+    ``--set``), not from the file's description: the title
+    (:func:`overview_title`), the block windows, the events of the schedule
+    within the run (:func:`overview_events`) and the learner's bias β.
+    """
     sc = built.scenario
+    learner = mechanism(sc) in ("dl", "dil")
     return {
+        "title": overview_title(sc),
         "error": sc.controller.tracking_error.form,
         "walking": built.walks,
         "blocks": [(b.body, b.start, b.end) for b in sc.perturbations.blocks],
+        "events": overview_events(sc),
+        "bias": learner_bias(sc) if learner else None,
     }
+
+
+#: How the overview title names each mechanism.
+MECHANISM_LABELS = {
+    "none": "NA (fixed φ)",
+    "dl": "DL",
+    "dil": "DIL",
+    "afdc": "AFDC",
+    "hopf": "Hopf AFO",
+}
+
+
+def overview_title(sc: Scenario) -> str:
+    """What ran, from the resolved scenario: name, robot, mechanism, φ0, duration, seed.
+
+    E.g. ``quickstart: morf walking, DIL (paper5 set, β = 0.03 rad), φ0 =
+    0.45 rad/step (4.3 Hz), 5 s, seed 0``. The name is the scenario file's
+    (its stem); the run's own values, so a ``--duration`` or ``--set`` shows.
+    """
+    name = Path(sc.source).stem if sc.source else "scenario"
+    robot = sc.robot.name + (" on the stand" if sc.robot.on_stand else "")
+    mech = mechanism(sc)
+    label = MECHANISM_LABELS.get(mech, mech)
+    adapt = sc.controller.adaptation
+    if mech in ("dl", "dil"):
+        label += f" ({adapt.parameter_set} set, β = {learner_bias(sc):.3g} rad)"
+    elif mech == "afdc":
+        label += f" (Δφ = {adapt.phase_shift:.3g} rad)"
+    phi0 = sc.controller.phi0
+    # No-break spaces keep a number with its unit when the title is wrapped.
+    text = (
+        f"{name}: {robot}, {label}, φ0 = {phi0:.3g} rad/step ({phi_to_hz(phi0):.2g} Hz), "
+        f"{sc.duration:g} s, seed {sc.seed}"
+    )
+    for unit in (" rad", " Hz", " s,", " rad/step"):
+        text = text.replace(unit, "\u00a0" + unit[1:])
+    return text.replace("= ", "=\u00a0")
+
+
+def overview_events(sc: Scenario) -> list[tuple[float, str]]:
+    """(time, label) of the schedule's events inside the run (0 < t < duration), in order.
+
+    Supply and current steps, module windows (start and end) and policy
+    swaps; block windows are shaded instead. Events at or after the end
+    are left out (they did not happen in this run).
+    """
+    p = sc.perturbations
+    out = [(s.time, f"supply {s.voltage:g} V") for s in p.supply]
+    out += [
+        (c.time, f"current −{c.reduction:g} A" if c.reduction else "current nominal")
+        for c in p.current
+    ]
+    for m in p.modules:
+        state = "on" if m.enabled else "off"
+        out += [(m.start, f"{m.module} {state}"), (m.end, f"{m.module} back")]
+    out += [(w.time, f"policy {Path(w.file).name}") for w in p.policy_swaps]
+    return sorted((t, label) for t, label in out if 0.0 < t < sc.duration)

@@ -142,6 +142,7 @@ def _cmd_run(args) -> int:
     # The scenario loader checks the --set syntax and values and names the
     # option that set a bad field (--set ... or --duration).
     scenario = load_scenario(args.scenario, list(args.set or []), duration=args.duration)
+    flush_warnings()  # the inputs are good: say what has no effect before the run
     options = _interactive_options(args)
     if options is not None:
         result = run_interactive(scenario, out_dir=out, html=html, options=options)
@@ -351,11 +352,41 @@ def _one_line(error: BaseException) -> str:
     return " ".join(str(error).split())
 
 
+#: Warnings of the running command not printed yet (see :func:`flush_warnings`).
+_PENDING_WARNINGS: list[str] = []
+
+
 def _show_warning(message, category, *_args, **_kwargs) -> None:
-    print(f"morf-drake: warning: {_one_line(message)}", file=sys.stderr)
+    """Keep a warning until the command's inputs are checked (see :func:`flush_warnings`)."""
+    _PENDING_WARNINGS.append(_one_line(message))
+
+
+def flush_warnings() -> None:
+    """Print the kept warnings, one ``morf-drake: warning:`` line each.
+
+    A command calls it once its inputs have passed every check (``run``
+    before it simulates); :func:`main` calls it when the command ends. When
+    the command fails on its inputs instead, the kept warnings become part
+    of its one error line (:func:`_error_line`), so a bad input is still one
+    line on stderr.
+    """
+    for text in _PENDING_WARNINGS:
+        print(f"morf-drake: warning: {text}", file=sys.stderr)
+    _PENDING_WARNINGS.clear()
+
+
+def _error_line(error: BaseException) -> str:
+    """The one stderr line of a failed command, with the warnings kept before it."""
+    line = f"morf-drake: error: {_one_line(error)}"
+    if _PENDING_WARNINGS:
+        n = len(_PENDING_WARNINGS)
+        line += f" (after {n} warning{'s' if n > 1 else ''}: {'; '.join(_PENDING_WARNINGS)})"
+        _PENDING_WARNINGS.clear()
+    return line
 
 
 def main(argv: list[str] | None = None) -> int:
+    _PENDING_WARNINGS.clear()
     try:
         args = make_parser().parse_args(argv)
         try:
@@ -363,16 +394,23 @@ def main(argv: list[str] | None = None) -> int:
                 # A scenario value without effect (an event after the end) is one line too.
                 warnings.simplefilter("always", ScenarioWarning)
                 warnings.showwarning = _show_warning
-                return args.func(args)
+                rc = args.func(args)
+            flush_warnings()
+            return rc
         except ScenarioSkipped as e:
+            flush_warnings()
             print(f"morf-drake: skipped: {_one_line(e)}", file=sys.stderr)
             return EXIT_SKIPPED
         except (ScenarioError, FileNotFoundError, ValueError) as e:
             # ScenarioError is a ValueError; builders' option checks raise
             # ValueError naming the option. Either is the user's to fix.
-            print(f"morf-drake: error: {_one_line(e)}", file=sys.stderr)
+            print(_error_line(e), file=sys.stderr)
             return EXIT_USAGE
+        except Exception:
+            flush_warnings()  # then the traceback of a failure that is not the user's
+            raise
     except KeyboardInterrupt:
+        flush_warnings()
         if sys.stderr.isatty():
             sys.stderr.write("\n")  # end a progress bar's or a prompt's line
         print("morf-drake: interrupted; no outputs written", file=sys.stderr)

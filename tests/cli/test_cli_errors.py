@@ -190,3 +190,27 @@ def test_ctrl_d_on_a_real_terminal_at_the_meshcat_prompt(tmp_path):
     assert proc.returncode == 0, stderr
     assert "Traceback" not in stderr
     assert (out / "summary.json").is_file()
+
+
+def test_warnings_before_a_fatal_error_are_part_of_its_one_line(tmp_path, monkeypatch, capfd):
+    """Two current steps after a 5 s run's end warn; a later failure is still one line."""
+    cli_main = sys.modules[main.__module__]  # the module (``morf_drake.cli.main`` is the function)
+
+    def refuse(_scenario):
+        raise ValueError("a builder option is wrong")
+
+    monkeypatch.setattr(cli_main, "build_scenario", refuse)
+    svg = tmp_path / "d.svg"
+    rc = main(["diagram", "sled_light_dil", "--svg", str(svg), "--set", "duration=5"])
+    out, err = capfd.readouterr()
+    lines = err.strip().splitlines()
+    assert rc == EXIT_USAGE and not out and not svg.exists()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("morf-drake: error: a builder option is wrong (after 2 warnings: ")
+    assert "current[0].time = 60 s" in lines[0] and "current[1].time = 120 s" in lines[0]
+    # Without the failure the same warnings are printed, one line each.
+    monkeypatch.undo()
+    assert main(["diagram", "sled_light_dil", "--svg", str(svg), "--set", "duration=5"]) == 0
+    _, err = capfd.readouterr()
+    warned = [ln for ln in err.splitlines() if ln.startswith("morf-drake: warning: ")]
+    assert len(warned) == 2, err

@@ -108,7 +108,7 @@ def test_overview_of_a_sled_leg_with_a_current_schedule(tmp_path):
     result = _result(
         tmp_path, "sled_light_dil", "perturbations.current=[{time: 0.5, reduction: 1.5}]"
     )
-    fig = make_overview_figure(result.table, "sled", **result.figure_options)
+    fig = make_overview_figure(result.table, **result.figure_options)
     labels = " | ".join(_labels(fig))
     plt.close(fig)
     # The scheduled current limit, not the (constant) supply; the amplitude
@@ -162,4 +162,35 @@ def test_block_windows_are_shaded_and_long_titles_fit():
     plt.close(fig)
     assert "\n" in text.get_text()
     assert box.x0 >= 0 and box.x1 <= width
-    assert "forearm blocked" in legend
+    assert "forearm blocked 0.2–0.6 s" in legend
+
+
+def test_the_overview_says_what_ran_not_the_files_description(tmp_path):
+    """Title, events and β from the resolved scenario (--duration, --set), not the description.
+
+    The file's description says "power reduction from 60 s to 120 s"; this
+    1 s run has φ0 set to 0.3 and one current step at 0.5 s.
+    """
+    result = _result(
+        tmp_path,
+        "sled_light_dil",
+        "controller.phi0=0.3",
+        "perturbations.current=[{time: 0.5, reduction: 1.5}]",
+    )
+    options = result.figure_options
+    title = options["title"].replace("\u00a0", " ")
+    assert title.startswith("sled_light_dil: sled_light, DIL (paper1 set, β = 0.05 rad)")
+    assert "φ0 = 0.3 rad/step" in title and ", 1 s, seed 1" in title
+    assert "60 s" not in title and "120" not in title
+    assert options["events"] == [(0.5, "current −1.5 A")]
+    assert options["bias"] == 0.05
+    fig = make_overview_figure(result.table, **options)
+    assert fig.axes[0].get_title().replace("\n", " ").replace("\u00a0", " ") == title
+    plt.close(fig)
+    # The console names a dimensionless metric as such, not by the unit "1".
+    cot = next(ln for ln in result.report().splitlines() if "cost_of_transport" in ln)
+    assert cot.endswith("(dimensionless)"), cot
+    assert (
+        json.loads((result.out_dir / "summary.json").read_text())["cost_of_transport"]["unit"]
+        == "1"
+    )

@@ -70,6 +70,21 @@ def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path, stud
     # Every mechanism keeps φ in its declared range (0.03–0.6 here).
     for r in rows:
         assert 0.03 <= float(r["final_phi"]) <= 0.6, r
+    # Beyond the clamp: NA's φ never leaves φ0; each adapting mechanism's φ
+    # moves, away from both bounds, and the power cut (a slower leg, a larger
+    # error) leaves it below φ0 at the end of the cut.
+    for r in rows:
+        series = _timeseries(tmp_path / "timeseries" / f"{r['point_id']}.csv.gz")
+        t, phi = series["time"], series["phi"]
+        end_of_cut = phi[(t > CUT[1] - 0.5) & (t < CUT[1])]
+        if r["condition"] == "NA":
+            assert np.all(phi == PHI0), r["point_id"]
+            continue
+        assert np.ptp(phi) > 0.003, (r["condition"], np.ptp(phi))
+        assert 0.1 < phi.min() and phi.max() < 0.5, r["condition"]
+        assert end_of_cut.mean() < PHI0 - 0.0005, (r["condition"], end_of_cut.mean())
+    for r in by["DIL"]:
+        assert float(r["final_phi"]) < PHI0 - 0.005, r  # the DIL settles lower
     # The power cut reached the runs: the kept time series (only the chosen
     # columns) show the current limit lowered by 1.5 A between the cut times.
     ts = _timeseries(tmp_path / "timeseries" / f"{rows[0]['point_id']}.csv.gz")

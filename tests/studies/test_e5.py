@@ -52,6 +52,21 @@ def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path,
     for r in rows:
         assert 0.03 <= float(r["final_phi"]) <= 0.6, r
         assert float(r["mean_speed"]) > 0.1, r  # MORF walks under both mechanisms
+    # Beyond the clamp: the DIL holds φ0 = 0.33 for its 150-step delayed start
+    # (2.5 s), then adapts; AFDC's φ is lower at the end of the drop than
+    # before it (the joints lag at the lower voltage).
+    for r in rows:
+        with gzip.open(tmp_path / "timeseries" / f"{r['point_id']}.csv.gz", "rt") as f:
+            names = f.readline().strip().split(",")
+            data = np.loadtxt(f, delimiter=",", ndmin=2)
+        t, phi = data[:, names.index("time")], data[:, names.index("phi")]
+        if r["condition"] == "DIL":
+            assert np.all(phi[t < 2.5 - 1e-6] == 0.33), r["point_id"]
+            assert np.ptp(phi[t > 2.5]) > 0.05, r["point_id"]
+        else:
+            before = phi[(t > DROP[0] - 0.5) & (t < DROP[0])].mean()
+            late = phi[(t > DROP[1] - 0.5) & (t < DROP[1])].mean()
+            assert late < before - 0.002, (before, late)
     # The supply schedule reached the runs.
     with gzip.open(tmp_path / "timeseries" / f"{rows[0]['point_id']}.csv.gz", "rt") as f:
         header = f.readline().strip().split(",")

@@ -4,7 +4,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from PIL import Image
 
-from morf_drake.viz.figures import DPI, make_overview_figure, overview_figure
+from morf_drake.viz.figures import DPI, FIGURE_WIDTH, make_overview_figure, overview_figure
 from morf_drake.viz.plotting import (
     MAX_LINE_POINTS,
     decimate,
@@ -86,4 +86,4 @@ def test_overview_of_a_long_run_is_thinned_but_keeps_its_spike(tmp_path):
     raw = next(ln for ln in lines if ln.get_label() == "|expected − actual|")
     assert max(raw.get_ydata()) == 5.0
     out = overview_figure(table, tmp_path / "overview.png", "long run")
-    assert Image.open(out).size == (8 * DPI, int(2.2 * 2 * DPI))
+    assert Image.open(out).size == (int(FIGURE_WIDTH * DPI), int(2.2 * 2 * DPI))
