@@ -12,6 +12,7 @@ import gzip
 import json
 import math
 import subprocess
+import textwrap
 import warnings
 from pathlib import Path
 
@@ -33,7 +34,7 @@ from morf_drake.study.spec import (
 )
 from morf_drake.study.store import read_results
 from morf_drake.study.worker import make_scenario, mechanism
-from morf_drake.timing import CONTROL_PERIOD
+from morf_drake.timing import CONTROL_PERIOD, hz_to_phi, phi_to_hz
 from morf_drake.viz.plotting import decimate, new_figure, save, tight
 
 #: Resolution of the report's PNG figures (6.4 in wide: 768 px).
@@ -307,12 +308,96 @@ def _summary_table(cols, spec: TableSpec, units: dict) -> str:
     return "\n".join(lines)
 
 
+#: Readable names of the quantities figures plot (a dotted key's last part otherwise).
+QUANTITY_NAMES = {
+    "phi": "φ",
+    "phi0": "φ0",
+    "final_phi": "final φ",
+    "phi_min": "φ_min",
+    "phi_max": "φ_max",
+    "bias": "bias β",
+    "alpha": "SO(2) α",
+    "final_frequency": "final frequency",
+}
+#: Characters per line of a figure title (longer titles are wrapped).
+FIGURE_TITLE_WIDTH = 60
+#: At most this many metric-against-axis figures for a one-axis study naming none.
+DEFAULT_FIGURES = 3
+
+
+@functools.lru_cache(maxsize=1)
+def _field_units() -> dict[str, str]:
+    """Unit of every scenario field by dotted key (``scenario_fields.yaml``)."""
+    path = Path(__file__).resolve().parents[1] / "scenario_fields.yaml"
+    raw = yaml.safe_load(path.read_text("utf-8")) or {}
+    return {k: str(v.get("unit") or "") for k, v in raw.items() if isinstance(v, dict)}
+
+
+def quantity_unit(name: str, units: dict) -> str:
+    """The unit of a metric (``units.json``), a scenario field (its dotted key) or a column."""
+    if units.get(name):
+        return units[name]
+    fields = _field_units()
+    if name in fields:
+        return fields[name]
+    # An adaptation field (controller.adaptation.phi_max): any variant's entry.
+    tail = name.rsplit(".", 1)[-1]
+    prefix = name.rsplit(".", 1)[0] + "!"
+    for key, unit in fields.items():
+        if key.startswith(prefix) and key.endswith("." + tail):
+            return unit
+    return {"phi": "rad/step", "time": "s"}.get(name, "")
+
+
+def is_phi(name: str) -> bool:
+    """Whether ``name`` is a φ quantity (rad per controller step; a frequency axis fits)."""
+    tail = name.rsplit(".", 1)[-1]
+    return tail in ("phi", "phi0", "final_phi", "phi_min", "phi_max")
+
+
+def axis_label(name: str, units: dict) -> str:
+    """``readable name (unit)``: "final φ (rad/step)", "supply voltage (V)", "CoT (dimensionless)"."""
+    tail = name.rsplit(".", 1)[-1]
+    text = QUANTITY_NAMES.get(tail, tail.replace("_", " "))
+    unit = quantity_unit(name, units)
+    if unit == "1":
+        return f"{text} (dimensionless)"
+    return f"{text} ({unit})" if unit else text
+
+
+def _frequency_axis(ax, which: str) -> None:
+    """A second axis in Hz beside a φ axis: f = φ / (2π) · 60 Hz."""
+    if which == "y":
+        ax.secondary_yaxis("right", functions=(phi_to_hz, hz_to_phi)).set_ylabel("f (Hz)")
+    else:
+        ax.secondary_xaxis("top", functions=(phi_to_hz, hz_to_phi)).set_xlabel("f (Hz)")
+
+
+def figure_title(spec: FigureSpec, units: dict) -> str:
+    """The figure's title: the study's ``title``, else what is plotted against what."""
+    if spec.title:
+        return spec.title
+    y = axis_label(spec.y, units).split(" (")[0]
+    if spec.kind == "curve":
+        x = axis_label(spec.x, units).split(" (")[0]
+        by = f", per {spec.group}" if spec.group else ""
+        return f"{y} against {x}{by} (mean ± SD over trials)"
+    if spec.kind == "bars":
+        return f"{y} per {spec.group or 'condition'} (mean ± SD over trials)"
+    return f"{y} over time, per {spec.group or 'condition'} (mean ± SD over trials)"
+
+
 def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) -> str:
+    """Draw one report figure (PNG and SVG under ``figures/``); returns its Markdown line.
+
+    Axes are labelled with readable names and units (``units.json``, the
+    scenario fields' units); a φ axis (rad/step) gets the frequency in Hz
+    on a second axis.
+    """
     if spec.where:
         cols = _selected(cols, spec.where)
     fig, (ax,) = new_figure((6.4, 4.0), dpi=FIGURE_DPI)
     name = spec.file or f"{spec.kind}_{spec.y}".replace(".", "_")
-    u = units.get(spec.y, "")
     if spec.kind == "curve":
         group = [spec.group] if spec.group else []
         for c in analysis.curves(cols, spec.x, [spec.y], group):
@@ -320,8 +405,10 @@ def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) ->
             label = ", ".join(f"{v}" for v in c.group.values()) or spec.y
             ax.plot(c.x, m, marker="o", ms=3, label=label)
             ax.fill_between(c.x, m - sd, m + sd, alpha=0.25)
-        ax.set_xlabel(spec.x)
-        ax.set_ylabel(f"{spec.y} ({u})" if u else spec.y)
+        ax.set_xlabel(axis_label(spec.x, units))
+        ax.set_ylabel(axis_label(spec.y, units))
+        if is_phi(spec.x):
+            _frequency_axis(ax, "x")
         if group:
             ax.legend(fontsize=8)
     elif spec.kind == "bars":
@@ -329,17 +416,27 @@ def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) ->
         (cmp,) = analysis.compare(cols, spec.y, by)[:1]
         names = [s.name for s in cmp.stats]
         ax.bar(names, [s.mean for s in cmp.stats], yerr=[s.sd for s in cmp.stats], capsize=4)
-        ax.set_ylabel(f"{spec.y} ({u})" if u else spec.y)
+        ax.set_xlabel(by)
+        ax.set_ylabel(axis_label(spec.y, units))
     else:
         _timeseries_axes(ax, cols, spec, out_dir, study)
-    ax.set_title(spec.title or f"{spec.y}")
+        ax.set_ylabel(axis_label(spec.y, units))
+    if is_phi(spec.y):
+        _frequency_axis(ax, "y")
+    top_axis = spec.kind == "curve" and is_phi(spec.x)
+    ax.set_title(
+        textwrap.fill(figure_title(spec, units), FIGURE_TITLE_WIDTH),
+        fontsize=10,
+        pad=16 if top_axis else 6,  # above the frequency axis
+    )
     ax.grid(alpha=0.3)
     tight(fig)
     folder = out_dir / "figures"
     folder.mkdir(exist_ok=True)
     for ext in ("png", "svg"):
         save(fig, folder / f"{name}.{ext}")
-    return f"![{spec.title or spec.y}](figures/{name}.png) ([SVG](figures/{name}.svg))"
+    alt = figure_title(spec, units)
+    return f"![{alt}](figures/{name}.png) ([SVG](figures/{name}.svg))"
 
 
 def _read_ts(path: Path) -> dict[str, np.ndarray]:
@@ -435,6 +532,33 @@ def _default_tables(study: Study, cols) -> list[TableSpec]:
     return specs
 
 
+def default_figures(study: Study, cols) -> list[FigureSpec]:
+    """The figures of a study that names none: for one numeric axis, metric against axis.
+
+    A one-axis sweep (``morf-drake sweep ... --axis KEY=SPEC``) gets a
+    ``curve`` figure for each of the first :data:`DEFAULT_FIGURES` default
+    metrics in the table (mean tracking error, final φ, ...; mean ± SD over seeds,
+    one line per condition when there are several); other studies get none
+    (their tables stand; a study file names the figures it wants).
+    """
+    if len(study.axes) != 1:
+        return []
+    key = study.axes[0].key
+    if key not in cols:
+        return []
+    try:
+        np.asarray(cols[key], dtype=float)
+    except (TypeError, ValueError):
+        return []  # a non-numeric axis (mechanism names): the tables compare them
+    group = "condition" if len(study.conditions) > 1 else ""
+    return [
+        FigureSpec(
+            kind="curve", x=key, y=m, group=group, file=f"{m}_against_{key}".replace(".", "_")
+        )
+        for m in [m for m in _DEFAULT_METRICS if m in cols][:DEFAULT_FIGURES]
+    ]
+
+
 def write_report(study: Study, out_dir: str | Path) -> Path:
     """Write ``out_dir/report.md`` (and its figures) from ``results.csv``."""
     out_dir = Path(out_dir)
@@ -481,9 +605,10 @@ def write_report(study: Study, out_dir: str | Path) -> Path:
                     lines += [_curve_table(cols, spec, units), ""]
             except KeyError as e:
                 lines += [f"*table {spec.kind} {spec.metric}: {e}*", ""]
-        if study.report.figures:
+        figures = study.report.figures or default_figures(study, cols)
+        if figures:
             lines += ["## Figures", ""]
-        for spec in study.report.figures:
+        for spec in figures:
             try:
                 lines += [_figure(cols, spec, out_dir, study, units), ""]
             except (KeyError, ValueError) as e:
