@@ -13,7 +13,7 @@ import numpy as np
 
 from morf_drake.learning.table import read_learning_csv
 from morf_drake.sample_stats import mean_sd_over
-from morf_drake.viz.plotting import new_figure, save, tight
+from morf_drake.viz.plotting import integer_ticks, new_figure, save, tight
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -96,6 +96,7 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
         fontsize=9,
     )
     axes[-1].set_xlabel("iteration")
+    integer_ticks(axes[-1].xaxis)
     return _save(fig, path)
 
 
@@ -149,6 +150,7 @@ def _save(fig: Figure, path) -> Path:
 def _save_curves(fig: Figure, ax: Axes, ylabel: str, path) -> Path:
     """A per-iteration panel's labels, legend and grid, then :func:`_save`."""
     ax.set_xlabel("iteration")
+    integer_ticks(ax.xaxis)  # iterations are whole numbers: no tick at 2.5
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)

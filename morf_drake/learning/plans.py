@@ -25,9 +25,10 @@ from morf_drake.learning.module_task import iteration_conditions, run_module_rol
 from morf_drake.learning.pibb import Pibb, PibbSettings
 from morf_drake.learning.rewards import RewardSettings
 from morf_drake.learning.rollout import rollout_seed, rollout_task, run_rollout
-from morf_drake.learning.task import LearningTask, resolve_initial_policy
+from morf_drake.learning.task import LearningTask, resolve_initial_policy, rollout_scenario
 from morf_drake.policy.files import Policy
 from morf_drake.policy.names import read_base_weights
+from morf_drake.scenario import Scenario, scenario_from_yaml
 
 
 class LearningRunError(ValueError):
@@ -83,31 +84,81 @@ def initial_theta(task: LearningTask, encoding: Encoding) -> np.ndarray:
     return theta
 
 
+def pibb_settings(task: LearningTask) -> PibbSettings:
+    """The :class:`PibbSettings` of ``task`` (K, h, σ0, decay, first boost, baseline)."""
+    p = task.pibb
+    return PibbSettings(p.rollouts, p.h, p.sigma, p.decay, p.first_boost, p.baseline)
+
+
 def make_optimiser(task: LearningTask, encoding: Encoding) -> Pibb:
     """A fresh :class:`Pibb` at θ0 with the task's settings and seed."""
-    p = task.pibb
-    settings = PibbSettings(p.rollouts, p.h, p.sigma, p.decay, p.first_boost, p.baseline)
-    return Pibb(initial_theta(task, encoding), settings, seed=task.seed)
+    return Pibb(initial_theta(task, encoding), pibb_settings(task), seed=task.seed)
 
 
 # --------------------------------------------------------------------------- policies
 
 
+def settings_used(
+    task: LearningTask, scenario: Scenario, settings: RewardSettings | None = None
+) -> dict:
+    """The settings a learning run used, for a policy's metadata.
+
+    ``scenario``: the roll-out scenario the run simulated (``rollout.set``
+    applied); ``settings``: the reward settings the roll-outs were scored
+    with (default: the task's). PIBB as the optimiser ran it; the roll-out
+    as simulated (duration, hold, warm-up, φ, plant step, σ², kernels).
+    """
+    c = scenario.controller
+    return {
+        "pibb": {"iterations": task.pibb.iterations, **dataclasses.asdict(pibb_settings(task))},
+        "reward": {
+            "name": task.reward.name,
+            **dataclasses.asdict(settings or task.reward.settings()),
+        },
+        "rollout": {
+            "duration": scenario.duration,
+            "hold_time": c.hold_time,
+            "warmup_steps": c.warmup_steps,
+            "phi": c.phi0,
+            "time_step": scenario.robot.time_step,
+            "kernels": c.policy.kernels,
+            "sigma2": c.policy.sigma2,
+            "set": list(task.rollout.set),
+            "lean": task.rollout.lean,
+        },
+    }
+
+
 def policy_of(
-    task: LearningTask, encoding: Encoding, theta, *, kind: str, iteration: int, reward
+    task: LearningTask,
+    encoding: Encoding,
+    theta,
+    *,
+    kind: str,
+    iteration: int,
+    reward,
+    scenario: Scenario | None = None,
+    settings: RewardSettings | None = None,
 ) -> Policy:
-    """A project policy of θ with the run's provenance in its metadata."""
+    """A project policy of θ with the run's provenance and settings in its metadata.
+
+    ``scenario``/``settings``: the roll-out scenario and reward settings the
+    run used (default: the task's own, :func:`rollout_scenario`); φ and σ²
+    of the policy are the roll-outs' (a ``rollout.set`` may change them).
+    """
+    sc = scenario if scenario is not None else rollout_scenario(task)
     meta = {
         "kind": kind,
         "learned_encoding": task.encoding,
-        "robot": task.rollout.robot,
-        "middle_legs_lifted": task.rollout.middle_legs_lifted,
+        "robot": sc.robot.name,
+        "middle_legs_lifted": sc.robot.middle_legs_lifted,
         "reward": task.reward.name,
         "reward_value": None if reward is None or not math.isfinite(reward) else float(reward),
         "iteration": int(iteration),
         "task": task.description,
         "task_seed": task.seed,
         "rollouts": task.pibb.rollouts,
+        "settings": settings_used(task, sc, settings),
         "provenance": f"morf-drake {__version__} PIBB",
     }
     if task.encoding == "cpg_only":
@@ -116,8 +167,8 @@ def policy_of(
         base_weights=encoding.weights(theta),
         encoding=encoding.motor,
         num_kernels=task.kernels,
-        sigma2=task.sigma2,
-        phi=task.rollout.phi,
+        sigma2=sc.controller.policy.sigma2,
+        phi=sc.controller.phi0,
         metadata=meta,
     )
 
@@ -135,6 +186,8 @@ class BasePlan:
     ):
         self.task, self.encoding = task, encoding
         self.scenario_yaml, self.settings = scenario_yaml, settings
+        #: The roll-out scenario as simulated (for the policies' metadata).
+        self.scenario = scenario_from_yaml(scenario_yaml)
 
     def rollout_tasks(self, samples, iteration: int) -> list[dict]:
         return [
@@ -154,7 +207,14 @@ class BasePlan:
 
     def policy(self, theta, *, kind: str, iteration: int, reward) -> Policy:
         return policy_of(
-            self.task, self.encoding, theta, kind=kind, iteration=iteration, reward=reward
+            self.task,
+            self.encoding,
+            theta,
+            kind=kind,
+            iteration=iteration,
+            reward=reward,
+            scenario=self.scenario,
+            settings=self.settings,
         )
 
 
@@ -165,6 +225,9 @@ class ModulePlan:
         self, task: LearningTask, encoding: Encoding, scenario_yaml: str, settings: RewardSettings
     ):
         self.task, self.encoding = task, encoding
+        self.settings = settings
+        #: The roll-out scenario as simulated before each roll-out's conditions.
+        self.scenario = scenario_from_yaml(scenario_yaml)
         self.base = base_weights_of(task)
         env = task.module.environment
         self.common = {
@@ -202,7 +265,14 @@ class ModulePlan:
 
     def policy(self, theta, *, kind: str, iteration: int, reward) -> Policy:
         pol = policy_of(
-            self.task, self.encoding, theta, kind=kind, iteration=iteration, reward=reward
+            self.task,
+            self.encoding,
+            theta,
+            kind=kind,
+            iteration=iteration,
+            reward=reward,
+            scenario=self.scenario,
+            settings=self.settings,
         )
         meta = dict(pol.metadata)
         meta.update(
@@ -238,6 +308,8 @@ __all__ = [
     "initial_theta",
     "make_encoding",
     "make_optimiser",
+    "pibb_settings",
     "plan_for",
     "policy_of",
+    "settings_used",
 ]

@@ -53,6 +53,14 @@ def new_figure(
     return fig, list(axes)
 
 
+def integer_ticks(axis) -> None:
+    """Ticks at whole numbers only on ``axis`` (e.g. ``ax.xaxis``: iterations, counts)."""
+    # matplotlib is heavy: loaded with the first figure (new_figure), never by importing this.
+    from matplotlib.ticker import MaxNLocator
+
+    axis.set_major_locator(MaxNLocator(integer=True))
+
+
 def tight(fig: Figure) -> Figure:
     """``fig.tight_layout()`` once, leaving no layout engine that re-runs at save."""
     fig.tight_layout()
