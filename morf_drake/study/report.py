@@ -356,7 +356,7 @@ def is_phi(name: str) -> bool:
 
 
 def axis_label(name: str, units: dict) -> str:
-    """``readable name (unit)``: "final φ (rad/step)", "supply voltage (V)", "CoT (dimensionless)"."""
+    """``readable name (unit)``, e.g. "final φ (rad/step)", "supply voltage (V)"."""
     tail = name.rsplit(".", 1)[-1]
     text = QUANTITY_NAMES.get(tail, tail.replace("_", " "))
     unit = quantity_unit(name, units)
