@@ -11,6 +11,7 @@ nav:
   - Home: index.md
   - Getting started: getting_started.md
   - Concepts: concepts.md
+  - Mechanisms and equations: mechanisms.md
   - Scenario reference: scenario_reference.md
   - Command-line reference: cli_reference.md
   - API reference:

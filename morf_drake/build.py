@@ -752,7 +752,7 @@ def _add_rbf_pattern(
     sensed: set[str],
     check: bool,
 ):
-    """RBF premotor layer + motor layer with the scenario's policy (SPEC 2.6–2.7).
+    """RBF premotor layer + motor layer with the scenario's policy (mechanisms §2.6–2.7).
 
     The implementation is the cheapest available for the plant step
     (``cpg_rbf.layers_for_plant_step``): the fused network (once per
@@ -943,7 +943,7 @@ def _add_fused_adaptation(
 def _add_tracking_error(
     builder, sc: Scenario, pick_target, pick_actual, k: int, parts: ScenarioSystems
 ):
-    """The tracking error ε fed to the frequency adapter (SPEC 2.2–2.3).
+    """The tracking error ε fed to the frequency adapter (mechanisms §2.2–2.3).
 
     ``forward_model`` (Paper V): the forward model delays the command by d steps
     and ε = LPF(mean |expected − actual|). ``amplitude`` (Papers I/II): the
@@ -959,7 +959,7 @@ def _add_tracking_error(
     error.set_name("tracking_error")
     actual = pick_actual.get_output_port()
     if te.signal_filter is not None:
-        # The same single-pole filter on both signals before the error (SPEC 2.3).
+        # The same single-pole filter on both signals before the error (mechanisms §2.3).
         filtered = []
         for side, port in (("expected", expected), ("actual", actual)):
             lpf = LowPassFilter(te.signal_filter, k)

@@ -52,9 +52,9 @@ from morf_drake.scenario import (
 from morf_drake.systems import module_sensors, sensing
 from morf_drake.systems.motor import REFERENCE_MODULES
 
-#: Modules with a sensor of their own (SPEC 2.8); the others take an activation.
+#: Modules with a sensor of their own (mechanisms §2.8); the others take an activation.
 SENSOR_MODULES: tuple[str, ...] = ("obstacle", "tilt", "direction")
-#: Advanced modules (SPEC 2.8): binary activation (1 while enabled).
+#: Advanced modules (mechanisms §2.8): binary activation (1 while enabled).
 ACTIVATION_MODULES: tuple[str, ...] = tuple(
     m for m in REFERENCE_MODULES if m not in SENSOR_MODULES
 )
@@ -65,11 +65,11 @@ ACTIVATION_MODULES: tuple[str, ...] = tuple(
 #: forward axis, is positive with the left side up), and its heading error
 #: is positive with the target to the left (ours, yaw − bearing with yaw
 #: counter-clockwise, is positive with the target to the right). With the
-#: signs of SPEC 2.8 as written, the reference tilt module doubles the roll
+#: signs of mechanisms §2.8 as written, the reference tilt module doubles the roll
 #: on the platform and the directional module turns away from the target.
 REFERENCE_ROLL_SIGN = -1.0
 REFERENCE_HEADING_SIGN = -1.0
-#: DirectionalSensing's own gain (1.2, SPEC 2.8), given its sign here.
+#: DirectionalSensing's own gain (1.2, mechanisms §2.8), given its sign here.
 DIRECTIONAL_GAIN = inspect.signature(sensing.DirectionalSensing).parameters["gain"].default
 
 #: Columns a module roll-out does not log: its scenario schedules no supply
@@ -90,7 +90,7 @@ class ModuleSensing:
     to the directional module (its gain's sign); the defaults are the
     reference implementation's conventions (:data:`REFERENCE_ROLL_SIGN`),
     under which its learned weight sets work, so that policies swap between
-    the two; +1, +1 are SPEC 2.8's signs as written.
+    the two; +1, +1 are mechanisms §2.8's signs as written.
     """
 
     roll_sign: float = REFERENCE_ROLL_SIGN

@@ -280,6 +280,8 @@ def _option_rows(parser: argparse.ArgumentParser) -> list[str]:
         name = ", ".join(a.option_strings) or a.dest
         if a.option_strings and a.nargs != 0:
             value = a.metavar or a.dest.upper()
+            if a.choices and not a.metavar:
+                value = "one of " + ", ".join(f"`{c}`" for c in a.choices)
         elif not a.option_strings:
             value = {"*": "zero or more", "+": "one or more", "?": "optional"}.get(
                 a.nargs, "required"
@@ -315,10 +317,60 @@ def cli_reference() -> str:
         "",
     ]
     for name, sub in _subparsers(parser).items():
-        lines += [f"## morf-drake {name}", "", sub.description or "", "", "```text"]
-        rows = _option_rows(sub)
-        lines += [_usage(sub), "```", ""] + (rows + [""] if len(rows) > 2 else [])
+        lines += _command_section(f"morf-drake {name}", sub, 2)
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _command_section(
+    title: str, parser: argparse.ArgumentParser, level: int, help_text: str = ""
+) -> list[str]:
+    """A subcommand's section: description, usage, argument table; nested subcommands after.
+
+    A subcommand with subcommands of its own (``policy export``, ``policy
+    show``) lists them, each with its own section one heading level down.
+    """
+    nested = _subparsers(parser)
+    lines = [f"{'#' * level} {title}", "", parser.description or help_text, "", "```text"]
+    rows = _option_rows(parser)
+    lines += [_usage(parser), "```", ""] + (rows + [""] if len(rows) > 2 else [])
+    helps = _subcommand_helps(parser)
+    if nested:
+        lines += [f"* `{title} {n}`: {helps.get(n, '')}" for n in nested] + [""]
+    for name, sub in nested.items():
+        lines += _command_section(f"{title} {name}", sub, level + 1, helps.get(name, ""))
+    return lines
+
+
+def _subcommand_helps(parser: argparse.ArgumentParser) -> dict[str, str]:
+    """Each subcommand's one-line help, by name."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return {a.dest: a.help or "" for a in action._choices_actions}
+    return {}
+
+
+def _all_commands(parser: argparse.ArgumentParser, prefix: str = "morf-drake"):
+    """(``morf-drake CMD [SUB]``, parser) of every command with no subcommands, in order."""
+    nested = _subparsers(parser)
+    if not nested:
+        yield prefix, parser
+    for name, sub in nested.items():
+        yield from _all_commands(sub, f"{prefix} {name}")
+
+
+def synopsis() -> str:
+    """The README's command-line synopsis: every command's usage (without ``-h``), in order.
+
+    Each line is the usage line of :func:`cli_reference`'s section for the
+    command, so the two agree; ``tests/docs`` checks the README holds it.
+    """
+    parser = make_parser()
+    lines = []
+    for _name, sub in _all_commands(parser):
+        first, *rest = _usage(sub).removeprefix("usage: ").replace(" [-h]", "").splitlines()
+        lines += [first, *(line.removeprefix(" " * len("usage: ")) for line in rest)]
+    lines.append("morf-drake --version")
+    return "\n".join(lines) + "\n"
 
 
 #: Generated pages: file name in docs/ → function returning its text.

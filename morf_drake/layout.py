@@ -1,4 +1,4 @@
-"""Naming and ordering conventions shared by mechanisms, robots and scenarios (SPEC 1, 2.7).
+"""Naming and ordering conventions shared by mechanisms, robots and scenarios (mechanisms §1, 2.7).
 
 Neither a mechanism nor a robot owns these facts, so both import them from here.
 
@@ -16,7 +16,7 @@ NUM_LEGS: int = 6
 JOINT_TYPES: tuple[str, ...] = ("BC", "CF", "FT")
 LEFT_LEGS: tuple[int, ...] = (0, 1, 2)
 RIGHT_LEGS: tuple[int, ...] = (3, 4, 5)
-#: Legs fed the half-period-delayed pattern in the tripod gait (SPEC 2.7).
+#: Legs fed the half-period-delayed pattern in the tripod gait (mechanisms §2.7).
 TRIPOD_DELAYED_LEGS: tuple[int, ...] = (1, 3, 5)
 #: Leg pairs for semi-indirect encoding: front, middle, hind.
 LEG_PAIRS: tuple[tuple[int, int], ...] = ((0, 3), (1, 4), (2, 5))
@@ -39,7 +39,7 @@ def _deg(lo: float, hi: float) -> tuple[float, float]:
     return (math.radians(lo), math.radians(hi))
 
 
-#: Reference joint-target limits in radians (SPEC 2.7), per leg, BC/CF/FT.
+#: Reference joint-target limits in radians (mechanisms §2.7), per leg, BC/CF/FT.
 #: BC limits are those of the joint angle *after* the right-side sign flip.
 MORF_BC_LIMITS: tuple[tuple[float, float], ...] = (
     _deg(-110, 22),  # leg 0, front left
@@ -52,7 +52,7 @@ MORF_BC_LIMITS: tuple[tuple[float, float], ...] = (
 MORF_CF_LIMITS: tuple[float, float] = _deg(-60, 130)
 MORF_FT_LIMITS: tuple[float, float] = _deg(-175, 0)
 
-#: MORF start posture (SPEC 2.7): BC = 0, CF = 2.0595 rad, FT = 0.
+#: MORF start posture (mechanisms §2.7): BC = 0, CF = 2.0595 rad, FT = 0.
 MORF_START_POSTURE: tuple[float, float, float] = (0.0, 2.0595, 0.0)
 
 

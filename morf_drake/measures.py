@@ -49,7 +49,7 @@ def measure_amplitude(y) -> float:
 
 
 def cycle_amplitude(t, y, cycle_starts) -> float:
-    """Mean over whole cycles of half the peak-to-peak value (SPEC 2.3).
+    """Mean over whole cycles of half the peak-to-peak value (mechanisms §2.3).
 
     ``cycle_starts``: the times the cycles start (e.g. :func:`upward_crossings`
     of the CPG's output); with fewer than two, half the peak-to-peak of all of ``y``.

@@ -1,4 +1,4 @@
-"""Run metrics from logged time series (SPEC 2.11).
+"""Run metrics from logged time series (mechanisms §2.11).
 
 The input is a table: a mapping from column name to a 1-D array, all of one
 length, with a ``time`` column in seconds. Column names used here:
@@ -25,7 +25,7 @@ import numpy as np
 
 from morf_drake.measures import settling_time
 
-#: Gravity used for the cost of transport, as in the papers (SPEC 2.11).
+#: Gravity used for the cost of transport, as in the papers (mechanisms §2.11).
 G_PAPERS = 9.82
 
 

@@ -32,7 +32,7 @@ from morf_drake.systems.so2 import so2_step
 from morf_drake.timing import phi_to_hz
 from morf_drake.viz.meshcat import frame_replay, robot_extent
 
-#: Horizontal foot speed above which a foot in contact counts as slipping (m/s, SPEC 2.10).
+#: Horizontal foot speed above which a foot in contact counts as slipping (m/s, mechanisms §2.10).
 SLIP_SPEED = 0.025
 
 #: Joint types that let a robot's base move over the ground.
@@ -270,7 +270,7 @@ def derive_columns(table: dict, built: BuiltScenario) -> None:
     while f"foot{leg}_z" in table and radius is not None:
         # A foot is in contact when its sphere centre is within 1 mm of touching
         # the ground; it slips when it then moves faster than 0.025 m/s
-        # horizontally (SPEC 2.10).
+        # horizontally (mechanisms §2.10).
         contact = table[f"foot{leg}_z"] < radius + 1e-3
         t = table["time"]
         vx = np.gradient(table[f"foot{leg}_x"], t)

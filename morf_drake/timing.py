@@ -1,4 +1,4 @@
-"""Time base shared by every mechanism (SPEC 1).
+"""Time base shared by every mechanism (mechanisms §1).
 
 All neural mechanisms are discrete-time systems updated once per controller
 step, at 60 Hz as on the real MORF and in the reference simulation.

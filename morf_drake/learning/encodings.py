@@ -32,7 +32,7 @@ from morf_drake.systems.premotor import (
 from morf_drake.validation import check_array, check_choice
 
 LEARNED_ENCODINGS = ("indirect", "semi_indirect", "direct", "cpg_only")
-#: SO(2) limit-cycle amplitude at α = 1.01 (SPEC 2.1).
+#: SO(2) limit-cycle amplitude at α = 1.01 (mechanisms §2.1).
 CPG_AMPLITUDE = 0.198
 
 

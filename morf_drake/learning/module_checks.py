@@ -1,4 +1,4 @@
-"""The checks of a learning task's ``module`` section (SPEC 2.7–2.10).
+"""The checks of a learning task's ``module`` section (mechanisms §2.7–2.10).
 
 :func:`validate_module` range-checks the section and what it implies for the
 rest of the task (encoding, robot, initial weights) and reads the fixed base

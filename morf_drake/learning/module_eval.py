@@ -42,7 +42,7 @@ from morf_drake.monitor import RunAborted
 from morf_drake.robots.scenes import environment
 from morf_drake.runner import Runner
 
-#: Statistics skip the samples before this time (s), SPEC 2.10.
+#: Statistics skip the samples before this time (s), mechanisms §2.10.
 STATS_START = 1.3
 #: The CPG warm-up range of a trial (steps, both ends included): the reference's.
 WARMUP_RANGE: tuple[int, int] = (301, 600)

@@ -1,4 +1,4 @@
-"""Rewards of the sub-behaviour modules (SPEC 2.10; thesis Paper IV eqs. 7–14).
+"""Rewards of the sub-behaviour modules (mechanisms §2.10; thesis Paper IV eqs. 7–14).
 
 Every module reward has the form of the base-walking reward (eq. 6) with its
 own weights and extra terms:
@@ -65,9 +65,9 @@ from morf_drake.learning.rewards import SLIP_SPEED
 from morf_drake.validation import check_choice
 
 #: MORF's body-origin height when the body rests on the ground (m): half the
-#: main body box (0.069 m, SPEC 3.1); the base-walking reward's.
+#: main body box (0.069 m, mechanisms §3.1); the base-walking reward's.
 BODY_REST_HEIGHT = rewards.MORF_BODY_REST_HEIGHT
-#: Statistics skip the samples before this time (s), SPEC 2.10; the base-walking reward's.
+#: Statistics skip the samples before this time (s), mechanisms §2.10; the base-walking reward's.
 STATS_START = rewards.RewardSettings.start
 #: Left–right leg pairs (front, middle, hind) of MORF's leg order.
 BILATERAL_PAIRS = ((0, 3), (1, 4), (2, 5))

@@ -1,8 +1,8 @@
-"""Module tasks' roll-outs: a sub-behaviour learned on a fixed base (SPEC 2.7–2.10, E10, E11).
+"""Module tasks' roll-outs: a sub-behaviour learned on a fixed base (mechanisms §2.7–2.10).
 
 A learning task with a ``module`` section learns only that module's weights
 (θ = the module's weight pattern, the motor layer's base-weight shape:
-60 numbers for the indirect encoding; SPEC 2.9: starting at 0) while the
+60 numbers for the indirect encoding; mechanisms §2.9: starting at 0) while the
 base pattern stays the ``module.base_policy``'s::
 
     module:

@@ -1,4 +1,4 @@
-"""PIBB: policy improvement with black-box optimisation (Stulp & Sigaud 2013; SPEC 2.9).
+"""PIBB: policy improvement with black-box optimisation (Stulp & Sigaud 2013; mechanisms §2.9).
 
 One iteration n with K roll-outs::
 
@@ -32,7 +32,7 @@ import numpy as np
 
 from morf_drake.validation import check_array, check_int, check_nonnegative, check_positive
 
-#: Reference settings (SPEC 2.9).
+#: Reference settings (mechanisms §2.9).
 DEFAULT_ROLLOUTS = 8
 DEFAULT_H = 10.0
 DEFAULT_DECAY = 0.995
@@ -46,7 +46,7 @@ def pibb_sigma(
     first_boost: float = DEFAULT_FIRST_BOOST,
     baseline: bool = True,
 ) -> float:
-    """Exploration σ of ``iteration`` (SPEC 2.9 schedule, see the module docstring).
+    """Exploration σ of ``iteration`` (mechanisms §2.9 schedule, see the module docstring).
 
     ``baseline=False`` drops the σ = 0 iteration 0 and the boost: σ_n = σ0·γ^n.
     """

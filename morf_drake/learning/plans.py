@@ -44,7 +44,7 @@ def make_encoding(task: LearningTask) -> Encoding:
 
 
 def initial_module_theta(task: LearningTask, encoding: Encoding) -> np.ndarray:
-    """θ0 of a module task: ``initial.weights`` (copied to every leg set) or zeros (SPEC 2.9)."""
+    """θ0 of a module task: ``initial.weights`` (copied to every leg set) or zeros (§2.9)."""
     ini = task.initial
     if ini.weights:
         theta = encoding.theta_from_weights(ini.weights)

@@ -1,4 +1,4 @@
-"""Roll-out rewards (SPEC 2.10): functions of a roll-out's logged signals.
+"""Roll-out rewards (mechanisms §2.10): functions of a roll-out's logged signals.
 
 A reward is a callable ``reward(table, settings) -> dict`` where ``table`` is
 the roll-out's logged table (``morf_drake.simulation.simulate``: a ``time`` column
@@ -53,10 +53,10 @@ SIGNALS = (
     "cpg_o0, cpg_o1, phi; module sensor columns when the roll-out logs them",
 )
 
-#: Horizontal foot speed above which a foot in contact slips (m/s, SPEC 2.10).
+#: Horizontal foot speed above which a foot in contact slips (m/s, mechanisms §2.10).
 SLIP_SPEED = 0.025
 #: Height of MORF's body origin above the ground when the body lies on it (m):
-#: half the main body box (0.069 m, SPEC 3.1).
+#: half the main body box (0.069 m, mechanisms §3.1).
 MORF_BODY_REST_HEIGHT = 0.0345
 
 
@@ -223,7 +223,7 @@ def base_walking_reward(table: Mapping[str, np.ndarray], settings: RewardSetting
 
 
 def gait_metrics(table: Mapping[str, np.ndarray], start: float, total_mass: float) -> dict:
-    """Speed (m/s), mean mechanical power (W) and cost of transport of the window (SPEC 2.11)."""
+    """Speed (m/s), mean mechanical power (W) and cost of transport (mechanisms §2.11)."""
     keep = stats_window(table, start)
     t = np.asarray(table["time"])[keep]
     d = displacement_along_heading(table, keep)

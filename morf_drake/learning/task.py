@@ -52,7 +52,7 @@ class LearningTaskError(ValueError):
 
 @dataclass
 class RolloutConfig:
-    """The roll-out protocol (SPEC 2.9): 6 s with the body held for the first 1 s.
+    """The roll-out protocol (mechanisms §2.9): 6 s with the body held for the first 1 s.
 
     ``robot``: robot name; ``middle_legs_lifted``: MORF-D; ``phi``: the CPG's
     φ (rad/step; reference 0.015π); ``warmup_steps``: CPG steps before t = 0
@@ -73,7 +73,7 @@ class RolloutConfig:
 
 @dataclass
 class PibbConfig:
-    """PIBB settings (SPEC 2.9); ``iterations`` after the baseline iteration 0."""
+    """PIBB settings (mechanisms §2.9); ``iterations`` after the baseline iteration 0."""
 
     iterations: int = 100
     rollouts: int = 8
@@ -142,7 +142,7 @@ class ModuleEnvironmentConfig:
 
 @dataclass
 class ModuleConfig:
-    """Learn one sub-behaviour module on top of a fixed base policy (SPEC 2.7–2.10).
+    """Learn one sub-behaviour module on top of a fixed base policy (mechanisms §2.7–2.10).
 
     ``name``: the module (obstacle, tilt, direction; "" = learn the base
     pattern); ``base_policy``: the fixed base (a policy file, the name of a
@@ -151,7 +151,7 @@ class ModuleConfig:
     roll-out's CPG warm-up drawn in it from the roll-out's seed (the
     reference's 301–600; empty: ``rollout.warmup_steps``); ``roll_sign``,
     ``heading_sign``: ±1, the sensor sign conventions (−1: the reference
-    implementation's, +1: SPEC 2.8 as written); ``terrain_height``: the
+    implementation's, +1: mechanisms §2.8 as written); ``terrain_height``: the
     reward measures the body height (instability's std, ξ) above the plate's
     top where the body origin is over the plate, instead of above the floor
     (a plate crossed otherwise counts its 0.04 m step as instability).

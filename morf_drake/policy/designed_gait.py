@@ -12,7 +12,7 @@ with A ≈ 0.198 the SO(2) amplitude, i.e. the same pattern as the robot's
 ``cpg`` gait (``morf_drake.robots.registry``). The weights W (3 × H) minimise
 Σ_n ‖W·P(o(n)) − target(n)‖² + λ‖W‖² over the limit cycle at ``fit_phi``
 (ridge λ keeps them smooth); the fitted pattern scales with φ like any CPG-RBF
-pattern (SPEC 2.6).
+pattern (mechanisms §2.6).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from morf_drake.systems.premotor import (
 )
 from morf_drake.validation import check_nonnegative, check_positive
 
-#: SO(2) limit-cycle amplitude at α = 1.01 (SPEC 2.1).
+#: SO(2) limit-cycle amplitude at α = 1.01 (mechanisms §2.1).
 CPG_AMPLITUDE = 0.198
 
 

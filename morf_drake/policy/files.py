@@ -72,7 +72,7 @@ def _load_json(path) -> dict:
 
 @dataclass
 class ReferenceJob:
-    """Weights read from a reference ``RL_job_*.json`` file (SPEC 2.7, 2.9)."""
+    """Weights read from a reference ``RL_job_*.json`` file (mechanisms §2.7, 2.9)."""
 
     path: Path
     encoding: str

@@ -60,7 +60,7 @@ from morf_drake.robots.sled_leg import SLED_LEG_JOINT_NAMES, SLED_LEG_VARIANTS, 
 #: Robots with a CPG gait, by scenario name.
 GAIT_ROBOTS: tuple[str, ...] = ("morf", "sled_light", "sled_heavy", "gummiarm")
 
-#: SO(2) limit-cycle amplitude at α = 1.01 (SPEC 2.1), to turn CPG units into radians.
+#: SO(2) limit-cycle amplitude at α = 1.01 (mechanisms §2.1), to turn CPG units into radians.
 CPG_AMPLITUDE = 0.198
 
 #: MORF's tripod gait (rad): BC swings ±MORF_BC_AMPLITUDE with o0 (positive BC

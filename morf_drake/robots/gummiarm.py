@@ -1,7 +1,7 @@
-"""GummiArm: a 7-DOF compliant arm with series-elastic antagonistic joints (SPEC 3.3; Paper II).
+"""GummiArm: a 7-DOF compliant arm, series-elastic antagonistic joints (mechanisms §3.3; Paper II).
 
 Kinematics and masses (``urdf/gummiarm/gummiarm.sdf``): the community-edition
-joint origins and link masses of SPEC 3.3; joint axes shoulder yaw z,
+joint origins and link masses of mechanisms §3.3; joint axes shoulder yaw z,
 shoulder roll x, shoulder pitch y, upper-arm roll z, elbow y, forearm roll x,
 wrist pitch y; zero configuration with the upper arm hanging down and the
 forearm pointing forward (+x). The base is welded to the world at
@@ -15,7 +15,7 @@ Drives (choices where the papers are silent):
   axis) carrying the servo's reflected rotor inertia, driven by its own
   Dynamixel position servo (:mod:`morf_drake.robots.servo`; MX-106 on the
   shoulder, MX-64 on the elbow, AX-12 on the wrist). The motor targets follow
-  the GummiArm's equilibrium / co-contraction mapping (SPEC 3.3)::
+  the GummiArm's equilibrium / co-contraction mapping (mechanisms §3.3)::
 
       φ_flexor   = −eq · R/4 + cc · π/2
       φ_extensor = +eq · R/4 + cc · π/2          (R: servo range, default 2π)

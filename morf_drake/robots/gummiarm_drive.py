@@ -1,6 +1,6 @@
 """GummiArm drives: joint names, the antagonistic command, the tendon model, one supply.
 
-The systems :func:`~morf_drake.robots.gummiarm.add_gummiarm` wires (SPEC 3.3); the
+The systems :func:`~morf_drake.robots.gummiarm.add_gummiarm` wires (mechanisms §3.3); the
 model they implement is described in :mod:`morf_drake.robots.gummiarm`.
 """
 
@@ -109,7 +109,7 @@ def joint_stiffness(
 
 @no_witness_lookup
 class AntagonistCommand(LeafSystem):
-    """Joint targets and co-contraction → motor targets (SPEC 3.3 equilibrium mapping).
+    """Joint targets and co-contraction → motor targets (mechanisms §3.3 equilibrium mapping).
 
     .. code-block:: text
 

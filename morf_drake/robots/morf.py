@@ -1,4 +1,4 @@
-"""MORF hexapod plant builder (SPEC 3.1; joint conventions SPEC 1, 2.7).
+"""MORF hexapod plant builder (mechanisms §3.1; joint conventions mechanisms §1, 2.7).
 
 Two steps around ``plant.Finalize()``, so that MORF, terrain, obstacles and
 anything else share one plant configured once:
@@ -84,7 +84,7 @@ MORF_BODY_NAMES: tuple[str, ...] = (
     "body",
     *(f"{part}_{leg}" for leg in range(NUM_LEGS) for part in ("coxa", "femur", "tibia")),
 )
-#: Radius of the foot spheres (m), SPEC 3.1: diameter 0.01874 m.
+#: Radius of the foot spheres (m), mechanisms §3.1: diameter 0.01874 m.
 FOOT_RADIUS = 0.01874 / 2
 #: Lifted posture of MORF-D's middle legs (BC, CF, FT): femur up, tibia folded
 #: up so that the foot sits ≈ 0.05 m above the body origin's stance height.
@@ -129,7 +129,7 @@ class MorfOptions:
             :func:`add_morf`; add obstacles to the plant between
             :func:`add_morf_model` and ``Finalize`` with
             :mod:`morf_drake.robots.terrain`.
-        initial_posture: (BC, CF, FT) for every leg, rad (SPEC 2.7 start posture).
+        initial_posture: (BC, CF, FT) for every leg, rad (mechanisms §2.7 start posture).
         initial_joint_positions: optional 18 joint angles, overriding the posture.
         initial_xy_yaw: body x, y (m) and yaw (rad) at the start; the height is
             computed so the lowest foot touches z = 0 (on the stand: the

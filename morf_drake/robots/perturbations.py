@@ -15,7 +15,7 @@
   seed stored in the Context (one seed → one result, also after a reset).
 * :func:`supply_voltage_schedule` — piecewise-constant V(t) as a TrajectorySource.
 
-SPEC 4 (E4 sensor noise and power drop, E5 voltage 15.5 → 12.8 V, E6/E7 blocking).
+mechanisms §4 (E4 sensor noise and power drop, E5 voltage 15.5 → 12.8 V, E6/E7 blocking).
 """
 
 from __future__ import annotations

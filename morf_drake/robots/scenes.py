@@ -1,4 +1,4 @@
-"""Environments of the sub-behaviour modules (SPEC 2.8, E10–E12; thesis Paper IV Figs. 2–3).
+"""Environments of the sub-behaviour modules (mechanisms §2.8, E10–E12; thesis Paper IV Figs. 2–3).
 
 Each environment is a small frozen dataclass that is itself usable as the
 ``add_scene`` hook of :func:`morf_drake.robots.registry.add_robot`: called

@@ -1,6 +1,6 @@
-"""Dynamixel position servos with a supply-voltage-dependent torque–speed envelope (SPEC 3).
+"""Dynamixel position servos with a supply-voltage-dependent torque–speed envelope (mechanisms §3).
 
-A DC-motor servo in PWM position mode behaves as (SPEC 3.1)::
+A DC-motor servo in PWM position mode behaves as (mechanisms §3.1)::
 
     τ_m   = clamp( K_p(V) · (q_d − q) − K_d(V) · v,  ±τ_max(V, I_lim) )
     τ_net = τ_m − b · v                     (what reaches the joint)
@@ -69,7 +69,7 @@ def dynamixel_position_gain(p_gain: float) -> float:
     """Duty cycle per rad of position error for a protocol-2.0 P-gain register value.
 
     ``P = 800`` (X-series default) gives 4.60 /rad, i.e. K_p = 18.9 N·m/rad at
-    12 V and 23 N·m/rad at 15.5 V on the XM430-W350 (SPEC 3.1: ≈ 18.7 and 23).
+    12 V and 23 N·m/rad at 15.5 V on the XM430-W350 (mechanisms §3.1: ≈ 18.7 and 23).
     """
     return p_gain / 128.0 * _PULSES_PER_RAD / _PWM_FULL
 
@@ -200,9 +200,9 @@ class ServoSpec:
         return min(self.stall_torque(voltage), self.torque_constant * max(0.0, i_lim))
 
 
-#: MORF's Dynamixel XM430-W350 (SPEC 3.1). Datasheet points at 11.1/12/14.8 V
+#: MORF's Dynamixel XM430-W350 (mechanisms §3.1). Datasheet points at 11.1/12/14.8 V
 #: plus the physical-robot measurement at 15.5 V (5.0 N·m, 59.6 rpm); 12.8 V then
-#: interpolates to 4.3 N·m / 49.1 rpm (SPEC: 4.3 / 49.3). Rotor inertia is an
+#: interpolates to 4.3 N·m / 49.1 rpm (mechanisms §3.1: 4.3 / 49.3). Rotor inertia is an
 #: estimate (≈ 1e-7 kg·m² coreless rotor → 0.0125 kg·m² reflected); stall
 #: current 2.3 A at 12 V gives k_t ≈ 1.78 N·m/A; firmware current limit 3.21 A.
 #: Nominal 14.8 V: a 4-cell LiPo, the reference simulation's 4.8 N·m.
@@ -221,7 +221,7 @@ XM430_W350 = ServoSpec(
     mass=0.082,
 )
 
-#: Sled legs' Dynamixel MX-106 (SPEC 3.2). Reflected inertia 0.0266 kg·m² and
+#: Sled legs' Dynamixel MX-106 (mechanisms §3.2). Reflected inertia 0.0266 kg·m² and
 #: k_t = 2.19 N·m/A from the identified model (Rhoban BAM); MX(2.0) firmware
 #: P = 850; current limit 6.88 A (firmware default).
 MX_106 = ServoSpec(
@@ -239,7 +239,7 @@ MX_106 = ServoSpec(
     mass=0.153,
 )
 
-#: GummiArm elbow-class Dynamixel MX-64 (SPEC 3.3; public datasheet: 5.5/6.0/7.3
+#: GummiArm elbow-class Dynamixel MX-64 (mechanisms §3.3; public datasheet: 5.5/6.0/7.3
 #: N·m and 58/63/78 rpm at 11.1/12/14.8 V, 200:1, 126 g, stall current 4.1 A at
 #: 12 V). Rotor inertia estimated (0.012 kg·m² reflected).
 MX_64 = ServoSpec(
@@ -257,7 +257,7 @@ MX_64 = ServoSpec(
     mass=0.126,
 )
 
-#: GummiArm wrist-class Dynamixel AX-12A (SPEC 3.3; public datasheet: 1.5 N·m
+#: GummiArm wrist-class Dynamixel AX-12A (mechanisms §3.3; public datasheet: 1.5 N·m
 #: and 59 rpm at 12 V, 254:1, 54.6 g, 1.5 A). Scaled ∝ V. Its compliance slope
 #: 32 (≈ 0.164 rad to full torque) gives 6.1 duty/rad. Rotor inertia estimated
 #: (0.002 kg·m² reflected).
@@ -282,7 +282,7 @@ SERVO_SPECS: dict[str, ServoSpec] = {s.name: s for s in (XM430_W350, MX_106, MX_
 def servo_motor_torque(
     spec: ServoSpec, q_d, q, v, voltage: float, current_limit: float
 ) -> np.ndarray:
-    """The SPEC 3.1 servo law in numpy: the reference :class:`DynamixelServo` is checked against.
+    """The servo law of mechanisms §3.1 in numpy: what :class:`DynamixelServo` is checked against.
 
     ``τ_m = clamp(τ_stall(V)·(k_p·(q_d − q) − k_d·v), ±min(τ_stall(V), k_t·max(0, I)))``
     with k_p, k_d the spec's duty-cycle gains (N·m).
@@ -334,7 +334,7 @@ class _ConnectedSelector(LeafSystem):
 
 
 class DynamixelServo(Diagram):
-    """n position servos of one type sharing one supply (SPEC 3.1 servo law), in C++ systems.
+    """n position servos of one type sharing one supply (servo law: mechanisms §3.1), C++ systems.
 
     .. code-block:: text
 

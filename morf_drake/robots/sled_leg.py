@@ -1,7 +1,7 @@
-"""Single-leg robots on low-friction sleds, light and heavy (SPEC 3.2; thesis Paper I, Figs. 8-9).
+"""Single-leg robots on low-friction sleds, light and heavy (mechanisms §3.2; Paper I, Figs. 8-9).
 
 No public model of these robots exists; they are parameterised from the
-numbers in the thesis and the SPEC:
+numbers in the thesis and mechanisms §3.2:
 
 =========  =========  =======  ==========  ==========================================
 variant    body (kg)  leg (m)  BC range    coxa / femur / tibia / foot radius (m)
@@ -20,7 +20,7 @@ silent:
   is ``sled_friction`` (default 0.08, in the paper's "low friction" range
   0.05-0.1). The leg can lift the body off the skids (``sled_z`` is free).
 * **Leg.** Mounted on the body's left side (+y), perpendicular to it, MORF's
-  axes (SPEC 3.1): BC about +z, CF about +x, FT about −x. At zero angles the
+  axes (mechanisms §3.1): BC about +z, CF about +x, FT about −x. At zero angles the
   coxa and femur point straight out (+y) and the tibia straight down; the
   foot sphere then just touches the floor while the skids do. Positive BC
   swings the foot backwards (−x), so BC rising during stance pushes the body
@@ -47,7 +47,7 @@ silent:
 * **On a stand** (``on_stand=True``): the sled joints are removed
   (``RemoveJoint``) and the body is welded to the world ``stand_clearance``
   above the floor so that the leg swings freely, like MORF on a stand for the
-  frequency-response experiment (SPEC 4, E2).
+  frequency-response experiment (mechanisms §4, E2).
 * **Mass, friction, name** through the plant API, not the model text: the
   skid and foot materials by SceneGraph ``AssignRole(..., kReplace)``, the
   instance name by ``RenameModelInstance``, ``body_mass`` as a Context
@@ -96,13 +96,13 @@ SLED_LEG_BODY_NAMES: tuple[str, ...] = (
     "femur",
     "tibia",
 )
-#: Paper I's power drop: motor current lowered by this much (A), SPEC 3.2.
+#: Paper I's power drop: motor current lowered by this much (A), mechanisms §3.2.
 PAPER1_CURRENT_DROP = 1.5
 
 
 @dataclass(frozen=True)
 class SledLegVariant:
-    """Geometry and mass of one sled-leg robot (SPEC 3.2)."""
+    """Geometry and mass of one sled-leg robot (mechanisms §3.2)."""
 
     name: str
     model_file: str

@@ -56,7 +56,7 @@ def _default_of(function, name: str):
 
 @dataclass
 class RobotConfig:
-    """Which robot and how it is built (SPEC 3).
+    """Which robot and how it is built (mechanisms §3).
 
     Every ``None`` means the robot's own default (stated in the resolved file).
 
@@ -71,7 +71,7 @@ class RobotConfig:
     ``supply_voltage``: nominal servo supply (V) within the servos' operating
     range (MORF's XM430-W350: 10–16 V, default 14.8).
     ``on_stand``: body held in the air (legs free).
-    ``middle_legs_lifted``: MORF-D (SPEC 3.1).
+    ``middle_legs_lifted``: MORF-D (mechanisms §3.1).
     ``plant``: Drake's ``MultibodyPlantConfig`` for the robot's plant
     (contact model, discrete contact approximation, penetration allowance,
     …); ``None``: the robot's own (MORF: point contact, SAP lagged). Its
@@ -93,7 +93,7 @@ class RobotConfig:
 
 @dataclass
 class PolicyConfig:
-    """CPG-RBF weights (SPEC 2.6–2.7).
+    """CPG-RBF weights (mechanisms §2.6–2.7).
 
     ``file``: a policy file, either the project's format or the reference
     CPG-RBFN-framework JSON (``ParameterSet``); a relative path is resolved
@@ -111,7 +111,7 @@ class PolicyConfig:
 
 @dataclass
 class TrackingErrorConfig:
-    """The tracking error ε of the fed-back joints (SPEC 2.2–2.3).
+    """The tracking error ε of the fed-back joints (mechanisms §2.2–2.3).
 
     Computed and logged for every mechanism; DL and DIL adapt φ on it, AFDC
     and the Hopf AFO take the joints' angles as their perturbation input.
@@ -119,13 +119,13 @@ class TrackingErrorConfig:
     ``joints``: joint names whose measured angles are fed back.
     ``form``: ``forward_model`` (Paper V: delayed forward model, LPF of the
     mean absolute error) or ``amplitude`` (Papers I/II post-processing).
-    ``forward_model_delay``: d in controller steps (SPEC 2.2); ``None``: the
+    ``forward_model_delay``: d in controller steps (mechanisms §2.2); ``None``: the
     robot's identified delay (``morf_drake.robots.registry``; MORF: 2 steps).
     ``forward_model_gain``: expected/commanded amplitude ratio.
     ``filter``: coefficient of the error's low-pass filter, in [0, 1).
     ``signal_filter``: coefficient a of a single-pole low-pass filter applied
     to both the expected and the measured signal before the error is formed
-    (SPEC 2.3: the reference code used a = 0.90 on the signals), in [0, 1);
+    (mechanisms §2.3: the reference code used a = 0.90 on the signals), in [0, 1);
     ``None``: no signal filter (the signals go straight into the error). The
     same filter on both sides keeps a noise-free error's sign; it attenuates
     both amplitudes alike (by ≈ 0.33 at φ = 0.30 for a = 0.9), so a bias is
@@ -147,7 +147,7 @@ class NoAdaptation:
 
 @dataclass
 class LearnerConfig:
-    """Settings shared by the dual learner and the dual integral learner (SPEC 2.4).
+    """Settings shared by the dual learner and the dual integral learner (mechanisms §2.4).
 
     ``parameter_set``: a named learner set (see
     ``morf_drake.systems.learners.LEARNER_PARAMETER_SETS``).
@@ -176,7 +176,7 @@ class DualIntegralLearner(LearnerConfig):
 
 @dataclass
 class Afdc:
-    """Adaptive frequency oscillator with dynamic coupling (SPEC 2.5) as the CPG.
+    """Adaptive frequency oscillator with dynamic coupling (mechanisms §2.5) as the CPG.
 
     ``phase_shift``: desired phase shift Δφ (rad) in [−π, π].
     ``phi_min``, ``phi_max``: φ clamp (rad per controller step), in (0, π).

@@ -1,4 +1,4 @@
-"""Neural mechanisms as Drake systems, one per module (SPEC 2).
+"""Neural mechanisms as Drake systems, one per module (mechanisms §2).
 
 Every system here is discrete at the controller rate (1/60 s), keeps its state
 in the Context and exposes its tunable numbers as Context parameters. No

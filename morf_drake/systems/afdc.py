@@ -1,6 +1,6 @@
-"""AFDC: adaptive frequency through fast dynamical coupling (SPEC 2.5; Nachstedt et al.).
+"""AFDC: adaptive frequency through fast dynamical coupling (mechanisms §2.5; Nachstedt et al.).
 
-The SO(2) oscillator of SPEC 2.1 plus a third neuron H2 that couples an external
+The SO(2) oscillator of mechanisms §2.1 plus a third neuron H2 that couples an external
 perturbation P (e.g. a BC joint angle, rad) into the oscillator through plastic
 synapses, and a rule that moves the frequency parameter φ until P settles at a
 desired phase behind the CPG output o0.
@@ -86,7 +86,7 @@ class AfdcParameters:
 #: any perturbation amplitude from 0.05 to 2; ``"thesis"`` is Paper I eqs. 4–5
 #: with κ = 1, τ = 100, η = 0.1, H2→H0 = 0.1, ε0 = 0.5 (entrains, but φ is biased
 #: by −17 % at 0.3 Hz, +6 % at 2 Hz); ``"lab"`` is the lab code's MORF set, as in
-#: SPEC 2.5 (ε runs away with a real input: kept for comparison only).
+#: mechanisms §2.5 (ε runs away with a real input: kept for comparison only).
 AFDC_FORMS: dict[str, AfdcParameters] = {
     "homeostatic": AfdcParameters(),
     "thesis": AfdcParameters(
@@ -211,7 +211,7 @@ class AfdcOscillator(Diagram):
         ε ← ε + hebb_ε · P · o2(n+1) − decay_ε (ε − ε0) + h · ε (1 − 2 (ε P / ρ)²)
         ε ← clamp(ε, 0, epsilon_max)
 
-    With Δφ = ψ = 0 this is SPEC 2.5 (thesis structure, plus γ plastic as in
+    With Δφ = ψ = 0 this is mechanisms §2.5 (thesis structure, plus γ plastic as in
     the lab code). Choices where the papers are silent, and why:
 
     * **ψ, the phase of the fed-back joint's own command** (``input_phase``):

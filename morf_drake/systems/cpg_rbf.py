@@ -1,4 +1,4 @@
-"""The CPG-RBF network in one call: CPG output → RbfLayer → MotorLayer (SPEC 2.6–2.7).
+"""The CPG-RBF network in one call: CPG output → RbfLayer → MotorLayer (mechanisms §2.6–2.7).
 
 Three implementations with the same ports, parameters and setters:
 
@@ -194,7 +194,7 @@ class CpgRbfNetwork(RbfParameterSource, RbfSpec, PerceptronMotor, MotorLayout, D
     and small registers (``AffineSystem``, whose input gains select or flip
     entries; its products are dense, so one large register would cost more).
 
-    SPEC 2.6–2.7.
+    mechanisms §2.6–2.7.
     """
 
     def __init__(

@@ -1,4 +1,4 @@
-"""Forward model: motor command → expected sensor signal (SPEC 2.2).
+"""Forward model: motor command → expected sensor signal (mechanisms §2.2).
 
 Papers I/II use a gain, ``f(n) = G · c(n)``; Paper V adds the system delay,
 ``f(n) = G · c(n − d)``, so that the expected and the measured joint angle can

@@ -1,4 +1,4 @@
-"""Frequency adaptation with a dual (integral) learner (SPEC 2.4, "Frequency adaptation").
+"""Frequency adaptation with a dual (integral) learner (mechanisms §2.4, "Frequency adaptation").
 
     e(n) = ε(n) − β
     x(n) = DL/DIL(e)(n)
@@ -82,7 +82,7 @@ def _opaque(expression):
 
 
 class FrequencyAdapter(Diagram):
-    """Turns a tracking error ε into the SO(2) frequency parameter φ (SPEC 2.4).
+    """Turns a tracking error ε into the SO(2) frequency parameter φ (mechanisms §2.4).
 
     .. code-block:: text
 
@@ -309,7 +309,7 @@ class FrequencyAdapter(Diagram):
 
 
 class TrackingErrorAdapter(FrequencyAdapter):
-    """Paper V's tracking error and the frequency adapter as one law (SPEC 2.3–2.4).
+    """Paper V's tracking error and the frequency adapter as one law (mechanisms §2.3–2.4).
 
     .. code-block:: text
 

@@ -1,4 +1,4 @@
-"""Adaptive-frequency Hopf oscillator (AFO) of Righetti et al. (SPEC 2.5, "simpler baseline").
+"""Adaptive-frequency Hopf oscillator (AFO) of Righetti et al. (mechanisms §2.5: a baseline).
 
     ẋ = γ(μ − r²) x − ω y + ε_F · F
     ẏ = γ(μ − r²) y + ω x

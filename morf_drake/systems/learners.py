@@ -1,4 +1,4 @@
-"""Dual Learner (DL) and Dual Integral Learner (DIL), SPEC 2.4.
+"""Dual Learner (DL) and Dual Integral Learner (DIL), mechanisms §2.4.
 
 DL (Smith, Ghazizadeh & Shadmehr 2006)::
 
@@ -132,10 +132,10 @@ def check_ordering(coefficients) -> None:
         )
 
 
-#: Published parameter sets (SPEC 2.4 table; all "empirically chosen").
-#: ``reference_code`` has no bias in the SPEC (the code floored φ at 0.03
+#: Published parameter sets (mechanisms §2.4 table; all "empirically chosen").
+#: ``reference_code`` has no bias in mechanisms §2.4 (the code floored φ at 0.03
 #: instead); it is given Paper V's β = 0.02, the paper that code implements.
-#: ``smith2006`` is not in the SPEC table: the per-trial DL set of Smith,
+#: ``smith2006`` is not in the mechanisms §2.4 table: the per-trial DL set of Smith,
 #: Ghazizadeh & Shadmehr (2006) (no integral, no bias), whose slow learner
 #: retains enough to show savings at 60 Hz; the thesis sets forget within a
 #: few steps in a plain DL.
@@ -275,7 +275,7 @@ class _DualLearnerBase(LeafSystem):
 
 
 class DualLearner(_DualLearnerBase):
-    """Dual Learner (SPEC 2.4; Smith et al. 2006): error e → learned output x.
+    """Dual Learner (mechanisms §2.4; Smith et al. 2006): error e → learned output x.
 
     .. code-block:: text
 
@@ -308,7 +308,7 @@ class DualLearner(_DualLearnerBase):
 
 
 class DualIntegralLearner(_DualLearnerBase):
-    """Dual Integral Learner (SPEC 2.4; Thor, Papers I/II): error e → learned output x.
+    """Dual Integral Learner (mechanisms §2.4; Thor, Papers I/II): error e → learned output x.
 
     .. code-block:: text
 

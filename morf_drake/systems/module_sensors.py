@@ -1,4 +1,4 @@
-"""Raw sensors of the sub-behaviour modules, as Drake systems (SPEC 2.8; thesis Paper IV).
+"""Raw sensors of the sub-behaviour modules, as Drake systems (mechanisms §2.8; thesis Paper IV).
 
 They feed the pre-processing systems of :mod:`morf_drake.systems.sensing`:
 
@@ -37,14 +37,14 @@ from morf_drake.validation import check_array, check_int, check_positive, check_
 
 #: Mount of MORF's head distance sensor in the body frame (m): the top front
 #: edge of the head box (front box 0.1 × 0.124 × 0.0785 m centred at x =
-#: 0.21425 m, SPEC 3.1). At the standing height (body origin ≈ 0.080 m) the
+#: 0.21425 m, mechanisms §3.1). At the standing height (body origin ≈ 0.080 m) the
 #: mount is ≈ 0.119 m above the ground, so the ray 30° forward of straight
 #: down meets flat ground at ≈ 0.138 m (beyond the 0.115 m cut-off) and the
 #: top of a 0.04 m plate at ≈ 0.092 m (within it). The thesis gives no mount
 #: position; this one puts the flat-ground and plate readings equally far
 #: (≈ 0.023 m) on either side of the cut-off.
 MORF_HEAD_SENSOR_MOUNT: tuple[float, float, float] = (0.26425, 0.0, 0.03927)
-#: The sensor's ray points this far forward of straight down (rad), SPEC 2.8.
+#: The sensor's ray points this far forward of straight down (rad), mechanisms §2.8.
 HEAD_SENSOR_TILT: float = math.radians(30.0)
 #: Longest distance the sensor reports (m), the range of the Sharp GP2Y0A51SK0F on
 #: the physical MORF (2–15 cm); "nothing within range" reads as this.
@@ -78,7 +78,7 @@ class HeadDistanceSensor(LeafSystem):
         detection (output, 1): 1 when distance < cutoff, else 0 (the
             reference's binary sensor).
 
-    State: none. Parameters (Context): ``cutoff`` (m, default 0.115, SPEC 2.8;
+    State: none. Parameters (Context): ``cutoff`` (m, default 0.115, mechanisms §2.8;
     the thesis lowers it to 0.07 m for the low-walking module).
 
     Ignored geometry: ``ignore`` (the robot's own collision geometry, so that

@@ -1,4 +1,4 @@
-"""Motor neurons of the CPG-RBF network with sub-behaviour modules (SPEC 2.7; Paper IV eq. 5).
+"""Motor neurons of the CPG-RBF network with sub-behaviour modules (mechanisms §2.7; Paper IV).
 
     M_j(n) = Σ_h P_h(n) · ( Wb0[j, h] + Σ_k S_k(n) · Wbk[j, h] )
 
@@ -58,7 +58,7 @@ from morf_drake.systems.symbolic import (
 from morf_drake.validation import check_array, check_choice, check_int
 
 ENCODINGS: tuple[str, ...] = ("indirect", "semi_indirect", "direct")
-#: Module names of the reference implementation, in its order (SPEC 2.7/2.8).
+#: Module names of the reference implementation, in its order (mechanisms §2.7/2.8).
 REFERENCE_MODULES: tuple[str, ...] = (
     "direction",
     "obstacle",
@@ -530,7 +530,7 @@ class MotorLayer(PerceptronMotor, MotorLayout, Diagram):
     applied after the flip); for other leg counts none unless given as a
     (3L, 2) array of (low, high) in radians.
 
-    SPEC 2.7.
+    mechanisms §2.7.
     """
 
     def __init__(
@@ -587,7 +587,7 @@ class PythonMotorLayer(MotorLayout, LeafSystem):
 
     Same construction arguments, ports, parameters and setters as
     :class:`MotorLayer`, whose C++ Diagram is what the scenarios use; this is
-    the direct numpy formulation of SPEC 2.7, kept as the reference the C++
+    the direct numpy formulation of mechanisms §2.7, kept as the reference the C++
     version is tested against (and usable where a single LeafSystem is
     wanted).
 

@@ -1,4 +1,4 @@
-"""RBF premotor layer of the CPG-RBF network (SPEC 2.6; thesis Papers III–V, eqs. 3–4).
+"""RBF premotor layer of the CPG-RBF network (mechanisms §2.6; thesis Papers III–V, eqs. 3–4).
 
 Each hidden neuron is a two-dimensional Gaussian centred on a point of the
 SO(2) limit cycle, so it fires at a fixed phase of the stepping cycle:
@@ -41,7 +41,7 @@ from morf_drake.systems.symbolic import (
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_int, check_phi, check_positive
 
-#: Defaults of the reference implementation (SPEC 2.6).
+#: Defaults of the reference implementation (mechanisms §2.6).
 DEFAULT_NUM_KERNELS: int = 20
 DEFAULT_SIGMA2: float = 0.04
 DEFAULT_CENTRE_PHI: float = 0.02 * math.pi
@@ -237,7 +237,7 @@ class RbfLayer(RbfParameterSource, RbfSpec, Diagram):
     a reader evaluated at every plant step re-evaluates them; a test compares
     both outputs with :class:`PythonRbfLayer` within 1e-12.
 
-    SPEC 2.6.
+    mechanisms §2.6.
     """
 
     def __init__(

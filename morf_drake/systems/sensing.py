@@ -1,4 +1,4 @@
-"""Sensor pre-processing for the sub-behaviour modules (SPEC 2.8; thesis Paper IV).
+"""Sensor pre-processing for the sub-behaviour modules (mechanisms §2.8; thesis Paper IV).
 
 Each system turns one raw sensor (or an operator's activation signal) into the
 per-leg vector S_k that a :class:`~morf_drake.systems.motor.MotorLayer`
@@ -36,7 +36,7 @@ from morf_drake.systems.signal import check_filter_coefficient, lpf_step
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_choice, check_positive, check_range
 
-#: Cut-off of the reference optic distance sensor on MORF's head (SPEC 2.8), m.
+#: Cut-off of the reference optic distance sensor on MORF's head (mechanisms §2.8), m.
 OBSTACLE_CUTOFF_DISTANCE: float = 0.115
 
 
@@ -110,7 +110,7 @@ class ObstacleSensing(_PerLegSensing):
         (each filter takes the new output of the previous one).
 
     Parameters: ``coefficients`` (a1, a2, a3) = (0.5, 0.5, 0.95), each in [0, 1);
-    ``cutoff`` = 0.115 m (constructor). SPEC 2.8.
+    ``cutoff`` = 0.115 m (constructor). mechanisms §2.8.
     """
 
     def __init__(
@@ -172,7 +172,7 @@ class BodyPostureSensing(_PerLegSensing):
             convention.
 
     State: discrete (1): y, updated every 1/60 s.
-    Parameters (Context): gain (5.0) and coefficient a (0.96, in [0, 1)). SPEC 2.8.
+    Parameters (Context): gain (5.0) and coefficient a (0.96, in [0, 1)). mechanisms §2.8.
     """
 
     def __init__(
@@ -232,7 +232,7 @@ class DirectionalSensing(_PerLegSensing):
 
     State: discrete (1): y = LPF(gain · wrap(yaw − bearing)), unclipped (the
         clip acts on the output only), updated every 1/60 s.
-    Parameters (Context): gain 1.2, coefficient a 0.375, limit 0.5. SPEC 2.8.
+    Parameters (Context): gain 1.2, coefficient a 0.375, limit 0.5. mechanisms §2.8.
     """
 
     def __init__(
@@ -287,7 +287,7 @@ class ActivationSensing(_PerLegSensing):
             active, else 0.
 
     State: discrete (1): the sampled activation (0 or 1), updated every 1/60 s.
-    SPEC 2.8.
+    mechanisms §2.8.
     """
 
     def __init__(

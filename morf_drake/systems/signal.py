@@ -1,4 +1,4 @@
-"""Signal blocks: low-pass filter, amplitude extraction, tracking errors (SPEC 2.3).
+"""Signal blocks: low-pass filter, amplitude extraction, tracking errors (mechanisms §2.3).
 
 * :class:`LowPassFilter` — the digital single-pole IIR filter of the papers,
   ``y(n) = a · y(n−1) + (1 − a) · x(n)``.
@@ -37,7 +37,7 @@ from morf_drake.systems.symbolic import (
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_int, check_positive, check_range
 
-#: Reference-code coefficients (SPEC 2.3): on the signals and on the error.
+#: Reference-code coefficients (mechanisms §2.3): on the signals and on the error.
 SIGNAL_FILTER_COEFFICIENT = 0.90
 ERROR_FILTER_COEFFICIENT = 0.996
 
@@ -319,7 +319,7 @@ class AmplitudeExtractor(LeafSystem):
 
 
 class TrackingError(Diagram):
-    """Paper V tracking error ``ε(n) = LPF( mean_{j∈J} |f_j(n) − s_j(n)| )`` (SPEC 2.3).
+    """Paper V tracking error ``ε(n) = LPF( mean_{j∈J} |f_j(n) − s_j(n)| )`` (mechanisms §2.3).
 
     .. code-block:: text
 
@@ -417,7 +417,7 @@ class TrackingError(Diagram):
 
 
 class AmplitudeTrackingError(Diagram):
-    """Papers I/II error ``ε(n) = A_expected(n) − A_actual(n)`` (SPEC 2.3).
+    """Papers I/II error ``ε(n) = A_expected(n) − A_actual(n)`` (mechanisms §2.3).
 
     Two :class:`AmplitudeExtractor` units and the mean over the selected
     channels of the amplitude difference (a ``MatrixGain``).

@@ -1,4 +1,4 @@
-"""SO(2) oscillator, the central pattern generator (SPEC 2.1; Pasemann et al. 2003)."""
+"""SO(2) oscillator, the central pattern generator (mechanisms §2.1; Pasemann et al. 2003)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from morf_drake.systems.symbolic import (
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_array, check_phi, check_positive
 
-#: Reference initial state o(0) (SPEC 2.1).
+#: Reference initial state o(0) (mechanisms §2.1).
 SO2_REFERENCE_INITIAL_STATE: tuple[float, float] = (0.2012, 0.0)
 
 
@@ -37,7 +37,7 @@ class SO2Oscillator(Diagram):
 
     Phase sign: with this W (thesis eq. 4, the lab code) the state rotates by
     −φ per step, so o0 = A cos θ, o1 = −A sin θ: **o1 leads o0 by π/2** (o0
-    lags o1). SPEC 2.1's "o1 lagging o0" has the sign the other way round;
+    lags o1). mechanisms §2.1's "o1 lagging o0" has the sign the other way round;
     the equation is kept: mapping o0 → BC and o1 → CF it gives the thesis'
     intralimb order (CF moves first, then BC).
 

@@ -1,8 +1,8 @@
 """A speed-limited joint and a frequency-adaptation loop around it.
 
 A stand-in for a servo that cannot follow a fast command: useful to test and
-study the frequency adapters (SPEC 2.4) without a MultibodyPlant. The loop is
-the Paper V arrangement (SPEC 2.2–2.4)::
+study the frequency adapters (mechanisms §2.4) without a MultibodyPlant. The loop is
+the Paper V arrangement (mechanisms §2.2–2.4)::
 
     SO(2) CPG ─► gain ─► command ─► RateLimitedJoint ─► position ─┐
         ▲                   └──► ForwardModel (G = 1, d) ─► expected

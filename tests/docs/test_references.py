@@ -133,3 +133,32 @@ def test_range_text_and_bounds():
     assert d.bounds == (0, math.pi, True, False)
     assert docs_gen.FieldDoc("s", "x", "[the plant step, 1e6)").bounds == (None, 1e6, False, True)
     assert dataclasses.replace(d, range="").range_text() == "more"
+
+
+def test_the_cli_reference_has_a_section_for_every_command_and_option():
+    """Nested subcommands too (``policy export``, ``policy show``), every option by name."""
+    page = (DOCS / "cli_reference.md").read_text(encoding="utf-8")
+    sections = {}
+    for block in page.split("\n#")[1:]:
+        title, _, body = block.lstrip("#").strip().partition("\n")
+        sections[title.strip()] = body
+    commands = list(docs_gen._all_commands(docs_gen.make_parser()))
+    names = [name for name, _ in commands]
+    assert "morf-drake policy export" in names and "morf-drake policy show" in names
+    for name, parser in commands:
+        assert name in sections, f"no section for `{name}`"
+        for action in parser._actions:
+            if action.dest == "help":
+                continue
+            for option in action.option_strings:
+                assert f"`{option}" in sections[name], (name, option)
+            if not action.option_strings:
+                assert f"`{action.dest}`" in sections[name], (name, action.dest)
+
+
+def test_the_readme_synopsis_is_the_parsers():
+    readme = (DOCS.parent / "README.md").read_text(encoding="utf-8")
+    block = readme.split("## The command line\n\n```\n", 1)[1].split("```\n", 1)[0]
+    assert block == docs_gen.synopsis(), (
+        "README's command-line synopsis is out of date: paste docs_gen.synopsis()"
+    )
