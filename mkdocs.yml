@@ -20,6 +20,9 @@ nav:
       - Gaits and runner: api/composing.md
       - Scenarios and runs: api/scenarios.md
       - Studies: api/studies.md
+      - Learning: api/learning.md
+      - Figures and replays: api/viz.md
+      - Run monitor: api/monitor.md
   - Background:
       - Architecture: architecture.md
       - Robots: robots.md
@@ -33,6 +36,9 @@ markdown_extensions:
   - admonition
   - toc:
       permalink: true
+# Sphinx roles in docstrings (:func:`x`) rendered as cross-references (docs_gen).
+hooks:
+  - morf_drake/docs_gen.py
 plugins:
   - search
   - mkdocstrings:

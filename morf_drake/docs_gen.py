@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import math
+import re
 import sys
 import typing
 from dataclasses import dataclass
@@ -371,6 +373,75 @@ def synopsis() -> str:
         lines += [first, *(line.removeprefix(" " * len("usage: ")) for line in rest)]
     lines.append("morf-drake --version")
     return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- cross-references
+
+#: A Sphinx role in rendered docstring HTML: ``:func:`x``` becomes ``:func:<code>x</code>``.
+ROLE_HTML = re.compile(
+    r":(?:py:)?(?:func|class|meth|attr|data|mod|obj|exc|const):<code>(~?)([\w.]+)(\(\))?</code>"
+)
+
+
+@functools.lru_cache(maxsize=1)
+def crossref_index() -> dict[str, str]:
+    """Full identifier of every public object of ``morf_drake``, by full name and by suffix.
+
+    A suffix (``RunMonitor``, ``Pibb.tell``, ``monitor.RunMonitor``) maps to
+    its object only when no other object has it; docstrings cite names
+    relative to their module, and the unique ones resolve.
+    """
+    # griffe (the API reference's reader) is a docs dependency: loaded only to build the site.
+    import griffe
+
+    package = griffe.load("morf_drake", resolve_aliases=False)
+    full: set[str] = set()
+
+    def walk(obj) -> None:
+        for name, member in obj.members.items():
+            if name.startswith("_") or member.is_alias:
+                continue
+            full.add(member.path)
+            if member.is_module or member.is_class:
+                walk(member)
+
+    walk(package)
+    index: dict[str, str] = {p: p for p in full}
+    counts: dict[str, set[str]] = {}
+    for path in full:
+        parts = path.split(".")
+        for k in range(1, len(parts)):
+            counts.setdefault(".".join(parts[k:]), set()).add(path)
+    for suffix, paths in counts.items():
+        if suffix not in index and len(paths) == 1:
+            index[suffix] = next(iter(paths))
+    return index
+
+
+def crossrefs(html: str, index: dict[str, str] | None = None) -> str:
+    """Rendered docstring roles (``:func:`x```) as autorefs cross-references.
+
+    A name found in :func:`crossref_index` becomes a link to its entry in
+    the API reference (an optional autoref: an object without an entry is
+    shown as code); ``~`` shows the last component only, as in Sphinx.
+    Unknown names stay as code without the role.
+    """
+    index = crossref_index() if index is None else index
+
+    def link(m: re.Match) -> str:
+        tilde, name, parens = m.group(1), m.group(2), m.group(3) or ""
+        title = f"<code>{name.rsplit('.', 1)[-1] if tilde else name}{parens}</code>"
+        target = index.get(name.lstrip("."))
+        if target is None:
+            return title
+        return f'<autoref identifier="{target}" optional>{title}</autoref>'
+
+    return ROLE_HTML.sub(link, html)
+
+
+def on_page_content(html: str, **_kwargs) -> str:
+    """MkDocs hook (``hooks:`` in mkdocs.yml): docstring roles as cross-references."""
+    return crossrefs(html)
 
 
 #: Generated pages: file name in docs/ → function returning its text.

@@ -30,6 +30,14 @@ def test_mkdocs_builds_strictly_offline(tmp_path):
     assert (site / "images" / "quickstart_overview.png").is_file()
     for page in site.rglob("*.html"):  # the site works offline: nothing from a CDN
         assert "cdnjs" not in page.read_text(encoding="utf-8"), page
+    # The API reference: a page per layer a user calls, docstring roles as links.
+    for name in ("systems", "robots", "scenarios", "studies", "learning", "viz", "monitor"):
+        html = (site / "api" / f"{name}.html").read_text(encoding="utf-8")
+        assert not re.search(r":(func|class|meth|attr|data|mod):<code>", html), name
+        assert "autorefs-internal" in html or "autorefs-external" in html, name
+    monitor = (site / "api" / "monitor.html").read_text(encoding="utf-8")
+    assert 'href="#morf_drake.monitor.RunMonitor"' in monitor
+    assert "Dual Integral Learner" in (site / "mechanisms.html").read_text(encoding="utf-8")
 
 
 @pytest.mark.parametrize("page", ["getting_started.md", "concepts.md"])

@@ -162,3 +162,17 @@ def test_the_readme_synopsis_is_the_parsers():
     assert block == docs_gen.synopsis(), (
         "README's command-line synopsis is out of date: paste docs_gen.synopsis()"
     )
+
+
+def test_docstring_roles_become_cross_references():
+    index = {"RunMonitor": "morf_drake.monitor.RunMonitor", "a.b.f": "a.b.f"}
+    html = (
+        ":class:<code>RunMonitor</code>, :func:<code>~a.b.f</code>, "
+        ":meth:<code>Unknown.x()</code>, :py:func:<code>a.b.f()</code>"
+    )
+    assert docs_gen.crossrefs(html, index) == (
+        '<autoref identifier="morf_drake.monitor.RunMonitor" optional><code>RunMonitor</code>'
+        '</autoref>, <autoref identifier="a.b.f" optional><code>f</code></autoref>, '
+        '<code>Unknown.x()</code>, <autoref identifier="a.b.f" optional><code>a.b.f()</code>'
+        "</autoref>"
+    )
