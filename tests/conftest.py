@@ -95,3 +95,20 @@ def pytest_collection_modifyitems(config, items):
         else:
             single.append(item)
     items[:] = grouped + long_single + single
+
+
+#: Lines the tests recorded for the end of the run (``record_property("summary_line", text)``):
+#: the property-based input test's counts, shown also when xdist runs it in a worker.
+_SUMMARY_LINES: list[str] = []
+
+
+def pytest_runtest_logreport(report):
+    if report.when == "call":
+        _SUMMARY_LINES.extend(v for k, v in report.user_properties if k == "summary_line")
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _SUMMARY_LINES:
+        terminalreporter.write_sep("-", "recorded by the tests")
+        for line in _SUMMARY_LINES:
+            terminalreporter.write_line(line)

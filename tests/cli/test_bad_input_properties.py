@@ -313,7 +313,7 @@ def test_every_bundled_file_loads_unedited(name):
 
 @pytest.mark.parametrize("name", sorted(KINDS))
 def test_edited_files_load_or_fail_with_one_line_naming_the_field(
-    name, documents, scratch, memoised_scenarios, capsys
+    name, documents, scratch, memoised_scenarios, record_property
 ):
     kind = KINDS[name]
     folder = scratch / name
@@ -340,11 +340,12 @@ def test_edited_files_load_or_fail_with_one_line_naming_the_field(
     TALLY[name] = Tally()
     check()
     t = TALLY[name]
-    with capsys.disabled():
-        print(
-            f"\n{name} files: {t.tried} edited inputs tried, {t.loaded} loaded, "
-            f"{t.refused} refused with one line naming the field"
-        )
+    # Shown at the end of the pytest run (tests/conftest.py), with or without xdist.
+    record_property(
+        "summary_line",
+        f"property-based input test, {name} files: {t.tried} edited inputs tried, "
+        f"{t.loaded} loaded, {t.refused} refused with one line naming the field",
+    )
     assert t.tried >= EXAMPLES
     assert t.refused >= EXAMPLES // 4  # the edits do reach the checks
 
