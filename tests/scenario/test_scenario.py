@@ -556,6 +556,9 @@ def test_the_same_key_set_twice_takes_the_last_value(scenario_file):
         ["controller.adaptation.bias=0.02", "controller.adaptation=!DualLearner {bias: 0.01}"],
     )
     assert s.controller.adaptation == DualLearner(bias=0.01)
+    # The same through apply_overrides (the study and learning layers' entry).
+    twice = apply_overrides(load_scenario(scenario_file), args.set)
+    assert twice.controller.phi0 == 0.3
     # The error names the last setting of the key.
     with pytest.raises(ScenarioError, match=r"--set controller\.alpha=0\.5"):
         load_scenario(scenario_file, ["controller.alpha=1.1", "controller.alpha=0.5"])
