@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import math
+import re
 import sys
 import typing
 from dataclasses import dataclass
@@ -280,6 +282,8 @@ def _option_rows(parser: argparse.ArgumentParser) -> list[str]:
         name = ", ".join(a.option_strings) or a.dest
         if a.option_strings and a.nargs != 0:
             value = a.metavar or a.dest.upper()
+            if a.choices and not a.metavar:
+                value = "one of " + ", ".join(f"`{c}`" for c in a.choices)
         elif not a.option_strings:
             value = {"*": "zero or more", "+": "one or more", "?": "optional"}.get(
                 a.nargs, "required"
@@ -315,10 +319,129 @@ def cli_reference() -> str:
         "",
     ]
     for name, sub in _subparsers(parser).items():
-        lines += [f"## morf-drake {name}", "", sub.description or "", "", "```text"]
-        rows = _option_rows(sub)
-        lines += [_usage(sub), "```", ""] + (rows + [""] if len(rows) > 2 else [])
+        lines += _command_section(f"morf-drake {name}", sub, 2)
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _command_section(
+    title: str, parser: argparse.ArgumentParser, level: int, help_text: str = ""
+) -> list[str]:
+    """A subcommand's section: description, usage, argument table; nested subcommands after.
+
+    A subcommand with subcommands of its own (``policy export``, ``policy
+    show``) lists them, each with its own section one heading level down.
+    """
+    nested = _subparsers(parser)
+    lines = [f"{'#' * level} {title}", "", parser.description or help_text, "", "```text"]
+    rows = _option_rows(parser)
+    lines += [_usage(parser), "```", ""] + (rows + [""] if len(rows) > 2 else [])
+    helps = _subcommand_helps(parser)
+    if nested:
+        lines += [f"* `{title} {n}`: {helps.get(n, '')}" for n in nested] + [""]
+    for name, sub in nested.items():
+        lines += _command_section(f"{title} {name}", sub, level + 1, helps.get(name, ""))
+    return lines
+
+
+def _subcommand_helps(parser: argparse.ArgumentParser) -> dict[str, str]:
+    """Each subcommand's one-line help, by name."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return {a.dest: a.help or "" for a in action._choices_actions}
+    return {}
+
+
+def _all_commands(parser: argparse.ArgumentParser, prefix: str = "morf-drake"):
+    """(``morf-drake CMD [SUB]``, parser) of every command with no subcommands, in order."""
+    nested = _subparsers(parser)
+    if not nested:
+        yield prefix, parser
+    for name, sub in nested.items():
+        yield from _all_commands(sub, f"{prefix} {name}")
+
+
+def synopsis() -> str:
+    """The README's command-line synopsis: every command's usage (without ``-h``), in order.
+
+    Each line is the usage line of :func:`cli_reference`'s section for the
+    command, so the two agree; ``tests/docs`` checks the README holds it.
+    """
+    parser = make_parser()
+    lines = []
+    for _name, sub in _all_commands(parser):
+        first, *rest = _usage(sub).removeprefix("usage: ").replace(" [-h]", "").splitlines()
+        lines += [first, *(line.removeprefix(" " * len("usage: ")) for line in rest)]
+    lines.append("morf-drake --version")
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- cross-references
+
+#: A Sphinx role in rendered docstring HTML: ``:func:`x``` becomes ``:func:<code>x</code>``.
+ROLE_HTML = re.compile(
+    r":(?:py:)?(?:func|class|meth|attr|data|mod|obj|exc|const):<code>(~?)([\w.]+)(\(\))?</code>"
+)
+
+
+@functools.lru_cache(maxsize=1)
+def crossref_index() -> dict[str, str]:
+    """Full identifier of every public object of ``morf_drake``, by full name and by suffix.
+
+    A suffix (``RunMonitor``, ``Pibb.tell``, ``monitor.RunMonitor``) maps to
+    its object only when no other object has it; docstrings cite names
+    relative to their module, and the unique ones resolve.
+    """
+    # griffe (the API reference's reader) is a docs dependency: loaded only to build the site.
+    import griffe
+
+    package = griffe.load("morf_drake", resolve_aliases=False)
+    full: set[str] = set()
+
+    def walk(obj) -> None:
+        for name, member in obj.members.items():
+            if name.startswith("_") or member.is_alias:
+                continue
+            full.add(member.path)
+            if member.is_module or member.is_class:
+                walk(member)
+
+    walk(package)
+    index: dict[str, str] = {p: p for p in full}
+    counts: dict[str, set[str]] = {}
+    for path in full:
+        parts = path.split(".")
+        for k in range(1, len(parts)):
+            counts.setdefault(".".join(parts[k:]), set()).add(path)
+    for suffix, paths in counts.items():
+        if suffix not in index and len(paths) == 1:
+            index[suffix] = next(iter(paths))
+    return index
+
+
+def crossrefs(html: str, index: dict[str, str] | None = None) -> str:
+    """Rendered docstring roles (``:func:`x```) as autorefs cross-references.
+
+    A name found in :func:`crossref_index` becomes a link to its entry in
+    the API reference (an optional autoref: an object without an entry is
+    shown as code); ``~`` shows the last component only, as in Sphinx.
+    Unknown names stay as code without the role.
+    """
+    index = crossref_index() if index is None else index
+
+    def link(m: re.Match) -> str:
+        tilde, name, parens = m.group(1), m.group(2), m.group(3) or ""
+        title = f"<code>{name.rsplit('.', 1)[-1] if tilde else name}{parens}</code>"
+        target = index.get(name.lstrip("."))
+        if target is None:
+            return title
+        return f'<autoref identifier="{target}" optional>{title}</autoref>'
+
+    return ROLE_HTML.sub(link, html)
+
+
+def on_page_content(html: str, **_kwargs) -> str:
+    """MkDocs hook (``hooks:`` in mkdocs.yml): docstring roles as cross-references."""
+    return crossrefs(html)
 
 
 #: Generated pages: file name in docs/ → function returning its text.

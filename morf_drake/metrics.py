@@ -1,4 +1,4 @@
-"""Run metrics from logged time series (SPEC 2.11).
+"""Run metrics from logged time series (mechanisms §2.11).
 
 The input is a table: a mapping from column name to a 1-D array, all of one
 length, with a ``time`` column in seconds. Column names used here:
@@ -25,12 +25,21 @@ import numpy as np
 
 from morf_drake.measures import settling_time
 
-#: Gravity used for the cost of transport, as in the papers (SPEC 2.11).
+#: Gravity used for the cost of transport, as in the papers (mechanisms §2.11).
 G_PAPERS = 9.82
 
 
 def _joint_columns(table: Mapping[str, np.ndarray], prefix: str) -> list[str]:
     return [k for k in table if k.startswith(prefix)]
+
+
+#: The unit string of a dimensionless metric (summary.json, units.json).
+DIMENSIONLESS = "1"
+
+
+def display_unit(unit: str) -> str:
+    """A metric's unit as the console prints it: "(dimensionless)" for the unit "1"."""
+    return "(dimensionless)" if unit == DIMENSIONLESS else unit
 
 
 def _entry(value: float, unit: str) -> dict:
