@@ -9,7 +9,8 @@ description: >-
   and on random platform heights, each judged over 10 trials (trial k's
   platform height drawn from seed k in [0.035, 0.075] m) of the base alone
   and of base + the learned module; the base-alone trials are shared.
-seeds: [1]
+  31 iterations (the baseline and 30 PIBB updates), 3 seeds per condition.
+seeds: [1, 2, 3]
 conditions:
   - {name: tilt_module, task: tilt_module}
   - {name: tilt_module_uneven, task: tilt_module_uneven}
@@ -22,6 +23,13 @@ published: >-
   mean roll 0.01 rad (0.57 deg), an 86.6 % decrease. Acceptance (issue 9):
   the posture module lowers the mean roll on the platform by at least 50 %.
 published_rows:
+  # The paper gives the residual (0.01 rad) and the decrease (86.6 %), so its
+  # base alone rolled 0.57 / (1 - 0.866) = 4.25 deg on its terrain.
+  - quantity: 'mean \|roll\| (deg), base alone'
+    published: "4.25 deg (implied: 0.57 deg / (1 - 0.866))"
+    value: 4.25
+    metric: eval_base_roll_mean
+    group_by: [condition]
   - quantity: 'mean \|roll\| (deg), base + module'
     published: "0.01 rad (0.57 deg)"
     value: 0.57

@@ -5,19 +5,24 @@
 id: E8
 description: >-
   MORF base walking learned by PIBB from the reference's no-prior weights:
-  indirect, semi-indirect, direct encodings vs CPG-only; 3 seeds each.
+  indirect, semi-indirect, direct encodings vs CPG-only (which starts from
+  the CPG's standard oscillating output, as Paper III); 5 seeds each.
 task: base_walking
 set:
   - "rollout.set=[robot.time_step=0.008]"
-seeds: [1, 2, 3]
+seeds: [1, 2, 3, 4, 5]
 conditions:
   - {name: indirect, set: [encoding=indirect]}
   - {name: semi_indirect, set: [encoding=semi_indirect]}
   - {name: direct, set: [encoding=direct]}
-  # Start: no oscillation, the standing posture of the no-prior weights
-  # (BC 0, CF 2.06 rad, FT -0.04 rad).
+  # Start (Paper III: "the CPG alone starts with its standard oscillating
+  # output, already enabling it to walk from iteration 0"): every joint
+  # follows the CPG's own signal at the CPG's amplitude (0.198 rad,
+  # encodings.CPG_AMPLITUDE) about the standing posture of the no-prior
+  # weights (BC 0, CF 2.0595, FT -0.04 rad). BC takes -o0: with +o0 the same
+  # gait walks backwards on MORF (BC +z moves a left foot backward).
   - name: cpg_only
-    set: [encoding=cpg_only, "initial.cpg_only=[0, 0, 0, 0, 2.0595, -0.04]"]
+    set: [encoding=cpg_only, "initial.cpg_only=[-0.198, 0.198, 0.198, 0, 2.0595, -0.04]"]
 evaluate_time_step: 0.004
 reference_policy: "reference:cpg_rbfn_framework/RL_job_base.json"
 reference_logs: true

@@ -69,6 +69,7 @@ from morf_drake.learning.task import (
 from morf_drake.learning.train import CHECKPOINT, learn
 from morf_drake.paths import reference_dir
 from morf_drake.policy.files import policy_from_reference, read_policy, write_policy
+from morf_drake.policy.names import bundled_policies
 from morf_drake.study.module_trials import (
     evaluate_modules,
     is_module_task,
@@ -91,15 +92,17 @@ from morf_drake.study.store import write_curves_csv, write_summary_csv, write_tr
 def condition_task(study: LearningStudy, condition: LearningCondition, seed: int, extra=()):
     """The learning task of one trial: the condition's task (default the study's) with the
     study's ``set``, the condition's ``set``, ``extra`` overrides and ``seed``; paths
-    relative to the study file."""
+    relative to the study file (a bundled policy's name, e.g. ``initial.policy=
+    base_walking_semi_indirect_s1``, stays a name)."""
     task_ref = condition.task or study.task
     if study.base_dir and not Path(task_ref).is_absolute() and "/" in task_ref:
         task_ref = str(Path(study.base_dir) / task_ref)
     overrides = [*study.set, *condition.set, *extra, f"seed={seed}"]
     task = load_task(task_ref, overrides)
-    if task.initial.policy and not Path(task.initial.policy).is_absolute():
-        if not task.initial.policy.startswith("reference:"):
-            task.initial.policy = str(Path(study.base_dir) / task.initial.policy)
+    name = task.initial.policy
+    if name and not Path(name).is_absolute() and name not in bundled_policies():
+        if not name.startswith("reference:"):
+            task.initial.policy = str(Path(study.base_dir) / name)
     return task
 
 
@@ -296,6 +299,20 @@ def evaluate_module_runs(
     if not module_runs:
         return []
     height = None if math.isnan(study.evaluate_height) else study.evaluate_height
+    sweep = list(study.evaluate_heights) or [None]
+    trials = []
+    for k, trial_height in enumerate(sweep):
+        trials += _evaluate_module_runs_at(
+            study, module_runs, height, trial_height, k == 0, workers, progress
+        )
+    return trials
+
+
+def _evaluate_module_runs_at(
+    study, module_runs, height, trial_height, summarise_rows, workers, progress
+) -> list[dict]:
+    """The module trials of ``module_runs`` with every trial at ``trial_height`` (None: the
+    environment as built at ``height``); ``summarise_rows``: write the runs' ``eval_*``."""
     setups = [
         module_setup(
             task,
@@ -322,13 +339,17 @@ def evaluate_module_runs(
         random=study.evaluate_random_heights,
         workers=workers,
         on_trial=on_trial,
+        height=trial_height,
     )
     trials = []
     for (row, task, _), st, res in zip(module_runs, setups, results, strict=True):
-        row["eval_policy"] = study.evaluate_policy_file
-        row["eval_policy_iteration"] = st["policy_iteration"]
-        row["eval_time_step"] = st["time_step"]
-        row.update(summary_columns(task.module.name, res))
+        if summarise_rows:
+            row["eval_policy"] = study.evaluate_policy_file
+            row["eval_policy_iteration"] = st["policy_iteration"]
+            row["eval_time_step"] = st["time_step"]
+            row.update(summary_columns(task.module.name, res))
+            if trial_height is not None:
+                row["eval_height"] = trial_height
         trials += trial_table_rows(row["condition"], row["seed"], res, st["height"])
     return trials
 
@@ -487,7 +508,7 @@ def write_study_report(
     curves = {c: study_curves(d) for c, d in run_dirs.items()}
     write_curves_csv(out_dir / "curves.csv", curves)
     logs = reference_log_curves() if study.reference_logs else []
-    write_learning_report(study, out_dir, rows, curves, reference, logs)
+    write_learning_report(study, out_dir, rows, curves, reference, logs, trials)
 
 
 def main(argv=None) -> int:

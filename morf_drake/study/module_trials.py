@@ -88,11 +88,12 @@ def build_height(task) -> float | None:
     return float(envs[0].height) if len(envs) == 1 and hasattr(envs[0], "height") else None
 
 
-def trial_heights(trials: int, random: bool) -> list[float | None]:
-    """Each trial's platform height: E11's from the trial seed, or None (as built)."""
+def trial_heights(trials: int, random: bool, height: float | None = None) -> list[float | None]:
+    """Each trial's platform height: E11's from the trial seed, else ``height`` (None: as
+    built)."""
     if random:
         return [float(random_heights(s, 1)[0]) for s in range(trials)]
-    return [None] * trials
+    return [None if height is None else float(height)] * trials
 
 
 #: A process's built trials, by what their Diagram is built from.
@@ -184,14 +185,16 @@ def evaluate_modules(
     random: bool = False,
     workers: int | None = 1,
     on_trial: Callable[[int, str, dict], None] | None = None,
+    height: float | None = None,
 ) -> list[dict[str, list[dict]]]:
     """Every setup's trials: per setup ``{"base": rows, "module": rows}`` (seeds 0..trials−1).
 
-    ``random``: E11's random heights; ``workers``: processes (1 or None:
+    ``random``: E11's random heights; ``height``: every trial's plate or platform
+    height, set in the Context (m; None: as built); ``workers``: processes (1 or None:
     serially in this process); ``on_trial(setup index, label, row)`` after
     each trial.
     """
-    jobs = trial_jobs(setups, trial_heights(trials, random))
+    jobs = trial_jobs(setups, trial_heights(trials, random, height))
     rows: dict = {(i, lab): {} for i in range(len(setups)) for lab in LABELS}
     by_id = {j["id"]: j for j in jobs}
 

@@ -531,6 +531,7 @@ def write_learning_report(
     curves: dict[str, dict[str, list[np.ndarray]]],
     reference: dict | None = None,
     logs: list | None = None,
+    trials: list[dict] | None = None,
 ) -> Path:
     """A learning study's ``report.md`` and figures from its runs' rows and curves.
 
@@ -538,8 +539,9 @@ def write_learning_report(
     optionally ``eval_*``); ``curves``: condition → quantity → one
     per-iteration curve per run; ``reference``: the reference policy's
     evaluation; ``logs``: the original learning logs' (iterations, mean
-    reward) curves. The figures: ``learning_curves.png`` (every condition's
-    mean ± SD) and ``<condition>/learning_curve.png``, ``sub_rewards.png``
+    reward) curves; ``trials``: the module trials' rows (with ``evaluate_heights``: the
+    table by height, :func:`height_sweep_lines`). The figures: ``learning_curves.png``
+    (every condition's mean ± SD) and ``<condition>/learning_curve.png``, ``sub_rewards.png``
     (from ``OUT/<condition>/seed_<s>/learning.csv``).
     """
     out_dir = Path(out_dir)
@@ -646,6 +648,8 @@ def write_learning_report(
             )
     if any("eval_trials" in r for r in rows):
         lines += ["", *_module_evaluation_lines(study, rows)]
+    if study.evaluate_heights and trials:
+        lines += ["", *height_sweep_lines(trials)]
     if reference is not None:
         lines += [
             "",
@@ -752,6 +756,61 @@ def _module_evaluation_lines(study: LearningStudy, rows: list[dict]) -> list[str
             f"| {r['condition']} | {r['seed']} | {module} | {n} | {cells[0]} | {cells[1]} | "
             f"{r['eval_base_failed']}, {r['eval_module_failed']} |"
         )
+    return lines
+
+
+#: Per module: the trial measure a height sweep reports, its label and format.
+_SWEEP_MEASURES = {
+    "all_on": ("all feet on the plate (of the trials)", "sum"),
+    "mean_abs_roll_deg": ("mean \\|roll\\| (deg)", "mean"),
+    "final_abs_heading_error_deg": ("final \\|heading error\\| (deg)", "mean"),
+}
+
+
+def height_sweep_lines(trials: list[dict]) -> list[str]:
+    """The module trials by height: per condition, height and arm, the runs' mean ± SD.
+
+    Each run's figure at a height is over its trials there: the number of trials
+    with all feet on the plate (obstacle), the mean of the trials' mean \\|roll\\|
+    (tilt) or final \\|heading error\\| (direction); the base-alone arm is the same
+    base for every run of a condition. Also the mean final body x.
+    """
+    lines = [
+        "Module trials by height (each run's figure over its trials at that height; "
+        "mean ± SD over the runs; every trial in `trials.csv`):",
+        "",
+        "| condition | height (m) | runs | trials per run | measure | base alone | "
+        "with the learned module | final body x (m): base / module |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    conds = list(dict.fromkeys(t["condition"] for t in trials))
+    for c in conds:
+        rows_c = [t for t in trials if t["condition"] == c]
+        key = next(k for k in _SWEEP_MEASURES if k in rows_c[0])
+        label, how = _SWEEP_MEASURES[key]
+        for h in sorted({float(t["height"]) for t in rows_c}):
+            cells = {}
+            xs = {}
+            seeds = sorted({t["seed"] for t in rows_c})
+            n = 0
+            for arm in ("base", "module"):
+                per_run, per_x = [], []
+                for sd in seeds:
+                    v = [
+                        t
+                        for t in rows_c
+                        if t["seed"] == sd and t["label"] == arm and float(t["height"]) == h
+                    ]
+                    n = len(v)
+                    vals = [float(t[key]) for t in v]
+                    per_run.append(float(np.sum(vals)) if how == "sum" else float(np.mean(vals)))
+                    per_x.append(float(np.mean([float(t["final_x"]) for t in v])))
+                cells[arm] = _fmt_runs(per_run, 1 if how == "sum" else 2)
+                xs[arm] = _fmt_runs(per_x, 2)
+            lines.append(
+                f"| {c} | {h:.3f} | {len(seeds)} | {n} | {label} | {cells['base']} | "
+                f"{cells['module']} | {xs['base']} / {xs['module']} |"
+            )
     return lines
 
 

@@ -661,7 +661,11 @@ class LearningStudy:
     ``evaluate_policy_file``; ``evaluate_random_heights``: each trial's
     platform or plate height drawn from its seed (E11);
     ``evaluate_height``: the height (m) the environment is built with (NaN:
-    the task's).
+    the task's); ``evaluate_heights``: a sweep (m): the trials are run at each
+    height in turn (the plate or platform set in the Context), every trial in
+    ``trials.csv`` with its height and the report's table by height;
+    ``summary.csv`` keeps the first height's figures (E10's 0.07 m plate and
+    posture-limit sweep).
     """
 
     id: str = ""
@@ -681,6 +685,7 @@ class LearningStudy:
     evaluate_policy_file: str = "policy.json"
     evaluate_random_heights: bool = False
     evaluate_height: float = float("nan")
+    evaluate_heights: list[float] = field(default_factory=list)
     base_dir: str = ""
     source: str = field(default="", compare=False)
 
@@ -757,6 +762,15 @@ def load_learning_study(path) -> LearningStudy:
         raise LearningStudyError(
             f"{source}: evaluate_height must be in (0, 0.1] m (or .nan: the task's), "
             f"got {study.evaluate_height!r}"
+        )
+    for h in study.evaluate_heights:
+        if not 0 < h <= 0.1:
+            raise LearningStudyError(
+                f"{source}: evaluate_heights must be in (0, 0.1] m, got {h!r}"
+            )
+    if study.evaluate_heights and study.evaluate_random_heights:
+        raise LearningStudyError(
+            f"{source}: evaluate_heights and evaluate_random_heights exclude each other"
         )
     for i, r in enumerate(study.published_rows):
         key = f"published_rows[{i}]"

@@ -143,6 +143,7 @@ def test_e11_short_variant_matches_the_direct_protocol(tmp_path):
         tmp_path,
         workers=1,
         overrides=[*SHORT, "rollout.duration=2.0"],
+        seeds=[1],
         progress=False,
         evaluate_trials=TRIALS,
     )
@@ -207,6 +208,8 @@ def test_e10_short_variant_matches_the_direct_protocol(tmp_path):
         ("evaluate_trials: 0", "evaluate_trials must be in [1, 10000]"),
         ("evaluate_policy_file: runs/policy.json", "evaluate_policy_file must name a file"),
         ("evaluate_height: 0.5", "evaluate_height must be in (0, 0.1] m"),
+        ("evaluate_heights: [0.04, 0.2]", "evaluate_heights must be in (0, 0.1] m, got 0.2"),
+        ("evaluate_heights: [0.05]", "evaluate_heights and evaluate_random_heights exclude"),
     ],
 )
 def test_module_evaluation_fields_are_checked(tmp_path, line, message):
@@ -217,3 +220,48 @@ def test_module_evaluation_fields_are_checked(tmp_path, line, message):
     path.write_text("\n".join([*kept, line]) + "\n")
     with pytest.raises(LearningStudyError, match=re.escape(message)):
         load_learning_study(path)
+
+
+def test_e10_protocol_files():
+    """E10's re-runs: 5 seeds; the reflex judged at 0.04 and 0.07 m, posture over 0.04–0.10 m."""
+    obstacle = load_learning_study(STUDIES / "e10_obstacle_generalisation.yaml")
+    posture = load_learning_study(STUDIES / "e10_posture_limit.yaml")
+    assert obstacle.seeds == posture.seeds == [1, 2, 3, 4, 5]
+    assert obstacle.evaluate_heights == [0.04, 0.07]
+    assert posture.evaluate_heights == [0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10]
+    e11 = load_learning_study(STUDIES / "e11_uneven_posture.yaml")
+    assert e11.seeds == [1, 2, 3]
+    for c in e11.conditions:  # >= 31 iterations: the baseline and 30 updates
+        assert load_task(c.task).pibb.iterations >= 30
+
+
+def test_posture_sweep_sets_each_height_and_reports_it(tmp_path):
+    """A height sweep runs every trial at each height (set in the Context) and tables it."""
+    text = (STUDIES / "e10_posture_limit.yaml").read_text()
+    text = text.replace(
+        "evaluate_heights: [0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.10]",
+        "evaluate_heights: [0.02, 0.08]",
+    )
+    path = tmp_path / "sweep.yaml"
+    path.write_text(text)
+    out = run_learning_study(
+        path,
+        tmp_path / "out",
+        workers=1,
+        overrides=["pibb.iterations=0", "pibb.rollouts=2", "rollout.duration=2.5"],
+        seeds=[1],
+        progress=False,
+        evaluate_trials=TRIALS,
+    )
+    trials = _rows(out / "trials.csv")
+    assert sorted({float(t["height"]) for t in trials}) == [0.02, 0.08]
+    base = {
+        float(t["height"]): float(t["mean_abs_roll_deg"]) for t in trials if t["label"] == "base"
+    }
+    # Right legs on a higher platform: the base alone rolls more (a physical check).
+    assert base[0.08] > base[0.02] + 1.0
+    summary = _rows(out / "summary.csv")[0]
+    assert float(summary["eval_height"]) == 0.02
+    report = (out / "report.md").read_text()
+    assert "Module trials by height" in report
+    assert "| tilt_module | 0.080 | 1 | 1 | mean \\|roll\\| (deg) |" in report

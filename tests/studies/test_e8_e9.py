@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+from morf_drake.learning.table import read_learning_csv
 from morf_drake.paths import reference_dir
 from morf_drake.study.learning import run_learning_study
 from morf_drake.study.spec import load_learning_study
@@ -64,6 +65,15 @@ def test_e8_short_variant(tmp_path):
     for c in ("indirect", "cpg_only"):
         assert (out / c / "learning_curve.png").is_file()
         assert (out / c / "seed_1" / "policy.json").is_file()
+    # Paper III: the CPG-RBF encodings start from a static posture, the CPG alone from its
+    # standard oscillating output, which walks at iteration 0 (σ = 0: the start itself).
+    d0 = {
+        c: read_learning_csv(out / c / "seed_1" / "learning.csv")["distance"][0]
+        for c in ("indirect", "cpg_only")
+    }
+    assert abs(d0["indirect"]) < 0.003
+    assert d0["cpg_only"] > 0.008
+    assert study.seeds == [1, 2, 3, 4, 5]  # Paper III: 5 runs per encoding
 
 
 def test_e9_short_variant(tmp_path):
@@ -77,8 +87,6 @@ def test_e9_short_variant(tmp_path):
     assert "until the seed-mean of the iteration's mean reward first reaches" in report
     assert "| prior |" in report and "| scratch |" in report
     # Iteration 0 (σ = 0): the healthy prior walks on MORF-D, scratch stands.
-    from morf_drake.learning.table import read_learning_csv
-
     d = {
         c: read_learning_csv(out / c / "seed_1" / "learning.csv")["distance"][0]
         for c in ("scratch", "prior")
