@@ -77,7 +77,7 @@ from morf_drake.study.module_trials import (
     summary_columns,
     trial_table_rows,
 )
-from morf_drake.study.report import write_learning_report
+from morf_drake.study.report import splice_generated, write_learning_report
 from morf_drake.study.spec import (
     LearningCondition,
     LearningStudy,
@@ -512,10 +512,12 @@ def write_study_report(
 
 
 def main(argv=None) -> int:
-    """``python -m morf_drake.study.learning report STUDY --out DIR [--conditions NAME ...]``.
+    """``python -m morf_drake.study.learning report STUDY --out DIR [--conditions NAME ...]
+    [--into FILE NAME]``.
 
-    Reports the runs already in ``DIR`` (no learning); exit status 2 on a bad
-    study file or option (one line on stderr).
+    Reports the runs already in ``DIR`` (no learning; ``--into``: the report, less its
+    title, also replaces FILE's ``generated:NAME`` block, :func:`splice_generated`);
+    exit status 2 on a bad study file or option (one line on stderr).
     """
     p = argparse.ArgumentParser(prog="python -m morf_drake.study.learning")
     sub = p.add_subparsers(dest="command", required=True)
@@ -531,6 +533,12 @@ def main(argv=None) -> int:
         metavar="NAME",
         help="report only these conditions (default: every condition)",
     )
+    r.add_argument(
+        "--into",
+        nargs=2,
+        metavar=("FILE", "NAME"),
+        help="also splice report.md into FILE between <!-- generated:NAME --> markers",
+    )
     args = p.parse_args(argv)
     try:
         if args.conditions is not None:
@@ -543,7 +551,10 @@ def main(argv=None) -> int:
             evaluate=not args.no_evaluate,
             workers=args.workers,
         )
-    except (LearningStudyError, FileNotFoundError) as e:
+        if args.into:
+            text = (Path(out) / "report.md").read_text().split("\n", 1)[1]  # no title
+            splice_generated(args.into[0], args.into[1], text)
+    except (LearningStudyError, FileNotFoundError, ValueError) as e:
         print(f"{p.prog}: error: {e}", file=sys.stderr, flush=True)
         return 2
     print(f"wrote {out}/summary.csv, curves.csv, report.md and the figures")

@@ -840,3 +840,18 @@ def _fig_dir(out_dir: Path, name: str) -> Path:
     d = out_dir / name
     d.mkdir(parents=True, exist_ok=True)
     return d
+
+
+def splice_generated(path, name: str, text: str) -> Path:
+    """Replace the block ``<!-- generated:NAME -->`` … ``<!-- /generated:NAME -->`` of the
+    Markdown file ``path`` by ``text`` (a study's committed report keeps its prose and takes
+    its numbers from a results folder). A missing marker is a ``ValueError`` naming it.
+    """
+    path = Path(path)
+    doc = path.read_text()
+    begin, end = f"<!-- generated:{name} -->", f"<!-- /generated:{name} -->"
+    i, j = doc.find(begin), doc.find(end)
+    if i < 0 or j < i:
+        raise ValueError(f"{path}: needs the markers {begin} and {end}, in that order")
+    path.write_text(doc[: i + len(begin)] + "\n" + text.strip("\n") + "\n" + doc[j:])
+    return path

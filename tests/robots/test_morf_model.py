@@ -263,4 +263,4 @@ def test_contact_options_replace_the_files_materials():
             assert props.GetProperty("material", "point_contact_stiffness") == 3e4
             assert props.GetProperty("material", "hunt_crossley_dissipation") == 10.0
             seen.add("foot" if name.endswith("foot") else name.split("::")[-1])
-    assert seen == {"foot", "main_box", "front_box", "ground"}
+    assert seen == {"foot", "main_box", "body_box", "ground"}

@@ -19,7 +19,10 @@ Both have:
 * per leg i: ``coxa_i`` (BC→CF), ``femur_i`` (CF→FT), ``tibia_i`` (FT→foot; the
   tibia, pipe and tip parts merged), revolute joints ``BC_i``, ``CF_i``, ``FT_i``
   at the decoded positions with the decoded axes;
-* collision: two body boxes and one sphere foot per leg (Ø 0.01874 m);
+* collision: two body boxes (the main box of SPEC 3.1 and the decoded scene's one
+  respondable body shape, a 0.1 × 0.124 × 0.0785 m cuboid at the body origin) and
+  one sphere foot per leg (Ø 0.01874 m); the head (SPEC's front box, ahead of the
+  main box) is a visual only, as in the decoded scene, which has no respondable head;
 * visuals: boxes and cylinders between the joints.
 
 Every link frame sits at its joint with the body's orientation, so the inertias
@@ -41,6 +44,8 @@ FOOT_RADIUS = 0.01874 / 2
 FRONT_BOX = (0.100, 0.124, 0.0785)
 MAIN_BOX = (0.2985, 0.124, 0.069)
 MAIN_BOX_X = 0.015  # centred between the leg mounts
+#: The head: the front box drawn ahead of the main box (a visual only: the decoded
+#: scene's one respondable body shape is the box below, at the body origin).
 FRONT_BOX_X = MAIN_BOX_X + MAIN_BOX[0] / 2 + FRONT_BOX[0] / 2
 
 
@@ -185,8 +190,13 @@ def make_sdf(model: dict, robot: bool = False) -> str:
     legs_written = 0.0
     main_c = (MAIN_BOX_X, 0.0, 0.0)
     front_c = (FRONT_BOX_X, 0.0, 0.0)
+    # The decoded scene's respondable body (morfHexapod): a pure cuboid at its shape
+    # frame, which is the body frame origin (the model's "frame"); no respondable head.
+    kind, size = links["morfHexapod"]["pure_primitive"]
+    if kind != 3:
+        raise SystemExit(f"morfHexapod: expected a pure cuboid (type 3), got type {kind}")
     out.append(_box("collision", "main_box", main_c, MAIN_BOX, contact=body_contact))
-    out.append(_box("collision", "front_box", front_c, FRONT_BOX, contact=body_contact))
+    out.append(_box("collision", "body_box", (0.0, 0.0, 0.0), size, contact=body_contact))
     out.append(_box("visual", "main_box", main_c, MAIN_BOX, "0.2 0.2 0.25 1"))
     out.append(_box("visual", "front_box", front_c, FRONT_BOX, "0.9 0.45 0.1 1"))
     for i in range(6):
