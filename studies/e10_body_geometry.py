@@ -142,8 +142,9 @@ def main() -> None:
     p.add_argument(
         "--into",
         metavar="FILE",
-        help="also splice the table into FILE (its <!-- generated:e10_body_geometry --> block)",
+        help="also splice the table into FILE (its <!-- generated:NAME --> block)",
     )
+    p.add_argument("--name", default="e10_body_geometry", help="the block's NAME")
     p.add_argument("--settle", type=float, default=3.0, help="standing time (s)")
     args = p.parse_args()
     out = Path(args.out)
@@ -254,7 +255,7 @@ def main() -> None:
     ]
     (out / "body_geometry.md").write_text("\n".join(lines) + "\n")
     if args.into:
-        splice_generated(args.into, "e10_body_geometry", (out / "body_geometry.md").read_text())
+        splice_generated(args.into, args.name, (out / "body_geometry.md").read_text())
     print("\n".join(lines))
 
 

@@ -3,11 +3,11 @@
 import csv
 from pathlib import Path
 
-import pytest
-
 from morf_drake.learning.table import read_learning_csv
+from morf_drake.learning.task import resolve_initial_policy
 from morf_drake.paths import reference_dir
-from morf_drake.study.learning import run_learning_study
+from morf_drake.policy.files import read_policy
+from morf_drake.study.learning import condition_task, run_learning_study
 from morf_drake.study.spec import load_learning_study
 
 STUDIES = Path(__file__).resolve().parents[2] / "studies"
@@ -77,9 +77,18 @@ def test_e8_short_variant(tmp_path):
 
 
 def test_e9_short_variant(tmp_path):
-    ref = reference_dir()
-    if ref is None or not (ref / "cpg_rbfn_framework" / "RL_job_base.json").is_file():
-        pytest.skip("reference material absent: E9's prior is the reference base policy")
+    study = load_learning_study(STUDIES / "e9_morf_d_prior.yaml")
+    tasks = {c.name: condition_task(study, c, 1) for c in study.conditions}
+    # Paper III: scratch ~200 iterations of 8 x 5 s; the prior is the converged
+    # semi-indirect policy of the healthy MORF (learned here, bundled).
+    assert tasks["scratch"].pibb.iterations >= 200
+    assert {t.rollout.duration for t in tasks.values()} == {5.0}
+    assert tasks["prior"].initial.policy == "base_walking_semi_indirect_s1"
+    prior = read_policy(resolve_initial_policy(tasks["prior"]))
+    assert prior.encoding == "semi_indirect"
+    assert prior.metadata["learned_encoding"] == "semi_indirect"
+    assert prior.metadata["middle_legs_lifted"] is False
+    assert "morf-drake learn studies/e8_encodings.yaml" in prior.metadata["provenance"]
     out = _run_short("e9_morf_d_prior.yaml", tmp_path, 1.6)
     rows = _summary(out)
     assert [r["condition"] for r in rows] == ["scratch", "prior"]
