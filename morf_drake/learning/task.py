@@ -32,8 +32,8 @@ from morf_drake.learning import module_rewards  # noqa: F401 - registers the mod
 from morf_drake.learning.encodings import LEARNED_ENCODINGS, motor_encoding
 from morf_drake.learning.module_checks import ModuleTaskError, validate_module
 from morf_drake.learning.rewards import REWARDS, RewardSettings
-from morf_drake.paths import bundled_yaml, reference_file, tasks_dir
-from morf_drake.policy.names import canonical_policy_name
+from morf_drake.paths import bundled_yaml, tasks_dir
+from morf_drake.policy.names import canonical_policy_name, resolve_policy_name
 from morf_drake.scenario import (
     ControllerConfig,
     NoAdaptation,
@@ -370,10 +370,6 @@ def dump_task(task: LearningTask) -> str:
 
 
 def resolve_initial_policy(task: LearningTask) -> Path:
-    text = task.initial.policy
-    if text.startswith("reference:"):
-        return reference_file(text[len("reference:") :])
-    p = Path(text).expanduser()
-    if not p.is_absolute() and task.base_dir:
-        p = Path(task.base_dir) / p
-    return p
+    """The file of ``initial.policy``: ``reference:REL``, a bundled policy's name (e.g.
+    ``base_walking_semi_indirect_s1``) or a path (relative ones from the task's folder)."""
+    return resolve_policy_name(task.initial.policy, task.base_dir)
