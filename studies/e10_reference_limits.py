@@ -40,8 +40,9 @@ def main() -> None:
     p.add_argument(
         "--into",
         metavar="FILE",
-        help="also splice the table into FILE (its <!-- generated:e10_reference_limits --> block)",
+        help="also splice the table into FILE (its <!-- generated:NAME --> block)",
     )
+    p.add_argument("--name", default="e10_reference_limits", help="the block's NAME")
     p.add_argument("--trials", type=int, default=10)
     p.add_argument("--time-step", type=float, default=0.008)
     p.add_argument("--modules", nargs="+", default=list(HEIGHTS), choices=list(HEIGHTS))
@@ -108,7 +109,7 @@ def main() -> None:
             )
     (out / "limits.md").write_text("\n".join(lines) + "\n")
     if args.into:
-        splice_generated(args.into, "e10_reference_limits", (out / "limits.md").read_text())
+        splice_generated(args.into, args.name, (out / "limits.md").read_text())
     print("\n".join(lines))
     print(f"mean wall per trial: {np.mean([r['wall'] for r in rows]):.1f} s")
 
