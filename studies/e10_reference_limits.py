@@ -18,6 +18,7 @@ plant's limits at a cost of minutes. Writes ``OUT/trials.csv`` (every trial) and
 from __future__ import annotations
 
 import argparse
+import ast
 import csv
 from pathlib import Path
 
@@ -46,7 +47,17 @@ def main() -> None:
     p.add_argument("--trials", type=int, default=10)
     p.add_argument("--time-step", type=float, default=0.008)
     p.add_argument("--modules", nargs="+", default=list(HEIGHTS), choices=list(HEIGHTS))
+    p.add_argument(
+        "--from-log",
+        metavar="LOG",
+        help="no trials: rebuild the table from the trial lines an earlier run printed "
+        "(a run stopped before its last height; the heights it reached)",
+    )
     args = p.parse_args()
+    if args.from_log:
+        rows = trials_from_log(Path(args.from_log))
+        write_outputs(args, rows, Path(args.out))
+        return
     if reference_dir() is None:
         raise SystemExit("reference material not found (set MORF_DRAKE_REFERENCE)")
     ref = reference_dir() / "cpg_rbfn_framework"
@@ -61,18 +72,45 @@ def main() -> None:
             res = evaluate(module, base, weights, seeds, height=h, time_step=args.time_step)
             for label, trials in res.items():
                 for r in trials:
-                    rows.append({"module": module, "height": h, "label": label, **r})
+                    rows.append({**r, "module": module, "height": h, "label": label})
                     print(
                         module, h, label, {k: v for k, v in r.items() if k != "wall"}, flush=True
                     )
+    write_outputs(args, rows, out)
+    print(f"mean wall per trial: {np.mean([r['wall'] for r in rows]):.1f} s")
+
+
+def trials_from_log(path: Path) -> list[dict]:
+    """The trial rows of the lines ``MODULE HEIGHT LABEL {row}`` a run printed."""
+    rows = []
+    for line in path.read_text().splitlines():
+        parts = line.split(" ", 3)
+        if len(parts) == 4 and parts[0] in HEIGHTS and parts[3].startswith("{"):
+            row = ast.literal_eval(parts[3])
+            rows.append({**row, "module": parts[0], "height": float(parts[1]), "label": parts[2]})
+    return rows
+
+
+def write_outputs(args, rows: list[dict], out: Path) -> None:
+    """``trials.csv`` and ``limits.md`` (the heights with trials), spliced ``--into``."""
+    out.mkdir(parents=True, exist_ok=True)
     keys = list(dict.fromkeys(k for r in rows for k in r))
     with (out / "trials.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, keys)
         w.writeheader()
         w.writerows(rows)
+    n = {len([r for r in rows if r["label"] == "base" and r["height"] == h]) for h in
+         {r["height"] for r in rows}}  # fmt: skip
+    missing = [
+        f"{m} {h:.2f} m" for m in args.modules for h in HEIGHTS[m]
+        if not any(r["module"] == m and r["height"] == h for r in rows)
+    ]  # fmt: skip
     lines = [
-        f"The reference's modules on the reference base, {args.trials} trials per arm and "
-        f"height, {args.time_step * 1e3:g} ms (`python studies/e10_reference_limits.py`):",
+        f"The reference's modules on the reference base, {'/'.join(map(str, sorted(n)))} "
+        f"trials per arm and height, {args.time_step * 1e3:g} ms "
+        f"(`python studies/e10_reference_limits.py`"
+        + (f" --from-log: the run stopped before {', '.join(missing)}" if missing else "")
+        + "):",
         "",
         "| module | height (m) | measure | base alone | with the reference module | "
         "final body x (m): base / module |",
@@ -80,6 +118,8 @@ def main() -> None:
     ]
     for module in args.modules:
         for h in HEIGHTS[module]:
+            if not any(r["module"] == module and r["height"] == h for r in rows):
+                continue
             sel = {
                 lab: [r for r in rows if r["module"] == module and r["height"] == h
                       and r["label"] == lab]
@@ -111,7 +151,6 @@ def main() -> None:
     if args.into:
         splice_generated(args.into, args.name, (out / "limits.md").read_text())
     print("\n".join(lines))
-    print(f"mean wall per trial: {np.mean([r['wall'] for r in rows]):.1f} s")
 
 
 if __name__ == "__main__":
