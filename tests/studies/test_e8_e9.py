@@ -3,10 +3,11 @@
 import csv
 from pathlib import Path
 
-import pytest
-
+from morf_drake.learning.table import read_learning_csv
+from morf_drake.learning.task import resolve_initial_policy
 from morf_drake.paths import reference_dir
-from morf_drake.study.learning import run_learning_study
+from morf_drake.policy.files import read_policy
+from morf_drake.study.learning import condition_task, run_learning_study
 from morf_drake.study.spec import load_learning_study
 
 STUDIES = Path(__file__).resolve().parents[2] / "studies"
@@ -64,12 +65,30 @@ def test_e8_short_variant(tmp_path):
     for c in ("indirect", "cpg_only"):
         assert (out / c / "learning_curve.png").is_file()
         assert (out / c / "seed_1" / "policy.json").is_file()
+    # Paper III: the CPG-RBF encodings start from a static posture, the CPG alone from its
+    # standard oscillating output, which walks at iteration 0 (σ = 0: the start itself).
+    d0 = {
+        c: read_learning_csv(out / c / "seed_1" / "learning.csv")["distance"][0]
+        for c in ("indirect", "cpg_only")
+    }
+    assert abs(d0["indirect"]) < 0.003
+    assert d0["cpg_only"] > 0.008
+    assert study.seeds == [1, 2, 3, 4, 5]  # Paper III: 5 runs per encoding
 
 
 def test_e9_short_variant(tmp_path):
-    ref = reference_dir()
-    if ref is None or not (ref / "cpg_rbfn_framework" / "RL_job_base.json").is_file():
-        pytest.skip("reference material absent: E9's prior is the reference base policy")
+    study = load_learning_study(STUDIES / "e9_morf_d_prior.yaml")
+    tasks = {c.name: condition_task(study, c, 1) for c in study.conditions}
+    # Paper III: scratch ~200 iterations of 8 x 5 s; the prior is the converged
+    # semi-indirect policy of the healthy MORF (learned here, bundled).
+    assert tasks["scratch"].pibb.iterations >= 200
+    assert {t.rollout.duration for t in tasks.values()} == {5.0}
+    assert tasks["prior"].initial.policy == "base_walking_semi_indirect_s1"
+    prior = read_policy(resolve_initial_policy(tasks["prior"]))
+    assert prior.encoding == "semi_indirect"
+    assert prior.metadata["learned_encoding"] == "semi_indirect"
+    assert prior.metadata["middle_legs_lifted"] is False
+    assert "morf-drake learn studies/e8_encodings.yaml" in prior.metadata["provenance"]
     out = _run_short("e9_morf_d_prior.yaml", tmp_path, 1.6)
     rows = _summary(out)
     assert [r["condition"] for r in rows] == ["scratch", "prior"]
@@ -77,8 +96,6 @@ def test_e9_short_variant(tmp_path):
     assert "until the seed-mean of the iteration's mean reward first reaches" in report
     assert "| prior |" in report and "| scratch |" in report
     # Iteration 0 (σ = 0): the healthy prior walks on MORF-D, scratch stands.
-    from morf_drake.learning.table import read_learning_csv
-
     d = {
         c: read_learning_csv(out / c / "seed_1" / "learning.csv")["distance"][0]
         for c in ("scratch", "prior")
