@@ -52,7 +52,6 @@ from morf_drake.monitor import RunMonitorSystem, add_run_monitor
 from morf_drake.policy.designed_gait import designed_base_weights
 from morf_drake.policy.files import read_policy, read_reference_job
 from morf_drake.robots import registry as robots_registry
-from morf_drake.robots.gaits import cpg_gait
 from morf_drake.robots.handles import RobotHandles
 from morf_drake.robots.perturbations import (
     BushingHold,
@@ -560,6 +559,7 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0, phi_input: bool = 
             phi0=ctrl.phi0,
             phase_shift=adapt.phase_shift,
             input_phase=input_phase,
+            learning_rate=adapt.learning_rate,
             phi_min=adapt.phi_min,
             phi_max=adapt.phi_max,
         )
@@ -575,7 +575,7 @@ def _add_cpg(builder, sc: Scenario, input_phase: float = 0.0, phi_input: bool = 
 def _add_cpg_gait(builder, sc: Scenario, robot, cpg_out):
     """The robot's CPG gait ``q_d = D·o + y0`` (an AffineSystem), clipped to the joint limits."""
     # Clipped to the joints' limits, as the motor layer does for CPG-RBF patterns.
-    return cpg_gait(robot).add_to(builder, cpg_out, robot)
+    return robots_registry.gait(sc.robot, robot).add_to(builder, cpg_out, robot)
 
 
 def _add_sensor_noise(builder, sc: Scenario, robot):
@@ -784,7 +784,7 @@ def _add_rbf_pattern(
         base = designed_base_weights(
             pol.kernels,
             pol.sigma2,
-            bc_amplitude=robots_registry.MORF_BC_AMPLITUDE,
+            bc_amplitude=robots_registry.morf_bc_amplitude(sc.robot),
             cf_offset=MORF_START_POSTURE[1],
             cf_lift=robots_registry.MORF_CF_LIFT,
             ft_offset=robots_registry.MORF_FT_OFFSET,

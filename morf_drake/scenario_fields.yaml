@@ -50,6 +50,16 @@ robot.terrain:
 robot.plant:
   unit: ""
   doc: "Drake's MultibodyPlantConfig of the robot's plant (null: the robot's own; fields left out take Drake's defaults); robot.time_step, when set, takes precedence over its time_step, which must be in [1e-5, 1/60] s"
+robot.bc_amplitude:
+  unit: rad
+  doc: "MORF's walking-gait BC swing (pattern cpg and the designed CPG-RBF gait); null: 0.30 (our own choice)"
+  range: (0, 0.384]
+  allowed: MORF only
+robot.servo_speed_scale:
+  unit: ""
+  doc: "the servos' top-speed derating: factor on the datasheet no-load speeds at every supply, stall torques unchanged; null: the calibrated default (studies/calibrate_morf_knee.yaml); 1: the datasheet (before the calibration)"
+  range: (0, 1]
+  allowed: MORF only
 controller.pattern:
   unit: ""
   doc: 'cpg: the robot''s CPG gait (morf_drake.robots.gaits); cpg_rbf: RBF premotor + motor layer'
@@ -224,6 +234,10 @@ controller.adaptation!Afdc.phi_max:
   unit: rad/step
   doc: upper φ clamp
   range: (0, π)
+controller.adaptation!Afdc.learning_rate:
+  unit: ""
+  doc: "μ of AFDC's frequency rule (η in the papers); the model's default 2, Paper II used 8"
+  range: '[0, 100]'
 controller.adaptation!HopfAfo.phi_min:
   unit: rad/step
   doc: lower φ clamp

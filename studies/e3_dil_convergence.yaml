@@ -1,7 +1,14 @@
 # E3 (SPEC 4; Paper II Fig. 8): the DIL (Paper II set, amplitude error) on MORF
-# on the stand from many phi0, beside a phi sweep without adaptation (NA) at the
-# same supply (and at E2's 15.5 V), whose knee and crossing of the DIL's bias give the predicted set
-# point phi*(beta).
+# on the stand from many phi0, beside a phi sweep without adaptation (NA),
+# whose knee and crossing of the DIL's bias give the predicted set point
+# phi*(beta). A prediction of the calibrated MORF
+# (studies/calibrate_morf_knee.yaml fits the servos' top speed to the stand
+# knee); DIL_uncalibrated is the same run with the datasheet servo speed, as
+# before the calibration (robot.servo_speed_scale=1.0), side by side.
+#
+# Supply: the DIL runs at 15.5 V (Paper II's supply, the calibration's; like
+# with like with the published 0.27); NA at 14.8 V (MORF's nominal) and at
+# 15.5 V.
 #
 #   morf-drake study studies/e3_dil_convergence.yaml --out results/e3
 #
@@ -9,11 +16,12 @@
 #   morf-drake study studies/e3_dil_convergence.yaml --out /tmp/e3 \
 #     --set axes[0].values=0.05,0.5 --set base.duration=12 \
 #     --set 'conditions[1].set=[duration=4, "controller.adaptation=!NoAdaptation {}"]' \
-#     --set 'conditions[2].set=[duration=4, "controller.adaptation=!NoAdaptation {}"]' \
+#     --set 'conditions[2].set=[duration=4, "controller.adaptation=!NoAdaptation {}", robot.supply_voltage=15.5]' \
+#     --set 'conditions[3].set=[duration=2, robot.supply_voltage=15.5, robot.servo_speed_scale=1.0]' \
 #     --set record.window=4
-description: "E3: DIL (Paper II set) on MORF on the stand from 16 phi0 (the six 0.05, 0.14, 0.23, 0.32, 0.41, 0.50 among them), beside NA phi sweeps at the same supply (MORF's nominal 14.8 V) and at E2's 15.5 V"
+description: "E3: DIL (Paper II set) on the calibrated MORF on the stand at 15.5 V from 16 phi0 (the six 0.05, 0.14, 0.23, 0.32, 0.41, 0.50 among them), beside the uncalibrated MORF (datasheet servo speed) and NA phi sweeps at 14.8 V and 15.5 V. Supply: 15.5 V (DIL), 14.8 V and 15.5 V (NA)."
 base:
-  scenario: morf_stand_dil_high_phi   # MORF's nominal supply, 14.8 V
+  scenario: morf_stand_dil_high_phi   # MORF's nominal supply, 14.8 V (each condition sets its own)
   duration: 90.0
 axes:
   # 0.05 + 0.03 k, k = 0..15: holds the six phi0 of E3 (k = 0, 3, 6, 9, 12, 15)
@@ -22,9 +30,10 @@ axes:
 seeds: 1
 seed: 3
 conditions:
-  - {name: DIL}
+  - {name: DIL, set: [robot.supply_voltage=15.5]}
   - {name: NA, set: [duration=40, "controller.adaptation=!NoAdaptation {}"]}
   - {name: NA_15.5V, set: [duration=40, "controller.adaptation=!NoAdaptation {}", robot.supply_voltage=15.5]}
+  - {name: DIL_uncalibrated, set: [robot.supply_voltage=15.5, robot.servo_speed_scale=1.0]}
 record:
   window: 30.0          # the last 30 s: phi_mean, phi_ripple, amplitudes, errors
   timeseries: true
@@ -47,6 +56,9 @@ report:
     - {quantity: "converged φ: final φ over the six φ0 (rad/step)", published: "≈ 0.27", value: 0.27, metric: final_phi, where: [condition=DIL, "controller.phi0=0.05,0.14,0.23,0.32,0.41,0.5"], stat: mean, digits: 4}
     - {quantity: "spread of the final φ over the six φ0: SD", published: "0.003", value: 0.003, metric: final_phi, where: [condition=DIL, "controller.phi0=0.05,0.14,0.23,0.32,0.41,0.5"], stat: sd, digits: 2}
     - {quantity: "spread of the final φ over the six φ0: range in % of the mean", published: "(target < 2 %)", value: 2.0, metric: final_phi, where: [condition=DIL, "controller.phi0=0.05,0.14,0.23,0.32,0.41,0.5"], stat: range_pct, digits: 2}
+    - {quantity: "uncalibrated (datasheet servo speed): converged φ, final φ over the six φ0", published: "≈ 0.27", value: 0.27, metric: final_phi, where: [condition=DIL_uncalibrated, "controller.phi0=0.05,0.14,0.23,0.32,0.41,0.5"], stat: mean, digits: 4}
+    - {quantity: "uncalibrated: spread of the final φ over the six φ0, range in % of the mean", published: "(target < 2 %)", value: 2.0, metric: final_phi, where: [condition=DIL_uncalibrated, "controller.phi0=0.05,0.14,0.23,0.32,0.41,0.5"], stat: range_pct, digits: 2}
+    - {quantity: "uncalibrated: mean φ of the last 30 s over the six φ0", published: "—", metric: phi_mean, where: [condition=DIL_uncalibrated, "controller.phi0=0.05,0.14,0.23,0.32,0.41,0.5"], stat: mean_sd, digits: 4}
     - {quantity: "spread of the final φ over all 16 φ0: range in % of the mean", published: "—", metric: final_phi, where: [condition=DIL], stat: range_pct, digits: 2}
     - {quantity: "mean φ of the last 30 s over the six φ0", published: "—", metric: phi_mean, where: [condition=DIL, "controller.phi0=0.05,0.14,0.23,0.32,0.41,0.5"], stat: mean_sd, digits: 4}
     - {quantity: "spread of the last-30-s mean φ over the six φ0: range in %", published: "—", metric: phi_mean, where: [condition=DIL, "controller.phi0=0.05,0.14,0.23,0.32,0.41,0.5"], stat: range_pct, digits: 2}
@@ -56,6 +68,17 @@ report:
     - {quantity: "knee of the sensor amplitude, NA sweep at 14.8 V", published: "—", metric: sensor_amplitude, where: [condition=NA], stat: knee, x: controller.phi0, digits: 3}
     - {quantity: "predicted set point φ*(β = 0.008) from the NA sweep at E2's 15.5 V", published: "—", metric: amplitude_error, where: [condition=NA_15.5V], stat: set_point, x: controller.phi0, bias: 0.008, digits: 4}
   notes: |
+    **A prediction of the calibrated MORF.** The servos' top speed was
+    fitted once, to the stand knee of Paper II Fig. 9 at 15.5 V
+    (`studies/calibrate_morf_knee.yaml`); nothing else was changed for this
+    study. `DIL` runs the calibrated robot, `DIL_uncalibrated` the datasheet
+    servo speed as before the calibration, both at 15.5 V, the supply
+    of the calibration and of Paper II's experiments (the thesis does not
+    state the stand's supply; its walking experiments start at 15.5 V). Read
+    the converged φ rows of the two side by side: the calibration moves the
+    knee, and the DIL settles where the NA error curve reaches its bias, so
+    the calibrated DIL is predicted near the fitted knee.
+
     **Converged φ beside φ\*(β).** The DIL settles where the NA curve's
     amplitude error reaches the bias: compare the table's "mean φ of the last
     30 s" with "predicted set point φ*(β = 0.008)" read off the NA sweep at
@@ -84,10 +107,12 @@ report:
     run's ripple is at 90 s; the spread of the last-30-s means is the
     measure of convergence that does not.
 
-    **Where we differ, and why.** Our converged φ sits above the published
-    0.27 (a different simulator and servo model; φ* sits where our servo's
-    amplitude starts to fall: the knee row). The published spread (SD 0.003)
-    is compared in the table. One seed, no noise, MORF's nominal 14.8 V.
+    **Where we differ, and why.** Before the calibration our converged φ sat
+    above the published 0.27 (`DIL_uncalibrated`): φ* sits where our servo's
+    amplitude starts to fall (the knee row), and with the datasheet speed
+    extrapolated to 15.5 V that is at a higher φ than on the physical robot. The published
+    spread (SD 0.003) is compared in the table. One seed, no noise; DIL at
+    15.5 V.
     Changing only this report section re-renders the report from the stored
     results (`morf-drake study ... --out` the same folder); any other change
     needs a new folder.

@@ -1,6 +1,13 @@
 # E5 (SPEC 4; Paper II Fig. 10): MORF walking, supply 15.5 V -> 12.8 V from
 # 10 s to 30 s, DIL against AFDC, 5 trials.
 #
+# Supply: 15.5 V, 12.8 V from 10 s to 30 s, then 15.5 V again (Paper II).
+# A prediction of the calibrated MORF (studies/calibrate_morf_knee.yaml fits
+# the servos' top speed to the stand knee); the *_uncalibrated conditions are
+# the same runs with the datasheet servo speed, as before the calibration
+# (robot.servo_speed_scale=1.0), side by side. AFDC runs with Paper II's learning
+# rate 8 (controller.adaptation.learning_rate; the model's default is 2).
+#
 #   morf-drake study studies/e5_supply_drop.yaml --out results/e5 --workers 2
 #
 # Short variant (CI, tests/studies/test_e5.py): two trials of the two Paper II
@@ -8,18 +15,20 @@
 #   morf-drake study studies/e5_supply_drop.yaml --out /tmp/e5 --workers 1 \
 #     --set seeds=2 --set base.duration=5 \
 #     --set 'base.set=[perturbations.sensor_noise_variance=2.4e-6, "controller.tracking_error={joints: [BC0], form: amplitude}", "perturbations.supply=[{time: 2.5, voltage: 12.8}, {time: 4.0, voltage: 15.5}]"]' \
-#     --set 'conditions=[{name: DIL, set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33]}, {name: AFDC, set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}", controller.phi0=0.33]}]' \
+#     --set 'conditions=[{name: DIL, set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33]}, {name: AFDC, set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6, learning_rate: 8}", controller.phi0=0.33]}]' \
 #     --set record.window=5
 #
 # The protocol as Paper II states it, and where we had to choose:
 # * the DIL with the Paper II set (SPEC 2.4) and its bias 0.008, on the
 #   amplitude error of one BC joint (BC0: Paper II says "a BC joint");
-#   AFDC with the phase shift 0.2 pi (the model's AFDC parameters; Paper II's
-#   learning rate 8 is not a scenario key);
+#   AFDC with the phase shift 0.2 pi and Paper II's learning rate 8 (the
+#   other AFDC numbers are the model's);
 # * "the initial adaptation of the two mechanisms was not included": each
 #   starts near the phi it reaches walking at 15.5 V: AFDC's (mean over
 #   10-30 s of a 30 s run from phi0 = 0.3) is 0.33, and the DIL starts there
-#   too (its learner starts after 2.5 s, so it adapts before the drop);
+#   too (its learner starts after 2.5 s, so it adapts before the drop); these
+#   starts were read off the uncalibrated robot and are kept unchanged for the
+#   calibrated one (no other change);
 #   DIL_fm at 0.38, where the bundled scenario's DIL settles at 15.5 V;
 # * a tagged condition value replaces the base file's learner whole (its
 #   bias 0.03 and other fields do not survive), so every field that differs
@@ -36,7 +45,7 @@
 # from the true BC0 angle), forward_model_error, cost_of_transport
 # (mechanical; Paper II's is electrical, V*I), phi_mean, phi_ripple, final_phi
 # (at 45 s, walking at 15.5 V again).
-description: "E5: MORF walking, supply 15.5 -> 12.8 V from 10 s to 30 s; DIL (Paper II set, bias 0.008, amplitude error) against AFDC (0.2 pi), and the bundled DIL setting; 5 trials"
+description: "E5: the calibrated MORF walking, supply 15.5 -> 12.8 V from 10 s to 30 s; DIL (Paper II set, bias 0.008, amplitude error) against AFDC (0.2 pi, learning rate 8), the bundled DIL setting, and DIL and AFDC on the uncalibrated MORF (datasheet servo speed); 5 trials. Supply: 15.5 V, 12.8 V from 10 s to 30 s."
 base:
   scenario: morf_supply_drop_dil
   duration: 45.0
@@ -49,9 +58,13 @@ conditions:
   - name: DIL
     set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33]
   - name: AFDC
-    set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}", controller.phi0=0.33]
+    set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6, learning_rate: 8}", controller.phi0=0.33]
   - name: DIL_fm
     set: ["controller.tracking_error={joints: [BC0], form: forward_model}", "controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.03, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.38]
+  - name: DIL_uncalibrated
+    set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper2_morf, bias: 0.008, start_delay_steps: 150, phi_max: 0.6}", controller.phi0=0.33, robot.servo_speed_scale=1.0]
+  - name: AFDC_uncalibrated
+    set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6, learning_rate: 8}", controller.phi0=0.33, robot.servo_speed_scale=1.0]
 record:
   window: 45.0
   timeseries: true
@@ -72,11 +85,26 @@ report:
     - {quantity: "ordering of the CoT", published: "AFDC > DIL", metric: cost_of_transport, stat: order, order: [AFDC, DIL]}
     - {quantity: "final φ, DIL (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: final_phi, where: [condition=DIL], stat: mean_sd, digits: 3}
     - {quantity: "mean φ, DIL (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: phi_mean, where: [condition=DIL], stat: mean_sd, digits: 3}
+    - {quantity: "final φ, DIL, uncalibrated (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: final_phi, where: [condition=DIL_uncalibrated], stat: mean_sd, digits: 3}
+    - {quantity: "mean φ, DIL, uncalibrated (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: phi_mean, where: [condition=DIL_uncalibrated], stat: mean_sd, digits: 3}
+    - {quantity: "mean φ, AFDC (rad/step)", published: "—", metric: phi_mean, where: [condition=AFDC], stat: mean_sd, digits: 3}
+    - {quantity: "mean φ, AFDC, uncalibrated (rad/step)", published: "—", metric: phi_mean, where: [condition=AFDC_uncalibrated], stat: mean_sd, digits: 3}
+    - {quantity: "amplitude error, DIL, uncalibrated", published: "0.008 (Paper II Fig. 10)", value: 0.008, metric: amplitude_error, where: [condition=DIL_uncalibrated], stat: mean_sd}
+    - {quantity: "amplitude error, AFDC, uncalibrated", published: "0.010 (Paper II Fig. 10)", value: 0.010, metric: amplitude_error, where: [condition=AFDC_uncalibrated], stat: mean_sd}
   figures:
     - {kind: timeseries, y: phi, file: phi_against_time, title: "phi (mean ± SD over trials); supply drop shaded"}
     - {kind: timeseries, y: tracking_error_filtered, file: error_against_time, title: "the adapter's tracking error (each condition's own form)"}
     - {kind: bars, y: cost_of_transport, file: cot, title: "CoT (mechanical)"}
   notes: |
+    **A prediction of the calibrated MORF.** The servos' top speed was
+    fitted once, to the stand knee at 15.5 V (`studies/calibrate_morf_knee.yaml`);
+    nothing else changed. `DIL`, `AFDC` and `DIL_fm` run the calibrated
+    robot, `DIL_uncalibrated` and `AFDC_uncalibrated` the datasheet servo
+    speed as before the calibration; AFDC runs with Paper II's learning rate 8 in
+    both. Walking, the stance load is what separates the published 0.25 from
+    the stand's 0.27: the summary table and the φ rows above show how far
+    our walking φ falls below our stand knee.
+
     **Where and why ours differs.** Published (Paper II Fig. 10, five trials on the physical MORF): mean
     tracking error 0.008 (DIL) against 0.010 (AFDC), CoT 2.75 against 2.90,
     and the DIL walking at φ ≈ 0.25. The rows above set our numbers from

@@ -4,22 +4,41 @@
 #    phi drops to nearly zero).
 #  * walking: MORF walking from phi0 = 0.35, the DIL starting after 5 s; the
 #    supply drops 15.5 -> 12.8 V from 60 s to 80 s; the front-left foot is held
-#    from 120 s to 130 s (Fig. 12: each adaptation within about 5 s).
+#    from 120 s to 130 s (Fig. 12: each adaptation within about 5 s). As
+#    published: Paper II's amplitude error of BC0 and its set (bias 0.008).
+#  * walking_fm (a labelled extra condition): the bundled scenario's setting,
+#    Paper V's delayed forward-model error with bias 0.03, which the walking
+#    runs used before; it shows how much of the walking result is the error's
+#    form.
+#  * stand_uncalibrated, walking_uncalibrated: the same runs with the
+#    datasheet servo speed, as before the calibration
+#    (robot.servo_speed_scale=1.0), side by side with the calibrated MORF
+#    (studies/calibrate_morf_knee.yaml).
+#
+# Supply: stand 14.8 V (MORF's nominal; the held leg does not depend on it);
+# walking 15.5 V, 12.8 V from 60 s to 80 s, 15.5 V again (Paper II).
 #
 #   morf-drake study studies/e6_dil_perturbations.yaml --out results/e6
 #
-# Short variant (CI, the same events compressed into 12 s and 24 s):
+# Short variant (CI, the same events compressed into 12 s and 24 s, the two
+# Paper II conditions only):
 #   morf-drake study studies/e6_dil_perturbations.yaml --out /tmp/e6 \
-#     --set 'conditions[0].set=[duration=12, "perturbations.blocks[0].start=7", "perturbations.blocks[0].end=9"]' \
-#     --set 'conditions[1].set=[duration=24, controller.adaptation.start_delay_steps=60, "perturbations.supply=[{time: 8.0, voltage: 12.8}, {time: 13.0, voltage: 15.5}]", "perturbations.blocks[0].start=18", "perturbations.blocks[0].end=21"]'
-description: "E6: DIL (Paper II set) on MORF: a leg held on the stand; continuous walking from phi0 = 0.35 through a supply drop and a held leg"
+#     --set 'conditions=[{name: stand, set: [duration=12, "perturbations.blocks[0].start=7", "perturbations.blocks[0].end=9"]}, {name: walking, scenario: morf_walk_dil_events, set: [duration=24, "controller.tracking_error={joints: [BC0], form: amplitude}", controller.adaptation.bias=0.008, controller.adaptation.start_delay_steps=60, "perturbations.supply=[{time: 8.0, voltage: 12.8}, {time: 13.0, voltage: 15.5}]", "perturbations.blocks[0].start=18", "perturbations.blocks[0].end=21"]}]'
+description: "E6: DIL (Paper II set, amplitude error) on the calibrated MORF: a leg held on the stand; continuous walking from phi0 = 0.35 through a supply drop and a held leg; the forward-model error as an extra condition; the uncalibrated MORF beside. Supply: stand 14.8 V; walking 15.5 V, 12.8 V from 60 s to 80 s."
 base:
   scenario: morf_blocked_leg   # stand, DIL from phi0 0.25, foot0 held 20-30 s
 seeds: 1
 seed: 6
 conditions:
   - {name: stand}
-  - {name: walking, scenario: morf_walk_dil_events}
+  - name: walking
+    scenario: morf_walk_dil_events
+    set: ["controller.tracking_error={joints: [BC0], form: amplitude}", controller.adaptation.bias=0.008]
+  - {name: walking_fm, scenario: morf_walk_dil_events}
+  - {name: stand_uncalibrated, set: [robot.servo_speed_scale=1.0]}
+  - name: walking_uncalibrated
+    scenario: morf_walk_dil_events
+    set: ["controller.tracking_error={joints: [BC0], form: amplitude}", controller.adaptation.bias=0.008, robot.servo_speed_scale=1.0]
 record:
   window: 10.0
   timeseries: true
@@ -31,6 +50,7 @@ report:
     - {kind: timeseries, y: phi, where: [condition=stand], file: phi_stand, title: "stand: φ, foot held (red); learner start (grey)"}
     - {kind: timeseries, y: phi, where: [condition=walking], file: phi_walking, title: "walking: φ, supply 12.8 V (yellow), foot held (red)"}
     - {kind: timeseries, y: tracking_error_filtered, where: [condition=walking], file: error_walking, title: "walking: filtered tracking error"}
+    - {kind: timeseries, y: phi, where: ["condition=walking,walking_uncalibrated,walking_fm"], file: phi_walking_conditions, title: "walking: φ, calibrated (Paper II error), uncalibrated, forward-model error"}
   published:
     # Stand (Fig. 11): events 1 = hold, 2 = release.
     - {quantity: "stand: φ before the hold", published: "adapted (Paper II Fig. 8: ≈ 0.27)", value: 0.27, metric: phi_end_0, where: [condition=stand]}
@@ -49,7 +69,24 @@ report:
     - {quantity: "walking: time to adapt to the held leg", published: "≈ 5 s", value: 5.0, metric: time_to_adapt_3, where: [condition=walking]}
     - {quantity: "walking: lowest φ held / φ before", published: "very low (near zero if held longer)", metric: phi_drop_3, where: [condition=walking]}
     - {quantity: "walking: time to re-adapt after release", published: "not reported", metric: time_to_adapt_4, where: [condition=walking]}
+    # Beside: the uncalibrated robot (datasheet servo speed) and the forward-model error (extra).
+    - {quantity: "stand, uncalibrated: φ before the hold", published: "adapted (Paper II Fig. 8: ≈ 0.27)", value: 0.27, metric: phi_end_0, where: [condition=stand_uncalibrated]}
+    - {quantity: "walking, uncalibrated: φ adapted at 15.5 V", published: "below φ0 = 0.35 (lower frequency)", value: 0.35, metric: phi_end_0, where: [condition=walking_uncalibrated]}
+    - {quantity: "walking, uncalibrated: φ at 12.8 V / φ at 15.5 V", published: "< 1 (the DIL lowers the frequency)", metric: phi_drop_1, where: [condition=walking_uncalibrated]}
+    - {quantity: "walking, forward-model error (extra): φ adapted at 15.5 V", published: "below φ0 = 0.35 (lower frequency)", value: 0.35, metric: phi_end_0, where: [condition=walking_fm]}
+    - {quantity: "walking, forward-model error (extra): φ at 12.8 V / φ at 15.5 V", published: "< 1 (the DIL lowers the frequency)", metric: phi_drop_1, where: [condition=walking_fm]}
+    - {quantity: "walking, forward-model error (extra): time to adapt to 12.8 V", published: "≈ 5 s", value: 5.0, metric: time_to_adapt_1, where: [condition=walking_fm]}
   notes: |
+    **The protocol, and the calibrated robot.** `stand` and `walking` run
+    Paper II's DIL as published: the amplitude error of BC0 with the Paper II
+    set and its bias 0.008 (before, the walking run used Paper V's
+    forward-model error with bias 0.03, kept as the labelled extra condition
+    `walking_fm`). They run the calibrated MORF (the servos' top speed fitted
+    to the stand knee, `studies/calibrate_morf_knee.yaml`, nothing else
+    changed); `stand_uncalibrated` and `walking_uncalibrated` are the same
+    runs with the datasheet servo speed. Whether the walking DIL adapts
+    *down* from φ0 = 0.35, as published, is the "φ adapted at 15.5 V" rows.
+
     **How ours is measured.** Events are the perturbation times of each run
     (hold start and end, supply steps), numbered as in `results.csv`
     (`event_time_i`). *Time to adapt* (`time_to_adapt_i`,

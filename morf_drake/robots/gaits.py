@@ -18,7 +18,8 @@ are at t = 0.
 Conventions per robot (what walks forward, i.e. towards world +x):
 
 * **MORF** (18 joints, leg-major ``BC0, CF0, FT0, BC1, …``; legs 0–2 left
-  front/middle/hind, 3–5 right): BC swings ±0.30 rad with o0, CF lifts the
+  front/middle/hind, 3–5 right): BC swings ±A rad with o0 (A:
+  :data:`MORF_BC_AMPLITUDE`, 0.30; ``robot.bc_amplitude``), CF lifts the
   foot by up to 0.25 rad with o1, FT holds 0. Legs 1, 3, 5 run half a period
   late (the tripod: −o), and the right legs' BC is negated because BC turns
   about +z on both sides. Forward: ``direction=+1`` (the default); −1 negates
@@ -46,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from morf_drake.layout import (
+    MORF_BC_LIMITS,
     MORF_JOINT_NAMES,
     MORF_START_POSTURE,
     NUM_LEGS,
@@ -66,7 +68,18 @@ CPG_AMPLITUDE = 0.198
 #: MORF's tripod gait (rad): BC swings ±MORF_BC_AMPLITUDE with o0 (positive BC
 #: moves the foot backward after the right-side flip), CF lifts the foot with
 #: o1 while BC swings forward, FT stays at MORF_FT_OFFSET.
+#:
+#: MORF_BC_AMPLITUDE is our own choice (the thesis never states MORF's BC
+#: swing); the scenario field ``robot.bc_amplitude`` changes it. It was the
+#: first candidate for calibrating the stand knee of Paper II Fig. 9, and was
+#: not chosen: ``studies/calibrate_morf_knee_bc_amplitude.yaml`` shows the
+#: knee stays above the published 0.27 for every swing inside the reference
+#: controller's ±22° BC target limit (:data:`MORF_BC_AMPLITUDE_MAX`); the
+#: servos' top speed is calibrated instead
+#: (:data:`~morf_drake.robots.servo.MORF_SERVO_SPEED_SCALE`).
 MORF_BC_AMPLITUDE = 0.30
+#: Largest BC swing (rad) every leg's BC target range holds around BC = 0 (22°).
+MORF_BC_AMPLITUDE_MAX = min(min(-lo, hi) for lo, hi in MORF_BC_LIMITS)
 MORF_CF_LIFT = -0.25
 MORF_FT_OFFSET = 0.0
 
@@ -160,12 +173,15 @@ def robot_name(handles) -> str:
     raise TypeError(f"cpg_gait: no gait for handles of type {type(handles).__name__}")
 
 
-def cpg_gait(robot, direction: int = 1) -> CpgGait:
+def cpg_gait(robot, direction: int = 1, *, bc_amplitude: float | None = None) -> CpgGait:
     """The CPG gait of ``robot``: a robot name (see :data:`GAIT_ROBOTS`) or its handles.
 
     ``direction``: +1 (default) walks forward, −1 backward (the BC rows
-    negated; on the GummiArm the sawing signs swapped). Raises ``ValueError``
-    for an unknown robot name or a direction other than ±1.
+    negated; on the GummiArm the sawing signs swapped). ``bc_amplitude``:
+    MORF's BC swing (rad, > 0); ``None``: :data:`MORF_BC_AMPLITUDE`; the
+    other robots take none. Raises ``ValueError``
+    for an unknown robot name, a direction other than ±1 or a BC amplitude
+    that is not positive or is given for another robot.
     """
     if direction not in (1, -1):
         raise ValueError(f"direction must be 1 (forward) or -1 (backward), got {direction!r}")
@@ -175,8 +191,13 @@ def cpg_gait(robot, direction: int = 1) -> CpgGait:
         name = robot_name(robot)
     if name not in GAIT_ROBOTS:
         raise ValueError(f"robot must be one of {list(GAIT_ROBOTS)}, got {name!r}")
+    if bc_amplitude is not None and name != "morf":
+        raise ValueError(f"bc_amplitude: only MORF's gait takes one, got robot {name!r}")
     if name == "morf":
-        D, y0 = _morf_gait()
+        a_bc = MORF_BC_AMPLITUDE if bc_amplitude is None else float(bc_amplitude)
+        if not a_bc > 0.0:
+            raise ValueError(f"bc_amplitude must be > 0 rad, got {bc_amplitude!r}")
+        D, y0 = _morf_gait(a_bc)
         joints, start = MORF_JOINT_NAMES, y0.copy()
         bc_rows = list(range(0, 3 * NUM_LEGS, 3))
     elif name.startswith("sled_"):
@@ -201,9 +222,9 @@ def cpg_gait(robot, direction: int = 1) -> CpgGait:
     return CpgGait(name, tuple(joints), D, y0, start, direction)
 
 
-def _morf_gait() -> tuple[np.ndarray, np.ndarray]:
+def _morf_gait(bc_amplitude: float) -> tuple[np.ndarray, np.ndarray]:
     """(D, y0) of MORF's tripod: BC with o0, CF lift with o1, tripod −o, right BC flipped."""
-    a = MORF_BC_AMPLITUDE / CPG_AMPLITUDE
+    a = bc_amplitude / CPG_AMPLITUDE
     c = MORF_CF_LIFT / CPG_AMPLITUDE
     D, y0 = np.zeros((3 * NUM_LEGS, 2)), np.zeros(3 * NUM_LEGS)
     for leg in range(NUM_LEGS):

@@ -38,6 +38,7 @@ from morf_drake.robots.gaits import (  # noqa: F401  (the gait numbers live in g
     CPG_AMPLITUDE,
     GUMMIARM_SAW_AMPLITUDE,
     MORF_BC_AMPLITUDE,
+    MORF_BC_AMPLITUDE_MAX,
     MORF_CF_LIFT,
     MORF_FT_OFFSET,
     SLED_CF_LIFT_GAIN,
@@ -55,6 +56,7 @@ from morf_drake.robots.gummiarm_drive import DEFAULT_SERVOS
 from morf_drake.robots.handles import RobotHandles
 from morf_drake.robots.morf import MORF_BODY_NAMES, MorfOptions, add_morf_model, wire_morf
 from morf_drake.robots.perturbations import BASE_HOLD_GAINS, BodyHold, connect_spatial_forces
+from morf_drake.robots.servo import MORF_SERVO_SPEED_SCALE
 from morf_drake.robots.sled_leg import (
     SLED_LEG_BODY_NAMES,
     SLED_LEG_JOINT_NAMES,
@@ -102,6 +104,45 @@ OPTION_FIELDS = {
     },
     "gummiarm": {"time_step": "time_step", "supply_voltage": "supply_voltage"},
 }
+
+
+#: MORF's robot-section fields that are not body-builder options: the walking
+#: gait's BC swing (rad; default :data:`~morf_drake.robots.gaits.MORF_BC_AMPLITUDE`)
+#: and the servos' top-speed factor (:meth:`~morf_drake.robots.servo.ServoSpec.derated`;
+#: default the calibrated :data:`~morf_drake.robots.servo.MORF_SERVO_SPEED_SCALE`).
+#: The other robots take neither.
+MORF_ONLY_FIELDS = ("bc_amplitude", "servo_speed_scale")
+
+
+def _morf_only_defaults() -> dict:
+    return {
+        "bc_amplitude": float(gaits.MORF_BC_AMPLITUDE),
+        "servo_speed_scale": float(MORF_SERVO_SPEED_SCALE),
+    }
+
+
+def _check_morf_only(cfg) -> None:
+    """The MORF-only fields must be unset (None) on the other robots."""
+    for field in MORF_ONLY_FIELDS:
+        if cfg.name != "morf" and getattr(cfg, field, None) is not None:
+            raise ValueError(f"robot.{field} is an option of robot 'morf' only, not {cfg.name!r}")
+
+
+def morf_bc_amplitude(cfg) -> float:
+    """MORF's gait BC swing (rad) a robot section asks for (``None``: the default 0.30)."""
+    value = getattr(cfg, "bc_amplitude", None)
+    return float(gaits.MORF_BC_AMPLITUDE if value is None else value)
+
+
+def gait(cfg, handles: RobotHandles) -> gaits.CpgGait:
+    """The forward CPG gait of the robot ``cfg`` names, with its robot-section gait fields.
+
+    ``handles``: the built robot's handles (or ``None``: by name). MORF's BC
+    swing is ``cfg.bc_amplitude`` (:func:`morf_bc_amplitude`).
+    """
+    _check_morf_only(cfg)
+    amplitude = morf_bc_amplitude(cfg) if cfg.name == "morf" else None
+    return gaits.cpg_gait(handles if handles is not None else cfg.name, bc_amplitude=amplitude)
 
 
 def _apply_config(opts, cfg, kind: str):
@@ -164,6 +205,8 @@ def robot_facts(name: str) -> RobotFacts:
         has_current = False
     option_of = OPTION_FIELDS[kind]
     defaults = {f: float(getattr(opts, o)) for f, o in option_of.items()}
+    if name == "morf":
+        defaults.update(_morf_only_defaults())
     low = max(s.voltage_range[0] for s in servos)
     high = min(s.voltage_range[1] for s in servos)
     spec = servos[0]
@@ -229,11 +272,15 @@ class RobotKind:
 def robot_kind(cfg) -> RobotKind:
     """The builder options and steps of the robot a robot section names (validated)."""
     _check_known(cfg.name)
+    _check_morf_only(cfg)
     if cfg.name == "morf":
         opts = MorfOptions(
             on_stand=cfg.on_stand, morf_d=cfg.middle_legs_lifted, terrain=cfg.terrain
         )
-        opts = _apply_config(opts, cfg, "morf").validate()
+        opts = _apply_config(opts, cfg, "morf")
+        scale = getattr(cfg, "servo_speed_scale", None)
+        opts.servo = opts.servo.derated(MORF_SERVO_SPEED_SCALE if scale is None else scale)
+        opts = opts.validate()
         return RobotKind(opts, add_morf_model, wire_morf, opts.terrain, opts.ground_material())
     if cfg.name in ("sled_light", "sled_heavy"):
         opts = SledLegOptions(variant=cfg.name.split("_")[1], on_stand=cfg.on_stand)
@@ -305,8 +352,8 @@ def cpg_gait(cfg, handles: RobotHandles) -> tuple[np.ndarray, np.ndarray]:
     See :func:`morf_drake.robots.gaits.cpg_gait` (by robot name or handles) for the
     conventions; this is its forward gait for the robot ``cfg`` names.
     """
-    gait = gaits.cpg_gait(handles if handles is not None else cfg.name)
-    return gait.matrix.copy(), gait.offset.copy()
+    g = gait(cfg, handles)
+    return g.matrix.copy(), g.offset.copy()
 
 
 def foot_radius(handles: RobotHandles) -> float | None:

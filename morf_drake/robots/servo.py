@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -199,6 +199,23 @@ class ServoSpec:
         i_lim = self.current_limit if current_limit is None else current_limit
         return min(self.stall_torque(voltage), self.torque_constant * max(0.0, i_lim))
 
+    def derated(self, speed_scale: float) -> ServoSpec:
+        """This servo with its no-load speeds scaled by ``speed_scale`` in (0, 1].
+
+        A top-speed derating: the joint reaches ``speed_scale`` of the
+        datasheet no-load speed at every supply (what gear friction, a supply
+        drop along the bus or the firmware's headroom would do), while the
+        stall torques stay the datasheet's; the torque–speed line gets steeper,
+        i.e. the back-EMF damping ``b = τ_stall/ω_noload`` grows by
+        ``1/speed_scale``. ``speed_scale = 1`` returns this spec unchanged.
+        """
+        k = float(speed_scale)
+        if not 0.0 < k <= 1.0:
+            raise ValueError(f"speed_scale must be in (0, 1], got {speed_scale!r}")
+        if k == 1.0:
+            return self
+        return replace(self, no_load_speeds_rpm=tuple(w * k for w in self.no_load_speeds_rpm))
+
 
 #: MORF's Dynamixel XM430-W350 (SPEC 3.1). Datasheet points at 11.1/12/14.8 V
 #: plus the physical-robot measurement at 15.5 V (5.0 N·m, 59.6 rpm); 12.8 V then
@@ -220,6 +237,22 @@ XM430_W350 = ServoSpec(
     voltage_range=(10.0, 16.0),
     mass=0.082,
 )
+
+#: MORF's servo top-speed factor (scenario field ``robot.servo_speed_scale``):
+#: a **calibrated** number. The speed MORF's XM430s reach at 15.5 V is not
+#: published (the datasheet stops at 14.8 V and gives the bare servo's no-load
+#: speed); on the stand, the knee of Paper II Fig. 9 (the φ where the BC
+#: joint's amplitude error first rises above the bias 0.008) is where the servo
+#: stops following the gait, set by its top speed and, through the back-EMF
+#: damping b = τ_stall/ω_noload, its position loop's bandwidth.
+#: ``studies/calibrate_morf_knee.yaml`` fits this factor on
+#: :meth:`ServoSpec.derated` so that the stand knee at 15.5 V is Paper II's
+#: 0.27. Physically it stands for what lowers a servo's speed at the joint
+#: below its datasheet no-load speed: gear and bearing friction under the
+#: leg's load, the drop along the shared supply bus, the firmware's PWM
+#: headroom. 1.0 (the datasheet) is the uncalibrated robot,
+#: ``robot.servo_speed_scale=1``.
+MORF_SERVO_SPEED_SCALE = 1.0
 
 #: Sled legs' Dynamixel MX-106 (SPEC 3.2). Reflected inertia 0.0266 kg·m² and
 #: k_t = 2.19 N·m/A from the identified model (Rhoban BAM); MX(2.0) firmware

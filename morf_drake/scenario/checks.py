@@ -14,6 +14,8 @@ import math
 import warnings
 
 from morf_drake.robots.registry import (
+    MORF_BC_AMPLITUDE_MAX,
+    MORF_ONLY_FIELDS,
     ROBOTS,
     block_names,
     forward_model_delay,
@@ -196,7 +198,7 @@ def _validate_robot(c: _Checker, r: RobotConfig) -> None:
     c.choice("robot.name", r.name, ROBOTS)
     c.choice("robot.terrain", r.terrain, TERRAINS)
     facts = robot_facts(r.name)
-    for name in ("time_step", "total_mass", "friction", "supply_voltage"):
+    for name in ("time_step", "total_mass", "friction", "supply_voltage", *MORF_ONLY_FIELDS):
         if getattr(r, name) is not None and name not in facts.defaults:
             takes = ", ".join(f"robot.{f}" for f in facts.defaults)
             c.fail(f"robot.{name}", f"is not an option of robot {r.name!r}; it takes {takes}")
@@ -234,6 +236,24 @@ def _validate_robot(c: _Checker, r: RobotConfig) -> None:
                 high_open=True,
                 note="effective skid-floor Coulomb μ",
             )
+    if r.bc_amplitude is not None:
+        c.range(
+            "robot.bc_amplitude",
+            r.bc_amplitude,
+            0.0,
+            MORF_BC_AMPLITUDE_MAX,
+            low_open=True,
+            note="rad; up to the reference's ±22° BC target limit",
+        )
+    if r.servo_speed_scale is not None:
+        c.range(
+            "robot.servo_speed_scale",
+            r.servo_speed_scale,
+            0.0,
+            1.0,
+            low_open=True,
+            note="factor on the datasheet no-load speeds",
+        )
     if r.supply_voltage is not None:
         lo, hi = facts.supply_range
         c.range(
@@ -329,6 +349,7 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
         c.integer("controller.adaptation.start_delay_steps", a.start_delay_steps, 0, 10_000_000)
     elif isinstance(a, Afdc):
         c.range("controller.adaptation.phase_shift", a.phase_shift, -math.pi, math.pi, note="rad")
+        c.range("controller.adaptation.learning_rate", a.learning_rate, 0.0, 100.0)
     if s.perturbations.modules and ctrl.pattern != "cpg_rbf":
         c.fail(
             "perturbations.modules",

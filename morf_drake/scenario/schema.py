@@ -78,6 +78,16 @@ class RobotConfig:
     ``time_step`` applies when ``robot.time_step`` is ``None``; a
     ``robot.time_step`` that is set takes precedence. The step must be in
     [1e-5, 1/60] s either way (the plant stays discrete).
+    ``bc_amplitude``: MORF's walking-gait BC swing (rad) of ``pattern: cpg``
+    and of the designed CPG-RBF gait, in (0, 0.384] (the reference's ±22° BC
+    target limit); ``None``: ``morf_drake.robots.gaits.MORF_BC_AMPLITUDE``
+    (0.30, our own choice). MORF only.
+    ``servo_speed_scale``: the servos' top-speed derating, a factor in
+    (0, 1] on the datasheet no-load speeds at every supply (stall torques
+    unchanged); ``None``: the calibrated default
+    (``morf_drake.robots.servo.MORF_SERVO_SPEED_SCALE``, fitted by
+    ``studies/calibrate_morf_knee.yaml``); 1 is the datasheet (the robot
+    before the calibration). MORF only.
     """
 
     name: str = "morf"
@@ -89,6 +99,8 @@ class RobotConfig:
     middle_legs_lifted: bool = False
     terrain: str = "flat"
     plant: MultibodyPlantConfig | None = None
+    bc_amplitude: float | None = None
+    servo_speed_scale: float | None = None
 
 
 @dataclass
@@ -180,11 +192,14 @@ class Afdc:
 
     ``phase_shift``: desired phase shift Δφ (rad) in [−π, π].
     ``phi_min``, ``phi_max``: φ clamp (rad per controller step), in (0, π).
+    ``learning_rate``: μ of the frequency rule (η in the papers), in
+    [0, 100]; default the model's 2 (Paper II ran AFDC with 8).
     """
 
     phase_shift: float = AfdcParameters.phase_shift
     phi_min: float = AfdcParameters.phi_min
     phi_max: float = AfdcParameters.phi_max
+    learning_rate: float = AfdcParameters.learning_rate
 
 
 @dataclass

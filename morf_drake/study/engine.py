@@ -86,9 +86,10 @@ class Progress:
 
 
 def _without_report(text: str) -> str:
-    """The resolved study's text without its ``report`` section (which changes no result)."""
+    """The resolved study's text without its ``report`` section and ``verdict`` (no result)."""
     raw = yaml.safe_load(text) or {}
     raw.pop("report", None)
+    raw.pop("verdict", None)
     return yaml.safe_dump(raw, sort_keys=True)
 
 

@@ -173,6 +173,17 @@ def _row_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
     if row.stat == "order":
         v, text, n, _verdict = _order_value(sel, row)
         return v, text, n
+    if row.stat == "fit":
+        f = analysis.fit_set_point(sel, row.fit, row.x, row.bias, row.value, row.error)
+        pairs = zip(f.parameters, f.set_points, strict=True)
+        per = ", ".join(f"{p:.{d}g}: {v:.{d}g}" for p, v in pairs)
+        if not math.isfinite(f.value):
+            return f.value, f"n/a (no two values of {row.fit} bracket it; φ* {per})", 0
+        text = (
+            f"{row.fit} = {f.value:.{d}g} (between {f.bracket[0]:.{d}g} and "
+            f"{f.bracket[1]:.{d}g}; φ*({row.bias:g}) per {row.fit}: {per})"
+        )
+        return f.value, text, len(f.parameters)
     if row.stat in ("set_point", "knee"):
         (curve, *rest) = analysis.curves(
             sel, row.x, [row.metric, row.error][: 1 + (row.stat == "set_point")]
@@ -267,11 +278,15 @@ def _published_line(sel: dict, r: PublishedRow, quantity: str, units: dict) -> s
     u = units.get(r.metric, "") if r.stat not in ("range_pct", "sd_pct", "count", "order") else ""
     if r.stat in ("set_point", "knee"):
         u = units.get(r.x, "")  # a value of the axis, not of the metric
+    if r.stat == "fit":
+        u = ""  # the fitted column's value; the text names it
     u = "" if u == "1" else u
     if u and not text.startswith("n/a"):
         text += f" {u}"
     diff = verdict
-    if r.stat != "order" and math.isfinite(r.value) and math.isfinite(v):
+    if r.stat == "fit":
+        diff = "calibration (fitted to the published value)"
+    elif r.stat != "order" and math.isfinite(r.value) and math.isfinite(v):
         diff = f"{v - r.value:+.2g}"
         if r.value:
             diff += f" ({100 * (v - r.value) / abs(r.value):+.0f} %)"

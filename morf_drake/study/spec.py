@@ -172,6 +172,9 @@ class TableSpec:
     metrics: list[str] = field(default_factory=list)
 
 
+#: The verdicts a study file may state (``verdict``).
+VERDICTS = ("reproduced", "reproduced in kind", "calibration", "not reproduced", "not yet built")
+
 #: Statistics a "published vs ours" row computes over the rows it selects.
 PUBLISHED_STATS = (
     "mean",
@@ -187,6 +190,7 @@ PUBLISHED_STATS = (
     "set_point",
     "knee",
     "order",
+    "fit",
 )
 
 
@@ -212,7 +216,11 @@ class PublishedRow:
     (e.g. ``robot.name``) that split the row into one row per value found
     among the selected rows (any stat). ``digits``: significant digits
     shown. ``note``: a short remark shown in the row (e.g. the reason a
-    number differs).
+    number differs). ``fit`` (with ``stat: fit``, a calibration): the
+    numeric column (an axis, e.g. ``robot.bc_amplitude``) whose value puts
+    the set point φ*(``bias``) of ``metric`` against ``x`` at the published
+    ``value``: φ* per value of ``fit``, then linear interpolation between
+    the two that bracket ``value`` (``statistics.fit_set_point``).
     """
 
     quantity: str = ""
@@ -229,6 +237,7 @@ class PublishedRow:
     by: str = "condition"
     order: list[str] = field(default_factory=list)
     group_by: list[str] = field(default_factory=list)
+    fit: str = ""
 
 
 @dataclass
@@ -244,9 +253,15 @@ class ReportConfig:
 
 @dataclass
 class StudyFile:
-    """The typed part of a study file (everything but ``base``)."""
+    """The typed part of a study file (everything but ``base``).
+
+    ``verdict``: what this study stands for among the thesis's results, one
+    of :data:`VERDICTS` (e.g. ``calibration`` for a study that fits a
+    parameter to a published number); empty: not stated.
+    """
 
     description: str = ""
+    verdict: str = ""
     seeds: int = 1
     seed: int = 0
     axes: list[Axis] = field(default_factory=list)
@@ -547,8 +562,16 @@ def validate_study(study: Study, source: str) -> Study:
             err(f"'{key}.x' must name an axis key for stat {r.stat}")
         if r.stat == "set_point" and not math.isfinite(r.bias):
             err(f"'{key}.bias' must be a number for stat set_point")
+        if r.stat == "fit" and not (r.fit and r.x and math.isfinite(r.bias)):
+            err(f"'{key}': stat fit needs fit (the fitted column), x and bias")
+        if r.stat == "fit" and not math.isfinite(r.value):
+            err(f"'{key}.value' must be the published number the fit aims at (stat fit)")
+        if r.fit and r.stat != "fit":
+            err(f"'{key}.fit' needs stat fit, got stat {r.stat!r}")
         if not 1 <= r.digits <= 12:
             err(f"'{key}.digits' must be an integer in [1, 12], got {r.digits}")
+    if study.verdict and study.verdict not in VERDICTS:
+        err(f"'verdict' must be one of {list(VERDICTS)}, got {study.verdict!r}")
     if study.record.window < 0:
         err(f"'record.window' must be >= 0 s, got {study.record.window}")
     return study
@@ -661,7 +684,7 @@ class LearningStudy:
     ``evaluate_policy_file``; ``evaluate_random_heights``: each trial's
     platform or plate height drawn from its seed (E11);
     ``evaluate_height``: the height (m) the environment is built with (NaN:
-    the task's).
+    the task's). ``verdict``: as in :class:`StudyFile`.
     """
 
     id: str = ""
@@ -681,6 +704,7 @@ class LearningStudy:
     evaluate_policy_file: str = "policy.json"
     evaluate_random_heights: bool = False
     evaluate_height: float = float("nan")
+    verdict: str = ""
     base_dir: str = ""
     source: str = field(default="", compare=False)
 

@@ -289,6 +289,45 @@ def predicted_set_point(
     return crossing(curve.x, curve.mean[quantity], bias, curve.samples[quantity], **kw)
 
 
+@dataclass
+class SetPointFit:
+    """A calibration: the value of a parameter column that puts φ*(β) at a target.
+
+    ``value``: the fitted parameter (nan when no two neighbouring values
+    bracket the target). ``parameters``, ``set_points``: φ*(β) per value of
+    the parameter (ascending). ``bracket``: the two parameter values the
+    interpolation used.
+    """
+
+    value: float
+    parameters: np.ndarray
+    set_points: np.ndarray
+    bracket: tuple[float, float]
+
+
+def fit_set_point(
+    table, parameter: str, x: str, bias: float, target: float, error: str = "amplitude_error"
+) -> SetPointFit:
+    """The value of column ``parameter`` that puts φ*(``bias``) of ``error`` at ``target``.
+
+    One curve of ``error`` against ``x`` per value of ``parameter``; its
+    set point (:func:`predicted_set_point`); then linear interpolation of the
+    parameter between the first two neighbouring values whose set points lie
+    on either side of ``target``.
+    """
+    per = curves(table, x, [error], group_by=[parameter])
+    pars = np.array([float(c.group[parameter]) for c in per])
+    sps = np.array([predicted_set_point(c, bias, error).value for c in per])
+    order = np.argsort(pars)
+    pars, sps = pars[order], sps[order]
+    for i in range(len(pars) - 1):
+        a, b = sps[i] - target, sps[i + 1] - target
+        if np.isfinite(a) and np.isfinite(b) and a * b <= 0 and a != b:
+            value = float(pars[i] + (pars[i + 1] - pars[i]) * (-a) / (b - a))
+            return SetPointFit(value, pars, sps, (float(pars[i]), float(pars[i + 1])))
+    return SetPointFit(float("nan"), pars, sps, (float("nan"), float("nan")))
+
+
 # --------------------------------------------------------------------------- tests
 
 

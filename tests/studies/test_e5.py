@@ -23,7 +23,7 @@ DIL = (
 )
 AFDC = (
     '"controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, '
-    'phi_max: 0.6}", controller.phi0=0.33'
+    'phi_max: 0.6, learning_rate: 8}", controller.phi0=0.33'
 )
 
 
