@@ -3,12 +3,12 @@
 #
 #   morf-drake study studies/calibrate_morf_knee.yaml --out results/calibrate_morf_knee --workers 2
 #
-# (75 points of 12 s; re-run it whenever the plant -- contact solver, step --
+# (65 points of 12 s; re-run it whenever the plant -- contact solver, step --
 # or MORF's body changes: the fit holds for the plant it was run on, and the
 # fitted value then goes into morf_drake.robots.servo.MORF_SERVO_SPEED_SCALE.)
 # Short variant (CI, a few seconds):
 #   morf-drake study studies/calibrate_morf_knee.yaml --out OUT \
-#     --set "axes[0].values=1.0,0.8" --set "axes[1].values=0.2,0.3,0.4" --set base.duration=3
+#     --set "axes[0].values=1.0,0.9" --set "axes[1].values=0.2,0.3,0.4" --set base.duration=3
 #
 # The one parameter: robot.servo_speed_scale, the servos' top speed as a
 # fraction of the XM430-W350 datasheet's no-load speed (stall torque kept).
@@ -28,7 +28,9 @@
 #   0.38 rad and its knee stays above 0.27. So the BC amplitude stays 0.30 rad.
 #
 # The grid: the scale from 1.0 (the datasheet, the uncalibrated robot) to
-# 0.75, phi from 0.20 to 0.34 in steps of 0.01 around the published 0.27,
+# 0.9 (a first sweep to 0.75 put the knee below 0.21 already at 0.9: the
+# knee is steep in the servo's speed), phi from 0.21 to 0.33 in steps of 0.01
+# around the published 0.27,
 # MORF on the stand at 15.5 V without adaptation (NA, phi = phi0), 12 s runs
 # averaged over the last 6 s, one noise-free trial per point (E2's protocol).
 # The report's "fit" row interpolates the scale where phi*(0.008) = 0.27; the
@@ -49,8 +51,8 @@ base:
     - "controller.adaptation=!NoAdaptation {}"
     - robot.supply_voltage=15.5
 axes:
-  - {key: robot.servo_speed_scale, values: [1.0, 0.9, 0.85, 0.8, 0.75]}
-  - {key: controller.phi0, values: "0.20:0.34:0.01"}
+  - {key: robot.servo_speed_scale, values: [1.0, 0.97, 0.955, 0.94, 0.9]}
+  - {key: controller.phi0, values: "0.21:0.33:0.01"}
 seeds: 1
 seed: 2
 record:

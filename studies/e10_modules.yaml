@@ -2,6 +2,7 @@
 # base gait, each judged over trials beside the base alone (report:
 # e10_modules.md). Full run:
 #   morf-drake study studies/e10_modules.yaml --out results/e10 --workers 2
+# Supply: 14.8 V (MORF's nominal, the roll-outs' and trials' default; Paper IV simulates no supply).
 id: E10
 description: >-
   MORF sub-behaviour modules learned by PIBB on top of a fixed base gait:

@@ -3,6 +3,7 @@
 # (as E10) and on E11's random platforms, both judged on E11's terrain
 # (report: e11_uneven_posture.md). Full run:
 #   morf-drake study studies/e11_uneven_posture.yaml --out results/e11 --workers 2
+# Supply: 14.8 V (MORF's nominal, the roll-outs' and trials' default; the paper simulates no supply).
 id: E11
 description: >-
   MORF body posture module on uneven terrain: learned on the 0.04 m platform

@@ -1,5 +1,10 @@
 # E2: one command: morf-drake study studies/e2_frequency_sweep.yaml --out results/e2
 # (115 points, ~100 s on 2 cores). Short variant: see the notes at the end.
+# Supply: MORF 15.5 V and 12.8 V (Paper II's supplies); sled legs 12 V and GummiArm 12 V (their nominal).
+# E2 is the calibration's check, not a reproduction: the servos' top speed of
+# the MORF model is fitted so that its 15.5 V knee is the published 0.27
+# (studies/calibrate_morf_knee.yaml).
+verdict: calibration
 description: >-
   E2 (Paper II Fig. 9): sweep the CPG frequency phi with no adaptation (NA) on
   MORF on the stand at 15.5 V and 12.8 V, on the light and heavy sled legs and
@@ -50,6 +55,9 @@ report:
     - {kind: curve, x: controller.phi0, y: target_amplitude, group: condition}
     - {kind: curve, x: controller.phi0, y: amplitude_error, group: condition}
     - {kind: curve, x: controller.phi0, y: forward_model_error, group: condition}
+  published:
+    - {quantity: "MORF's stand knee φ*(0.008) at 15.5 V (the calibration's check)", published: "0.27 (Paper II Fig. 9)", value: 0.27, metric: amplitude_error, where: [condition=morf_15.5V], stat: set_point, x: controller.phi0, bias: 0.008, digits: 4, note: "calibrated: studies/calibrate_morf_knee.yaml"}
+    - {quantity: "MORF's stand knee φ*(0.008) at 12.8 V (a prediction)", published: "not shown", metric: amplitude_error, where: [condition=morf_12.8V], stat: set_point, x: controller.phi0, bias: 0.008, digits: 4}
   tables:
     - {kind: knee, x: controller.phi0, by: condition, biases: [0.008, 0.02, 0.05]}
     - {kind: curve, metric: sensor_amplitude, x: controller.phi0, by: condition}
@@ -63,12 +71,18 @@ report:
     is also where the DIL (Paper II set, β = 0.008) converges (E3: 0.27,
     std 0.003). The paper shows the sweep for MORF only and at one supply.
 
+    **MORF's 15.5 V knee is the calibration, not a reproduction.** The
+    thesis does not give the servos' top speed at 15.5 V; it is fitted
+    (`studies/calibrate_morf_knee.yaml`, `robot.servo_speed_scale`) so that
+    this knee — the φ where the amplitude error rises above the bias 0.008 —
+    is the published 0.27. The 12.8 V knee, the sled legs and the GummiArm
+    are not fitted.
+
     **Ours** (the knee table above; with this file as it is: 23 φ from 0.05
     to 0.6, 12 s runs averaged over the last 6 s, one trial, no sensor noise,
     NA so φ = φ0): on MORF (BC0) the knee is lower at 12.8 V than at 15.5 V —
     the servos' no-load speed falls with the supply, so the joint stops
-    following the CPG at a lower frequency. Our knee at 12.8 V is close to
-    the published 0.27; at 15.5 V it lies above it. The knees' ± is half the
+    following the CPG at a lower frequency. The knees' ± is half the
     grid step (one noise-free trial: a bootstrap over seeds has nothing to
     resample); with `perturbations.sensor_noise_variance=0.05` added to
     `base.set` and `seeds: 3` it would also carry the bootstrap SD over trials.

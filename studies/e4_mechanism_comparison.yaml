@@ -46,6 +46,7 @@
 #
 # The tables and phi figures in docs/studies.md (E4) come from the results with
 #   python benchmarks/e4_full_figures.py results/e4 --images docs/images
+# Supply: sled legs 12 V, MORF 14.8 V (each robot's nominal; Paper I states none), with Paper I's current cut.
 description: "E4: NA, DL, AFDC (0.2 pi) and DIL on MORF and both sled legs; Paper I protocol (600 s, power cut 200-400 s, joint-sensor noise, paper1 set, bias 0.05); 10 trials"
 base:
   scenario: sled_light_none

@@ -10,6 +10,7 @@
 # Short variant (CI):
 #   morf-drake study studies/e7_gummiarm_block.yaml --out /tmp/e7 \
 #     --set 'base.set=[duration=20, "perturbations.blocks[0].start=12", "perturbations.blocks[0].end=15"]'
+# Supply: 12 V (the GummiArm's nominal; Paper II states none).
 description: "E7: DIL (Paper II GummiArm set) on the GummiArm sawing; the forearm held from 20 s to 30 s"
 base:
   scenario: gummiarm_sawing_dil_block

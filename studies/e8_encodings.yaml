@@ -2,6 +2,7 @@
 # indirect, semi-indirect and direct encodings against the CPG-only baseline
 # (an amplitude and an offset per joint group). Full run:
 #   morf-drake learn studies/e8_encodings.yaml --out results/e8 --workers 2
+# Supply: 14.8 V (MORF's nominal, the roll-outs' default; Paper III simulates no supply).
 id: E8
 description: >-
   MORF base walking learned by PIBB from the reference's no-prior weights:

@@ -3,6 +3,7 @@
 # learned base gait, indirect, copied to every leg pair), semi-indirect
 # encoding. Full run:
 #   morf-drake learn studies/e9_morf_d_prior.yaml --out results/e9 --workers 2
+# Supply: 14.8 V (MORF's nominal, the roll-outs' default; Paper III simulates no supply).
 id: E9
 description: >-
   MORF-D, semi-indirect encoding: PIBB from scratch vs from the healthy

@@ -241,7 +241,7 @@ def _validate_robot(c: _Checker, r: RobotConfig) -> None:
             "robot.bc_amplitude",
             r.bc_amplitude,
             0.0,
-            MORF_BC_AMPLITUDE_MAX,
+            round(MORF_BC_AMPLITUDE_MAX, 3),  # 22° to 1 mrad (the gait clips to the limit)
             low_open=True,
             note="rad; up to the reference's ±22° BC target limit",
         )
