@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from morf_drake.cli import main
+from morf_drake.robots.servo import MORF_SERVO_SPEED_SCALE
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e5_supply_drop.yaml"
 DROP = (2.5, 4.0)
@@ -105,9 +106,16 @@ def test_e5_full_study_points_follow_the_paper2_protocol():
         got[p.condition] = (mechanism(sc), sc.controller.tracking_error.form)
         if mechanism(sc) == "dil":
             assert sc.controller.adaptation.parameter_set == "paper2_morf"
-            assert learner_bias(sc) == (0.008 if p.condition == "DIL" else 0.03)
+            assert learner_bias(sc) == (0.03 if p.condition == "DIL_fm" else 0.008)
+        if mechanism(sc) == "afdc":
+            assert sc.controller.adaptation.learning_rate == 8.0  # Paper II's
+        calibrated = not p.condition.endswith("_uncalibrated")
+        # The calibrated robot's servo speed, or the datasheet's (factor 1).
+        assert sc.robot.servo_speed_scale == (MORF_SERVO_SPEED_SCALE if calibrated else 1.0)
     assert got == {
         "DIL": ("dil", "amplitude"),
         "AFDC": ("afdc", "amplitude"),
         "DIL_fm": ("dil", "forward_model"),
+        "DIL_uncalibrated": ("dil", "amplitude"),
+        "AFDC_uncalibrated": ("afdc", "amplitude"),
     }
