@@ -12,6 +12,11 @@
 #
 #   morf-drake study studies/e3_dil_convergence.yaml --out results/e3
 #
+# Bounded run (the six phi0 of Paper II only; the NA curves then have six
+# points, the calibration study has the fine 15.5 V curve):
+#   morf-drake study studies/e3_dil_convergence.yaml --out results/e3_six \
+#     --set "axes[0].values=0.05,0.14,0.23,0.32,0.41,0.5"
+#
 # Short variant (CI): two phi0, short runs:
 #   morf-drake study studies/e3_dil_convergence.yaml --out /tmp/e3 \
 #     --set axes[0].values=0.05,0.5 --set base.duration=12 \
@@ -78,6 +83,19 @@ report:
     the converged φ rows of the two side by side: the calibration moves the
     knee, and the DIL settles where the NA error curve reaches its bias, so
     the calibrated DIL is predicted near the fitted knee.
+
+    **Why the calibrated finals spread more.** On the calibrated robot the
+    DIL's set point falls where our NA error curve at 15.5 V has a step and
+    a flat stretch (between φ ≈ 0.25 and 0.28 the sensor amplitude drops a
+    little and then holds, at every servo speed: the per-factor curves of
+    `studies/calibrate_morf_knee.yaml`; at the shipped factor the error
+    stays close to the bias over that stretch, see that study run with
+    `--set "axes[0].values=0.961"`). A DIL coming from below stops at the
+    step's lower edge, one coming from above at its upper edge: a band of
+    set points rather than one, which shows in the spread of the finals
+    (and of the last-30-s means) against the published SD 0.003. Before the
+    calibration the set point lay on the steep part of the curve and the
+    finals agreed closely (`DIL_uncalibrated`).
 
     **Converged φ beside φ\*(β).** The DIL settles where the NA curve's
     amplitude error reaches the bias: compare the table's "mean φ of the last

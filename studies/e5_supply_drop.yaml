@@ -10,6 +10,10 @@
 #
 #   morf-drake study studies/e5_supply_drop.yaml --out results/e5 --workers 2
 #
+# Bounded run (3 trials per condition instead of 5, for a shared machine; the
+# trials differ only by one encoder count of noise):
+#   morf-drake study studies/e5_supply_drop.yaml --out results/e5_3 --workers 2 --set seeds=3
+#
 # Short variant (CI, tests/studies/test_e5.py): two trials of the two Paper II
 # conditions, 5 s with the drop at 2.5-4 s:
 #   morf-drake study studies/e5_supply_drop.yaml --out /tmp/e5 --workers 1 \
