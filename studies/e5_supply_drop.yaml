@@ -105,7 +105,22 @@ report:
     nothing else changed. `DIL`, `AFDC` and `DIL_fm` run the calibrated
     robot, `DIL_uncalibrated` and `AFDC_uncalibrated` the datasheet servo
     speed as before the calibration; AFDC runs with Paper II's learning rate 8 in
-    both. Walking, the stance load is what separates the published 0.25 from
+    both.
+
+    **What the stance load changes.** The calibration moves the stand knee
+    (E2, E3) but hardly moves walking φ (compare `DIL` with
+    `DIL_uncalibrated` and `AFDC` with `AFDC_uncalibrated` above). On the
+    stand, the error that reaches the bias first is the position loop's
+    attenuation, which grows with the servo's back-EMF damping, the number
+    the calibration changes. Walking, the stance load pushes the other way:
+    below its knee the walking BC joint swings *more* than commanded (AFDC's
+    negative amplitude error above; `python benchmarks/na_error_curves.py
+    --preset e5` prints the walking error curve), so the error reaches the
+    bias only where the gait's peak speed meets the servo's top speed under
+    load, which the calibration lowers by a few per cent only. Our walking φ
+    therefore stays above the stand's, where Paper II's falls below it
+    (0.25 against 0.27): in the model the ground helps the BC swing in
+    stance instead of loading it. Walking, the stance load is what separates the published 0.25 from
     the stand's 0.27: the summary table and the φ rows above show how far
     our walking φ falls below our stand knee.
 

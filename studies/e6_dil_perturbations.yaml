@@ -85,7 +85,15 @@ report:
     to the stand knee, `studies/calibrate_morf_knee.yaml`, nothing else
     changed); `stand_uncalibrated` and `walking_uncalibrated` are the same
     runs with the datasheet servo speed. Whether the walking DIL adapts
-    *down* from φ0 = 0.35, as published, is the "φ adapted at 15.5 V" rows.
+    *down* from φ0 = 0.35, as published, is the "φ adapted at 15.5 V" rows. Which
+    way φ goes from 0.35 is set by the error's form, not by the calibration:
+    compare `walking` and `walking_uncalibrated` (Paper II's amplitude error)
+    with `walking_fm` (the forward-model error with bias 0.03, whose set
+    point lies above 0.35). With Paper II's error the walking DIL swings
+    about its set point instead of settling (as in E5), so φ rarely stays
+    within the ±5 % band that times an adaptation: those times are n/a or
+    long, and `phi_end_i` (the last second before each event) is a sample
+    of the swing.
 
     **How ours is measured.** Events are the perturbation times of each run
     (hold start and end, supply steps), numbered as in `results.csv`
