@@ -6,6 +6,9 @@
 # (65 points of 12 s; re-run it whenever the plant -- contact solver, step --
 # or MORF's body changes: the fit holds for the plant it was run on, and the
 # fitted value then goes into morf_drake.robots.servo.MORF_SERVO_SPEED_SCALE.)
+# The check of the shipped value (its knee, the "stand knee" row; 13 points):
+#   morf-drake study studies/calibrate_morf_knee.yaml --out results/calibrate_shipped \
+#     --set "axes[0].values=0.961"
 # Short variant (CI, a few seconds):
 #   morf-drake study studies/calibrate_morf_knee.yaml --out OUT \
 #     --set "axes[0].values=1.0,0.9" --set "axes[1].values=0.2,0.3,0.4" --set base.duration=3
@@ -50,6 +53,7 @@ base:
   set:
     - "controller.adaptation=!NoAdaptation {}"
     - robot.supply_voltage=15.5
+    - robot.servo_speed_scale=1.0   # the datasheet's; each point's axis value replaces it
 axes:
   - {key: robot.servo_speed_scale, values: [1.0, 0.97, 0.955, 0.94, 0.9]}
   - {key: controller.phi0, values: "0.21:0.33:0.01"}

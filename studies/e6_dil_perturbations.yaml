@@ -15,27 +15,28 @@
 #    (robot.servo_speed_scale=1.0), side by side with the calibrated MORF
 #    (studies/calibrate_morf_knee.yaml).
 #
-# Supply: stand 14.8 V (MORF's nominal; the held leg does not depend on it);
-# walking 15.5 V, 12.8 V from 60 s to 80 s, 15.5 V again (Paper II).
+# Supply: stand 15.5 V (Paper II's supply, as E3 and the calibration: the
+# phi before the hold is compared with E3's 0.27); walking 15.5 V, 12.8 V from
+# 60 s to 80 s, 15.5 V again (Paper II).
 #
 #   morf-drake study studies/e6_dil_perturbations.yaml --out results/e6
 #
 # Short variant (CI, the same events compressed into 12 s and 24 s, the two
 # Paper II conditions only):
 #   morf-drake study studies/e6_dil_perturbations.yaml --out /tmp/e6 \
-#     --set 'conditions=[{name: stand, set: [duration=12, "perturbations.blocks[0].start=7", "perturbations.blocks[0].end=9"]}, {name: walking, scenario: morf_walk_dil_events, set: [duration=24, "controller.tracking_error={joints: [BC0], form: amplitude}", controller.adaptation.bias=0.008, controller.adaptation.start_delay_steps=60, "perturbations.supply=[{time: 8.0, voltage: 12.8}, {time: 13.0, voltage: 15.5}]", "perturbations.blocks[0].start=18", "perturbations.blocks[0].end=21"]}]'
-description: "E6: DIL (Paper II set, amplitude error) on the calibrated MORF: a leg held on the stand; continuous walking from phi0 = 0.35 through a supply drop and a held leg; the forward-model error as an extra condition; the uncalibrated MORF beside. Supply: stand 14.8 V; walking 15.5 V, 12.8 V from 60 s to 80 s."
+#     --set 'conditions=[{name: stand, set: [duration=12, robot.supply_voltage=15.5, "perturbations.blocks[0].start=7", "perturbations.blocks[0].end=9"]}, {name: walking, scenario: morf_walk_dil_events, set: [duration=24, "controller.tracking_error={joints: [BC0], form: amplitude}", controller.adaptation.bias=0.008, controller.adaptation.start_delay_steps=60, "perturbations.supply=[{time: 8.0, voltage: 12.8}, {time: 13.0, voltage: 15.5}]", "perturbations.blocks[0].start=18", "perturbations.blocks[0].end=21"]}]'
+description: "E6: DIL (Paper II set, amplitude error) on the calibrated MORF: a leg held on the stand; continuous walking from phi0 = 0.35 through a supply drop and a held leg; the forward-model error as an extra condition; the uncalibrated MORF beside. Supply: stand 15.5 V; walking 15.5 V, 12.8 V from 60 s to 80 s."
 base:
   scenario: morf_blocked_leg   # stand, DIL from phi0 0.25, foot0 held 20-30 s
 seeds: 1
 seed: 6
 conditions:
-  - {name: stand}
+  - {name: stand, set: [robot.supply_voltage=15.5]}
   - name: walking
     scenario: morf_walk_dil_events
     set: ["controller.tracking_error={joints: [BC0], form: amplitude}", controller.adaptation.bias=0.008]
   - {name: walking_fm, scenario: morf_walk_dil_events}
-  - {name: stand_uncalibrated, set: [robot.servo_speed_scale=1.0]}
+  - {name: stand_uncalibrated, set: [robot.supply_voltage=15.5, robot.servo_speed_scale=1.0]}
   - name: walking_uncalibrated
     scenario: morf_walk_dil_events
     set: ["controller.tracking_error={joints: [BC0], form: amplitude}", controller.adaptation.bias=0.008, robot.servo_speed_scale=1.0]

@@ -14,7 +14,10 @@ from study_helpers import study_argv
 from morf_drake.cli import main
 
 STUDY = "e6_dil_perturbations.yaml"
-STAND = '[duration=12, "perturbations.blocks[0].start=7", "perturbations.blocks[0].end=9"]'
+STAND = (
+    '[duration=12, robot.supply_voltage=15.5, "perturbations.blocks[0].start=7", '
+    '"perturbations.blocks[0].end=9"]'
+)
 WALK = (
     '[duration=24, "controller.tracking_error={joints: [BC0], form: amplitude}", '
     "controller.adaptation.bias=0.008, controller.adaptation.start_delay_steps=60, "
