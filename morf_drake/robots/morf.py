@@ -62,7 +62,13 @@ from morf_drake.robots.handles import (
     RobotHandles,
 )
 from morf_drake.robots.selectors import add_joint_selectors, add_selector, add_state_selector
-from morf_drake.robots.servo import XM430_W350, ServoSpec, add_servos, configure_servo_joints
+from morf_drake.robots.servo import (
+    MORF_SERVO_SPEED_SCALE,
+    XM430_W350,
+    ServoSpec,
+    add_servos,
+    configure_servo_joints,
+)
 from morf_drake.robots.terrain import (
     TERRAINS,
     ContactMaterial,
@@ -135,6 +141,9 @@ class MorfOptions:
             computed so the lowest foot touches z = 0 (on the stand: the
             stand's x, y and yaw at ``stand_height``).
         servo: the servo type (XM430-W350).
+        servo_speed_scale: factor in (0, 1] on the servo's datasheet no-load
+            speeds (:meth:`ServoSpec.derated`); default the calibrated
+            :data:`~morf_drake.robots.servo.MORF_SERVO_SPEED_SCALE`.
         nominal_voltage: supply when the voltage input is unconnected (V);
             14.8 V is the 4-cell LiPo's nominal voltage and gives the
             reference simulation's 4.8 N·m stall torque.
@@ -160,9 +169,16 @@ class MorfOptions:
     initial_joint_positions: Any = None
     initial_xy_yaw: tuple[float, float, float] = (0.0, 0.0, 0.0)
     servo: ServoSpec = XM430_W350
+    servo_speed_scale: float = MORF_SERVO_SPEED_SCALE
     nominal_voltage: float = 14.8
     name: str = "morf"
     pre_finalize: Any = field(default=None, repr=False)
+
+    def servo_spec(self) -> ServoSpec:
+        """The servo model the joints get: ``servo`` with its top speed scaled by
+        ``servo_speed_scale`` (:meth:`ServoSpec.derated`; default the calibrated
+        :data:`~morf_drake.robots.servo.MORF_SERVO_SPEED_SCALE`, 1 the datasheet)."""
+        return self.servo.derated(self.servo_speed_scale)
 
     def validate(self) -> MorfOptions:
         check_positive("time_step", self.time_step)
@@ -377,7 +393,7 @@ def add_morf_model(
         plant.WeldFrames(plant.world_frame(), body.body_frame(), stand_pose)
     for name, q in zip(MORF_JOINT_NAMES, options.joint_positions0(), strict=True):
         plant.GetJointByName(name, instance).set_default_angle(float(q))
-    configure_servo_joints(plant, instance, MORF_JOINT_NAMES, options.servo)
+    configure_servo_joints(plant, instance, MORF_JOINT_NAMES, options.servo_spec())
     tibias = [plant.GetBodyByName(f"tibia_{i}", instance) for i in range(NUM_LEGS)]
     foot_offsets = [_foot_offset(plant, scene_graph, tibia) for tibia in tibias]
     return MorfModel(
@@ -555,7 +571,7 @@ def wire_morf(
         plant,
         instance,
         MORF_JOINT_NAMES,
-        options.servo,
+        options.servo_spec(),
         nominal_voltage=options.nominal_voltage,
         name=f"{options.name}_servos",
     )
@@ -609,7 +625,7 @@ def wire_morf(
         total_mass=float(sum(model.link_masses.values())),
         body=body,
         nominal_voltage=float(options.nominal_voltage),
-        servo_spec=options.servo,
+        servo_spec=options.servo_spec(),
         current_limit=servo.current_limit_input_port,
         foot_positions=feet.foot_positions_output_port,
         foot_radius=float(FOOT_RADIUS),

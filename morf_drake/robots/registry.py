@@ -279,7 +279,8 @@ def robot_kind(cfg) -> RobotKind:
         )
         opts = _apply_config(opts, cfg, "morf")
         scale = getattr(cfg, "servo_speed_scale", None)
-        opts.servo = opts.servo.derated(MORF_SERVO_SPEED_SCALE if scale is None else scale)
+        if scale is not None:
+            opts.servo_speed_scale = float(scale)
         opts = opts.validate()
         return RobotKind(opts, add_morf_model, wire_morf, opts.terrain, opts.ground_material())
     if cfg.name in ("sled_light", "sled_heavy"):

@@ -42,11 +42,11 @@ def test_the_gait_takes_morf_s_bc_swing_and_refuses_it_for_other_robots():
 
 def test_the_robot_section_sets_the_servo_speed_and_the_gait():
     cfg = RobotConfig(name="morf", servo_speed_scale=0.7, bc_amplitude=0.25)
-    servo = registry.robot_kind(cfg).options.servo
+    servo = registry.robot_kind(cfg).options.servo_spec()
     assert servo.no_load_speed(15.5) == pytest.approx(0.7 * XM430_W350.no_load_speed(15.5))
     D, _ = registry.cpg_gait(cfg, None)
     assert abs(D[0, 0]) == pytest.approx(0.25 / CPG_AMPLITUDE)
-    default = registry.robot_kind(RobotConfig(name="morf")).options.servo
+    default = registry.robot_kind(RobotConfig(name="morf")).options.servo_spec()
     assert default.no_load_speed(15.5) == pytest.approx(
         MORF_SERVO_SPEED_SCALE * XM430_W350.no_load_speed(15.5)
     )
