@@ -8,6 +8,7 @@
 # iterations of 8 x 5 s); the prior 100 (published: converged in about 20).
 # Full run:
 #   morf-drake learn studies/e9_morf_d_prior.yaml --out results/e9 --workers 2
+# Supply: 14.8 V (MORF's nominal, the roll-outs' default; Paper III simulates no supply).
 id: E9
 description: >-
   MORF-D, semi-indirect encoding, 5 s roll-outs: PIBB from scratch vs from
