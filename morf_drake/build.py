@@ -78,7 +78,12 @@ from morf_drake.systems.forward_model import ForwardModel
 from morf_drake.systems.frequency_adapter import FrequencyAdapter, TrackingErrorAdapter
 from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
 from morf_drake.systems.motor import weight_shape
-from morf_drake.systems.signal import AmplitudeTrackingError, LowPassFilter, TrackingError
+from morf_drake.systems.signal import (
+    AmplitudeTrackingError,
+    LowPassFilter,
+    TrackingError,
+    WindowAmplitudeTrackingError,
+)
 from morf_drake.systems.so2 import SO2Oscillator
 from morf_drake.viz.meshcat import add_meshcat_visualizer
 
@@ -947,13 +952,17 @@ def _add_tracking_error(
 
     ``forward_model`` (Paper V): the forward model delays the command by d steps
     and ε = LPF(mean |expected − actual|). ``amplitude`` (Papers I/II): the
-    forward model is a plain gain and ε = A_expected − A_actual.
+    forward model is a plain gain and ε = A_expected − A_actual, the amplitudes
+    read from extrema (``amplitude_reading: extremum``) or over the last CPG
+    period (``range``, ``rms``: :class:`WindowAmplitudeTrackingError`).
     """
     te = sc.controller.tracking_error
     if te.form == "forward_model":
         delay, error = forward_model_delay_steps(sc), TrackingError(k, te.filter)
-    else:
+    elif te.amplitude_reading == "extremum":
         delay, error = 0, AmplitudeTrackingError(k)
+    else:
+        delay, error = 0, WindowAmplitudeTrackingError(k, reading=te.amplitude_reading)
     expected = _add_forward_model(builder, sc, pick_target, delay, parts)
     error = builder.AddSystem(error)
     error.set_name("tracking_error")

@@ -25,6 +25,7 @@ import yaml
 
 from morf_drake import scenario as schema
 from morf_drake.cli.main import make_parser
+from morf_drake.robots.registry import SERVO_CHOICES
 from morf_drake.systems.learners import LEARNER_PARAMETER_SETS
 from morf_drake.systems.motor import ENCODINGS
 from morf_drake.timing import CONTROL_PERIOD
@@ -85,6 +86,8 @@ _CHOICES = {
     "PATTERNS": schema.PATTERNS,
     "ENCODINGS": ENCODINGS,
     "ERROR_FORMS": schema.ERROR_FORMS,
+    "AMPLITUDE_READING_CHOICES": schema.AMPLITUDE_READING_CHOICES,
+    "SERVO_CHOICES": SERVO_CHOICES,
     "LEARNER_PARAMETER_SETS": tuple(LEARNER_PARAMETER_SETS),
     "ADAPTATIONS": tuple(f"!{t.__name__}" for t in schema.ADAPTATIONS),
 }

@@ -12,6 +12,11 @@ length, with a ``time`` column in seconds. Column names used here:
 * ``supply_voltage`` (V)
 * ``foot_slip_<leg>`` (1 when a foot in contact slides faster than 0.025 m/s)
 
+The electrical power of the servos is not a column: the robot side computes
+it from the torques, speeds and supply with its servos' datasheet constants
+(:meth:`morf_drake.robots.servo.ServoSpec.electrical_power`, the formula
+:func:`servo_electrical_power` here) and hands it to :func:`summarize`.
+
 Missing columns simply leave the corresponding metrics out of the summary.
 Every value in the summary carries its unit: ``{"value": ..., "unit": ...}``.
 """
@@ -53,6 +58,58 @@ def mechanical_power(table: Mapping[str, np.ndarray]) -> np.ndarray | None:
     return total if used else None
 
 
+def servo_electrical_power(
+    torque,
+    velocity,
+    voltage,
+    *,
+    stall_torque,
+    no_load_speed,
+    stall_current,
+    standby_current: float = 0.0,
+    regeneration: bool = False,
+) -> np.ndarray:
+    """Supply power (W) of a DC-motor servo on its datasheet torque–speed line.
+
+    With the output torque ``τ`` (N·m, what reaches the joint), the joint speed
+    ``ω`` (rad/s) and the supply ``V``, and the datasheet's stall torque
+    ``τ_stall``, no-load speed ``ω_noload`` (rad/s) and stall current
+    ``I_stall`` at that supply: the motor current is ``I = τ · I_stall /
+    τ_stall`` (the stall torque constant), the terminal resistance ``R = V /
+    I_stall`` and the back-EMF constant ``k = V / ω_noload``, so the supply
+    delivers ``R · I² + k · ω · I`` (copper loss plus converted power; equal to
+    ``d · V · I`` at the PWM duty ``d = τ/τ_stall + ω/ω_noload``) plus the
+    standby draw ``V · standby_current``.
+
+    ``regeneration``: False (default) counts a servo that is being back-driven
+    (negative drive power) as drawing nothing, as the mechanical cost of
+    transport counts negative work as a cost: the energy is burnt in the servo,
+    not returned to the supply; True lets it offset the others (a bus that
+    takes regenerated energy back). Arrays broadcast elementwise.
+    """
+    tau = np.asarray(torque, dtype=float)
+    w = np.asarray(velocity, dtype=float)
+    v = np.asarray(voltage, dtype=float)
+    i = tau * np.asarray(stall_current, dtype=float) / np.asarray(stall_torque, dtype=float)
+    duty = tau / np.asarray(stall_torque, dtype=float) + w / np.asarray(no_load_speed, dtype=float)
+    drive = duty * v * i
+    if not regeneration:
+        drive = np.maximum(drive, 0.0)
+    return drive + v * float(standby_current)
+
+
+def electrical_cost_of_transport(power: np.ndarray, total_mass: float, speed: float) -> float:
+    """Paper II's CoT ``P̄ / (m g v̄)`` from the servos' electrical power ``power`` (W).
+
+    ``P̄`` is the mean of ``power`` (the samples to average over, already
+    selected), ``m`` the robot's mass (kg), ``g`` :data:`G_PAPERS` and ``v̄``
+    the mean speed (m/s); NaN for a robot that does not move (|v̄| ≤ 1e-6).
+    """
+    if not total_mass or not math.isfinite(speed) or speed <= 1e-6:
+        return float("nan")
+    return float(np.mean(power)) / (total_mass * G_PAPERS * speed)
+
+
 def time_to_adapt(
     t: np.ndarray, phi: np.ndarray, start: float, end: float, band_fraction: float = 0.05
 ) -> float:
@@ -77,8 +134,14 @@ def summarize(
     total_mass: float | None = None,
     perturbation_times: Sequence[float] = (),
     skip_time: float = 0.0,
+    electrical_power: np.ndarray | None = None,
 ) -> dict:
     """Summary metrics of one run, each with its unit.
+
+    ``electrical_power``: the servos' supply power at each sample (W), from the
+    robot side (see the module docstring); with it the summary has
+    ``mean_electrical_power`` and ``electrical_cost_of_transport`` beside the
+    mechanical ones.
 
     ``skip_time``: seconds at the start left out of averages (e.g. the hold
     phase). ``perturbation_times``: times at which something changed (a
@@ -150,6 +213,14 @@ def summarize(
         speed = out.get("mean_speed", {}).get("value")
         if total_mass and speed is not None and speed > 1e-6:
             out["cost_of_transport"] = _entry(p_mean / (total_mass * G_PAPERS * speed), "1")
+    if electrical_power is not None:
+        p_el = np.asarray(electrical_power, dtype=float)[keep]
+        out["mean_electrical_power"] = _entry(float(np.mean(p_el)), "W")
+        speed = out.get("mean_speed", {}).get("value")
+        if total_mass and speed is not None and speed > 1e-6:
+            out["electrical_cost_of_transport"] = _entry(
+                electrical_cost_of_transport(p_el, total_mass, speed), "1"
+            )
     slips = _joint_columns(table, "foot_slip_")
     if slips:
         worst = max(float(np.mean(np.asarray(table[c])[keep])) for c in slips)

@@ -47,6 +47,10 @@ robot.terrain:
   unit: ""
   doc: the ground
   choices: TERRAINS
+robot.servo:
+  unit: ""
+  doc: "servo type of every joint of MORF or a sled leg (null: the robot's own, MORF XM430-W350, sled legs MX-106)"
+  choices: SERVO_CHOICES
 robot.plant:
   unit: ""
   doc: "Drake's MultibodyPlantConfig of the robot's plant (null: the robot's own; fields left out take Drake's defaults); robot.time_step, when set, takes precedence over its time_step, which must be in [1e-5, 1/60] s"
@@ -113,6 +117,10 @@ controller.tracking_error.signal_filter:
   unit: ""
   doc: 'low-pass coefficient on both signals before the error; null: none'
   range: '[0, 1)'
+controller.tracking_error.amplitude_reading:
+  unit: ""
+  doc: "amplitude form: extremum (the papers' PP unit), range (half the range over the last CPG period) or rms (√2·RMS over it)"
+  choices: AMPLITUDE_READING_CHOICES
 controller.adaptation:
   unit: ""
   doc: the frequency-adaptation mechanism, a tagged union (YAML tag = mechanism)

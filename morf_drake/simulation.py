@@ -286,3 +286,30 @@ def derive_columns(table: dict, built: BuiltScenario) -> None:
         for k, c in enumerate(cols):
             table[c] = q[:, k]
         table["body_roll"], table["body_pitch"], table["body_yaw"] = roll_pitch_yaw(q).T
+
+
+def electrical_power(table: Mapping[str, np.ndarray], built: BuiltScenario) -> np.ndarray | None:
+    """The robot's servos' total supply power at each logged sample (W), or None.
+
+    Sums :meth:`~morf_drake.robots.servo.ServoSpec.electrical_power` over the
+    robot's joints from the logged ``torque_<joint>`` and ``velocity_<joint>``
+    columns, at the logged ``supply_voltage`` (else the robot's nominal
+    supply). None when the robot's servo type carries no electrical data (the
+    GummiArm's mixed servos) or the torques or speeds were not logged.
+    """
+    robot = built.robot
+    spec = getattr(robot, "servo_spec", None)
+    if spec is None or not spec.has_electrical_data:
+        return None
+    names = list(robot.joint_names)
+    if not all(f"torque_{j}" in table and f"velocity_{j}" in table for j in names):
+        return None
+    t = np.asarray(table["time"], dtype=float)
+    voltage = (
+        np.asarray(table["supply_voltage"], dtype=float)
+        if "supply_voltage" in table
+        else np.full(t.shape, float(robot.nominal_voltage))
+    )
+    tau = np.column_stack([np.asarray(table[f"torque_{j}"], dtype=float) for j in names])
+    vel = np.column_stack([np.asarray(table[f"velocity_{j}"], dtype=float) for j in names])
+    return spec.electrical_power(tau, vel, voltage[:, None]).sum(axis=1)

@@ -55,6 +55,7 @@ from morf_drake.robots.gummiarm_drive import DEFAULT_SERVOS
 from morf_drake.robots.handles import RobotHandles
 from morf_drake.robots.morf import MORF_BODY_NAMES, MorfOptions, add_morf_model, wire_morf
 from morf_drake.robots.perturbations import BASE_HOLD_GAINS, BodyHold, connect_spatial_forces
+from morf_drake.robots.servo import SERVO_SPECS
 from morf_drake.robots.sled_leg import (
     SLED_LEG_BODY_NAMES,
     SLED_LEG_JOINT_NAMES,
@@ -117,7 +118,21 @@ def _apply_config(opts, cfg, kind: str):
                 f"{', '.join(f'robot.{f}' for f in fields)}"
             )
         setattr(opts, fields[field], value)
+    servo = getattr(cfg, "servo", None)
+    if servo is not None:
+        if kind not in SERVO_ROBOT_KINDS:
+            raise ValueError(
+                f"robot.servo is not an option of robot {cfg.name!r} (its servos are fixed)"
+            )
+        check_choice("robot.servo", servo, SERVO_CHOICES)
+        opts.servo = SERVO_SPECS[servo]
     return opts
+
+
+#: The robot kinds whose one servo type ``robot.servo`` may replace.
+SERVO_ROBOT_KINDS = ("morf", "sled")
+#: The servo types ``robot.servo`` may name (the position servos with electrical data).
+SERVO_CHOICES = tuple(name for name, spec in SERVO_SPECS.items() if spec.has_electrical_data)
 
 
 # --------------------------------------------------------------------------- robot facts
@@ -144,19 +159,25 @@ class RobotFacts:
 
 
 @functools.cache
-def robot_facts(name: str) -> RobotFacts:
-    """The :class:`RobotFacts` of robot ``name`` (from the builders' option defaults)."""
+def robot_facts(name: str, servo: str | None = None) -> RobotFacts:
+    """The :class:`RobotFacts` of robot ``name`` (from the builders' option defaults).
+
+    ``servo``: the servo type a scenario's ``robot.servo`` puts in instead of
+    the robot's own (MORF and the sled legs); None: the robot's own.
+    """
     check_choice("robot.name", name, ROBOTS)
+    if servo is not None:
+        check_choice("robot.servo", servo, SERVO_CHOICES)
     if name == "morf":
         opts, kind, joints = MorfOptions(), "morf", MORF_JOINT_NAMES
-        servos = [opts.servo]
+        servos = [SERVO_SPECS[servo] if servo else opts.servo]
         has_current = True
     elif name in ("sled_light", "sled_heavy"):
         opts, kind = SledLegOptions(variant=name.split("_")[1]), "sled"
         joints = SLED_LEG_JOINT_NAMES
         if opts.body_mass is None:
             opts.body_mass = SLED_LEG_VARIANTS[opts.variant].body_mass
-        servos = [opts.servo]
+        servos = [SERVO_SPECS[servo] if servo else opts.servo]
         has_current = True
     else:
         opts, kind, joints = GummiArmOptions(), "gummiarm", GUMMIARM_JOINT_NAMES
@@ -177,9 +198,12 @@ def robot_facts(name: str) -> RobotFacts:
     )
 
 
-def nominal_current(name: str, supply_voltage: float) -> float:
-    """The servos' current at the nominal supply: min(firmware limit, stall current) (A)."""
-    facts = robot_facts(name)
+def nominal_current(name: str, supply_voltage: float, servo: str | None = None) -> float:
+    """The servos' current at the nominal supply: min(firmware limit, stall current) (A).
+
+    ``servo``: a ``robot.servo`` type in place of the robot's own (None: its own).
+    """
+    facts = robot_facts(name, servo)
     if facts.current_limit is None:
         raise ValueError(f"robot {name!r} has no current-limit input")
     return float(min(facts.current_limit, facts.stall_current(supply_voltage)))

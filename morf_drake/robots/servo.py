@@ -28,6 +28,18 @@ How it maps onto Drake (measured, see ``docs/robots.md``):
 
 Use :func:`configure_servo_joints` before ``plant.Finalize()`` (damping,
 armature, effort limit, missing actuators) and :func:`add_servos` after it.
+
+**Electrical power** (what Paper II measured, ``P = V · I`` of the servos).
+The servo law above is a DC motor on its datasheet line, driven at the PWM
+duty ``d = τ_m / τ_stall(V)``: the motor current is ``I = τ / k_e(V)`` with
+the datasheet's stall torque constant ``k_e(V) = τ_stall(V) / I_stall(V)``
+(the stall torque and stall current the datasheet gives at each voltage),
+the terminal resistance is ``R(V) = V / I_stall(V)`` (at stall the whole
+supply drops across it), and the back-EMF constant is ``V / ω_noload(V)``.
+The supply then delivers ``d · V · I = R · I² + (V / ω_noload) · ω · I``
+(copper loss plus the power the motor converts) per servo, plus the standby
+draw ``V · I_standby`` of its electronics. :meth:`ServoSpec.electrical_power`
+computes it; :func:`morf_drake.metrics.servo_electrical_power` is the formula.
 """
 
 from __future__ import annotations
@@ -52,6 +64,7 @@ from pydrake.systems.primitives import (
     SymbolicVectorSystem,
 )
 
+from morf_drake.metrics import servo_electrical_power
 from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.robots.selectors import add_joint_selectors, select_rows
 from morf_drake.validation import check_nonnegative, check_positive
@@ -97,6 +110,10 @@ class ServoSpec:
             (or the last datasheet voltage, if larger) sets the actuators'
             effort limit in :func:`configure_servo_joints`.
         mass: servo mass (kg).
+        stall_currents: datasheet stall current (A) at each voltage, for the
+            electrical power (empty: the model has no electrical data).
+        standby_current: the datasheet's standby current (A), drawn by the
+            servo's electronics whatever the load.
 
     Between datasheet points τ_stall and ω_noload are interpolated linearly;
     above the last point they are extrapolated along the last segment, below the
@@ -117,6 +134,8 @@ class ServoSpec:
     voltage_range: tuple[float, float]
     mass: float
     velocity_gain: float = 0.0
+    stall_currents: tuple[float, ...] = ()
+    standby_current: float = 0.0
 
     def __post_init__(self):
         n = len(self.voltages)
@@ -147,6 +166,15 @@ class ServoSpec:
         if check_positive("voltage_range", self.voltage_range[1]) <= low:
             raise ValueError(f"voltage_range must be increasing, got {self.voltage_range!r}")
         check_positive("mass", self.mass)
+        if self.stall_currents:
+            if len(self.stall_currents) != n:
+                raise ValueError(
+                    f"stall_currents must have one value per voltage ({n}), "
+                    f"got {len(self.stall_currents)}"
+                )
+            for i in self.stall_currents:
+                check_positive("stall_currents", i)
+        check_nonnegative("standby_current", self.standby_current)
 
     # -- datasheet curves ---------------------------------------------------
     def _interp(self, values: Sequence[float], voltage: float) -> float:
@@ -194,6 +222,46 @@ class ServoSpec:
         """Current drawn at stall, τ_stall(V)/k_t (A); a current limit above it changes nothing."""
         return self.stall_torque(voltage) / self.torque_constant
 
+    # -- electrical power ---------------------------------------------------
+    @property
+    def has_electrical_data(self) -> bool:
+        """Whether the spec carries the datasheet stall currents the power model needs."""
+        return bool(self.stall_currents)
+
+    def datasheet_stall_current(self, voltage: float) -> float:
+        """The datasheet's stall current I_stall(V) (A), interpolated as τ_stall."""
+        if not self.stall_currents:
+            raise ValueError(f"servo {self.name}: no stall_currents for the power model")
+        return self._interp(self.stall_currents, voltage)
+
+    def winding_resistance(self, voltage: float) -> float:
+        """Terminal resistance R = V / I_stall(V) (Ω): at stall the supply drops across it."""
+        return float(voltage) / self.datasheet_stall_current(voltage)
+
+    def electrical_power(self, torque, velocity, voltage, *, regeneration: bool = False):
+        """Supply power (W) of servos at output torque ``torque`` (N·m, τ = τ_m − b·v) and
+        speed ``velocity`` (rad/s) on supply ``voltage`` (V); numpy broadcasting.
+
+        :func:`morf_drake.metrics.servo_electrical_power` with this spec's datasheet line
+        at each voltage (τ_stall, ω_noload and I_stall interpolated as everywhere here).
+        """
+        v = np.asarray(voltage, dtype=float)
+        levels, inverse = np.unique(v.ravel(), return_inverse=True)
+
+        def line(fn):
+            return np.array([fn(x) for x in levels])[inverse].reshape(v.shape)
+
+        return servo_electrical_power(
+            torque,
+            velocity,
+            v,
+            stall_torque=line(self.stall_torque),
+            no_load_speed=line(self.no_load_speed),
+            stall_current=line(self.datasheet_stall_current),
+            standby_current=self.standby_current,
+            regeneration=regeneration,
+        )
+
     def max_torque(self, voltage: float, current_limit: float | None = None) -> float:
         """Torque bound min(τ_stall(V), k_t · I_lim) (N·m)."""
         i_lim = self.current_limit if current_limit is None else current_limit
@@ -206,6 +274,10 @@ class ServoSpec:
 #: estimate (≈ 1e-7 kg·m² coreless rotor → 0.0125 kg·m² reflected); stall
 #: current 2.3 A at 12 V gives k_t ≈ 1.78 N·m/A; firmware current limit 3.21 A.
 #: Nominal 14.8 V: a 4-cell LiPo, the reference simulation's 4.8 N·m.
+#: Electrical data (ROBOTIS e-Manual, XM430-W350 specifications): stall
+#: current 2.1 / 2.3 / 2.7 A at 11.1 / 12 / 14.8 V (k_e = 1.81 / 1.78 / 1.78
+#: N·m/A; R = V/I_stall = 5.3 / 5.2 / 5.5 Ω), the 15.5 V point extrapolated
+#: along the 12-14.8 V segment (2.8 A); standby current 40 mA.
 XM430_W350 = ServoSpec(
     name="XM430-W350",
     voltages=(11.1, 12.0, 14.8, 15.5),
@@ -219,11 +291,15 @@ XM430_W350 = ServoSpec(
     nominal_voltage=14.8,
     voltage_range=(10.0, 16.0),
     mass=0.082,
+    stall_currents=(2.1, 2.3, 2.7, 2.7 + 0.7 * 0.4 / 2.8),
+    standby_current=0.040,
 )
 
 #: Sled legs' Dynamixel MX-106 (SPEC 3.2). Reflected inertia 0.0266 kg·m² and
 #: k_t = 2.19 N·m/A from the identified model (Rhoban BAM); MX(2.0) firmware
-#: P = 850; current limit 6.88 A (firmware default).
+#: P = 850; current limit 6.88 A (firmware default). Electrical data (ROBOTIS
+#: e-Manual, MX-106(2.0) specifications): stall current 4.8 / 5.2 / 6.3 A at
+#: 11.1 / 12 / 14.8 V (R = V/I_stall = 2.3 Ω); standby current 100 mA.
 MX_106 = ServoSpec(
     name="MX-106",
     voltages=(11.1, 12.0, 14.8),
@@ -237,11 +313,15 @@ MX_106 = ServoSpec(
     nominal_voltage=12.0,
     voltage_range=(10.0, 14.8),
     mass=0.153,
+    stall_currents=(4.8, 5.2, 6.3),
+    standby_current=0.100,
 )
 
 #: GummiArm elbow-class Dynamixel MX-64 (SPEC 3.3; public datasheet: 5.5/6.0/7.3
 #: N·m and 58/63/78 rpm at 11.1/12/14.8 V, 200:1, 126 g, stall current 4.1 A at
-#: 12 V). Rotor inertia estimated (0.012 kg·m² reflected).
+#: 12 V). Rotor inertia estimated (0.012 kg·m² reflected). Electrical data
+#: (ROBOTIS e-Manual, MX-64(2.0) specifications): stall current 3.9 / 4.1 / 5.2 A
+#: at 11.1 / 12 / 14.8 V (R = V/I_stall = 2.8-2.9 Ω); standby current 100 mA.
 MX_64 = ServoSpec(
     name="MX-64",
     voltages=(11.1, 12.0, 14.8),
@@ -255,6 +335,8 @@ MX_64 = ServoSpec(
     nominal_voltage=12.0,
     voltage_range=(10.0, 14.8),
     mass=0.126,
+    stall_currents=(3.9, 4.1, 5.2),
+    standby_current=0.100,
 )
 
 #: GummiArm wrist-class Dynamixel AX-12A (SPEC 3.3; public datasheet: 1.5 N·m

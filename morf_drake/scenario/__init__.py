@@ -50,6 +50,7 @@ from morf_drake.scenario.files import (
 )
 from morf_drake.scenario.schema import (
     ADAPTATIONS,
+    AMPLITUDE_READING_CHOICES,
     ERROR_FORMS,
     MAX_DURATION,
     MIN_TIME_STEP,
@@ -84,6 +85,7 @@ from morf_drake.typed_yaml import RUNTIME_FIELDS
 
 __all__ = [
     "ADAPTATIONS",
+    "AMPLITUDE_READING_CHOICES",
     "ERROR_FORMS",
     "MAX_DURATION",
     "MIN_TIME_STEP",

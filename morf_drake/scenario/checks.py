@@ -15,6 +15,7 @@ import warnings
 
 from morf_drake.robots.registry import (
     ROBOTS,
+    SERVO_CHOICES,
     block_names,
     forward_model_delay,
     nominal_current,
@@ -22,6 +23,7 @@ from morf_drake.robots.registry import (
 )
 from morf_drake.scenario.schema import (
     ADAPTATIONS,
+    AMPLITUDE_READING_CHOICES,
     ERROR_FORMS,
     MAX_DURATION,
     MIN_TIME_STEP,
@@ -196,6 +198,11 @@ def _validate_robot(c: _Checker, r: RobotConfig) -> None:
     c.choice("robot.name", r.name, ROBOTS)
     c.choice("robot.terrain", r.terrain, TERRAINS)
     facts = robot_facts(r.name)
+    if r.servo is not None:
+        if r.name not in ("morf", "sled_light", "sled_heavy"):
+            c.fail("robot.servo", f"is not an option of robot {r.name!r} (its servos are fixed)")
+        c.choice("robot.servo", r.servo, SERVO_CHOICES)
+        facts = robot_facts(r.name, r.servo)
     for name in ("time_step", "total_mass", "friction", "supply_voltage"):
         if getattr(r, name) is not None and name not in facts.defaults:
             takes = ", ".join(f"robot.{f}" for f in facts.defaults)
@@ -270,6 +277,11 @@ def _validate_controller(c: _Checker, s: Scenario) -> None:
     for i, j in enumerate(te.joints):
         c.choice(f"controller.tracking_error.joints[{i}]", j, joints)
     c.choice("controller.tracking_error.form", te.form, ERROR_FORMS)
+    c.choice(
+        "controller.tracking_error.amplitude_reading",
+        te.amplitude_reading,
+        AMPLITUDE_READING_CHOICES,
+    )
     if te.forward_model_delay is not None:
         c.integer("controller.tracking_error.forward_model_delay", te.forward_model_delay, 0, 60)
     c.range(
@@ -361,7 +373,7 @@ def _validate_perturbations(c: _Checker, s: Scenario, used: Scenario, facts, not
         )
     _check_events(c, "perturbations.current", [x.time for x in per.current], s.duration, notes)
     if per.current:
-        i_nom = nominal_current(s.robot.name, used.robot.supply_voltage)
+        i_nom = nominal_current(s.robot.name, used.robot.supply_voltage, s.robot.servo)
         for i, st in enumerate(per.current):
             c.range(
                 f"perturbations.current[{i}].reduction",

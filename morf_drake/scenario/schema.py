@@ -20,13 +20,15 @@ from morf_drake.systems.cpg_rbf import add_cpg_rbf
 from morf_drake.systems.frequency_adapter import DEFAULT_PHI_MAX, DEFAULT_PHI_MIN
 from morf_drake.systems.hopf import HopfAfo as HopfAfoSystem
 from morf_drake.systems.premotor import DEFAULT_NUM_KERNELS, DEFAULT_SIGMA2
-from morf_drake.systems.signal import ERROR_FILTER_COEFFICIENT
+from morf_drake.systems.signal import AMPLITUDE_READINGS, ERROR_FILTER_COEFFICIENT
 from morf_drake.systems.so2 import SO2Oscillator
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.typed_yaml import TypedYamlError
 
 PATTERNS = ("cpg", "cpg_rbf")
 ERROR_FORMS = ("forward_model", "amplitude")
+#: ``controller.tracking_error.amplitude_reading`` (SPEC 2.3; the window readings are ours).
+AMPLITUDE_READING_CHOICES = AMPLITUDE_READINGS
 TERRAINS = ("flat",)
 
 #: Longest run a scenario may ask for (s).
@@ -89,6 +91,7 @@ class RobotConfig:
     middle_legs_lifted: bool = False
     terrain: str = "flat"
     plant: MultibodyPlantConfig | None = None
+    servo: str | None = None
 
 
 @dataclass
@@ -130,6 +133,12 @@ class TrackingErrorConfig:
     same filter on both sides keeps a noise-free error's sign; it attenuates
     both amplitudes alike (by ≈ 0.33 at φ = 0.30 for a = 0.9), so a bias is
     read against the filtered amplitudes.
+    ``amplitude_reading`` (form ``amplitude``): how each amplitude is read:
+    ``extremum`` (the papers' post-processing unit: half the difference of the
+    latest maximum and minimum), ``range`` (half the range of the signal over
+    the last CPG period) or ``rms`` (√2 · RMS about its mean over that period);
+    the window readings use every sample, so noise does not make extrema
+    (``morf_drake.systems.signal.WindowAmplitudeTrackingError``).
     """
 
     joints: list[str] = field(default_factory=lambda: ["BC0"])
@@ -138,6 +147,7 @@ class TrackingErrorConfig:
     forward_model_gain: float = 1.0
     filter: float = ERROR_FILTER_COEFFICIENT
     signal_filter: float | None = None
+    amplitude_reading: str = "extremum"
 
 
 @dataclass

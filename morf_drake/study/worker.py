@@ -37,7 +37,7 @@ from morf_drake.measures import cycle_amplitude, measure_frequency, upward_cross
 from morf_drake.metrics import summarize, time_to_adapt
 from morf_drake.runner import RunnerCache
 from morf_drake.scenario import ScenarioError, ScenarioWarning, load_scenario
-from morf_drake.simulation import simulate
+from morf_drake.simulation import electrical_power, simulate
 from morf_drake.timing import CONTROL_PERIOD
 
 #: Derived per-point quantities and their units (see :func:`derived_quantities`).
@@ -268,6 +268,7 @@ def run_task(task: dict) -> dict:
             total_mass=built.robot.total_mass,
             perturbation_times=built.perturbation_times,
             skip_time=scenario.controller.hold_time,
+            electrical_power=electrical_power(table, built),
         )
         wanted = set(task.get("metrics") or [])
         for k, (v, u) in flatten_summary(summary).items():

@@ -8,7 +8,10 @@
 * :class:`TrackingError` — the Paper V error
   ``ε(n) = LPF(mean_j |f_j(n) − s_j(n)|)`` (and the mean before the LPF).
 * :class:`AmplitudeTrackingError` — the Papers I/II error
-  ``ε(n) = A_expected(n) − A_actual(n)``.
+  ``ε(n) = A_expected(n) − A_actual(n)``, amplitudes read from extrema.
+* :class:`WindowAmplitudeTrackingError` — the same error with the amplitudes
+  read from the waveform over the last CPG period (:func:`window_amplitude`:
+  half the range, or √2 · RMS), which noise cannot fool with spurious extrema.
 """
 
 from __future__ import annotations
@@ -489,3 +492,165 @@ class AmplitudeTrackingError(Diagram):
         self.raw_error_output_port = self.GetOutputPort("raw_error")
         #: ``error`` is read from state already: it is the latest update's value.
         self.latest_error_output_port = self.error_output_port
+
+
+#: How an amplitude-form error reads each amplitude (``tracking_error.amplitude_reading``).
+AMPLITUDE_READINGS = ("extremum", "range", "rms")
+
+
+def window_amplitude(samples, reading: str):
+    """Amplitude of the waveform ``samples`` (one period along axis 0) read as ``reading``.
+
+    ``"range"``: half the range, ``(max − min) / 2``; ``"rms"``: √2 times the
+    RMS about the window's mean (the standard deviation), which is the
+    amplitude of a sine over whole periods. Both use every sample of the
+    window, so an independent noise of SD σ biases them smoothly (the range
+    by about the window's extreme noise values, the RMS reading to
+    ``√(A² + 2σ²)``) instead of creating extrema.
+    """
+    x = np.asarray(samples, dtype=float)
+    if reading == "range":
+        return 0.5 * (np.max(x, axis=0) - np.min(x, axis=0))
+    if reading == "rms":
+        return np.sqrt(2.0) * np.std(x, axis=0)
+    raise ValueError(f"reading must be one of {list(AMPLITUDE_READINGS[1:])}, got {reading!r}")
+
+
+# Scalar rows at the end of the WindowAmplitudeTrackingError state.
+_W_COUNT, _W_PREV, _W_SLOPE, _W_LAST_MAX, _W_PERIOD, _W_RAW, _W_ERR = range(7)
+_W_SCALARS = 7
+
+#: Longest CPG period the window reading holds (samples): 2π/φ at φ = 0.025 rad/step.
+WINDOW_MAX_SAMPLES = 252
+
+
+@no_witness_lookup
+class WindowAmplitudeTrackingError(LeafSystem):
+    """Papers I/II error ``ε(n) = A_expected(n) − A_actual(n)``, amplitudes over one CPG period.
+
+    Every ``period`` the system keeps the latest samples of both signals. The
+    CPG period is measured on the expected signal (the command, noise-free):
+    the number of samples between its two latest maxima (of the first selected
+    channel; every joint of a gait follows one CPG). Each step, both
+    amplitudes are read over the last period's samples with
+    :func:`window_amplitude` (``reading``: ``"range"`` or ``"rms"``) and
+    ``raw(n) = mean_{j∈J} (A_expected,j − A_actual,j)``; the error is its
+    single-pole low-pass ``ε(n) = a · ε(n−1) + (1 − a) · raw(n)`` (the same
+    filter as the extremum units of :class:`AmplitudeTrackingError`, so the two
+    readings differ only in how an amplitude is read). ``raw`` is zero until
+    two maxima have been seen; a period longer than ``max_window`` samples is
+    read over the ``max_window`` latest.
+
+    .. code-block:: text
+
+                     ┌──────────────────────────────┐
+        expected ───►│                              ├────► error
+        actual ─────►│ WindowAmplitudeTrackingError ├────► raw_error
+                     └──────────────────────────────┘
+
+    Ports:
+        expected (input, ``size``), actual (input, ``size``): signals (rad).
+        error (output, 1): ε(n) (rad), from state; positive when the joints
+            move less than commanded.
+        raw_error (output, 1): raw(n) (rad), from state.
+
+    State (discrete, updated every ``period`` s, default 1/60 s): the two
+    sample buffers (``max_window`` × ``size`` each) and seven scalars (samples
+    seen, previous expected sample and slope sign, index of the latest
+    maximum, the measured period, raw(n), ε(n)).
+
+    Parameters (Context): a in [0, 1) (default 0.9).
+
+    Attributes:
+        latest_error_output_port: the ``error`` port (already the latest
+            update's value), named as on :class:`TrackingError`.
+    """
+
+    def __init__(
+        self,
+        size: int = 1,
+        a: float = SIGNAL_FILTER_COEFFICIENT,
+        *,
+        reading: str = "range",
+        channels: Sequence[int] | None = None,
+        period: float = CONTROL_PERIOD,
+        max_window: int = WINDOW_MAX_SAMPLES,
+    ):
+        super().__init__()
+        size = check_int("size", size, low=1)
+        a = check_filter_coefficient("a", a)
+        period = check_positive("period", period)
+        if reading not in AMPLITUDE_READINGS[1:]:
+            raise ValueError(
+                f"reading must be one of {list(AMPLITUDE_READINGS[1:])}, got {reading!r}"
+            )
+        self.size = size
+        self.period = period
+        self.reading = reading
+        self.channels = check_channels(channels, size)
+        self.max_window = check_int("max_window", max_window, low=3)
+        self._a_param = self.DeclareNumericParameter(BasicVector([a]))
+        n_buf = 2 * self.max_window * size
+        self._n_buf = n_buf
+        self._state = self.DeclareDiscreteState(n_buf + _W_SCALARS)
+        self.expected_input_port = self.DeclareVectorInputPort("expected", size)
+        self.actual_input_port = self.DeclareVectorInputPort("actual", size)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Update)
+        ticket = {self.discrete_state_ticket(self._state)}
+        self.error_output_port = self.DeclareVectorOutputPort(
+            "error", 1, self._calc(_W_ERR), prerequisites_of_calc=ticket
+        )
+        self.raw_error_output_port = self.DeclareVectorOutputPort(
+            "raw_error", 1, self._calc(_W_RAW), prerequisites_of_calc=ticket
+        )
+        self.latest_error_output_port = self.error_output_port
+
+    def _calc(self, row: int):
+        def calc(context, output):
+            value = context.get_discrete_state(self._state).GetAtIndex(self._n_buf + row)
+            output.SetAtIndex(0, value)
+
+        return calc
+
+    def get_a(self, context) -> float:
+        return float(context.get_numeric_parameter(self._a_param).GetAtIndex(0))
+
+    def set_a(self, context, a: float) -> None:
+        context.get_mutable_numeric_parameter(self._a_param).SetAtIndex(
+            0, check_filter_coefficient("a", a)
+        )
+
+    def Update(self, context, discrete_state):
+        w, k = self.max_window, self.size
+        x = context.get_discrete_state(self._state).get_value().copy()
+        buf = x[: self._n_buf].reshape(2, w, k)
+        sc = x[self._n_buf :]
+        e = self.expected_input_port.Eval(context)
+        s = self.actual_input_port.Eval(context)
+        n = int(sc[_W_COUNT])
+        slot = n % w
+        buf[0, slot], buf[1, slot] = e, s
+        probe = float(e[self.channels[0]])
+        if n > 0:
+            d = probe - sc[_W_PREV]
+            slope = 1.0 if d > 0.0 else (-1.0 if d < 0.0 else sc[_W_SLOPE])
+            if sc[_W_SLOPE] > 0.0 and slope < 0.0:  # the previous sample was a maximum
+                if sc[_W_LAST_MAX] >= 0.0:
+                    sc[_W_PERIOD] = (n - 1) - sc[_W_LAST_MAX]
+                sc[_W_LAST_MAX] = n - 1
+            sc[_W_SLOPE] = slope
+        else:
+            sc[_W_LAST_MAX] = -1.0
+        sc[_W_PREV] = probe
+        n += 1
+        sc[_W_COUNT] = n
+        p = int(sc[_W_PERIOD])
+        if p >= 3:
+            p = min(p, w, n)
+            rows = (np.arange(n - p, n)) % w
+            ch = self.channels
+            a_e = window_amplitude(buf[0][rows][:, ch], self.reading)
+            a_s = window_amplitude(buf[1][rows][:, ch], self.reading)
+            sc[_W_RAW] = float(np.mean(a_e - a_s))
+        sc[_W_ERR] = lpf_step(sc[_W_ERR], sc[_W_RAW], self.get_a(context))
+        discrete_state.get_mutable_vector(self._state).SetFromVector(x)
