@@ -69,6 +69,9 @@ E4 = [
     "axes[4].values=[[BC]]",
     "axes[5].values=[0.28]",
     "axes[6].values=[[{time: 1.5, reduction: 1.5}, {time: 3.0, reduction: 0}]]",
+    "axes[7].values=[MX-106]",
+    "axes[8].values=[0.05]",
+    "axes[9].values=[0.05]",
     "record.window=4",
 ]
 LEARN = [

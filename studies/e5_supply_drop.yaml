@@ -34,8 +34,10 @@
 #   0.03, shown beside Paper II's because it is what the toolkit ships.
 # Metrics over the whole run: amplitude_error (Paper II's tracking error,
 # from the true BC0 angle), forward_model_error, cost_of_transport
-# (mechanical; Paper II's is electrical, V*I), phi_mean, phi_ripple, final_phi
-# (at 45 s, walking at 15.5 V again).
+# (mechanical, sum |tau*omega|), electrical_cost_of_transport (Paper II's
+# kind: the servos' supply power V*I from the XM430-W350 datasheet model,
+# morf_drake.robots.servo: copper loss, back-EMF power, 40 mA standby each),
+# phi_mean, phi_ripple, final_phi (at 45 s, walking at 15.5 V again).
 description: "E5: MORF walking, supply 15.5 -> 12.8 V from 10 s to 30 s; DIL (Paper II set, bias 0.008, amplitude error) against AFDC (0.2 pi), and the bundled DIL setting; 5 trials"
 base:
   scenario: morf_supply_drop_dil
@@ -61,21 +63,25 @@ report:
   tables:
     - kind: summary
       by: condition
-      metrics: [amplitude_error, forward_model_error, cost_of_transport, phi_mean, phi_ripple, final_phi, mean_speed]
+      metrics: [amplitude_error, forward_model_error, cost_of_transport, electrical_cost_of_transport, mean_electrical_power, phi_mean, phi_ripple, final_phi, mean_speed]
   # Published vs ours (Paper II Fig. 10 and Sect. IV-B), computed from results.csv.
   published:
     - {quantity: "amplitude error, DIL", published: "0.008 (Paper II Fig. 10)", value: 0.008, metric: amplitude_error, where: [condition=DIL], stat: mean_sd}
     - {quantity: "amplitude error, AFDC", published: "0.010 (Paper II Fig. 10)", value: 0.010, metric: amplitude_error, where: [condition=AFDC], stat: mean_sd}
     - {quantity: "ordering of the amplitude error", published: "AFDC > DIL", metric: amplitude_error, stat: order, order: [AFDC, DIL]}
-    - {quantity: "CoT, DIL", published: "2.75 (Paper II Fig. 10)", value: 2.75, metric: cost_of_transport, where: [condition=DIL], stat: mean_sd, note: "ours mechanical, Paper II's electrical"}
-    - {quantity: "CoT, AFDC", published: "2.90 (Paper II Fig. 10)", value: 2.90, metric: cost_of_transport, where: [condition=AFDC], stat: mean_sd}
-    - {quantity: "ordering of the CoT", published: "AFDC > DIL", metric: cost_of_transport, stat: order, order: [AFDC, DIL]}
+    - {quantity: "electrical CoT, DIL", published: "2.75 (Paper II Fig. 10; P = V·I)", value: 2.75, metric: electrical_cost_of_transport, where: [condition=DIL], stat: mean_sd}
+    - {quantity: "electrical CoT, AFDC", published: "2.90 (Paper II Fig. 10; P = V·I)", value: 2.90, metric: electrical_cost_of_transport, where: [condition=AFDC], stat: mean_sd}
+    - {quantity: "ordering of the electrical CoT", published: "AFDC > DIL", metric: electrical_cost_of_transport, stat: order, order: [AFDC, DIL]}
+    - {quantity: "mechanical CoT, DIL", published: "not published (Paper II's CoT is electrical: 2.75)", metric: cost_of_transport, where: [condition=DIL], stat: mean_sd}
+    - {quantity: "mechanical CoT, AFDC", published: "not published (Paper II's: electrical 2.90)", metric: cost_of_transport, where: [condition=AFDC], stat: mean_sd}
+    - {quantity: "ordering of the mechanical CoT", published: "AFDC > DIL (electrical)", metric: cost_of_transport, stat: order, order: [AFDC, DIL]}
     - {quantity: "final φ, DIL (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: final_phi, where: [condition=DIL], stat: mean_sd, digits: 3}
     - {quantity: "mean φ, DIL (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: phi_mean, where: [condition=DIL], stat: mean_sd, digits: 3}
   figures:
     - {kind: timeseries, y: phi, file: phi_against_time, title: "phi (mean ± SD over trials); supply drop shaded"}
     - {kind: timeseries, y: tracking_error_filtered, file: error_against_time, title: "the adapter's tracking error (each condition's own form)"}
     - {kind: bars, y: cost_of_transport, file: cot, title: "CoT (mechanical)"}
+    - {kind: bars, y: electrical_cost_of_transport, file: cot_electrical, title: "CoT (electrical, V·I of the servo model)"}
   notes: |
     **Where and why ours differs.** Published (Paper II Fig. 10, five trials on the physical MORF): mean
     tracking error 0.008 (DIL) against 0.010 (AFDC), CoT 2.75 against 2.90,

@@ -95,26 +95,77 @@ def _knee_table(cols, spec: TableSpec) -> str:
     return "\n".join(lines)
 
 
+def _matches(rows: dict, item: str, n: int) -> np.ndarray:
+    """Which of ``rows`` meet one ``column=value`` / ``column=a,b`` filter."""
+    key, text = (p.strip() for p in item.split("=", 1))
+    if key not in rows:
+        raise KeyError(f"no column {key!r} in the table")
+    wanted = [yaml.safe_load(v.strip()) for v in text.split(",")]
+    col = rows[key]
+    hit = np.zeros(n, dtype=bool)
+    for w in wanted:
+        if isinstance(w, int | float) and not isinstance(w, bool):
+            vals = analysis.as_float(col)
+            hit |= np.isclose(vals, float(w), rtol=0, atol=1e-9)
+        else:
+            hit |= np.asarray(col).astype(str) == str(w)
+    return hit
+
+
 def _selected(cols, where: list[str]) -> dict:
     """The ok rows meeting every ``column=value`` / ``column=a,b`` filter."""
     ok = analysis.ok_rows(cols)
     n = len(next(iter(ok.values()))) if ok else 0
     keep = np.ones(n, dtype=bool)
     for item in where:
-        key, text = (p.strip() for p in item.split("=", 1))
-        if key not in ok:
-            raise KeyError(f"no column {key!r} in the table")
-        wanted = [yaml.safe_load(v.strip()) for v in text.split(",")]
-        col = ok[key]
-        hit = np.zeros(n, dtype=bool)
-        for w in wanted:
-            if isinstance(w, int | float) and not isinstance(w, bool):
-                vals = analysis.as_float(col)
-                hit |= np.isclose(vals, float(w), rtol=0, atol=1e-9)
-            else:
-                hit |= np.asarray(col).astype(str) == str(w)
-        keep &= hit
+        keep &= _matches(ok, item, n)
     return {k: v[keep] for k, v in ok.items()}
+
+
+def _excluded(sel: dict, exclude: list[str]) -> tuple[dict, list[str]]:
+    """``sel`` without the rows meeting any ``exclude`` filter, and what each left out.
+
+    A filter on a column the rows lack leaves nothing out.
+    """
+    n = len(next(iter(sel.values()))) if sel else 0
+    drop = np.zeros(n, dtype=bool)
+    notes = []
+    for item in exclude:
+        key = item.split("=", 1)[0].strip()
+        if key not in sel:
+            continue
+        hit = _matches(sel, item, n) & ~drop
+        if hit.any():
+            notes.append(f"{int(hit.sum())} with `{item}`")
+        drop |= hit
+    return {k: v[~drop] for k, v in sel.items()}, notes
+
+
+def _threshold_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
+    """Ours for a ``stat: threshold`` row: the largest ``x`` with a mean below the reference."""
+    for c in (row.by, row.x, row.metric):
+        if c not in sel:
+            raise KeyError(f"no column {c!r} in the table")
+    by = np.asarray(sel[row.by]).astype(str)
+    y = analysis.as_float(sel[row.metric])
+    ref = y[(by == row.reference) & np.isfinite(y)]
+    if ref.size == 0:
+        return float("nan"), f"n/a (no {row.reference} rows)", 0
+    ref_mean = float(np.mean(ref))
+    x = analysis.as_float(sel[row.x])
+    use = (by != row.reference) & np.isfinite(x) & np.isfinite(y)
+    levels = sorted(set(x[use].tolist()))
+    if not levels:
+        return float("nan"), f"n/a (no rows with a finite {row.x})", int(ref.size)
+    d = row.digits
+    means = {v: float(np.mean(y[use & np.isclose(x, v, rtol=0, atol=1e-12)])) for v in levels}
+    below = [v for v in levels if means[v] < ref_mean]
+    curve = ", ".join(f"{v:g}: {means[v]:.{d}g}" for v in levels)
+    text = f"{row.reference} {ref_mean:.{d}g}; by {row.x}: {curve}"
+    n = int(ref.size + use.sum())
+    if not below:
+        return float("nan"), f"none of the swept values ({text})", n
+    return max(below), f"{max(below):g} ({text})", n
 
 
 def _groups(sel: dict, columns: list[str]) -> list[tuple[str, dict]]:
@@ -125,7 +176,7 @@ def _groups(sel: dict, columns: list[str]) -> list[tuple[str, dict]]:
         if c not in sel:
             raise KeyError(f"no column {c!r} in the table")
     n = len(next(iter(sel.values()))) if sel else 0
-    keys = [tuple(str(sel[c][i]) for c in columns) for i in range(n)]
+    keys = [tuple(str(analysis.key_value(sel[c][i])) for c in columns) for i in range(n)]
     out = []
     for k in dict.fromkeys(keys):
         mask = np.array([kk == k for kk in keys], dtype=bool)
@@ -173,6 +224,8 @@ def _row_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
     if row.stat == "order":
         v, text, n, _verdict = _order_value(sel, row)
         return v, text, n
+    if row.stat == "threshold":
+        return _threshold_value(sel, row)
     if row.stat in ("set_point", "knee"):
         (curve, *rest) = analysis.curves(
             sel, row.x, [row.metric, row.error][: 1 + (row.stat == "set_point")]
@@ -214,11 +267,12 @@ def _row_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
 def published_value(cols, row: PublishedRow) -> tuple[float, str, int]:
     """Ours for one "published vs ours" row: (number, text, rows used).
 
-    Over every selected row (``row.group_by`` is not applied here; see
-    :func:`published_rows`). For ``stat: order`` the number is 1 when our
-    ordering of the published names is the published one, 0 when not.
+    Over every selected row, less ``row.exclude`` (``row.group_by`` is not
+    applied here; see :func:`published_rows`). For ``stat: order`` the number
+    is 1 when our ordering of the published names is the published one, 0
+    when not.
     """
-    return _row_value(_selected(cols, row.where), row)
+    return _row_value(_excluded(_selected(cols, row.where), row.exclude)[0], row)
 
 
 def published_rows(cols, row: PublishedRow) -> list[tuple[str, dict]]:
@@ -255,9 +309,11 @@ def published_table(
 def _published_line(sel: dict, r: PublishedRow, quantity: str, units: dict) -> str:
     """One table line: ours over the rows ``sel`` (or the error that kept them from us)."""
     verdict = ""
+    left_out: list[str] = []
     try:
         if "_error" in sel:
             raise sel["_error"]
+        sel, left_out = _excluded(sel, r.exclude)
         if r.stat == "order":
             v, text, n, verdict = _order_value(sel, r)
         else:
@@ -282,6 +338,8 @@ def _published_line(sel: dict, r: PublishedRow, quantity: str, units: dict) -> s
     if r.group_by:
         src += f", per {', '.join(f'`{g}`' for g in r.group_by)}"
     published = r.published or (" > ".join(r.order) if r.stat == "order" else "")
+    if left_out:
+        text += f"; left out: {', '.join(left_out)}"
     if r.note:
         text += f"; {r.note}"
     return f"| {quantity} | {published} | {text} | {diff} | {n} | {src} |"

@@ -29,9 +29,12 @@ dotted key and the file. Example::
     report: {figures: [{kind: curve, x: controller.phi0, y: sensor_amplitude}]}
 
 Axes combine as a grid (cartesian product) except those sharing a ``zip``
-name, which vary together (equal lengths). An axis's ``values`` is a list or
-a SPEC string: ``a,b,c``, ``start:stop:step`` (stop included when it falls on
-the grid) or ``linspace(a, b, n)``.
+name, which vary together (equal lengths). An axis with ``conditions``
+applies to those conditions only (e.g. the DIL's bias, which AFDC has not):
+the other conditions' points do not vary it and leave its column empty.
+An axis's ``values`` is a list or a SPEC string: ``a,b,c``,
+``start:stop:step`` (stop included when it falls on the grid) or
+``linspace(a, b, n)``.
 
 The study's points are (condition, axis values) × seed index; the scenario
 seed of trial *k* is derived from the study seed and *k* only, so the trials
@@ -77,11 +80,14 @@ class Axis:
 
     ``values``: a list, or a SPEC string (``a,b``, ``start:stop:step``,
     ``linspace(a,b,n)``). ``zip``: axes with the same non-empty name vary together.
+    ``conditions``: the condition names the axis applies to (empty: all); the
+    axes of one zip group name the same conditions.
     """
 
     key: str = ""
     values: list[str] = field(default_factory=list)
     zip: str = ""
+    conditions: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -187,6 +193,7 @@ PUBLISHED_STATS = (
     "set_point",
     "knee",
     "order",
+    "threshold",
 )
 
 
@@ -212,7 +219,13 @@ class PublishedRow:
     (e.g. ``robot.name``) that split the row into one row per value found
     among the selected rows (any stat). ``digits``: significant digits
     shown. ``note``: a short remark shown in the row (e.g. the reason a
-    number differs).
+    number differs). ``exclude``: filters (as ``where``) whose rows are left
+    out after ``where`` selected them, each counted in the row (e.g.
+    ``phi_stopped=1``: runs that ended at a φ clamp); a filter on a column
+    the results lack leaves nothing out. ``threshold``: the largest value of
+    axis ``x`` at which the mean of ``metric`` over the rows of each ``x`` is
+    below its mean over the rows whose ``by`` is ``reference`` (e.g. the
+    largest DIL bias with an error below AFDC's).
     """
 
     quantity: str = ""
@@ -229,6 +242,8 @@ class PublishedRow:
     by: str = "condition"
     order: list[str] = field(default_factory=list)
     group_by: list[str] = field(default_factory=list)
+    exclude: list[str] = field(default_factory=list)
+    reference: str = ""
 
 
 @dataclass
@@ -505,6 +520,13 @@ def validate_study(study: Study, source: str) -> Study:
                 err(f"'conditions[{i}].set': expected dotted.key=value, got {item!r}")
     if len(set(names)) != len(names):
         err("'conditions': names must be unique")
+    zip_conditions: dict[str, list[str]] = {}
+    for i, ax in enumerate(study.axes):
+        for name in ax.conditions:
+            if name not in names:
+                err(f"'axes[{i}].conditions': no condition named {name!r} (have {names})")
+        if ax.zip and zip_conditions.setdefault(ax.zip, ax.conditions) != ax.conditions:
+            err(f"'axes[{i}].conditions': zipped axes '{ax.zip}' must name the same conditions")
     for i, f in enumerate(study.report.figures):
         if f.kind not in FIGURE_KINDS:
             err(f"'report.figures[{i}].kind' must be one of {list(FIGURE_KINDS)}, got {f.kind!r}")
@@ -533,9 +555,11 @@ def validate_study(study: Study, source: str) -> Study:
             err(f"'{key}.stat' must be one of {list(PUBLISHED_STATS)}, got {r.stat!r}")
         if not r.metric:
             err(f"'{key}.metric' must name a results column")
-        for item in r.where:
+        for item in [*r.where, *r.exclude]:
             if "=" not in item:
                 err(f"'{key}.where': expected column=value or column=a,b, got {item!r}")
+        if r.stat == "threshold" and not (r.x and r.reference):
+            err(f"'{key}': stat threshold needs x (an axis) and reference (a {r.by} value)")
         if r.stat == "order" and len(r.order) < 2:
             err(
                 f"'{key}.order' must list the published ordering "
@@ -843,11 +867,16 @@ class Point:
         return f"[{self.condition}] {vals} seed#{self.seed_index}".replace("  ", " ")
 
 
-def axis_grid(study: Study) -> list[tuple]:
-    """Every combination of axis values: zipped groups, then the cartesian product."""
+def axis_grid(study: Study, condition: str | None = None) -> list[tuple]:
+    """Every combination of axis values: zipped groups, then the cartesian product.
+
+    ``condition``: leave out the axes that do not apply to it (``Axis.conditions``).
+    """
     groups: list[list[tuple]] = []
     zipped: dict[str, int] = {}
     for ax in study.axes:
+        if condition is not None and ax.conditions and condition not in ax.conditions:
+            continue
         vals = axis_values(ax)
         if ax.zip and ax.zip in zipped:
             g = groups[zipped[ax.zip]]
@@ -868,7 +897,7 @@ def study_points(study: Study) -> list[Point]:
     conditions = [c.name for c in study.conditions] or ["base"]
     points = []
     for cond in conditions:
-        for values in axis_grid(study):
+        for values in axis_grid(study, cond):
             for k in range(study.seeds):
                 points.append(Point(len(points), cond, values, k, trial_seed(study.seed, k)))
     return points

@@ -64,13 +64,23 @@ def as_float(a) -> np.ndarray:
     return out
 
 
+#: The group key of an empty cell (an axis that does not apply to a condition's rows).
+NOT_APPLICABLE = "—"
+
+
+def key_value(v):
+    """A group-key value: an empty (NaN) cell becomes :data:`NOT_APPLICABLE`, so they group."""
+    return NOT_APPLICABLE if isinstance(v, float) and math.isnan(v) else v
+
+
 def _keys(cols: Mapping[str, np.ndarray], names: Sequence[str]) -> list[tuple]:
     if not names:
         return [()] * len(next(iter(cols.values()), []))
     for n in names:
         if n not in cols:
             raise KeyError(f"no column {n!r} in the table; columns: {sorted(cols)}")
-    return list(zip(*(np.asarray(cols[n]).tolist() for n in names), strict=True))
+    columns = [[key_value(v) for v in np.asarray(cols[n]).tolist()] for n in names]
+    return list(zip(*columns, strict=True))
 
 
 # --------------------------------------------------------------------------- curves

@@ -50,7 +50,10 @@ DERIVED = {
     "phi_ripple": "rad/step",
     "phi_converge_time": "s",
     "cpg_frequency": "Hz",
+    "phi_stopped": "1",
 }
+#: Derived quantities a trial records (when the study asks for all) only where they apply.
+APPLICABLE_ONLY = frozenset({"phi_stopped"})
 
 
 def tracking_settings(scenario) -> tuple[list[str], float]:
@@ -97,6 +100,10 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
     φ's ripple is half its peak-to-peak value in the window; φ's converge
     time is the first time after which φ stays in the window's band
     [min, max] widened by 5 % of the window's mean φ on each side.
+    ``phi_stopped`` is 1 when the run's final φ sits at the adaptation's φ
+    clamp (``phi_min`` or ``phi_max``, within 1e-6 rad/step): the mechanism
+    stopped the gait or ran away instead of adapting; 0 otherwise; NaN for a
+    mechanism without a clamp (NA).
     """
     t = np.asarray(table["time"], dtype=float)
     span = t[-1] - t[0] if t.size else 0.0
@@ -130,6 +137,11 @@ def derived_quantities(table: dict, scenario, joint: str = "", window: float = 0
         full = np.asarray(table["phi"], dtype=float)
         outside = np.flatnonzero((full < phi.min() - pad) | (full > phi.max() + pad))
         out["phi_converge_time"] = float(t[outside[-1] + 1] - t[0]) if outside.size else 0.0
+    adapt = scenario.controller.adaptation
+    if "phi" in table and hasattr(adapt, "phi_min") and len(table["phi"]):
+        final = float(np.asarray(table["phi"])[-1])
+        clamps = (float(adapt.phi_min), float(adapt.phi_max))
+        out["phi_stopped"] = float(any(abs(final - c) <= 1e-6 for c in clamps))
     return out
 
 
@@ -281,6 +293,8 @@ def run_task(task: dict) -> dict:
         wanted_d = task.get("derived") or list(DERIVED)
         dq = derived_quantities(table, scenario, task.get("joint", ""), task.get("window", 0.0))
         for k in wanted_d:
+            if k in APPLICABLE_ONLY and not task.get("derived") and not np.isfinite(dq[k]):
+                continue  # not asked for by name and not defined for this mechanism
             row[k], units[k] = dq[k], DERIVED[k]
         if task.get("timeseries"):
             keep = task.get("columns") or []
