@@ -51,3 +51,12 @@ published_rows:
     value: 15
     metric: eval_module_heading_mean
     where: [condition=direction_module]
+# The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+scoreboard:
+  id: E10
+  title: "obstacle, posture and directional modules on a fixed base"
+  verdict: reproduced in kind
+  reason: "the posture and directional modules meet their acceptance within the published iterations; the obstacle reflex fails on the 0.07 m plate (studies/e10_modules.md)"
+  published: "base ≈ 20 iterations; obstacle ≈ 10, posture ≈ 20, directional ≈ 20; the reflex generalises to 0.07 m; posture limit ≈ 0.08 m (Paper IV Figs. 2–3)"
+  rows: ["obstacle: trials with all feet on the plate"]
+  command: "morf-drake study studies/e10_modules.yaml --out results/e10 --workers 2"

@@ -32,3 +32,11 @@ published_rows:
     value: 86.6
     metric: eval_roll_reduction_percent
     group_by: [condition]
+# The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+scoreboard:
+  id: E11
+  title: "body posture on uneven terrain"
+  verdict: not reproduced
+  reason: "the roll falls less than published; the run was stopped well before the published number of iterations (studies/e11_uneven_posture.md)"
+  published: "mean roll 0.01 rad, an 86.6 % decrease (Paper III, supplementary)"
+  command: "morf-drake study studies/e11_uneven_posture.yaml --out results/e11 --workers 2"

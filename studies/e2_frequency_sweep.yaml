@@ -44,6 +44,14 @@ record:
   window: 0.0   # the last half of each run
   timeseries: false
 report:
+  # The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+  scoreboard:
+    id: E2
+    title: "φ sweep on the stand: where amplitude falls and error rises"
+    verdict: not reproduced
+    reason: "our knee lies above the physical robot's at 15.5 V: it is where the BC swing A·φ·60 meets the XM430's no-load speed, and the BC amplitude A is our choice (the thesis gives none)"
+    published: "amplitude falls, error rises above the bias beyond φ 0.27 (physical MORF, Paper II Fig. 9)"
+    command: "morf-drake study studies/e2_frequency_sweep.yaml --out results/e2"
   title: "E2: frequency sweep (NA) on MORF on the stand, the sled legs and the GummiArm"
   figures:
     - {kind: curve, x: controller.phi0, y: sensor_amplitude, group: condition}

@@ -29,6 +29,15 @@ record:
   window: 30.0          # the last 30 s: phi_mean, phi_ripple, amplitudes, errors
   timeseries: true
 report:
+  # The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+  scoreboard:
+    id: E3
+    title: "DIL from six φ0 on the stand"
+    verdict: reproduced in kind
+    reason: "every φ0 converges to one φ, but at the model's knee (E2), not the physical robot's"
+    published: "all converge to φ 0.27, SD 0.003 (Paper II Fig. 8)"
+    rows: ["converged φ: final φ over the six φ0", "spread of the final φ over the six φ0: SD", "predicted set point φ*(β = 0.008) from the NA sweep at 14.8 V"]
+    command: "morf-drake study studies/e3_dil_convergence.yaml --out results/e3"
   title: "E3 — DIL convergence from many phi0 on the stand, against the NA knee"
   tables:
     - {kind: curve, metric: final_phi, x: controller.phi0, by: condition}

@@ -8,11 +8,12 @@
 #
 # (4 robots x 2 noise readings x (4 biases x 2 DIL readings + AFDC, DL, NA) x
 # 10 trials of 600 s: 880 runs.) The bounded variant docs/studies.md (E4)
-# reports: 2 trials of 90 s, the cut at 30-60 s, biases 0.005 and 0.05 (112 runs):
-#   morf-drake study studies/e4_mechanism_comparison.yaml --out results/e4_90s --workers 2 \
-#     --set seeds=2 --set base.duration=90 --set record.window=90 \
+# reports, sized for a shared two-core machine: 1 trial of 45 s, the cut at
+# 15-30 s, biases 0.005 and 0.05 (56 runs):
+#   morf-drake study studies/e4_mechanism_comparison.yaml --out results/e4_45s --workers 2 \
+#     --set seeds=1 --set base.duration=45 --set record.window=45 \
 #     --set 'axes[9].values=[0.005, 0.05]' \
-#     --set 'axes[6].values=[[{time: 30, reduction: 1.5}, {time: 60, reduction: 0}], [{time: 30, reduction: 1.5}, {time: 60, reduction: 0}], [{time: 30, reduction: 1.05}, {time: 60, reduction: 0}], [{time: 30, reduction: 1.5}, {time: 60, reduction: 0}]]'
+#     --set 'axes[6].values=[[{time: 15, reduction: 1.5}, {time: 30, reduction: 0}], [{time: 15, reduction: 1.5}, {time: 30, reduction: 0}], [{time: 15, reduction: 1.05}, {time: 30, reduction: 0}], [{time: 15, reduction: 1.5}, {time: 30, reduction: 0}]]'
 #
 # Short variant (CI, tests/studies/test_e4.py): the light sled, two trials, 4 s, cut at 1.5-3 s,
 # the literal noise reading and the published bias only:
@@ -126,6 +127,16 @@ record:
   timeseries: true
   columns: [phi, current_limit, tracking_error_filtered]
 report:
+  # The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+  scoreboard:
+    id: E4
+    title: "NA, DL, AFDC, DIL on three robots under a power cut"
+    verdict: not reproduced
+    reason: "with β = 0.05 the DIL's steady error is β, above AFDC's lock error, and most DIL runs stop at the φ floor; the published order needs a smaller β or a noise-proof reading (E4 report)"
+    published: "tracking error and CoT ordered NA > DL > AFDC > DIL on every robot (Paper I Figs. 10–18)"
+    results: e4_45s
+    rows: ["ordering of the amplitude error", "ordering of the electrical CoT", "largest β with the DIL's amplitude error below AFDC's", "DIL runs ended at a φ clamp"]
+    command: "morf-drake study studies/e4_mechanism_comparison.yaml --out results/e4_45s --workers 2 --set seeds=1 --set base.duration=45 ... (the bounded variant in the file's header)"
   title: "E4 — NA, DL, AFDC and DIL on four robots under a power cut (Paper I protocol), both noise readings, bias swept"
   tables:
     - kind: summary

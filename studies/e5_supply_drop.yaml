@@ -59,6 +59,15 @@ record:
   timeseries: true
   columns: [phi, supply_voltage, tracking_error_filtered]
 report:
+  # The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+  scoreboard:
+    id: E5
+    title: "DIL against AFDC, walking through a supply drop"
+    verdict: not reproduced
+    reason: "the DIL's error is its bias as published, but it walks above the published φ (the servo-speed knee, E2) and swings about it instead of settling (docs/studies.md, E5)"
+    published: "error 0.008 (DIL) vs 0.010 (AFDC); electrical CoT 2.75 vs 2.90; φ ≈ 0.25 (Paper II Fig. 10)"
+    rows: ["amplitude error, DIL", "amplitude error, AFDC", "electrical CoT, DIL", "electrical CoT, AFDC", "mean φ, DIL"]
+    command: "morf-drake study studies/e5_supply_drop.yaml --out results/e5 --workers 2"
   title: "E5 — DIL against AFDC on walking MORF through a supply drop (Paper II protocol)"
   tables:
     - kind: summary

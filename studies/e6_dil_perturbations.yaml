@@ -24,6 +24,15 @@ record:
   window: 10.0
   timeseries: true
 report:
+  # The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+  scoreboard:
+    id: E6
+    title: "DIL: held leg on the stand; walking through a power drop and a held leg"
+    verdict: reproduced in kind
+    reason: "φ falls to the learner's floor when a leg is held and every adaptation takes about 5 s, but walking from φ0 0.35 the DIL adapts up, not down"
+    published: "φ drops to near zero when blocked; each adaptation within ≈ 5 s (Paper II Figs. 11–12)"
+    rows: ["stand: lowest φ held / φ before", "stand: time to adapt to the hold", "walking: time to adapt from φ0 = 0.35 after the DIL starts", "walking: φ adapted at 15.5 V"]
+    command: "morf-drake study studies/e6_dil_perturbations.yaml --out results/e6"
   title: "E6 — DIL: a held leg on the stand, and continuous walking through a supply drop and a held leg"
   tables:
     - {kind: comparison, metric: mean_tracking_error, by: condition}

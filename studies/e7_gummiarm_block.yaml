@@ -19,6 +19,15 @@ record:
   window: 10.0
   timeseries: true
 report:
+  # The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+  scoreboard:
+    id: E7
+    title: "GummiArm sawing, forearm held"
+    verdict: reproduced in kind
+    reason: "both phases as in the figure (adapts, then slows at once when held); held, φ goes to the learner's floor, a spring holds the arm instead of a person"
+    published: "the DIL adapts first, then slows the arm at once when it is blocked (Paper II Fig. 13)"
+    rows: ["time to adapt after the DIL starts", "lowest φ held / φ before", "time to adapt to the hold"]
+    command: "morf-drake study studies/e7_gummiarm_block.yaml --out results/e7"
   title: "E7 — GummiArm sawing with the DIL: initial adaptation, then blocked"
   figures:
     - {kind: timeseries, y: phi, file: phi_against_time, title: "GummiArm: φ, forearm held (red); learner start (grey)"}

@@ -25,3 +25,11 @@ published: >-
   MORF learns walking in 13 min of simulated time with indirect encoding;
   semi-indirect reaches the highest return and lowest CoT for MORF; CPG-only
   cannot reach high returns (5 runs x 350 iterations x 8 roll-outs x 5 s).
+# The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+scoreboard:
+  id: E8
+  title: "PIBB base walking with four encodings"
+  verdict: reproduced in kind
+  reason: "indirect learns walking in about the published simulated time and semi-indirect reaches the highest return, but not the lowest CoT; CPG-only stays low (studies/e8_encodings.md)"
+  published: "MORF walks after 13 min (indirect); semi-indirect: highest return, lowest CoT; CPG-only cannot reach high returns (Paper III Figs. 6–7)"
+  command: "morf-drake study studies/e8_encodings.yaml --out results/e8 --workers 2"

@@ -26,3 +26,11 @@ published: >-
   Semi-indirect and direct encodings learn MORF-D walking, indirect barely
   moves; prior knowledge (the healthy policy) cuts the learning time from
   133 min to 13 min of simulated time.
+# The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+scoreboard:
+  id: E9
+  title: "MORF-D from scratch vs from the healthy policy"
+  verdict: not reproduced
+  reason: "the prior saves little learning time; our prior is the reference's indirect tripod, not Paper III's semi-indirect policy (studies/e9_morf_d_prior.md)"
+  published: "semi-indirect/direct work, indirect barely moves; the prior cuts 133 min to 13 min (Paper III Fig. 6d)"
+  command: "morf-drake study studies/e9_morf_d_prior.yaml --out results/e9 --workers 2"

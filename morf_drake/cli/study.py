@@ -1,4 +1,4 @@
-"""The ``study`` and ``sweep`` subcommands of ``morf-drake``.
+"""The ``study``, ``sweep`` and ``scoreboard`` subcommands of ``morf-drake``.
 
 Exit status: 0 when every point of the study is ``ok``; :data:`EXIT_FAILED_POINTS`
 (4) when the table holds failed points (the others are complete); 2 for a
@@ -16,6 +16,7 @@ from morf_drake.cli.options import add_conditions_option, add_executor_options, 
 from morf_drake.run import check_output_folder
 from morf_drake.study.engine import run_study
 from morf_drake.study.learning import run_learning_study
+from morf_drake.study.scoreboard import scoreboard_markdown, write_scoreboard
 from morf_drake.study.spec import (
     StudyError,
     load_learning_study,
@@ -145,8 +146,20 @@ def _cmd_sweep(args) -> int:
     return _run(study_from_raw(raw, "sweep"), args)
 
 
+def _cmd_scoreboard(args) -> int:
+    root = Path(args.results_root)
+    if not root.is_dir():
+        raise StudyError(f"results_root: {root} is not a folder")
+    if args.out:
+        path = write_scoreboard(root, Path(args.out))
+        print(f"wrote {path}")
+    else:
+        print(scoreboard_markdown(root), end="")
+    return 0
+
+
 def add_subcommands(sub) -> None:
-    """Register ``study`` and ``sweep`` on the ``morf-drake`` subparsers."""
+    """Register ``study``, ``sweep`` and ``scoreboard`` on the ``morf-drake`` subparsers."""
     p = sub.add_parser(
         "study",
         help="run a study file (sweeps, conditions, seeds) on all cores or a Dask cluster",
@@ -201,3 +214,18 @@ def add_subcommands(sub) -> None:
     )
     add_executor_options(p)
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser(
+        "scoreboard",
+        help="write the reproduction scoreboard (E1-E14) from the studies' result folders",
+        description=(
+            "Write the reproduction scoreboard: one row per thesis experiment E1-E14 with the "
+            "published outcome, ours (from RESULTS_ROOT/<folder>/report.md, the study's own "
+            "\"published vs ours\" rows), the verdict and its reason (the study file's "
+            "`scoreboard` section, or studies/scoreboard.yaml), the command and the study "
+            "file. E.g. `morf-drake scoreboard results --out docs/reproduction.md`."
+        ),
+    )
+    p.add_argument("results_root", help="folder holding one results folder per study (e.g. e4)")
+    p.add_argument("--out", help="the Markdown file to write (default: print it)")
+    p.set_defaults(func=_cmd_scoreboard)

@@ -246,6 +246,53 @@ class PublishedRow:
     reference: str = ""
 
 
+#: The verdicts of the reproduction scoreboard (``docs/reproduction.md``).
+VERDICTS = ("reproduced", "reproduced in kind", "calibration", "not reproduced", "not yet built")
+#: The thesis experiments the scoreboard has a row for (SPEC 4).
+EXPERIMENTS = tuple(f"E{i}" for i in range(1, 15))
+
+
+def check_scoreboard_entry(entry, source: str) -> None:
+    """A :class:`StudyError` naming ``source`` for an unknown scoreboard id or verdict.
+
+    An entry without an id is not on the scoreboard and is not checked.
+    """
+    if not entry.id:
+        return
+    if entry.id not in EXPERIMENTS:
+        raise StudyError(f"{source}: scoreboard.id must be one of E1 … E14, got {entry.id!r}")
+    if entry.verdict not in VERDICTS:
+        raise StudyError(
+            f"{source}: scoreboard.verdict must be one of {list(VERDICTS)}, got {entry.verdict!r}"
+        )
+
+
+@dataclass
+class ScoreboardEntry:
+    """What a study contributes to the reproduction scoreboard (``morf-drake scoreboard``).
+
+    ``id``: the thesis experiment (SPEC 4: ``E1`` … ``E14``); empty: the study
+    is not on the scoreboard. ``title``: the experiment in a few words.
+    ``verdict``: one of :data:`VERDICTS`
+    (``calibration``: the study fits a robot number to a published
+    measurement, so it reproduces nothing by construction). ``reason``: one
+    line saying why. ``published``: the published outcome in one line.
+    ``rows``: the quantities of the study's "published vs ours" table whose
+    ours the scoreboard shows (prefixes; empty: every row). ``results``: the
+    results folder's name under the scoreboard's results root (default: the
+    id in lower case, e.g. ``e4``). ``command``: the command that writes it.
+    """
+
+    id: str = ""
+    title: str = ""
+    verdict: str = ""
+    reason: str = ""
+    published: str = ""
+    rows: list[str] = field(default_factory=list)
+    results: str = ""
+    command: str = ""
+
+
 @dataclass
 class ReportConfig:
     title: str = ""
@@ -255,6 +302,8 @@ class ReportConfig:
     published: list[PublishedRow] = field(default_factory=list)
     #: Free text appended to the report (e.g. why ours differs from the published outcome).
     notes: str = ""
+    #: The study's row of the reproduction scoreboard (see :class:`ScoreboardEntry`).
+    scoreboard: ScoreboardEntry = field(default_factory=ScoreboardEntry)
 
 
 @dataclass
@@ -520,6 +569,7 @@ def validate_study(study: Study, source: str) -> Study:
                 err(f"'conditions[{i}].set': expected dotted.key=value, got {item!r}")
     if len(set(names)) != len(names):
         err("'conditions': names must be unique")
+    check_scoreboard_entry(study.report.scoreboard, f"{source}: report")
     zip_conditions: dict[str, list[str]] = {}
     for i, ax in enumerate(study.axes):
         for name in ax.conditions:
@@ -676,6 +726,8 @@ class LearningStudy:
     ``published_rows``: "published vs ours" rows over ``summary.csv``
     (:class:`PublishedRow`: ``metric`` a summary column, ``where`` e.g.
     ``condition=tilt_module``).
+    ``scoreboard``: the study's row of the reproduction scoreboard
+    (:class:`ScoreboardEntry`).
     ``base_dir``, ``source``: the study file's folder and name (set on loading).
 
     A condition whose task learns a module (``module.name``) is evaluated by
@@ -705,6 +757,7 @@ class LearningStudy:
     evaluate_policy_file: str = "policy.json"
     evaluate_random_heights: bool = False
     evaluate_height: float = float("nan")
+    scoreboard: ScoreboardEntry = field(default_factory=ScoreboardEntry)
     base_dir: str = ""
     source: str = field(default="", compare=False)
 
@@ -760,6 +813,10 @@ def load_learning_study(path) -> LearningStudy:
         raise LearningStudyError(f"{source}: conditions must have unique, non-empty names")
     if not study.seeds:
         raise LearningStudyError(f"{source}: seeds must list at least one seed")
+    try:
+        check_scoreboard_entry(study.scoreboard, source)
+    except StudyError as e:
+        raise LearningStudyError(str(e)) from None
     if study.reach_condition and study.reach_condition not in names:
         raise LearningStudyError(
             f"{source}: reach_condition must be one of {names}, got {study.reach_condition!r}"
