@@ -111,17 +111,18 @@ axes:
 seeds: 10
 seed: 4
 conditions:
-  # DIL first: a study stopped early has the mechanism the paper is about.
-  - name: DIL
-    set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper1, bias: 0.05, start_delay_steps: 150, phi_max: 0.6}"]
-  - name: DIL_rms
-    set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper1, bias: 0.05, start_delay_steps: 150, phi_max: 0.6}", controller.tracking_error.amplitude_reading=rms]
+  # The references first (AFDC, NA), then the DIL's two readings, then the DL:
+  # a run stopped early still has what the DIL is compared with.
   - name: AFDC
     set: ["controller.adaptation=!Afdc {phase_shift: 0.6283185307179586, phi_min: 0.03, phi_max: 0.6}"]
-  - name: DL
-    set: ["controller.adaptation=!DualLearner {parameter_set: paper1, bias: 0.05, start_delay_steps: 150, phi_max: 0.6}"]
   - name: NA
     set: ["controller.adaptation=!NoAdaptation {}"]
+  - name: DIL_rms
+    set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper1, bias: 0.05, start_delay_steps: 150, phi_max: 0.6}", controller.tracking_error.amplitude_reading=rms]
+  - name: DIL
+    set: ["controller.adaptation=!DualIntegralLearner {parameter_set: paper1, bias: 0.05, start_delay_steps: 150, phi_max: 0.6}"]
+  - name: DL
+    set: ["controller.adaptation=!DualLearner {parameter_set: paper1, bias: 0.05, start_delay_steps: 150, phi_max: 0.6}"]
 record:
   window: 600.0
   timeseries: true
