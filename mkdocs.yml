@@ -23,6 +23,7 @@ nav:
       - Architecture: architecture.md
       - Robots: robots.md
       - Studies: studies.md
+      - Reproduction scoreboard: reproduction.md
       - Learning: learning.md
       - Motor-layer modules: modules.md
       - Meshcat and replays: viz.md

@@ -281,7 +281,7 @@ def scoreboard_markdown(root: Path, studies: Path | None = None) -> str:
             "" if found or e.verdict == "not yet built" else " (results missing)"
         )
         title = f"{row.id}" + (f" — {e.title}" if e.title else "")
-        study = f"[`studies/{row.study}`](../studies/{row.study})" if row.study else "—"
+        study = f"`studies/{row.study}`" if row.study else "—"
         command = f"`{e.command}`" if e.command else "—"
         lines.append(
             "| "

@@ -64,9 +64,10 @@ def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path,
     assert "## Published vs ours" in report
     # Each "published vs ours" row holds the paper's value and our mean of results.csv.
     table = report[report.index("## Published vs ours") :]
+    # Paper II's CoT is electrical (V·I): ours from the servo model beside it.
     for metric, label, published in (
         ("amplitude_error", "amplitude error", 0.008),
-        ("cost_of_transport", "CoT", 2.75),
+        ("electrical_cost_of_transport", "electrical CoT", 2.75),
     ):
         row = next(ln for ln in table.splitlines() if ln.startswith(f"| {label}, DIL |"))
         ours = np.mean([float(r[metric]) for r in by["DIL"]])
@@ -81,6 +82,8 @@ def test_e5_short_variant_runs_the_drop_and_computes_published_vs_ours(tmp_path,
         afdc = np.mean([float(r[metric]) for r in by["AFDC"]])
         agrees = afdc > ours
         assert "| AFDC > DIL |" in order
+        # The mechanical CoT stays beside it, labelled as not Paper II's kind.
+        assert any(ln.startswith("| mechanical CoT, DIL |") for ln in table.splitlines())
         assert order.split("|")[3].strip().startswith("AFDC" if agrees else "DIL"), order
         assert f"same order: **{'yes' if agrees else 'no'}**" in order, order
 

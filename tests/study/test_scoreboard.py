@@ -68,7 +68,7 @@ def test_the_command_regenerates_the_page_with_every_experiment(tmp_path):
         verdict = cells[3].split("**")[1]
         assert verdict in VERDICTS, (eid, cells[3])
         if verdict != "not yet built":  # every verdict cites its study file
-            assert cells[6].startswith("[`studies/"), (eid, cells[6])
+            assert cells[6].startswith("`studies/"), (eid, cells[6])
     # Ours comes from the results folder: E4's orderings counted over their groups,
     # its stopped fraction quoted; E1's script summary; E2 has no folder here.
     assert "ordering of the amplitude error: published order in 1 of 2" in rows["E4"][2]
