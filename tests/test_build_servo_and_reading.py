@@ -7,7 +7,7 @@ from morf_drake.build import build_scenario
 from morf_drake.paths import scenarios_dir
 from morf_drake.scenario import ScenarioError, load_scenario
 from morf_drake.simulation import electrical_power, simulate
-from morf_drake.systems.signal import AmplitudeTrackingError, WindowAmplitudeTrackingError
+from morf_drake.systems.signal import WindowAmplitudeTrackingError
 
 
 def _load(*overrides):
@@ -36,8 +36,14 @@ def test_mx106_morf_with_a_window_reading_builds_runs_and_draws_power():
 
 
 def test_extremum_is_the_default_reading():
-    built = build_scenario(_load("controller.tracking_error.form=amplitude"))
-    assert isinstance(built.tracking_error, AmplitudeTrackingError)
+    # The build path of the default (AmplitudeTrackingError) is exercised by
+    # tests/test_build_tracking_error_columns.py; here only the default itself.
+    assert (
+        _load(
+            "controller.tracking_error.form=amplitude"
+        ).controller.tracking_error.amplitude_reading
+        == "extremum"
+    )
 
 
 @pytest.mark.parametrize(

@@ -156,7 +156,7 @@ def _threshold_value(sel: dict, row: PublishedRow) -> tuple[float, str, int]:
     use = (by != row.reference) & np.isfinite(x) & np.isfinite(y)
     levels = sorted(set(x[use].tolist()))
     if not levels:
-        return float("nan"), f"n/a (no rows with a finite {row.x})", int(ref.size)
+        return float("nan"), f"n/a (no rows besides {row.reference} with a {row.x})", int(ref.size)
     d = row.digits
     means = {v: float(np.mean(y[use & np.isclose(x, v, rtol=0, atol=1e-12)])) for v in levels}
     below = [v for v in levels if means[v] < ref_mean]
