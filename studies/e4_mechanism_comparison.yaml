@@ -133,7 +133,7 @@ report:
     id: E4
     title: "NA, DL, AFDC, DIL on three robots under a power cut"
     verdict: not reproduced
-    reason: "with the papers' extremum reading every DIL run ends at a φ clamp (the gait stopped or ran away), at both noise readings and both biases; only the RMS reading with a bias far below 0.05 gives a DIL under AFDC, on some robots (bounded run: docs/results/e4_45s/report.md)"
+    reason: "with the papers' extremum reading every DIL run ends at a φ clamp (the gait stopped or ran away), at both noise readings and both biases; only the RMS reading with a bias far below 0.05 gives a DIL under AFDC, on some robots (bounded run: docs/e4_bounded_run/report.md)"
     published: "tracking error and CoT ordered NA > DL > AFDC > DIL on every robot (Paper I Figs. 10–18)"
     results: e4_45s
     rows: ["ordering of the amplitude error", "ordering of the electrical CoT", "largest β with the DIL's amplitude error below AFDC's", "DIL runs ended at a φ clamp"]
