@@ -40,7 +40,6 @@
 # value shipped as MORF's default is that fit rounded to 0.001, and E2
 # (studies/e2_frequency_sweep.yaml) re-run on the default is the check that
 # its 15.5 V knee is 0.27 +- 0.01.
-verdict: calibration
 description: >-
   Calibration of the top speed of MORF's servos (robot.servo_speed_scale, a
   factor on the XM430-W350 datasheet's no-load speed) to Paper II's stand

@@ -4,7 +4,6 @@
 # E2 is the calibration's check, not a reproduction: the servos' top speed of
 # the MORF model is fitted so that its 15.5 V knee is the published 0.27
 # (studies/calibrate_morf_knee.yaml).
-verdict: calibration
 description: >-
   E2 (Paper II Fig. 9): sweep the CPG frequency phi with no adaptation (NA) on
   MORF on the stand at 15.5 V and 12.8 V, on the light and heavy sled legs and
@@ -49,6 +48,14 @@ record:
   window: 0.0   # the last half of each run
   timeseries: false
 report:
+  # The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+  scoreboard:
+    id: E2
+    title: "φ sweep on the stand: where amplitude falls and error rises"
+    verdict: calibration
+    reason: "the MORF model's one calibrated number, the servos' top speed (robot.servo_speed_scale), is fitted so that the 15.5 V stand knee is the published 0.27 (studies/calibrate_morf_knee.yaml): this is the fit's check, not a prediction; the 12.8 V knee and the sled legs and GummiArm are predictions"
+    published: "amplitude falls, error rises above the bias beyond φ 0.27 (physical MORF, Paper II Fig. 9)"
+    command: "morf-drake study studies/e2_frequency_sweep.yaml --out results/e2"
   title: "E2: frequency sweep (NA) on MORF on the stand, the sled legs and the GummiArm"
   figures:
     - {kind: curve, x: controller.phi0, y: sensor_amplitude, group: condition}

@@ -36,3 +36,11 @@ published: >-
   moves; prior knowledge (the converged semi-indirect healthy-MORF policy)
   cuts the learning time from 133 min to 13 min of simulated time (5 runs,
   8 roll-outs x 5 s per iteration).
+# The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+scoreboard:
+  id: E9
+  title: "MORF-D from scratch vs from the healthy policy"
+  verdict: not reproduced
+  reason: "so far the prior saves little learning time; it is now Paper III's semi-indirect healthy policy; the full run (3 seeds, scratch 200 iterations) is not done yet (studies/e9_morf_d_prior.md)"
+  published: "semi-indirect/direct work, indirect barely moves; the prior cuts 133 min to 13 min (Paper III Fig. 6d)"
+  command: "morf-drake study studies/e9_morf_d_prior.yaml --out results/e9 --workers 2"

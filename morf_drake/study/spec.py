@@ -29,9 +29,12 @@ dotted key and the file. Example::
     report: {figures: [{kind: curve, x: controller.phi0, y: sensor_amplitude}]}
 
 Axes combine as a grid (cartesian product) except those sharing a ``zip``
-name, which vary together (equal lengths). An axis's ``values`` is a list or
-a SPEC string: ``a,b,c``, ``start:stop:step`` (stop included when it falls on
-the grid) or ``linspace(a, b, n)``.
+name, which vary together (equal lengths). An axis with ``conditions``
+applies to those conditions only (e.g. the DIL's bias, which AFDC has not):
+the other conditions' points do not vary it and leave its column empty.
+An axis's ``values`` is a list or a SPEC string: ``a,b,c``,
+``start:stop:step`` (stop included when it falls on the grid) or
+``linspace(a, b, n)``.
 
 The study's points are (condition, axis values) × seed index; the scenario
 seed of trial *k* is derived from the study seed and *k* only, so the trials
@@ -80,11 +83,14 @@ class Axis:
 
     ``values``: a list, or a SPEC string (``a,b``, ``start:stop:step``,
     ``linspace(a,b,n)``). ``zip``: axes with the same non-empty name vary together.
+    ``conditions``: the condition names the axis applies to (empty: all); the
+    axes of one zip group name the same conditions.
     """
 
     key: str = ""
     values: list[str] = field(default_factory=list)
     zip: str = ""
+    conditions: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -175,9 +181,6 @@ class TableSpec:
     metrics: list[str] = field(default_factory=list)
 
 
-#: The verdicts a study file may state (``verdict``).
-VERDICTS = ("reproduced", "reproduced in kind", "calibration", "not reproduced", "not yet built")
-
 #: Statistics a "published vs ours" row computes over the rows it selects.
 PUBLISHED_STATS = (
     "mean",
@@ -194,6 +197,7 @@ PUBLISHED_STATS = (
     "knee",
     "order",
     "fit",
+    "threshold",
 )
 
 
@@ -224,6 +228,13 @@ class PublishedRow:
     the set point φ*(``bias``) of ``metric`` against ``x`` at the published
     ``value``: φ* per value of ``fit``, then linear interpolation between
     the two that bracket ``value`` (``statistics.fit_set_point``).
+    ``exclude``: filters (as ``where``) whose rows are left
+    out after ``where`` selected them, each counted in the row (e.g.
+    ``phi_stopped=1``: runs that ended at a φ clamp); a filter on a column
+    the results lack leaves nothing out. ``threshold``: the largest value of
+    axis ``x`` at which the mean of ``metric`` over the rows of each ``x`` is
+    below its mean over the rows whose ``by`` is ``reference`` (e.g. the
+    largest DIL bias with an error below AFDC's).
     """
 
     quantity: str = ""
@@ -241,6 +252,55 @@ class PublishedRow:
     order: list[str] = field(default_factory=list)
     group_by: list[str] = field(default_factory=list)
     fit: str = ""
+    exclude: list[str] = field(default_factory=list)
+    reference: str = ""
+
+
+#: The verdicts of the reproduction scoreboard (``docs/reproduction.md``).
+VERDICTS = ("reproduced", "reproduced in kind", "calibration", "not reproduced", "not yet built")
+#: The thesis experiments the scoreboard has a row for (SPEC 4).
+EXPERIMENTS = tuple(f"E{i}" for i in range(1, 15))
+
+
+def check_scoreboard_entry(entry, source: str) -> None:
+    """A :class:`StudyError` naming ``source`` for an unknown scoreboard id or verdict.
+
+    An entry without an id is not on the scoreboard and is not checked.
+    """
+    if not entry.id:
+        return
+    if entry.id not in EXPERIMENTS:
+        raise StudyError(f"{source}: scoreboard.id must be one of E1 … E14, got {entry.id!r}")
+    if entry.verdict not in VERDICTS:
+        raise StudyError(
+            f"{source}: scoreboard.verdict must be one of {list(VERDICTS)}, got {entry.verdict!r}"
+        )
+
+
+@dataclass
+class ScoreboardEntry:
+    """What a study contributes to the reproduction scoreboard (``morf-drake scoreboard``).
+
+    ``id``: the thesis experiment (SPEC 4: ``E1`` … ``E14``); empty: the study
+    is not on the scoreboard. ``title``: the experiment in a few words.
+    ``verdict``: one of :data:`VERDICTS`
+    (``calibration``: the study fits a robot number to a published
+    measurement, so it reproduces nothing by construction). ``reason``: one
+    line saying why. ``published``: the published outcome in one line.
+    ``rows``: the quantities of the study's "published vs ours" table whose
+    ours the scoreboard shows (prefixes; empty: every row). ``results``: the
+    results folder's name under the scoreboard's results root (default: the
+    id in lower case, e.g. ``e4``). ``command``: the command that writes it.
+    """
+
+    id: str = ""
+    title: str = ""
+    verdict: str = ""
+    reason: str = ""
+    published: str = ""
+    rows: list[str] = field(default_factory=list)
+    results: str = ""
+    command: str = ""
 
 
 @dataclass
@@ -252,19 +312,15 @@ class ReportConfig:
     published: list[PublishedRow] = field(default_factory=list)
     #: Free text appended to the report (e.g. why ours differs from the published outcome).
     notes: str = ""
+    #: The study's row of the reproduction scoreboard (see :class:`ScoreboardEntry`).
+    scoreboard: ScoreboardEntry = field(default_factory=ScoreboardEntry)
 
 
 @dataclass
 class StudyFile:
-    """The typed part of a study file (everything but ``base``).
-
-    ``verdict``: what this study stands for among the thesis's results, one
-    of :data:`VERDICTS` (e.g. ``calibration`` for a study that fits a
-    parameter to a published number); empty: not stated.
-    """
+    """The typed part of a study file (everything but ``base``)."""
 
     description: str = ""
-    verdict: str = ""
     seeds: int = 1
     seed: int = 0
     axes: list[Axis] = field(default_factory=list)
@@ -623,6 +679,14 @@ def validate_study(study: Study, source: str) -> Study:
                 err(f"'conditions[{i}].set': expected dotted.key=value, got {item!r}")
     if len(set(names)) != len(names):
         err("'conditions': names must be unique")
+    check_scoreboard_entry(study.report.scoreboard, f"{source}: report")
+    zip_conditions: dict[str, list[str]] = {}
+    for i, ax in enumerate(study.axes):
+        for name in ax.conditions:
+            if name not in names:
+                err(f"'axes[{i}].conditions': no condition named {name!r} (have {names})")
+        if ax.zip and zip_conditions.setdefault(ax.zip, ax.conditions) != ax.conditions:
+            err(f"'axes[{i}].conditions': zipped axes '{ax.zip}' must name the same conditions")
     for i, f in enumerate(study.report.figures):
         if f.kind not in FIGURE_KINDS:
             err(f"'report.figures[{i}].kind' must be one of {list(FIGURE_KINDS)}, got {f.kind!r}")
@@ -651,9 +715,11 @@ def validate_study(study: Study, source: str) -> Study:
             err(f"'{key}.stat' must be one of {list(PUBLISHED_STATS)}, got {r.stat!r}")
         if not r.metric:
             err(f"'{key}.metric' must name a results column")
-        for item in r.where:
+        for item in [*r.where, *r.exclude]:
             if "=" not in item:
                 err(f"'{key}.where': expected column=value or column=a,b, got {item!r}")
+        if r.stat == "threshold" and not (r.x and r.reference):
+            err(f"'{key}': stat threshold needs x (an axis) and reference (a {r.by} value)")
         if r.stat == "order" and len(r.order) < 2:
             err(
                 f"'{key}.order' must list the published ordering "
@@ -673,8 +739,6 @@ def validate_study(study: Study, source: str) -> Study:
             err(f"'{key}.fit' needs stat fit, got stat {r.stat!r}")
         if not 1 <= r.digits <= 12:
             err(f"'{key}.digits' must be an integer in [1, 12], got {r.digits}")
-    if study.verdict and study.verdict not in VERDICTS:
-        err(f"'verdict' must be one of {list(VERDICTS)}, got {study.verdict!r}")
     if study.record.window < 0:
         err(f"'record.window' must be >= 0 s, got {study.record.window}")
     return study
@@ -786,6 +850,8 @@ class LearningStudy:
     ``published_rows``: "published vs ours" rows over ``summary.csv``
     (:class:`PublishedRow`: ``metric`` a summary column, ``where`` e.g.
     ``condition=tilt_module``).
+    ``scoreboard``: the study's row of the reproduction scoreboard
+    (:class:`ScoreboardEntry`).
     ``base_dir``, ``source``: the study file's folder and name (set on loading).
 
     A condition whose task learns a module (``module.name``) is evaluated by
@@ -801,7 +867,7 @@ class LearningStudy:
     height in turn (the plate or platform set in the Context), every trial in
     ``trials.csv`` with its height and the report's table by height;
     ``summary.csv`` keeps the first height's figures (E10's 0.07 m plate and
-    posture-limit sweep). ``verdict``: as in :class:`StudyFile`.
+    posture-limit sweep).
     """
 
     id: str = ""
@@ -824,7 +890,7 @@ class LearningStudy:
     evaluate_height: float = float("nan")
     evaluate_duration: float = float("nan")
     evaluate_heights: list[float] = field(default_factory=list)
-    verdict: str = ""
+    scoreboard: ScoreboardEntry = field(default_factory=ScoreboardEntry)
     base_dir: str = ""
     source: str = field(default="", compare=False)
 
@@ -880,6 +946,10 @@ def load_learning_study(path) -> LearningStudy:
         raise LearningStudyError(f"{source}: conditions must have unique, non-empty names")
     if not study.seeds:
         raise LearningStudyError(f"{source}: seeds must list at least one seed")
+    try:
+        check_scoreboard_entry(study.scoreboard, source)
+    except StudyError as e:
+        raise LearningStudyError(str(e)) from None
     if study.reach_condition and study.reach_condition not in names:
         raise LearningStudyError(
             f"{source}: reach_condition must be one of {names}, got {study.reach_condition!r}"
@@ -1008,11 +1078,16 @@ class Point:
         return f"[{self.condition}] {vals} seed#{self.seed_index}".replace("  ", " ")
 
 
-def axis_grid(study: Study) -> list[tuple]:
-    """Every combination of axis values: zipped groups, then the cartesian product."""
+def axis_grid(study: Study, condition: str | None = None) -> list[tuple]:
+    """Every combination of axis values: zipped groups, then the cartesian product.
+
+    ``condition``: leave out the axes that do not apply to it (``Axis.conditions``).
+    """
     groups: list[list[tuple]] = []
     zipped: dict[str, int] = {}
     for ax in study.axes:
+        if condition is not None and ax.conditions and condition not in ax.conditions:
+            continue
         vals = axis_values(ax)
         if ax.zip and ax.zip in zipped:
             g = groups[zipped[ax.zip]]
@@ -1033,7 +1108,7 @@ def study_points(study: Study) -> list[Point]:
     conditions = [c.name for c in study.conditions] or ["base"]
     points = []
     for cond in conditions:
-        for values in axis_grid(study):
+        for values in axis_grid(study, cond):
             for k in range(study.seeds):
                 points.append(Point(len(points), cond, values, k, trial_seed(study.seed, k)))
     return points

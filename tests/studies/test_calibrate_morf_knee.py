@@ -35,4 +35,6 @@ def test_short_variant_fits_the_factor_from_its_own_results(tmp_path):
         assert f"robot.servo_speed_scale = {fit.value:.4g}" in line
     else:
         assert "n/a (no two values" in line
-    assert load_study(STUDIES / STUDY).verdict == "calibration"
+    # E2 is the calibration's check on the scoreboard, not a reproduction.
+    e2 = load_study(STUDIES / "e2_frequency_sweep.yaml")
+    assert e2.report.scoreboard.verdict == "calibration"
