@@ -86,6 +86,10 @@ def bundled_folders() -> dict[str, Path]:
     }
 
 
+#: What :func:`display_name` appends to a bundled file's name.
+BUNDLED_SUFFIX = " (bundled)"
+
+
 def display_name(path) -> str:
     """How messages name a file: ``quickstart (bundled)`` for a bundled one, else the path.
 
@@ -100,7 +104,7 @@ def display_name(path) -> str:
     for folder in bundled_folders().values():
         try:
             if resolved.parent == folder.resolve():
-                return f"{p.stem} (bundled)"
+                return f"{p.stem}{BUNDLED_SUFFIX}"
         except OSError:
             continue
     return str(p)

@@ -32,6 +32,7 @@ from morf_drake.build import BuiltScenario, build_scenario
 from morf_drake.context_values import learner_bias, mechanism
 from morf_drake.metrics import display_unit, summarize
 from morf_drake.monitor import RunAborted, RunStatus
+from morf_drake.paths import BUNDLED_SUFFIX
 from morf_drake.scenario import Scenario, dump_scenario
 from morf_drake.simulation import simulate
 from morf_drake.timing import phi_to_hz
@@ -383,7 +384,8 @@ def overview_title(sc: Scenario) -> str:
     0.45 rad/step (4.3 Hz), 5 s, seed 0``. The name is the scenario file's
     (its stem); the run's own values, so a ``--duration`` or ``--set`` shows.
     """
-    name = Path(sc.source).stem if sc.source else "scenario"
+    # A bundled file's source reads "NAME (bundled)": the title names it NAME.
+    name = Path(sc.source.removesuffix(BUNDLED_SUFFIX)).stem if sc.source else "scenario"
     robot = sc.robot.name + (" on the stand" if sc.robot.on_stand else "")
     mech = mechanism(sc)
     label = MECHANISM_LABELS.get(mech, mech)

@@ -45,7 +45,7 @@ published_rows:
 scoreboard:
   id: E11
   title: "body posture on uneven terrain"
-  verdict: not reproduced
-  reason: "the roll falls less than published; the run was stopped well before the published number of iterations (studies/e11_uneven_posture.md)"
+  verdict: reproduced in kind
+  reason: "one run of 31 iterations, 10/10 trials: the module cuts our base's roll 6.94° -> 1.45° (79.1 %, published 86.6 %); our base rolls more than the paper's implied 4.25°; 2 of 3 seeds not run yet (studies/e11_uneven_posture.md)"
   published: "mean roll 0.01 rad, an 86.6 % decrease (Paper III, supplementary)"
   command: "morf-drake study studies/e11_uneven_posture.yaml --out results/e11 --workers 2"

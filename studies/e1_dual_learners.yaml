@@ -24,6 +24,14 @@ conditions:
 record:
   timeseries: true
 report:
+  # The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+  scoreboard:
+    id: E1
+    title: "DL and DIL against a square-wave setpoint"
+    verdict: reproduced
+    reason: "the DIL removes the steady-state error and rises faster the second time; the DL keeps its error, and shows savings with a slow enough set (Smith et al. 2006)"
+    published: "both show savings and spontaneous recovery; the DIL removes the steady-state error, the DL does not (Papers I/II Figs. 2-3)"
+    command: "morf-drake study studies/e1_dual_learners.yaml --out results/e1"
   title: "E1: the Dual Learner and the Dual Integral Learner against a square-wave setpoint"
   figures:
     - {kind: timeseries, y: setpoint, title: "setpoint f"}

@@ -48,7 +48,7 @@ report:
     id: E3
     title: "DIL from six φ0 on the stand"
     verdict: reproduced in kind
-    reason: "every φ0 converges to one φ, but at the model's knee (E2), not the physical robot's"
+    reason: "on the calibrated MORF the DIL converges near the published 0.27 (mean of six φ0 0.273), but the finals spread 9.2 %, not < 2 %: the 15.5 V error curve has a flat stretch at the set point (studies/e3_dil_convergence.yaml notes); uncalibrated: 0.312, spread 0.63 %"
     published: "all converge to φ 0.27, SD 0.003 (Paper II Fig. 8)"
     rows: ["converged φ: final φ over the six φ0", "spread of the final φ over the six φ0: SD", "predicted set point φ*(β = 0.008) from the NA sweep at 14.8 V"]
     command: "morf-drake study studies/e3_dil_convergence.yaml --out results/e3"

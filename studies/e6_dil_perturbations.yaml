@@ -49,7 +49,7 @@ report:
     id: E6
     title: "DIL: held leg on the stand; walking through a power drop and a held leg"
     verdict: reproduced in kind
-    reason: "φ falls to the learner's floor when a leg is held and every adaptation takes about 5 s, but walking from φ0 0.35 the DIL adapts up, not down"
+    reason: "φ falls to the learner's floor when a leg is held; walking from φ0 0.35 with Paper II's amplitude error the DIL adapts down (0.316 calibrated) as published, with the forward-model error it goes up (walking_fm); the walking DIL swings about its set point, so no time to adapt"
     published: "φ drops to near zero when blocked; each adaptation within ≈ 5 s (Paper II Figs. 11–12)"
     rows: ["stand: lowest φ held / φ before", "stand: time to adapt to the hold", "walking: time to adapt from φ0 = 0.35 after the DIL starts", "walking: φ adapted at 15.5 V"]
     command: "morf-drake study studies/e6_dil_perturbations.yaml --out results/e6"

@@ -142,7 +142,12 @@ LIST_WIDTH = 100
 
 def bundled_files() -> list[tuple[str, str, list[tuple[str, str]]]]:
     """(heading, command, [(name, one-line description)]) per kind of bundled file."""
-    studies = [(p.stem, _first_line(p)) for p in sorted(studies_dir().glob("*.yaml"))]
+    # A name starting with "_" is no study (the scoreboard's registry, _scoreboard.yaml).
+    studies = [
+        (p.stem, _first_line(p))
+        for p in sorted(studies_dir().glob("*.yaml"))
+        if not p.stem.startswith("_")
+    ]
     tasks = [(p.stem, _first_line(p)) for p in sorted(tasks_dir().glob("*.yaml"))]
     return [
         ("scenarios", "morf-drake run NAME --out DIR", bundled_scenarios()),

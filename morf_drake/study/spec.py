@@ -578,7 +578,8 @@ def study_from_raw(raw: dict, source: str, folder: Path | None = None) -> Study:
 
 
 def check_axis_keys(study: Study, source: str) -> None:
-    """Every axis value applies to the scenario of every condition, or a :class:`StudyError`.
+    """Every axis value applies to the scenario of every condition it is for, or a
+    :class:`StudyError`.
 
     Each value is loaded onto each condition's start scenario (its file and
     ``set``) as its points will be: an unknown key or a value of the wrong
@@ -598,6 +599,8 @@ def check_axis_keys(study: Study, source: str) -> None:
         except ValueError:
             continue  # the condition's own set fails every point with its message
         for i, ax in enumerate(study.axes):
+            if ax.conditions and c.name not in ax.conditions:
+                continue  # the axis does not apply to this condition
             for v in axis_values(ax, f"{source}: axes[{i}].values"):
                 where = f" (condition {c.name})" if study.conditions else ""
                 try:

@@ -93,7 +93,7 @@ KINDS = {
     ),
     "study": Kind(
         "study",
-        tuple(_bundled(studies_dir())),
+        tuple(_bundled(studies_dir(), skip=("_scoreboard",))),  # the scoreboard registry
         _load_study_file,
         StudyError,
         ("study", "--workers", "1", "--no-progress"),

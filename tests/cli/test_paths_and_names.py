@@ -53,6 +53,9 @@ def test_list_shows_scenarios_studies_and_learning_tasks(capsys):
     out = capsys.readouterr().out
     for folder in (scenarios_dir(), studies_dir(), tasks_dir()):
         for p in folder.glob("*.yaml"):
+            if p.stem.startswith("_"):  # not a scenario, study or task (the scoreboard's registry)
+                assert f"  {p.stem} " not in out, p.stem
+                continue
             assert f"  {p.stem} " in out, p.stem
     assert "studies (morf-drake study NAME" in out and "learning tasks (" in out
 
@@ -90,7 +93,7 @@ def test_bench_finds_the_checkout_after_a_plain_install(tmp_path, monkeypatch, c
 
 
 def test_policy_show_reads_what_policy_export_writes(tmp_path, capsys):
-    policy = next(policies_dir().glob("*.json"))
+    policy = policies_dir() / "base_walking_s1.json"  # an indirect 3 × 20 policy
     shutil.copy(policy, tmp_path / "p.json")
     exported = tmp_path / "reference.json"
     assert (

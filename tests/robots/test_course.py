@@ -126,8 +126,10 @@ def test_moving_past_the_marker_switches_the_servo_limit():
     zctx = zone.GetMyContextFromRoot(ctx)
     assert zone.velocity_factor(zctx) == 1.0
 
-    b = XM430_W350.back_emf_damping
-    tau = XM430_W350.stall_torque(XM430_W350.nominal_voltage)
+    spec = built.robot.servo_spec  # the robot's own servos (the calibrated XM430-W350)
+    assert spec.name == XM430_W350.name
+    b = spec.back_emf_damping
+    tau = spec.stall_torque(spec.nominal_voltage)
     _place(built, ctx, x_in, y_in)
     sim.AdvanceTo(1.5 * CONTROL_PERIOD)  # the zone looks at the next controller tick
     assert zone.path_position_output_port.Eval(zctx)[0] == pytest.approx(SLOW[0] + 0.05, abs=0.02)

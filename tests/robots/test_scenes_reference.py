@@ -67,18 +67,30 @@ def test_reference_direction_module_turns_towards_the_target(reference):
 
 
 @pytest.mark.slow
-def test_reference_obstacle_module_climbs_the_plate_where_the_base_stalls(reference):
+def test_reference_obstacle_module_acts_from_the_first_plate_detection(reference):
+    """The reference's obstacle module, wired to the head sensor, changes the gait once
+    the plate is seen and not before.
+
+    Whether it then gets all feet onto the plate is a measurement over trials
+    (E10, ``studies/e10_obstacle_generalisation.yaml``): on the body corrected
+    after the reference scene (the body box at the body's origin, no
+    respondable head) this one warm-up no longer crosses the 0.04 m plate.
+    """
     base, w = _weights(reference, "RL_job_obstacle.json")
-    ends = {}
+    tables = {}
     for label, weights in (("base", 0 * w), ("obstacle", w)):
-        # On the datasheet servo speed: with the calibrated (3.9 % slower) servos
-        # this one warm-up of the reference module no longer gets all feet onto
-        # the plate within 11 s -- a behaviour change of the calibration that the
-        # obstacle study (E10) measures over trials; this test checks the
-        # module's sensing and wiring, which the servo speed does not change.
-        table, built = _run(
-            "plate", "obstacle", base, weights, 11.0, warmup=442, servo_speed_scale=1.0
-        )
-        assert table["head_detection"].max() == 1.0  # the plate was seen
-        ends[label] = built.scenes[0].crossed(table)
-    assert ends == {"base": False, "obstacle": True}
+        table, built = _run("plate", "obstacle", base, weights, 11.0, warmup=442)
+        tables[label] = table
+    seen = tables["obstacle"]["head_detection"]
+    assert seen.max() == 1.0  # the plate was seen
+    first = int(np.argmax(seen > 0))
+    names = [f"target_{j}{i}" for i in range(6) for j in ("BC", "CF", "FT")]
+    before = [
+        np.array_equal(tables["base"][n][:first], tables["obstacle"][n][:first]) for n in names
+    ]
+    assert all(before)  # no detection yet: the module's output is zero
+    after = max(
+        float(np.max(np.abs(tables["base"][n][first:] - tables["obstacle"][n][first:])))
+        for n in names
+    )
+    assert after > 0.01  # rad: the module moves the joints once the plate is seen

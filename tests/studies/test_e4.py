@@ -93,6 +93,10 @@ def test_e4_short_variant_runs_the_protocol_and_reports_orderings(tmp_path, stud
             continue
         assert np.ptp(phi) > 0.003, (r["condition"], np.ptp(phi))
         assert 0.1 < phi.min() and phi.max() < 0.5, r["condition"]
+        if r["condition"] == "DIL_rms":
+            # The √2·RMS reading is not the papers' extremum reading: under this
+            # noise it reads the amplitude high, so its φ may rise (docs/studies.md, E4).
+            continue
         assert end_of_cut.mean() < PHI0 - 0.0005, (r["condition"], end_of_cut.mean())
     for r in by["DIL"]:
         assert float(r["final_phi"]) < PHI0 - 0.005, r  # the DIL settles lower

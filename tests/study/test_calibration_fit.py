@@ -68,10 +68,10 @@ def test_fit_rows_and_verdicts_are_checked_naming_the_key():
     good = {**row, "bias": 0.008, "fit": "robot.servo_speed_scale"}
     with pytest.raises(StudyError, match=r"value' must be the published number"):
         study_from_raw({**base, "report": {"published": [good]}}, "s.yaml")
-    study = study_from_raw(
-        {**base, "verdict": "calibration", "report": {"published": [{**good, "value": 0.27}]}},
-        "s.yaml",
-    )
-    assert study.verdict == "calibration"
-    with pytest.raises(StudyError, match=r"'verdict' must be one of"):
-        study_from_raw({**base, "verdict": "great"}, "s.yaml")
+    board = {"id": "E2", "verdict": "calibration"}
+    report = {"published": [{**good, "value": 0.27}], "scoreboard": board}
+    study = study_from_raw({**base, "report": report}, "s.yaml")
+    assert study.report.scoreboard.verdict == "calibration"
+    with pytest.raises(StudyError, match=r"scoreboard.verdict must be one of"):
+        bad = {**report, "scoreboard": {**board, "verdict": "great"}}
+        study_from_raw({**base, "report": bad}, "s.yaml")

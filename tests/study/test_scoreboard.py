@@ -1,6 +1,5 @@
 """The reproduction scoreboard is regenerated from result folders, one row per E1–E14."""
 
-import json
 import re
 import textwrap
 
@@ -42,8 +41,12 @@ def _results_root(tmp_path):
     (root / "e4_45s").mkdir(parents=True)
     (root / "e4_45s" / "report.md").write_text(REPORT)
     (root / "e1").mkdir()
-    summary = [{"run": "DIL, Paper I set", "end_errors": [0.0, 1.9e-05], "other": 7}]
-    (root / "e1" / "e1_summary.json").write_text(json.dumps(summary))
+    (root / "e1" / "report.md").write_text(
+        "# E1\n\n## Published vs ours\n\n"
+        "| quantity | published | ours | ours − published | rows | from |\n"
+        "|---|---|---|---|---|---|\n"
+        "| steady-state error, DIL | removed | 1.5e-05 | +1.5e-05 | 1 | mean |\n"
+    )
     return root
 
 
@@ -70,10 +73,10 @@ def test_the_command_regenerates_the_page_with_every_experiment(tmp_path):
         if verdict != "not yet built":  # every verdict cites its study file
             assert cells[6].startswith("`studies/"), (eid, cells[6])
     # Ours comes from the results folder: E4's orderings counted over their groups,
-    # its stopped fraction quoted; E1's script summary; E2 has no folder here.
+    # its stopped fraction quoted; E1's row; E2 has no folder here.
     assert "ordering of the amplitude error: published order in 1 of 2" in rows["E4"][2]
     assert "φ clamp (fraction), DIL, morf: 0.5 (range 0–1)" in rows["E4"][2]
-    assert rows["E1"][2] == "DIL, Paper I set: end_errors [0, 1.9e-05]"
+    assert rows["E1"][2] == "steady-state error, DIL: 1.5e-05"
     assert rows["E2"][2].startswith("no results") and "(results missing)" in rows["E2"][3]
     assert "`e1`, `e4_45s`" in page
     # The page is the function's output, byte for byte: the command adds nothing by hand.
@@ -92,7 +95,7 @@ def test_verdicts_come_from_the_study_files(tmp_path):
             """
         )
     )
-    (studies / "scoreboard.yaml").write_text(
+    (studies / "_scoreboard.yaml").write_text(
         "experiments:\n  - {id: E2, verdict: not yet built}\n  - {id: E13, verdict: reproduced}\n"
     )
     rows = {r.id: r for r in scoreboard_rows(studies)}
