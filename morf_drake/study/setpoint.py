@@ -44,7 +44,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from morf_drake import typed_yaml
 from morf_drake.simulation import run_and_collect
-from morf_drake.study.worker import timeseries_bytes
+from morf_drake.study.worker import failure_message, kept_timeseries
 from morf_drake.systems.learners import LEARNER_PARAMETER_SETS, SetpointDemo
 from morf_drake.timing import CONTROL_PERIOD
 from morf_drake.validation import check_choice, check_range
@@ -243,17 +243,11 @@ def run_setpoint_task(task: dict) -> dict:
                 row[k], units[k] = v, u
         if task.get("timeseries"):
             table = {"time": run.t} | {c: getattr(run, c) for c in COLUMNS}
-            keep = task.get("columns") or []
-            if keep:
-                table = {k: v for k, v in table.items() if k == "time" or k in keep}
-            ts = timeseries_bytes(table)
+            ts = kept_timeseries(table, task.get("columns"))
     except KeyboardInterrupt:
         raise
     except Exception as e:  # noqa: BLE001 - every failure becomes a failed row
         row["status"] = "failed"
-        msg = str(e).strip() or type(e).__name__
-        if not isinstance(e, ValueError | RuntimeError):
-            msg = f"{type(e).__name__}: {msg}"
-        row["error"] = " ".join(msg.split())
+        row["error"] = failure_message(e)
     row["wall_time"] = time.perf_counter() - t0
     return {"row": row, "units": units, "timeseries": ts, "warnings": []}

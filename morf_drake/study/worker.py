@@ -218,6 +218,24 @@ def _non_finite(table: dict) -> str | None:
     return None
 
 
+def failure_message(e: Exception) -> str:
+    """A failed row's ``error``: one line, the exception's type named unless it is a
+    value, floating-point or runtime error (whose messages say what failed)."""
+    msg = str(e).strip() or type(e).__name__
+    if not isinstance(e, ValueError | FloatingPointError | RuntimeError):
+        msg = f"{type(e).__name__}: {msg}"
+    # The base scenario's temporary file is no place a user knows.
+    return " ".join(_TEMP_SOURCE.sub("", msg).split())
+
+
+def kept_timeseries(table: dict, columns) -> bytes:
+    """The trial's time series as :func:`timeseries_bytes`, only ``time`` and ``columns``
+    when ``columns`` names any (``record.columns``)."""
+    if columns:
+        table = {k: v for k, v in table.items() if k == "time" or k in columns}
+    return timeseries_bytes(table)
+
+
 def timeseries_bytes(table: dict) -> bytes:
     """The table as gzip-compressed CSV (header row; ``pandas.read_csv`` reads it)."""
     cols = list(table)
@@ -301,20 +319,12 @@ def run_task(task: dict) -> dict:
                 continue  # not asked for by name and not defined for this mechanism
             row[k], units[k] = dq[k], DERIVED[k]
         if task.get("timeseries"):
-            keep = task.get("columns") or []
-            if keep:
-                table = {k: v for k, v in table.items() if k == "time" or k in keep}
-            ts = timeseries_bytes(table)
+            ts = kept_timeseries(table, task.get("columns"))
     except KeyboardInterrupt:
         raise
     except Exception as e:  # noqa: BLE001 - every failure becomes a failed row
         row["status"] = "failed"
-        msg = str(e).strip() or type(e).__name__
-        if not isinstance(e, ValueError | FloatingPointError | RuntimeError):
-            msg = f"{type(e).__name__}: {msg}"
-        # The base scenario's temporary file is no place a user knows.
-        msg = _TEMP_SOURCE.sub("", msg)
-        row["error"] = " ".join(msg.split())
+        row["error"] = failure_message(e)
         if task.get("debug"):
             row["error"] += " | " + " ".join(traceback.format_exc().split())
     row["wall_time"] = time.perf_counter() - t0
