@@ -105,6 +105,9 @@ def test_ctrl_c_during_a_run_is_clean_and_leaves_no_output(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # Ctrl-C as in a terminal, also when pytest itself was started in the
+        # background (which a shell does with SIGINT ignored, inherited here).
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     try:
         # The one line a redirected run prints when its simulation starts.
