@@ -39,6 +39,8 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from short_variants import E2, E3, E4
+
 ROOT = Path(__file__).resolve().parents[1]
 STUDIES = ROOT / "studies"
 
@@ -50,30 +52,6 @@ VOLATILE_LINE = re.compile(
     re.IGNORECASE,
 )
 
-E2 = ["axes[0].values=0.1,0.3,0.5", "base.duration=3"]
-E3_NA = '[duration=4, "controller.adaptation=!NoAdaptation {}"]'
-E3 = [
-    "axes[0].values=0.05,0.5",
-    "base.duration=12",
-    f"conditions[1].set={E3_NA}",
-    f"conditions[2].set={E3_NA[:-1]}, robot.supply_voltage=15.5]",
-    "record.window=4",
-]
-E4 = [
-    "seeds=2",
-    "base.duration=4",
-    "axes[0].values=[sled_light]",
-    "axes[1].values=[1.0]",
-    "axes[2].values=[0.08]",
-    "axes[3].values=[12.0]",
-    "axes[4].values=[[BC]]",
-    "axes[5].values=[0.28]",
-    "axes[6].values=[[{time: 1.5, reduction: 1.5}, {time: 3.0, reduction: 0}]]",
-    "axes[7].values=[MX-106]",
-    "axes[8].values=[0.05]",
-    "axes[9].values=[0.05]",
-    "record.window=4",
-]
 LEARN = [
     "pibb.iterations=2",
     "pibb.rollouts=2",
