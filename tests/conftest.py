@@ -27,6 +27,41 @@ def reference():
     return ref
 
 
+class ProcessTable:
+    """The worker processes of a command the signal tests started, read from /proc (Linux)."""
+
+    @staticmethod
+    def children(pid: int) -> list[int]:
+        """The worker processes of ``pid``: its children that are spawned interpreters."""
+        found = []
+        for entry in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+                with open(f"/proc/{entry}/cmdline", "rb") as f:
+                    spawned = b"spawn_main" in f.read()
+            except (OSError, ValueError, IndexError):
+                continue
+            if ppid == pid and spawned:
+                found.append(int(entry))
+        return found
+
+    @staticmethod
+    def alive(pid: int) -> bool:
+        """Whether ``pid`` runs (a zombie has ended)."""
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+        except OSError:
+            return False
+
+
+@pytest.fixture
+def processes():
+    """:class:`ProcessTable`: the worker processes of a started command."""
+    return ProcessTable
+
+
 #: Environment variable naming the system tools the test run must have
 #: (comma-separated: ``graphviz``, ``chromium``). ``.ci/run`` sets it to the
 #: tools it installed or found, so that a test needing one of them fails

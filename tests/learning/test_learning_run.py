@@ -2,7 +2,6 @@
 
 import csv
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -132,7 +131,7 @@ def test_a_finished_run_extended_in_place_gives_the_longer_runs_table(serial_run
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc (Linux)")
 def test_sigterm_to_a_two_worker_learning_run_keeps_whole_iterations(
-    serial_run, tmp_path, capsys
+    serial_run, tmp_path, capsys, processes
 ):
     out, _, _, _ = serial_run
     argv = ["learn", "base_walking", "--out", str(tmp_path), "--no-progress"]
@@ -146,7 +145,7 @@ def test_sigterm_to_a_two_worker_learning_run_keeps_whole_iterations(
         while not (table.is_file() and len(table.read_text().splitlines()) >= 3):
             assert time.monotonic() < deadline and proc.poll() is None, "no iteration finished"
             time.sleep(0.02)
-        workers = _children(proc.pid)
+        workers = processes.children(proc.pid)
         assert len(workers) == 2, workers
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=60)
@@ -155,7 +154,7 @@ def test_sigterm_to_a_two_worker_learning_run_keeps_whole_iterations(
             proc.kill()
     ended = time.monotonic()
     assert proc.returncode == 143, err
-    while any(_alive(p) for p in workers):
+    while any(processes.alive(p) for p in workers):
         assert time.monotonic() - ended < 5.0, "a worker outlived the run by 5 s"
         time.sleep(0.02)
     assert not list(tmp_path.rglob("*.tmp"))
@@ -166,30 +165,6 @@ def test_sigterm_to_a_two_worker_learning_run_keeps_whole_iterations(
     capsys.readouterr()
     assert main([*argv, "--workers", "1", "--resume"]) == 0
     assert _rows_without_wall_time(table) == _rows_without_wall_time(out / "learning.csv")
-
-
-def _children(pid: int) -> list[int]:
-    """The worker processes of ``pid`` (spawned interpreters), from /proc."""
-    found = []
-    for entry in filter(str.isdigit, os.listdir("/proc")):
-        try:
-            with open(f"/proc/{entry}/stat") as f:
-                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
-            with open(f"/proc/{entry}/cmdline", "rb") as f:
-                spawned = b"spawn_main" in f.read()
-        except (OSError, ValueError, IndexError):
-            continue
-        if ppid == pid and spawned:
-            found.append(int(entry))
-    return found
-
-
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
 
 
 def test_a_scenario_runs_the_learned_policy_file(serial_run, tmp_path):

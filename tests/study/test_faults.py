@@ -36,32 +36,6 @@ def _rows(folder):
     return rows
 
 
-def _children(pid: int) -> list[int]:
-    """The worker processes of ``pid`` (spawned interpreters), from /proc."""
-    out = []
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/stat") as f:
-                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
-            with open(f"/proc/{entry}/cmdline", "rb") as f:
-                cmd = f.read()
-        except (OSError, ValueError, IndexError):
-            continue
-        if ppid == pid and b"spawn_main" in cmd:
-            out.append(int(entry))
-    return out
-
-
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
 def _wait_for(predicate, timeout: float = 90.0, what: str = "") -> None:
     deadline = time.monotonic() + timeout
     while not predicate():
@@ -95,7 +69,7 @@ def reference(study_file, tmp_path_factory):
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc (Linux)")
 def test_killed_worker_then_sigterm_keep_the_table_and_resume_completes_it(
-    study_file, reference, tmp_path, capsys
+    study_file, reference, tmp_path, capsys, processes
 ):
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "morf_drake.cli", "study", str(study_file), "--out", str(out)]
@@ -104,7 +78,7 @@ def test_killed_worker_then_sigterm_keep_the_table_and_resume_completes_it(
     results = out / "results.csv"
     try:
         _wait_for(lambda: len(_data_rows(results)) >= 1, what="the first point")
-        workers = _children(proc.pid)
+        workers = processes.children(proc.pid)
         assert len(workers) == 2, workers
         os.kill(workers[0], signal.SIGKILL)
         # The parent records the lost point as failed, with the reason, and goes on.
@@ -112,7 +86,7 @@ def test_killed_worker_then_sigterm_keep_the_table_and_resume_completes_it(
             lambda: any(LOST_WORKER in ",".join(r) for r in _data_rows(results)),
             what="the lost point's row",
         )
-        workers = _children(proc.pid)
+        workers = processes.children(proc.pid)
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=60)
     finally:
@@ -121,7 +95,9 @@ def test_killed_worker_then_sigterm_keep_the_table_and_resume_completes_it(
     ended = time.monotonic()
     assert proc.returncode == 143, err
     # No worker outlives its parent by more than 5 s.
-    _wait_for(lambda: not any(_alive(p) for p in workers), timeout=5.0, what="the workers")
+    _wait_for(
+        lambda: not any(processes.alive(p) for p in workers), timeout=5.0, what="the workers"
+    )
     assert time.monotonic() - ended < 5.0
     # The table is whole: no temporary file, every row finished, the message says so.
     assert not list(out.rglob("*.tmp"))
@@ -144,7 +120,7 @@ def test_killed_worker_then_sigterm_keep_the_table_and_resume_completes_it(
     assert _rows(out) == reference
 
 
-def test_the_pool_loses_only_the_task_of_a_dead_worker():
+def test_the_pool_loses_only_the_task_of_a_dead_worker(processes):
     """The pool tells which task died with its process; the learning loop re-runs it."""
     # Tasks are Python expressions and the function eval (a builtin): the
     # workers need not import this test module (and pydrake with it).
@@ -169,7 +145,7 @@ def test_the_pool_loses_only_the_task_of_a_dead_worker():
         pool.run(["__import__('os').getpid()"], eval, got.__setitem__)
         idle = got["__import__('os').getpid()"]
         os.kill(idle, signal.SIGKILL)
-        _wait_for(lambda: not _alive(idle), timeout=10, what="the idle worker's end")
+        _wait_for(lambda: not processes.alive(idle), timeout=10, what="the idle worker's end")
         pool.run(["6 * 6"], eval, got.__setitem__)
         assert got["6 * 6"] == 36
         # An exception in a task is raised in the parent, as it would be serially.
