@@ -54,7 +54,7 @@ from morf_drake.cli import study as sweeps_cli
 from morf_drake.executors import Terminated, raise_on_sigterm
 from morf_drake.interactive.app import run_interactive
 from morf_drake.interactive.session import InteractiveOptions
-from morf_drake.paths import scenarios_dir, studies_dir, tasks_dir
+from morf_drake.paths import bundled_names, scenarios_dir, studies_dir, tasks_dir
 from morf_drake.run import check_output_file, check_output_paths, run_scenario
 from morf_drake.scenario import ScenarioError, ScenarioWarning, load_scenario, scenario_description
 from morf_drake.viz.graphs import write_diagram_svg
@@ -142,13 +142,10 @@ LIST_WIDTH = 100
 
 def bundled_files() -> list[tuple[str, str, list[tuple[str, str]]]]:
     """(heading, command, [(name, one-line description)]) per kind of bundled file."""
-    # A name starting with "_" is no study (the scoreboard's registry, _scoreboard.yaml).
-    studies = [
-        (p.stem, _first_line(p))
-        for p in sorted(studies_dir().glob("*.yaml"))
-        if not p.stem.startswith("_")
-    ]
-    tasks = [(p.stem, _first_line(p)) for p in sorted(tasks_dir().glob("*.yaml"))]
+    # The names "not found" lists (``paths.bundled_names``: none starting with "_",
+    # such as the scoreboard's registry _scoreboard.yaml).
+    studies = [(n, _first_line(studies_dir() / f"{n}.yaml")) for n in bundled_names(studies_dir())]
+    tasks = [(n, _first_line(tasks_dir() / f"{n}.yaml")) for n in bundled_names(tasks_dir())]
     return [
         ("scenarios", "morf-drake run NAME --out DIR", bundled_scenarios()),
         ("studies", "morf-drake study NAME --out DIR", studies),
