@@ -22,7 +22,6 @@ Where each part comes from:
   says so; no number is typed by hand.
 """
 
-import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,17 +47,12 @@ MAX_ITEMS = 4
 class RegistryEntry(ScoreboardEntry):
     """An experiment without a study YAML file: its scoreboard row, and where it lives.
 
-    ``study``: the file it cites (e.g. a script) relative to ``studies/``; empty
-    for one not built. ``summary_file``: a
-    JSON list of records in its results folder (a script's summary);
-    ``summary_label``, ``summary_fields``: the record key that names a record
-    and the keys shown.
+    ``study``: the file it cites relative to ``studies/``; empty for one not
+    built. Ours is read from its results folder's ``report.md``, as for a
+    study file's own entry.
     """
 
     study: str = ""
-    summary_file: str = ""
-    summary_label: str = "run"
-    summary_fields: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -203,36 +197,12 @@ def _short(text: str, limit: int = 90) -> str:
     return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
-def _fmt(value) -> str:
-    if isinstance(value, float):
-        return f"{value:.3g}"
-    if isinstance(value, list):
-        return "[" + ", ".join(_fmt(v) for v in value) + "]"
-    return str(value)
-
-
-def _ours_from_json(path: Path, entry: RegistryEntry) -> str:
-    records = json.loads(path.read_text("utf-8"))
-    if isinstance(records, dict):
-        records = [records]
-    parts = []
-    for rec in records:
-        fields = ", ".join(f"{k} {_fmt(rec[k])}" for k in entry.summary_fields if k in rec)
-        parts.append(f"{rec.get(entry.summary_label, '?')}: {fields}")
-    return "; ".join(parts)
-
-
 def ours(row: Row, root: Path) -> tuple[str, bool]:
     """(the "ours" cell, whether the results were found) of ``row`` under ``root``."""
     entry = row.entry
     if entry.verdict == "not yet built":
         return "—", False
     folder = root / (entry.results or entry.id.lower())
-    if entry.summary_file:
-        path = folder / entry.summary_file
-        if path.is_file():
-            return _ours_from_json(path, entry), True
-        return f"no results (`RESULTS_ROOT/{folder.name}/{entry.summary_file}` missing)", False
     report = folder / "report.md"
     if not report.is_file():
         return f"no results (`RESULTS_ROOT/{folder.name}/report.md` missing)", False
