@@ -92,6 +92,7 @@ from morf_drake.robots.handles import (
     RobotHandles,
     add_base_body_state,
 )
+from morf_drake.robots.model_text import add_model_file
 from morf_drake.robots.selectors import add_joint_selectors, add_selector, select_rows
 from morf_drake.robots.servo import (
     ServoSpec,
@@ -296,7 +297,7 @@ def add_gummiarm_model(
     specs = options.servo_specs()
     parser = Parser(plant)
     parser.SetAutoRenaming(True)
-    (arm,) = parser.AddModels(str(models_dir() / "gummiarm" / "gummiarm.sdf"))
+    (arm,) = add_model_file(parser, models_dir() / "gummiarm" / "gummiarm.sdf")
     if plant.GetModelInstanceName(arm) != options.model_name:
         plant.RenameModelInstance(arm, options.model_name)
     plant.WeldFrames(

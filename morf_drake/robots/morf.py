@@ -61,6 +61,7 @@ from morf_drake.pyleaf import no_witness_lookup
 from morf_drake.robots.handles import (
     RobotHandles,
 )
+from morf_drake.robots.model_text import add_model_file
 from morf_drake.robots.selectors import add_joint_selectors, add_selector, add_state_selector
 from morf_drake.robots.servo import (
     MORF_SERVO_SPEED_SCALE,
@@ -395,7 +396,7 @@ def add_morf_model(
         raise ValueError("add_morf_model needs a plant that is not finalized yet")
     parser = morf_parser(plant)
     parser.SetAutoRenaming(True)
-    (instance,) = parser.AddModels(url=MORF_SDF_URL)
+    (instance,) = add_model_file(parser, models_dir() / "morf" / "morf.sdf")
     if plant.GetModelInstanceName(instance) != options.name:
         plant.RenameModelInstance(instance, options.name)
     link_masses = morf_link_masses(plant, instance, options.total_mass, options.mass_distribution)

@@ -84,6 +84,7 @@ from morf_drake.robots.handles import (  # noqa: F401  (BaseBodyState re-exporte
     RobotHandles,
     add_base_body_state,
 )
+from morf_drake.robots.model_text import add_model_file
 from morf_drake.robots.selectors import add_joint_selectors
 from morf_drake.robots.servo import MX_106, ServoSpec, add_servos, configure_servo_joints
 from morf_drake.robots.terrain import ContactMaterial, add_flat_ground, assign_contact_material
@@ -309,7 +310,7 @@ def add_sled_leg_model(
     var = options.spec
     parser = Parser(plant)
     parser.SetAutoRenaming(True)
-    (instance,) = parser.AddModels(sled_leg_model_file(options.variant))
+    (instance,) = add_model_file(parser, sled_leg_model_file(options.variant))
     if options.model_name and plant.GetModelInstanceName(instance) != options.model_name:
         plant.RenameModelInstance(instance, options.model_name)
     body = plant.GetBodyByName("body", instance)
