@@ -13,7 +13,7 @@ import numpy as np
 
 from morf_drake.learning.table import read_learning_csv
 from morf_drake.sample_stats import mean_sd_over
-from morf_drake.viz.plotting import integer_ticks, new_figure, save, tight
+from morf_drake.viz.plotting import integer_ticks, new_figure, save, set_title, tight
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -91,7 +91,8 @@ def study_figure(curves: dict, path, *, title: str = "", reference=None) -> Path
             ax.set_yscale("log")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, title="condition (runs); band ± SD", title_fontsize=7)
-    axes[0].set_title(
+    set_title(
+        axes[0],
         (title + ": " if title else "") + "mean over seeds of the iteration's mean roll-out",
         fontsize=9,
     )
@@ -127,7 +128,7 @@ def learning_figures(csv_paths, out_dir, *, title: str = "", reference=None) -> 
         ax.plot(
             rit, rmean, color="0.5", lw=0.8, label="original learning logs" if k == 0 else None
         )
-    ax.set_title(title[:80] if title else "PIBB learning curve", fontsize=9)
+    set_title(ax, title[:80] if title else "PIBB learning curve", fontsize=9)
     written = [_save_curves(fig, ax, "reward", out_dir / "learning_curve.png")]
 
     subs = [c for c in runs[0] if c.startswith("w_")]

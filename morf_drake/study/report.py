@@ -37,7 +37,7 @@ from morf_drake.study.spec import (
 from morf_drake.study.store import read_results
 from morf_drake.study.worker import make_scenario, mechanism
 from morf_drake.timing import CONTROL_PERIOD, hz_to_phi, phi_to_hz
-from morf_drake.viz.plotting import decimate, new_figure, save, tight
+from morf_drake.viz.plotting import decimate, new_figure, save, set_title, tight
 
 #: Resolution of the report's PNG figures (6.4 in wide: 768 px).
 FIGURE_DPI = 120
@@ -499,11 +499,11 @@ def _figure(cols, spec: FigureSpec, out_dir: Path, study: Study, units: dict) ->
     if is_phi(spec.y):
         _frequency_axis(ax, "y")
     top_axis = spec.kind == "curve" and is_phi(spec.x)
-    ax.set_title(
-        textwrap.fill(figure_title(spec, units), FIGURE_TITLE_WIDTH),
-        fontsize=10,
-        pad=16 if top_axis else 6,  # above the frequency axis
-    )
+    text = textwrap.fill(figure_title(spec, units), FIGURE_TITLE_WIDTH)
+    if top_axis:  # placed by matplotlib, above the frequency axis
+        ax.set_title(text, fontsize=10, pad=16)
+    else:
+        set_title(ax, text, fontsize=10, pad=6)
     ax.grid(alpha=0.3)
     tight(fig)
     folder = out_dir / "figures"

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from morf_drake.timing import hz_to_phi, phi_to_hz
-from morf_drake.viz.plotting import decimate, new_figure, save, step_changes, tight
+from morf_drake.viz.plotting import decimate, new_figure, save, set_title, step_changes, tight
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -196,7 +196,7 @@ def make_overview_figure(
     if len(t):
         axes[-1].set_xlim(t_start, t_end)
     if title:
-        axes[0].set_title(textwrap.fill(title, TITLE_WIDTH), fontsize=9)
+        set_title(axes[0], textwrap.fill(title, TITLE_WIDTH), fontsize=9)
     return tight(fig)
 
 

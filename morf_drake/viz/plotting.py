@@ -61,6 +61,20 @@ def integer_ticks(axis) -> None:
     axis.set_major_locator(MaxNLocator(integer=True))
 
 
+def set_title(ax, label: str, **kwargs) -> None:
+    """``ax.set_title(label, **kwargs)`` at ``y = 1`` (the top of the axes), fixed.
+
+    matplotlib places an axes title automatically by default: before each
+    layout and each draw it measures the bounding boxes of the axes' top-side
+    ticks and labels to lift the title above them, which is about a fifth of
+    the cost of a typical figure here. The figures of this package have no
+    top-side ticks where this is used, so the automatic place is ``y = 1``
+    anyway (same pixels); where an axes has a top axis (e.g. the frequency
+    axis of a phi sweep), call ``ax.set_title`` and keep the automatic place.
+    """
+    ax.set_title(label, y=1.0, **kwargs)
+
+
 def tight(fig: Figure) -> Figure:
     """``fig.tight_layout()`` once, leaving no layout engine that re-runs at save."""
     fig.tight_layout()

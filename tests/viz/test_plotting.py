@@ -10,6 +10,7 @@ from morf_drake.viz.plotting import (
     decimate,
     new_figure,
     save,
+    set_title,
     step_changes,
     tight,
 )
@@ -87,3 +88,24 @@ def test_overview_of_a_long_run_is_thinned_but_keeps_its_spike(tmp_path):
     assert max(raw.get_ydata()) == 5.0
     out = overview_figure(table, tmp_path / "overview.png", "long run")
     assert Image.open(out).size == (int(FIGURE_WIDTH * DPI), int(2.2 * 2 * DPI))
+
+
+def _title_pixels(tmp_path, name, place, top_axis=False):
+    fig, (ax,) = new_figure((4.0, 3.0))
+    ax.plot([0, 1, 2], [0, 1, 0])
+    if top_axis:
+        ax.secondary_xaxis("top").set_xlabel("frequency (Hz)")
+    place(ax, "a title, wrapped\nover two lines", fontsize=9)
+    tight(fig)
+    return np.asarray(Image.open(save(fig, tmp_path / f"{name}.png")))
+
+
+def test_fixed_title_draws_the_automatic_titles_pixels_without_a_top_axis(tmp_path):
+    auto = _title_pixels(tmp_path, "auto", lambda ax, t, **k: ax.set_title(t, **k))
+    fixed = _title_pixels(tmp_path, "fixed", set_title)
+    assert np.array_equal(auto, fixed)
+    # With a top axis the automatic place differs (lifted above it): there the
+    # figures keep matplotlib's placement.
+    auto_top = _title_pixels(tmp_path, "auto_top", lambda ax, t, **k: ax.set_title(t, **k), True)
+    fixed_top = _title_pixels(tmp_path, "fixed_top", set_title, True)
+    assert not np.array_equal(auto_top, fixed_top)
