@@ -114,18 +114,32 @@ for _loader in {TaggedLoader, FastTaggedLoader}:
     _loader.add_multi_constructor("!", _construct_tagged)
 
 
+def _represent_tagged_dict(dumper, data):
+    """A mapping; one with a ``_tag`` item as a ``!Tag`` mapping of the other items."""
+    if "_tag" in data:
+        data = dict(data)
+        tag = data.pop("_tag")
+        return dumper.represent_mapping(tag, data)
+    return yaml.representer.SafeRepresenter.represent_dict(dumper, data)
+
+
 class TaggedDumper(yaml.SafeDumper):
     """SafeDumper writing ``_tag`` items back as ``!Tag`` mappings."""
 
-    def represent_dict(self, data):
-        if "_tag" in data:
-            data = dict(data)
-            tag = data.pop("_tag")
-            return self.represent_mapping(tag, data)
-        return super().represent_dict(data)
+
+TaggedDumper.add_representer(dict, _represent_tagged_dict)
 
 
-TaggedDumper.add_representer(dict, TaggedDumper.represent_dict)
+#: :class:`TaggedDumper` on libyaml's emitter where PyYAML has it. It writes the
+#: same data (the representers are the same Python code) but not always the
+#: same text (line breaks, quoting), so it is used only for the text
+#: :func:`load_typed` hands to Drake's loader, never for files.
+FastTaggedDumper = (
+    type("FastTaggedDumper", (yaml.CSafeDumper,), {"__doc__": TaggedDumper.__doc__})
+    if getattr(yaml, "__with_libyaml__", False)
+    else TaggedDumper
+)
+FastTaggedDumper.add_representer(dict, _represent_tagged_dict)
 
 
 def dump_raw(raw, *, allow_unicode: bool = True) -> str:
@@ -202,7 +216,7 @@ def load_typed(raw, schema, source: str, defaults=None, *, error: ErrorType = Ty
     try:
         return yaml_load_typed(
             schema=schema,
-            data=dump_raw(raw),
+            data=yaml.dump(raw, Dumper=FastTaggedDumper, sort_keys=False, allow_unicode=True),
             defaults=defaults if defaults is not None else schema(),
         )
     except (RuntimeError, ValueError, TypeError, AssertionError) as e:

@@ -6,8 +6,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
+import yaml
+from pydrake.common.yaml import yaml_load_data
 
 from morf_drake import typed_yaml
+from morf_drake.paths import scenarios_dir, studies_dir, tasks_dir
 from morf_drake.typed_yaml import (
     TypedYamlError,
     apply_dotted_overrides,
@@ -185,3 +188,20 @@ def test_a_file_kind_raises_its_own_error_class():
     assert info.value.field == "nmae"
     with pytest.raises(PlainError, match="duplicate key"):
         parse_yaml("a: 1\na: 2\n", "f.yaml", error=PlainError)
+
+
+def test_the_fast_dumper_gives_drakes_loader_the_same_data_as_the_file_dumper():
+    """Every bundled scenario, task and study base reads the same through either dumper."""
+    files = [
+        *sorted(scenarios_dir().glob("*.yaml")),
+        *sorted(tasks_dir().glob("*.yaml")),
+        *sorted(studies_dir().glob("*.yaml")),
+    ]
+    assert len(files) > 40
+    for path in files:
+        raw = parse_yaml(path.read_text(), path.name)
+        raw["_extra"] = {"_tag": "!Tagged", "x": [1.0e-3, None, "ä", {"k": True}]}
+        fast = yaml.dump(raw, Dumper=typed_yaml.FastTaggedDumper, sort_keys=False)
+        assert yaml_load_data(fast, private=True) == yaml_load_data(dump_raw(raw), private=True), (
+            path.name
+        )
