@@ -1,5 +1,6 @@
 """The modules, robot models and scenarios ship inside the package (non-editable installs)."""
 
+import importlib.metadata
 import shutil
 import subprocess
 import sys
@@ -19,6 +20,16 @@ def test_bundled_resources_resolve_to_the_repository_folders():
     assert (scenarios_dir() / "quickstart.yaml").is_file()
 
 
+def _has_build_backend() -> bool:
+    """setuptools >= 77 and wheel installed here (pyproject.toml's [build-system] needs)."""
+    try:
+        major = int(importlib.metadata.version("setuptools").split(".")[0])
+        importlib.metadata.version("wheel")
+    except importlib.metadata.PackageNotFoundError:
+        return False
+    return major >= 77
+
+
 def test_wheel_contains_every_module_model_and_scenario(tmp_path):
     # Built from a clean copy of the sources: setuptools reuses a checkout's build/
     # folder, where files of an earlier build would hide a package left out now.
@@ -28,8 +39,22 @@ def test_wheel_contains_every_module_model_and_scenario(tmp_path):
         shutil.copytree(ROOT / name, src / name, ignore=ignore)
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(ROOT / name, src / name)
+    # The dev extra installs the build backend; with it here no isolated build
+    # environment is made (and filled from the package index) for the test.
+    isolation = ["--no-build-isolation"] if _has_build_backend() else []
     proc = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(src)],
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "-q",
+            *isolation,
+            "-w",
+            str(tmp_path),
+            str(src),
+        ],
         capture_output=True,
         text=True,
         timeout=600,

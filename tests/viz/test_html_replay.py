@@ -265,13 +265,14 @@ def test_a_hung_run_is_killed_with_its_children_and_retried_once(tmp_path):
     )
     binary, page = _fake_devtools_browser(tmp_path, hang)
     png = tmp_path / "x.png"
-    assert screenshot_html(page, png, timeout=2.0, chromium=binary) == png.resolve()
+    # 1 s: the fake browser is a small Python script, started in well under that.
+    assert screenshot_html(page, png, timeout=1.0, chromium=binary) == png.resolve()
     assert png.read_bytes() == b"png"
     # The hung run's child was killed with it (gone, or a zombie left to init).
     assert not _running(int(child_pid.read_text()))
     marker.unlink()
-    with pytest.raises(ChromiumError, match=r"within 2 s .*\(1 attempt"):
-        screenshot_html(page, png, timeout=2.0, chromium=binary, attempts=1)
+    with pytest.raises(ChromiumError, match=r"within 1 s .*\(1 attempt"):
+        screenshot_html(page, png, timeout=1.0, chromium=binary, attempts=1)
 
 
 def test_an_installed_chromium_that_cannot_launch_fails_the_check(
