@@ -585,12 +585,15 @@ def check_axis_keys(study: Study, source: str) -> None:
     ``set``) as its points will be: an unknown key or a value of the wrong
     type (``abc`` for a number) is refused here, before anything runs or is
     written. Ranges are not judged here: a value out of its range fails its
-    own points, with the message, and the rest of the study runs.
+    own points, with the message, and the rest of the study runs. So the
+    finite numbers of one Python type (bool, int, float) at one key pass or
+    fail together, and one of them is loaded per condition for all.
     """
     if not study.axes:
         return
     conditions = study.conditions or [Condition(name="base")]
     for c in conditions:
+        checked: set[tuple[str, type]] = set()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ScenarioWarning)
             start = scenario_from_yaml(study.condition_yaml(c.name))
@@ -602,6 +605,10 @@ def check_axis_keys(study: Study, source: str) -> None:
             if ax.conditions and c.name not in ax.conditions:
                 continue  # the axis does not apply to this condition
             for v in axis_values(ax, f"{source}: axes[{i}].values"):
+                if isinstance(v, (bool, int, float)) and math.isfinite(v):
+                    if (ax.key, type(v)) in checked:
+                        continue
+                    checked.add((ax.key, type(v)))
                 where = f" (condition {c.name})" if study.conditions else ""
                 try:
                     apply_overrides(start, [f"{ax.key}={json.dumps(v)}"], f"axes[{i}]{where}")
