@@ -8,6 +8,7 @@ value is range-checked (:func:`~morf_drake.scenario.checks.validate_scenario`).
 """
 
 import copy
+import functools
 import typing
 from pathlib import Path
 
@@ -113,6 +114,18 @@ def check_scenario_keys(raw, source: str, current: Scenario | None = None):
 
 
 def _from_text(text: str, source: str) -> Scenario:
+    """The checked Scenario of ``text`` (a fresh copy: callers may edit it).
+
+    Reading is a pure function of the text and its source label (the robots'
+    own plant settings are fixed in the registry), and a study or a sweep
+    reads the same few texts again and again, so the last texts read are
+    kept (:func:`_read_text`); a text that fails is read, and fails, anew.
+    """
+    return copy.deepcopy(_read_text(text, source))
+
+
+@functools.lru_cache(maxsize=64)
+def _read_text(text: str, source: str) -> Scenario:
     raw = parse_scenario_yaml(text, source)
     if raw is None:
         raise ScenarioError(

@@ -16,7 +16,7 @@ from morf_drake.run import run_scenario
 from morf_drake.scenario import scenario_from_yaml
 from morf_drake.viz.browser import find_chromium, screenshot_html
 
-WIDTH, HEIGHT = 640, 480
+WIDTH, HEIGHT = 400, 300  # enough pixels for the shares tested; rendering cost grows with them
 DIFF_THRESHOLD = 0.1
 ROBOT_PATH = "/drake/visualizer/morf"
 

@@ -21,7 +21,7 @@ from morf_drake.run import run_scenario
 from morf_drake.scenario import load_scenario
 from morf_drake.viz.browser import ChromiumError, find_chromium, screenshot_html
 
-WIDTH, HEIGHT = 640, 480
+WIDTH, HEIGHT = 400, 300  # enough pixels for the shares tested; rendering cost grows with them
 #: A pixel belongs to the robot when some channel differs by more than this (of 1).
 DIFF_THRESHOLD = 0.1
 ROBOT_PATH = "/drake/visualizer/morf"
