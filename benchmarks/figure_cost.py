@@ -86,7 +86,10 @@ def main(argv: list[str] | None = None) -> dict:
                 warnings.simplefilter("ignore", ScenarioWarning)
                 sc = load_scenario(scenarios_dir() / f"{name}.yaml", [f"duration={args.duration}"])
                 result = run_scenario(sc, tmp / name, progress=False)
-            cases.append((name, result.table, sc.description, result.figure_options))
+            # The options carry the run's own title (overview_options); the table's is used.
+            options = {k: v for k, v in result.figure_options.items() if k != "title"}
+            title = result.figure_options.get("title", sc.description)
+            cases.append((name, result.table, title, options))
         cases.append(("synthetic 600 s", _long_table(), "long run", {}))
         rows = {}
         for label, table, title, options in cases:
