@@ -23,7 +23,7 @@ robot.name:
   choices: ROBOTS
 robot.time_step:
   unit: s
-  doc: 'plant step; null: the robot''s measured one (MORF and sled legs 0.004, GummiArm 0.002)'
+  doc: 'plant step; null: the robot''s measured one (MORF 1/240, sled legs 0.004, GummiArm 0.002)'
   range: '[1e-5, 1/60]'
 robot.total_mass:
   unit: kg

@@ -8,7 +8,7 @@
 # fitted value then goes into morf_drake.robots.servo.MORF_SERVO_SPEED_SCALE.)
 # The check of the shipped value (its knee, the "stand knee" row; 13 points):
 #   morf-drake study studies/calibrate_morf_knee.yaml --out results/calibrate_shipped \
-#     --set "axes[0].values=0.961"
+#     --set "axes[0].values=0.957"
 # Short variant (CI, a few seconds):
 #   morf-drake study studies/calibrate_morf_knee.yaml --out OUT \
 #     --set "axes[0].values=1.0,0.9" --set "axes[1].values=0.2,0.3,0.4" --set base.duration=3

@@ -99,21 +99,30 @@ MORF_D_LEGS: tuple[int, ...] = (1, 4)
 CONTACT_APPROXIMATIONS = ("lagged", "similar", "sap")
 MASS_DISTRIBUTIONS = ("body", "uniform")
 
-#: Default plant settings, the cheapest whose walking distance, BC tracking
-#: error and CoT stay within 5 % of a 1 ms ``lagged`` run and the E2 knee
-#: within 0.02 (benchmarks/time_step.py, docs/performance.md): a step of
-#: 4 ms (1/240 s, whose steps the controller's ticks fall on, passes too at
-#: the same cost but delays each new target by one step: +4.3 % BC error and
-#: the E6 short variant's recovered φ 10.2 % off), SAP's ``lagged``
-#: approximation (``sap`` ignores the Hunt–Crossley dissipation of morf.sdf
-#: and moves the tripod's CoT by 6.6–6.9 %), and output ports sampled at every
-#: step (Drake's default): with them computed when read (0.86 × the CPU), a
-#: controller update that falls on a plant step reads the state before that
-#: step instead of after it, and the DL/DIL studies' adaptation metrics move
-#: beyond 5 % (E5's time to adapt, E6's final φ; benchmarks/compare_defaults.py).
-DEFAULT_TIME_STEP = 0.004
+#: Default plant settings: a step of 1/240 s, a quarter of the 60 Hz controller
+#: period, SAP's ``lagged`` approximation and output ports computed when read.
+#: The step must divide the controller period. With the former 4 ms (4.17
+#: plant steps per tick) the ticks fell 0, 0.67, ..., 3.33 ms after the last
+#: plant step in a pattern that repeats every 6 ticks (0.1 s): each tick read
+#: a joint state 0-3.3 ms old and its target reached the plant 0.7-4 ms late,
+#: by an amount that changed from tick to tick. The amplitude extractor reads
+#: every extremum from three samples it takes to be 1/60 s apart, so that
+#: jitter put a ripple of SD 0.9e-3 to 1.5e-3 rad into the per-cycle amplitude
+#: error of MORF's BC joint on the stand at φ 0.25-0.29 (at most 1.4e-4 at
+#: 1/240 s; ``python benchmarks/e3_plant_step_lock.py``); the DIL's gain (6
+#: rad/step per rad) made it a φ ripple of ±0.009 rad/step. Where the CPG
+#: period is a multiple of 6 ticks (24 ticks at φ = π/12 = 0.2618) the pattern
+#: stood still against the gait, the error was read 1.3e-3 rad below its trend,
+#: and the DIL could lock there: E3's six φ0 finals spread 9.2 % (two at
+#: 0.2618, four near 0.277); at 1/240 s they agree to 0.01 % (E3's notes).
+#: At 1/240 s a new target reaches the plant one step (4.17 ms) after its
+#: tick, every tick alike. Both gaits stay within 5 % of a 1 ms ``lagged``
+#: run in distance, BC tracking error and CoT (benchmarks/time_step.py,
+#: docs/performance.md); ``sap`` ignores the Hunt–Crossley dissipation of
+#: morf.sdf and moves the tripod's CoT by 6.6–6.9 %.
+DEFAULT_TIME_STEP = 1.0 / 240.0
 DEFAULT_CONTACT_APPROXIMATION = "lagged"
-DEFAULT_USE_SAMPLED_OUTPUT_PORTS = True
+DEFAULT_USE_SAMPLED_OUTPUT_PORTS = False
 #: The physical robot's mass (kg), that of ``morf.sdf``.
 DEFAULT_TOTAL_MASS = 4.2
 #: Contact materials of the reference scene (written into ``morf.sdf`` too):

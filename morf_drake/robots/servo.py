@@ -324,11 +324,13 @@ XM430_W350 = ServoSpec(
 #: 0.27. Physically it stands for what lowers a servo's speed at the joint
 #: below its datasheet no-load speed: gear and bearing friction under the
 #: leg's load, the drop along the shared supply bus, the firmware's PWM
-#: headroom. The fit on the plant of this version: 0.9611, shipped rounded to
-#: 0.961 (57.3 rpm at 15.5 V, about the datasheet's 57 rpm at 14.8 V: as if
-#: the servo gained no speed above the top of its rated range). 1.0 (the
-#: datasheet) is the uncalibrated robot, ``robot.servo_speed_scale=1``.
-MORF_SERVO_SPEED_SCALE = 0.961
+#: headroom. The fit on the plant of this version (MORF's plant step 1/240 s,
+#: :data:`morf_drake.robots.morf.DEFAULT_TIME_STEP`): 0.9567, shipped rounded
+#: to 0.957 (57.0 rpm at 15.5 V, the datasheet's 57 rpm at 14.8 V: as if the
+#: servo gained no speed above the top of its rated range; on the former 4 ms
+#: plant the fit was 0.9611). 1.0 (the datasheet) is the uncalibrated robot,
+#: ``robot.servo_speed_scale=1``.
+MORF_SERVO_SPEED_SCALE = 0.957
 
 #: Sled legs' Dynamixel MX-106 (mechanisms §3.2). Reflected inertia 0.0266 kg·m² and
 #: k_t = 2.19 N·m/A from the identified model (Rhoban BAM); MX(2.0) firmware

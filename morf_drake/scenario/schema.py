@@ -64,7 +64,7 @@ class RobotConfig:
 
     ``name``: one of ``morf``, ``sled_light``, ``sled_heavy``, ``gummiarm``.
     ``time_step``: plant step (s), in [1e-5, 1/60] (no larger than the
-    controller period); default: the robot's measured one (MORF 4 ms).
+    controller period); default: the robot's measured one (MORF 1/240 s).
     ``total_mass``: kg (MORF: the whole robot, default 4.2; sled legs: the
     body); the GummiArm takes none.
     ``friction``: Coulomb coefficient of MORF's ground (0 is frictionless,
