@@ -113,8 +113,10 @@ MASS_DISTRIBUTIONS = ("body", "uniform")
 #: rad/step per rad) made it a φ ripple of ±0.009 rad/step. Where the CPG
 #: period is a multiple of 6 ticks (24 ticks at φ = π/12 = 0.2618) the pattern
 #: stood still against the gait, the error was read 1.3e-3 rad below its trend,
-#: and the DIL could lock there: E3's six φ0 finals spread 9.2 % (two at
-#: 0.2618, four near 0.277); at 1/240 s they agree to 0.01 % (E3's notes).
+#: and the DIL could lock there: of E3's 16 φ0 two stayed at 0.2618 for the
+#: whole run and one for part of it, the others settled near 0.277; the six φ0
+#: finals spread 9.2 %; at 1/240 s they agree (E3's DIL_4ms_plant and DIL
+#: rows, and its notes).
 #: At 1/240 s a new target reaches the plant one step (4.17 ms) after its
 #: tick, every tick alike. Both gaits stay within 5 % of a 1 ms ``lagged``
 #: run in distance, BC tracking error and CoT (benchmarks/time_step.py,

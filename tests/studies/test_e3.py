@@ -27,6 +27,7 @@ def short_variant(out: Path) -> list[str]:
             f"conditions[2].set={NA_SHORT[:-1]}, robot.supply_voltage=15.5]",
             "conditions[3].set=[duration=2, robot.supply_voltage=15.5, "
             "robot.servo_speed_scale=1.0]",
+            "conditions[4].set=[duration=2, robot.supply_voltage=15.5, robot.time_step=0.004]",
             "record.window=4",
         ],
     )
@@ -37,7 +38,13 @@ def test_e3_short_variant_writes_its_report_and_the_dil_runs_converge(tmp_path):
     for name in ("results.csv", "report.md", "study.yaml", "figures/phi_against_time.png"):
         assert (tmp_path / name).is_file(), name
     rows = list(csv.DictReader((tmp_path / "results.csv").open()))
-    assert {r["condition"] for r in rows} == {"DIL", "NA", "NA_15.5V", "DIL_uncalibrated"}
+    assert {r["condition"] for r in rows} == {
+        "DIL",
+        "NA",
+        "NA_15.5V",
+        "DIL_uncalibrated",
+        "DIL_4ms_plant",
+    }
     assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows]
     dil = {float(r["controller.phi0"]): r for r in rows if r["condition"] == "DIL"}
     assert sorted(dil) == list(PHI0)
