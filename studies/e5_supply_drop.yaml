@@ -81,15 +81,15 @@ report:
     id: E5
     title: "DIL against AFDC, walking through a supply drop"
     verdict: not reproduced
-    reason: "the DIL's error is its bias as published, but it walks above the published φ (the servo-speed knee, E2) and swings about it instead of settling (docs/studies.md, E5)"
+    reason: "the DIL's amplitude error is its bias as published, but its φ swings about 0.30 (published ≈ 0.25) instead of settling, and after the drop 1 of 5 trials (uncalibrated: 2 of 5) falls to the φ floor and stops; AFDC's error is negative (its joint swings more than commanded); electrical CoT DIL 3.53 (2.85 without the stopped trial) against AFDC 2.38, published 2.75 / 2.90: the order is reversed, electrical and mechanical alike (studies/e5_supply_drop.yaml notes)"
     published: "error 0.008 (DIL) vs 0.010 (AFDC); electrical CoT 2.75 vs 2.90; φ ≈ 0.25 (Paper II Fig. 10)"
-    rows: ["amplitude error, DIL", "amplitude error, AFDC", "electrical CoT, DIL", "electrical CoT, AFDC", "mean φ, DIL"]
+    rows: ["electrical CoT, DIL", "electrical CoT, AFDC", "ordering of the electrical CoT", "mean φ, DIL", "amplitude error, DIL", "amplitude error, AFDC", "mechanical CoT, DIL", "mechanical CoT, AFDC", "DIL runs that ended at the φ floor"]
     command: "morf-drake study studies/e5_supply_drop.yaml --out results/e5 --workers 2"
   title: "E5 — DIL against AFDC on walking MORF through a supply drop (Paper II protocol)"
   tables:
     - kind: summary
       by: condition
-      metrics: [amplitude_error, forward_model_error, cost_of_transport, electrical_cost_of_transport, mean_electrical_power, phi_mean, phi_ripple, final_phi, mean_speed]
+      metrics: [amplitude_error, forward_model_error, cost_of_transport, electrical_cost_of_transport, mean_electrical_power, phi_mean, phi_ripple, final_phi, phi_stopped, mean_speed]
   # Published vs ours (Paper II Fig. 10 and Sect. IV-B), computed from results.csv.
   published:
     - {quantity: "amplitude error, DIL", published: "0.008 (Paper II Fig. 10)", value: 0.008, metric: amplitude_error, where: [condition=DIL], stat: mean_sd}
@@ -98,10 +98,16 @@ report:
     - {quantity: "electrical CoT, DIL", published: "2.75 (Paper II Fig. 10; P = V·I)", value: 2.75, metric: electrical_cost_of_transport, where: [condition=DIL], stat: mean_sd}
     - {quantity: "electrical CoT, AFDC", published: "2.90 (Paper II Fig. 10; P = V·I)", value: 2.90, metric: electrical_cost_of_transport, where: [condition=AFDC], stat: mean_sd}
     - {quantity: "ordering of the electrical CoT", published: "AFDC > DIL", metric: electrical_cost_of_transport, stat: order, order: [AFDC, DIL]}
+    - {quantity: "DIL runs that ended at the φ floor (fraction of the trials)", published: "none (Paper II: the DIL walks through the drop)", metric: phi_stopped, stat: mean, where: ["condition=DIL,DIL_uncalibrated,DIL_fm"], group_by: [condition], digits: 2}
+    - {quantity: "electrical CoT, DIL, trials that kept walking", published: "2.75 (Paper II Fig. 10; P = V·I)", value: 2.75, metric: electrical_cost_of_transport, where: [condition=DIL], exclude: [phi_stopped=1], stat: mean_sd}
+    - {quantity: "ordering of the electrical CoT, trials that kept walking", published: "AFDC > DIL", metric: electrical_cost_of_transport, stat: order, order: [AFDC, DIL], where: ["condition=AFDC,DIL"], exclude: [phi_stopped=1]}
     - {quantity: "mechanical CoT, DIL", published: "not published (Paper II's CoT is electrical: 2.75)", metric: cost_of_transport, where: [condition=DIL], stat: mean_sd}
     - {quantity: "mechanical CoT, AFDC", published: "not published (Paper II's: electrical 2.90)", metric: cost_of_transport, where: [condition=AFDC], stat: mean_sd}
     - {quantity: "ordering of the mechanical CoT", published: "AFDC > DIL (electrical)", metric: cost_of_transport, stat: order, order: [AFDC, DIL]}
     - {quantity: "final φ, DIL (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: final_phi, where: [condition=DIL], stat: mean_sd, digits: 3}
+    - {quantity: "mechanical CoT, DIL, trials that kept walking", published: "not published", metric: cost_of_transport, where: [condition=DIL], exclude: [phi_stopped=1], stat: mean_sd}
+    - {quantity: "ordering of the mechanical CoT, trials that kept walking", published: "AFDC > DIL (electrical)", metric: cost_of_transport, stat: order, order: [AFDC, DIL], where: ["condition=AFDC,DIL"], exclude: [phi_stopped=1]}
+    - {quantity: "mean φ, DIL, trials that kept walking (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: phi_mean, where: [condition=DIL], exclude: [phi_stopped=1], stat: mean_sd, digits: 3}
     - {quantity: "mean φ, DIL (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: phi_mean, where: [condition=DIL], stat: mean_sd, digits: 3}
     - {quantity: "final φ, DIL, uncalibrated (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: final_phi, where: [condition=DIL_uncalibrated], stat: mean_sd, digits: 3}
     - {quantity: "mean φ, DIL, uncalibrated (rad/step)", published: "≈ 0.25 (Paper II Sect. IV-B)", value: 0.25, metric: phi_mean, where: [condition=DIL_uncalibrated], stat: mean_sd, digits: 3}
@@ -138,6 +144,31 @@ report:
     stance instead of loading it. Walking, the stance load is what separates the published 0.25 from
     the stand's 0.27: the summary table and the φ rows above show how far
     our walking φ falls below our stand knee.
+
+    **Trials that stop at the φ floor.** The Paper II DIL does not settle
+    on walking MORF: φ swings about its mean by a large fraction of it (the
+    `phi_ripple` column). After the drop to 12.8 V a swing can reach the
+    learner's floor φ_min = 0.03; there the BC joint moves only A·φ ≈ 0.009
+    rad per step, the one-count sensor noise makes extrema of its own, the
+    extracted amplitude collapses and the error stays far above the bias, so
+    φ stays at the floor for the rest of the run and MORF all but stops
+    (`phi_stopped` = 1; the extremum detector has no hysteresis). Which
+    trials do so depends on their noise only (the "DIL runs that ended at
+    the φ floor" row). A stopped trial walks a fraction of the distance at
+    most of the power, so it dominates the DIL's mean CoT; the rows "…,
+    trials that kept walking" leave those trials out, and say so in their
+    row counts.
+
+    **Electrical against mechanical CoT.** Paper II's CoT is electrical (the
+    supply's V·I): 2.75 for the DIL and 2.90 for AFDC, AFDC the higher. Ours
+    is computed both ways, `electrical_cost_of_transport` from the
+    XM430-W350 datasheet model (copper loss, back-EMF power, standby) and
+    the mechanical Σ|τ·ω| (`cost_of_transport`), each over the whole run.
+    The "ordering of the … CoT" rows say whether AFDC's is above the DIL's.
+    In our runs the DIL's φ swings (above) where AFDC's holds, and a
+    swinging gait costs more per metre than a steady one near the same mean
+    φ: that, not the mechanisms' error, sets our order (compare
+    `mean_speed` and `mean_electrical_power` in the table).
 
     **Where and why ours differs.** Published (Paper II Fig. 10, five trials on the physical MORF): mean
     tracking error 0.008 (DIL) against 0.010 (AFDC), CoT 2.75 against 2.90,

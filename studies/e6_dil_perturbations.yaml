@@ -49,7 +49,7 @@ report:
     id: E6
     title: "DIL: held leg on the stand; walking through a power drop and a held leg"
     verdict: reproduced in kind
-    reason: "φ falls to the learner's floor when a leg is held; walking from φ0 0.35 with Paper II's amplitude error the DIL adapts down (0.316 calibrated) as published, with the forward-model error it goes up (walking_fm); the walking DIL swings about its set point, so no time to adapt"
+    reason: "φ falls to the learner's floor when a leg is held; walking from φ0 0.35 with Paper II's amplitude error the DIL adapts down (0.316 calibrated, 0.264 at 12.8 V) as published; with the forward-model error it stays near φ0 (0.352, walking_fm); the walking DIL swings about its set point, so most times to adapt are n/a; the held leg takes 8.3 s, not ≈ 5 s"
     published: "φ drops to near zero when blocked; each adaptation within ≈ 5 s (Paper II Figs. 11–12)"
     rows: ["stand: lowest φ held / φ before", "stand: time to adapt to the hold", "walking: time to adapt from φ0 = 0.35 after the DIL starts", "walking: φ adapted at 15.5 V"]
     command: "morf-drake study studies/e6_dil_perturbations.yaml --out results/e6"
@@ -99,7 +99,7 @@ report:
     way φ goes from 0.35 is set by the error's form, not by the calibration:
     compare `walking` and `walking_uncalibrated` (Paper II's amplitude error)
     with `walking_fm` (the forward-model error with bias 0.03, whose set
-    point lies above 0.35). With Paper II's error the walking DIL swings
+    point lies near or above 0.35). With Paper II's error the walking DIL swings
     about its set point instead of settling (as in E5), so φ rarely stays
     within the ±5 % band that times an adaptation: those times are n/a or
     long, and `phi_end_i` (the last second before each event) is a sample
