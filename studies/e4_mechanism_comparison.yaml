@@ -134,7 +134,7 @@ report:
     id: E4
     title: "NA, DL, AFDC, DIL on three robots under a power cut"
     verdict: not reproduced
-    reason: "with the papers' extremum reading every DIL run ends at a φ clamp (the gait stopped or ran away), at both noise readings and both biases; only the RMS reading with a bias far below 0.05 gives a DIL under AFDC, on some robots (bounded run: docs/e4_bounded_run/report.md)"
+    reason: "with the papers' extremum reading every DIL run ends at a φ clamp (the gait stopped or ran away), at both noise readings and both biases; only the RMS reading with a bias far below 0.05 gives a DIL under AFDC, on some robots (MORF with XM430 or MX-106 servos, the light sled at σ 0.05; not the heavy sled); with the RMS reading at β 0.05 the DIL runs away (bounded run, 56 runs of 45 s, 1 trial: docs/e4_bounded_run/report.md)"
     published: "tracking error and CoT ordered NA > DL > AFDC > DIL on every robot (Paper I Figs. 10–18)"
     results: e4_45s
     rows: ["ordering of the amplitude error", "ordering of the electrical CoT", "largest β with the DIL's amplitude error below AFDC's", "DIL runs ended at a φ clamp"]
