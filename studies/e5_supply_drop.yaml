@@ -170,6 +170,16 @@ report:
     φ: that, not the mechanisms' error, sets our order (compare
     `mean_speed` and `mean_electrical_power` in the table).
 
+    **The CoT depends on the plant step.** Power is computed from the
+    logged torques and speeds, and the torque a servo applies depends on
+    how soon its new target reaches the plant (one plant step after the
+    tick). On MORF's 1/240 s step the walking CoT is not converged: `python
+    benchmarks/cot_plant_step.py` runs the same AFDC walk on steps down to
+    1/1920 s, and both CoTs fall with the step, the electrical one the more
+    (it grows with the torque squared). Compare our CoT rows with the
+    published ones with that in mind; the orderings compare runs on the same
+    plant.
+
     **Where and why ours differs.** Published (Paper II Fig. 10, five trials on the physical MORF): mean
     tracking error 0.008 (DIL) against 0.010 (AFDC), CoT 2.75 against 2.90,
     and the DIL walking at φ ≈ 0.25. The rows above set our numbers from
