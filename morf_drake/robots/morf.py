@@ -118,10 +118,12 @@ MASS_DISTRIBUTIONS = ("body", "uniform")
 #: finals spread 9.2 %; at 1/240 s they agree (E3's DIL_4ms_plant and DIL
 #: rows, and its notes).
 #: At 1/240 s a new target reaches the plant one step (4.17 ms) after its
-#: tick, every tick alike. Both gaits stay within 5 % of a 1 ms ``lagged``
-#: run in distance, BC tracking error and CoT (benchmarks/time_step.py,
-#: docs/performance.md); ``sap`` ignores the Hunt–Crossley dissipation of
-#: morf.sdf and moves the tripod's CoT by 6.6–6.9 %.
+#: tick, every tick alike. The two open-loop gaits stay within 5 % of a 1 ms
+#: ``lagged`` run in distance, BC tracking error and CoT (benchmarks/time_step.py,
+#: docs/performance.md); the CoT of the CPG gait walking under AFDC is not
+#: converged at this step (that one-step delay; benchmarks/cot_plant_step.py).
+#: ``sap`` ignores the Hunt–Crossley dissipation of morf.sdf and moves the
+#: tripod's CoT by 6.6–6.9 %.
 DEFAULT_TIME_STEP = 1.0 / 240.0
 DEFAULT_CONTACT_APPROXIMATION = "lagged"
 DEFAULT_USE_SAMPLED_OUTPUT_PORTS = False
