@@ -94,7 +94,16 @@ def test_learning_rollout_hold_matches_body_hold(monkeypatch):
     from morf_drake.learning.rollout import simulate_rollout
     from morf_drake.learning.task import load_task, rollout_scenario
 
-    task = load_task("base_walking", ["rollout.set=[robot.time_step=0.008,duration=1.5]"])
+    # Sampled output ports: the Python hold then reads the state each plant step
+    # leaves, as the bushing inside the plant does. (Computed when read, MORF's
+    # default, it reads the state before the step it acts in: 0.7 mm apart.)
+    task = load_task(
+        "base_walking",
+        [
+            "rollout.set=[robot.time_step=0.008,duration=1.5,"
+            "robot.plant.use_sampled_output_ports=true]"
+        ],
+    )
     sc = rollout_scenario(task)
     new = build.build_scenario(sc)
     assert [type(h).__name__ for h in new.timed_holds] == ["BushingHold"]

@@ -51,8 +51,11 @@ def test_the_robot_section_sets_the_servo_speed_and_the_gait():
         MORF_SERVO_SPEED_SCALE * XM430_W350.no_load_speed(15.5)
     )
     with pytest.raises(ValueError, match="option of robot 'morf' only"):
-        registry.robot_kind(types.SimpleNamespace(**{**vars(RobotConfig(name="sled_light")),
-                                                    "servo_speed_scale": 0.9}))
+        registry.robot_kind(
+            types.SimpleNamespace(
+                **{**vars(RobotConfig(name="sled_light")), "servo_speed_scale": 0.9}
+            )
+        )
 
 
 def test_the_scenario_states_the_values_used_and_refuses_bad_ones_naming_the_field():

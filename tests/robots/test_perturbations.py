@@ -1,5 +1,7 @@
 """Perturbation hooks: blocking a foot, joint-sensor noise, supply-voltage schedule."""
 
+import math
+
 import numpy as np
 import pytest
 from morf_helpers import run_stand
@@ -132,12 +134,15 @@ def test_voltage_drop_mid_run_slows_a_morf_joint():
     assert v_low / v_high == pytest.approx(49.3 / 59.6, rel=0.07)
 
 
-def test_body_hold_captures_at_the_first_step_after_start_and_has_no_per_step_update():
-    """The anchor is the held point where the plant's step at the first multiple of the
-    plant step at or after ``start`` puts it (as the per-step update had it); two one-shot
-    events, no update at every plant step."""
+@pytest.mark.parametrize("sampled", [False, True], ids=["computed_when_read", "sampled"])
+def test_body_hold_captures_at_the_first_step_after_start_and_has_no_per_step_update(sampled):
+    """The capture is at the first multiple of the plant step at or after ``start``; two
+    one-shot events, no update at every plant step. The anchor is the held point as the
+    plant's pose output gives it then: with output ports computed when read (MORF's
+    default) where the point is at that time, before the plant's step at it; with sampled
+    output ports where that step puts it."""
     builder = DiagramBuilder()
-    options = MorfOptions()
+    options = MorfOptions(use_sampled_output_ports=sampled)
     robot = add_morf(builder, options)
     foot = robot.foot_bodies[0]
     offset = robot.extras["foot_offsets"][0]
@@ -163,7 +168,8 @@ def test_body_hold_captures_at_the_first_step_after_start_and_has_no_per_step_up
     sim = Simulator(builder.Build())
     ctx = sim.get_mutable_context()
     set_morf_state(robot, ctx)
-    assert hold.capture_time == pytest.approx(0.304) and hold.capture_time >= start
+    first_step = math.ceil(start / h - 1e-9) * h  # 0.304 at 4 ms, 73/240 s at 1/240 s
+    assert hold.capture_time == pytest.approx(first_step) and hold.capture_time >= start
     assert hold.release_time == pytest.approx(0.6)
     hctx = hold.GetMyContextFromRoot(ctx)
     pctx = robot.plant.GetMyContextFromRoot(ctx)
@@ -179,8 +185,9 @@ def test_body_hold_captures_at_the_first_step_after_start_and_has_no_per_step_up
     assert hctx.get_discrete_state(0).get_value()[7] == 0.0
     sim.AdvanceTo(hold.capture_time + 0.5 * h)
     x = hctx.get_discrete_state(0).get_value()
-    np.testing.assert_allclose(x[:3], foot_position(), rtol=0, atol=1e-12)
-    assert np.linalg.norm(p_before - x[:3]) > 1e-8  # the foot moved in that step
+    p_after = foot_position()
+    assert np.linalg.norm(p_after - p_before) > 1e-8  # the foot moved in that step
+    np.testing.assert_allclose(x[:3], p_after if sampled else p_before, rtol=0, atol=1e-12)
     assert x[7] == 1.0 and len(hold.spatial_forces_output_port.Eval(hctx)) == 1
     sim.AdvanceTo(end + 0.5 * h)
     assert hold.spatial_forces_output_port.Eval(hctx) == []

@@ -108,8 +108,7 @@ def test_plant_without_time_step_keeps_the_robots_own_step():
 
 def test_gummiarm_plant_without_time_step_keeps_the_arms_own_step():
     sc = scenario_from_yaml(
-        "robot: {name: gummiarm, plant: {penetration_allowance: 0.002}}\n"
-        + JOINTS["gummiarm"]
+        "robot: {name: gummiarm, plant: {penetration_allowance: 0.002}}\n" + JOINTS["gummiarm"]
     )
     used = resolve_defaults(sc).robot
     assert used.time_step == GummiArmOptions().time_step

@@ -22,9 +22,7 @@ def test_short_variant_fits_the_factor_from_its_own_results(tmp_path):
     assert main(study_argv(STUDY, tmp_path, sets)) == 0
     table = read_results(tmp_path)
     assert set(table["status"]) == {"ok"} and len(table["status"]) == 4
-    fit = analysis.fit_set_point(
-        table, "robot.servo_speed_scale", "controller.phi0", 0.008, 0.27
-    )
+    fit = analysis.fit_set_point(table, "robot.servo_speed_scale", "controller.phi0", 0.008, 0.27)
     # A slower servo falls behind the gait at a lower φ: its knee is lower.
     assert fit.set_points[0] < fit.set_points[1]  # factor 0.9 before 1.0
     line = next(
