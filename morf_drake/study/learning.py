@@ -94,17 +94,30 @@ def condition_task(study: LearningStudy, condition: LearningCondition, seed: int
     """The learning task of one trial: the condition's task (default the study's) with the
     study's ``set``, the condition's ``set``, ``extra`` overrides and ``seed``; paths
     relative to the study file (a bundled policy's name, e.g. ``initial.policy=
-    base_walking_semi_indirect_s1``, stays a name)."""
+    base_walking_semi_indirect_s1``, stays a name), and so is a ``module.base_policy``
+    file the study's or the condition's ``set`` gives (E14's modules on a learned base)."""
     task_ref = condition.task or study.task
     if study.base_dir and not Path(task_ref).is_absolute() and "/" in task_ref:
         task_ref = str(Path(study.base_dir) / task_ref)
-    overrides = [*study.set, *condition.set, *extra, f"seed={seed}"]
+    own = [_study_relative_base_policy(study, item) for item in [*study.set, *condition.set]]
+    overrides = [*own, *extra, f"seed={seed}"]
     task = load_task(task_ref, overrides)
     name = task.initial.policy
     if name and not Path(name).is_absolute() and name not in bundled_policies():
         if not name.startswith("reference:"):
             task.initial.policy = str(Path(study.base_dir) / name)
     return task
+
+
+def _study_relative_base_policy(study: LearningStudy, item: str) -> str:
+    """``item`` with a relative ``module.base_policy`` file made relative to the study file."""
+    key, sep, value = item.partition("=")
+    if key.strip() != "module.base_policy" or not sep or not study.base_dir:
+        return item
+    value = value.strip()
+    if "/" not in value or Path(value).is_absolute() or value.startswith("reference:"):
+        return item
+    return f"module.base_policy={Path(study.base_dir) / value}"
 
 
 def evaluate_policy(task, policy_path, time_step: float) -> dict:

@@ -19,6 +19,8 @@ Usage::
 
     python studies/e14_delay/run.py --out results/e14_delay
     python studies/e14_delay/run.py --out /tmp/d --phis 0.1 --duration 3 --patterns cpg_rbf
+    python studies/e14_delay/run.py --out results/e14_delay_learned --patterns cpg_rbf \
+      --policy results/e14_policy.json   # another CPG-RBF pattern (its base weights)
 """
 
 from __future__ import annotations
@@ -48,9 +50,17 @@ MAX_LAG = 10
 SKIP = 2.0
 
 
-def run_one(pattern: str, phi: float, duration: float) -> dict:
-    """One open-loop walking run; the lag errors (all joints, BC0) and the identified d."""
-    policy = str(policies_dir() / "base_walking_s1.json") if pattern == "cpg_rbf" else ""
+def run_one(pattern: str, phi: float, duration: float, policy_file: str = "") -> dict:
+    """One open-loop walking run; the lag errors (all joints, BC0) and the identified d.
+
+    ``policy_file``: the CPG-RBF pattern's policy (default the bundled ``base_walking_s1``).
+    """
+    default = str(policies_dir() / "base_walking_s1.json")
+    policy = (
+        (str(Path(policy_file).resolve()) if policy_file else default)
+        if pattern == "cpg_rbf"
+        else ""
+    )
     text = (
         f"duration: {duration}\n"
         f"controller: {{pattern: {pattern}, phi0: {phi}, hold_time: 1.0, "
@@ -131,12 +141,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--phis", default=",".join(str(p) for p in PHIS), help="φ list")
     parser.add_argument("--duration", type=float, default=8.0, help="s per run")
     parser.add_argument("--patterns", default="cpg_rbf,cpg", help="cpg_rbf and/or cpg")
+    parser.add_argument(
+        "--policy", default="", help="the CPG-RBF pattern's policy file (default base_walking_s1)"
+    )
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     wall, cpu = time.perf_counter(), time.process_time()
     rows = [
-        run_one(p, float(phi), args.duration)
+        run_one(p, float(phi), args.duration, args.policy)
         for p in args.patterns.split(",")
         for phi in args.phis.split(",")
     ]

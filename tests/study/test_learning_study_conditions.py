@@ -89,3 +89,28 @@ def test_report_of_the_named_conditions_only(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "--conditions: choose from ['a', 'b']" in err and len(err.strip().splitlines()) == 1
     assert not (out / "summary.csv").exists()
+
+
+def test_a_module_base_policy_file_is_relative_to_the_study(tmp_path):
+    """E14's module conditions learn on a base the study's own output holds."""
+    import shutil
+
+    from morf_drake.policy.names import policies_dir, resolve_policy_name
+    from morf_drake.study.learning import condition_task
+    from morf_drake.study.spec import load_learning_study
+
+    (tmp_path / "runs").mkdir()
+    shutil.copy(policies_dir() / "base_walking_s1.json", tmp_path / "runs" / "base.json")
+    (tmp_path / "studies").mkdir()
+    study = tmp_path / "studies" / "s.yaml"
+    study.write_text(
+        "id: M\nseeds: [1]\nconditions:\n"
+        "  - {name: step, task: paper5_step, set: [module.base_policy=../runs/base.json]}\n"
+        "  - {name: named, task: paper5_step, set: [module.base_policy=base_walking_s1]}\n"
+    )
+    spec = load_learning_study(study)
+    step, named = (condition_task(spec, c, 1) for c in spec.conditions)
+    assert resolve_policy_name(step.module.base_policy).resolve() == (
+        tmp_path / "runs" / "base.json"
+    )
+    assert named.module.base_policy == "base_walking_s1"
