@@ -4,14 +4,19 @@
 # frequency online, against fixed 0.30 Hz and fixed 1.6 Hz; 10 trials each.
 #
 # Full run (the policy: base + direction + obstacle modules learned by the
-# bundled tasks paper5_base, paper5_steering, paper5_step; compose it with
+# bundled tasks paper5_base, paper5_steering, paper5_step, the learning study
+# studies/e14_patterns.yaml:
+#   morf-drake learn studies/e14_patterns.yaml --out results/e14_patterns --workers 2 --seeds 1
+# compose them with
 #   python studies/e12_obstacle_course/reference_policy.py --out results/e14_policy.json \
-#     --base <paper5_base run>/policy_final.json \
-#     --module direction=<paper5_steering run>/policy_final.json \
-#     --module obstacle=<paper5_step run>/policy_final.json
-# then)
+#     --base results/e14_patterns/base/seed_1/policy_final.json \
+#     --module direction=results/e14_patterns/steering/seed_1/policy_final.json \
+#     --module obstacle=results/e14_patterns/step/seed_1/policy_final.json
+# then; a relative controller.policy.file is taken from this file's folder,
+# hence $PWD)
 #   morf-drake study studies/e14_course.yaml --out results/e14 --workers 2 \
-#     --set 'base.set=[controller.policy.file=results/e14_policy.json]'
+#     --set "base.set=[controller.policy.file=$PWD/results/e14_policy.json]"
+#   python studies/e14_course_figures.py results/e14
 # Without a policy the base is the designed gait and the modules have zero
 # weights (the skeleton: the course, the slow stretch, the three conditions
 # and every measure run, but nothing is learned).
