@@ -22,6 +22,6 @@ experiments:
     title: "DIL online over learned base, steering and step-climbing patterns"
     study: e14_course.yaml
     verdict: not reproduced
-    reason: "with our learned patterns (base 5 seeds, steering and step 1 seed each) over 3 x 10 trials: the DIL has the lowest CoT and the heading errors are ordered as published, but it reaches only 0.45 Hz on the course's straight, rises while steering and on the steps, the raw tracking error is higher at 0.30 Hz than with the DIL, and 1.6 Hz is never stuck on our 0.04 m steps (studies/e14_course.md)"
+    reason: "with our learned patterns (the composed policy of seed 1 of each) over 3 x 10 trials on the 1/240 s plant: the DIL has the lowest CoT and the heading errors are ordered as published, and it runs lower on the steps than in the slow stretch before them, but it reaches only 0.45 Hz on the course's straight (published 1.13 Hz), rises while steering, the raw tracking error is higher at 0.30 Hz than with the DIL, and neither fixed frequency is stuck on our 0.04 m steps (studies/e14_course.md)"
     command: "morf-drake study studies/e14_course.yaml --out results/e14 --workers 2 (policy: see the file's header)"
     published: "straight walking adapts to 1.13 Hz, lower during complex patterns; lowest CoT with the DIL; fixed 1.6 Hz stuck on steps 66.67 % of the time (Paper V Figs. 3–4)"
