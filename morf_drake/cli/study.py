@@ -255,7 +255,7 @@ def add_subcommands(sub) -> None:
         description=(
             "Write the reproduction scoreboard: one row per thesis experiment E1-E14 with the "
             "published outcome, ours (from RESULTS_ROOT/<folder>/report.md, the study's own "
-            "\"published vs ours\" rows), the verdict and its reason (the study file's "
+            '"published vs ours" rows), the verdict and its reason (the study file\'s '
             "`scoreboard` section, or studies/_scoreboard.yaml), the command and the study "
             "file. E.g. `morf-drake scoreboard results --out docs/reproduction.md`."
         ),

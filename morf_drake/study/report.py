@@ -903,7 +903,8 @@ def write_learning_report(
             else:
                 lines.append(f"| {c} | {res['iteration']} | {res['minutes']:.1f} | {per_seed} |")
     if not math.isnan(study.reach_own_fraction):
-        lines += ["", *_own_reach_lines(study, by_cond, curves, conds)]
+        for quantity in study.reach_own_quantities:
+            lines += ["", *_own_reach_lines(study, by_cond, curves, conds, quantity)]
     if study.published_rows:
         keys = dict.fromkeys(k for r in rows for k in r)
         cols = {k: np.array([r.get(k, np.nan) for r in rows], dtype=object) for k in keys}
@@ -919,12 +920,17 @@ def write_learning_report(
     return path
 
 
-def _own_reach_lines(study: LearningStudy, by_cond: dict, curves: dict, conds) -> list[str]:
-    """Each condition timed to reach a fraction of its own rise (``reach_own_fraction``)."""
+def _own_reach_lines(
+    study: LearningStudy, by_cond: dict, curves: dict, conds, quantity: str = "reward"
+) -> list[str]:
+    """Each condition timed to reach a fraction of its own rise (``reach_own_fraction``)
+    of the curve ``quantity`` (a column of ``learning.csv``: reward, distance, ...)."""
     f, window = study.reach_own_fraction, study.final_window
+    what = "reward" if quantity == "reward" else f"`{quantity}`"
     lines = [
-        f"Convergence: iterations (and simulated minutes, iteration 0 included) until the "
-        f"seed-mean of the iteration's mean reward first reaches r0 + {f:g}·(r_final − r0) "
+        f"Convergence of the {what}: iterations (and simulated minutes, iteration 0 included) "
+        f"until the seed-mean of the iteration's mean {what} first reaches "
+        f"r0 + {f:g}·(r_final − r0) "
         f"of its own curve (r0: iteration 0, r_final: the mean over the last {window} "
         f"iterations); reaching: the mean over that iteration and the next {window - 1} is "
         "at least it; each seed's own first iteration last:",
@@ -935,11 +941,14 @@ def _own_reach_lines(study: LearningStudy, by_cond: dict, curves: dict, conds) -
     ]
     for c in conds:
         rs = by_cond[c]
+        if not curves[c].get(quantity):
+            lines.append(f"| {c} | no `{quantity}` column in learning.csv | | | | | | |")
+            continue
         minutes = rs[0]["rollouts_per_iteration"] * rs[0]["rollout_duration"] / 60.0
-        _, mean, _, _ = analysis.stack_curves(curves[c]["reward"])
+        _, mean, _, _ = analysis.stack_curves(curves[c][quantity])
         r0, rf = float(mean[0]), float(np.mean(mean[-window:]))
         target = r0 + f * (rf - r0)
-        res = analysis.reach({c: curves[c]["reward"]}, target, {c: minutes}, window)[c]
+        res = analysis.reach({c: curves[c][quantity]}, target, {c: minutes}, window)[c]
         per_seed = ", ".join("—" if i is None else str(i) for i in res["per_seed"])
         it = "not reached" if res["iteration"] is None else str(res["iteration"])
         mins = "—" if res["minutes"] is None else f"{res['minutes']:.1f}"

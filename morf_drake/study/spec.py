@@ -852,7 +852,9 @@ class LearningStudy:
     condition whose final reward every condition is timed to reach;
     ``reach_own_fraction``: (NaN: off) each condition timed to reach
     r0 + f·(r_final − r0) of its own seed-mean reward curve (conditions
-    with different rewards, E13);
+    with different rewards, E13); ``reach_own_quantities``: the curves
+    timed so (default ``[reward]``; e.g. ``distance`` too, E8, whose
+    published "learns walking in 13 min" is about the gait, not the return);
     ``final_window``: iterations the "final" values average over;
     ``reference_policy``: a policy evaluated beside the runs;
     ``reference_logs``: draw the original learning logs' curves;
@@ -889,6 +891,7 @@ class LearningStudy:
     evaluate_time_step: float = 0.004
     reach_condition: str = ""
     reach_own_fraction: float = float("nan")
+    reach_own_quantities: list[str] = field(default_factory=lambda: ["reward"])
     reference_policy: str = ""
     reference_logs: bool = False
     final_window: int = 10
@@ -982,6 +985,13 @@ def load_learning_study(path) -> LearningStudy:
             f"{source}: evaluate_height must be in (0, 0.1] m (or .nan: the task's), "
             f"got {study.evaluate_height!r}"
         )
+    if not study.reach_own_quantities or not all(
+        isinstance(q, str) and q for q in study.reach_own_quantities
+    ):
+        raise LearningStudyError(
+            f"{source}: reach_own_quantities must list curve names (e.g. reward, distance), "
+            f"got {study.reach_own_quantities!r}"
+        )
     if not (math.isnan(study.reach_own_fraction) or 0 < study.reach_own_fraction <= 1):
         raise LearningStudyError(
             f"{source}: reach_own_fraction must be in (0, 1] (or .nan: off), "
@@ -1005,10 +1015,10 @@ def load_learning_study(path) -> LearningStudy:
         key = f"published_rows[{i}]"
         if not r.quantity or not r.metric:
             raise LearningStudyError(f"{source}: '{key}' needs a quantity and a metric")
-        if r.stat not in PUBLISHED_STATS or r.stat in ("set_point", "knee", "order"):
+        if r.stat not in PUBLISHED_STATS or r.stat in ("set_point", "knee"):
             raise LearningStudyError(
                 f"{source}: '{key}.stat' must be one of "
-                f"{[s for s in PUBLISHED_STATS if s not in ('set_point', 'knee', 'order')]}, "
+                f"{[s for s in PUBLISHED_STATS if s not in ('set_point', 'knee')]}, "
                 f"got {r.stat!r}"
             )
         for item in r.where:
@@ -1016,6 +1026,13 @@ def load_learning_study(path) -> LearningStudy:
                 raise LearningStudyError(
                     f"{source}: '{key}.where': expected column=value, got {item!r}"
                 )
+        if r.stat == "order" and len(r.order) < 2:
+            raise LearningStudyError(
+                f"{source}: '{key}.order' must list the published ordering "
+                "(two condition names or more, highest first)"
+            )
+        if r.order and r.stat != "order":
+            raise LearningStudyError(f"{source}: '{key}.order' needs stat order, got {r.stat!r}")
     if not 1e-5 <= study.evaluate_time_step <= 1 / 60:
         raise LearningStudyError(
             f"{source}: evaluate_time_step must be in [1e-05, 1/60] s, "

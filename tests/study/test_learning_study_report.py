@@ -1,6 +1,7 @@
 """Learning-study tables, mean ± SD curves and the reach computation on synthetic learning.csv."""
 
 import csv
+import re
 
 import numpy as np
 import pytest
@@ -257,3 +258,77 @@ def test_first_reach_with_a_window_ignores_a_start_above_a_falling_curve():
     assert first_reach([1.0, 2.0], 0.0, window=3) is None  # no full window
     res = reach({"a": [np.array(curve)]}, target, {"a": 0.8}, window=3)
     assert res["a"]["iteration"] == 5 and res["a"]["minutes"] == pytest.approx(4.8)
+
+
+def test_an_order_row_of_a_learning_study_orders_the_conditions_of_summary(tmp_path):
+    from morf_drake.study.spec import PublishedRow
+
+    out = tmp_path / "study"
+    # scratch ends at 1.0 and 0.98, prior at 1.5 and 1.52: prior > scratch (Welch p < 0.05).
+    write_run(out / "scratch" / "seed_1", [[0.0, 0.0], [1.0, 1.0]])
+    write_run(out / "scratch" / "seed_2", [[0.0, 0.0], [0.98, 0.98]])
+    write_run(out / "prior" / "seed_1", [[0.7, 0.7], [1.5, 1.5]])
+    write_run(out / "prior" / "seed_2", [[0.5, 0.5], [1.52, 1.52]])
+    row = PublishedRow(
+        quantity="ordering of the return",
+        published="scratch > prior",
+        metric="final_reward",
+        stat="order",
+        order=["scratch", "prior"],
+    )
+    study = _study(final_window=1, published_rows=[row])
+    write_study_report(study, out, _rows(out, study))
+    line = next(
+        x
+        for x in (out / "report.md").read_text().splitlines()
+        if x.startswith("| ordering of the return |")
+    )
+    assert "prior > scratch" in line and "same order: **no**" in line
+
+
+@pytest.mark.parametrize(
+    ("row", "message"),
+    [
+        (
+            "{quantity: q, metric: final_reward, stat: order, order: [a]}",
+            "must list the published",
+        ),
+        ("{quantity: q, metric: final_reward, order: [a, b]}", "needs stat order"),
+        ("{quantity: q, metric: final_reward, stat: knee}", "'published_rows[0].stat' must be"),
+    ],
+)
+def test_learning_study_order_rows_are_checked(tmp_path, row, message):
+    p = tmp_path / "s.yaml"
+    p.write_text(
+        f"id: X\nconditions:\n  - {{name: a}}\n  - {{name: b}}\npublished_rows:\n  - {row}\n"
+    )
+    with pytest.raises(LearningStudyError, match=re.escape(message)):
+        load_learning_study(p)
+
+
+def test_each_condition_is_timed_to_its_own_rise_per_named_curve(tmp_path):
+    out = tmp_path / "study"
+    # scratch's seed-mean reward 0, 0.5, 1.0, 1.0 (distance a third of it): half its rise at
+    # iteration 1, 90 % at iteration 2; 2 roll-outs x 6 s = 0.2 simulated minutes each.
+    for seed in (1, 2):
+        write_run(
+            out / "scratch" / f"seed_{seed}", [[0.0, 0.0], [0.5, 0.5], [1.0, 1.0], [1.0, 1.0]]
+        )
+        write_run(out / "prior" / f"seed_{seed}", [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
+    study = _study(
+        final_window=1, reach_own_fraction=0.5, reach_own_quantities=["reward", "distance", "nope"]
+    )
+    write_study_report(study, out, _rows(out, study))
+    report = (out / "report.md").read_text()
+    assert "Convergence of the reward:" in report and "Convergence of the `distance`:" in report
+    assert "| scratch | 4 | 0.000 | 1.000 | 0.500 | 1 | 0.4 | 1, 1 |" in report
+    assert "| scratch | 4 | 0.000 | 0.333 | 0.167 | 1 | 0.4 | 1, 1 |" in report
+    assert "| prior | 4 | 0.000 | 1.000 | 0.500 | 3 | 0.8 | 3, 3 |" in report
+    assert "| scratch | no `nope` column in learning.csv |" in report
+
+
+def test_reach_own_quantities_must_name_curves(tmp_path):
+    p = tmp_path / "s.yaml"
+    p.write_text("id: X\nconditions:\n  - {name: a}\nreach_own_quantities: []\n")
+    with pytest.raises(LearningStudyError, match="reach_own_quantities must list curve names"):
+        load_learning_study(p)
