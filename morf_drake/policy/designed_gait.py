@@ -17,6 +17,7 @@ pattern (mechanisms §2.6).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -49,9 +50,20 @@ def designed_base_weights(
 
     The kernels are those of a default :class:`~morf_drake.systems.premotor.RbfLayer`
     (centres at its default φ); ``fit_phi`` only chooses the orbit fitted on.
+    The fit is kept per argument set for the process (each call gets its own
+    copy): every MORF Diagram built without a policy file asks for it.
     """
     sigma2 = check_positive("sigma2", sigma2)
     check_nonnegative("ridge", ridge)
+    args = (num_kernels, sigma2, bc_amplitude, cf_offset, cf_lift, ft_offset, fit_phi, ridge)
+    return _designed_base_weights(*(float(a) for a in args[1:]), num_kernels=num_kernels).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _designed_base_weights(
+    sigma2, bc_amplitude, cf_offset, cf_lift, ft_offset, fit_phi, ridge, *, num_kernels
+) -> np.ndarray:
+    """:func:`designed_base_weights` of checked arguments (cached, read-only)."""
     centres = compute_rbf_centres(num_kernels)
     _, orbit = so2_limit_cycle(fit_phi)
     P = np.array([rbf_activations(o, centres, sigma2) for o in orbit])  # (N, H)
@@ -63,5 +75,6 @@ def designed_base_weights(
         ]
     )  # (N, 3)
     A = P.T @ P + ridge * np.eye(num_kernels)
-    W = np.linalg.solve(A, P.T @ target)  # (H, 3)
-    return W.T.copy()
+    W = np.linalg.solve(A, P.T @ target).T.copy()  # (3, H)
+    W.flags.writeable = False
+    return W

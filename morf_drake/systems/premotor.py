@@ -22,6 +22,7 @@ a closed cycle; the reference implementation sampled one period every 5 steps
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 
@@ -78,11 +79,24 @@ def so2_limit_cycle(
     array of states on the limit cycle whose first sample follows an upward
     zero crossing of o1. Raises ``ValueError`` when the map does not oscillate
     (e.g. α ≤ 1, where the origin is stable).
+
+    The map is iterated in Python (thousands of steps), and every Diagram
+    with RBF kernels asks for the same few orbits, so the result is kept per
+    argument set for the process; each call gets its own copy of the orbit.
     """
     phi = check_phi("phi", phi)
     alpha = check_positive("alpha", alpha)
     warmup_periods = check_int("warmup_periods", warmup_periods, low=1)
     periods = check_int("periods", periods, low=2)
+    period, orbit = _so2_limit_cycle(float(phi), float(alpha), warmup_periods, periods)
+    return period, orbit.copy()
+
+
+@functools.lru_cache(maxsize=256)
+def _so2_limit_cycle(
+    phi: float, alpha: float, warmup_periods: int, periods: int
+) -> tuple[float, np.ndarray]:
+    """:func:`so2_limit_cycle` of checked arguments (cached; the orbit is read-only)."""
     approx_period = 2.0 * math.pi / phi
     n_total = int(math.ceil((warmup_periods + periods + 2) * approx_period * 1.5)) + 10
     xs = np.empty((n_total, 2))
@@ -101,7 +115,9 @@ def so2_limit_cycle(
     period = float((used[-1] - used[0]) / periods)
     start = int(math.floor(used[0])) + 1
     stop = int(math.floor(used[-1])) + 1
-    return period, xs[start:stop].copy()
+    orbit = xs[start:stop].copy()
+    orbit.flags.writeable = False
+    return period, orbit
 
 
 def compute_rbf_centres(
@@ -113,8 +129,17 @@ def compute_rbf_centres(
 
     ``μ_h = o(t0 + (h − 1)·T/H)`` with t0 an upward zero crossing of o1, the
     period T and the orbit from :func:`so2_limit_cycle` at (``phi``, ``alpha``).
+    Kept per argument set for the process (each call gets its own copy).
     """
     num_kernels = check_int("num_kernels", num_kernels, low=2)
+    phi = check_phi("phi", phi)
+    alpha = check_positive("alpha", alpha)
+    return _rbf_centres(num_kernels, float(phi), float(alpha)).copy()
+
+
+@functools.lru_cache(maxsize=256)
+def _rbf_centres(num_kernels: int, phi: float, alpha: float) -> np.ndarray:
+    """:func:`compute_rbf_centres` of checked arguments (cached, read-only)."""
     period, orbit = so2_limit_cycle(phi, alpha)
     # Phase of every sample: its time since a zero crossing, folded by T.
     crossings = _upward_zero_crossings(orbit[:, 1])
@@ -130,6 +155,7 @@ def compute_rbf_centres(
     pts_ext = np.concatenate([pts[-1:], pts, pts[:1]])
     targets = np.arange(num_kernels) / num_kernels
     centres = np.column_stack([np.interp(targets, phase_ext, pts_ext[:, k]) for k in range(2)])
+    centres.flags.writeable = False
     return centres
 
 

@@ -43,3 +43,11 @@ def test_fit_at_another_phi_uses_the_rbf_layer_kernels(fit_phi):
 def test_bad_sigma2_is_named():
     with pytest.raises(ValueError, match="sigma2"):
         designed_base_weights(20, 0.0)
+
+
+def test_the_kept_fit_is_handed_out_as_a_copy():
+    w = designed_base_weights()
+    kept = w.copy()
+    w[:] = 0.0
+    assert np.array_equal(designed_base_weights(), kept)
+    assert not np.array_equal(designed_base_weights(bc_amplitude=0.2), kept)

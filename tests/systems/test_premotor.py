@@ -129,3 +129,18 @@ def test_half_period_delay_line_tracks_the_period_and_matches_the_mirror():
     assert np.max(np.abs(od[:, 400:] + o[:, 400:])) < 0.198 * 0.015 * math.pi * 1.0
     d_fast, _ = _delay_run(0.03 * math.pi, 300)
     assert abs(d_fast - period / 4) <= 1.0
+
+
+def test_kept_orbits_and_centres_are_handed_out_as_copies():
+    """The limit cycle and the centres are computed once per argument set; callers own theirs."""
+    period, orbit = so2_limit_cycle(0.05 * np.pi)
+    first = orbit.copy()
+    orbit[:] = 9.0
+    assert so2_limit_cycle(0.05 * np.pi)[1] == pytest.approx(first)
+    assert so2_limit_cycle(0.05 * np.pi)[0] == period
+    centres = compute_rbf_centres(20, 0.05 * np.pi)
+    kept = centres.copy()
+    centres[:] = 0.0
+    assert np.array_equal(compute_rbf_centres(20, 0.05 * np.pi), kept)
+    # Another φ is another orbit: the cache is per argument set.
+    assert not np.array_equal(compute_rbf_centres(20, 0.02 * np.pi), kept)
