@@ -29,6 +29,7 @@ import typing
 from collections.abc import Callable, Iterable
 
 import yaml
+from pydrake.common import yaml as _drake_yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 #: Fields that record where a file was read from: never written in a file, not keys of it.
@@ -212,15 +213,73 @@ def load_typed(raw, schema, source: str, defaults=None, *, error: ErrorType = Ty
 
     ``defaults``: the object the data edits (default: ``schema()``); Drake's
     own complaints are reported as ``{source}: {message}``.
+
+    ``yaml_load_typed`` takes YAML text, which it parses with PyYAML's
+    pure-Python loader before merging the data into the object. Where the
+    installed Drake has the merge step it uses for that
+    (``_merge_yaml_dict_into_target``), the raw data is handed to it directly,
+    as the document Drake's parse of its YAML dump would give (a fresh copy,
+    root keys starting with ``_`` dropped): the same object, without writing
+    and re-reading the text (``tests/test_typed_yaml.py`` compares the two on
+    every bundled file). Otherwise the text round trip is used.
     """
+    defaults = defaults if defaults is not None else schema()
     try:
-        return yaml_load_typed(
-            schema=schema,
-            data=yaml.dump(raw, Dumper=FastTaggedDumper, sort_keys=False, allow_unicode=True),
-            defaults=defaults if defaults is not None else schema(),
-        )
+        if _DIRECT_MERGE is None:
+            return yaml_load_typed(
+                schema=schema,
+                data=yaml.dump(raw, Dumper=FastTaggedDumper, sort_keys=False, allow_unicode=True),
+                defaults=defaults,
+            )
+        return _load_typed_direct(raw, schema, defaults)
     except (RuntimeError, ValueError, TypeError, AssertionError) as e:
         raise _error(error, f"{source}: {e}") from None
+
+
+def _load_typed_direct(raw, schema, defaults):
+    """``yaml_load_typed(schema=, data=<raw dumped>, defaults=)`` without the text (see above)."""
+    merge, options_type = _DIRECT_MERGE
+    document = _plain_copy(raw)
+    if isinstance(document, dict):
+        for key in [k for k in document if isinstance(k, str) and k.startswith("_")]:
+            del document[key]
+    else:
+        raise RuntimeError(f"YAML root was a {type(document)} but should have been a dict")
+    result = copy.deepcopy(defaults)
+    merge(
+        options=options_type(
+            allow_yaml_with_no_schema=False,
+            allow_schema_with_no_yaml=True,
+            retain_map_defaults=True,
+        ),
+        yaml_dict=document,
+        target=result,
+        target_schema=schema,
+    )
+    return result
+
+
+def _plain_copy(value):
+    """A copy of plain YAML data (dicts, lists, scalars), as Drake's parse would give it
+    (which adds a tagged mapping's ``_tag`` item after the others)."""
+    if isinstance(value, dict):
+        out = {k: _plain_copy(v) for k, v in value.items() if k != "_tag"}
+        if "_tag" in value:
+            out["_tag"] = value["_tag"]
+        return out
+    if isinstance(value, list):
+        return [_plain_copy(v) for v in value]
+    return value
+
+
+#: Drake's merge of parsed YAML data into a typed object and its options, when the
+#: installed Drake has them under these names (Drake 1.x); None: use the text.
+_DIRECT_MERGE = (
+    (_drake_yaml._merge_yaml_dict_into_target, _drake_yaml._LoadYamlOptions)
+    if hasattr(_drake_yaml, "_merge_yaml_dict_into_target")
+    and hasattr(_drake_yaml, "_LoadYamlOptions")
+    else None
+)
 
 
 # --------------------------------------------------------------------------- key walker

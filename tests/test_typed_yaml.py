@@ -205,3 +205,47 @@ def test_the_fast_dumper_gives_drakes_loader_the_same_data_as_the_file_dumper():
         assert yaml_load_data(fast, private=True) == yaml_load_data(dump_raw(raw), private=True), (
             path.name
         )
+
+
+def test_raw_data_merged_directly_gives_the_object_the_text_round_trip_gives(monkeypatch):
+    """load_typed hands raw data to Drake's merge; the object equals the one from the text.
+
+    Every bundled scenario, learning task and study (simulation and learning)
+    is loaded both ways and compared field by field (``repr``: NaN equals NaN).
+    """
+    from morf_drake.learning.task import load_task
+    from morf_drake.scenario import load_scenario
+    from morf_drake.study.spec import load_learning_study, load_study, read_study_raw, study_kind
+
+    if typed_yaml._DIRECT_MERGE is None:
+        pytest.skip("this Drake has no _merge_yaml_dict_into_target: the text is used")
+
+    def load_all():
+        out = {}
+        for path in sorted(scenarios_dir().glob("*.yaml")):
+            out[path.name] = repr(load_scenario(path))
+        for path in sorted(tasks_dir().glob("*.yaml")):
+            out[path.name] = repr(load_task(path))
+        for path in sorted(studies_dir().glob("*.yaml")):
+            if path.name.startswith("_"):
+                continue
+            learning = study_kind(read_study_raw(path)) == "learning"
+            load = load_learning_study if learning else load_study
+            out[path.name] = repr(load(path))
+        return out
+
+    direct = load_all()
+    monkeypatch.setattr(typed_yaml, "_DIRECT_MERGE", None)
+    assert load_all() == direct
+    assert len(direct) > 40
+    # The data is copied: editing the loaded object leaves the caller's raw data alone.
+    raw = {"items": [1.0, 2.0]}
+
+    @dataclass
+    class Holder:
+        items: list[float] = field(default_factory=list)
+
+    monkeypatch.undo()
+    held = load_typed(raw, Holder, "h.yaml")
+    held.items.append(3.0)
+    assert raw == {"items": [1.0, 2.0]}
