@@ -60,6 +60,7 @@ from morf_drake.policy.files import read_policy, read_reference_job
 from morf_drake.robots.scenes import TargetMarker, environment
 from morf_drake.runner import Runner
 from morf_drake.sample_stats import format_mean_sd, mean_sd
+from morf_drake.study.store import best_seed
 
 PRIMITIVE = ("obstacle", "tilt", "direction")
 ADVANCED = ("pipe", "wall", "high", "low", "narrow")
@@ -187,15 +188,25 @@ def _weights(args) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         }
         return base, mods
     base, mods = None, {}
-    for item in args.policy or []:
+    items = list(args.policy or [])
+    if args.study_results:
+        root = Path(args.study_results)
+        for m in MODULES:
+            seed = best_seed(root, f"{m}_module") if args.seed == "best" else args.seed
+            path = root / f"{m}_module" / f"seed_{seed}" / "policy_final.json"
+            if seed is not None and path.is_file():
+                items.insert(0, f"{m}={path}")
+    for item in items:
         m, _, path = item.partition("=")
         if m not in MODULES or not path:
             raise SystemExit(f"--policy must be MODULE=FILE, MODULE in {list(MODULES)}: {item!r}")
         pol = read_policy(path)
+        if base is not None and not np.array_equal(pol.base_weights, base):
+            raise SystemExit(f"{path}: its base weights are not the other policies' base")
         base = pol.base_weights if base is None else base
         mods[m] = pol.modules[m]
     if base is None:
-        raise SystemExit("give --policy MODULE=FILE (repeatable) or --reference")
+        raise SystemExit("give --study-results, --policy MODULE=FILE (repeatable) or --reference")
     return base, mods
 
 
@@ -264,6 +275,17 @@ def main() -> None:
     r = sub.add_parser("run", help="run the pairs, then write the report")
     r.add_argument("--out", required=True)
     r.add_argument("--policy", action="append", help="MODULE=policy file (repeatable)")
+    r.add_argument(
+        "--study-results",
+        help="an E13 study's results folder: its advanced modules' policy_final.json",
+    )
+    r.add_argument(
+        "--seed",
+        type=lambda t: t if t == "best" else int(t),
+        default="best",
+        help="with --study-results: the run per module (a seed, or 'best': the run whose "
+        "module scored highest in the study's evaluation; default best)",
+    )
     r.add_argument("--reference", action="store_true", help="the reference's weight sets")
     r.add_argument("--pairs", nargs="+", help="pairs as A+B (default: every pair)")
     r.add_argument("--trials", type=int, default=10)

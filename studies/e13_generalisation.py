@@ -63,6 +63,7 @@ from morf_drake.policy.files import read_policy, read_reference_job
 from morf_drake.policy.names import resolve_policy_name
 from morf_drake.robots.scenes import environment
 from morf_drake.sample_stats import format_mean_sd, mean_sd
+from morf_drake.study.store import best_seed
 from morf_drake.viz.plotting import new_figure, save, tight
 
 #: (behaviour, environment field, values, published) of each sweep.
@@ -132,7 +133,10 @@ def _policies(args) -> dict[str, Path]:
     if args.study_results:
         root = Path(args.study_results)
         for b in BEHAVIOUR_MEASURES:
-            p = root / f"{b}_module" / f"seed_{args.seed}" / "policy_final.json"
+            seed = best_seed(root, f"{b}_module") if args.seed == "best" else args.seed
+            if seed is None:
+                continue
+            p = root / f"{b}_module" / f"seed_{seed}" / "policy_final.json"
             if p.is_file():
                 found[b] = p
     for item in args.policy or []:
@@ -259,13 +263,28 @@ def _figure(rows: list[dict], behaviour: str, out: Path) -> None:
     save(tight(fig), out / f"generalisation_{behaviour}.png")
 
 
+def _seed_arg(text: str):
+    if text == "best":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a seed number or 'best', got {text!r}") from None
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run the sweeps, then write the report")
     r.add_argument("--out", required=True)
     r.add_argument("--study-results", default="", help="an E13 study's results folder")
-    r.add_argument("--seed", type=int, default=1, help="the study run whose policy is swept")
+    r.add_argument(
+        "--seed",
+        type=_seed_arg,
+        default=1,
+        help="the study run whose policy is swept (a seed, or 'best': per behaviour the run "
+        "whose module scored highest in the study's evaluation, summary.csv)",
+    )
     r.add_argument("--policy", action="append", help="BEHAVIOUR=policy file (repeatable)")
     r.add_argument("--behaviours", nargs="+", choices=sorted(BEHAVIOUR_MEASURES))
     r.add_argument("--fields", nargs="+", help="only these sweeps (environment fields)")

@@ -264,6 +264,28 @@ def read_results(path: str | Path) -> dict:
     return out
 
 
+def best_seed(
+    study_results: str | Path, condition: str, metric: str = "eval_module_measure_mean"
+) -> int | None:
+    """The seed of ``condition`` whose run scored highest on ``metric`` in a learning
+    study's ``summary.csv`` (ties: the lowest seed); None when no run of it has a
+    finite value. Raises ``SystemExit`` naming the file when there is no summary."""
+    path = Path(study_results) / "summary.csv"
+    if not path.is_file():
+        raise SystemExit(f"--seed best needs {path} (the learning study's summary)")
+    with path.open(newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("condition") == condition]
+    scored = []
+    for r in rows:
+        try:
+            v = float(r.get(metric, "nan"))
+        except ValueError:
+            continue
+        if math.isfinite(v):
+            scored.append((-v, int(r["seed"])))
+    return min(scored)[1] if scored else None
+
+
 def write_summary_csv(path: Path, rows: list[dict]) -> None:
     """A learning study's ``summary.csv``: one row per run, the columns of every row.
 

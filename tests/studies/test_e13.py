@@ -20,6 +20,7 @@ from morf_drake.policy.files import read_policy
 from morf_drake.policy.names import resolve_policy_name
 from morf_drake.study.learning import run_learning_study
 from morf_drake.study.spec import LearningStudyError, load_learning_study
+from morf_drake.study.store import best_seed
 
 STUDY = Path(__file__).resolve().parents[2] / "studies" / "e13_advanced.yaml"
 SHORT = ["pibb.iterations=1", "pibb.rollouts=2", "rollout.duration=1.4"]
@@ -184,3 +185,22 @@ def test_evaluate_duration_is_checked(tmp_path):
     bad.write_text(STUDY.read_text().replace("evaluate_duration: 30.0", "evaluate_duration: 0"))
     with pytest.raises(LearningStudyError, match=r"evaluate_duration must be in \(0, 600\] s"):
         load_learning_study(bad)
+
+
+def test_best_seed_is_the_run_whose_module_scored_highest(tmp_path):
+    rows = [
+        ("pipe_module", 1, "0.0"),
+        ("pipe_module", 2, "2.1"),
+        ("pipe_module", 3, "2.1"),  # a tie: the lower seed
+        ("pipe_module", 4, "nan"),
+        ("wall_module", 1, "0.3"),
+    ]
+    with (tmp_path / "summary.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["condition", "seed", "eval_module_measure_mean"])
+        w.writerows(rows)
+    assert best_seed(tmp_path, "pipe_module") == 2
+    assert best_seed(tmp_path, "wall_module") == 1
+    assert best_seed(tmp_path, "high_module") is None
+    with pytest.raises(SystemExit, match="summary.csv"):
+        best_seed(tmp_path / "nowhere", "pipe_module")
