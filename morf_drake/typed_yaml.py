@@ -143,6 +143,17 @@ FastTaggedDumper = (
 FastTaggedDumper.add_representer(dict, _represent_tagged_dict)
 
 
+#: ``yaml.SafeLoader`` on libyaml's parser where PyYAML has it: the same data
+#: as ``yaml.safe_load`` (the constructor and resolver are the same Python code),
+#: several times faster.
+FastSafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def safe_load(text):
+    """``yaml.safe_load(text)`` on :data:`FastSafeLoader` (raises ``yaml.YAMLError``)."""
+    return yaml.load(text, Loader=FastSafeLoader)
+
+
 def dump_raw(raw, *, allow_unicode: bool = True) -> str:
     """Raw data as YAML text: keys in order, ``_tag`` items as ``!Tag``, lines up to 100."""
     return yaml.dump(

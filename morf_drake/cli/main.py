@@ -47,6 +47,7 @@ from pathlib import Path
 
 import yaml
 
+from morf_drake import typed_yaml
 from morf_drake.bench import configure_bench, run_bench
 from morf_drake.build import ScenarioSkipped, build_scenario
 from morf_drake.cli import learn as learning_cli
@@ -129,7 +130,7 @@ def _nonnegative_int(text: str) -> int:
 def _first_line(path: Path) -> str:
     """The first line of a YAML file's top-level ``description`` ("" if none or unreadable)."""
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = typed_yaml.safe_load(path.read_text())
     except (OSError, yaml.YAMLError):
         return "(unreadable YAML)"
     text = " ".join(str(raw.get("description", "")).split()) if isinstance(raw, dict) else ""

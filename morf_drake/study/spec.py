@@ -55,7 +55,6 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from pydrake.common.yaml import yaml_load_typed
 
 from morf_drake import typed_yaml
 from morf_drake.paths import bundled_yaml, display_name, studies_dir
@@ -369,14 +368,7 @@ def typed_from_raw(raw, schema, source: str, defaults=None):
     study file, and nothing else, are read through here.
     """
     raw = typed_yaml.check_keys(raw, schema, "", source, defaults, error=StudyError)
-    try:
-        return yaml_load_typed(
-            schema=schema,
-            data=typed_yaml.dump_raw(raw),
-            defaults=defaults if defaults is not None else schema(),
-        )
-    except (RuntimeError, ValueError, TypeError) as e:
-        raise StudyError(f"{source}: {e}") from None
+    return typed_yaml.load_typed(raw, schema, source, defaults, error=StudyError)
 
 
 # --------------------------------------------------------------------------- dotted keys
@@ -461,7 +453,7 @@ def _parse_values(spec, what: str) -> list:
         items = [p for p in (s.strip() for s in text.split(",")) if p != ""]
     out = []
     for item in items:
-        value = yaml.safe_load(item) if isinstance(item, str) else item
+        value = typed_yaml.safe_load(item) if isinstance(item, str) else item
         if isinstance(value, float) and math.isfinite(value):
             value = _as_written(value)
         out.append(value)
@@ -938,7 +930,7 @@ def is_learning_study(path) -> bool:
     if not p.is_file():
         return False
     try:
-        raw = yaml.safe_load(p.read_text())
+        raw = typed_yaml.safe_load(p.read_text())
     except yaml.YAMLError:
         return False
     return isinstance(raw, dict) and "conditions" in raw
