@@ -204,3 +204,28 @@ def test_best_seed_is_the_run_whose_module_scored_highest(tmp_path):
     assert best_seed(tmp_path, "high_module") is None
     with pytest.raises(SystemExit, match="summary.csv"):
         best_seed(tmp_path / "nowhere", "pipe_module")
+
+
+def test_sub_reward_table_gives_the_start_and_the_final_window(tmp_path, capsys):
+    spec = importlib.util.spec_from_file_location(
+        "e13_sub_rewards", STUDY.parent / "e13_sub_rewards.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    cols = ["iteration", "index", "reward", "w_distance", "w_instability", "passed", "status"]
+    for seed, scale in ((1, 1.0), (2, 3.0)):
+        run = tmp_path / "high_module" / f"seed_{seed}"
+        run.mkdir(parents=True)
+        with (run / "learning.csv").open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(cols)
+            for it in range(4):  # instability falls 4, 3, 2, 1 (x scale); reward = -it.
+                for k in range(2):
+                    w.writerow([it, k, -scale * (4 - it), 0.0, scale * (4 - it), it / 3, "ok"])
+    assert mod.main([str(tmp_path), "--window", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "#### high_module (2 runs: seed_1, seed_2)" in out
+    # Mean over seeds (scale 1 and 3): iteration 0 → 8.0; last 2 iterations → mean(2, 1) x 2 = 3.0.
+    assert "| w_instability | 8.000 | 3.000 | -5.000 |" in out
+    assert "| passed | 0.000 | 0.833 | +0.833 |" in out
+    assert mod.main([str(tmp_path / "empty")]) == 2
