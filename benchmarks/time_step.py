@@ -236,9 +236,7 @@ def stand_knee(setting: Setting, phis=KNEE_PHIS, seconds: float = KNEE_SECONDS) 
     return float(phis[k - 1] + (r0 - 0.9) / (r0 - r1) * (phis[k] - phis[k - 1]))
 
 
-def study(
-    settings, duration: float, gait: str, rounds: int, knee: bool, seed: int = 0
-) -> dict:
+def study(settings, duration: float, gait: str, rounds: int, knee: bool, seed: int = 0) -> dict:
     """Metrics of every setting (first walk), CPU minimum over ``rounds`` interleaved walks."""
     settings = list(dict.fromkeys([REFERENCE, TODAY, *settings]))
     rows = {s: walk(s, duration, gait) for s in settings}
