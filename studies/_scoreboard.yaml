@@ -11,13 +11,6 @@ experiments:
     reason: "with the reference's learned base and modules (one run per fault window, not our own learned modules yet): the run completes with the obstacle module off and on, the motor output while it is off equal bit for bit to the controller without it; switched off during the climb MORF stalls at the plate (studies/e12_obstacle_course.md)"
     published: "course completed; disabling a module leaves the rest working (Paper IV Fig. 4)"
     command: "morf-drake study studies/e12_obstacle_course.yaml --out results/e12 (policy: see the file's header)"
-  - id: E13
-    title: "advanced modules: pipe, wall climbing, high and low obstacles, narrow gap"
-    study: e13_advanced.yaml
-    verdict: not yet built
-    reason: "environments, rewards, tasks and the study exist; the learning runs (5 per behaviour) are not done: one partial run of two behaviours, neither achieving its behaviour yet (studies/e13_advanced.md)"
-    command: "morf-drake study studies/e13_advanced.yaml --out results/e13 --workers 2"
-    published: "each learned in ≈ 28 min simulated time on average (Paper IV Fig. 5)"
   - id: E14
     title: "DIL online over learned base, steering and step-climbing patterns"
     study: e14_course.yaml

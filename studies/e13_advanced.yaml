@@ -70,3 +70,11 @@ published_rows:
     value: .nan
     metric: eval_module_measure_mean
     where: [condition=pipe_module]
+# The reproduction scoreboard's row (morf-drake scoreboard; docs/reproduction.md).
+scoreboard:
+  id: E13
+  title: "advanced modules: pipe, wall climbing, high and low obstacles, narrow gap"
+  verdict: not reproduced
+  reason: "5 behaviours x 5 runs x 100 iterations, each run judged over 10 trials of 30 s: the pipe module is learned in 4 of 5 runs (4.4-5.0 m along the pipe, the base alone 0); wall, high, low and narrow are not: with Paper IV's rewards and 6 s roll-outs on our base, standing still or narrowing is cheaper than the behaviour (wall 0 m gap, high 0.2 of 3 bars, low 2 of 5 runs pass where the base alone already passes, narrow 0); the sub-reward tables show what each reward paid for (studies/e13_advanced.md)"
+  published: "each learned in about 28 min simulated time on average; pipe, wall (1.2 m gap), 0.08 m obstacles, 0.146 m ceiling, 0.40 m passage (Paper IV Fig. 5)"
+  command: "morf-drake study studies/e13_advanced.yaml --out results/e13 --workers 2"
