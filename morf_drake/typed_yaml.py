@@ -219,6 +219,16 @@ def parse_yaml(
     raise AssertionError("unreachable: TaggedLoader reads or raises")
 
 
+#: Drake's merge of parsed YAML data into a typed object and its options, when the
+#: installed Drake has them under these names (Drake 1.x); None: use the text.
+_DIRECT_MERGE = (
+    (_drake_yaml._merge_yaml_dict_into_target, _drake_yaml._LoadYamlOptions)
+    if hasattr(_drake_yaml, "_merge_yaml_dict_into_target")
+    and hasattr(_drake_yaml, "_LoadYamlOptions")
+    else None
+)
+
+
 def load_typed(raw, schema, source: str, defaults=None, *, error: ErrorType = TypedYamlError):
     """Load checked raw data (tags explicit) with ``yaml_load_typed`` on top of ``defaults``.
 
@@ -250,12 +260,11 @@ def load_typed(raw, schema, source: str, defaults=None, *, error: ErrorType = Ty
 def _load_typed_direct(raw, schema, defaults):
     """``yaml_load_typed(schema=, data=<raw dumped>, defaults=)`` without the text (see above)."""
     merge, options_type = _DIRECT_MERGE
-    document = _plain_copy(raw)
-    if isinstance(document, dict):
-        for key in [k for k in document if isinstance(k, str) and k.startswith("_")]:
-            del document[key]
-    else:
-        raise RuntimeError(f"YAML root was a {type(document)} but should have been a dict")
+    if not isinstance(raw, dict):
+        raise RuntimeError(f"YAML root was a {type(raw)} but should have been a dict")
+    document = {
+        k: v for k, v in _plain_copy(raw).items() if not (isinstance(k, str) and k.startswith("_"))
+    }
     result = copy.deepcopy(defaults)
     merge(
         options=options_type(
@@ -281,16 +290,6 @@ def _plain_copy(value):
     if isinstance(value, list):
         return [_plain_copy(v) for v in value]
     return value
-
-
-#: Drake's merge of parsed YAML data into a typed object and its options, when the
-#: installed Drake has them under these names (Drake 1.x); None: use the text.
-_DIRECT_MERGE = (
-    (_drake_yaml._merge_yaml_dict_into_target, _drake_yaml._LoadYamlOptions)
-    if hasattr(_drake_yaml, "_merge_yaml_dict_into_target")
-    and hasattr(_drake_yaml, "_LoadYamlOptions")
-    else None
-)
 
 
 # --------------------------------------------------------------------------- key walker

@@ -55,13 +55,16 @@ def designed_base_weights(
     """
     sigma2 = check_positive("sigma2", sigma2)
     check_nonnegative("ridge", ridge)
-    args = (num_kernels, sigma2, bc_amplitude, cf_offset, cf_lift, ft_offset, fit_phi, ridge)
-    return _designed_base_weights(*(float(a) for a in args[1:]), num_kernels=num_kernels).copy()
+    fit = _designed_base_weights(
+        num_kernels,
+        *map(float, (sigma2, bc_amplitude, cf_offset, cf_lift, ft_offset, fit_phi, ridge)),
+    )
+    return fit.copy()
 
 
 @functools.lru_cache(maxsize=64)
 def _designed_base_weights(
-    sigma2, bc_amplitude, cf_offset, cf_lift, ft_offset, fit_phi, ridge, *, num_kernels
+    num_kernels, sigma2, bc_amplitude, cf_offset, cf_lift, ft_offset, fit_phi, ridge
 ) -> np.ndarray:
     """:func:`designed_base_weights` of checked arguments (cached, read-only)."""
     centres = compute_rbf_centres(num_kernels)

@@ -722,13 +722,9 @@ def validate_study(study: Study, source: str) -> Study:
                 err(f"'{key}.where': expected column=value or column=a,b, got {item!r}")
         if r.stat == "threshold" and not (r.x and r.reference):
             err(f"'{key}': stat threshold needs x (an axis) and reference (a {r.by} value)")
-        if r.stat == "order" and len(r.order) < 2:
-            err(
-                f"'{key}.order' must list the published ordering "
-                "(two names or more, highest first)"
-            )
-        if r.order and r.stat != "order":
-            err(f"'{key}.order' needs stat order, got stat {r.stat!r}")
+        problem = order_problem(r, key)
+        if problem:
+            err(problem)
         if r.stat in ("set_point", "knee") and not r.x:
             err(f"'{key}.x' must name an axis key for stat {r.stat}")
         if r.stat == "set_point" and not math.isfinite(r.bias):
@@ -744,6 +740,19 @@ def validate_study(study: Study, source: str) -> Study:
     if study.record.window < 0:
         err(f"'record.window' must be >= 0 s, got {study.record.window}")
     return study
+
+
+def order_problem(row: PublishedRow, key: str) -> str:
+    """What is wrong with the ordering of the published row ``row`` (at ``key``), or "".
+
+    ``stat: order`` needs the published ordering (two names or more), and an
+    ordering needs ``stat: order``; both kinds of study file check their rows so.
+    """
+    if row.stat == "order" and len(row.order) < 2:
+        return f"'{key}.order' must list the published ordering (two names or more, highest first)"
+    if row.order and row.stat != "order":
+        return f"'{key}.order' needs stat order, got stat {row.stat!r}"
+    return ""
 
 
 def resolve_study_path(name: str | Path) -> Path:
@@ -1018,13 +1027,9 @@ def load_learning_study(path) -> LearningStudy:
                 raise LearningStudyError(
                     f"{source}: '{key}.where': expected column=value, got {item!r}"
                 )
-        if r.stat == "order" and len(r.order) < 2:
-            raise LearningStudyError(
-                f"{source}: '{key}.order' must list the published ordering "
-                "(two condition names or more, highest first)"
-            )
-        if r.order and r.stat != "order":
-            raise LearningStudyError(f"{source}: '{key}.order' needs stat order, got {r.stat!r}")
+        problem = order_problem(r, key)
+        if problem:
+            raise LearningStudyError(f"{source}: {problem}")
     if not 1e-5 <= study.evaluate_time_step <= 1 / 60:
         raise LearningStudyError(
             f"{source}: evaluate_time_step must be in [1e-05, 1/60] s, "
