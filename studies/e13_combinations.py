@@ -60,7 +60,7 @@ from morf_drake.policy.files import read_policy, read_reference_job
 from morf_drake.robots.scenes import TargetMarker, environment
 from morf_drake.runner import Runner
 from morf_drake.sample_stats import format_mean_sd, mean_sd
-from morf_drake.study.store import best_seed
+from morf_drake.study.store import best_seed, seed_choice
 
 PRIMITIVE = ("obstacle", "tilt", "direction")
 ADVANCED = ("pipe", "wall", "high", "low", "narrow")
@@ -281,7 +281,7 @@ def main() -> None:
     )
     r.add_argument(
         "--seed",
-        type=lambda t: t if t == "best" else int(t),
+        type=seed_choice,
         default="best",
         help="with --study-results: the run per module (a seed, or 'best': the run whose "
         "module scored highest in the study's evaluation; default best)",

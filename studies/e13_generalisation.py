@@ -63,7 +63,7 @@ from morf_drake.policy.files import read_policy, read_reference_job
 from morf_drake.policy.names import resolve_policy_name
 from morf_drake.robots.scenes import environment
 from morf_drake.sample_stats import format_mean_sd, mean_sd
-from morf_drake.study.store import best_seed
+from morf_drake.study.store import best_seed, seed_choice
 from morf_drake.viz.plotting import new_figure, save, tight
 
 #: (behaviour, environment field, values, published) of each sweep.
@@ -263,15 +263,6 @@ def _figure(rows: list[dict], behaviour: str, out: Path) -> None:
     save(tight(fig), out / f"generalisation_{behaviour}.png")
 
 
-def _seed_arg(text: str):
-    if text == "best":
-        return text
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a seed number or 'best', got {text!r}") from None
-
-
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -280,7 +271,7 @@ def main() -> None:
     r.add_argument("--study-results", default="", help="an E13 study's results folder")
     r.add_argument(
         "--seed",
-        type=_seed_arg,
+        type=seed_choice,
         default=1,
         help="the study run whose policy is swept (a seed, or 'best': per behaviour the run "
         "whose module scored highest in the study's evaluation, summary.csv)",

@@ -24,6 +24,7 @@ are empty.
 
 from __future__ import annotations
 
+import argparse
 import csv
 import io
 import json
@@ -284,6 +285,16 @@ def best_seed(
         if math.isfinite(v):
             scored.append((-v, int(r["seed"])))
     return min(scored)[1] if scored else None
+
+
+def seed_choice(text: str) -> int | str:
+    """A ``--seed`` value: a seed number, or ``best`` (see :func:`best_seed`)."""
+    if text == "best":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a seed number or 'best', got {text!r}") from None
 
 
 def write_summary_csv(path: Path, rows: list[dict]) -> None:
